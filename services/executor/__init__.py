@@ -1,0 +1,1 @@
+"""The executor: a MuJoCo mobile manipulator, its world and its primitive actions."""

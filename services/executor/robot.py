@@ -1,0 +1,289 @@
+"""Low-level control of the simulated robot: setpoints, timed motions, the gripper and its grasp.
+
+Everything here moves the robot through its actuators; objects move only because the robot
+pushes, pinches or pulls them. The grasp constraint (a weld for objects, a point `connect` for
+handles, a pinch that lets the handle pivot between the pads) may engage only while both fingers
+touch the thing, and it lets go when the fingers open or lose contact.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from services.executor import arm
+from services.executor.world import CONTROL_STEPS, FloatArray, World
+
+ARM_SPEED_M_S = 0.25
+"""Cartesian speed of the grasp point."""
+PITCH_SPEED_RAD_S = 1.2
+FINGER_OPEN_EACH_M = 0.06
+"""Each finger's travel when fully opened (12 cm between pads)."""
+LOST_CONTACT_RELEASE_S = 0.15
+"""A grasp constraint lets go after both pads lost contact this long."""
+
+
+class MotionTimeoutError(Exception):
+    """A motion did not converge within its time budget."""
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """A grasp point in the world and the gripper's pitch there (see arm.solve)."""
+
+    point_m: tuple[float, float, float]
+    pitch_rad: float
+
+
+class Robot:
+    """Setpoint-level control of base, arm and gripper on one `World`."""
+
+    def __init__(self, world: World) -> None:
+        self.world = world
+        self._lost_contact_s = 0.0
+        self._grasp_geoms: set[int] = set()
+        self.on_tick: list[Callable[[], None]] = []
+        """Called after every control tick (fault injection hooks)."""
+
+    # ----------------------------------------------------------------- basic control
+
+    @property
+    def model(self) -> mujoco.MjModel:
+        return self.world.model
+
+    @property
+    def data(self) -> mujoco.MjData:
+        return self.world.data
+
+    def tick(self) -> None:
+        """One control tick of physics, with the grasp monitor."""
+        self.world.step(CONTROL_STEPS)
+        self._monitor_grasp()
+        for hook in list(self.on_tick):
+            hook()
+
+    def wait(self, duration_s: float) -> None:
+        for _ in range(max(1, round(duration_s / (CONTROL_STEPS * self.world.timestep_s)))):
+            self.tick()
+
+    @property
+    def tick_s(self) -> float:
+        return CONTROL_STEPS * self.world.timestep_s
+
+    def set_arm(self, q: tuple[float, ...]) -> None:
+        for act, value in zip(self.world.ids.arm_act, q, strict=True):
+            self.data.ctrl[act] = value
+
+    def arm_target(self) -> FloatArray:
+        return np.array([self.data.ctrl[a] for a in self.world.ids.arm_act])
+
+    def set_fingers(self, each_m: float) -> None:
+        """Command each finger's opening (0 = closed on the centre line)."""
+        for act in self.world.ids.finger_act:
+            self.data.ctrl[act] = each_m
+
+    def set_base(self, x_m: float, y_m: float, yaw_rad: float) -> None:
+        act = self.world.ids.base_act
+        self.data.ctrl[act[0]], self.data.ctrl[act[1]], self.data.ctrl[act[2]] = x_m, y_m, yaw_rad
+
+    def base_target(self) -> tuple[float, float, float]:
+        act = self.world.ids.base_act
+        return (
+            float(self.data.ctrl[act[0]]),
+            float(self.data.ctrl[act[1]]),
+            float(self.data.ctrl[act[2]]),
+        )
+
+    def settle_arm(self, tol_rad: float = 0.02, timeout_s: float = 1.5) -> bool:
+        """Wait until the arm joints reach their setpoints."""
+        target = self.arm_target()
+        for _ in range(max(1, round(timeout_s / self.tick_s))):
+            if float(np.max(np.abs(self.world.arm_q() - target))) < tol_rad:
+                return True
+            self.tick()
+        return False
+
+    # ----------------------------------------------------------------- arm motions
+
+    def current_pitch_rad(self) -> float:
+        q = self.world.arm_q()
+        return float(q[1] + q[2] + q[3])
+
+    def current_waypoint(self) -> Waypoint:
+        p = self.world.grasp_site_m()
+        return Waypoint((float(p[0]), float(p[1]), float(p[2])), self.current_pitch_rad())
+
+    def carry_waypoint(self) -> Waypoint:
+        """The carry pose's grasp point in the world for the current base pose."""
+        bx, by, yaw = self.world.base_pose()
+        cx, cy, cz = arm.CARRY_POINT_BASE_M
+        c, s = math.cos(yaw), math.sin(yaw)
+        return Waypoint((bx + c * cx - s * cy, by + s * cx + c * cy, cz), arm.PITCH_DOWN)
+
+    def solve_world(self, wp: Waypoint) -> arm.ArmSolution | None:
+        p = arm.world_to_base(wp.point_m, self.world.base_pose())
+        return arm.solve(p, wp.pitch_rad)
+
+    def plan_path(
+        self, waypoints: list[Waypoint], start: Waypoint | None = None, step_m: float = 0.01
+    ) -> list[tuple[float, ...]] | None:
+        """Joint setpoints, one per control tick, along straight lines between waypoints.
+
+        None when any point on the way has no IK solution (nothing has moved yet).
+        """
+        cur = start or self.current_waypoint()
+        out: list[tuple[float, ...]] = []
+        for wp in waypoints:
+            p0, p1 = np.array(cur.point_m), np.array(wp.point_m)
+            dist = float(np.linalg.norm(p1 - p0))
+            dpitch = abs(wp.pitch_rad - cur.pitch_rad)
+            duration = max(dist / ARM_SPEED_M_S, dpitch / PITCH_SPEED_RAD_S, 2 * self.tick_s)
+            n = max(1, math.ceil(duration / self.tick_s))
+            for i in range(1, n + 1):
+                s = 0.5 - 0.5 * math.cos(math.pi * i / n)  # smooth start and stop
+                p = p0 + (p1 - p0) * s
+                pitch = cur.pitch_rad + (wp.pitch_rad - cur.pitch_rad) * s
+                sol = self.solve_world(Waypoint((float(p[0]), float(p[1]), float(p[2])), pitch))
+                if sol is None:
+                    return None
+                out.append(sol.q)
+            cur = wp
+        del step_m
+        return out
+
+    def follow(
+        self,
+        path: list[tuple[float, ...]],
+        during: Callable[[int, int], None] | None = None,
+        settle: bool = True,
+    ) -> bool:
+        """Stream a planned path to the arm, one setpoint per tick; `during(i, n)` each tick."""
+        n = len(path)
+        for i, q in enumerate(path):
+            self.set_arm(q)
+            self.tick()
+            if during is not None:
+                during(i, n)
+        return self.settle_arm() if settle else True
+
+    def move_arm_through(
+        self, waypoints: list[Waypoint], during: Callable[[int, int], None] | None = None
+    ) -> bool:
+        """Plan and follow; False (without moving) when unreachable, raises on no convergence."""
+        path = self.plan_path(waypoints)
+        if path is None:
+            return False
+        if not self.follow(path, during):
+            raise MotionTimeoutError("arm did not reach its setpoint")
+        return True
+
+    def go_carry(self) -> bool:
+        return self.move_arm_through([self.carry_waypoint()])
+
+    # ----------------------------------------------------------------- gripper
+
+    def open_gripper(self, each_m: float = FINGER_OPEN_EACH_M, wait_s: float = 0.4) -> None:
+        """Open the fingers; any grasp constraint lets go first."""
+        self.release()
+        self.set_fingers(each_m)
+        self.wait(wait_s)
+
+    def close_gripper(self, timeout_s: float = 1.2) -> None:
+        """Close the fingers until they stop (on an object or fully closed)."""
+        self.set_fingers(0.0)
+        last = self.world.gripper_opening_m()
+        still = 0
+        for _ in range(max(1, round(timeout_s / self.tick_s))):
+            self.tick()
+            now = self.world.gripper_opening_m()
+            still = still + 1 if abs(now - last) < 2e-5 else 0
+            last = now
+            if still >= 5:
+                break
+
+    def touching(self, geoms: set[int]) -> tuple[bool, bool]:
+        left, right = self.world.finger_contacts()
+        return bool(left & geoms), bool(right & geoms)
+
+    def engage(self, eq_id: int, geoms: set[int]) -> bool:
+        """Engage grasp constraint `eq_id` at the current relative pose, only if both fingers
+        touch one of `geoms`."""
+        left, right = self.touching(geoms)
+        if not (left and right):
+            return False
+        m, d = self.model, self.data
+        b1, b2 = int(m.eq_obj1id[eq_id]), int(m.eq_obj2id[eq_id])
+        p1, p2 = d.xpos[b1], d.xpos[b2]
+        r1 = d.xmat[b1].reshape(3, 3)
+        r2 = d.xmat[b2].reshape(3, 3)
+        if m.eq_type[eq_id] == mujoco.mjtEq.mjEQ_WELD:
+            rel_pos = r1.T @ (p2 - p1)
+            q1, q2 = np.zeros(4), np.zeros(4)
+            mujoco.mju_mat2Quat(q1, r1.flatten())
+            mujoco.mju_mat2Quat(q2, r2.flatten())
+            q1c = np.zeros(4)
+            mujoco.mju_negQuat(q1c, q1)
+            rel_quat = np.zeros(4)
+            mujoco.mju_mulQuat(rel_quat, q1c, q2)
+            m.eq_data[eq_id][0:3] = 0.0
+            m.eq_data[eq_id][3:6] = rel_pos
+            m.eq_data[eq_id][6:10] = rel_quat
+            m.eq_data[eq_id][10] = 1.0
+        else:  # connect: the grasp point, in both bodies' frames
+            site = d.site_xpos[self.world.ids.grasp_site]
+            m.eq_data[eq_id][0:3] = r1.T @ (site - p1)
+            m.eq_data[eq_id][3:6] = r2.T @ (site - p2)
+        d.eq_active[eq_id] = 1
+        self._grasp_geoms = set(geoms)
+        self._lost_contact_s = 0.0
+        return True
+
+    def release(self) -> None:
+        """Let go of whatever the grasp constraint holds."""
+        for eq in range(self.model.neq):
+            self.data.eq_active[eq] = 0
+        self._grasp_geoms = set()
+
+    def _monitor_grasp(self) -> None:
+        if self.world.held_eq() is None:
+            return
+        left, right = self.touching(self._grasp_geoms)
+        if left or right:
+            self._lost_contact_s = 0.0
+            return
+        self._lost_contact_s += self.tick_s
+        if self._lost_contact_s >= LOST_CONTACT_RELEASE_S:
+            self.release()
+
+    # ----------------------------------------------------------------- base
+
+    def drive(
+        self,
+        path_xy_yaw: list[tuple[float, float, float]],
+        speed_m_s: float = 0.5,
+        yaw_rate_rad_s: float = 1.0,
+    ) -> None:
+        """Stream base setpoints along a polyline of poses at bounded speeds."""
+        cur = self.base_target()
+        for goal in path_xy_yaw:
+            dist = math.hypot(goal[0] - cur[0], goal[1] - cur[1])
+            dyaw = _wrap(goal[2] - cur[2])
+            duration = max(dist / speed_m_s, abs(dyaw) / yaw_rate_rad_s, self.tick_s)
+            n = max(1, math.ceil(duration / self.tick_s))
+            for i in range(1, n + 1):
+                s = i / n
+                self.set_base(
+                    cur[0] + (goal[0] - cur[0]) * s,
+                    cur[1] + (goal[1] - cur[1]) * s,
+                    cur[2] + dyaw * s,
+                )
+                self.tick()
+            cur = (goal[0], goal[1], cur[2] + dyaw)
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2 * math.pi) - math.pi
