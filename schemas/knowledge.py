@@ -1,0 +1,277 @@
+"""Knowledge-service channels: Prolog goals, instances, operators, similarity, tasks, conditions.
+
+Names of classes, actions and properties are the ontology's local names (`Apple`,
+`PickingUpAnObject`) or full IRIs; instance ids are local names of ABox individuals (`apple_1`).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Final
+
+import msgspec
+
+ASK_KEY: Final = "knowledge/ask"
+INSTANCES_KEY: Final = "knowledge/instances"
+OPERATOR_KEY: Final = "knowledge/operator"
+SIMILARITY_KEY: Final = "knowledge/similarity"
+TASK_KEY: Final = "knowledge/task"
+PRECONDITIONS_KEY: Final = "knowledge/preconditions"
+ALTERNATIVES_KEY: Final = "knowledge/alternatives"
+OUTCOME_KEY: Final = "knowledge/outcome"
+TELL_KEY: Final = "knowledge/tell"
+MAP_KEY: Final = "knowledge/map"
+PING_KEY: Final = "knowledge/ping"
+
+
+# --------------------------------------------------------------------------- ask (json_prolog)
+
+
+class AskRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """Run a Prolog goal in the sandbox (paper's `json_prolog`). `ap:'Apple'` names are expanded."""
+
+    goal: str
+    """Prolog goal text, e.g. `instance_of(X, ap:'Fruit')`."""
+    limit: int = 100
+    """At most this many solutions."""
+    timeout_s: float = 2.0
+    """Wall-clock limit; the goal is stopped past it (capped at 10 s)."""
+
+
+class AskReply(msgspec.Struct):
+    """Solutions as variable bindings (IRIs as strings, numbers as numbers, lists as lists)."""
+
+    solutions: list[dict[str, Any]]
+    truncated: bool = False
+    """True when `limit` solutions were returned and more might exist."""
+
+
+# --------------------------------------------------------------------------- instances
+
+
+class InstancesRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """Instances of a class or its subclasses (querying `Fruit` returns apples and bananas)."""
+
+    cls: str = msgspec.field(name="class")
+    detect: bool = False
+    """Run perception's synchronous detect first and add what it sees (paper Figure 6)."""
+    include_hidden: bool = False
+    """Also return instances marked as no longer seen where they were."""
+
+
+class Instance(msgspec.Struct):
+    """One ABox individual of an object class, with what the robot knows of it."""
+
+    id: str
+    cls: str = msgspec.field(name="class")
+    source: str
+    """`map` (prior semantic map) or `perception`."""
+    position_m: tuple[float, float, float] | None = None
+    size_m: tuple[float, float, float] | None = None
+    """Length, width, height in metres."""
+    shape: str | None = None
+    material: str | None = None
+    visible: bool = True
+    """False once the object was not seen where it had been (kept, not deleted)."""
+    stamp_s: float | None = None
+    """Time of the latest detection (perceived instances)."""
+    latest_detection: str | None = None
+    state: str | None = None
+    """`open` / `closed` for containers."""
+    part_of: str | None = None
+
+
+class InstancesReply(msgspec.Struct):
+    cls: str = msgspec.field(name="class")
+    instances: list[Instance]
+    detect: str = "not_requested"
+    """`not_requested`, `ok` (perception answered) or `unavailable: <why>`."""
+
+
+# --------------------------------------------------------------------------- operator, similarity
+
+
+class OperatorRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """Which manipulation operator performs `action` on `object` (paper 4.2 and 4.3)."""
+
+    action: str
+    """Action class, e.g. `PickingUpAnObject`."""
+    object: str
+    """Object class (`Apple`) or a perceived instance id (`apple_1`, uses its measured size)."""
+
+
+class OperatorChoice(msgspec.Struct):
+    operator: str
+    object_class: str
+    similarity: float
+
+
+class OperatorReply(msgspec.Struct):
+    action: str
+    object: str
+    operator: str
+    """The chosen `Algorithm` individual, e.g. `pickingUpOrange`."""
+    exact: bool
+    """True when an operator names the object's class itself (`get_operator/3`)."""
+    similarity: float
+    service_name: str
+    """Executor key suffix that performs it, e.g. `executor/action/pick_up`."""
+    service_req: str = ""
+    service_res: str = ""
+    service_srv: str = ""
+    parameters: dict[str, Any] = {}
+    """Operator parameters for the executor (e.g. `grasp_width_m`)."""
+    candidates: list[OperatorChoice] = []
+    """Every operator of the action with its object's similarity, best first."""
+
+
+class SimilarityRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """Operation similarity of two classes (prior features) or two instances (measured sizes)."""
+
+    a: str
+    b: str
+
+
+class SimilarityReply(msgspec.Struct):
+    a: str
+    b: str
+    similarity: float
+    """SIM = sigmoid(0.3 * sum of the feature scores)."""
+    scores: dict[str, float]
+    """Per feature: category, shape, material, volume, length, width, height."""
+
+
+# --------------------------------------------------------------------------- tasks and actions
+
+
+class TaskRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """Instantiate a task (paper 5.2): a task class, or the generic one with object and place."""
+
+    task: str = "PuttingSomethingSomewhere"
+    object: str | None = None
+    """Object class or instance for the task's `objectActedOn` (overrides the class's own)."""
+    place: str | None = None
+    """Place class or instance for the task's `toLocation` (overrides the class's own)."""
+
+
+class ActionInstance(msgspec.Struct):
+    """An action individual kept in memory, e.g. `PickingUpAnObject_001`."""
+
+    id: str
+    cls: str = msgspec.field(name="class")
+    object_acted_on: str | None = None
+    to_location: str | None = None
+    from_location: str | None = None
+    operator: str | None = None
+    service_name: str | None = None
+
+
+class TaskReply(msgspec.Struct):
+    task: str
+    """The task instance, e.g. `TakeAnAppleToPlate_001`."""
+    task_class: str
+    object_acted_on: str | None
+    to_location: str | None
+    actions: list[ActionInstance]
+    """The sub-actions in execution order."""
+
+
+class ConditionRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """Check an action instance's preconditions, or ask for the pre-actions that could meet them."""
+
+    action: str
+    """Action instance id, e.g. `PickingUpAnObject_001`."""
+    detect: bool = True
+    """Run perception's synchronous detect before checking (when perception is up)."""
+
+
+class ConditionStatus(msgspec.Struct):
+    condition: str
+    """Condition individual, e.g. `ObjectWithinReach`."""
+    predicate: str
+    """Its predicate: perceived, withinReach, gripperEmpty, holding, closed, open, at."""
+    role: str
+    """The action role it is about: objectActedOn, toLocation, ..."""
+    subject: str | None
+    """The individual the role resolved to (None when nothing matches yet)."""
+    holds: bool
+    reason: str = ""
+
+
+class PreconditionsReply(msgspec.Struct):
+    action: str
+    holds: bool
+    conditions: list[ConditionStatus]
+    detect: str = "not_requested"
+
+
+class AlternativesReply(msgspec.Struct):
+    action: str
+    unmet: list[ConditionStatus]
+    sequences: list[list[ActionInstance]]
+    """Pre-action sequences that could make the preconditions hold, best ranked first."""
+    explanation: str = ""
+    """Why there are none, when there are none."""
+
+
+class OutcomeRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """Report an executed action so its effects enter the ABox."""
+
+    action: str
+    success: bool
+    reason: str = ""
+
+
+class OutcomeReply(msgspec.Struct):
+    action: str
+    asserted: list[str]
+    """Effects asserted (condition names); empty on failure."""
+
+
+# --------------------------------------------------------------------------- tell, map
+
+
+class Triple(msgspec.Struct, forbid_unknown_fields=True):
+    """One fact. `s`, `p` and IRI objects are full IRIs or `prefix:Local` names."""
+
+    s: str
+    p: str
+    o: str | float | int | bool
+    literal: bool = False
+    """Treat a string `o` as a literal instead of an IRI."""
+
+
+class TellRequest(msgspec.Struct, forbid_unknown_fields=True):
+    triples: list[Triple]
+
+
+class TellReply(msgspec.Struct):
+    asserted: int
+
+
+class MapEntity(msgspec.Struct, forbid_unknown_fields=True):
+    """One piece of the prior semantic map (paper Figure 14B): furniture, containers, the plate."""
+
+    id: str
+    cls: str = msgspec.field(name="class")
+    position_m: tuple[float, float, float]
+    size_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    yaw_rad: float = 0.0
+    part_of: str | None = None
+    on: str | None = None
+    """The entity it stands on (a plate on a table)."""
+    state: str | None = None
+    """`open` or `closed` for containers."""
+
+
+class SemanticMap(msgspec.Struct, forbid_unknown_fields=True):
+    """The prior map of a scene, loaded into the ABox when the scene starts."""
+
+    scene: str
+    entities: list[MapEntity]
+    robot: str = "robot_1"
+    robot_class: str = "YouBot"
+
+
+class MapReply(msgspec.Struct):
+    scene: str
+    entities: int

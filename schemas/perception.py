@@ -1,0 +1,61 @@
+"""Perception channels: the synchronous `detect` queryable and the asynchronous detection stream.
+
+Both carry `DetectionBatch`: what one camera frame showed, each detection with its 2D box, its
+3D position in the world frame and its measured size, so the knowledge base can create and track
+instances (paper Figure 7) and the similarity model can use measured sizes (paper 4.3).
+"""
+
+from __future__ import annotations
+
+from typing import Final
+
+import msgspec
+
+DETECT_KEY: Final = "perception/detect"
+"""Queryable: detect in the newest frame (the paper's `comp_object_detect`). `DetectRequest` →
+`DetectionBatch`."""
+
+DETECTIONS_KEY: Final = "perception/detections"
+"""Publication: a `DetectionBatch` per processed frame (the paper's `object_detect_listener`)."""
+
+
+class DetectRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """Ask for the detections in the newest frame of a camera."""
+
+    class_filter: str | None = None
+    """Keep only labels that are this ontology class (the detector's label space)."""
+    camera: str = "robot"
+    """Which camera's newest frame to use."""
+    fresh: bool = False
+    """Wait for a frame newer than the request instead of using the newest one held."""
+
+
+class Detection(msgspec.Struct, forbid_unknown_fields=True):
+    """One detected object in one frame."""
+
+    label: str
+    """Ontology class name of the detected object (UpperCamelCase, e.g. `Apple`)."""
+    score: float
+    """Detector confidence in [0, 1]."""
+    box_px: tuple[float, float, float, float]
+    """Image box (x_min, y_min, x_max, y_max) in pixels."""
+    position_m: tuple[float, float, float] | None = None
+    """Centre of the object in the world frame, metres (None when depth gave no support)."""
+    size_m: tuple[float, float, float] | None = None
+    """Length (largest horizontal extent), width, height in metres."""
+
+
+class DetectionBatch(msgspec.Struct, forbid_unknown_fields=True):
+    """Everything one camera frame showed."""
+
+    stamp_s: float
+    """Simulation (or robot) time of the frame, seconds."""
+    camera: str
+    detections: list[Detection] = []
+    frame_id: int = 0
+    width_px: int = 0
+    height_px: int = 0
+    intrinsics: tuple[float, float, float, float] | None = None
+    """Camera fx, fy, cx, cy in pixels, so a consumer can tell what the frame could see."""
+    world_T_camera: list[float] | None = None
+    """Row-major 4x4 pose of the camera in the world (OpenCV axes: x right, y down, z forward)."""

@@ -1,0 +1,1 @@
+"""The four artprof services: knowledge, perception, executor, planner."""

@@ -1,0 +1,157 @@
+/*  kb_api(+Name, +RequestJson, -ReplyJson): the one entry point Python calls.
+
+    Requests and replies are JSON text; any error becomes {"error": {...}} so the caller can
+    answer the query with a typed Error and go on serving.
+*/
+
+kb_api(Name, In, Out) :-
+    catch(( atom_json_dict(In, Req, [value_string_as(string)]),
+            (   api(Name, Req, Reply0) -> Reply = Reply0
+            ;   kb_error(internal, "~w found no answer", [Name])
+            ) ),
+          E, error_reply(E, Reply)),
+    with_output_to(string(Out), json_write_dict(current_output, Reply, [width(0)])).
+
+error_reply(kb_error(Code, Message, Hint), _{error: _{code: Code, message: Message, hint: Hint}}) :- !.
+error_reply(error(syntax_error(json(What)), _), _{error: _{code: bad_request, message: M, hint: ""}}) :- !,
+    format(string(M), "request is not valid JSON: ~w", [What]).
+error_reply(E, _{error: _{code: internal, message: M, hint: ""}}) :-
+    error_text(E, M).
+
+% ---------------------------------------------------------------------------- endpoints
+
+api(ask, R, Reply) :-
+    ask(R.goal, R.get(limit, 100), R.get(timeout_s, 2.0), Reply).
+
+api(instances, R, _{class: CN, instances: Js}) :-
+    known_class(R.class, C), iri_name(C, CN),
+    (   R.get(include_hidden, false) == true -> Hidden = true ; Hidden = false ),
+    findall(I, ( instance_of(I, C), ( Hidden == true ; visible(I) ) ), Is0),
+    sort(Is0, Is),
+    maplist(instance_json, Is, Js).
+
+api(operator, R, Reply) :-
+    known_class(R.action, A),
+    class_or_individual(R.object, O, _),
+    iri_name(A, AN), iri_name(O, ON),
+    (   choose_operator(A, O, op(Op, _, Sim, Exact), Cands)
+    ->  operator_json(Op, OJ),
+        findall(_{operator: CO, object_class: COC, similarity: CS},
+                ( member(CS-(Op1-Obj1), Cands), iri_name(Op1, CO), iri_name(Obj1, COC) ), CJs),
+        Reply = OJ.put(_{action: AN, object: ON, exact: Exact, similarity: Sim, candidates: CJs})
+    ;   findall(N, ( action_operator(X, _, _), iri_name(X, N) ), Ns0), sort(Ns0, Ns),
+        atomic_list_concat(Ns, ', ', Known),
+        kb_error(unknown_name, "no manipulation operator performs ~w", [AN],
+                 "actions with operators: ~w"-[Known])
+    ).
+
+api(similarity, R, _{a: AN, b: BN, similarity: Sim, scores: Scores}) :-
+    class_or_individual(R.a, A, _), class_or_individual(R.b, B, _),
+    iri_name(A, AN), iri_name(B, BN),
+    similarity(A, B, Sim, Pairs),
+    dict_pairs(Scores, _, Pairs).
+
+api(task, R, Reply) :-
+    known_class(R.get(task, "PuttingSomethingSomewhere"), T),
+    optional_entity(R.get(object, null), Obj),
+    optional_entity(R.get(place, null), Place),
+    instantiate_task(T, Obj, Place, Task, Actions),
+    maplist(action_json, Actions, AJs),
+    iri_name(Task, TN), iri_name(T, TCN),
+    ( rdf(Task, ap:objectActedOn, O) -> iri_name(O, ON) ; ON = null ),
+    ( rdf(Task, ap:toLocation, P) -> iri_name(P, PN) ; PN = null ),
+    Reply = _{task: TN, task_class: TCN, object_acted_on: ON, to_location: PN, actions: AJs}.
+
+api(preconditions, R, _{action: AN, holds: Holds, conditions: Js}) :-
+    known_action_instance(R.action, A), iri_name(A, AN),
+    action_conditions(A, Sts),
+    maplist(status_json, Sts, Js),
+    (   memberchk(st(_, _, _, _, false, _), Sts) -> Holds = false ; Holds = true ).
+
+api(alternatives, R, _{action: AN, unmet: UJs, sequences: SJs, explanation: Expl}) :-
+    known_action_instance(R.action, A), iri_name(A, AN),
+    pre_action_sequences(A, alts(Unmet, Seqs, Expl)),
+    maplist(status_json, Unmet, UJs),
+    maplist([Seq, SJ]>>maplist(action_json, Seq, SJ), Seqs, SJs).
+
+api(outcome, R, _{action: AN, asserted: As}) :-
+    known_action_instance(R.action, A), iri_name(A, AN),
+    (   R.success == true -> S = true ; S = false ),
+    apply_outcome(A, S, As).
+
+api(tell, R, _{asserted: N}) :-
+    maplist(tell_triple_check, R.triples, Ts),
+    forall(member(t(S, P, O), Ts), rdf_assert(S, P, O, user)),
+    length(Ts, N).
+
+api(map, R, _{scene: R.scene, entities: N}) :-
+    load_map(R), length(R.entities, N).
+
+api(ingest, R, Summary) :-
+    ingest_batch(R, Summary).
+
+api(state, R, _{ok: true}) :-
+    ingest_state(R).
+
+api(stats, _, _{triples: Total, graphs: Graphs}) :-
+    rdf_statistics(triples(Total)),
+    findall(G-N, ( member(G, [tbox, map, perception, state, tasks, user]),
+                   rdf_statistics(triples_by_graph(G, N)) ), Pairs),
+    dict_pairs(Graphs, _, Pairs).
+
+api(load_ontology, R, _{path: R.path, triples: N}) :-
+    kb_load_ontology(R.path, N).
+
+% ---------------------------------------------------------------------------- helpers
+
+optional_entity(null, none) :- !.
+optional_entity(Name, IRI) :- class_or_individual(Name, IRI, _).
+
+known_action_instance(Name, A) :-
+    name_iri(Name, A),
+    (   rdf(A, rdf:type, C, tasks), rdfs_subclass_of(C, ap:'Action') -> true
+    ;   findall(N, ( rdf(X, rdf:type, C2, tasks), \+ rdf_equal(C2, owl:'NamedIndividual'),
+                     rdfs_subclass_of(C2, ap:'PrimitiveAction'), iri_name(X, N) ), Ns0),
+        sort(Ns0, Ns), atomic_list_concat(Ns, ', ', Known),
+        kb_error(unknown_name, "~w is not an action instance; instantiate a task first", [Name],
+                 "known action instances: ~w"-[Known])
+    ).
+
+%   A told triple: subject and predicate are IRIs, the predicate a declared property, and
+%   nothing may be said about the vocabulary itself (the TBox is changed in OWL, not here).
+tell_triple_check(T, t(S, P, O)) :-
+    name_iri(T.s, S), name_iri(T.p, P),
+    (   ( rdf(P, rdf:type, owl:'ObjectProperty') ; rdf(P, rdf:type, owl:'DatatypeProperty')
+        ; rdf_equal(P, rdf:type) ; rdf_equal(P, rdfs:label) ; rdf_equal(P, rdfs:comment) )
+    ->  true
+    ;   kb_error(unknown_name, "~w is not a property the ontology declares", [T.p])
+    ),
+    (   ( is_class(S) ; rdf(S, rdf:type, owl:'ObjectProperty') ; rdf(S, rdf:type, owl:'DatatypeProperty') )
+    ->  kb_error(bad_request, "~w is part of the ontology's vocabulary; change it in OWL", [T.s])
+    ;   true
+    ),
+    tell_object(T, P, O).
+
+tell_object(T, _, literal(type(xsd:double, F))) :- number(T.o), !, F is float(T.o).
+tell_object(T, _, literal(type(xsd:boolean, T.o))) :- ( T.o == true ; T.o == false ), !.
+tell_object(T, _, literal(A)) :- T.get(literal, false) == true, !, atom_string(A, T.o).
+tell_object(T, P, O) :-
+    (   rdf(P, rdf:type, owl:'DatatypeProperty') -> atom_string(A, T.o), O = literal(A)
+    ;   name_iri(T.o, O),
+        (   rdf_equal(P, rdf:type), \+ is_class(O)
+        ->  kb_error(unknown_name, "~w is not a class the ontology knows", [T.o])
+        ;   true
+        )
+    ).
+
+%!  kb_load_ontology(+Path, -Triples) is det.
+%   Load an OWL file (Turtle, RDF/XML) into its own graph; malformed files are refused.
+kb_load_ontology(Path0, N) :-
+    atom_string(Path, Path0),
+    (   exists_file(Path) -> true ; kb_error(bad_ontology, "no such ontology file: ~w", [Path]) ),
+    file_base_name(Path, Base),
+    (   sub_atom(Base, 0, _, _, artprof) -> G = tbox ; atom_concat(tbox_, Base, G) ),
+    catch(rdf_load(Path, [graph(G), silent(true), cache(false), on_error(error)]), E,
+          ( error_text(E, M), kb_error(bad_ontology, "~w is not a valid OWL file: ~w", [Path, M]) )),
+    rdf_statistics(triples_by_graph(G, N)),
+    (   N > 0 -> true ; kb_error(bad_ontology, "~w holds no triples", [Path]) ).

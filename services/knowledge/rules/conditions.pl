@@ -1,0 +1,308 @@
+/*  Preconditions, effects and the pre-action sequences that could make preconditions hold.
+
+    An action class names its conditions (hasPrecondition / hasEffect value C); a condition names
+    its predicate and the action role it is about. The predicates are evaluated here against the
+    ABox: perceived, withinReach, gripperEmpty, holding, closed, open, at.
+
+    Regression (getPreActionsList of Algorithm 1): an unmet condition is achieved by an action
+    class with an operator whose effect has the same predicate, bound to the same subject; that
+    action's own unmet preconditions are regressed first (bounded depth). `perceived` of an object
+    nobody sees is achieved by opening a closed container that hides its contents and where, by a
+    storage habit, things of the object's class are kept; most likely habit first, nearest next.
+*/
+
+regression_depth(3).
+open_fraction(0.8).
+unseen_misses(2).
+
+precondition(ActionClass, C) :- class_feature(ActionClass, ap:hasPrecondition, C).
+effect(ActionClass, C) :- class_feature(ActionClass, ap:hasEffect, C).
+
+condition_spec(C, Pred, Role, Role2) :-
+    value_of(C, ap:conditionPredicate, P0), atom_string(Pred, P0),
+    value_of(C, ap:conditionRole, R0), atom_string(Role, R0),
+    (   value_of(C, ap:conditionSecondRole, S0) -> atom_string(Role2, S0) ; Role2 = none ).
+
+% ---------------------------------------------------------------------------- the robot
+
+robot(R) :- rdf(R, ap:knowledgeSource, literal(robot)), !.
+robot(R) :- rdf_global_id(ap:robot_1, R).
+
+robot_class(C) :- robot(R), rdf(R, rdf:type, C), \+ rdf_equal(C, owl:'NamedIndividual'), !.
+robot_class(ap:'YouBot').
+
+reach_m(Reach) :-
+    robot_class(C),
+    class_feature(C, ap:hasComponent, Arm),
+    number_of(Arm, ap:reachRadiusM, Reach), !.
+reach_m(0.75).
+
+robot_xy(X, Y) :-
+    robot(R), number_of(R, ap:positionXM, X), number_of(R, ap:positionYM, Y).
+
+% ---------------------------------------------------------------------------- entities
+
+%!  resolve_role_entity(+Value, -Entity) is semidet.
+%   An individual stands for itself; a class stands for its best instance: a visible perceived
+%   one (newest first), else the one the robot holds, else one from the map.
+resolve_role_entity(V, V) :- \+ is_class(V), !.
+resolve_role_entity(C, E) :-
+    findall(S-I, ( instance_of(I, C), rdf(I, ap:knowledgeSource, literal(perception)),
+                   visible(I), ( number_of(I, ap:stampS, S0) -> S = S0 ; S = 0 ) ), Seen),
+    Seen \== [], !,
+    max_member(_-E, Seen).
+resolve_role_entity(C, E) :-
+    robot(R), rdf(R, ap:holdsObject, E), instance_of(E, C), !.
+resolve_role_entity(C, E) :-
+    instance_of(E, C), rdf(E, ap:knowledgeSource, literal(map)), !.
+
+visible(I) :- \+ rdf(I, ap:visible, literal(type(_, false))).
+
+role_subject(Action, Role, Value, Subject) :-
+    role_property(Role, P),
+    (   rdf(Action, P, Value) -> true
+    ;   Role == performedBy -> robot(Value)
+    ;   Value = none
+    ),
+    (   Value \== none, resolve_role_entity(Value, S) -> Subject = S ; Subject = none ).
+
+% ---------------------------------------------------------------------------- evaluation
+
+%!  condition_holds(+Pred, +Value, +Subject, -Result) is det.
+%   Value is what the role names (class or individual), Subject the individual it resolved to
+%   (or none). Result = true or false(Reason).
+condition_holds(perceived, Value, Subject, R) :- !,
+    (   Subject \== none, ( rdf(Subject, ap:knowledgeSource, literal(map)) ; visible(Subject) )
+    ->  R = true
+    ;   iri_name(Value, VN), format(string(M), "no visible instance of ~w", [VN]), R = false(M)
+    ).
+condition_holds(withinReach, Value, Subject, R) :- !,
+    (   Subject == none
+    ->  iri_name(Value, VN), format(string(M), "no known position for ~w", [VN]), R = false(M)
+    ;   \+ robot_xy(_, _)
+    ->  R = false("the robot's pose is unknown (no state received)")
+    ;   \+ position_of(Subject, _)
+    ->  iri_name(Subject, SN), format(string(M), "~w has no known position", [SN]), R = false(M)
+    ;   distance_to_robot(Subject, D), reach_m(Reach),
+        (   D =< Reach -> R = true
+        ;   iri_name(Subject, SN),
+            format(string(M), "~w is ~2f m from the base, beyond the arm's reach of ~2f m",
+                   [SN, D, Reach]),
+            R = false(M)
+        )
+    ).
+condition_holds(gripperEmpty, _, _, R) :- !,
+    robot(Rb),
+    (   rdf(Rb, ap:holdsObject, O) -> iri_name(O, ON),
+        format(string(M), "the gripper holds ~w", [ON]), R = false(M)
+    ;   rdf(Rb, ap:gripperHolding, literal(type(_, true)))
+    ->  R = false("the gripper senses an object between its fingers")
+    ;   R = true
+    ).
+condition_holds(holding, Value, _, R) :- !,
+    robot(Rb),
+    (   rdf(Rb, ap:holdsObject, O), ( O == Value ; is_class(Value), instance_of(O, Value) ),
+        \+ rdf(Rb, ap:gripperHolding, literal(type(_, false)))
+    ->  R = true
+    ;   iri_name(Value, VN), format(string(M), "the gripper does not hold ~w", [VN]), R = false(M)
+    ).
+condition_holds(closed, Value, Subject, R) :- !,
+    (   Subject \== none, rdf(Subject, ap:containerState, ap:'ClosedState') -> R = true
+    ;   iri_name(Value, VN), format(string(M), "~w is not closed", [VN]), R = false(M)
+    ).
+condition_holds(open, Value, Subject, R) :- !,
+    (   Subject \== none, rdf(Subject, ap:containerState, ap:'OpenState') -> R = true
+    ;   iri_name(Value, VN), format(string(M), "~w is not open", [VN]), R = false(M)
+    ).
+condition_holds(Pred, _, _, false(M)) :-
+    format(string(M), "no rule evaluates the condition predicate ~w", [Pred]).
+
+%   `at` is binary: object at place.
+condition_holds2(at, _, Subject, _, Place, R) :- !,
+    (   Subject \== none, Place \== none, rdf(Subject, ap:standsOn, Place) -> R = true
+    ;   R = false("the object is not at the place")
+    ).
+
+distance_to_robot(E, D) :-
+    position_of(E, X-Y-_), robot_xy(RX, RY),
+    D is sqrt((X - RX)**2 + (Y - RY)**2).
+
+%!  action_conditions(+Action, -Statuses) is det.
+%   Status = st(Cond, Pred, Role, Subject, Holds, Reason), preconditions in ontology order.
+action_conditions(Action, Statuses) :-
+    most_specific_type(Action, AC),
+    findall(C, precondition(AC, C), Cs0), sort(Cs0, Cs),
+    maplist(condition_status(Action), Cs, Statuses).
+
+condition_status(Action, C, st(C, Pred, Role, Subject, Holds, Reason)) :-
+    condition_spec(C, Pred, Role, Role2),
+    role_subject(Action, Role, Value, Subject),
+    (   Role2 == none -> condition_holds(Pred, Value, Subject, R)
+    ;   role_subject(Action, Role2, _, Subject2),
+        condition_holds2(Pred, Value, Subject, none, Subject2, R)
+    ),
+    (   R == true -> Holds = true, Reason = "" ; R = false(Reason), Holds = false ).
+
+status_json(st(C, Pred, Role, Subject, Holds, Reason), J) :-
+    iri_name(C, CN),
+    ( Subject == none -> SN = null ; iri_name(Subject, SN) ),
+    J = _{condition: CN, predicate: Pred, role: Role, subject: SN, holds: Holds, reason: Reason}.
+
+% ---------------------------------------------------------------------------- regression
+
+%!  pre_action_sequences(+Action, -Result) is det.
+%   Result = alts(Unmet, Sequences, Explanation); Sequences are lists of new action instances.
+pre_action_sequences(Action, alts(Unmet, Seqs, Expl)) :-
+    action_conditions(Action, Statuses),
+    include([st(_, _, _, _, false, _)]>>true, Statuses, Unmet),
+    (   Unmet == []
+    ->  Seqs = [], Expl = "all preconditions hold"
+    ;   regression_depth(D),
+        plan_unmet(Action, Unmet, D, StepSeqs),
+        (   StepSeqs == []
+        ->  Seqs = [], unmet_reasons(Unmet, Rs),
+            format(string(Expl), "no action sequence can make the preconditions hold: ~w", [Rs])
+        ;   maplist(instantiate_steps(Action), StepSeqs, Seqs), Expl = ""
+        )
+    ).
+
+unmet_reasons(Unmet, Text) :-
+    findall(R, member(st(_, _, _, _, _, R), Unmet), Rs),
+    atomic_list_concat(Rs, '; ', Text).
+
+%   Conditions about something nobody has located yet (subject none) wait for the ones that
+%   can locate it; the first regressable unmet condition decides the alternatives.
+plan_unmet(Action, Unmet, D, Seqs) :-
+    findall(Seq,
+            ( member(st(_, Pred, Role, Subject, false, _), Unmet),
+              \+ ( Subject == none, Pred \== perceived ),
+              role_subject(Action, Role, Value, _),
+              achieve(Pred, Value, Subject, D, Seq) ),
+            Seqs0),
+    list_to_set(Seqs0, Seqs).
+
+%!  achieve(+Pred, +Value, +Subject, +Depth, -Steps) is nondet.
+%   Steps is a list of step(ActionClass, Role-Entity) that brings about Pred of Subject.
+achieve(_, _, _, D, _) :- D =< 0, !, fail.
+achieve(perceived, Value, _, D, Steps) :- !,
+    hiding_containers(Value, Containers),
+    D1 is D - 1,
+    member(K, Containers),
+    achieve(open, K, K, D1, Steps).
+achieve(Pred, Value, Subject, D, Steps) :-
+    ( Subject == none -> Target = Value ; Target = Subject ),
+    achiever(Pred, Target, AC, Role),
+    D1 is D - 1,
+    findall(C, precondition(AC, C), Cs0), sort(Cs0, Cs),
+    regress_all(Cs, AC, Role-Target, D1, Pre),
+    append(Pre, [step(AC, Role-Target)], Steps).
+
+%   Every precondition of AC under the binding: holds now, or regressed.
+regress_all([], _, _, _, []).
+regress_all([C|Cs], AC, Binding, D, Steps) :-
+    condition_spec(C, Pred, Role, _),
+    hypothetical_subject(Role, Binding, Value, Subject),
+    condition_holds(Pred, Value, Subject, R),
+    (   R == true -> First = []
+    ;   Subject == none, Pred \== perceived -> First = []   % decided once it is located
+    ;   achieve(Pred, Value, Subject, D, First)
+    ),
+    regress_all(Cs, AC, Binding, D, Rest),
+    append(First, Rest, Steps).
+
+hypothetical_subject(Role, Role-E, E, S) :- !, ( resolve_role_entity(E, S) -> true ; S = none ).
+hypothetical_subject(performedBy, _, R, R) :- !, robot(R).
+hypothetical_subject(_, _, none, none).
+
+%   An action class that has an operator and whose effect brings Pred about for Target.
+achiever(Pred, Target, AC, Role) :-
+    rdfs_subclass_of(AC, ap:'PrimitiveAction'),
+    is_class(AC), \+ rdf_is_bnode(AC),
+    has_operator(AC),
+    effect(AC, C),
+    condition_spec(C, Pred, Role, _),
+    fits_role(AC, Role, Target).
+
+fits_role(AC, Role, Target) :-
+    role_property(Role, P),
+    (   most_specific_some(AC, P, Filler)
+    ->  ( is_class(Target) -> rdfs_subclass_of(Target, Filler) ; instance_of(Target, Filler) )
+    ;   true
+    ).
+
+%!  hiding_containers(+ObjectValue, -Containers) is det.
+%   Closed containers that hide their contents and, by a storage habit, may hold the object;
+%   most likely habit first, then nearest to the robot.
+hiding_containers(Value, Containers) :-
+    (   is_class(Value) -> OC = Value ; most_specific_type(Value, OC) ),
+    findall(Key-K,
+            ( rdf(H, rdf:type, ap:'StorageHabit'),
+              rdf(H, ap:habitObjectClass, HC), rdfs_subclass_of(OC, HC),
+              rdf(H, ap:habitContainerClass, KC),
+              ( number_of(H, ap:habitLikelihood, L) -> true ; L = 0.5 ),
+              instance_of(K, KC),
+              most_specific_type(K, KT), class_feature(KT, ap:hidesContentsWhenClosed, true),
+              rdf(K, ap:containerState, ap:'ClosedState'),
+              ( distance_to_robot(K, Dist) -> true ; Dist = 1.0e6 ),
+              NegL is -L, Key = NegL-Dist ),
+            Pairs0),
+    keysort(Pairs0, Pairs),
+    pairs_values(Pairs, Ks0),
+    list_to_set(Ks0, Containers).
+
+instantiate_steps(For, Steps, Actions) :-
+    maplist(instantiate_step(For), Steps, Actions).
+
+instantiate_step(For, step(AC, Role-Target), Action) :-
+    iri_name(AC, Base),
+    fresh_individual(Base, 3, Action),
+    rdf_assert(Action, rdf:type, AC, tasks),
+    rdf_assert(Action, rdf:type, owl:'NamedIndividual', tasks),
+    role_property(Role, P),
+    rdf_assert(Action, P, Target, tasks),
+    rdf_assert(Action, ap:alternativeFor, For, tasks),
+    (   rdf(For, ap:taskOf, T) -> rdf_assert(Action, ap:taskOf, T, tasks) ; true ).
+
+% ---------------------------------------------------------------------------- outcomes
+
+%!  apply_outcome(+Action, +Success, -Asserted) is det.
+%   A succeeded action's effects enter the ABox (what the robot holds, where things stand,
+%   container states); a failed one changes nothing but its status.
+apply_outcome(Action, Success, Asserted) :-
+    (   Success == true
+    ->  most_specific_type(Action, AC),
+        findall(C, effect(AC, C), Cs0), sort(Cs0, Cs),
+        bind_outcome_subjects(Action, Binding),
+        foldl(assert_effect(Binding), Cs, [], Asserted0),
+        reverse(Asserted0, Asserted),
+        set_string(Action, ap:actionStatus, "succeeded", tasks)
+    ;   Asserted = [],
+        set_string(Action, ap:actionStatus, "failed", tasks)
+    ).
+
+bind_outcome_subjects(Action, b(Obj, Place)) :-
+    (   role_subject(Action, objectActedOn, _, O), O \== none -> Obj = O ; Obj = none ),
+    (   role_subject(Action, toLocation, _, P), P \== none -> Place = P ; Place = none ).
+
+assert_effect(b(Obj, Place), C, Acc, [CN|Acc]) :-
+    condition_spec(C, Pred, _, _),
+    robot(R),
+    effect_assertion(Pred, R, Obj, Place), !,
+    iri_name(C, CN).
+assert_effect(_, _, Acc, Acc).
+
+effect_assertion(holding, R, Obj, _) :- Obj \== none,
+    rdf_retractall(R, ap:holdsObject, _),
+    rdf_assert(R, ap:holdsObject, Obj, state),
+    rdf_retractall(Obj, ap:standsOn, _).
+effect_assertion(gripperEmpty, R, _, _) :-
+    rdf_retractall(R, ap:holdsObject, _).
+effect_assertion(at, R, Obj, Place) :- Obj \== none, Place \== none,
+    rdf_retractall(R, ap:holdsObject, _),
+    rdf_retractall(Obj, ap:standsOn, _),
+    rdf_assert(Obj, ap:standsOn, Place, state).
+effect_assertion(open, _, Obj, _) :- Obj \== none,
+    set_value(Obj, ap:containerState, ap:'OpenState', state).
+effect_assertion(closed, _, Obj, _) :- Obj \== none,
+    set_value(Obj, ap:containerState, ap:'ClosedState', state).
+effect_assertion(withinReach, _, _, _).

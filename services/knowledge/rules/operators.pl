@@ -1,0 +1,56 @@
+/*  Manipulation operators (paper 4.2) and their choice by similarity (4.3).  */
+
+%!  get_operator(?Action, ?Object, ?Operator) is nondet.
+%   As in the paper: an Algorithm individual naming the action and the object class.
+get_operator(Action, Object, Operator) :-
+    rdf(Operator, rdf:type, ap:'Algorithm'),
+    rdf(Operator, ap:operatorAction, Action),
+    rdf(Operator, ap:objectActedOn, Object).
+
+%   Operators whose action is Action or one of its superclasses.
+action_operator(Action, Operator, OpObject) :-
+    rdfs_subclass_of(Action, A),
+    get_operator(A, OpObject, Operator).
+
+has_operator(Action) :- action_operator(Action, _, _), !.
+
+%!  choose_operator(+Action, +Object, -Choice, -Candidates) is semidet.
+%   Object is a class or an individual. Choice = op(Operator, OpObject, Similarity, Exact).
+%   1. get_operator/3 on the object's own class (exact);
+%   2. an operator for a superclass of it (the most specific one: puttingDownObject for Object);
+%   3. otherwise the operator whose object is most similar (paper 4.3).
+%   Candidates lists every operator of the action with its similarity, best first.
+choose_operator(Action, Object, Choice, Candidates) :-
+    (   is_class(Object) -> Class = Object ; most_specific_type(Object, Class) ),
+    findall(Sim-(Op-OpObj),
+            ( action_operator(Action, Op, OpObj),
+              ( is_class(OpObj) -> similarity(Object, OpObj, Sim, _) ; Sim = 0.0 ) ),
+            Pairs0),
+    Pairs0 \== [],
+    keysort(Pairs0, Asc), reverse(Asc, Candidates),
+    (   member(Sim-(Op-Class), Candidates)
+    ->  Choice = op(Op, Class, Sim, true)
+    ;   findall(OpObj-Op, ( member(_-(Op-OpObj), Candidates),
+                             OpObj \== Class, rdfs_subclass_of(Class, OpObj) ), Supers),
+        Supers \== [],
+        member(OpObj-Op, Supers),
+        \+ ( member(O2-_, Supers), O2 \== OpObj, rdfs_subclass_of(O2, OpObj) )
+    ->  member(Sim-(Op-OpObj), Candidates), !,
+        Choice = op(Op, OpObj, Sim, true)
+    ;   Candidates = [Sim-(Op-OpObj)|_],
+        Choice = op(Op, OpObj, Sim, false)
+    ), !.
+
+operator_json(Op, Json) :-
+    iri_name(Op, Name),
+    ( value_of(Op, ap:serviceName, SN) -> true ; SN = '' ),
+    ( value_of(Op, ap:serviceReq, SQ) -> true ; SQ = '' ),
+    ( value_of(Op, ap:serviceRes, SR) -> true ; SR = '' ),
+    ( value_of(Op, ap:serviceSrv, SS) -> true ; SS = '' ),
+    findall(K-V, operator_parameter(Op, K, V), KVs),
+    dict_pairs(Params, _, KVs),
+    Json = _{operator: Name, service_name: SN, service_req: SQ, service_res: SR,
+             service_srv: SS, parameters: Params}.
+
+operator_parameter(Op, grasp_width_m, V) :- number_of(Op, ap:graspWidthM, V).
+operator_parameter(Op, grasp_force_n, V) :- number_of(Op, ap:graspForceN, V).

@@ -1,0 +1,247 @@
+/*  The ABox from perception, the robot's state and the prior semantic map (paper 3, Figure 7).
+
+    A detection of a known class becomes (or updates) an object instance with ID, class, size and
+    material (from its class), linked to a timestamped perception instance with its pose;
+    latestDetection points at the newest. Instances are tracked across frames by class and
+    distance, so the same apple stays one instance; an object not seen where the camera looked
+    is marked visible=false, never deleted. Each object keeps its newest detections only.
+*/
+
+track_radius_m(0.20).
+hidden_track_radius_m(0.60).
+kept_detections(10).
+
+% ---------------------------------------------------------------------------- detections
+
+%!  ingest_batch(+Batch:dict, -Summary:dict) is det.
+ingest_batch(B, _{created: NC, updated: NU, unknown_labels: Unknown, unseen: NH}) :-
+    Stamp = B.stamp_s,
+    Camera = B.camera,
+    foldl(ingest_detection(Stamp, Camera), B.detections, s([], [], []), s(Created, Updated, Unk)),
+    append(Created, Updated, Matched),
+    mark_unseen(B, Matched, Unseen),
+    length(Created, NC), length(Updated, NU), length(Unseen, NH),
+    sort(Unk, Unknown).
+
+ingest_detection(Stamp, Camera, D, s(C0, U0, K0), s(C, U, K)) :-
+    name_iri(D.label, Class),
+    (   \+ is_class(Class)
+    ->  C = C0, U = U0, K = [D.label|K0]
+    ;   D.position_m == null
+    ->  C = C0, U = U0, K = K0        % no depth support: nothing to place
+    ;   D.position_m = [X, Y, Z],
+        (   track(Class, X-Y-Z, C0, U0, I)
+        ->  C = C0, U = [I|U0]
+        ;   new_object(Class, I), C = [I|C0], U = U0
+        ),
+        K = K0,
+        record_detection(I, Stamp, Camera, D, X-Y-Z)
+    ).
+
+%   The instance this detection is of: a visible one nearby, the held one, or a hidden one.
+track(Class, P, C0, U0, I) :-
+    findall(Dist-J, ( rdf(J, rdf:type, Class, perception), visible(J),
+                      \+ memberchk(J, C0), \+ memberchk(J, U0),
+                      position_of(J, Q), dist3(P, Q, Dist) ), Near),
+    track_radius_m(R),
+    include([Dd-_]>>(Dd =< R), Near, Close),
+    Close \== [], !,
+    min_member(_-I, Close).
+track(Class, _, C0, U0, I) :-
+    robot(Rb), rdf(Rb, ap:holdsObject, I), rdf(I, rdf:type, Class),
+    \+ memberchk(I, C0), \+ memberchk(I, U0), !.
+track(Class, P, C0, U0, I) :-
+    findall(Dist-J, ( rdf(J, rdf:type, Class, perception), \+ visible(J),
+                      \+ memberchk(J, C0), \+ memberchk(J, U0),
+                      position_of(J, Q), dist3(P, Q, Dist) ), Near),
+    hidden_track_radius_m(R),
+    include([Dd-_]>>(Dd =< R), Near, Close),
+    Close \== [],
+    min_member(_-I, Close).
+
+dist3(X1-Y1-Z1, X2-Y2-Z2, D) :- D is sqrt((X1-X2)**2 + (Y1-Y2)**2 + (Z1-Z2)**2).
+
+new_object(Class, I) :-
+    iri_name(Class, CN), snake_case(CN, Base),
+    fresh_individual(Base, 0, I),
+    rdf_assert(I, rdf:type, Class, perception),
+    rdf_assert(I, rdf:type, owl:'NamedIndividual', perception),
+    rdf_assert(I, ap:knowledgeSource, literal(perception), perception),
+    (   class_feature(Class, ap:shapeOfObject, S) -> rdf_assert(I, ap:shapeOfObject, S, perception) ; true ),
+    (   class_feature(Class, ap:materialOfObject, M) -> rdf_assert(I, ap:materialOfObject, M, perception) ; true ).
+
+snake_case(Name, Snake) :-
+    atom_codes(Name, Cs),
+    phrase(snake(Cs, true), Out),
+    atom_codes(Snake, Out).
+
+snake([], _) --> [].
+snake([C|Cs], First) -->
+    (   { code_type(C, upper(L)) }
+    ->  ( { First == true } -> [L] ; "_", [L] )
+    ;   [C]
+    ),
+    snake(Cs, false).
+
+record_detection(I, Stamp, Camera, D, X-Y-Z) :-
+    (   number_of(I, ap:detectionCount, N0) -> true ; N0 = 0 ),
+    N is truncate(N0) + 1,
+    iri_name(I, IN),
+    format(atom(PL), "~w_det_~d", [IN, N]),
+    rdf_global_id(ap:PL, P),
+    rdf_assert(P, rdf:type, ap:'PerceptionInstance', perception),
+    rdf_assert(P, ap:perceptionOf, I, perception),
+    num(P, ap:stampS, Stamp),
+    num(P, ap:positionXM, X), num(P, ap:positionYM, Y), num(P, ap:positionZM, Z),
+    num(P, ap:confidence, D.score),
+    atom_string(CamA, Camera), rdf_assert(P, ap:cameraName, literal(CamA), perception),
+    set_value(I, ap:latestDetection, P, perception),
+    set_number(I, ap:detectionCount, N, perception),
+    set_number(I, ap:stampS, Stamp, perception),
+    set_number(I, ap:positionXM, X, perception),
+    set_number(I, ap:positionYM, Y, perception),
+    set_number(I, ap:positionZM, Z, perception),
+    (   D.size_m = [L, W, H]
+    ->  num(P, ap:lengthM, L), num(P, ap:widthM, W), num(P, ap:heightM, H),
+        set_number(I, ap:lengthM, L, perception),
+        set_number(I, ap:widthM, W, perception),
+        set_number(I, ap:heightM, H, perception)
+    ;   true
+    ),
+    rdf_retractall(I, ap:visible, _, perception),
+    rdf_retractall(I, ap:missCount, _, perception),
+    rdf_retractall(I, ap:notSeenSinceS, _, perception),
+    forget_old_detections(IN, N).
+
+num(S, P, V) :- F is float(V), rdf_assert(S, P, literal(type(xsd:double, F)), perception).
+
+forget_old_detections(IN, N) :-
+    kept_detections(K),
+    Old is N - K,
+    (   Old >= 1
+    ->  format(atom(PL), "~w_det_~d", [IN, Old]),
+        rdf_global_id(ap:PL, P),
+        rdf_retractall(P, _, _, perception)
+    ;   true
+    ).
+
+%   Visible instances the camera looked at but did not see are marked, not deleted.
+mark_unseen(B, Matched, Unseen) :-
+    (   is_list(B.get(world_T_camera, null)), is_list(B.get(intrinsics, null))
+    ->  findall(I, ( rdf(I, ap:knowledgeSource, literal(perception), perception), visible(I),
+                     \+ memberchk(I, Matched), \+ held(I),
+                     position_of(I, P), in_view(B, P) ), Cands),
+        foldl(miss(B.stamp_s), Cands, [], Unseen)
+    ;   Unseen = []
+    ).
+
+held(I) :- robot(R), rdf(R, ap:holdsObject, I).
+
+miss(Stamp, I, Acc, Out) :-
+    (   number_of(I, ap:missCount, M0) -> true ; M0 = 0 ),
+    M is truncate(M0) + 1,
+    unseen_misses(Limit),
+    (   M >= Limit
+    ->  set_bool(I, ap:visible, false, perception),
+        set_number(I, ap:notSeenSinceS, Stamp, perception),
+        rdf_retractall(I, ap:missCount, _, perception),
+        Out = [I|Acc]
+    ;   set_number(I, ap:missCount, M, perception),
+        Out = Acc
+    ).
+
+%   Whether a world point projects inside the frame, in front of the camera (<= 4 m).
+in_view(B, X-Y-Z) :-
+    B.world_T_camera = [R00, R01, R02, TX, R10, R11, R12, TY, R20, R21, R22, TZ | _],
+    B.intrinsics = [FX, FY, CX, CY],
+    DX is X - TX, DY is Y - TY, DZ is Z - TZ,
+    CXc is R00*DX + R10*DY + R20*DZ,
+    CYc is R01*DX + R11*DY + R21*DZ,
+    CZc is R02*DX + R12*DY + R22*DZ,
+    CZc > 0.05, CZc =< 4.0,
+    U is FX * CXc / CZc + CX,
+    V is FY * CYc / CZc + CY,
+    U >= 0, U < B.width_px, V >= 0, V < B.height_px.
+
+% ---------------------------------------------------------------------------- robot state
+
+%!  ingest_state(+State:dict) is det.
+ingest_state(S) :-
+    robot(R),
+    set_number(R, ap:positionXM, S.base_x_m, state),
+    set_number(R, ap:positionYM, S.base_y_m, state),
+    set_number(R, ap:positionZM, 0.0, state),
+    set_number(R, ap:yawRad, S.base_yaw_rad, state),
+    set_number(R, ap:stampS, S.stamp_s, state),
+    (   S.get(gripper_holding) == true -> B = true ; B = false ),
+    set_bool(R, ap:gripperHolding, B, state),
+    open_fraction(Open),
+    dict_pairs(S.get(articulations, _{}), _, Arts),
+    forall(( member(K-F, Arts), name_iri(K, KI), is_individual(KI) ),
+           (   F >= Open -> set_value(KI, ap:containerState, ap:'OpenState', state)
+           ;   set_value(KI, ap:containerState, ap:'ClosedState', state)
+           )).
+
+% ---------------------------------------------------------------------------- semantic map
+
+%!  load_map(+Map:dict) is det.
+%   Replaces the prior map and starts a new world: earlier perceptions, state and tasks go.
+load_map(M) :-
+    forall(member(G, [map, perception, state, tasks]), rdf_unload_graph(G)),
+    name_iri(M.get(robot, robot_1), R),
+    name_iri(M.get(robot_class, 'YouBot'), RC),
+    (   is_class(RC) -> true ; kb_error(unknown_name, "robot class ~w is unknown", [RC]) ),
+    rdf_assert(R, rdf:type, RC, map),
+    rdf_assert(R, rdf:type, owl:'NamedIndividual', map),
+    rdf_assert(R, ap:knowledgeSource, literal(robot), map),
+    atom_string(SceneA, M.scene),
+    rdf_assert(R, ap:mapScene, literal(SceneA), map),
+    maplist(check_entity_class, M.entities),
+    maplist(load_entity, M.entities).
+
+check_entity_class(E) :- known_class(E.class, _).
+
+load_entity(E) :-
+    name_iri(E.id, I), name_iri(E.class, C),
+    rdf_assert(I, rdf:type, C, map),
+    rdf_assert(I, rdf:type, owl:'NamedIndividual', map),
+    rdf_assert(I, ap:knowledgeSource, literal(map), map),
+    E.position_m = [X, Y, Z],
+    set_number(I, ap:positionXM, X, map),
+    set_number(I, ap:positionYM, Y, map),
+    set_number(I, ap:positionZM, Z, map),
+    set_number(I, ap:yawRad, E.get(yaw_rad, 0.0), map),
+    (   E.get(size_m, null) = [L, W, H]
+    ->  set_number(I, ap:lengthM, L, map), set_number(I, ap:widthM, W, map),
+        set_number(I, ap:heightM, H, map)
+    ;   true
+    ),
+    (   class_feature(C, ap:shapeOfObject, S) -> rdf_assert(I, ap:shapeOfObject, S, map) ; true ),
+    (   class_feature(C, ap:materialOfObject, Mt) -> rdf_assert(I, ap:materialOfObject, Mt, map) ; true ),
+    (   E.get(part_of, null) \== null -> name_iri(E.part_of, P), rdf_assert(I, ap:partOf, P, map) ; true ),
+    (   E.get(on, null) \== null -> name_iri(E.on, O), rdf_assert(I, ap:standsOn, O, state) ; true ),
+    (   E.get(state, null) == "open" -> set_value(I, ap:containerState, ap:'OpenState', state)
+    ;   E.get(state, null) == "closed" -> set_value(I, ap:containerState, ap:'ClosedState', state)
+    ;   true
+    ).
+
+% ---------------------------------------------------------------------------- instance json
+
+instance_json(I, J) :-
+    iri_name(I, Id),
+    most_specific_type(I, C), iri_name(C, CN),
+    ( value_of(I, ap:knowledgeSource, Src0) -> atom_string(Src0, Src) ; Src = "user" ),
+    ( position_of(I, X-Y-Z) -> Pos = [X, Y, Z] ; Pos = null ),
+    ( size_of(I, L-W-H) -> Size = [L, W, H] ; Size = null ),
+    ( class_feature(C, ap:shapeOfObject, Sh) -> iri_name(Sh, ShN) ; ShN = null ),
+    ( class_feature(C, ap:materialOfObject, Mt) -> iri_name(Mt, MtN) ; MtN = null ),
+    ( visible(I) -> Vis = true ; Vis = false ),
+    ( Src == "perception", number_of(I, ap:stampS, St) -> true ; St = null ),
+    ( rdf(I, ap:latestDetection, LD) -> iri_name(LD, LDN) ; LDN = null ),
+    ( rdf(I, ap:containerState, ap:'OpenState') -> State = "open"
+    ; rdf(I, ap:containerState, ap:'ClosedState') -> State = "closed"
+    ; State = null ),
+    ( rdf(I, ap:partOf, PO) -> iri_name(PO, PON) ; PON = null ),
+    J = _{id: Id, class: CN, source: Src, position_m: Pos, size_m: Size, shape: ShN,
+          material: MtN, visible: Vis, stamp_s: St, latest_detection: LDN, state: State,
+          part_of: PON}.

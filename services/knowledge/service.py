@@ -1,0 +1,269 @@
+"""The knowledge service: the ontology and the ABox in SWI-Prolog, offered on Zenoh."""
+
+from __future__ import annotations
+
+import logging
+import os
+import threading
+import time
+from pathlib import Path
+from typing import Any, TypeVar
+
+import msgspec
+import zenoh
+
+from artprof import zenoh_helper as zh
+from schemas import knowledge as kn
+from schemas.common import Ping, Pong, full_key
+from schemas.executor import STATE_KEY, WorldState
+from schemas.perception import DETECT_KEY, DETECTIONS_KEY, DetectionBatch, DetectRequest
+from services.knowledge.journal import MUTATING_APIS, Journal, replay_entries
+from services.knowledge.prolog import KnowledgeError, PrologWorker, decode_reply
+
+log = logging.getLogger(__name__)
+
+SERVICE_NAME = "knowledge"
+ONTOLOGY_DIR = Path(__file__).resolve().parents[2] / "ontology"
+BASE_ONTOLOGY = ONTOLOGY_DIR / "artprof.ttl"
+
+Rep = TypeVar("Rep")
+
+
+class KnowledgeConfig(msgspec.Struct, forbid_unknown_fields=True):
+    """Everything the knowledge service needs; built once by `main()`."""
+
+    zenoh: zh.ZenohOptions = msgspec.field(default_factory=zh.ZenohOptions)
+    """How to join the Zenoh network, and the key prefix."""
+    ontology_paths: list[str] = []
+    """Extra OWL files (Turtle or RDF/XML) loaded after the base ontology."""
+    journal_path: str | None = None
+    """ABox journal; None keeps the ABox in memory only (lost on restart)."""
+    journal_fsync: bool = False
+    """fsync every journal line (survives power loss, not only process death)."""
+    detect_timeout_s: float = 3.0
+    """How long a synchronous detect may take before the query goes on without it."""
+    call_timeout_s: float = 30.0
+    """Longest a request may wait for the Prolog thread."""
+    subscribe: bool = True
+    """Listen to the detection stream and the robot's state."""
+
+
+class KnowledgeService:
+    """Serves the knowledge queryables; every Prolog call runs on one thread (PrologWorker)."""
+
+    def __init__(self, config: KnowledgeConfig) -> None:
+        self.config = config
+        self.prefix = config.zenoh.prefix
+        self.worker = PrologWorker()
+        self.journal: Journal | None = None
+        self.session: zenoh.Session | None = None
+        self._served: list[zh.Served] = []
+        self._subscribers: list[Any] = []
+        self._token: zenoh.LivelinessToken | None = None
+        self._started_s = time.monotonic()
+        self.dropped_messages = 0
+        self.replayed = 0
+        self._detect_lock = threading.Lock()
+
+    # ------------------------------------------------------------------ lifecycle
+
+    def start(self) -> None:
+        """Load the ontology, replay the journal, then serve on Zenoh and declare readiness."""
+        self.worker.start()
+        for path in [str(BASE_ONTOLOGY), *self.config.ontology_paths]:
+            reply = self.worker.call("load_ontology", {"path": path})
+            log.info("loaded %s (%d triples)", path, reply["triples"])
+        if self.config.journal_path:
+            journal_path = Path(self.config.journal_path)
+            self.replayed = self._replay(journal_path)
+            self.journal = Journal(journal_path, fsync=self.config.journal_fsync)
+        self.session = zh.open_session(self.config.zenoh)
+        self._serve_all(self.session)
+        if self.config.subscribe:
+            self._subscribe(self.session)
+        self._token = zh.declare_alive(self.session, self.prefix, SERVICE_NAME)
+        log.info(
+            "knowledge service ready under %s/ (replayed %d changes)", self.prefix, self.replayed
+        )
+
+    def close(self) -> None:
+        """Stop serving, finish queued work, close the journal and the session."""
+        if self._token is not None:
+            self._token.undeclare()
+            self._token = None
+        for sub in self._subscribers:
+            sub.undeclare()
+        self._subscribers.clear()
+        for served in self._served:
+            served.close()
+        self._served.clear()
+        self.worker.close()
+        if self.journal is not None:
+            self.journal.close()
+            self.journal = None
+        if self.session is not None:
+            self.session.close()
+            self.session = None
+
+    def __enter__(self) -> KnowledgeService:
+        self.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ core
+
+    def _replay(self, path: Path) -> int:
+        count = 0
+        futures = []
+        for api, payload in replay_entries(path):
+            futures.append(self.worker.submit(api, payload))
+            count += 1
+        for future in futures:
+            future.result(timeout=self.config.call_timeout_s)
+        return count
+
+    def kb(self, api: str, request: Any) -> dict[str, Any]:
+        """One knowledge-base call (journaled when it changes the ABox); raises RequestError."""
+        payload = request if isinstance(request, bytes) else msgspec.json.encode(request)
+        then = None
+        if self.journal is not None and api in MUTATING_APIS:
+            journal = self.journal
+            then = lambda _raw: journal.append(api, payload)  # noqa: E731
+        raw = self.worker.submit(api, payload, then).result(timeout=self.config.call_timeout_s)
+        try:
+            return decode_reply(raw)
+        except KnowledgeError as exc:
+            raise zh.RequestError(exc.code, exc.message, exc.hint) from exc
+
+    def typed(self, api: str, request: Any, reply_type: type[Rep]) -> Rep:
+        """A knowledge-base call whose reply is validated into `reply_type`."""
+        return msgspec.convert(self.kb(api, request), reply_type)
+
+    def detect(self) -> str:
+        """Synchronous detect (paper `comp_object_detect`): ask perception, ingest what it saw."""
+        assert self.session is not None
+        with self._detect_lock:
+            try:
+                batch = zh.call(
+                    self.session,
+                    full_key(self.prefix, DETECT_KEY),
+                    DetectRequest(fresh=True),
+                    DetectionBatch,
+                    timeout_s=self.config.detect_timeout_s,
+                )
+            except zh.NoReplyError as exc:
+                return f"unavailable: {exc}"
+            except zh.RemoteError as exc:
+                return f"unavailable: {exc}"
+            self.kb("ingest", batch)
+            return "ok"
+
+    # ------------------------------------------------------------------ handlers
+
+    def on_ask(self, req: kn.AskRequest) -> kn.AskReply:
+        return self.typed("ask", req, kn.AskReply)
+
+    def on_instances(self, req: kn.InstancesRequest) -> kn.InstancesReply:
+        status = self.detect() if req.detect else "not_requested"
+        reply = self.typed("instances", req, kn.InstancesReply)
+        reply.detect = status
+        return reply
+
+    def on_operator(self, req: kn.OperatorRequest) -> kn.OperatorReply:
+        return self.typed("operator", req, kn.OperatorReply)
+
+    def on_similarity(self, req: kn.SimilarityRequest) -> kn.SimilarityReply:
+        return self.typed("similarity", req, kn.SimilarityReply)
+
+    def on_task(self, req: kn.TaskRequest) -> kn.TaskReply:
+        return self.typed("task", req, kn.TaskReply)
+
+    def on_preconditions(self, req: kn.ConditionRequest) -> kn.PreconditionsReply:
+        status = self.detect() if req.detect else "not_requested"
+        reply = self.typed("preconditions", req, kn.PreconditionsReply)
+        reply.detect = status
+        return reply
+
+    def on_alternatives(self, req: kn.ConditionRequest) -> kn.AlternativesReply:
+        if req.detect:
+            self.detect()
+        return self.typed("alternatives", req, kn.AlternativesReply)
+
+    def on_outcome(self, req: kn.OutcomeRequest) -> kn.OutcomeReply:
+        return self.typed("outcome", req, kn.OutcomeReply)
+
+    def on_tell(self, req: kn.TellRequest) -> kn.TellReply:
+        return self.typed("tell", req, kn.TellReply)
+
+    def on_map(self, req: kn.SemanticMap) -> kn.MapReply:
+        return self.typed("map", req, kn.MapReply)
+
+    def on_ping(self, _req: Any) -> Pong:
+        return Pong(
+            service=SERVICE_NAME, pid=os.getpid(), uptime_s=time.monotonic() - self._started_s
+        )
+
+    def _serve_all(self, session: zenoh.Session) -> None:
+        routes: list[tuple[str, type[Any], Any]] = [
+            (kn.ASK_KEY, kn.AskRequest, self.on_ask),
+            (kn.INSTANCES_KEY, kn.InstancesRequest, self.on_instances),
+            (kn.OPERATOR_KEY, kn.OperatorRequest, self.on_operator),
+            (kn.SIMILARITY_KEY, kn.SimilarityRequest, self.on_similarity),
+            (kn.TASK_KEY, kn.TaskRequest, self.on_task),
+            (kn.PRECONDITIONS_KEY, kn.ConditionRequest, self.on_preconditions),
+            (kn.ALTERNATIVES_KEY, kn.ConditionRequest, self.on_alternatives),
+            (kn.OUTCOME_KEY, kn.OutcomeRequest, self.on_outcome),
+            (kn.TELL_KEY, kn.TellRequest, self.on_tell),
+            (kn.MAP_KEY, kn.SemanticMap, self.on_map),
+            (kn.PING_KEY, Ping, self.on_ping),
+        ]
+        for suffix, request_type, handler in routes:
+            key = full_key(self.prefix, suffix)
+            self._served.append(zh.Served(session, key, request_type, handler))
+
+    # ------------------------------------------------------------------ streams
+
+    def _subscribe(self, session: zenoh.Session) -> None:
+        self._subscribers.append(
+            session.declare_subscriber(
+                full_key(self.prefix, DETECTIONS_KEY),
+                self._stream_handler("ingest", DetectionBatch),
+            )
+        )
+        self._subscribers.append(
+            session.declare_subscriber(
+                full_key(self.prefix, STATE_KEY), self._stream_handler("state", WorldState)
+            )
+        )
+
+    def _stream_handler(self, api: str, message_type: type[Any]) -> Any:
+        """A subscriber callback that validates, then queues (never calls Prolog itself)."""
+
+        def on_sample(sample: zenoh.Sample) -> None:
+            try:
+                message = zh.decode_sample(sample, message_type)
+            except (msgspec.DecodeError, msgspec.ValidationError) as exc:
+                self.dropped_messages += 1
+                log.warning("dropped a bad %s message on %s: %s", api, sample.key_expr, exc)
+                return
+            payload = msgspec.json.encode(message)
+            then = None
+            if self.journal is not None:
+                journal = self.journal
+                then = lambda _raw: journal.append(api, payload)  # noqa: E731
+            future = self.worker.submit(api, payload, then)
+            future.add_done_callback(lambda f: _log_stream_error(api, f))
+
+        return on_sample
+
+
+def _log_stream_error(api: str, future: Any) -> None:
+    exc = future.exception()
+    if exc is not None:
+        log.warning("stream %s update failed: %s", api, exc)
+        return
+    raw: bytes = future.result()
+    if raw.startswith(b'{"error"'):
+        log.warning("stream %s update refused: %s", api, raw[:300].decode("utf-8", "replace"))
