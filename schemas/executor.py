@@ -1,14 +1,141 @@
 """Executor channels: primitive actions, the state snapshot, frames and the world-state stream.
 
-(Seeded by the knowledge service's author with the state message it subscribes to; the executor
-adds its action messages here.)
+Keys are suffixes under the prefix (default `artprof`); build the full key with
+`schemas.common.full_key(prefix, KEY)`. Action queries take a JSON payload (or selector
+parameters) and answer an `ActionResult`, or an `Error` when the request itself is wrong (bad
+fields, unknown ids, another action running). An action that ran and failed in the world is an
+`ActionResult` with `success = false`, a `code` and a `reason`.
 """
 
 from __future__ import annotations
 
-from typing import Final
+from typing import Any, Final
 
 import msgspec
+
+# ----------------------------------------------------------------------------- actions
+
+NAVIGATE_TO_KEY: Final = "executor/action/navigate_to"
+"""Query `NavigateToRequest` -> `ActionResult`."""
+PICK_UP_KEY: Final = "executor/action/pick_up"
+"""Query `PickUpRequest` -> `ActionResult`."""
+PUT_DOWN_KEY: Final = "executor/action/put_down"
+"""Query `PutDownRequest` -> `ActionResult`."""
+OPEN_BOX_KEY: Final = "executor/action/open_box"
+"""Query `OpenBoxRequest` -> `ActionResult`."""
+OPEN_DRAWER_KEY: Final = "executor/action/open_drawer"
+"""Query `OpenDrawerRequest` -> `ActionResult`."""
+INJECT_FAULT_KEY: Final = "executor/inject_fault"
+"""Query `InjectFaultRequest` -> `InjectFaultReply`."""
+SNAPSHOT_KEY: Final = "executor/snapshot"
+"""Query `SnapshotRequest` (empty) -> `WorldState`."""
+SEMANTIC_MAP_KEY: Final = "executor/semantic_map"
+"""Query `SemanticMapRequest` (empty) -> `schemas.knowledge.SemanticMap`."""
+RESET_KEY: Final = "executor/reset"
+"""Query `ResetRequest` -> `WorldState` (after the scene was rebuilt for the seed)."""
+PING_KEY: Final = "executor/ping"
+"""Query `schemas.common.Ping` -> `schemas.common.Pong`."""
+
+ACTION_NAMES: Final = ("navigate_to", "pick_up", "put_down", "open_box", "open_drawer")
+
+
+class GraspParams(msgspec.Struct, forbid_unknown_fields=True):
+    """How to grasp, from the knowledge base's manipulation operator (`serviceReq`)."""
+
+    opening_m: float = 0.10
+    """Distance between the finger pads before closing (at most 0.12)."""
+    approach_height_m: float = 0.12
+    """The gripper comes down on the object from this far above the grasp point."""
+    lift_height_m: float = 0.10
+    """How far the object is lifted after closing."""
+    grasp_height_offset_m: float = 0.0
+    """Grasp point relative to the object's centre, up positive."""
+
+
+class NavigateToRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """Drive to a stand-off pose near a map entity or a point; exactly one of the two."""
+
+    target: str | None = None
+    """Map id (`table_1`, `plate_1`, `box_1`, `cabinet_1`, `drawer_1`)."""
+    position_m: tuple[float, float, float] | None = None
+    """A world point (e.g. a perceived object) to stand within the arm's reach of."""
+
+
+class PickUpRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """Grasp what is at `position_m` (perception's estimate, world frame) and lift it."""
+
+    position_m: tuple[float, float, float]
+    """Object centre estimate, world frame, metres."""
+    grasp: GraspParams = msgspec.field(default_factory=GraspParams)
+    object_id: str | None = None
+    """What the caller believes it is (echoed in the result; the executor does not use it)."""
+    operator: str | None = None
+    """The knowledge base's operator that chose the grasp (echoed)."""
+
+
+class PutDownRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """Set the held object down on/in a map entity or at a point; exactly one of the two."""
+
+    target: str | None = None
+    """Map id of the place (`plate_1`, `table_2`, `box_1`, `drawer_1`)."""
+    position_m: tuple[float, float, float] | None = None
+    """Surface point the object's bottom should rest on, world frame."""
+
+
+class OpenBoxRequest(msgspec.Struct, forbid_unknown_fields=True):
+    box_id: str
+    """Map id of the box (`box_1`); the robot must stand in front of it."""
+
+
+class OpenDrawerRequest(msgspec.Struct, forbid_unknown_fields=True):
+    drawer_id: str
+    """Map id of the drawer (`drawer_1`); the robot must stand in front of its cabinet."""
+
+
+class ActionResult(msgspec.Struct):
+    """What an action really did, checked in the world afterwards."""
+
+    action: str
+    success: bool
+    reason: str = ""
+    """One sentence: why it failed, or what was achieved."""
+    code: str = ""
+    """Failure kind (`not_reachable`, `slipped`, `nothing_grasped`, `timeout`, `no_path`,
+    `blocked`, `not_holding`, `hands_full`, `handle_missed`, `not_open`, `not_placed`,
+    `injected`); empty on success."""
+    duration_s: float = 0.0
+    """Wall-clock time the action took."""
+    sim_time_s: float = 0.0
+    """Simulated time the action took."""
+    details: dict[str, Any] = {}
+
+
+class InjectFaultRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """Make the next call of `action` (or of any action: `any`) fail once with `reason`."""
+
+    action: str = "any"
+    reason: str = "injected fault"
+
+
+class InjectFaultReply(msgspec.Struct):
+    armed: dict[str, str]
+    """Pending faults: action -> reason."""
+
+
+class SnapshotRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """Empty."""
+
+
+class SemanticMapRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """Empty."""
+
+
+class ResetRequest(msgspec.Struct, forbid_unknown_fields=True):
+    seed: int | None = None
+    """New seed; None keeps the current one."""
+
+
+# ----------------------------------------------------------------------------- streams
 
 STATE_KEY: Final = "executor/state"
 """Publication: `WorldState` at a configurable rate."""
@@ -28,3 +155,39 @@ class WorldState(msgspec.Struct, forbid_unknown_fields=True):
     articulations: dict[str, float] = {}
     """Opening of each articulated container as a fraction of its range, keyed by map id
     (`box_1` lid hinge, `drawer_1` slide): 0 closed, 1 fully open."""
+    scene: str = ""
+    """Scene name (`scene1`)."""
+    busy: bool = False
+    """An action is running."""
+    current_action: str = ""
+
+
+FRAME_KEY: Final = "executor/frames/{camera}"
+"""Publication: `CameraFrame` (msgpack) per camera: `robot_cam`, `overview_cam`."""
+CAMERA_NAMES: Final = ("robot_cam", "overview_cam")
+
+
+class CameraFrame(msgspec.Struct):
+    """One RGB-D frame, msgpack-encoded with raw image bytes."""
+
+    camera: str
+    stamp_s: float
+    """Simulation time of the render."""
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    world_T_camera: list[float]
+    """4 x 4 row-major pose of the OpenCV optical frame (x right, y down, z forward) in the
+    world."""
+    rgb: bytes
+    """height x width x 3 uint8, row-major."""
+    depth_m: bytes
+    """height x width float32 little-endian, metres along the optical axis."""
+
+
+def frame_key(camera: str) -> str:
+    """The frame key suffix of one camera."""
+    return FRAME_KEY.format(camera=camera)

@@ -21,6 +21,8 @@ from services.executor.world import CONTROL_STEPS, FloatArray, World
 ARM_SPEED_M_S = 0.25
 """Cartesian speed of the grasp point."""
 PITCH_SPEED_RAD_S = 1.2
+JOINT_SPEED_RAD_S = 1.2
+"""Fastest joint's speed on transit moves."""
 FINGER_OPEN_EACH_M = 0.06
 """Each finger's travel when fully opened (12 cm between pads)."""
 LOST_CONTACT_RELEASE_S = 0.15
@@ -155,6 +157,24 @@ class Robot:
         del step_m
         return out
 
+    def plan_joint(
+        self, target: Waypoint, start_q: tuple[float, ...] | None = None
+    ) -> list[tuple[float, ...]] | None:
+        """Joint setpoints interpolated in joint space to `target` (transit moves between the
+        carry pose and pre-grasp poses high above things); None when `target` is unreachable."""
+        sol = self.solve_world(target)
+        if sol is None:
+            return None
+        q0 = np.array(start_q if start_q is not None else self.arm_target())
+        q1 = np.array(sol.q)
+        duration = max(float(np.max(np.abs(q1 - q0))) / JOINT_SPEED_RAD_S, 2 * self.tick_s)
+        n = max(1, math.ceil(duration / self.tick_s))
+        out = []
+        for i in range(1, n + 1):
+            s = 0.5 - 0.5 * math.cos(math.pi * i / n)
+            out.append(tuple(float(v) for v in q0 + (q1 - q0) * s))
+        return out
+
     def follow(
         self,
         path: list[tuple[float, ...]],
@@ -182,7 +202,12 @@ class Robot:
         return True
 
     def go_carry(self) -> bool:
-        return self.move_arm_through([self.carry_waypoint()])
+        path = self.plan_joint(self.carry_waypoint())
+        if path is None:
+            return False
+        if not self.follow(path):
+            raise MotionTimeoutError("arm did not reach its carry pose")
+        return True
 
     # ----------------------------------------------------------------- gripper
 

@@ -293,6 +293,9 @@ class World:
             raise UnknownNameError("object", object_id, list(self.ids.object_body))
         return np.array(self.data.xpos[body])
 
+    def xpos_z(self, body: int) -> float:
+        return float(self.data.xpos[body][2])
+
     def object_speed_m_s(self, object_id: str) -> float:
         adr = self.model.jnt_dofadr[self.model.body_jntadr[self.ids.object_body[object_id]]]
         return float(np.linalg.norm(self.data.qvel[adr : adr + 3]))

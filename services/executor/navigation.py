@@ -1,0 +1,334 @@
+"""Stand-off poses and collision-free base paths on the floor plan.
+
+The floor plan is the furniture's footprints (oriented rectangles from the scene, the drawer's
+footprint growing as it opens). Paths come from A* on a 5 cm grid with the robot as a disk of
+its half-width, then shortcut and checked exactly with the robot's oriented rectangle along the
+way (its yaw turning as it drives). No pose or path: the caller fails honestly.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from dataclasses import dataclass
+
+from services.executor.scene import ComposedScene, Placed
+
+ROBOT_HALF_LENGTH_M = 0.30
+"""Base half length (x) with bumper margin; the arm's carry pose stays inside it."""
+ROBOT_HALF_WIDTH_M = 0.22
+"""Base half width (y) including a carried object at the carry pose."""
+CLEARANCE_M = 0.03
+"""Minimum gap between the robot and furniture along a path."""
+EDGE_STANDOFF_M = 0.345
+"""Base centre to a table edge when standing at it (chassis front 5.5 cm from the edge)."""
+MAX_REACH_M = 0.48
+"""Stand-offs leaving a point farther than this from the arm's yaw axis are not offered."""
+GRID_M = 0.05
+CHECK_STEP_M = 0.04
+YAW_CHECK_STEP_RAD = 0.1
+
+Pose = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Rect:
+    """An oriented rectangle on the floor."""
+
+    cx: float
+    cy: float
+    hx: float
+    hy: float
+    yaw: float
+
+    def corners(self) -> list[tuple[float, float]]:
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        out = []
+        for sx, sy in ((1, 1), (1, -1), (-1, -1), (-1, 1)):
+            lx, ly = sx * self.hx, sy * self.hy
+            out.append((self.cx + c * lx - s * ly, self.cy + s * lx + c * ly))
+        return out
+
+    def axes(self) -> list[tuple[float, float]]:
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return [(c, s), (-s, c)]
+
+    def distance_to_point(self, x: float, y: float) -> float:
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        dx, dy = x - self.cx, y - self.cy
+        lx, ly = c * dx + s * dy, -s * dx + c * dy
+        ex, ey = max(abs(lx) - self.hx, 0.0), max(abs(ly) - self.hy, 0.0)
+        return math.hypot(ex, ey)
+
+
+def rects_overlap(a: Rect, b: Rect) -> bool:
+    """Separating-axis test of two oriented rectangles."""
+    ca, cb = a.corners(), b.corners()
+    for ax, ay in [*a.axes(), *b.axes()]:
+        pa = [ax * x + ay * y for x, y in ca]
+        pb = [ax * x + ay * y for x, y in cb]
+        if max(pa) < min(pb) or max(pb) < min(pa):
+            return False
+    return True
+
+
+def robot_rect(pose: Pose, margin_m: float = CLEARANCE_M) -> Rect:
+    return Rect(
+        pose[0], pose[1], ROBOT_HALF_LENGTH_M + margin_m, ROBOT_HALF_WIDTH_M + margin_m, pose[2]
+    )
+
+
+class FloorPlan:
+    """Obstacles and room bounds of a composed scene."""
+
+    def __init__(self, composed: ComposedScene, drawer_open_m: dict[str, float] | None = None):
+        room = composed.scene.room
+        self.bounds = (room.x_min_m, room.x_max_m, room.y_min_m, room.y_max_m)
+        self.obstacles: dict[str, Rect] = {}
+        opens = drawer_open_m or {}
+        drawers_of = {
+            p.spec.parent: p.id for p in composed.furniture.values() if p.spec.template == "drawer"
+        }
+        for p in composed.furniture.values():
+            if p.spec.parent is not None:
+                continue  # plates stand on tables, drawers sit in cabinets
+            hx, hy, _ = p.half_size_m
+            rect = Rect(p.x_m, p.y_m, hx, hy, p.yaw_rad)
+            extra = opens.get(drawers_of.get(p.id, ""), 0.0)
+            if extra > 0:  # an open drawer sticks out of the front (-x) face
+                cx, cy = p.to_world_xy(-extra / 2, 0.0)
+                rect = Rect(cx, cy, hx + extra / 2, hy, p.yaw_rad)
+            self.obstacles[p.id] = rect
+
+    def pose_free(
+        self, pose: Pose, ignore: frozenset[str] = frozenset(), margin_m: float = CLEARANCE_M
+    ) -> bool:
+        rr = robot_rect(pose, margin_m)
+        x0, x1, y0, y1 = self.bounds
+        for cx, cy in rr.corners():
+            if not (x0 <= cx <= x1 and y0 <= cy <= y1):
+                return False
+        return all(
+            not rects_overlap(rr, rect) for oid, rect in self.obstacles.items() if oid not in ignore
+        )
+
+    def colliding(self, pose: Pose) -> list[str]:
+        rr = robot_rect(pose)
+        return sorted(oid for oid, rect in self.obstacles.items() if rects_overlap(rr, rect))
+
+    def disk_free(self, x: float, y: float, radius_m: float) -> bool:
+        x0, x1, y0, y1 = self.bounds
+        if not (x0 + radius_m <= x <= x1 - radius_m and y0 + radius_m <= y <= y1 - radius_m):
+            return False
+        return all(rect.distance_to_point(x, y) > radius_m for rect in self.obstacles.values())
+
+    # ------------------------------------------------------------------ paths
+
+    def segment_free(self, a: Pose, b: Pose, start: Pose | None = None) -> bool:
+        """Every pose along a->b is free; near `start` (where the robot already stands, maybe
+        closer than the clearance to a table) a 5 mm margin is enough."""
+        dist = math.hypot(b[0] - a[0], b[1] - a[1])
+        dyaw = _wrap(b[2] - a[2])
+        n = max(1, math.ceil(max(dist / CHECK_STEP_M, abs(dyaw) / YAW_CHECK_STEP_RAD)))
+        for i in range(n + 1):
+            s = i / n
+            pose = (a[0] + (b[0] - a[0]) * s, a[1] + (b[1] - a[1]) * s, a[2] + dyaw * s)
+            near_start = (
+                start is not None and math.hypot(pose[0] - start[0], pose[1] - start[1]) < 0.15
+            )
+            if not self.pose_free(pose, margin_m=0.005 if near_start else CLEARANCE_M):
+                return False
+        return True
+
+    def grid_path(self, start: Pose, goal: Pose) -> list[tuple[float, float]] | None:
+        """A* over the grid with the robot as a disk that it fits in whatever its yaw (a disk of
+        its half width only near start and goal, where it may stand close to furniture)."""
+        radius_far = math.hypot(ROBOT_HALF_LENGTH_M, ROBOT_HALF_WIDTH_M) + CLEARANCE_M
+        radius_near = ROBOT_HALF_WIDTH_M + CLEARANCE_M / 2
+        x0, _, y0, _ = self.bounds
+
+        def cell(x: float, y: float) -> tuple[int, int]:
+            return (round((x - x0) / GRID_M), round((y - y0) / GRID_M))
+
+        def center(c: tuple[int, int]) -> tuple[float, float]:
+            return (x0 + c[0] * GRID_M, y0 + c[1] * GRID_M)
+
+        s, g = cell(start[0], start[1]), cell(goal[0], goal[1])
+        free_cache: dict[tuple[int, int], bool] = {s: True, g: True}
+
+        def free(c: tuple[int, int]) -> bool:
+            v = free_cache.get(c)
+            if v is None:
+                x, y = center(c)
+                near = min(
+                    math.hypot(x - start[0], y - start[1]), math.hypot(x - goal[0], y - goal[1])
+                )
+                v = self.disk_free(x, y, radius_near if near < 0.5 else radius_far)
+                free_cache[c] = v
+            return v
+
+        open_heap: list[tuple[float, tuple[int, int]]] = [(0.0, s)]
+        came: dict[tuple[int, int], tuple[int, int]] = {}
+        cost = {s: 0.0}
+        steps = [(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1) if dx or dy]
+        while open_heap:
+            _, cur = heapq.heappop(open_heap)
+            if cur == g:
+                cells = [cur]
+                while cur in came:
+                    cur = came[cur]
+                    cells.append(cur)
+                cells.reverse()
+                pts = [center(c) for c in cells]
+                pts[0] = (start[0], start[1])
+                pts[-1] = (goal[0], goal[1])
+                return pts
+            for dx, dy in steps:
+                nxt = (cur[0] + dx, cur[1] + dy)
+                if not free(nxt):
+                    continue
+                c = cost[cur] + math.hypot(dx, dy)
+                if c < cost.get(nxt, math.inf):
+                    cost[nxt] = c
+                    came[nxt] = cur
+                    h = math.hypot(g[0] - nxt[0], g[1] - nxt[1])
+                    heapq.heappush(open_heap, (c + h, nxt))
+            if len(cost) > 40000:
+                break
+        return None
+
+    def plan(self, start: Pose, goal: Pose) -> list[Pose] | None:
+        """Poses from start to goal, each straight segment checked with the exact footprint."""
+        pts = self.grid_path(start, goal)
+        if pts is None:
+            return None
+        dyaw = _wrap(goal[2] - start[2])
+        radius_far = math.hypot(ROBOT_HALF_LENGTH_M, ROBOT_HALF_WIDTH_M) + CLEARANCE_M
+        # yaw schedules: turn while driving, else turn in place where the robot fits whatever
+        # its yaw (spots nearest the middle of the path first), at the start or at the goal
+        spots = [i for i, p in enumerate(pts) if self.disk_free(p[0], p[1], radius_far)]
+        spots.sort(key=lambda i: abs(i - len(pts) / 2))
+        schedules: list[int | None] = [None, *spots[:6], 0, len(pts) - 1]
+        for turn_at in schedules:
+            poses: list[Pose] = []
+            for i, (x, y) in enumerate(pts):
+                if turn_at is None:
+                    frac = i / (len(pts) - 1) if len(pts) > 1 else 1.0
+                    poses.append((x, y, start[2] + dyaw * frac))
+                elif i < turn_at:
+                    poses.append((x, y, start[2]))
+                elif i == turn_at:
+                    poses.append((x, y, start[2]))
+                    poses.append((x, y, start[2] + dyaw))
+                else:
+                    poses.append((x, y, start[2] + dyaw))
+            smoothed = self._shortcut(poses, start)
+            if smoothed is not None:
+                return smoothed
+        return None
+
+    def _shortcut(self, poses: list[Pose], start: Pose) -> list[Pose] | None:
+        for a, b in zip(poses, poses[1:], strict=False):
+            if not self.segment_free(a, b, start):
+                return None
+        out = [poses[0]]
+        i = 0
+        while i < len(poses) - 1:
+            j = len(poses) - 1
+            while j > i + 1 and not self.segment_free(poses[i], poses[j], start):
+                j -= 1
+            out.append(poses[j])
+            i = j
+        return out
+
+
+# ---------------------------------------------------------------------- stand-off poses
+
+
+@dataclass(frozen=True)
+class Standoff:
+    pose: Pose
+    reach_m: float
+    """Horizontal distance from the arm's yaw axis to the target point."""
+    note: str
+
+
+def standoffs_for_entity(composed: ComposedScene, entity_id: str) -> list[Standoff]:
+    """Candidate poses to stand at a piece of furniture, best first."""
+    placed = composed.furniture[entity_id]
+    if placed.spec.template == "drawer":
+        assert placed.spec.parent is not None
+        cabinet = composed.furniture[placed.spec.parent]
+        return [_front_standoff(cabinet, placed.template.standoff_m or cabinet.template.standoff_m)]
+    if placed.template.approach == "front":
+        return [_front_standoff(placed, placed.template.standoff_m)]
+    if placed.spec.template == "table":
+        return standoffs_for_point(composed, (placed.x_m, placed.y_m), support=placed)
+    # a plate (or anything standing on a table): stand at its table, near it
+    if placed.spec.parent is not None:
+        support = composed.furniture.get(placed.spec.parent)
+        if support is not None:
+            return standoffs_for_point(composed, (placed.x_m, placed.y_m), support=support)
+    return standoffs_for_point(composed, (placed.x_m, placed.y_m))
+
+
+def _front_standoff(placed: Placed, standoff_m: float) -> Standoff:
+    hx = placed.half_size_m[0]
+    x, y = placed.to_world_xy(-(hx + standoff_m), 0.0)
+    return Standoff((x, y, placed.yaw_rad), standoff_m + hx, f"in front of {placed.id}")
+
+
+def standoffs_for_point(
+    composed: ComposedScene, point_xy: tuple[float, float], support: Placed | None = None
+) -> list[Standoff]:
+    """Candidate poses to reach a point, best first: at each side of the furniture it lies on
+    (nearest side first), or facing it on the open floor."""
+    px, py = point_xy
+    if support is None:
+        for p in composed.furniture.values():
+            if p.spec.parent is None and p.spec.template == "table":
+                rect = Rect(p.x_m, p.y_m, p.half_size_m[0], p.half_size_m[1], p.yaw_rad)
+                if rect.distance_to_point(px, py) == 0.0:
+                    support = p
+                    break
+    if support is None:
+        out = []
+        for k in range(8):
+            ang = k * math.pi / 4
+            d = 0.35 + 0.17
+            out.append(
+                Standoff(
+                    (px - d * math.cos(ang), py - d * math.sin(ang), ang), 0.35, "facing the point"
+                )
+            )
+        return out
+    c, s = math.cos(support.yaw_rad), math.sin(support.yaw_rad)
+    lx, ly = (
+        c * (px - support.x_m) + s * (py - support.y_m),
+        -s * (px - support.x_m) + c * (py - support.y_m),
+    )
+    hx, hy = support.half_size_m[0], support.half_size_m[1]
+    cands = []
+    for nx, ny, depth, side in (
+        (-1.0, 0.0, lx + hx, "-x"),
+        (1.0, 0.0, hx - lx, "+x"),
+        (0.0, -1.0, ly + hy, "-y"),
+        (0.0, 1.0, hy - ly, "+y"),
+    ):
+        # base centre: outside the edge along the side's normal, level with the point
+        if nx != 0.0:
+            bx_l, by_l = nx * (hx + EDGE_STANDOFF_M), ly
+        else:
+            bx_l, by_l = lx, ny * (hy + EDGE_STANDOFF_M)
+        wx = support.x_m + c * bx_l - s * by_l
+        wy = support.y_m + s * bx_l + c * by_l
+        yaw = math.atan2(-(s * nx + c * ny), -(c * nx - s * ny))
+        reach = depth + EDGE_STANDOFF_M - 0.17
+        if reach <= MAX_REACH_M:
+            cands.append(Standoff((wx, wy, yaw), reach, f"at the {side} side of {support.id}"))
+    cands.sort(key=lambda st: st.reach_m)
+    return cands
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2 * math.pi) - math.pi
