@@ -40,6 +40,11 @@ ask(GoalText, Limit0, Timeout0, _{solutions: Solutions, truncated: Truncated}) :
           ( error_text(E, Msg), kb_error(bad_goal, "the goal does not parse: ~w", [Msg]) )),
     (   callable(Goal0) -> true ; kb_error(bad_goal, "the goal is not callable", []) ),
     rdf_global_term(Goal0, Goal),
+    (   mentions_database_change(Goal, Culprit)
+    ->  kb_error(unsafe_goal, "refused: ~w would change the knowledge base; use the tell endpoint",
+                 [Culprit])
+    ;   true
+    ),
     catch(safe_goal(kb:Goal), SE,
           ( error_text(SE, SMsg), kb_error(unsafe_goal, "refused by the sandbox: ~w", [SMsg]) )),
     max_ask_inferences(MaxInf),
@@ -51,6 +56,18 @@ ask(GoalText, Limit0, Timeout0, _{solutions: Solutions, truncated: Truncated}) :
     ;   Truncated = false, Sols0 = All
     ),
     maplist(bindings_json, Sols0, Solutions).
+
+%   The sandbox allows assert/retract on dynamic predicates of the calling module; here the
+%   calling module holds the rules, so any database change through ask is refused outright.
+database_changer(assert). database_changer(asserta). database_changer(assertz).
+database_changer(retract). database_changer(retractall). database_changer(abolish).
+database_changer(erase). database_changer(recorda). database_changer(recordz).
+database_changer(flag). database_changer(nb_setval). database_changer(b_setval).
+database_changer(dynamic). database_changer(compile_predicates).
+
+mentions_database_change(T, Name) :-
+    sub_term(S, T), ( atom(S) -> Name = S ; compound(S), compound_name_arity(S, Name, _) ),
+    database_changer(Name), !.
 
 run_error(time_limit_exceeded, T) :- !,
     kb_error(timeout, "the goal ran past its time limit of ~w s and was stopped", [T]).

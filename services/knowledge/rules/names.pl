@@ -69,6 +69,10 @@ closest_names(_, class, Hint) :- !,
     findall(N, (rdfs_subclass_of(C, ap:'Object'), \+ rdf_equal(C, ap:'Object'), iri_name(C, N)), Ns0),
     sort(Ns0, Ns), atomic_list_concat(Ns, ', ', Known),
     format(string(Hint), "known object classes: ~w", [Known]).
+closest_names(Name, any, Hint) :- !,
+    closest_names(Name, class, H1),
+    closest_names(Name, individual, H2),
+    format(string(Hint), "~w; ~w", [H1, H2]).
 closest_names(_, _, Hint) :-
     findall(N, (abox_graph(G), rdf(I, rdf:type, _, G), iri_name(I, N)), Ns0),
     sort(Ns0, Ns), atomic_list_concat(Ns, ', ', Known),

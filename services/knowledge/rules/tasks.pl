@@ -42,7 +42,8 @@ instantiate_task(TaskClass, Object0, Place0, Task, Actions) :-
     maplist(instantiate_action(Task, Object, Place), Ordered, Actions).
 
 task_class(T) :-
-    class_some(T, ap:subAction, _), is_class(T), \+ rdf_is_bnode(T).
+    rdf(T, rdf:type, owl:'Class'), \+ rdf_is_bnode(T),
+    once(class_some(T, ap:subAction, _)).
 
 role_value(_, _, Given, Given) :- Given \== none, !.
 role_value(Class, Role, none, Value) :-

@@ -1,0 +1,315 @@
+"""`artprof`: start the system and talk to its services from a terminal."""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import json
+import signal
+import sys
+import threading
+from pathlib import Path
+from typing import Annotated, Any
+
+import msgspec
+import typer
+
+from artprof import zenoh_helper as zh
+from artprof.launcher import LaunchConfig, Launcher, available_services
+from schemas import knowledge as kn
+from schemas.common import DEFAULT_PREFIX, full_key
+
+app = typer.Typer(help=__doc__, no_args_is_help=True, add_completion=False)
+kb_app = typer.Typer(help="Ask the knowledge base.", no_args_is_help=True)
+app.add_typer(kb_app, name="kb")
+
+ConnectOpt = Annotated[
+    list[str] | None,
+    typer.Option("--connect", help=f"router endpoint (default {zh.DEFAULT_ROUTER_ENDPOINT})"),
+]
+PrefixOpt = Annotated[str, typer.Option("--prefix", help="key prefix")]
+JsonOpt = Annotated[bool, typer.Option("--json", help="print the reply as JSON")]
+TimeoutOpt = Annotated[float, typer.Option("--timeout", help="seconds to wait for the reply")]
+
+
+def _session(connect: list[str] | None, prefix: str) -> Any:
+    options = zh.ZenohOptions(
+        mode="client", connect=connect or [zh.DEFAULT_ROUTER_ENDPOINT], prefix=prefix
+    )
+    return zh.open_session(options)
+
+
+def _request(
+    suffix: str,
+    request: Any,
+    reply_type: type[Any],
+    connect: list[str] | None,
+    prefix: str,
+    timeout_s: float,
+) -> Any:
+    session = _session(connect, prefix)
+    try:
+        return zh.call(session, full_key(prefix, suffix), request, reply_type, timeout_s=timeout_s)
+    except zh.RemoteError as exc:
+        typer.echo(f"error: {exc.error.code}: {exc.error.message}", err=True)
+        if exc.error.hint:
+            typer.echo(f"hint: {exc.error.hint}", err=True)
+        raise typer.Exit(1) from exc
+    except zh.NoReplyError as exc:
+        typer.echo(f"error: {exc} (is `artprof up` running?)", err=True)
+        raise typer.Exit(2) from exc
+    finally:
+        session.close()
+
+
+def _print(reply: Any, as_json: bool, text: str) -> None:
+    if as_json:
+        typer.echo(json.dumps(msgspec.to_builtins(reply), indent=2))
+    else:
+        typer.echo(text)
+
+
+# ------------------------------------------------------------------------------- up
+
+
+@app.command()
+def up(
+    port: Annotated[int, typer.Option(help="router port on 127.0.0.1")] = zh.DEFAULT_ROUTER_PORT,
+    prefix: PrefixOpt = DEFAULT_PREFIX,
+    services: Annotated[
+        str | None, typer.Option(help="comma-separated services (default: all that exist)")
+    ] = None,
+    scene: Annotated[int | None, typer.Option(help="scene number to load in the executor")] = None,
+    scene_file: Annotated[Path | None, typer.Option(help="scene file to load instead")] = None,
+    seed: Annotated[int, typer.Option(help="scene jitter seed")] = 0,
+    journal: Annotated[Path | None, typer.Option(help="knowledge ABox journal file")] = None,
+    ontology: Annotated[list[Path] | None, typer.Option(help="extra OWL file (repeatable)")] = None,
+    log_dir: Annotated[Path | None, typer.Option(help="write each service's log here")] = None,
+) -> None:
+    """Start the embedded router and the services; stop them all with Ctrl-C."""
+    names = services.split(",") if services else available_services()
+    extra: dict[str, list[str]] = {"knowledge": [], "executor": []}
+    if journal is not None:
+        extra["knowledge"] += ["--journal", str(journal)]
+    for path in ontology or []:
+        extra["knowledge"] += ["--ontology", str(path)]
+    if scene is not None:
+        extra["executor"] += ["--scene", str(scene)]
+    if scene_file is not None:
+        extra["executor"] += ["--scene-file", str(scene_file)]
+    extra["executor"] += ["--seed", str(seed)]
+    config = LaunchConfig(
+        port=port, prefix=prefix, services=names, extra_args=extra, log_dir=log_dir
+    )
+    stop = threading.Event()
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    with Launcher(config) as launcher:
+        typer.echo(f"artprof up on {launcher.endpoint}: {', '.join(names)} ready (Ctrl-C stops)")
+        sys.stdout.flush()
+        stop.wait()
+    typer.echo("stopped")
+
+
+# ------------------------------------------------------------------------------- kb
+
+
+@kb_app.command("ask")
+def kb_ask(
+    goal: Annotated[str, typer.Argument(help="Prolog goal, e.g. \"instance_of(X, ap:'Fruit')\"")],
+    limit: Annotated[int, typer.Option(help="most solutions")] = 100,
+    goal_timeout: Annotated[float, typer.Option(help="goal time limit, s")] = 2.0,
+    connect: ConnectOpt = None,
+    prefix: PrefixOpt = DEFAULT_PREFIX,
+    as_json: JsonOpt = False,
+    timeout: TimeoutOpt = 15.0,
+) -> None:
+    """Run a Prolog goal in the sandbox (json_prolog)."""
+    req = kn.AskRequest(goal=goal, limit=limit, timeout_s=goal_timeout)
+    reply = _request(kn.ASK_KEY, req, kn.AskReply, connect, prefix, timeout)
+    lines = [json.dumps(s) for s in reply.solutions] or ["false."]
+    if reply.truncated:
+        lines.append(f"... (first {limit} solutions)")
+    _print(reply, as_json, "\n".join(lines))
+
+
+@kb_app.command("instances")
+def kb_instances(
+    cls: Annotated[str, typer.Argument(metavar="CLASS", help="ontology class, e.g. Fruit")],
+    detect: Annotated[bool, typer.Option(help="run perception's detect first")] = False,
+    include_hidden: Annotated[bool, typer.Option(help="include objects no longer seen")] = False,
+    connect: ConnectOpt = None,
+    prefix: PrefixOpt = DEFAULT_PREFIX,
+    as_json: JsonOpt = False,
+    timeout: TimeoutOpt = 15.0,
+) -> None:
+    """Instances of a class or its subclasses."""
+    req = kn.InstancesRequest(cls=cls, detect=detect, include_hidden=include_hidden)
+    reply = _request(kn.INSTANCES_KEY, req, kn.InstancesReply, connect, prefix, timeout)
+    lines = []
+    for inst in reply.instances:
+        pos = (
+            ""
+            if inst.position_m is None
+            else " at ({:.2f}, {:.2f}, {:.2f}) m".format(*inst.position_m)
+        )
+        lines.append(
+            f"{inst.id}\t{inst.cls}\t{inst.source}{pos}{'' if inst.visible else ' (not seen)'}"
+        )
+    _print(reply, as_json, "\n".join(lines) or f"no instances of {cls}")
+
+
+@kb_app.command("operator")
+def kb_operator(
+    action: Annotated[str, typer.Argument(help="action class, e.g. PickingUpAnObject")],
+    obj: Annotated[str, typer.Argument(metavar="OBJECT", help="object class or instance id")],
+    connect: ConnectOpt = None,
+    prefix: PrefixOpt = DEFAULT_PREFIX,
+    as_json: JsonOpt = False,
+    timeout: TimeoutOpt = 15.0,
+) -> None:
+    """The manipulation operator for an action on an object (by similarity when novel)."""
+    req = kn.OperatorRequest(action=action, object=obj)
+    reply = _request(kn.OPERATOR_KEY, req, kn.OperatorReply, connect, prefix, timeout)
+    how = "exact" if reply.exact else f"by similarity {reply.similarity:.2f}"
+    _print(reply, as_json, f"{reply.operator} ({how}) -> {reply.service_name}")
+
+
+@kb_app.command("similarity")
+def kb_similarity(
+    a: Annotated[str, typer.Argument(help="class or instance")],
+    b: Annotated[str, typer.Argument(help="class or instance")],
+    connect: ConnectOpt = None,
+    prefix: PrefixOpt = DEFAULT_PREFIX,
+    as_json: JsonOpt = False,
+    timeout: TimeoutOpt = 15.0,
+) -> None:
+    """Operation similarity of two objects (paper eq. 1)."""
+    req = kn.SimilarityRequest(a=a, b=b)
+    reply = _request(kn.SIMILARITY_KEY, req, kn.SimilarityReply, connect, prefix, timeout)
+    scores = ", ".join(f"{k} {v:+g}" for k, v in reply.scores.items())
+    _print(reply, as_json, f"SIM({reply.a}, {reply.b}) = {reply.similarity:.2f}  [{scores}]")
+
+
+@kb_app.command("task")
+def kb_task(
+    task: Annotated[str, typer.Argument(help="task class")] = "PuttingSomethingSomewhere",
+    obj: Annotated[str | None, typer.Option("--object", help="object class or instance")] = None,
+    place: Annotated[str | None, typer.Option("--place", help="place class or instance")] = None,
+    connect: ConnectOpt = None,
+    prefix: PrefixOpt = DEFAULT_PREFIX,
+    as_json: JsonOpt = False,
+    timeout: TimeoutOpt = 15.0,
+) -> None:
+    """Instantiate a task and print its action sequence."""
+    req = kn.TaskRequest(task=task, object=obj, place=place)
+    reply = _request(kn.TASK_KEY, req, kn.TaskReply, connect, prefix, timeout)
+    lines = [f"{reply.task}: {reply.object_acted_on} -> {reply.to_location}"]
+    lines += [f"  {a.id}  {a.cls}  via {a.operator} ({a.service_name})" for a in reply.actions]
+    _print(reply, as_json, "\n".join(lines))
+
+
+@kb_app.command("preconditions")
+def kb_preconditions(
+    action: Annotated[str, typer.Argument(help="action instance id")],
+    detect: Annotated[bool, typer.Option(help="run perception's detect first")] = True,
+    connect: ConnectOpt = None,
+    prefix: PrefixOpt = DEFAULT_PREFIX,
+    as_json: JsonOpt = False,
+    timeout: TimeoutOpt = 15.0,
+) -> None:
+    """Whether an action instance's preconditions hold now, and why not."""
+    req = kn.ConditionRequest(action=action, detect=detect)
+    reply = _request(kn.PRECONDITIONS_KEY, req, kn.PreconditionsReply, connect, prefix, timeout)
+    lines = [f"{reply.action}: {'can execute' if reply.holds else 'cannot execute'}"]
+    lines += [
+        f"  {'ok ' if c.holds else 'NO '} {c.condition}({c.subject}) {c.reason}"
+        for c in reply.conditions
+    ]
+    _print(reply, as_json, "\n".join(lines))
+
+
+@kb_app.command("alternatives")
+def kb_alternatives(
+    action: Annotated[str, typer.Argument(help="action instance id")],
+    connect: ConnectOpt = None,
+    prefix: PrefixOpt = DEFAULT_PREFIX,
+    as_json: JsonOpt = False,
+    timeout: TimeoutOpt = 15.0,
+) -> None:
+    """Pre-action sequences that could make an action's preconditions hold."""
+    req = kn.ConditionRequest(action=action, detect=False)
+    reply = _request(kn.ALTERNATIVES_KEY, req, kn.AlternativesReply, connect, prefix, timeout)
+    lines = [
+        " -> ".join(f"{a.cls}({a.object_acted_on or a.to_location})" for a in seq)
+        for seq in reply.sequences
+    ]
+    _print(reply, as_json, "\n".join(lines) or reply.explanation)
+
+
+@kb_app.command("tell")
+def kb_tell(
+    subject: Annotated[str, typer.Argument(help="subject IRI or ap:Name")],
+    predicate: Annotated[str, typer.Argument(help="property IRI or ap:name")],
+    obj: Annotated[str, typer.Argument(metavar="OBJECT", help="IRI, name or literal")],
+    literal: Annotated[bool, typer.Option(help="the object is a literal string")] = False,
+    connect: ConnectOpt = None,
+    prefix: PrefixOpt = DEFAULT_PREFIX,
+    as_json: JsonOpt = False,
+    timeout: TimeoutOpt = 15.0,
+) -> None:
+    """Assert one fact into the ABox (validated against the ontology's vocabulary)."""
+    value: str | float = obj
+    if not literal:
+        try:
+            value = float(obj)
+        except ValueError:
+            value = obj
+    req = kn.TellRequest(triples=[kn.Triple(s=subject, p=predicate, o=value, literal=literal)])
+    reply = _request(kn.TELL_KEY, req, kn.TellReply, connect, prefix, timeout)
+    _print(reply, as_json, f"asserted {reply.asserted} fact(s)")
+
+
+@kb_app.command("map")
+def kb_map(
+    path: Annotated[Path, typer.Argument(help="semantic map JSON (schemas.knowledge.SemanticMap)")],
+    connect: ConnectOpt = None,
+    prefix: PrefixOpt = DEFAULT_PREFIX,
+    as_json: JsonOpt = False,
+    timeout: TimeoutOpt = 15.0,
+) -> None:
+    """Load a scene's prior semantic map (starts a new world in the ABox)."""
+    try:
+        semantic_map = msgspec.json.decode(path.read_bytes(), type=kn.SemanticMap)
+    except (OSError, msgspec.MsgspecError) as exc:
+        typer.echo(f"error: {path}: {exc}", err=True)
+        raise typer.Exit(1) from exc
+    reply = _request(kn.MAP_KEY, semantic_map, kn.MapReply, connect, prefix, timeout)
+    _print(reply, as_json, f"loaded {reply.entities} entities of {reply.scene}")
+
+
+def _mount_optional(module: str, name: str) -> None:
+    """Mount a service's own typer app (e.g. the executor's `sim`) when that service exists."""
+    if importlib.util.find_spec(module.rsplit(".", 1)[0]) is None:
+        return
+    try:
+        if importlib.util.find_spec(module) is None:
+            return
+    except ModuleNotFoundError:
+        return
+    sub = importlib.import_module(module)
+    sub_app = getattr(sub, "app", None)
+    if isinstance(sub_app, typer.Typer):
+        app.add_typer(sub_app, name=name)
+
+
+_mount_optional("services.executor.cli", "sim")
+
+
+def main() -> None:
+    """Console-script entry point."""
+    app()
+
+
+if __name__ == "__main__":
+    main()

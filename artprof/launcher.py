@@ -1,0 +1,183 @@
+"""Start the embedded Zenoh router and the services as child processes, and stop them cleanly."""
+
+from __future__ import annotations
+
+import contextlib
+import importlib.util
+import logging
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import TracebackType
+
+import zenoh
+
+from artprof import zenoh_helper as zh
+
+log = logging.getLogger(__name__)
+
+SERVICE_MODULES = {
+    "knowledge": "services.knowledge",
+    "perception": "services.perception",
+    "executor": "services.executor",
+    "planner": "services.planner",
+}
+"""Service name → module run with `python -m`; a service whose module is absent is skipped."""
+
+
+def available_services() -> list[str]:
+    """Services whose code exists in this checkout, in start order."""
+    names = []
+    for name, module in SERVICE_MODULES.items():
+        if importlib.util.find_spec(f"{module}.__main__") is not None:
+            names.append(name)
+    return names
+
+
+@dataclass
+class LaunchConfig:
+    """What `artprof up` starts."""
+
+    port: int = zh.DEFAULT_ROUTER_PORT
+    """Port of the embedded router on 127.0.0.1."""
+    prefix: str = "artprof"
+    """Key prefix of every service."""
+    services: list[str] = field(default_factory=available_services)
+    """Which services to start."""
+    extra_args: dict[str, list[str]] = field(default_factory=dict)
+    """Additional flags per service (e.g. the executor's `--scene 4`)."""
+    log_dir: Path | None = None
+    """Where each service's output goes (`<service>.log`); None inherits this terminal."""
+    ready_timeout_s: float = 60.0
+    """How long every service may take to declare itself ready."""
+    router: bool = True
+    """Run the embedded router; False connects to a router already listening on `port`."""
+
+
+class Launcher:
+    """Owns the router session and the child processes; a context manager."""
+
+    def __init__(self, config: LaunchConfig) -> None:
+        self.config = config
+        self.router: zenoh.Session | None = None
+        self.session: zenoh.Session | None = None
+        self.children: dict[str, subprocess.Popen[bytes]] = {}
+        self._logs: list[object] = []
+
+    @property
+    def endpoint(self) -> str:
+        return f"tcp/127.0.0.1:{self.config.port}"
+
+    def start(self) -> None:
+        """Start the router, spawn every service, and wait until each is ready."""
+        if self.config.router:
+            self.router = zh.open_session(zh.router_options(self.config.port))
+        self.session = zh.open_session(zh.client_options(self.config.port, self.config.prefix))
+        for name in self.config.services:
+            self.spawn(name)
+        self.wait_ready(self.config.services)
+
+    def command(self, name: str) -> list[str]:
+        """The command line of one service."""
+        if name not in SERVICE_MODULES:
+            raise ValueError(f"unknown service {name!r}; services: {', '.join(SERVICE_MODULES)}")
+        return [
+            sys.executable,
+            "-m",
+            SERVICE_MODULES[name],
+            "--connect",
+            self.endpoint,
+            "--prefix",
+            self.config.prefix,
+            *self.config.extra_args.get(name, []),
+        ]
+
+    def spawn(self, name: str) -> subprocess.Popen[bytes]:
+        """Start one service in its own process group."""
+        stdout: int | object | None = None
+        if self.config.log_dir is not None:
+            self.config.log_dir.mkdir(parents=True, exist_ok=True)
+            handle = (self.config.log_dir / f"{name}.log").open("ab")
+            self._logs.append(handle)
+            stdout = handle
+        proc = subprocess.Popen(
+            self.command(name),
+            stdout=stdout,  # type: ignore[arg-type]
+            stderr=subprocess.STDOUT if stdout is not None else None,
+            start_new_session=True,
+        )
+        self.children[name] = proc
+        log.info("started %s (pid %d)", name, proc.pid)
+        return proc
+
+    def wait_ready(self, names: list[str]) -> None:
+        """Wait for the liveliness tokens of `names`; fail early when a child exits."""
+        assert self.session is not None
+        deadline = time.monotonic() + self.config.ready_timeout_s
+        pending = set(names)
+        while pending:
+            for name in list(pending):
+                proc = self.children.get(name)
+                if proc is not None and proc.poll() is not None:
+                    raise RuntimeError(f"{name} exited with code {proc.returncode} while starting")
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                raise zh.NoReplyError(f"not ready in time: {', '.join(sorted(pending))}")
+            try:
+                zh.wait_alive(
+                    self.session, self.config.prefix, sorted(pending), min(1.0, remaining)
+                )
+                pending.clear()
+            except zh.NoReplyError:
+                pending -= zh.alive_services(self.session, self.config.prefix, timeout_s=0.5)
+
+    def kill(self, name: str, sig: int = signal.SIGKILL) -> None:
+        """Signal one service's process group (tests use SIGKILL to simulate a crash)."""
+        proc = self.children[name]
+        os.killpg(proc.pid, sig)
+        proc.wait(timeout=30)
+
+    def close(self) -> None:
+        """Stop every child (SIGTERM, then SIGKILL after a grace period) and the router."""
+        for proc in self.children.values():
+            if proc.poll() is None:
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(proc.pid, signal.SIGTERM)
+        for name, proc in self.children.items():
+            try:
+                proc.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                log.warning("%s did not stop; killing it", name)
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait(timeout=5)
+        self.children.clear()
+        for handle in self._logs:
+            handle.close()  # type: ignore[attr-defined]
+        self._logs.clear()
+        if self.session is not None:
+            self.session.close()
+            self.session = None
+        if self.router is not None:
+            self.router.close()
+            self.router = None
+
+    def __enter__(self) -> Launcher:
+        try:
+            self.start()
+        except BaseException:
+            self.close()
+            raise
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()

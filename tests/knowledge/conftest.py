@@ -1,0 +1,35 @@
+"""A Prolog worker with the base ontology, shared by the rule tests (one engine per process)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import Any
+
+import pytest
+
+from services.knowledge.prolog import PrologWorker
+from services.knowledge.service import BASE_ONTOLOGY
+
+
+class KB:
+    """Calls kb_api through the worker, as the service does, without a network."""
+
+    def __init__(self, worker: PrologWorker) -> None:
+        self.worker = worker
+
+    def __call__(self, api: str, request: Any) -> dict[str, Any]:
+        return self.worker.call(api, request)
+
+
+@pytest.fixture(scope="session")
+def worker() -> Iterator[PrologWorker]:
+    w = PrologWorker()
+    w.start()
+    w.call("load_ontology", {"path": str(BASE_ONTOLOGY)})
+    yield w
+    w.close()
+
+
+@pytest.fixture()
+def kb(worker: PrologWorker) -> KB:
+    return KB(worker)

@@ -1,0 +1,355 @@
+"""The knowledge rules without a network: instances, tracking, tasks, conditions, alternatives."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import pytest
+
+from services.knowledge.prolog import KnowledgeError
+from tests.knowledge.conftest import KB
+from tests.knowledge.world import SCENE_MAP, batch, detection, state
+
+
+@pytest.fixture()
+def world(kb: KB) -> KB:
+    kb("map", SCENE_MAP)
+    kb("state", state())
+    return kb
+
+
+def ids(reply: dict[str, Any]) -> list[str]:
+    return sorted(i["id"] for i in reply["instances"])
+
+
+def seq_names(seq: list[dict[str, Any]]) -> list[tuple[str, str]]:
+    return [(a["class"], a["object_acted_on"] or a["to_location"]) for a in seq]
+
+
+# ---------------------------------------------------------------------------- instances (Fig. 8)
+
+
+def test_fruit_query_returns_apples_and_bananas_not_the_plate(world: KB) -> None:
+    world(
+        "ingest",
+        batch(
+            detection("Apple", (1.0, 0.0, 0.45)),
+            detection("Banana", (1.0, 0.3, 0.45), (0.18, 0.04, 0.04)),
+            detection("Plate", (1.0, -0.3, 0.41), (0.22, 0.22, 0.02)),
+        ),
+    )
+    assert ids(world("instances", {"class": "Fruit"})) == ["apple_1", "banana_1"]
+    assert ids(world("instances", {"class": "Apple"})) == ["apple_1"]
+    assert ids(world("instances", {"class": "Box"})) == ["box_1"]
+    apple = world("instances", {"class": "Apple"})["instances"][0]
+    assert apple["source"] == "perception"
+    assert apple["material"] == "FruitMaterial"
+    assert apple["shape"] == "Sphere"
+    assert apple["size_m"] == pytest.approx([0.08, 0.08, 0.08])
+    assert apple["latest_detection"] == "apple_1_det_1"
+
+
+def test_unknown_labels_are_counted_not_asserted(world: KB) -> None:
+    summary = world("ingest", batch(detection("Spaceship", (1.0, 0.0, 0.5))))
+    assert summary["unknown_labels"] == ["Spaceship"]
+    assert summary["created"] == 0
+
+
+def test_the_same_apple_stays_one_instance_with_timestamped_perceptions(world: KB) -> None:
+    for k in range(12):
+        world("ingest", batch(detection("Apple", (1.0 + 0.01 * k, 0.0, 0.45)), stamp=2.0 + k))
+    apples = world("instances", {"class": "Apple"})["instances"]
+    assert [a["id"] for a in apples] == ["apple_1"]
+    assert apples[0]["latest_detection"] == "apple_1_det_12"
+    assert apples[0]["stamp_s"] == 13.0
+    assert apples[0]["position_m"][0] == pytest.approx(1.11)
+    kept = world(
+        "ask", {"goal": "findall(P, rdf(P, ap:perceptionOf, ap:apple_1), Ps), length(Ps, N)"}
+    )
+    assert kept["solutions"][0]["N"] == 10
+
+
+def test_two_apples_far_apart_are_two_instances(world: KB) -> None:
+    world(
+        "ingest", batch(detection("Apple", (1.0, 0.0, 0.45)), detection("Apple", (1.0, 0.5, 0.45)))
+    )
+    assert ids(world("instances", {"class": "Apple"})) == ["apple_1", "apple_2"]
+
+
+def _camera_looking_down_x() -> dict[str, Any]:
+    # camera at (0, 0, 1) looking along +x: camera z = world x, camera x = -world y, y = -world z
+    world_T_camera = [0, 0, 1, 0, -1, 0, 0, 0, 0, -1, 0, 1, 0, 0, 0, 1]
+    return {
+        "world_T_camera": world_T_camera,
+        "intrinsics": [200.0, 200.0, 160.0, 120.0],
+        "width_px": 320,
+        "height_px": 240,
+    }
+
+
+def test_an_object_no_longer_seen_is_marked_not_deleted(world: KB) -> None:
+    cam = _camera_looking_down_x()
+    world("ingest", batch(detection("Apple", (1.5, 0.0, 0.9)), **cam))
+    world("ingest", batch(stamp=3.0, **cam))
+    assert ids(world("instances", {"class": "Apple"})) == ["apple_1"]  # one miss is tolerated
+    world("ingest", batch(stamp=4.0, **cam))
+    assert ids(world("instances", {"class": "Apple"})) == []
+    hidden = world("instances", {"class": "Apple", "include_hidden": True})["instances"]
+    assert [(h["id"], h["visible"]) for h in hidden] == [("apple_1", False)]
+    # seen again nearby: the same instance comes back
+    world("ingest", batch(detection("Apple", (1.6, 0.1, 0.9)), stamp=5.0, **cam))
+    assert ids(world("instances", {"class": "Apple"})) == ["apple_1"]
+
+
+def test_an_object_outside_the_view_is_not_marked_unseen(world: KB) -> None:
+    cam = _camera_looking_down_x()
+    world("ingest", batch(detection("Apple", (-1.5, 0.0, 0.9)), **cam))  # behind the camera
+    world("ingest", batch(stamp=3.0, **cam))
+    world("ingest", batch(stamp=4.0, **cam))
+    assert ids(world("instances", {"class": "Apple"})) == ["apple_1"]
+
+
+# ---------------------------------------------------------------------------- tasks
+
+
+def test_take_an_apple_to_plate_is_instantiated_in_causal_order(world: KB) -> None:
+    task = world("task", {"task": "TakeAnAppleToPlate"})
+    assert task["task"].startswith("TakeAnAppleToPlate_")
+    assert task["object_acted_on"] == "Apple"
+    assert task["to_location"] == "Plate"
+    assert [a["class"] for a in task["actions"]] == ["PickingUpAnObject", "PuttingDownAnObject"]
+    pick, put = task["actions"]
+    assert pick["object_acted_on"] == "Apple" and pick["to_location"] is None
+    assert put["object_acted_on"] == "Apple" and put["to_location"] == "Plate"
+    assert pick["operator"] == "pickingUpOrange"
+    assert put["operator"] == "puttingDownObject"
+
+
+def test_generic_task_takes_any_known_object_and_place(world: KB) -> None:
+    task = world(
+        "task", {"task": "PuttingSomethingSomewhere", "object": "Orange", "place": "plate_1"}
+    )
+    assert [(a["class"], a["object_acted_on"]) for a in task["actions"]] == [
+        ("PickingUpAnObject", "Orange"),
+        ("PuttingDownAnObject", "Orange"),
+    ]
+    assert task["actions"][1]["to_location"] == "plate_1"
+
+
+def test_task_instances_are_numbered(world: KB) -> None:
+    first = world("task", {"task": "TakeAnAppleToPlate"})["task"]
+    second = world("task", {"task": "TakeAnAppleToPlate"})["task"]
+    assert first == "TakeAnAppleToPlate_001" and second == "TakeAnAppleToPlate_002"
+
+
+@pytest.mark.parametrize(
+    ("request_", "code", "needle"),
+    [
+        ({"task": "FlyToTheMoon"}, "unknown_name", "known object classes"),
+        ({"task": "Apple"}, "unknown_name", "TakeAnAppleToPlate"),
+        (
+            {"task": "PuttingSomethingSomewhere", "object": "Unicorn", "place": "Plate"},
+            "unknown_name",
+            "Apple",
+        ),
+        ({"task": "TakeAnAppleToPlate", "object": "Orange"}, "bad_request", "must be a Apple"),
+        ({"task": "PuttingSomethingSomewhere"}, "bad_request", "needs a objectActedOn"),
+    ],
+)
+def test_bad_tasks_are_refused_with_the_names_that_exist(
+    world: KB, request_: dict[str, Any], code: str, needle: str
+) -> None:
+    with pytest.raises(KnowledgeError) as err:
+        world("task", request_)
+    assert err.value.code == code
+    assert needle in err.value.message + err.value.hint
+
+
+# ---------------------------------------------------------------------------- conditions (scenes)
+
+
+def conditions(kb: KB, action: str) -> dict[str, tuple[bool, str | None]]:
+    reply = kb("preconditions", {"action": action})
+    return {c["condition"]: (c["holds"], c["subject"]) for c in reply["conditions"]}
+
+
+def test_scene_1_pick_holds_then_put_down_needs_navigation(world: KB) -> None:
+    world("ingest", batch(detection("Apple", (0.5, 0.0, 0.45))))
+    pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    pre = world("preconditions", {"action": pick["id"]})
+    assert pre["holds"] is True
+    assert conditions(world, pick["id"])["ObjectWithinReach"] == (True, "apple_1")
+    assert world("outcome", {"action": pick["id"], "success": True})["asserted"] == [
+        "ObjectInGripper"
+    ]
+    world("state", state(holding=True))
+    put_pre = conditions(world, put["id"])
+    assert put_pre["ObjectInGripper"] == (True, "apple_1")
+    assert put_pre["TargetWithinReach"] == (False, "plate_1")
+    reason = next(
+        c["reason"]
+        for c in world("preconditions", {"action": put["id"]})["conditions"]
+        if c["condition"] == "TargetWithinReach"
+    )
+    assert "beyond the arm's reach" in reason
+    alts = world("alternatives", {"action": put["id"]})
+    assert [seq_names(s) for s in alts["sequences"]] == [[("NavigatingTo", "plate_1")]]
+    nav = alts["sequences"][0][0]
+    assert nav["service_name"] == "executor/action/navigate_to"
+    assert world("preconditions", {"action": nav["id"]})["holds"] is True
+    world("state", state(x=-1.6, y=1.7, holding=True))  # the executor drove there
+    assert world("preconditions", {"action": put["id"]})["holds"] is True
+    assert world("outcome", {"action": put["id"], "success": True})["asserted"] == [
+        "GripperEmpty",
+        "ObjectAtTarget",
+    ]
+    on = world("ask", {"goal": "rdf(ap:apple_1, ap:standsOn, P)"})["solutions"]
+    assert on == [{"P": "http://artprof.org/ontology#plate_1"}]
+
+
+def test_scene_2_a_failed_pick_changes_nothing(world: KB) -> None:
+    world("ingest", batch(detection("Apple", (0.5, 0.0, 0.45))))
+    pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    assert (
+        world("outcome", {"action": pick["id"], "success": False, "reason": "grasp slipped"})[
+            "asserted"
+        ]
+        == []
+    )
+    assert world("preconditions", {"action": pick["id"]})["holds"] is True  # so it is repeated
+
+
+def test_scene_3_and_4_an_unseen_apple_is_looked_for_in_box_then_drawer(world: KB) -> None:
+    pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    pre = conditions(world, pick["id"])
+    assert pre["ObjectPerceived"] == (False, None)
+    alts = world("alternatives", {"action": pick["id"]})
+    assert [seq_names(s) for s in alts["sequences"]] == [
+        [("NavigatingTo", "box_1"), ("OpeningABox", "box_1")],
+        [("NavigatingTo", "drawer_1"), ("OpeningADrawer", "drawer_1")],
+    ]
+    assert alts["sequences"][0][1]["service_name"] == "executor/action/open_box"
+    assert alts["sequences"][1][1]["service_name"] == "executor/action/open_drawer"
+    # scene 4: the box is opened (its hinge reports open) and it is empty
+    world("state", state(x=2.0, y=2.0, box_1=1.0))
+    alts = world("alternatives", {"action": pick["id"]})
+    assert [seq_names(s) for s in alts["sequences"]] == [
+        [("NavigatingTo", "drawer_1"), ("OpeningADrawer", "drawer_1")]
+    ]
+
+
+def test_a_container_within_reach_is_opened_without_driving(world: KB) -> None:
+    world("state", state(x=2.3, y=1.8))
+    pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    first = world("alternatives", {"action": pick["id"]})["sequences"][0]
+    assert seq_names(first) == [("OpeningABox", "box_1")]
+
+
+def test_apple_in_neither_container_has_no_alternatives_and_says_why(world: KB) -> None:
+    world("state", state(box_1=1.0, drawer_1=1.0))
+    pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    alts = world("alternatives", {"action": pick["id"]})
+    assert alts["sequences"] == []
+    assert "no visible instance of Apple" in alts["explanation"]
+
+
+def test_a_perceived_but_distant_apple_needs_navigation(world: KB) -> None:
+    world("ingest", batch(detection("Apple", (-2.0, -2.0, 0.45))))
+    pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    alts = world("alternatives", {"action": pick["id"]})
+    assert [seq_names(s) for s in alts["sequences"]] == [[("NavigatingTo", "apple_1")]]
+
+
+def test_put_down_without_holding_regresses_to_a_pick_up(world: KB) -> None:
+    world("ingest", batch(detection("Apple", (0.5, 0.0, 0.45))))
+    _, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    world("state", state(x=-1.6, y=1.7))
+    first = world("alternatives", {"action": put["id"]})["sequences"][0]
+    assert [a["class"] for a in first][-1] == "PickingUpAnObject"
+
+
+def test_reach_comes_from_the_ontology(world: KB) -> None:
+    reach = world(
+        "ask",
+        {"goal": "class_feature(ap:'YouBot', ap:hasComponent, A), rdf(A, ap:reachRadiusM, R)"},
+    )
+    value = reach["solutions"][0]["R"]
+    world("ingest", batch(detection("Apple", (float(value) - 0.01, 0.0, 0.45))))
+    pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    assert conditions(world, pick["id"])["ObjectWithinReach"][0] is True
+    assert math.isfinite(float(value))
+
+
+def test_unknown_action_instance_lists_the_known_ones(world: KB) -> None:
+    world("task", {"task": "TakeAnAppleToPlate"})
+    with pytest.raises(KnowledgeError) as err:
+        world("preconditions", {"action": "PickingUpAnObject_999"})
+    assert err.value.code == "unknown_name"
+    assert "PickingUpAnObject_001" in err.value.hint
+
+
+# ---------------------------------------------------------------------------- tell, ontology
+
+
+def test_tell_asserts_valid_facts_and_refuses_the_rest(world: KB) -> None:
+    assert (
+        world("tell", {"triples": [{"s": "ap:cup_7", "p": "rdf:type", "o": "ap:Cup"}]})["asserted"]
+        == 1
+    )
+    assert "cup_7" in ids(world("instances", {"class": "Vessel"}))
+    with pytest.raises(KnowledgeError, match="not a property"):
+        world("tell", {"triples": [{"s": "ap:cup_7", "p": "ap:flavour", "o": "ap:Sweet"}]})
+    with pytest.raises(KnowledgeError, match="vocabulary"):
+        world(
+            "tell", {"triples": [{"s": "ap:Apple", "p": "rdfs:comment", "o": "x", "literal": True}]}
+        )
+    with pytest.raises(KnowledgeError, match="not a class"):
+        world("tell", {"triples": [{"s": "ap:cup_8", "p": "rdf:type", "o": "ap:Cupp"}]})
+
+
+PEAR_TTL = """\
+@prefix ap: <http://artprof.org/ontology#> .
+@prefix owl: <http://www.w3.org/2002/07/owl#> .
+@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+@prefix xsd: <http://www.w3.org/2001/XMLSchema#> .
+ap:Pear a owl:Class ; rdfs:subClassOf ap:Fruit ,
+  [ a owl:Restriction ; owl:onProperty ap:shapeOfObject ; owl:hasValue ap:Sphere ] ,
+  [ a owl:Restriction ; owl:onProperty ap:typicalLengthCm ; owl:hasValue "8.0"^^xsd:double ] ,
+  [ a owl:Restriction ; owl:onProperty ap:typicalWidthCm ; owl:hasValue "8.0"^^xsd:double ] ,
+  [ a owl:Restriction ; owl:onProperty ap:typicalHeightCm ; owl:hasValue "10.0"^^xsd:double ] .
+"""
+
+
+def test_a_user_ontology_adds_classes_without_python(kb: KB, tmp_path: Any) -> None:
+    owl = tmp_path / "pears.ttl"
+    owl.write_text(PEAR_TTL)
+    assert kb("load_ontology", {"path": str(owl)})["triples"] > 0
+    assert (
+        kb("operator", {"action": "PickingUpAnObject", "object": "Pear"})["operator"]
+        == "pickingUpOrange"
+    )
+    kb("map", SCENE_MAP)
+    kb("state", state())
+    kb("ingest", batch(detection("Pear", (0.5, 0.0, 0.45))))
+    assert ids(kb("instances", {"class": "Fruit"})) == ["pear_1"]
+
+
+def test_malformed_ontology_is_refused(kb: KB, tmp_path: Any) -> None:
+    bad = tmp_path / "broken.ttl"
+    bad.write_text("@prefix ap: <http://artprof.org/ontology#> .\nap:Thing a a a ;;; .\n")
+    with pytest.raises(KnowledgeError) as err:
+        kb("load_ontology", {"path": str(bad)})
+    assert err.value.code == "bad_ontology"
+    with pytest.raises(KnowledgeError, match="no such ontology file"):
+        kb("load_ontology", {"path": str(tmp_path / "missing.owl")})
+
+
+def test_bad_map_entities_are_refused(kb: KB) -> None:
+    with pytest.raises(KnowledgeError) as err:
+        kb(
+            "map",
+            {"scene": "x", "entities": [{"id": "t", "class": "Tabel", "position_m": [0, 0, 0]}]},
+        )
+    assert err.value.code == "unknown_name"
+    assert "Table" in err.value.hint

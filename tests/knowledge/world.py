@@ -1,0 +1,62 @@
+"""A small world for rule tests: a semantic map like scene 4's, robot states, detections."""
+
+from __future__ import annotations
+
+from typing import Any
+
+SCENE_MAP: dict[str, Any] = {
+    "scene": "test",
+    "entities": [
+        {
+            "id": "table_1",
+            "class": "Table",
+            "position_m": [1.0, 0.0, 0.4],
+            "size_m": [0.8, 0.6, 0.4],
+        },
+        {
+            "id": "table_2",
+            "class": "Table",
+            "position_m": [-2.0, 2.0, 0.4],
+            "size_m": [0.8, 0.6, 0.4],
+        },
+        {"id": "plate_1", "class": "Plate", "position_m": [-2.0, 2.0, 0.41], "on": "table_2"},
+        {"id": "box_1", "class": "Box", "position_m": [2.5, 2.0, 0.5], "state": "closed"},
+        {"id": "cabinet_1", "class": "Cabinet", "position_m": [2.5, -2.0, 0.4]},
+        {
+            "id": "drawer_1",
+            "class": "Drawer",
+            "position_m": [2.2, -2.0, 0.5],
+            "part_of": "cabinet_1",
+            "state": "closed",
+        },
+    ],
+}
+
+
+def state(x: float = 0.0, y: float = 0.0, holding: bool = False, **arts: float) -> dict[str, Any]:
+    return {
+        "stamp_s": 1.0,
+        "base_x_m": x,
+        "base_y_m": y,
+        "base_yaw_rad": 0.0,
+        "gripper_holding": holding,
+        "articulations": {"box_1": 0.0, "drawer_1": 0.0, **arts},
+    }
+
+
+def detection(
+    label: str,
+    pos: tuple[float, float, float],
+    size: tuple[float, float, float] = (0.08, 0.08, 0.08),
+) -> dict[str, Any]:
+    return {
+        "label": label,
+        "score": 0.9,
+        "box_px": [10, 10, 40, 40],
+        "position_m": list(pos),
+        "size_m": list(size),
+    }
+
+
+def batch(*dets: dict[str, Any], stamp: float = 2.0, **extra: Any) -> dict[str, Any]:
+    return {"stamp_s": stamp, "camera": "robot", "detections": list(dets), **extra}

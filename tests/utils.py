@@ -1,0 +1,48 @@
+"""Test helpers: spawn the real services on a free loopback port and dump their logs on failure."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+from artprof import zenoh_helper as zh
+from artprof.launcher import LaunchConfig, Launcher
+
+
+@contextmanager
+def running(
+    tmp_path: Path,
+    services: list[str],
+    extra_args: dict[str, list[str]] | None = None,
+    prefix: str = "artprof",
+) -> Iterator[Launcher]:
+    """Start router + services on a free port; on failure print each service's log."""
+    config = LaunchConfig(
+        port=zh.free_port(),
+        prefix=prefix,
+        services=services,
+        extra_args=extra_args or {},
+        log_dir=tmp_path / "logs",
+    )
+    launcher = Launcher(config)
+    failed = False
+    try:
+        launcher.start()
+        yield launcher
+    except BaseException:
+        failed = True
+        raise
+    finally:
+        launcher.close()
+        if failed:
+            dump_logs(tmp_path / "logs")
+
+
+def dump_logs(log_dir: Path) -> None:
+    """Print every service log so a failing test shows what the processes said."""
+    for path in sorted(log_dir.glob("*.log")):
+        sys.stderr.write(
+            f"\n===== {path.name} =====\n{path.read_text(errors='replace')[-20000:]}\n"
+        )
