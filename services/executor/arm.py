@@ -95,8 +95,9 @@ def forward(q: tuple[float, ...]) -> tuple[float, float, float]:
     return (YAW_AXIS_X_M + r * math.cos(q1), r * math.sin(q1), z)
 
 
-CARRY_POINT_BASE_M = (0.10, 0.17, 0.55)
-"""Where the grasp point rests between actions, base frame (left of the mast camera's view)."""
+CARRY_POINT_BASE_M = (0.17, 0.17, 0.50)
+"""Where the grasp point rests between actions, base frame: low on the left, out of the middle
+of the mast camera's view and inside the base footprint."""
 
 
 def carry_q() -> tuple[float, float, float, float, float]:

@@ -9,6 +9,7 @@ way (its yaw turning as it drives). No pose or path: the caller fails honestly.
 from __future__ import annotations
 
 import heapq
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -228,7 +229,7 @@ class FloorPlan:
         return None
 
     def _shortcut(self, poses: list[Pose], start: Pose) -> list[Pose] | None:
-        for a, b in zip(poses, poses[1:], strict=False):
+        for a, b in itertools.pairwise(poses):
             if not self.segment_free(a, b, start):
                 return None
         out = [poses[0]]

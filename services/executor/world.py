@@ -167,7 +167,7 @@ class Frame:
     depth_m: npt.NDArray[np.float32]
     """H x W, metres along the optical axis."""
     intrinsics: Intrinsics
-    world_T_camera: FloatArray  # noqa: N815 (frame names as in mink: world_T_camera)
+    world_T_camera: FloatArray
     """4 x 4, OpenCV optical frame (x right, y down, z forward) in the world."""
 
 

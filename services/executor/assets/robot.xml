@@ -19,13 +19,13 @@
         rgba="0.05 0.05 0.05 1" contype="0" conaffinity="0" mass="0.5"/>
   <geom name="wheel_br" type="cylinder" size="0.05 0.03" pos="-0.2 -0.2 0.05" zaxis="0 1 0"
         rgba="0.05 0.05 0.05 1" contype="0" conaffinity="0" mass="0.5"/>
-  <geom name="mast" type="box" size="0.02 0.02 0.43" pos="-0.24 0 0.56" mass="0.5"
+  <geom name="mast" type="box" size="0.02 0.02 0.44" pos="-0.24 -0.1 0.57" mass="0.5"
         rgba="0.5 0.5 0.52 1" contype="0" conaffinity="0"/>
-  <geom name="mast_head" type="box" size="0.03 0.05 0.025" pos="-0.23 0 1.0" mass="0.1"
+  <geom name="mast_head" type="box" size="0.03 0.05 0.025" pos="-0.23 -0.1 1.02" mass="0.1"
         rgba="0.1 0.1 0.12 1" contype="0" conaffinity="0"/>
-  <!-- looks forward and 50 degrees down: sees the table top, into an opened box on the floor and
+  <!-- right of the centre line, looks forward and 58 degrees down: sees the table top, into an opened box on the floor and
        into a pulled-out drawer in front of the robot -->
-  <camera name="robot_cam" pos="-0.2 0 1.0" xyaxes="0 -1 0 0.766 0 0.643" fovy="70"/>
+  <camera name="robot_cam" pos="-0.2 -0.1 1.02" xyaxes="0 -1 0 0.848 0 0.530" fovy="70"/>
   <site name="base_site" pos="0 0 0" size="0.01"/>
   <body name="arm_link1" pos="0.17 0 0.138" gravcomp="1">
     <joint name="arm_1" type="hinge" axis="0 0 1" range="-2.9 2.9" damping="8" armature="0.05"/>
