@@ -236,6 +236,11 @@ class World:
     def timestep_s(self) -> float:
         return float(self.model.opt.timestep)
 
+    def set_realtime(self, enabled: bool) -> None:
+        """Pace stepping to the wall clock from now on (or stop pacing)."""
+        self.realtime = enabled
+        self._pace_origin = None
+
     def add_observer(self, period_s: float, observer: Observer) -> None:
         """Call `observer(world)` every `period_s` of sim time (checked after each step chunk)."""
         self._observers.append((period_s, [self.time_s], observer))
@@ -420,14 +425,12 @@ class World:
     def render(self, camera: str, width: int = 320, height: int = 240, depth: bool = True) -> Frame:
         """Render one RGB(-D) frame with its intrinsics and camera pose."""
         cam = self._camera_id(camera)
-        rgb_r = self._renderer(width, height, False)
-        rgb_r.update_scene(self.data, camera=cam)
-        rgb = np.array(rgb_r.render(), dtype=np.uint8)
+        r = self._renderer(width, height, False)
+        r.update_scene(self.data, camera=cam)
         if depth:
-            d_r = self._renderer(width, height, True)
-            d_r.update_scene(self.data, camera=cam)
-            dep = np.array(d_r.render(), dtype=np.float32)
+            rgb, dep = _render_rgbd(r, self.model)
         else:
+            rgb = np.array(r.render(), dtype=np.uint8)
             dep = np.zeros((height, width), dtype=np.float32)
         return Frame(
             camera=camera,
@@ -437,3 +440,35 @@ class World:
             intrinsics=self.intrinsics(camera, width, height),
             world_T_camera=self.world_T_camera(camera),
         )
+
+
+def _render_rgbd(
+    renderer: mujoco.Renderer, model: mujoco.MjModel
+) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.float32]]:
+    """RGB and metric depth from ONE render pass (mujoco.Renderer renders twice for both).
+
+    Reads the colour and depth buffers of the same `mjr_render` and undoes the reversed-Z
+    perspective projection exactly as `mujoco.Renderer.render` does for depth; halves the cost of
+    every streamed frame. Uses the renderer's GL context and scene (private attributes of
+    mujoco's classic Renderer).
+    """
+    height, width = renderer.height, renderer.width
+    rgb = np.empty((height, width, 3), dtype=np.uint8)
+    raw = np.empty((height, width), dtype=np.float32)
+    gl = renderer._gl_context
+    if gl:
+        gl.make_current()
+    mujoco.mjr_render(renderer._rect, renderer._scene, renderer._mjr_context)
+    mujoco.mjr_readPixels(rgb, raw, renderer._rect, renderer._mjr_context)
+    extent = model.stat.extent
+    znear = np.float32(model.vis.map.znear * extent)
+    zfar = np.float32(model.vis.map.zfar * extent)
+    c_coef = -(zfar + znear) / (zfar - znear)
+    d_coef = -(np.float32(2) * zfar * znear) / (zfar - znear)
+    c_coef = np.float32(-0.5) * c_coef - np.float32(0.5)
+    d_coef = np.float32(-0.5) * d_coef
+    depth = (d_coef / (raw.astype(np.float64) + c_coef)).astype(np.float32)
+    if gl:
+        rgb = np.flipud(rgb)
+        depth = np.flipud(depth)
+    return np.ascontiguousarray(rgb), np.ascontiguousarray(depth)

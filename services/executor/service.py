@@ -1,0 +1,401 @@
+"""The executor service: the sim core behind Zenoh queryables, with RGB-D and state streams.
+
+One simulation thread owns MuJoCo (and the GL context); the Zenoh callbacks only validate,
+refuse a second action while one runs, and hand work to that thread. Between actions the world
+keeps living at wall-clock pace, so frames and state keep flowing; during an action it runs as
+fast as it can (or at wall-clock pace with `realtime`).
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import queue
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import msgspec
+import zenoh
+
+from artprof import zenoh_helper as zh
+from schemas.common import Error, Ping, Pong, full_key
+from schemas.executor import (
+    CAMERA_NAMES,
+    INJECT_FAULT_KEY,
+    NAVIGATE_TO_KEY,
+    OPEN_BOX_KEY,
+    OPEN_DRAWER_KEY,
+    PICK_UP_KEY,
+    PING_KEY,
+    PUT_DOWN_KEY,
+    RESET_KEY,
+    SEMANTIC_MAP_KEY,
+    SNAPSHOT_KEY,
+    STATE_KEY,
+    ActionResult,
+    CameraFrame,
+    InjectFaultReply,
+    InjectFaultRequest,
+    NavigateToRequest,
+    OpenBoxRequest,
+    OpenDrawerRequest,
+    PickUpRequest,
+    PutDownRequest,
+    ResetRequest,
+    SemanticMapRequest,
+    SnapshotRequest,
+    WorldState,
+    frame_key,
+)
+from schemas.knowledge import SemanticMap
+from services.executor.actions import Executor
+from services.executor.errors import BusyError, ExecutorError, UnknownNameError
+from services.executor.world import World
+
+log = logging.getLogger(__name__)
+
+SERVICE_NAME = "executor"
+MSGPACK = zenoh.Encoding("application/msgpack")
+
+
+class ExecutorConfig(msgspec.Struct, forbid_unknown_fields=True):
+    """Everything the executor service needs; built once by `main()`."""
+
+    scene_file: str
+    """Scene TOML to load (`services/executor/scenes/scene1.toml`, or a user's own)."""
+    zenoh: zh.ZenohOptions = msgspec.field(default_factory=zh.ZenohOptions)
+    """How to join the Zenoh network, and the key prefix."""
+    seed: int = 0
+    """Pose-jitter seed of the scene."""
+    frame_rate_hz: float = 10.0
+    """RGB-D frames per simulated second, per camera; 0 publishes none."""
+    state_rate_hz: float = 20.0
+    """`WorldState` messages per simulated second."""
+    frame_width: int = 320
+    frame_height: int = 240
+    cameras: list[str] = msgspec.field(default_factory=lambda: list(CAMERA_NAMES))
+    """Which cameras stream frames."""
+    realtime: bool = False
+    """Run actions at wall-clock pace (default: as fast as the CPU allows)."""
+    idle_realtime: bool = True
+    """Between actions keep stepping at wall-clock pace (False: the world pauses)."""
+
+
+@dataclass
+class _Job:
+    name: str
+    query: zenoh.Query
+    request_type: type[Any]
+    handler: Callable[[Any], Any]
+
+
+class ExecutorService:
+    """Serves the executor's queryables and streams; `start()`/`close()` or a context manager."""
+
+    def __init__(self, config: ExecutorConfig, session: zenoh.Session | None = None) -> None:
+        self.config = config
+        self._own_session = session is None
+        self._session = session
+        self._jobs: queue.Queue[_Job | None] = queue.Queue()
+        self._busy_lock = threading.Lock()
+        self._busy = ""
+        self._stop = threading.Event()
+        self._ready = threading.Event()
+        self._startup_error: BaseException | None = None
+        self._thread: threading.Thread | None = None
+        self._queryables: list[zenoh.Queryable[None]] = []
+        self._publishers: dict[str, zenoh.Publisher] = {}
+        self._token: zenoh.LivelinessToken | None = None
+        self._state_lock = threading.Lock()
+        self._state: WorldState | None = None
+        self._map: SemanticMap | None = None
+        self._executor: Executor | None = None
+        self._started_s = time.monotonic()
+        self.frames_published = 0
+
+    # ----------------------------------------------------------------- lifecycle
+
+    @property
+    def session(self) -> zenoh.Session:
+        assert self._session is not None, "start() first"
+        return self._session
+
+    def key(self, suffix: str) -> str:
+        return full_key(self.config.zenoh.prefix, suffix)
+
+    def start(self) -> None:
+        """Load the world, declare queryables and publishers, then declare readiness."""
+        if self._session is None:
+            self._session = zh.open_session(self.config.zenoh)
+        for cam in self.config.cameras:
+            self._publishers[cam] = self.session.declare_publisher(
+                self.key(frame_key(cam)), encoding=MSGPACK
+            )
+        self._publishers["__state__"] = self.session.declare_publisher(
+            self.key(STATE_KEY), encoding=zenoh.Encoding.APPLICATION_JSON
+        )
+        self._thread = threading.Thread(target=self._sim_loop, name="executor-sim", daemon=True)
+        self._thread.start()
+        self._ready.wait()
+        if self._startup_error is not None:
+            raise self._startup_error
+        actions: list[tuple[str, str, type[Any], Callable[[Any], Any]]] = [
+            ("navigate_to", NAVIGATE_TO_KEY, NavigateToRequest, self._navigate_to),
+            ("pick_up", PICK_UP_KEY, PickUpRequest, self._pick_up),
+            ("put_down", PUT_DOWN_KEY, PutDownRequest, self._put_down),
+            ("open_box", OPEN_BOX_KEY, OpenBoxRequest, self._open_box),
+            ("open_drawer", OPEN_DRAWER_KEY, OpenDrawerRequest, self._open_drawer),
+            ("reset", RESET_KEY, ResetRequest, self._reset),
+        ]
+        for name, suffix, rtype, handler in actions:
+            self._queryables.append(
+                self.session.declare_queryable(
+                    self.key(suffix), self._action_callback(name, rtype, handler)
+                )
+            )
+        quick: list[tuple[str, type[Any], Callable[[Any], Any]]] = [
+            (SNAPSHOT_KEY, SnapshotRequest, self._snapshot),
+            (SEMANTIC_MAP_KEY, SemanticMapRequest, self._semantic_map),
+            (INJECT_FAULT_KEY, InjectFaultRequest, self._inject_fault),
+            (PING_KEY, Ping, self._ping),
+        ]
+        for suffix, rtype, handler in quick:
+            self._queryables.append(
+                self.session.declare_queryable(
+                    self.key(suffix), self._quick_callback(rtype, handler)
+                )
+            )
+        self._token = zh.declare_alive(self.session, self.config.zenoh.prefix, SERVICE_NAME)
+        log.info(
+            "executor ready: scene %s, prefix %s", self.config.scene_file, self.config.zenoh.prefix
+        )
+
+    def close(self) -> None:
+        """Stop serving, finish the running action's reply, close the session if owned."""
+        if self._token is not None:
+            self._token.undeclare()
+            self._token = None
+        for q in self._queryables:
+            q.undeclare()
+        self._queryables.clear()
+        self._stop.set()
+        self._jobs.put(None)
+        if self._thread is not None:
+            self._thread.join(timeout=30)
+            self._thread = None
+        for pub in self._publishers.values():
+            pub.undeclare()
+        self._publishers.clear()
+        if self._own_session and self._session is not None:
+            self._session.close()
+            self._session = None
+
+    def __enter__(self) -> ExecutorService:
+        self.start()
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    # ----------------------------------------------------------------- zenoh side
+
+    def _action_callback(
+        self, name: str, request_type: type[Any], handler: Callable[[Any], Any]
+    ) -> Callable[[zenoh.Query], None]:
+        def on_query(query: zenoh.Query) -> None:
+            with self._busy_lock:
+                running = self._busy
+                if not running:
+                    self._busy = name
+            if running:
+                zh.reply_error(
+                    query,
+                    Error(
+                        code="busy",
+                        message=f"cannot start {name}: {running} is running; actions run one "
+                        "at a time",
+                        hint="wait for the running action's reply, then ask again",
+                    ),
+                )
+                query.drop()
+                return
+            self._jobs.put(_Job(name, query, request_type, handler))
+
+        return on_query
+
+    def _quick_callback(
+        self, request_type: type[Any], handler: Callable[[Any], Any]
+    ) -> Callable[[zenoh.Query], None]:
+        def on_query(query: zenoh.Query) -> None:
+            try:
+                zh.answer(query, request_type, handler)
+            finally:
+                query.drop()
+
+        return on_query
+
+    # ----------------------------------------------------------------- sim thread
+
+    def _sim_loop(self) -> None:
+        try:
+            world = World(Path(self.config.scene_file), seed=self.config.seed)
+            self._executor = Executor(world)
+            self._install_observers(world)
+            self._refresh()
+        except BaseException as exc:  # reported to start(), which raises it
+            self._startup_error = exc
+            self._ready.set()
+            return
+        self._ready.set()
+        ex = self._executor
+        ex.world.set_realtime(True)
+        while not self._stop.is_set():
+            try:
+                job = self._jobs.get(timeout=0.0 if self.config.idle_realtime else 0.1)
+            except queue.Empty:
+                job = None
+            if job is None:
+                if self.config.idle_realtime and not self._stop.is_set():
+                    ex.robot.tick()  # the world lives on at wall-clock pace between actions
+                continue
+            ex.world.set_realtime(self.config.realtime)
+            try:
+                zh.answer(job.query, job.request_type, self._guarded(job.handler))
+            finally:
+                job.query.drop()
+                self._refresh()
+                ex = self._ex()  # a reset may have rebuilt it
+                ex.world.set_realtime(True)
+                with self._busy_lock:
+                    self._busy = ""
+        ex.world.close()
+
+    def _guarded(self, handler: Callable[[Any], Any]) -> Callable[[Any], Any]:
+        """Turn the sim core's request errors into `Error` replies."""
+
+        def run(request: Any) -> Any:
+            try:
+                return handler(request)
+            except UnknownNameError as exc:
+                raise zh.RequestError(
+                    "unknown_name", str(exc), hint=f"known: {', '.join(exc.known)}"
+                ) from exc
+            except BusyError as exc:
+                raise zh.RequestError("busy", str(exc)) from exc
+            except ExecutorError as exc:
+                raise zh.RequestError("bad_request", str(exc)) from exc
+
+        return run
+
+    def _install_observers(self, world: World) -> None:
+        world.clear_observers()
+        if self.config.frame_rate_hz > 0:
+            world.add_observer(1.0 / self.config.frame_rate_hz, self._publish_frames)
+        if self.config.state_rate_hz > 0:
+            world.add_observer(1.0 / self.config.state_rate_hz, self._publish_state)
+
+    def _publish_frames(self, world: World) -> None:
+        for cam in self.config.cameras:
+            frame = world.render(cam, self.config.frame_width, self.config.frame_height)
+            k = frame.intrinsics
+            msg = CameraFrame(
+                camera=cam,
+                stamp_s=frame.stamp_s,
+                width=k.width,
+                height=k.height,
+                fx=k.fx,
+                fy=k.fy,
+                cx=k.cx,
+                cy=k.cy,
+                world_T_camera=[float(v) for v in frame.world_T_camera.flatten()],
+                rgb=frame.rgb.tobytes(),
+                depth_m=frame.depth_m.astype("<f4").tobytes(),
+            )
+            self._publishers[cam].put(msgspec.msgpack.encode(msg), encoding=MSGPACK)
+            self.frames_published += 1
+
+    def _publish_state(self, world: World) -> None:
+        assert self._executor is not None
+        state = self._executor.snapshot()
+        with self._state_lock:
+            self._state = state
+        zh.publish_json(self._publishers["__state__"], state)
+
+    def _refresh(self) -> None:
+        assert self._executor is not None
+        state = self._executor.snapshot()
+        smap = self._executor.semantic_map()
+        with self._state_lock:
+            self._state, self._map = state, smap
+
+    # ----------------------------------------------------------------- handlers (sim thread)
+
+    def _ex(self) -> Executor:
+        assert self._executor is not None
+        return self._executor
+
+    def _navigate_to(self, req: NavigateToRequest) -> ActionResult:
+        return self._ex().navigate_to(target=req.target, position_m=req.position_m)
+
+    def _pick_up(self, req: PickUpRequest) -> ActionResult:
+        result = self._ex().pick_up(req.position_m, req.grasp)
+        if req.object_id is not None:
+            result.details["requested_object"] = req.object_id
+        if req.operator is not None:
+            result.details["operator"] = req.operator
+        return result
+
+    def _put_down(self, req: PutDownRequest) -> ActionResult:
+        return self._ex().put_down(target=req.target, position_m=req.position_m)
+
+    def _open_box(self, req: OpenBoxRequest) -> ActionResult:
+        return self._ex().open_box(req.box_id)
+
+    def _open_drawer(self, req: OpenDrawerRequest) -> ActionResult:
+        return self._ex().open_drawer(req.drawer_id)
+
+    def _reset(self, req: ResetRequest) -> WorldState:
+        ex = self._ex()
+        ex.reset(req.seed)
+        self._install_observers(ex.world)
+        return ex.snapshot()
+
+    # ----------------------------------------------------------------- handlers (zenoh threads)
+
+    def _snapshot(self, _req: SnapshotRequest) -> WorldState:
+        with self._state_lock:
+            state = self._state
+        assert state is not None
+        with self._busy_lock:
+            busy = self._busy
+        return msgspec.structs.replace(state, busy=bool(busy), current_action=busy)
+
+    def _semantic_map(self, _req: SemanticMapRequest) -> SemanticMap:
+        with self._state_lock:
+            smap = self._map
+        assert smap is not None
+        return smap
+
+    def _inject_fault(self, req: InjectFaultRequest) -> InjectFaultReply:
+        try:
+            armed = self._ex().inject_fault(req.action, req.reason)
+        except UnknownNameError as exc:
+            raise zh.RequestError(
+                "unknown_name", str(exc), hint=f"known: {', '.join(exc.known)}"
+            ) from exc
+        return InjectFaultReply(armed=armed)
+
+    def _ping(self, _req: Ping) -> Pong:
+        return Pong(
+            service=SERVICE_NAME, pid=os.getpid(), uptime_s=time.monotonic() - self._started_s
+        )
