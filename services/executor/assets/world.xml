@@ -1,12 +1,13 @@
 <!-- The world around the robot; dollar-brace fields are filled by services/executor/scene.py from a
      scene file (robot.xml, the furniture and object templates, one grasp constraint per graspable
-     body). Physics: 2 ms steps, implicitfast. No shadows (they cost 10x in software rendering). -->
+     body). Physics: 2 ms steps, implicitfast. No shadows and no multisampling: each costs several
+     times the frame rate in software rendering, and without multisampling depth is exact. -->
 <mujoco model="artprof_${scene}">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.002" integrator="implicitfast"/>
   <visual>
     <global offwidth="640" offheight="480"/>
-    <quality shadowsize="0"/>
+    <quality shadowsize="0" offsamples="0"/>
     <headlight ambient="0.45 0.45 0.45" diffuse="0.5 0.5 0.5" specular="0.1 0.1 0.1"/>
     <map znear="0.02" zfar="30"/>
   </visual>
