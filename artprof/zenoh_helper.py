@@ -9,10 +9,12 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import queue
 import socket
 import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager, suppress
+from functools import partial
 from typing import Any, TypeVar
 
 import msgspec
@@ -239,8 +241,17 @@ def answer(query: zenoh.Query, request_type: type[Req], handler: Callable[[Req],
         reply_error(query, Error(code="internal", message=f"{type(exc).__name__}: {exc}"))
 
 
+Dispatch = Callable[[Callable[[], None]], None]
+"""Runs a unit of work somewhere else (e.g. on the one Prolog thread); must not block."""
+
+
 class Served:
-    """A queryable whose queries are handled one at a time on a worker thread of its own."""
+    """A queryable whose queries are answered one at a time, in arrival order.
+
+    The Zenoh callback only enqueues; answering happens on a worker thread of this queryable's
+    own or, with `dispatch`, wherever that puts it (the knowledge service answers on its Prolog
+    thread, saving a thread hop). Nothing received is dropped: the queue is unbounded.
+    """
 
     def __init__(
         self,
@@ -248,29 +259,43 @@ class Served:
         key: str,
         request_type: type[Req],
         handler: Callable[[Req], Any],
+        dispatch: Dispatch | None = None,
     ) -> None:
         self.key = key
-        self._queryable = session.declare_queryable(key)
-        self._thread = threading.Thread(
-            target=self._run, args=(request_type, handler), name=f"serve:{key}", daemon=True
-        )
-        self._thread.start()
+        self._request_type = request_type
+        self._handler = handler
+        self._thread: threading.Thread | None = None
+        if dispatch is None:
+            self._work: queue.SimpleQueue[Callable[[], None] | None] = queue.SimpleQueue()
+            self._thread = threading.Thread(target=self._run, name=f"serve:{key}", daemon=True)
+            self._thread.start()
+            dispatch = self._work.put
+        self._dispatch: Dispatch = dispatch
+        self._queryable = session.declare_queryable(key, self._on_query)
 
-    def _run(self, request_type: type[Req], handler: Callable[[Req], Any]) -> None:
-        try:
-            for query in self._queryable.handler:
-                try:
-                    answer(query, request_type, handler)
-                finally:
-                    query.drop()  # finalises the reply stream at once, not at garbage collection
-        except zenoh.ZError:  # undeclared while waiting
-            return
+    def _on_query(self, query: zenoh.Query) -> None:
+        self._dispatch(partial(_answer_and_drop, query, self._request_type, self._handler))
+
+    def _run(self) -> None:
+        while (work := self._work.get()) is not None:
+            work()
 
     def close(self) -> None:
         """Stop serving; queries already received are answered first."""
         with suppress(zenoh.ZError):
             self._queryable.undeclare()
-        self._thread.join(timeout=5.0)
+        if self._thread is not None:
+            self._work.put(None)
+            self._thread.join(timeout=5.0)
+
+
+def _answer_and_drop(
+    query: zenoh.Query, request_type: type[Req], handler: Callable[[Req], Any]
+) -> None:
+    try:
+        answer(query, request_type, handler)
+    finally:
+        query.drop()  # finalises the reply stream at once, not at garbage collection
 
 
 # --------------------------------------------------------------------------- calling

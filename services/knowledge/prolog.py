@@ -15,6 +15,8 @@ import msgspec
 log = logging.getLogger(__name__)
 
 RULES_PATH = Path(__file__).parent / "rules" / "kb.pl"
+ERROR_PREFIX = b'{"error"'
+"""Every refused call's reply starts so (kb_api writes {"error": {...}} and nothing else)."""
 STACK_LIMIT_BYTES = 1 << 30
 """Prolog stack limit: a goal that allocates without bound stops here (1 GiB)."""
 
@@ -56,6 +58,8 @@ class PrologWorker:
         self._ready = threading.Event()
         self._startup_error: BaseException | None = None
         self._thread = threading.Thread(target=self._run, name="prolog", daemon=True)
+        self._new_query: Callable[[str, str, Any], Any] | None = None
+        self._new_variable: Callable[[], Any] | None = None
 
     def start(self, timeout_s: float = 30.0) -> None:
         """Start the thread and load the rules; raises if Prolog could not start."""
@@ -68,10 +72,17 @@ class PrologWorker:
     def submit(
         self, api: str, payload: bytes, then: Callable[[bytes], None] | None = None
     ) -> Future[bytes]:
-        """Queue one `kb_api(api, payload, Reply)` call."""
+        """Queue one `kb_api(api, payload, Reply)` call (run at once when on the Prolog thread)."""
         job = _Job(api, payload, then)
-        self._queue.put(job)
+        if threading.get_ident() == self._thread.ident:
+            self._execute(job)
+        else:
+            self._queue.put(job)
         return job.future
+
+    def run(self, work: Callable[[], None]) -> None:
+        """Run `work` on the Prolog thread, after what is queued; its Prolog calls run inline."""
+        self._queue.put(work)
 
     def call(self, api: str, request: Any, timeout_s: float = 30.0) -> dict[str, Any]:
         """Run one API call and return its decoded reply; raises `KnowledgeError` on refusal."""
@@ -103,26 +114,38 @@ class PrologWorker:
             self._ready.set()
             return
         self._ready.set()
+        self._new_query = lambda api, text, out: Query(api_functor(api, text, out))
+        self._new_variable = Variable
         while True:
             job = self._queue.get()
             if job is _STOP:
                 return
+            if isinstance(job, _Job):
+                self._execute(job)
+                continue
             try:
-                out = Variable()
-                query = Query(api_functor(job.api, job.payload.decode("utf-8"), out))
-                try:
-                    if not query.nextSolution():  # type: ignore[misc]
-                        raise RuntimeError(f"kb_api({job.api}) failed")
-                    value = out.value
-                finally:
-                    query.closeQuery()  # type: ignore[misc]
-                raw = value if isinstance(value, bytes) else str(value).encode("utf-8")
-                if job.then is not None and not raw.startswith(b'{"error"'):
-                    job.then(raw)
-                job.future.set_result(raw)
-            except BaseException as exc:
-                log.exception("Prolog job %s failed", job.api)
-                job.future.set_exception(exc)
+                job()
+            except BaseException:
+                log.exception("work on the Prolog thread failed")
+
+    def _execute(self, job: _Job) -> None:
+        try:
+            assert self._new_query is not None and self._new_variable is not None
+            out = self._new_variable()
+            query = self._new_query(job.api, job.payload.decode("utf-8"), out)
+            try:
+                if not query.nextSolution():
+                    raise RuntimeError(f"kb_api({job.api}) failed")
+                value = out.value
+            finally:
+                query.closeQuery()
+            raw = value if isinstance(value, bytes) else str(value).encode("utf-8")
+            if job.then is not None and not raw.startswith(ERROR_PREFIX):
+                job.then(raw)
+            job.future.set_result(raw)
+        except BaseException as exc:
+            log.exception("Prolog job %s failed", job.api)
+            job.future.set_exception(exc)
 
 
 def decode_reply(raw: bytes) -> dict[str, Any]:

@@ -18,7 +18,7 @@ from schemas.common import Ping, Pong, full_key
 from schemas.executor import STATE_KEY, WorldState
 from schemas.perception import DETECT_KEY, DETECTIONS_KEY, DetectionBatch, DetectRequest
 from services.knowledge.journal import MUTATING_APIS, Journal, replay_entries
-from services.knowledge.prolog import KnowledgeError, PrologWorker, decode_reply
+from services.knowledge.prolog import ERROR_PREFIX, KnowledgeError, PrologWorker, decode_reply
 
 log = logging.getLogger(__name__)
 
@@ -124,7 +124,7 @@ class KnowledgeService:
             future.result(timeout=self.config.call_timeout_s)
         return count
 
-    def kb(self, api: str, request: Any) -> dict[str, Any]:
+    def kb_raw(self, api: str, request: Any) -> bytes:
         """One knowledge-base call (journaled when it changes the ABox); raises RequestError."""
         payload = request if isinstance(request, bytes) else msgspec.json.encode(request)
         then = None
@@ -132,14 +132,16 @@ class KnowledgeService:
             journal = self.journal
             then = lambda _raw: journal.append(api, payload)  # noqa: E731
         raw = self.worker.submit(api, payload, then).result(timeout=self.config.call_timeout_s)
-        try:
-            return decode_reply(raw)
-        except KnowledgeError as exc:
-            raise zh.RequestError(exc.code, exc.message, exc.hint) from exc
+        if raw.startswith(ERROR_PREFIX):
+            try:
+                decode_reply(raw)
+            except KnowledgeError as exc:
+                raise zh.RequestError(exc.code, exc.message, exc.hint) from exc
+        return raw
 
     def typed(self, api: str, request: Any, reply_type: type[Rep]) -> Rep:
-        """A knowledge-base call whose reply is validated into `reply_type`."""
-        return msgspec.convert(self.kb(api, request), reply_type)
+        """A knowledge-base call whose JSON reply is decoded straight into `reply_type`."""
+        return msgspec.json.decode(self.kb_raw(api, request), type=reply_type)
 
     def detect(self) -> str:
         """Synchronous detect (paper `comp_object_detect`): ask perception, ingest what it saw."""
@@ -157,7 +159,7 @@ class KnowledgeService:
                 return f"unavailable: {exc}"
             except zh.RemoteError as exc:
                 return f"unavailable: {exc}"
-            self.kb("ingest", batch)
+            self.kb_raw("ingest", batch)
             return "ok"
 
     # ------------------------------------------------------------------ handlers
@@ -219,9 +221,13 @@ class KnowledgeService:
             (kn.MAP_KEY, kn.SemanticMap, self.on_map),
             (kn.PING_KEY, Ping, self.on_ping),
         ]
+        # Requests that may wait on perception get threads of their own; the rest are answered
+        # on the Prolog thread itself, one thread hop fewer.
+        may_detect = {kn.INSTANCES_KEY, kn.PRECONDITIONS_KEY, kn.ALTERNATIVES_KEY}
         for suffix, request_type, handler in routes:
             key = full_key(self.prefix, suffix)
-            self._served.append(zh.Served(session, key, request_type, handler))
+            dispatch = None if suffix in may_detect else self.worker.run
+            self._served.append(zh.Served(session, key, request_type, handler, dispatch))
 
     # ------------------------------------------------------------------ streams
 
@@ -265,5 +271,5 @@ def _log_stream_error(api: str, future: Any) -> None:
         log.warning("stream %s update failed: %s", api, exc)
         return
     raw: bytes = future.result()
-    if raw.startswith(b'{"error"'):
+    if raw.startswith(ERROR_PREFIX):
         log.warning("stream %s update refused: %s", api, raw[:300].decode("utf-8", "replace"))

@@ -153,5 +153,6 @@ kb_load_ontology(Path0, N) :-
     (   sub_atom(Base, 0, _, _, artprof) -> G = tbox ; atom_concat(tbox_, Base, G) ),
     catch(rdf_load(Path, [graph(G), silent(true), cache(false), on_error(error)]), E,
           ( error_text(E, M), kb_error(bad_ontology, "~w is not a valid OWL file: ~w", [Path, M]) )),
+    clear_tbox_caches,
     rdf_statistics(triples_by_graph(G, N)),
     (   N > 0 -> true ; kb_error(bad_ontology, "~w holds no triples", [Path]) ).

@@ -81,28 +81,46 @@ closest_names(_, _, Hint) :-
 %!  instance_of(?Individual, ?Class) is nondet.
 %   ABox individuals of Class or any subclass (Fruit gives apples and bananas).
 instance_of(I, C) :-
-    abox_graph(G),
-    rdf(I, rdf:type, T, G),
-    rdfs_subclass_of(T, C).
+    (   nonvar(C)
+    ->  rdfs_subclass_of(T, C),          % indexed: the class's subclasses, then their members
+        rdf(I, rdf:type, T, G)
+    ;   rdf(I, rdf:type, T, G),
+        rdfs_subclass_of(T, C)
+    ),
+    abox_graph(G).
 
 subclass_of(C, D) :- rdfs_subclass_of(C, D).
 
 %!  class_feature(+Class, ?Property, ?Value) is nondet.
 %   hasValue restrictions on Class or its superclasses (shape, material, typical sizes, effects).
+%   TBox lookups are cached per class; loading an ontology clears the cache.
 class_feature(C, P, V) :-
-    rdfs_subclass_of(C, R),
-    rdf_is_bnode(R),
-    rdf(R, owl:onProperty, P),
-    rdf(R, owl:hasValue, V0),
-    literal_value(V0, V).
+    class_restrictions(C, Rs),
+    member(has(P, V), Rs).
 
 %!  class_some(+Class, ?Property, ?Filler) is nondet.
 %   someValuesFrom restrictions on Class or its superclasses.
 class_some(C, P, F) :-
-    rdfs_subclass_of(C, R),
-    rdf_is_bnode(R),
-    rdf(R, owl:onProperty, P),
-    rdf(R, owl:someValuesFrom, F).
+    class_restrictions(C, Rs),
+    member(some(P, F), Rs).
+
+:- dynamic restriction_cache/2.
+
+class_restrictions(C, Rs) :-
+    (   restriction_cache(C, Rs0) -> Rs = Rs0
+    ;   findall(R, class_restriction(C, R), Rs),
+        assertz(restriction_cache(C, Rs))
+    ).
+
+class_restriction(C, has(P, V)) :-
+    rdfs_subclass_of(C, R), rdf_is_bnode(R),
+    rdf(R, owl:onProperty, P), rdf(R, owl:hasValue, V0),
+    literal_value(V0, V).
+class_restriction(C, some(P, F)) :-
+    rdfs_subclass_of(C, R), rdf_is_bnode(R),
+    rdf(R, owl:onProperty, P), rdf(R, owl:someValuesFrom, F).
+
+clear_tbox_caches :- retractall(restriction_cache(_, _)).
 
 %   The most specific filler of a someValuesFrom restriction (TakeAnAppleToPlate: Apple).
 most_specific_some(C, P, F) :-
@@ -150,13 +168,20 @@ truthy(true).
 truthy('true').
 
 %   A fresh individual name: ap:<Base>_<NNN> for tasks, ap:<base>_<N> for objects.
+%   A counter per base name keeps this O(1); it restarts with each new world (map load).
+:- dynamic name_counter/2.
+
 fresh_individual(Base, Width, IRI) :-
-    between(1, inf, N),
+    (   name_counter(Base, N0) -> true ; N0 = 1 ),
+    between(N0, inf, N),
     (   Width > 0 -> format(atom(Local), "~w_~|~`0t~d~*+", [Base, N, Width])
     ;   format(atom(Local), "~w_~d", [Base, N])
     ),
     rdf_global_id(ap:Local, IRI),
-    \+ rdf(IRI, _, _), !.
+    \+ rdf(IRI, _, _), !,
+    N1 is N + 1,
+    retractall(name_counter(Base, _)),
+    assertz(name_counter(Base, N1)).
 
 position_of(I, X-Y-Z) :-
     number_of(I, ap:positionXM, X),

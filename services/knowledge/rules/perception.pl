@@ -35,29 +35,48 @@ ingest_detection(Stamp, Camera, D, s(C0, U0, K0), s(C, U, K)) :-
         ;   new_object(Class, I), C = [I|C0], U = U0
         ),
         K = K0,
-        record_detection(I, Stamp, Camera, D, X-Y-Z)
+        record_detection(I, Stamp, Camera, D, X-Y-Z),
+        move_to_cell(Class, I, X-Y-Z)
     ).
 
 %   The instance this detection is of: a visible one nearby, the held one, or a hidden one.
+%   Candidates come from a grid over the floor, so tracking costs the same with 10 or 10,000
+%   objects in the ABox.
 track(Class, P, C0, U0, I) :-
-    findall(Dist-J, ( rdf(J, rdf:type, Class, perception), visible(J),
-                      \+ memberchk(J, C0), \+ memberchk(J, U0),
-                      position_of(J, Q), dist3(P, Q, Dist) ), Near),
+    nearby(Class, P, C0, U0, Near),
     track_radius_m(R),
-    include([Dd-_]>>(Dd =< R), Near, Close),
+    include([Dd-J]>>(Dd =< R, visible(J)), Near, Close),
     Close \== [], !,
     min_member(_-I, Close).
 track(Class, _, C0, U0, I) :-
     robot(Rb), rdf(Rb, ap:holdsObject, I), rdf(I, rdf:type, Class),
     \+ memberchk(I, C0), \+ memberchk(I, U0), !.
 track(Class, P, C0, U0, I) :-
-    findall(Dist-J, ( rdf(J, rdf:type, Class, perception), \+ visible(J),
-                      \+ memberchk(J, C0), \+ memberchk(J, U0),
-                      position_of(J, Q), dist3(P, Q, Dist) ), Near),
+    nearby(Class, P, C0, U0, Near),
     hidden_track_radius_m(R),
-    include([Dd-_]>>(Dd =< R), Near, Close),
+    include([Dd-J]>>(Dd =< R, \+ visible(J)), Near, Close),
     Close \== [],
     min_member(_-I, Close).
+
+:- dynamic object_cell/4.      % object_cell(Class, CellX, CellY, Instance)
+
+cell_size_m(0.6).
+
+cell_of(X-Y-_, CX, CY) :-
+    cell_size_m(S), CX is floor(X / S), CY is floor(Y / S).
+
+nearby(Class, P, C0, U0, Near) :-
+    cell_of(P, CX, CY),
+    findall(D-J, ( between(-1, 1, DX), between(-1, 1, DY),
+                   NX is CX + DX, NY is CY + DY,
+                   object_cell(Class, NX, NY, J),
+                   \+ memberchk(J, C0), \+ memberchk(J, U0),
+                   position_of(J, Q), dist3(P, Q, D) ), Near).
+
+move_to_cell(Class, I, P) :-
+    retractall(object_cell(_, _, _, I)),
+    cell_of(P, CX, CY),
+    assertz(object_cell(Class, CX, CY, I)).
 
 dist3(X1-Y1-Z1, X2-Y2-Z2, D) :- D is sqrt((X1-X2)**2 + (Y1-Y2)**2 + (Z1-Z2)**2).
 
@@ -188,6 +207,8 @@ ingest_state(S) :-
 %   Replaces the prior map and starts a new world: earlier perceptions, state and tasks go.
 load_map(M) :-
     forall(member(G, [map, perception, state, tasks]), rdf_unload_graph(G)),
+    retractall(object_cell(_, _, _, _)),
+    retractall(name_counter(_, _)),
     name_iri(M.get(robot, robot_1), R),
     name_iri(M.get(robot_class, 'YouBot'), RC),
     (   is_class(RC) -> true ; kb_error(unknown_name, "robot class ~w is unknown", [RC]) ),

@@ -1,0 +1,381 @@
+"""Knowledge-service benchmark: query latency over Zenoh against the round-trip floor, ABox update
+against owlready2 + HermiT re-reasoning, detection ingest rate, and latency as the ABox grows.
+
+    .venv/bin/python bench/knowledge/run.py [--quick] [--out results.json]
+
+Prints figures and ratios; nothing here asserts an absolute time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import msgspec
+import zenoh
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from artprof import zenoh_helper as zh  # noqa: E402
+from artprof.launcher import LaunchConfig, Launcher  # noqa: E402
+from schemas import knowledge as kn  # noqa: E402
+from schemas.common import full_key  # noqa: E402
+from schemas.executor import STATE_KEY, WorldState  # noqa: E402
+from schemas.perception import DETECTIONS_KEY, Detection, DetectionBatch  # noqa: E402
+
+PREFIX = "artprof"
+
+SCENE = kn.SemanticMap(
+    scene="bench",
+    entities=[
+        kn.MapEntity("table_1", "Table", (1.0, 0.0, 0.4)),
+        kn.MapEntity("table_2", "Table", (-2.0, 2.0, 0.4)),
+        kn.MapEntity("plate_1", "Plate", (-2.0, 2.0, 0.41), on="table_2"),
+        kn.MapEntity("box_1", "Box", (2.5, 2.0, 0.5), state="closed"),
+        kn.MapEntity("cabinet_1", "Cabinet", (2.5, -2.0, 0.4)),
+        kn.MapEntity("drawer_1", "Drawer", (2.2, -2.0, 0.5), part_of="cabinet_1", state="closed"),
+    ],
+)
+
+
+def percentiles_ms(samples_s: list[float]) -> dict[str, float]:
+    ordered = sorted(samples_s)
+    p99 = ordered[min(len(ordered) - 1, round(0.99 * (len(ordered) - 1)))]
+    return {"p50_ms": statistics.median(ordered) * 1e3, "p99_ms": p99 * 1e3, "n": len(ordered)}
+
+
+def timed(fn: Callable[[], object], n: int, warmup: int = 20) -> dict[str, float]:
+    for _ in range(warmup):
+        fn()
+    samples = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        fn()
+        samples.append(time.perf_counter() - t0)
+    return percentiles_ms(samples)
+
+
+class Client:
+    """Typed calls to the knowledge service from this process (a Zenoh client of the router)."""
+
+    def __init__(self, session: zenoh.Session) -> None:
+        self.session = session
+
+    def call(self, suffix: str, request: Any, reply_type: type[Any]) -> Any:
+        return zh.call(self.session, full_key(PREFIX, suffix), request, reply_type, timeout_s=30)
+
+
+def zenoh_floor(port: int, n: int) -> dict[str, float]:
+    """Round trip through the same router to a queryable that answers a constant."""
+    a = zh.open_session(zh.client_options(port))
+    b = zh.open_session(zh.client_options(port))
+    pong = b'{"ok":true}'
+    queryable = a.declare_queryable(
+        "bench/echo", lambda q: q.reply(q.key_expr, pong, encoding=zenoh.Encoding.APPLICATION_JSON)
+    )
+    token = zh.declare_alive(a, "bench", "echo")
+    try:
+        zh.wait_alive(b, "bench", ["echo"], timeout_s=10)
+        return timed(lambda: zh.call(b, "bench/echo", {}, dict), n)
+    finally:
+        token.undeclare()
+        queryable.undeclare()
+        a.close()
+        b.close()
+
+
+def publish_detection(
+    session: zenoh.Session, label: str, position_m: tuple[float, float, float]
+) -> None:
+    batch = DetectionBatch(
+        stamp_s=0.0, camera="bench", detections=[Detection(label, 0.9, (0, 0, 1, 1), position_m)]
+    )
+    session.put(
+        full_key(PREFIX, DETECTIONS_KEY),
+        msgspec.json.encode(batch),
+        encoding=zenoh.Encoding.APPLICATION_JSON,
+        congestion_control=zenoh.CongestionControl.BLOCK,
+    )
+
+
+def query_latency(client: Client, n: int, cls: str = "Fruit") -> dict[str, dict[str, float]]:
+    return {
+        "ping": timed(lambda: client.call(kn.PING_KEY, {}, dict), n),
+        "instances": timed(
+            lambda: client.call(kn.INSTANCES_KEY, kn.InstancesRequest(cls=cls), kn.InstancesReply),
+            n,
+        ),
+        "operator": timed(
+            lambda: client.call(
+                kn.OPERATOR_KEY, kn.OperatorRequest("PickingUpAnObject", "Apple"), kn.OperatorReply
+            ),
+            n,
+        ),
+        "ask": timed(
+            lambda: client.call(
+                kn.ASK_KEY, kn.AskRequest("subclass_of(X, ap:'Fruit')"), kn.AskReply
+            ),
+            n,
+        ),
+    }
+
+
+def update_and_requery(client: Client, n: int) -> dict[str, float]:
+    """One ABox update (a new detection of an apple) and the instance query that sees it."""
+    counter = iter(range(10**9))
+
+    def once() -> None:
+        k = next(counter)
+        batch = DetectionBatch(
+            stamp_s=float(k),
+            camera="robot",
+            detections=[Detection("Apple", 0.9, (0, 0, 1, 1), (0.5 + 0.001 * (k % 50), 0.0, 0.45))],
+        )
+        client.session.put(
+            full_key(PREFIX, DETECTIONS_KEY),
+            msgspec.json.encode(batch),
+            encoding=zenoh.Encoding.APPLICATION_JSON,
+            congestion_control=zenoh.CongestionControl.BLOCK,
+        )
+        while True:
+            reply = client.call(
+                kn.INSTANCES_KEY, kn.InstancesRequest(cls="Apple"), kn.InstancesReply
+            )
+            if reply.instances and reply.instances[0].stamp_s == float(k):
+                return
+
+    return timed(once, n, warmup=5)
+
+
+def update_and_requery_in_process(n: int) -> dict[str, float]:
+    """The same update and re-query on a Prolog worker in this process: the reasoning cost alone,
+    measured like HermiT's below (both in-process, no network)."""
+    from services.knowledge.prolog import PrologWorker
+    from services.knowledge.service import BASE_ONTOLOGY
+
+    worker = PrologWorker()
+    worker.start()
+    try:
+        worker.call("load_ontology", {"path": str(BASE_ONTOLOGY)})
+        worker.call("map", SCENE)
+        counter = iter(range(10**9))
+
+        def once() -> None:
+            k = next(counter)
+            batch = DetectionBatch(
+                stamp_s=float(k),
+                camera="robot",
+                detections=[
+                    Detection("Apple", 0.9, (0, 0, 1, 1), (0.5 + 0.001 * (k % 50), 0.0, 0.45))
+                ],
+            )
+            worker.call("ingest", batch)
+            reply = worker.call("instances", {"class": "Fruit"})
+            assert reply["instances"][0]["stamp_s"] == float(k)
+
+        return timed(once, n, warmup=5)
+    finally:
+        worker.close()
+
+
+def hermit_update(runs: int) -> dict[str, float] | None:
+    """owlready2 + HermiT: add the same apple individual, re-reason the whole ontology."""
+    try:
+        import owlready2
+        import rdflib
+    except ImportError:
+        return None
+    with tempfile.TemporaryDirectory() as tmp:
+        owl_path = Path(tmp) / "artprof.owl"
+        graph = rdflib.Graph().parse(ROOT / "ontology" / "artprof.ttl", format="turtle")
+        graph.serialize(owl_path, format="xml")
+        world = owlready2.World()
+        onto = world.get_ontology(owl_path.as_uri()).load()
+        ap = world.get_namespace("http://artprof.org/ontology#")
+        samples = []
+        for k in range(runs):
+            t0 = time.perf_counter()
+            with onto:
+                apple = ap.Apple(f"apple_bench_{k}")
+                apple.positionXM = [0.5]
+                apple.positionYM = [0.0]
+                apple.positionZM = [0.45]
+                owlready2.sync_reasoner_hermit(world, infer_property_values=False, debug=0)
+            _ = list(ap.Fruit.instances())
+            samples.append(time.perf_counter() - t0)
+        return percentiles_ms(samples)
+
+
+def ingest_rate(client: Client, total: int, per_batch: int = 10) -> dict[str, float]:
+    """Publish `total` detections as fast as the stream takes them; count what the ABox holds."""
+    objects = 100
+    frames = total // per_batch
+    publisher = client.session.declare_publisher(
+        full_key(PREFIX, DETECTIONS_KEY), congestion_control=zenoh.CongestionControl.BLOCK
+    )
+    encoder = msgspec.json.Encoder()
+    t0 = time.perf_counter()
+    for f in range(frames):
+        dets = []
+        for j in range(per_batch):
+            obj = (f * per_batch + j) % objects
+            dets.append(Detection("Orange", 0.9, (0, 0, 1, 1), (10.0 + obj, 10.0, 0.4)))
+        batch = DetectionBatch(stamp_s=1000.0 + f, camera="bench", detections=dets)
+        publisher.put(encoder.encode(batch), encoding=zenoh.Encoding.APPLICATION_JSON)
+    goal = (
+        "aggregate_all(sum(N), (instance_of(I, ap:'Orange'), "
+        "rdf(I, ap:detectionCount, L), literal_value(L, N)), S)"
+    )
+    deadline = time.monotonic() + 300
+    count = 0
+    while time.monotonic() < deadline:
+        reply = client.call(kn.ASK_KEY, kn.AskRequest(goal=goal, timeout_s=10), kn.AskReply)
+        count = int(reply.solutions[0]["S"])
+        if count >= frames * per_batch:
+            break
+        time.sleep(0.05)
+    elapsed = time.perf_counter() - t0
+    publisher.undeclare()
+    return {
+        "published": frames * per_batch,
+        "ingested": count,
+        "lost": frames * per_batch - count,
+        "detections_per_s": count / elapsed,
+        "elapsed_s": elapsed,
+    }
+
+
+def abox_triples(client: Client) -> int:
+    graphs = "[map, perception, state, tasks, user]"
+    goal = f"aggregate_all(count, (member(G, {graphs}), rdf(_, _, _, G)), N)"
+    return int(
+        client.call(kn.ASK_KEY, kn.AskRequest(goal=goal, timeout_s=10), kn.AskReply).solutions[0][
+            "N"
+        ]
+    )
+
+
+def grow_abox(client: Client, target: int) -> int:
+    """Tell cups (4 triples each) until the ABox holds about `target` triples."""
+    have = abox_triples(client)
+    start = have
+    k = start
+    while have < target:
+        triples = []
+        for _ in range(min(250, (target - have) // 4 + 1)):
+            s = f"ap:cup_fill_{k}"
+            k += 1
+            triples += [
+                kn.Triple(s, "rdf:type", "ap:Cup"),
+                kn.Triple(s, "ap:positionXM", float(k % 97)),
+                kn.Triple(s, "ap:positionYM", float(k % 89)),
+                kn.Triple(s, "ap:positionZM", 0.4),
+            ]
+        client.call(kn.TELL_KEY, kn.TellRequest(triples), kn.TellReply)
+        have += len(triples)
+    return abox_triples(client)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawTextHelpFormatter
+    )
+    parser.add_argument("--quick", action="store_true", help="a short smoke run (CI)")
+    parser.add_argument("--out", type=Path, default=None, help="write the results as JSON")
+    ns = parser.parse_args(argv)
+    n = 200 if ns.quick else 2000
+    results: dict[str, Any] = {"quick": ns.quick}
+    with tempfile.TemporaryDirectory() as tmp:
+        config = LaunchConfig(
+            port=zh.free_port(),
+            prefix=PREFIX,
+            services=["knowledge"],
+            extra_args={"knowledge": ["--journal", str(Path(tmp) / "abox.jsonl")]},
+            log_dir=Path(tmp) / "logs",
+        )
+        with Launcher(config) as launcher:
+            assert launcher.session is not None
+            client = Client(launcher.session)
+            client.call(kn.MAP_KEY, SCENE, kn.MapReply)
+            zh.publish_json(
+                launcher.session.declare_publisher(full_key(PREFIX, STATE_KEY)),
+                WorldState(stamp_s=0.0, base_x_m=0.0, base_y_m=0.0, base_yaw_rad=0.0),
+            )
+            results["zenoh_floor"] = zenoh_floor(config.port, n)
+            results["queries"] = query_latency(client, n)
+            results["update_requery"] = update_and_requery(client, 50 if ns.quick else 300)
+            results["update_requery_in_process"] = update_and_requery_in_process(
+                50 if ns.quick else 300
+            )
+            results["hermit_update"] = hermit_update(2 if ns.quick else 5)
+            results["ingest"] = ingest_rate(client, 2000 if ns.quick else 20000)
+            # a fresh world with one apple, then the ABox grows with unrelated objects
+            client.call(kn.MAP_KEY, SCENE, kn.MapReply)
+            publish_detection(launcher.session, "Apple", (0.5, 0.0, 0.45))
+            scaling = {}
+            for target in [1_000, 10_000] + ([] if ns.quick else [100_000]):
+                triples = grow_abox(client, target)
+                scaling[str(target)] = {
+                    "abox_triples": triples,
+                    **query_latency(client, n // 2, "Apple"),
+                }
+            results["scaling"] = scaling
+    report(results)
+    if ns.out is not None:
+        ns.out.parent.mkdir(parents=True, exist_ok=True)
+        ns.out.write_text(json.dumps(results, indent=2))
+    return 0
+
+
+def report(r: dict[str, Any]) -> None:
+    floor = r["zenoh_floor"]["p50_ms"]
+    print(
+        f"zenoh round-trip floor (same router)  p50 {floor:.3f} ms  "
+        f"p99 {r['zenoh_floor']['p99_ms']:.3f} ms"
+    )
+    for name, q in r["queries"].items():
+        print(
+            f"{name:<10} p50 {q['p50_ms']:.3f} ms  p99 {q['p99_ms']:.3f} ms  "
+            f"({q['p50_ms'] / floor:.2f}x the floor)"
+        )
+    upd = r["update_requery"]
+    local = r["update_requery_in_process"]
+    print(
+        f"ABox update + re-query over Zenoh  p50 {upd['p50_ms']:.3f} ms  p99 {upd['p99_ms']:.3f} ms"
+    )
+    print(
+        f"ABox update + re-query in process  p50 {local['p50_ms']:.3f} ms  "
+        f"p99 {local['p99_ms']:.3f} ms"
+    )
+    if r["hermit_update"] is not None:
+        h = r["hermit_update"]["p50_ms"]
+        print(
+            f"owlready2 + HermiT re-reasoning per update  p50 {h:.1f} ms  -> artprof "
+            f"{h / local['p50_ms']:.0f}x faster in process, {h / upd['p50_ms']:.0f}x over Zenoh"
+        )
+    ing = r["ingest"]
+    print(
+        f"detection ingest  {ing['detections_per_s']:.0f} detections/s, "
+        f"{ing['ingested']}/{ing['published']} ingested, {ing['lost']} lost"
+    )
+    sizes = list(r["scaling"])
+    base = r["scaling"][sizes[0]]
+    for size in sizes:
+        s = r["scaling"][size]
+        ratios = ", ".join(
+            f"{k} {s[k]['p50_ms']:.3f} ms ({s[k]['p50_ms'] / base[k]['p50_ms']:.2f}x)"
+            for k in ("instances", "operator", "ask")
+        )
+        print(f"ABox {s['abox_triples']:>7} triples: {ratios}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
