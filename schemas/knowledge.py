@@ -275,3 +275,55 @@ class SemanticMap(msgspec.Struct, forbid_unknown_fields=True):
 class MapReply(msgspec.Struct):
     scene: str
     entities: int
+
+
+# --------------------------------------------------------------------------- resolve, changes
+
+RESOLVE_KEY: Final = "knowledge/resolve"
+CHANGES_KEY: Final = "knowledge/changes"
+"""Publication: a `KnowledgeChange` after every change of the ABox."""
+
+
+class Binding(msgspec.Struct):
+    """What an action role names and the individual it resolves to now."""
+
+    value: str
+    """The role's value: a class (`Apple`) or an individual (`plate_1`)."""
+    entity: str | None
+    """The individual it stands for now (`apple_1`), None when nothing matches yet."""
+    position_m: tuple[float, float, float] | None = None
+    size_m: tuple[float, float, float] | None = None
+    source: str | None = None
+    """`map` or `perception`."""
+
+
+class OperatorInfo(msgspec.Struct):
+    operator: str
+    service_name: str
+    service_req: str = ""
+    service_res: str = ""
+    service_srv: str = ""
+    parameters: dict[str, Any] = {}
+
+
+class ResolveRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """What an action instance acts on right now, and the operator that performs it."""
+
+    action: str
+
+
+class ResolveReply(msgspec.Struct):
+    action: str
+    cls: str = msgspec.field(name="class")
+    roles: dict[str, Binding] = {}
+    """objectActedOn, toLocation, fromLocation: whichever the action has."""
+    operator: OperatorInfo | None = None
+
+
+class KnowledgeChange(msgspec.Struct):
+    """One change of the ABox, for recorders and dashboards."""
+
+    api: str
+    """What changed it: map, ingest, state, tell, outcome, task, alternatives."""
+    summary: dict[str, Any] = {}
+    """The change's own reply (e.g. instances created and updated by an ingest)."""

@@ -6,6 +6,7 @@ import logging
 import os
 import threading
 import time
+from functools import partial
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -14,7 +15,7 @@ import zenoh
 
 from artprof import zenoh_helper as zh
 from schemas import knowledge as kn
-from schemas.common import Ping, Pong, full_key
+from schemas.common import Ping, Pong, full_key, to_json
 from schemas.executor import STATE_KEY, WorldState
 from schemas.perception import DETECT_KEY, DETECTIONS_KEY, DetectionBatch, DetectRequest
 from services.knowledge.journal import MUTATING_APIS, Journal, replay_entries
@@ -64,6 +65,7 @@ class KnowledgeService:
         self.dropped_messages = 0
         self.replayed = 0
         self._detect_lock = threading.Lock()
+        self._changes: zenoh.Publisher | None = None
 
     # ------------------------------------------------------------------ lifecycle
 
@@ -78,6 +80,7 @@ class KnowledgeService:
             self.replayed = self._replay(journal_path)
             self.journal = Journal(journal_path, fsync=self.config.journal_fsync)
         self.session = zh.open_session(self.config.zenoh)
+        self._changes = self.session.declare_publisher(full_key(self.prefix, kn.CHANGES_KEY))
         self._serve_all(self.session)
         if self.config.subscribe:
             self._subscribe(self.session)
@@ -98,6 +101,9 @@ class KnowledgeService:
             served.close()
         self._served.clear()
         self.worker.close()
+        if self._changes is not None:
+            self._changes.undeclare()
+            self._changes = None
         if self.journal is not None:
             self.journal.close()
             self.journal = None
@@ -127,10 +133,7 @@ class KnowledgeService:
     def kb_raw(self, api: str, request: Any) -> bytes:
         """One knowledge-base call (journaled when it changes the ABox); raises RequestError."""
         payload = request if isinstance(request, bytes) else msgspec.json.encode(request)
-        then = None
-        if self.journal is not None and api in MUTATING_APIS:
-            journal = self.journal
-            then = lambda _raw: journal.append(api, payload)  # noqa: E731
+        then = partial(self._after_change, api, payload) if api in MUTATING_APIS else None
         raw = self.worker.submit(api, payload, then).result(timeout=self.config.call_timeout_s)
         if raw.startswith(ERROR_PREFIX):
             try:
@@ -138,6 +141,21 @@ class KnowledgeService:
             except KnowledgeError as exc:
                 raise zh.RequestError(exc.code, exc.message, exc.hint) from exc
         return raw
+
+    def _after_change(self, api: str, payload: bytes, reply: bytes) -> None:
+        """On the Prolog thread, right after a change: journal it, then tell whoever listens."""
+        if self.journal is not None:
+            self.journal.append(api, payload)
+        if self._changes is not None and api != "state":
+            summary = msgspec.json.decode(reply)
+            self._changes.put(
+                to_json(
+                    kn.KnowledgeChange(
+                        api=api, summary=summary if isinstance(summary, dict) else {}
+                    )
+                ),
+                encoding=zenoh.Encoding.APPLICATION_JSON,
+            )
 
     def typed(self, api: str, request: Any, reply_type: type[Rep]) -> Rep:
         """A knowledge-base call whose JSON reply is decoded straight into `reply_type`."""
@@ -193,6 +211,9 @@ class KnowledgeService:
             self.detect()
         return self.typed("alternatives", req, kn.AlternativesReply)
 
+    def on_resolve(self, req: kn.ResolveRequest) -> kn.ResolveReply:
+        return self.typed("resolve", req, kn.ResolveReply)
+
     def on_outcome(self, req: kn.OutcomeRequest) -> kn.OutcomeReply:
         return self.typed("outcome", req, kn.OutcomeReply)
 
@@ -216,6 +237,7 @@ class KnowledgeService:
             (kn.TASK_KEY, kn.TaskRequest, self.on_task),
             (kn.PRECONDITIONS_KEY, kn.ConditionRequest, self.on_preconditions),
             (kn.ALTERNATIVES_KEY, kn.ConditionRequest, self.on_alternatives),
+            (kn.RESOLVE_KEY, kn.ResolveRequest, self.on_resolve),
             (kn.OUTCOME_KEY, kn.OutcomeRequest, self.on_outcome),
             (kn.TELL_KEY, kn.TellRequest, self.on_tell),
             (kn.MAP_KEY, kn.SemanticMap, self.on_map),
@@ -255,11 +277,7 @@ class KnowledgeService:
                 log.warning("dropped a bad %s message on %s: %s", api, sample.key_expr, exc)
                 return
             payload = msgspec.json.encode(message)
-            then = None
-            if self.journal is not None:
-                journal = self.journal
-                then = lambda _raw: journal.append(api, payload)  # noqa: E731
-            future = self.worker.submit(api, payload, then)
+            future = self.worker.submit(api, payload, partial(self._after_change, api, payload))
             future.add_done_callback(lambda f: _log_stream_error(api, f))
 
         return on_sample

@@ -353,3 +353,16 @@ def test_bad_map_entities_are_refused(kb: KB) -> None:
         )
     assert err.value.code == "unknown_name"
     assert "Table" in err.value.hint
+
+
+def test_resolve_names_the_entity_its_position_and_the_operator(world: KB) -> None:
+    world("ingest", batch(detection("Apple", (0.5, 0.0, 0.45))))
+    pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    resolved = world("resolve", {"action": pick["id"]})
+    apple = resolved["roles"]["objectActedOn"]
+    assert (apple["value"], apple["entity"], apple["source"]) == ("Apple", "apple_1", "perception")
+    assert apple["position_m"] == pytest.approx([0.5, 0.0, 0.45])
+    assert resolved["operator"]["operator"] == "pickingUpOrange"
+    assert resolved["operator"]["parameters"]["grasp_width_m"] == pytest.approx(0.10)
+    place = world("resolve", {"action": put["id"]})["roles"]["toLocation"]
+    assert (place["value"], place["entity"], place["source"]) == ("Plate", "plate_1", "map")

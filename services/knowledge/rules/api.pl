@@ -74,6 +74,14 @@ api(alternatives, R, _{action: AN, unmet: UJs, sequences: SJs, explanation: Expl
     maplist(status_json, Unmet, UJs),
     maplist([Seq, SJ]>>maplist(action_json, Seq, SJ), Seqs, SJs).
 
+api(resolve, R, _{action: AN, class: CN, roles: Roles, operator: Op}) :-
+    known_action_instance(R.action, A), iri_name(A, AN),
+    most_specific_type(A, C), iri_name(C, CN),
+    findall(Role-J, ( action_role(Role), Role \== performedBy, role_property(Role, P),
+                      rdf(A, P, V), binding_json(V, J) ), Pairs),
+    dict_pairs(Roles, _, Pairs),
+    (   choose_action_operator(A, O), operator_json(O, OJ) -> Op = OJ ; Op = null ).
+
 api(outcome, R, _{action: AN, asserted: As}) :-
     known_action_instance(R.action, A), iri_name(A, AN),
     (   R.success == true -> S = true ; S = false ),
@@ -103,6 +111,17 @@ api(load_ontology, R, _{path: R.path, triples: N}) :-
     kb_load_ontology(R.path, N).
 
 % ---------------------------------------------------------------------------- helpers
+
+%   What a role names and what it resolves to now (the entity, where it is, how big).
+binding_json(V, _{value: VN, entity: EN, position_m: Pos, size_m: Size, source: Src}) :-
+    iri_name(V, VN),
+    (   resolve_role_entity(V, E)
+    ->  iri_name(E, EN),
+        ( position_of(E, X-Y-Z) -> Pos = [X, Y, Z] ; Pos = null ),
+        ( size_of(E, L-W-H) -> Size = [L, W, H] ; Size = null ),
+        ( value_of(E, ap:knowledgeSource, S0) -> atom_string(S0, Src) ; Src = null )
+    ;   EN = null, Pos = null, Size = null, Src = null
+    ).
 
 optional_entity(null, none) :- !.
 optional_entity(Name, IRI) :- class_or_individual(Name, IRI, _).
