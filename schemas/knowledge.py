@@ -119,7 +119,7 @@ class OperatorReply(msgspec.Struct):
     service_res: str = ""
     service_srv: str = ""
     parameters: dict[str, Any] = {}
-    """Operator parameters for the executor (e.g. `grasp_width_m`)."""
+    """Operator parameters for the executor (e.g. `opening_m`, the grasp opening)."""
     candidates: list[OperatorChoice] = []
     """Every operator of the action with its object's similarity, best first."""
 
@@ -202,6 +202,8 @@ class PreconditionsReply(msgspec.Struct):
     holds: bool
     conditions: list[ConditionStatus]
     detect: str = "not_requested"
+    detect_s: float = 0.0
+    """Wall time the synchronous detect took (perception), seconds."""
 
 
 class AlternativesReply(msgspec.Struct):

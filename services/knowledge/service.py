@@ -201,9 +201,12 @@ class KnowledgeService:
         return self.typed("task", req, kn.TaskReply)
 
     def on_preconditions(self, req: kn.ConditionRequest) -> kn.PreconditionsReply:
+        t0 = time.perf_counter()
         status = self.detect() if req.detect else "not_requested"
+        detect_s = time.perf_counter() - t0 if req.detect else 0.0
         reply = self.typed("preconditions", req, kn.PreconditionsReply)
         reply.detect = status
+        reply.detect_s = detect_s
         return reply
 
     def on_alternatives(self, req: kn.ConditionRequest) -> kn.AlternativesReply:

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from services.knowledge.prolog import KnowledgeError
-from tests.knowledge.conftest import KB
+from tests.conftest import KB
 from tests.knowledge.world import SCENE_MAP, state
 
 AP = "http://artprof.org/ontology#"

@@ -8,7 +8,7 @@ from typing import Any
 import pytest
 
 from services.knowledge.prolog import KnowledgeError
-from tests.knowledge.conftest import KB
+from tests.conftest import KB
 from tests.knowledge.world import SCENE_MAP, batch, detection, state
 
 
@@ -363,6 +363,6 @@ def test_resolve_names_the_entity_its_position_and_the_operator(world: KB) -> No
     assert (apple["value"], apple["entity"], apple["source"]) == ("Apple", "apple_1", "perception")
     assert apple["position_m"] == pytest.approx([0.5, 0.0, 0.45])
     assert resolved["operator"]["operator"] == "pickingUpOrange"
-    assert resolved["operator"]["parameters"]["grasp_width_m"] == pytest.approx(0.10)
+    assert resolved["operator"]["parameters"]["opening_m"] == pytest.approx(0.10)
     place = world("resolve", {"action": put["id"]})["roles"]["toLocation"]
     assert (place["value"], place["entity"], place["source"]) == ("Plate", "plate_1", "map")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from tests.knowledge.conftest import KB
+from tests.conftest import KB
 from tests.knowledge.world import SCENE_MAP, batch, detection, state
 
 TABLE_3 = {

@@ -52,5 +52,5 @@ operator_json(Op, Json) :-
     Json = _{operator: Name, service_name: SN, service_req: SQ, service_res: SR,
              service_srv: SS, parameters: Params}.
 
-operator_parameter(Op, grasp_width_m, V) :- number_of(Op, ap:graspWidthM, V).
+operator_parameter(Op, opening_m, V) :- number_of(Op, ap:graspOpeningM, V).
 operator_parameter(Op, grasp_force_n, V) :- number_of(Op, ap:graspForceN, V).

@@ -1,4 +1,4 @@
-"""A Prolog worker with the base ontology, shared by the rule tests (one engine per process)."""
+"""Shared fixtures: one Prolog worker with the base ontology (one engine per test process)."""
 
 from __future__ import annotations
 

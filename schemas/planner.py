@@ -1,0 +1,74 @@
+"""Planner channels: run a task, and follow the run's plan events."""
+
+from __future__ import annotations
+
+from typing import Any, Final
+
+import msgspec
+
+RUN_KEY: Final = "planner/run"
+"""Queryable: `RunRequest` -> `RunReply` once the task is done or has failed."""
+EVENTS_KEY: Final = "planner/events"
+"""Publication: a `PlanEvent` as each step of a run happens."""
+PING_KEY: Final = "planner/ping"
+
+
+class RunRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """A task the ontology knows, or the generic one with an object and a place."""
+
+    task: str = "TakeAnAppleToPlate"
+    object: str | None = None
+    """Object class or instance (for `PuttingSomethingSomewhere`: take OBJECT ...)."""
+    place: str | None = None
+    """Place class or instance (... to PLACE)."""
+    max_depth: int = 2
+    """MAXLEN of Algorithm 1: how deep pre-action sequences may nest."""
+    max_attempts: int = 3
+    """How often an action that failed is tried while its preconditions still hold."""
+
+
+class ExecutedAction(msgspec.Struct):
+    """One primitive action the robot performed (or tried to)."""
+
+    action: str
+    """Action instance, e.g. `PickingUpAnObject_001`."""
+    cls: str = msgspec.field(name="class")
+    object: str | None = None
+    """The individual it acted on (`apple_1`, `box_1`)."""
+    target: str | None = None
+    """Where it went or put something (`plate_1`)."""
+    operator: str | None = None
+    success: bool = False
+    reason: str = ""
+    duration_s: float = 0.0
+
+
+class RunReply(msgspec.Struct):
+    task: str
+    """The task instance that ran, e.g. `TakeAnAppleToPlate_001` (empty when refused)."""
+    success: bool
+    reason: str = ""
+    """Why it failed: which action and why."""
+    actions: list[ExecutedAction] = []
+    knowledge_s: float = 0.0
+    """Wall time spent waiting on the knowledge base (planning and queries)."""
+    executor_s: float = 0.0
+    """Wall time spent waiting on executed actions (simulation)."""
+    perception_s: float = 0.0
+    """Wall time of the synchronous detects the precondition checks triggered."""
+    wall_s: float = 0.0
+
+
+class PlanEvent(msgspec.Struct):
+    """What happened in a run: kind, the action it is about, and details."""
+
+    kind: str
+    """task_started, action_started, precondition_unmet, alternative_chosen, action_result,
+    waiting, task_done, task_failed."""
+    task: str = ""
+    action: str = ""
+    cls: str = msgspec.field(name="class", default="")
+    message: str = ""
+    details: dict[str, Any] = {}
+    wall_s: float = 0.0
+    """Seconds since the run started."""

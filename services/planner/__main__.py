@@ -1,0 +1,66 @@
+"""`python -m services.planner`: run the planner service until interrupted."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import signal
+import sys
+import threading
+
+from artprof import zenoh_helper as zh
+from services.planner.service import PlannerConfig, PlannerService
+
+log = logging.getLogger("services.planner")
+
+
+def parse_args(argv: list[str] | None = None) -> PlannerConfig:
+    parser = argparse.ArgumentParser(prog="python -m services.planner", description=__doc__)
+    zh.add_zenoh_arguments(parser)
+    parser.add_argument("--query-timeout-s", type=float, default=20.0)
+    parser.add_argument("--action-timeout-s", type=float, default=180.0)
+    parser.add_argument(
+        "--service-wait-s",
+        type=float,
+        default=60.0,
+        help="how long to wait for a service that stopped answering before failing the run",
+    )
+    parser.add_argument("--log-level", default="INFO")
+    ns = parser.parse_args(argv)
+    zh.configure_logging(ns.log_level)
+    return PlannerConfig(
+        zenoh=zh.options_from_args(ns),
+        query_timeout_s=ns.query_timeout_s,
+        action_timeout_s=ns.action_timeout_s,
+        service_wait_s=ns.service_wait_s,
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    config = parse_args(argv)
+    stop = threading.Event()
+
+    def on_signal(_signum: int, _frame: object) -> None:
+        if stop.is_set():
+            os._exit(130)
+        stop.set()
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    service = PlannerService(config)
+    try:
+        service.start()
+    except Exception as exc:
+        log.error("planner could not start: %s", exc)
+        service.close()
+        return 2
+    try:
+        stop.wait()
+    finally:
+        service.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

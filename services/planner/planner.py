@@ -1,0 +1,284 @@
+"""Dynamic task planning (paper 5.3, Algorithm 1), with the knowledge base and robot behind
+interfaces so the algorithm is tested without a network.
+
+Nothing here knows a scene: the task's actions, whether they can run, the pre-action sequences
+that could make them runnable, the operator and the executor key all come from the knowledge base;
+what really happened comes from the executor.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+from schemas import knowledge as kn
+from schemas.executor import ActionResult
+from schemas.planner import ExecutedAction, PlanEvent, RunReply, RunRequest
+from services.planner.requests import build_request
+
+
+class Knowledge(Protocol):
+    """The knowledge-base queries the planner needs."""
+
+    def task(self, request: kn.TaskRequest) -> kn.TaskReply: ...
+    def preconditions(self, action: str) -> kn.PreconditionsReply: ...
+    def alternatives(self, action: str) -> kn.AlternativesReply: ...
+    def resolve(self, action: str) -> kn.ResolveReply: ...
+    def outcome(self, action: str, success: bool, reason: str) -> kn.OutcomeReply: ...
+
+
+class Robot(Protocol):
+    """Performs one primitive action on the executor key an operator names."""
+
+    def perform(self, service_name: str, request: dict[str, Any]) -> ActionResult: ...
+
+
+class PlanningError(Exception):
+    """The knowledge base refused the task (unknown names, bad roles)."""
+
+
+@dataclass
+class Timing:
+    """Where a run's wall time went."""
+
+    knowledge_s: float = 0.0
+    executor_s: float = 0.0
+    perception_s: float = 0.0
+
+
+@dataclass
+class _Run:
+    task: str
+    started_s: float
+    executed: list[ExecutedAction] = field(default_factory=list)
+    failure: str = ""
+    attempts: dict[str, int] = field(default_factory=dict)
+
+
+def _names(seq: list[kn.ActionInstance]) -> str:
+    return " -> ".join(f"{a.cls}({a.object_acted_on or a.to_location})" for a in seq)
+
+
+def _unmet(pre: kn.PreconditionsReply) -> str:
+    return "; ".join(c.reason or c.condition for c in pre.conditions if not c.holds)
+
+
+class DynamicPlanner:
+    """Runs a task: each action when its preconditions hold, otherwise the knowledge base's
+    alternatives depth-first up to `max_depth`; a failed action is repeated while its
+    preconditions hold, up to `max_attempts`."""
+
+    def __init__(
+        self,
+        knowledge: Knowledge,
+        robot: Robot,
+        emit: Callable[[PlanEvent], None] = lambda _event: None,
+    ) -> None:
+        self.knowledge = _TimedKnowledge(knowledge)
+        self.robot = robot
+        self.emit = emit
+
+    def run(self, request: RunRequest) -> RunReply:
+        """Plan and execute one task to the end; never raises for a task that fails."""
+        started = time.monotonic()
+        self.knowledge.timing = Timing()
+        self._request = request
+        try:
+            task = self.knowledge.task(
+                kn.TaskRequest(task=request.task, object=request.object, place=request.place)
+            )
+        except PlanningError as exc:
+            self._event("task_failed", _Run("", started), message=str(exc))
+            return RunReply(
+                task="", success=False, reason=str(exc), wall_s=time.monotonic() - started
+            )
+        run = _Run(task.task, started)
+        self._event(
+            "task_started",
+            run,
+            message=_names(task.actions),
+            details={"task_class": task.task_class, "actions": [a.id for a in task.actions]},
+        )
+        success = all(self._achieve(run, action, 0) for action in task.actions)
+        if success:
+            self._event("task_done", run, message=f"{len(run.executed)} actions executed")
+        else:
+            self._event("task_failed", run, message=run.failure)
+        timing = self.knowledge.timing
+        return RunReply(
+            task=task.task,
+            success=success,
+            reason="" if success else run.failure,
+            actions=run.executed,
+            knowledge_s=timing.knowledge_s - timing.perception_s,
+            executor_s=timing.executor_s,
+            perception_s=timing.perception_s,
+            wall_s=time.monotonic() - started,
+        )
+
+    # ------------------------------------------------------------------ Algorithm 1
+
+    def _achieve(self, run: _Run, action: kn.ActionInstance, depth: int) -> bool:
+        """Execute `action`, first making its preconditions hold when they do not."""
+        pre = self.knowledge.preconditions(action.id)
+        if pre.holds:
+            return self._execute(run, action, depth)
+        self._event(
+            "precondition_unmet", run, action, message=_unmet(pre), details={"depth": depth}
+        )
+        if depth >= self._request.max_depth:
+            run.failure = (
+                f"{action.cls} {action.id} cannot execute ({_unmet(pre)}) and the pre-action "
+                f"depth limit of {self._request.max_depth} is reached"
+            )
+            return False
+        alts = self.knowledge.alternatives(action.id)
+        if not alts.sequences:
+            run.failure = (
+                f"{action.cls} {action.id} cannot execute: {alts.explanation or _unmet(pre)}"
+            )
+            return False
+        tried: list[str] = []
+        for number, sequence in enumerate(alts.sequences, start=1):
+            self._event(
+                "alternative_chosen",
+                run,
+                action,
+                message=_names(sequence),
+                details={"alternative": number, "of": len(alts.sequences), "depth": depth},
+            )
+            tried.append(_names(sequence))
+            if not all(self._achieve(run, step, depth + 1) for step in sequence):
+                continue
+            pre = self.knowledge.preconditions(action.id)
+            if pre.holds:
+                return self._execute(run, action, depth)
+            self._event(
+                "precondition_unmet",
+                run,
+                action,
+                message=_unmet(pre),
+                details={"after_alternative": number, "depth": depth},
+            )
+        run.failure = (
+            f"{action.cls} {action.id} cannot execute ({_unmet(pre)}); tried "
+            + "; ".join(f"[{t}]" for t in tried)
+        )
+        return False
+
+    def _execute(self, run: _Run, action: kn.ActionInstance, depth: int) -> bool:
+        """Perform the action; repeat it while it fails with its preconditions still holding."""
+        while True:
+            attempt = run.attempts.get(action.id, 0) + 1
+            run.attempts[action.id] = attempt
+            resolved = self.knowledge.resolve(action.id)
+            if resolved.operator is None:
+                run.failure = f"no manipulation operator performs {action.cls} {action.id}"
+                return False
+            request = build_request(resolved)
+            obj = resolved.roles.get("objectActedOn")
+            place = resolved.roles.get("toLocation")
+            executed = ExecutedAction(
+                action=action.id,
+                cls=action.cls,
+                object=obj.entity if obj else None,
+                target=place.entity if place else None,
+                operator=resolved.operator.operator,
+            )
+            self._event(
+                "action_started",
+                run,
+                action,
+                message=resolved.operator.service_name,
+                details={"request": request, "attempt": attempt},
+            )
+            result = self.knowledge.perform(self.robot, resolved.operator.service_name, request)
+            self.knowledge.outcome(action.id, result.success, result.reason)
+            executed.success = result.success
+            executed.reason = result.reason
+            executed.duration_s = result.duration_s
+            run.executed.append(executed)
+            self._event(
+                "action_result",
+                run,
+                action,
+                message="succeeded" if result.success else f"failed: {result.reason}",
+                details={
+                    "success": result.success,
+                    "code": result.code,
+                    "duration_s": result.duration_s,
+                    "attempt": attempt,
+                },
+            )
+            if result.success:
+                return True
+            if attempt >= self._request.max_attempts:
+                run.failure = (
+                    f"{action.cls} {action.id} failed {attempt} times; last: {result.reason}"
+                )
+                return False
+            pre = self.knowledge.preconditions(action.id)
+            if not pre.holds:
+                # the failure changed the world: plan for the preconditions again
+                return self._achieve(run, action, depth)
+
+    def _event(
+        self,
+        kind: str,
+        run: _Run,
+        action: kn.ActionInstance | None = None,
+        message: str = "",
+        details: dict[str, Any] | None = None,
+    ) -> None:
+        self.emit(
+            PlanEvent(
+                kind=kind,
+                task=run.task,
+                action=action.id if action else "",
+                cls=action.cls if action else "",
+                message=message,
+                details=details or {},
+                wall_s=time.monotonic() - run.started_s,
+            )
+        )
+
+
+class _TimedKnowledge:
+    """Counts the wall time spent in knowledge queries and in executed actions."""
+
+    def __init__(self, inner: Knowledge) -> None:
+        self.inner = inner
+        self.timing = Timing()
+
+    def _timed(self, fn: Callable[..., Any], *args: Any) -> Any:
+        t0 = time.perf_counter()
+        try:
+            return fn(*args)
+        finally:
+            self.timing.knowledge_s += time.perf_counter() - t0
+
+    def task(self, request: kn.TaskRequest) -> kn.TaskReply:
+        return self._timed(self.inner.task, request)  # type: ignore[no-any-return]
+
+    def preconditions(self, action: str) -> kn.PreconditionsReply:
+        reply: kn.PreconditionsReply = self._timed(self.inner.preconditions, action)
+        self.timing.perception_s += reply.detect_s
+        return reply
+
+    def alternatives(self, action: str) -> kn.AlternativesReply:
+        return self._timed(self.inner.alternatives, action)  # type: ignore[no-any-return]
+
+    def resolve(self, action: str) -> kn.ResolveReply:
+        return self._timed(self.inner.resolve, action)  # type: ignore[no-any-return]
+
+    def outcome(self, action: str, success: bool, reason: str) -> kn.OutcomeReply:
+        return self._timed(self.inner.outcome, action, success, reason)  # type: ignore[no-any-return]
+
+    def perform(self, robot: Robot, service_name: str, request: dict[str, Any]) -> ActionResult:
+        t0 = time.perf_counter()
+        try:
+            return robot.perform(service_name, request)
+        finally:
+            self.timing.executor_s += time.perf_counter() - t0

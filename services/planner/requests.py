@@ -1,0 +1,73 @@
+"""Build an executor request from what the knowledge base resolved for an action instance.
+
+The operator names the request type (`serviceReq`, a Struct in `schemas.executor`); its fields
+are filled by name from the action's roles, the same way for every action and scene:
+
+- `target`: the place the action goes to or puts onto, when it is a map entity (`plate_1`);
+- `position_m`: where the action's object is (or, with no object and no map target, its place);
+- `<something>_id` (`box_id`, `drawer_id`): the individual the action acts on;
+- `grasp`: the operator's parameters (`opening_m`, ...) that the grasp type has;
+- `object_id`, `operator`: for the record.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import msgspec
+
+from schemas import executor as ex
+from schemas import knowledge as kn
+
+
+class RequestBuildError(Exception):
+    """The operator names a request type that does not exist, or a needed role is unresolved."""
+
+
+def request_type(name: str) -> type[msgspec.Struct]:
+    """The executor request Struct an operator's `serviceReq` names."""
+    candidate = getattr(ex, name, None)
+    if isinstance(candidate, type) and issubclass(candidate, msgspec.Struct):
+        return candidate
+    known = sorted(n for n in dir(ex) if n.endswith("Request"))
+    raise RequestBuildError(f"serviceReq {name!r} is not an executor request; known: {known}")
+
+
+def build_request(resolved: kn.ResolveReply) -> dict[str, Any]:
+    """The JSON object to send to the operator's executor key."""
+    assert resolved.operator is not None
+    operator = resolved.operator
+    struct = request_type(operator.service_req)
+    obj = resolved.roles.get("objectActedOn")
+    place = resolved.roles.get("toLocation")
+    fields = {f.encode_name: f for f in msgspec.structs.fields(struct)}
+    request: dict[str, Any] = {}
+    if "target" in fields and place is not None and place.entity and place.source == "map":
+        request["target"] = place.entity
+    if "position_m" in fields and "target" not in request:
+        located = obj if obj is not None and obj.position_m is not None else place
+        if located is None or located.position_m is None:
+            named = obj or place
+            missing = named.value if named is not None else "the action's object"
+            raise RequestBuildError(f"no known position for {missing}")
+        request["position_m"] = list(located.position_m)
+    for name in fields:
+        if name.endswith("_id") and name != "object_id" and obj is not None and obj.entity:
+            request[name] = obj.entity
+    if "object_id" in fields and obj is not None and obj.entity:
+        request["object_id"] = obj.entity
+    if "operator" in fields:
+        request["operator"] = operator.operator
+    if "grasp" in fields and operator.parameters:
+        grasp_type = fields["grasp"].type
+        grasp_fields: set[str] = set()
+        if isinstance(grasp_type, type) and issubclass(grasp_type, msgspec.Struct):
+            grasp_fields = {f.encode_name for f in msgspec.structs.fields(grasp_type)}
+        grasp = {k: v for k, v in operator.parameters.items() if k in grasp_fields}
+        if grasp:
+            request["grasp"] = grasp
+    try:
+        msgspec.convert(request, struct)
+    except msgspec.ValidationError as exc:
+        raise RequestBuildError(f"{operator.service_req} from {resolved.action}: {exc}") from exc
+    return request

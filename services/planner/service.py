@@ -1,0 +1,215 @@
+"""The planner service: runs tasks (Algorithm 1) against the knowledge and executor services."""
+
+from __future__ import annotations
+
+import logging
+import os
+import threading
+import time
+from collections.abc import Callable
+from typing import Any, TypeVar
+
+import msgspec
+import zenoh
+
+from artprof import zenoh_helper as zh
+from schemas import knowledge as kn
+from schemas.common import Ping, Pong, full_key, to_json
+from schemas.executor import ActionResult
+from schemas.planner import EVENTS_KEY, PING_KEY, RUN_KEY, PlanEvent, RunReply, RunRequest
+from services.planner.planner import DynamicPlanner, PlanningError
+from services.planner.requests import RequestBuildError
+
+log = logging.getLogger(__name__)
+
+SERVICE_NAME = "planner"
+Rep = TypeVar("Rep")
+
+
+class PlannerConfig(msgspec.Struct, forbid_unknown_fields=True):
+    """Everything the planner service needs; built once by `main()`."""
+
+    zenoh: zh.ZenohOptions = msgspec.field(default_factory=zh.ZenohOptions)
+    """How to join the Zenoh network, and the key prefix."""
+    query_timeout_s: float = 20.0
+    """Longest one knowledge query may take (a precondition check may run a detect)."""
+    action_timeout_s: float = 180.0
+    """Longest one primitive action may take on the executor."""
+    service_wait_s: float = 60.0
+    """How long to wait, with back-off, for a service that does not answer before failing."""
+
+
+class ServiceUnavailableError(Exception):
+    """A service did not come back within `service_wait_s`."""
+
+
+class _Calls:
+    """Typed calls with a bounded back-off while a service is away (killed, restarting)."""
+
+    def __init__(
+        self, session: zenoh.Session, config: PlannerConfig, emit: Callable[[PlanEvent], None]
+    ) -> None:
+        self.session = session
+        self.config = config
+        self.prefix = config.zenoh.prefix
+        self.emit = emit
+
+    def call(self, suffix: str, request: Any, reply_type: type[Rep], timeout_s: float) -> Rep:
+        deadline = time.monotonic() + self.config.service_wait_s
+        delay_s = 0.2
+        service = suffix.split("/", 1)[0]
+        while True:
+            try:
+                return zh.call(
+                    self.session, full_key(self.prefix, suffix), request, reply_type, timeout_s
+                )
+            except zh.NoReplyError as exc:
+                if time.monotonic() + delay_s > deadline:
+                    raise ServiceUnavailableError(
+                        f"the {service} service did not answer {suffix} for "
+                        f"{self.config.service_wait_s:.0f} s"
+                    ) from exc
+                self.emit(
+                    PlanEvent(
+                        kind="waiting",
+                        message=f"waiting for the {service} service",
+                        details={"key": suffix, "retry_in_s": delay_s},
+                    )
+                )
+                log.warning("no reply on %s; retrying in %.1f s", suffix, delay_s)
+                time.sleep(delay_s)  # back-off between retries of a query that got no answer
+                delay_s = min(delay_s * 2, 3.0)
+
+
+class ZenohKnowledge:
+    """The planner's view of the knowledge service."""
+
+    def __init__(self, calls: _Calls) -> None:
+        self.calls = calls
+
+    def _q(self, suffix: str, request: Any, reply_type: type[Rep]) -> Rep:
+        return self.calls.call(suffix, request, reply_type, self.calls.config.query_timeout_s)
+
+    def task(self, request: kn.TaskRequest) -> kn.TaskReply:
+        try:
+            return self._q(kn.TASK_KEY, request, kn.TaskReply)
+        except zh.RemoteError as exc:
+            hint = f" ({exc.error.hint})" if exc.error.hint else ""
+            raise PlanningError(f"task refused: {exc.error.message}{hint}") from exc
+
+    def preconditions(self, action: str) -> kn.PreconditionsReply:
+        return self._q(
+            kn.PRECONDITIONS_KEY, kn.ConditionRequest(action, detect=True), kn.PreconditionsReply
+        )
+
+    def alternatives(self, action: str) -> kn.AlternativesReply:
+        return self._q(
+            kn.ALTERNATIVES_KEY, kn.ConditionRequest(action, detect=False), kn.AlternativesReply
+        )
+
+    def resolve(self, action: str) -> kn.ResolveReply:
+        return self._q(kn.RESOLVE_KEY, kn.ResolveRequest(action), kn.ResolveReply)
+
+    def outcome(self, action: str, success: bool, reason: str) -> kn.OutcomeReply:
+        return self._q(kn.OUTCOME_KEY, kn.OutcomeRequest(action, success, reason), kn.OutcomeReply)
+
+
+class ZenohRobot:
+    """Performs primitive actions on the executor keys the operators name."""
+
+    def __init__(self, calls: _Calls) -> None:
+        self.calls = calls
+
+    def perform(self, service_name: str, request: dict[str, Any]) -> ActionResult:
+        try:
+            return self.calls.call(
+                service_name, request, ActionResult, self.calls.config.action_timeout_s
+            )
+        except zh.RemoteError as exc:
+            return ActionResult(
+                action=service_name.rsplit("/", 1)[-1],
+                success=False,
+                code=exc.error.code,
+                reason=f"refused: {exc.error.message}",
+            )
+
+
+class PlannerService:
+    """Serves `planner/run`, one run at a time, and publishes plan events."""
+
+    def __init__(self, config: PlannerConfig) -> None:
+        self.config = config
+        self.prefix = config.zenoh.prefix
+        self.session: zenoh.Session | None = None
+        self._served: list[zh.Served] = []
+        self._events: zenoh.Publisher | None = None
+        self._token: zenoh.LivelinessToken | None = None
+        self._busy = threading.Lock()
+        self._started_s = time.monotonic()
+
+    def start(self) -> None:
+        self.session = zh.open_session(self.config.zenoh)
+        self._events = self.session.declare_publisher(
+            full_key(self.prefix, EVENTS_KEY), congestion_control=zenoh.CongestionControl.BLOCK
+        )
+        self._served.append(
+            zh.Served(self.session, full_key(self.prefix, RUN_KEY), RunRequest, self.on_run)
+        )
+        # ping answers on its own thread, so it is answered while a run is going on
+        self._served.append(
+            zh.Served(self.session, full_key(self.prefix, PING_KEY), Ping, self.on_ping)
+        )
+        self._token = zh.declare_alive(self.session, self.prefix, SERVICE_NAME)
+        log.info("planner ready under %s/", self.prefix)
+
+    def close(self) -> None:
+        if self._token is not None:
+            self._token.undeclare()
+            self._token = None
+        for served in self._served:
+            served.close()
+        self._served.clear()
+        if self._events is not None:
+            self._events.undeclare()
+            self._events = None
+        if self.session is not None:
+            self.session.close()
+            self.session = None
+
+    def __enter__(self) -> PlannerService:
+        self.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def emit(self, event: PlanEvent) -> None:
+        log.info("%s %s %s", event.kind, event.action, event.message)
+        if self._events is not None:
+            self._events.put(to_json(event), encoding=zenoh.Encoding.APPLICATION_JSON)
+
+    def on_ping(self, _req: Ping) -> Pong:
+        return Pong(
+            service=SERVICE_NAME, pid=os.getpid(), uptime_s=time.monotonic() - self._started_s
+        )
+
+    def on_run(self, req: RunRequest) -> RunReply:
+        if req.max_depth < 0 or req.max_attempts < 1:
+            raise zh.RequestError("bad_request", "max_depth must be >= 0 and max_attempts >= 1")
+        if not self._busy.acquire(blocking=False):
+            raise zh.RequestError("busy", "a task is already running; wait for its reply")
+        try:
+            assert self.session is not None
+            calls = _Calls(self.session, self.config, self.emit)
+            planner = DynamicPlanner(ZenohKnowledge(calls), ZenohRobot(calls), self.emit)
+            try:
+                return planner.run(req)
+            except (ServiceUnavailableError, RequestBuildError) as exc:
+                self.emit(PlanEvent(kind="task_failed", message=str(exc)))
+                return RunReply(task="", success=False, reason=str(exc))
+            except zh.RemoteError as exc:
+                message = f"the knowledge base refused a query: {exc}"
+                self.emit(PlanEvent(kind="task_failed", message=message))
+                return RunReply(task="", success=False, reason=message)
+        finally:
+            self._busy.release()

@@ -1,0 +1,270 @@
+"""Algorithm 1 against the real knowledge rules and a small symbolic robot (no MuJoCo, no network).
+
+The symbolic robot keeps where the apple really is and what the camera could see, drives, opens
+and grasps by changing that, and reports to the knowledge base only what a robot would sense:
+its pose, its containers' joints, and the detections of what is in view.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import msgspec
+import pytest
+
+from schemas import knowledge as kn
+from schemas.executor import ActionResult
+from schemas.planner import PlanEvent, RunRequest
+from services.knowledge.prolog import KnowledgeError, PrologWorker
+from services.planner.planner import DynamicPlanner, PlanningError
+from tests.knowledge.world import SCENE_MAP
+
+POSITIONS = {e["id"]: tuple(e["position_m"]) for e in SCENE_MAP["entities"]}
+VIEW_RANGE_M = 1.2
+
+
+@dataclass
+class SymbolicWorld:
+    apple_in: str  # "table_1", "box_1", "drawer_1" or "nowhere"
+    slip_first_grasp: bool = False
+    robot_xy: tuple[float, float] = (0.0, 0.0)
+    opened: set[str] = field(default_factory=set)
+    holding: bool = False
+    grasps: int = 0
+    calls: list[tuple[str, dict[str, Any]]] = field(default_factory=list)
+
+    def apple_position(self) -> tuple[float, float, float] | None:
+        if self.apple_in == "nowhere" or self.holding:
+            return None
+        x, y, z = POSITIONS[self.apple_in]
+        return (x - 0.1, y, z + 0.05)
+
+    def visible_detections(self) -> list[dict[str, Any]]:
+        pos = self.apple_position()
+        if pos is None:
+            return []
+        hidden = self.apple_in in {"box_1", "drawer_1"} and self.apple_in not in self.opened
+        near = math.dist(self.robot_xy, pos[:2]) <= VIEW_RANGE_M
+        if hidden or not near:
+            return []
+        return [
+            {
+                "label": "Apple",
+                "score": 0.9,
+                "box_px": [1, 1, 5, 5],
+                "position_m": list(pos),
+                "size_m": [0.08, 0.08, 0.08],
+            }
+        ]
+
+    def state(self) -> dict[str, Any]:
+        return {
+            "stamp_s": 1.0,
+            "base_x_m": self.robot_xy[0],
+            "base_y_m": self.robot_xy[1],
+            "base_yaw_rad": 0.0,
+            "gripper_holding": self.holding,
+            "articulations": {c: (1.0 if c in self.opened else 0.0) for c in ("box_1", "drawer_1")},
+        }
+
+
+class SymbolicKnowledge:
+    """The Knowledge protocol over a PrologWorker; a precondition check 'detects' first."""
+
+    def __init__(self, worker: PrologWorker, world: SymbolicWorld) -> None:
+        self.worker = worker
+        self.world = world
+
+    def sense(self) -> None:
+        self.worker.call("state", self.world.state())
+        self.worker.call(
+            "ingest",
+            {"stamp_s": 1.0, "camera": "robot", "detections": self.world.visible_detections()},
+        )
+
+    def task(self, request: kn.TaskRequest) -> kn.TaskReply:
+        try:
+            return msgspec.convert(self.worker.call("task", request), kn.TaskReply)
+        except KnowledgeError as exc:
+            raise PlanningError(f"task refused: {exc.message} ({exc.hint})") from exc
+
+    def preconditions(self, action: str) -> kn.PreconditionsReply:
+        self.sense()
+        return msgspec.convert(
+            self.worker.call("preconditions", {"action": action}), kn.PreconditionsReply
+        )
+
+    def alternatives(self, action: str) -> kn.AlternativesReply:
+        return msgspec.convert(
+            self.worker.call("alternatives", {"action": action}), kn.AlternativesReply
+        )
+
+    def resolve(self, action: str) -> kn.ResolveReply:
+        return msgspec.convert(self.worker.call("resolve", {"action": action}), kn.ResolveReply)
+
+    def outcome(self, action: str, success: bool, reason: str) -> kn.OutcomeReply:
+        reply = self.worker.call(
+            "outcome", {"action": action, "success": success, "reason": reason}
+        )
+        return msgspec.convert(reply, kn.OutcomeReply)
+
+
+class SymbolicRobot:
+    def __init__(self, world: SymbolicWorld) -> None:
+        self.world = world
+
+    def perform(self, service_name: str, request: dict[str, Any]) -> ActionResult:
+        w = self.world
+        action = service_name.rsplit("/", 1)[-1]
+        w.calls.append((action, request))
+        if action == "navigate_to":
+            x, y = (POSITIONS[request["target"]] if "target" in request else request["position_m"])[
+                :2
+            ]
+            w.robot_xy = (x - 0.4, y)
+        elif action in {"open_box", "open_drawer"}:
+            w.opened.add(request.get("box_id") or request["drawer_id"])
+        elif action == "pick_up":
+            w.grasps += 1
+            if w.slip_first_grasp and w.grasps == 1:
+                return ActionResult(
+                    action=action, success=False, code="slipped", reason="grasp slipped"
+                )
+            w.holding = True
+        elif action == "put_down":
+            w.holding = False
+            w.apple_in = request["target"]
+        return ActionResult(action=action, success=True)
+
+
+def run_scene(
+    worker: PrologWorker, world: SymbolicWorld, **request: Any
+) -> tuple[Any, list[PlanEvent]]:
+    worker.call("map", SCENE_MAP)
+    knowledge = SymbolicKnowledge(worker, world)
+    knowledge.sense()
+    events: list[PlanEvent] = []
+    planner = DynamicPlanner(knowledge, SymbolicRobot(world), events.append)
+    return planner.run(RunRequest(**request)), events
+
+
+def sequence(reply: Any) -> list[tuple[str, str | None, bool]]:
+    return [
+        (
+            a.cls,
+            a.target if a.cls in {"NavigatingTo", "PuttingDownAnObject"} else a.object,
+            a.success,
+        )
+        for a in reply.actions
+    ]
+
+
+def test_scene_1(worker: PrologWorker) -> None:
+    world = SymbolicWorld(apple_in="table_1", robot_xy=(0.6, 0.0))
+    reply, events = run_scene(worker, world)
+    assert reply.success, reply.reason
+    assert sequence(reply) == [
+        ("PickingUpAnObject", "apple_1", True),
+        ("NavigatingTo", "plate_1", True),
+        ("PuttingDownAnObject", "plate_1", True),
+    ]
+    assert world.apple_in == "plate_1"
+    kinds = [e.kind for e in events]
+    assert kinds[0] == "task_started" and kinds[-1] == "task_done"
+    assert "precondition_unmet" in kinds and "alternative_chosen" in kinds
+    pick_request = world.calls[0][1]
+    assert pick_request["position_m"] == pytest.approx([0.9, 0.0, 0.45])
+    assert pick_request["grasp"]["opening_m"] == pytest.approx(0.10)
+    assert world.calls[2][1]["target"] == "plate_1"
+
+
+def test_scene_2_a_slipped_grasp_is_repeated(worker: PrologWorker) -> None:
+    world = SymbolicWorld(apple_in="table_1", robot_xy=(0.6, 0.0), slip_first_grasp=True)
+    reply, _ = run_scene(worker, world)
+    assert reply.success, reply.reason
+    assert sequence(reply) == [
+        ("PickingUpAnObject", "apple_1", False),
+        ("PickingUpAnObject", "apple_1", True),
+        ("NavigatingTo", "plate_1", True),
+        ("PuttingDownAnObject", "plate_1", True),
+    ]
+
+
+def test_scene_3_apple_in_the_box(worker: PrologWorker) -> None:
+    world = SymbolicWorld(apple_in="box_1")
+    reply, _ = run_scene(worker, world)
+    assert reply.success, reply.reason
+    assert sequence(reply) == [
+        ("NavigatingTo", "box_1", True),
+        ("OpeningABox", "box_1", True),
+        ("PickingUpAnObject", "apple_1", True),
+        ("NavigatingTo", "plate_1", True),
+        ("PuttingDownAnObject", "plate_1", True),
+    ]
+
+
+def test_scene_4_apple_in_the_drawer(worker: PrologWorker) -> None:
+    world = SymbolicWorld(apple_in="drawer_1")
+    reply, _ = run_scene(worker, world)
+    assert reply.success, reply.reason
+    assert sequence(reply) == [
+        ("NavigatingTo", "box_1", True),
+        ("OpeningABox", "box_1", True),
+        ("NavigatingTo", "drawer_1", True),
+        ("OpeningADrawer", "drawer_1", True),
+        ("PickingUpAnObject", "apple_1", True),
+        ("NavigatingTo", "plate_1", True),
+        ("PuttingDownAnObject", "plate_1", True),
+    ]
+    assert reply.knowledge_s > 0
+
+
+def test_apple_in_neither_container_fails_with_an_explanation(worker: PrologWorker) -> None:
+    world = SymbolicWorld(apple_in="nowhere")
+    reply, events = run_scene(worker, world)
+    assert not reply.success
+    assert "PickingUpAnObject" in reply.reason
+    assert "no visible instance of Apple" in reply.reason
+    assert "OpeningABox(box_1)" in reply.reason and "OpeningADrawer(drawer_1)" in reply.reason
+    assert events[-1].kind == "task_failed"
+    assert [a.cls for a in reply.actions] == [
+        "NavigatingTo",
+        "OpeningABox",
+        "NavigatingTo",
+        "OpeningADrawer",
+    ]
+
+
+def test_depth_zero_forbids_pre_actions(worker: PrologWorker) -> None:
+    world = SymbolicWorld(apple_in="box_1")
+    reply, _ = run_scene(worker, world, max_depth=0)
+    assert not reply.success
+    assert "depth limit of 0" in reply.reason
+    assert reply.actions == []
+
+
+def test_an_unknown_object_is_refused_with_the_known_names(worker: PrologWorker) -> None:
+    world = SymbolicWorld(apple_in="table_1")
+    reply, _ = run_scene(
+        worker, world, task="PuttingSomethingSomewhere", object="Unicorn", place="plate_1"
+    )
+    assert not reply.success
+    assert "Unicorn" in reply.reason and "Apple" in reply.reason and "WaterBottle" in reply.reason
+
+
+def test_a_repeatedly_failing_action_stops_after_max_attempts(worker: PrologWorker) -> None:
+    class Butterfingers(SymbolicRobot):
+        def perform(self, service_name: str, request: dict[str, Any]) -> ActionResult:
+            if service_name.endswith("pick_up"):
+                return ActionResult(action="pick_up", success=False, reason="grasp slipped")
+            return super().perform(service_name, request)
+
+    world = SymbolicWorld(apple_in="table_1", robot_xy=(0.6, 0.0))
+    worker.call("map", SCENE_MAP)
+    knowledge = SymbolicKnowledge(worker, world)
+    reply = DynamicPlanner(knowledge, Butterfingers(world)).run(RunRequest(max_attempts=3))
+    assert not reply.success
+    assert [a.success for a in reply.actions] == [False, False, False]
+    assert "failed 3 times" in reply.reason

@@ -1,0 +1,50 @@
+"""Every operator in the ontology names an executor key and request type that exist."""
+
+from __future__ import annotations
+
+import msgspec
+
+from schemas import executor as ex
+from schemas import knowledge as kn
+from services.planner.requests import RequestBuildError, build_request, request_type
+from tests.conftest import KB
+
+EXECUTOR_KEYS = {getattr(ex, n) for n in dir(ex) if n.endswith("_KEY")}
+
+
+def test_operators_name_real_executor_keys_and_requests(kb: KB) -> None:
+    goal = (
+        "rdf(Op, rdf:type, ap:'Algorithm'), rdf(Op, ap:serviceName, literal(K)), "
+        "rdf(Op, ap:serviceReq, literal(R))"
+    )
+    rows = kb("ask", {"goal": goal})["solutions"]
+    assert len(rows) >= 7
+    for row in rows:
+        assert row["K"] in EXECUTOR_KEYS, row
+        assert issubclass(request_type(row["R"]), msgspec.Struct)
+
+
+def test_unknown_request_type_lists_the_known_ones() -> None:
+    try:
+        request_type("TeleportRequest")
+    except RequestBuildError as exc:
+        assert "PickUpRequest" in str(exc)
+    else:
+        raise AssertionError("TeleportRequest was accepted")
+
+
+def test_a_pick_up_without_a_located_object_is_not_sent() -> None:
+    resolved = kn.ResolveReply(
+        action="PickingUpAnObject_001",
+        cls="PickingUpAnObject",
+        roles={"objectActedOn": kn.Binding(value="Apple", entity=None)},
+        operator=kn.OperatorInfo(
+            operator="pickingUpOrange", service_name=ex.PICK_UP_KEY, service_req="PickUpRequest"
+        ),
+    )
+    try:
+        build_request(resolved)
+    except RequestBuildError as exc:
+        assert "no known position for Apple" in str(exc)
+    else:
+        raise AssertionError("a pick-up with no position was built")
