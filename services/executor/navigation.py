@@ -135,7 +135,7 @@ class FloorPlan:
             s = i / n
             pose = (a[0] + (b[0] - a[0]) * s, a[1] + (b[1] - a[1]) * s, a[2] + dyaw * s)
             near_start = (
-                start is not None and math.hypot(pose[0] - start[0], pose[1] - start[1]) < 0.15
+                start is not None and math.hypot(pose[0] - start[0], pose[1] - start[1]) < 0.3
             )
             if not self.pose_free(pose, margin_m=0.005 if near_start else CLEARANCE_M):
                 return False
@@ -144,7 +144,9 @@ class FloorPlan:
     def grid_path(self, start: Pose, goal: Pose) -> list[tuple[float, float]] | None:
         """A* over the grid with the robot as a disk that it fits in whatever its yaw (a disk of
         its half width only near start and goal, where it may stand close to furniture)."""
-        radius_far = math.hypot(ROBOT_HALF_LENGTH_M, ROBOT_HALF_WIDTH_M) + CLEARANCE_M
+        radius_far = (
+            math.hypot(ROBOT_HALF_LENGTH_M + CLEARANCE_M, ROBOT_HALF_WIDTH_M + CLEARANCE_M) + 0.01
+        )
         radius_near = ROBOT_HALF_WIDTH_M + CLEARANCE_M / 2
         x0, _, y0, _ = self.bounds
 
@@ -199,12 +201,23 @@ class FloorPlan:
         return None
 
     def plan(self, start: Pose, goal: Pose) -> list[Pose] | None:
-        """Poses from start to goal, each straight segment checked with the exact footprint."""
+        """Poses from start to goal, each straight segment checked with the exact footprint.
+
+        A start closer to furniture than the clearance (standing at a table) first backs off
+        (or sidesteps) until it is clear."""
+        if not self.pose_free(start):
+            escaped = self._escape(start)
+            if escaped is None:
+                return None
+            rest = self.plan(escaped, goal)
+            return None if rest is None else [start, *rest]
         pts = self.grid_path(start, goal)
         if pts is None:
             return None
         dyaw = _wrap(goal[2] - start[2])
-        radius_far = math.hypot(ROBOT_HALF_LENGTH_M, ROBOT_HALF_WIDTH_M) + CLEARANCE_M
+        radius_far = (
+            math.hypot(ROBOT_HALF_LENGTH_M + CLEARANCE_M, ROBOT_HALF_WIDTH_M + CLEARANCE_M) + 0.01
+        )
         # yaw schedules: turn while driving, else turn in place where the robot fits whatever
         # its yaw (spots nearest the middle of the path first), at the start or at the goal
         spots = [i for i, p in enumerate(pts) if self.disk_free(p[0], p[1], radius_far)]
@@ -226,6 +239,19 @@ class FloorPlan:
             smoothed = self._shortcut(poses, start)
             if smoothed is not None:
                 return smoothed
+        return None
+
+    def _escape(self, start: Pose) -> Pose | None:
+        """The nearest pose (backwards first, then sideways, then forwards, at most 25 cm) with
+        full clearance, reached by a straight move with a 5 mm margin."""
+        c, si = math.cos(start[2]), math.sin(start[2])
+        for lx, ly in ((-1.0, 0.0), (0.0, 1.0), (0.0, -1.0), (1.0, 0.0)):
+            dx, dy = c * lx - si * ly, si * lx + c * ly
+            for k in range(1, 6):
+                d = 0.05 * k
+                pose = (start[0] + dx * d, start[1] + dy * d, start[2])
+                if self.pose_free(pose) and self.segment_free(start, pose, start=start):
+                    return pose
         return None
 
     def _shortcut(self, poses: list[Pose], start: Pose) -> list[Pose] | None:

@@ -1,0 +1,88 @@
+"""World core: kinematics against MuJoCo, rendering geometry, grasp-constraint rules."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from services.executor import arm
+from services.executor.actions import Executor
+from services.executor.errors import UnknownNameError
+
+
+@pytest.mark.parametrize(
+    ("point", "pitch"),
+    [
+        ((0.45, 0.05, 0.44), arm.PITCH_DOWN),
+        ((0.50, -0.10, 0.30), arm.PITCH_FORWARD),
+        ((0.35, 0.20, 0.60), 2.5),
+        (arm.CARRY_POINT_BASE_M, arm.PITCH_DOWN),
+    ],
+)
+def test_ik_matches_mujoco_forward_kinematics(
+    scene1: Executor, point: tuple[float, float, float], pitch: float
+) -> None:
+    w = scene1.world
+    sol = arm.solve(point, pitch)
+    assert sol is not None
+    for adr, q in zip(w.ids.arm_qpos, sol.q, strict=True):
+        w.data.qpos[adr] = q
+    mujoco.mj_kinematics(w.model, w.data)
+    expected_world = np.array(point)
+    bx, by, yaw = w.base_pose()
+    c, s = math.cos(yaw), math.sin(yaw)
+    expected_world = np.array(
+        [bx + c * point[0] - s * point[1], by + s * point[0] + c * point[1], point[2]]
+    )
+    assert np.allclose(w.grasp_site_m(), expected_world, atol=1e-6)
+    gripper_z = w.data.xmat[w.ids.gripper_body].reshape(3, 3)[:, 2]
+    assert gripper_z[2] == pytest.approx(math.cos(pitch), abs=1e-6)
+
+
+def test_ik_refuses_points_out_of_reach() -> None:
+    assert arm.solve((1.5, 0.0, 0.4), arm.PITCH_DOWN) is None
+    assert arm.solve((0.3, 0.0, 1.5), arm.PITCH_DOWN) is None
+
+
+def test_render_projects_the_apple_where_it_is(scene1: Executor) -> None:
+    w = scene1.world
+    frame = w.render("robot_cam", 320, 240)
+    assert frame.rgb.shape == (240, 320, 3) and frame.depth_m.shape == (240, 320)
+    k = frame.intrinsics
+    apple = np.append(w.object_position_m("apple_1"), 1.0)
+    in_cam = np.linalg.inv(frame.world_T_camera) @ apple
+    assert in_cam[2] > 0
+    u = int(k.fx * in_cam[0] / in_cam[2] + k.cx)
+    v = int(k.fy * in_cam[1] / in_cam[2] + k.cy)
+    r, g, b = (int(x) for x in frame.rgb[v, u])
+    assert r > 150 and g < 80 and b < 80, "the apple's pixel is red"
+    # depth there is the distance to the apple's near surface along the optical axis
+    assert frame.depth_m[v, u] == pytest.approx(in_cam[2] - 0.04, abs=0.02)
+    overview = w.render("overview_cam", 160, 120, depth=False)
+    assert overview.rgb.shape == (120, 160, 3)
+    with pytest.raises(UnknownNameError, match="known: overview_cam, robot_cam"):
+        w.render("wrist_cam")
+
+
+def test_grasp_weld_needs_both_fingers_touching(scene1: Executor) -> None:
+    w, r = scene1.world, scene1.robot
+    apple = w.ids.object_body["apple_1"]
+    eq = w.ids.object_eq["apple_1"]
+    assert not r.engage(eq, w.geoms_of_body(apple)), "fingers in the air cannot engage"
+    assert w.held_eq() is None
+
+
+def test_weld_releases_when_the_gripper_opens(scene1: Executor) -> None:
+    w = scene1.world
+    res = scene1.pick_up(tuple(float(v) for v in w.object_position_m("apple_1")))  # type: ignore[arg-type]
+    assert res.success, res.reason
+    assert w.held_object() == "apple_1"
+    scene1.robot.open_gripper()
+    scene1.robot.wait(1.0)
+    assert w.held_object() is None
+    assert not w.gripper_holding()
+    # it fell: no longer at the carry height
+    assert w.object_position_m("apple_1")[2] < 0.45
