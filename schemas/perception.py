@@ -18,6 +18,9 @@ DETECT_KEY: Final = "perception/detect"
 DETECTIONS_KEY: Final = "perception/detections"
 """Publication: a `DetectionBatch` per processed frame (the paper's `object_detect_listener`)."""
 
+PING_KEY: Final = "perception/ping"
+"""Queryable: `schemas.common.Ping` -> `schemas.common.Pong`."""
+
 
 class DetectRequest(msgspec.Struct, forbid_unknown_fields=True):
     """Ask for the detections in the newest frame of a camera."""
@@ -59,3 +62,7 @@ class DetectionBatch(msgspec.Struct, forbid_unknown_fields=True):
     """Camera fx, fy, cx, cy in pixels, so a consumer can tell what the frame could see."""
     world_T_camera: list[float] | None = None
     """Row-major 4x4 pose of the camera in the world (OpenCV axes: x right, y down, z forward)."""
+    inference_ms: float = 0.0
+    """Time the detector took on this frame (0 when unknown)."""
+    geometry_ms: float = 0.0
+    """Time the depth geometry took for all detections of this frame."""

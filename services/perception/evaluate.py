@@ -1,0 +1,220 @@
+"""`python -m services.perception.evaluate`: accuracy on held-out renders (seeds never trained on).
+
+Prints mAP@0.5 per class and overall (VOC all-point AP), the median size error per dimension and
+the median 3D position error of detections matched to ground truth, and the per-frame latency of
+the service's perceiver split into inference and geometry. `--write` stores the figures in the
+weights' JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from services.perception.detector import DEFAULT_WEIGHTS, Detector, TorchDetector
+from services.perception.labels import OBJECT_CLASSES
+from services.perception.pipeline import RGBD, Perceiver
+
+EVAL_SEED = 1000
+"""Evaluation renders start at this seed; training uses small seeds (default 1)."""
+
+Box = tuple[float, float, float, float]
+
+
+def iou(a: Box, b: Box) -> float:
+    w = max(min(a[2], b[2]) - max(a[0], b[0]), 0.0)
+    h = max(min(a[3], b[3]) - max(a[1], b[1]), 0.0)
+    inter = w * h
+    union = (a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter
+    return inter / union if union > 0 else 0.0
+
+
+def average_precision(scored: list[tuple[float, bool]], n_gt: int) -> float:
+    """VOC all-point AP of (score, is true positive) detections against `n_gt` objects."""
+    if n_gt == 0:
+        return float("nan")
+    scored = sorted(scored, key=lambda s: -s[0])
+    tp = np.cumsum([1.0 if t else 0.0 for _, t in scored])
+    fp = np.cumsum([0.0 if t else 1.0 for _, t in scored])
+    if len(scored) == 0:
+        return 0.0
+    recall = np.concatenate([[0.0], tp / n_gt, [1.0]])
+    precision = np.concatenate([[1.0], tp / np.maximum(tp + fp, 1e-9), [0.0]])
+    for i in range(len(precision) - 2, -1, -1):
+        precision[i] = max(precision[i], precision[i + 1])
+    steps = np.nonzero(recall[1:] != recall[:-1])[0]
+    return float(np.sum((recall[steps + 1] - recall[steps]) * precision[steps + 1]))
+
+
+def _match(
+    dets: list[tuple[str, float, Box]], gts: list[tuple[str, Box]]
+) -> list[tuple[int, int | None]]:
+    """Greedy by score: each detection's matched ground-truth index (IoU >= 0.5, same label)."""
+    used: set[int] = set()
+    out: list[tuple[int, int | None]] = []
+    for di in sorted(range(len(dets)), key=lambda i: -dets[i][1]):
+        label, _, box = dets[di]
+        best, best_iou = None, 0.5
+        for gi, (gl, gb) in enumerate(gts):
+            if gi in used or gl != label:
+                continue
+            v = iou(box, gb)
+            if v >= best_iou:
+                best, best_iou = gi, v
+        if best is not None:
+            used.add(best)
+        out.append((di, best))
+    return out
+
+
+@dataclass
+class Report:
+    """What `evaluate` measured."""
+
+    frames: int
+    ap: dict[str, float]
+    map50: float
+    size_error_cm: dict[str, list[float]] = field(default_factory=dict)
+    position_error_cm: dict[str, float] = field(default_factory=dict)
+    object_size_error_cm: list[float] = field(default_factory=list)
+    object_position_error_cm: float = float("nan")
+    matched_objects: int = 0
+    latency_ms: dict[str, float] = field(default_factory=dict)
+
+    def as_json(self) -> dict[str, Any]:
+        def clean(v: Any) -> Any:
+            if isinstance(v, float):
+                return None if np.isnan(v) else round(v, 4)
+            if isinstance(v, dict):
+                return {k: clean(x) for k, x in v.items()}
+            if isinstance(v, list):
+                return [clean(x) for x in v]
+            return v
+
+        return clean(self.__dict__)  # type: ignore[no-any-return]
+
+
+def evaluate(
+    detector: Detector, seed: int = EVAL_SEED, frames: int = 300, score_threshold: float = 0.35
+) -> Report:
+    """Render `frames` held-out views from `seed` and measure the detector and the geometry."""
+    from services.perception import synth
+
+    samples = synth.generate(seed, frames)
+    perceiver = Perceiver(detector, score_threshold)
+    labels = list(detector.labels)
+    scored: dict[str, list[tuple[float, bool]]] = {c: [] for c in labels}
+    n_gt = dict.fromkeys(labels, 0)
+    size_err: dict[str, list[np.ndarray]] = {}
+    pos_err: dict[str, list[float]] = {}
+    total_ms: list[float] = []
+    infer_ms: list[float] = []
+    geom_ms: list[float] = []
+    for s in tqdm(samples, desc="evaluate", unit="frame"):
+        gts = [(i.label, i.box_px) for i in s.instances]
+        for label, _ in gts:
+            n_gt[label] = n_gt.get(label, 0) + 1
+        # AP over all scores
+        boxes = detector.detect(s.rgb, 0.05)
+        dets = [(b.label, b.score, b.box_px) for b in boxes]
+        for di, gi in _match(dets, gts):
+            scored.setdefault(dets[di][0], []).append((dets[di][1], gi is not None))
+        # geometry and latency as the service runs it
+        frame = RGBD("robot_cam", 0.0, s.rgb, s.depth_m, s.intrinsics, s.world_T_camera)
+        t0 = time.perf_counter()
+        batch = perceiver.perceive(frame)
+        total_ms.append((time.perf_counter() - t0) * 1000)
+        infer_ms.append(perceiver.last.inference_s * 1000)
+        geom_ms.append(perceiver.last.geometry_s * 1000)
+        sdets = [(d.label, d.score, d.box_px) for d in batch.detections]
+        h, w = s.depth_m.shape
+        for di, gi in _match(sdets, gts):
+            d = batch.detections[di]
+            if gi is None or d.size_m is None or d.position_m is None:
+                continue
+            inst = s.instances[gi]
+            x0, y0, x1, y1 = inst.box_px
+            if x0 <= 0 or y0 <= 0 or x1 >= w or y1 >= h:
+                continue  # cut by the image border: its far side was never in view
+            size_err.setdefault(d.label, []).append(
+                np.abs(np.array(d.size_m) - np.array(inst.size_m)) * 100
+            )
+            pos_err.setdefault(d.label, []).append(
+                float(np.linalg.norm(np.array(d.position_m) - np.array(inst.position_m))) * 100
+            )
+    ap = {c: average_precision(scored[c], n_gt[c]) for c in labels if n_gt[c] > 0}
+    report = Report(frames=len(samples), ap=ap, map50=float(np.mean(list(ap.values()))))
+    for label, errs in size_err.items():
+        report.size_error_cm[label] = [float(v) for v in np.median(np.stack(errs), axis=0)]
+        report.position_error_cm[label] = statistics.median(pos_err[label])
+    obj_size = [e for c in OBJECT_CLASSES for e in size_err.get(c, [])]
+    obj_pos = [e for c in OBJECT_CLASSES for e in pos_err.get(c, [])]
+    if obj_size:
+        report.object_size_error_cm = [float(v) for v in np.median(np.stack(obj_size), axis=0)]
+        report.object_position_error_cm = statistics.median(obj_pos)
+        report.matched_objects = len(obj_size)
+    report.latency_ms = {
+        "p50_total": float(np.percentile(total_ms, 50)),
+        "p90_total": float(np.percentile(total_ms, 90)),
+        "p50_inference": float(np.percentile(infer_ms, 50)),
+        "p50_geometry": float(np.percentile(geom_ms, 50)),
+    }
+    report.ap = {c: ap.get(c, float("nan")) for c in labels}
+    return report
+
+
+def print_report(report: Report, n_gt_note: str = "") -> None:
+    print(f"held-out frames: {report.frames} {n_gt_note}")
+    print(f"{'class':<12} {'AP@0.5':>7} {'size err L/W/H cm':>20} {'pos err cm':>10}")
+    for label, ap in report.ap.items():
+        se = report.size_error_cm.get(label)
+        pe = report.position_error_cm.get(label)
+        se_s = "/".join(f"{v:.1f}" for v in se) if se else "-"
+        pe_s = f"{pe:.1f}" if pe is not None else "-"
+        print(f"{label:<12} {ap:7.3f} {se_s:>20} {pe_s:>10}")
+    print(f"{'mAP@0.5':<12} {report.map50:7.3f}")
+    obj = "/".join(f"{v:.2f}" for v in report.object_size_error_cm)
+    print(
+        f"objects ({report.matched_objects} matched, not cut by the border): median size error "
+        f"L/W/H {obj} cm, median position error {report.object_position_error_cm:.2f} cm"
+    )
+    lat = report.latency_ms
+    print(
+        f"latency per frame: p50 {lat['p50_total']:.1f} ms (inference {lat['p50_inference']:.1f}, "
+        f"geometry {lat['p50_geometry']:.1f}), p90 {lat['p90_total']:.1f} ms"
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m services.perception.evaluate", description=__doc__
+    )
+    parser.add_argument("--weights", type=Path, default=DEFAULT_WEIGHTS)
+    parser.add_argument("--seed", type=int, default=EVAL_SEED)
+    parser.add_argument("--frames", type=int, default=300)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--write", action="store_true", help="store the figures in the JSON")
+    ns = parser.parse_args(argv)
+    detector = TorchDetector(ns.weights, ns.threads)
+    report = evaluate(detector, ns.seed, ns.frames)
+    print_report(report)
+    if ns.write:
+        meta_path = ns.weights.with_suffix(".json")
+        meta = json.loads(meta_path.read_text())
+        meta["eval"] = {"seed": ns.seed, **report.as_json()}
+        meta_path.write_text(json.dumps(meta, indent=2) + "\n")
+        print(f"wrote metrics into {meta_path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

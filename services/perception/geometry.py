@@ -1,0 +1,252 @@
+"""RGB-D geometry: a detection's box and the depth image give its world position and L x W x H.
+
+Depth inside the box is back-projected with the frame's intrinsics and moved to the world frame
+(`world_T_camera`, OpenCV optical axes). The support surface is the lowest well-populated
+horizontal layer next to the object; the object's points are those above it. A primitive fit per
+shape corrects for the side the camera cannot see: a sphere's centre and radius, an upright
+cylinder's axis and radius (its bottom is the support), the oriented footprint of anything else
+with its height above the support.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+
+from services.perception.labels import Shape
+
+FloatArray = npt.NDArray[np.float64]
+
+MAX_DEPTH_M = 8.0
+"""Depth beyond this (the far plane, the sky) is no measurement."""
+ABOVE_SUPPORT_M = 0.004
+"""Points this far above the support belong to the object."""
+HORIZONTAL_NZ = 0.9
+"""|normal z| above this is a horizontal surface (a support candidate)."""
+MIN_POINTS = 12
+
+
+@dataclass(frozen=True)
+class Camera:
+    """Pinhole intrinsics (pixels) and the optical frame's pose in the world."""
+
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    world_T_camera: FloatArray
+    """4 x 4; x right, y down, z forward."""
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """Where an object is and how big, from depth."""
+
+    position_m: tuple[float, float, float]
+    """Centre, world frame."""
+    size_m: tuple[float, float, float]
+    """Length (larger horizontal extent), width, height."""
+    support_z_m: float | None
+    """Height of the surface it stands on, when one was seen."""
+    points: int
+    """Depth points the estimate rests on."""
+
+
+def backproject(
+    depth_m: npt.NDArray[np.float32], camera: Camera, x0: int, y0: int
+) -> tuple[FloatArray, npt.NDArray[np.bool_]]:
+    """World points (h, w, 3) of a depth window whose top-left pixel is (x0, y0), and validity."""
+    h, w = depth_m.shape
+    us, vs = np.meshgrid(np.arange(x0, x0 + w) + 0.5, np.arange(y0, y0 + h) + 0.5)
+    z = depth_m.astype(np.float64)
+    cam = np.stack([(us - camera.cx) * z / camera.fx, (vs - camera.cy) * z / camera.fy, z], -1)
+    rot, t = camera.world_T_camera[:3, :3], camera.world_T_camera[:3, 3]
+    world = cam @ rot.T + t
+    valid = (z > 0.02) & (z < MAX_DEPTH_M)
+    return world, valid
+
+
+def normals_z(world: FloatArray, valid: npt.NDArray[np.bool_]) -> FloatArray:
+    """|z| of the unit surface normal per pixel (0 where neighbours are missing)."""
+    du = np.zeros_like(world)
+    dv = np.zeros_like(world)
+    du[:, 1:-1] = world[:, 2:] - world[:, :-2]
+    dv[1:-1] = world[2:] - world[:-2]
+    n = np.cross(du, dv)
+    norm = np.linalg.norm(n, axis=-1)
+    ok = valid & (norm > 1e-12)
+    ok[:, [0, -1]] = False
+    ok[[0, -1]] = False
+    # a depth jump (an object edge) is no surface
+    step = np.maximum(np.linalg.norm(du, axis=-1), np.linalg.norm(dv, axis=-1))
+    ok &= step < 0.05
+    out = np.zeros(world.shape[:2])
+    out[ok] = np.abs(n[ok][:, 2]) / norm[ok]
+    return out
+
+
+def measure(
+    depth_m: npt.NDArray[np.float32],
+    camera: Camera,
+    box_px: tuple[float, float, float, float],
+    shape: Shape,
+    exclude_px: list[tuple[float, float, float, float]] | None = None,
+) -> Measurement | None:
+    """Position and size of the object in `box_px`; None when depth does not support one.
+
+    `exclude_px` are boxes of other objects in front of or on this one (an apple on the plate):
+    their pixels are left out of the object, not of the support.
+    """
+    height, width = depth_m.shape
+    bx0, by0, bx1, by1 = box_px
+    bw, bh = bx1 - bx0, by1 - by0
+    if bw < 2 or bh < 2:
+        return None
+    mx, my = 0.2 * bw + 3, 0.2 * bh + 3
+    x0, y0 = max(int(bx0 - mx), 0), max(int(by0 - my), 0)
+    x1, y1 = min(math.ceil(bx1 + mx), width), min(math.ceil(by1 + my), height)
+    if x1 - x0 < 3 or y1 - y0 < 3:
+        return None
+    world, valid = backproject(depth_m[y0:y1, x0:x1], camera, x0, y0)
+    nz = normals_z(world, valid)
+    # the box itself inside the window, and its centre region
+    ix0, iy0 = max(int(bx0) - x0, 0), max(int(by0) - y0, 0)
+    ix1, iy1 = min(math.ceil(bx1) - x0, x1 - x0), min(math.ceil(by1) - y0, y1 - y0)
+    in_box = np.zeros_like(valid)
+    in_box[iy0:iy1, ix0:ix1] = True
+    cx0, cx1 = int(ix0 + 0.35 * (ix1 - ix0)), math.ceil(ix0 + 0.65 * (ix1 - ix0))
+    cy0, cy1 = int(iy0 + 0.35 * (iy1 - iy0)), math.ceil(iy0 + 0.65 * (iy1 - iy0))
+    centre = np.zeros_like(valid)
+    centre[cy0 : max(cy1, cy0 + 1), cx0 : max(cx1, cx0 + 1)] = True
+    centre &= valid
+    if centre.sum() == 0:
+        return None
+    seed = np.median(world[centre], axis=0)
+    seed_depth = float(np.median(depth_m[y0:y1, x0:x1][centre]))
+    extent_m = max(bw / camera.fx, bh / camera.fy) * seed_depth
+    gate_m = 0.6 * extent_m + 0.05
+    horiz = np.hypot(world[..., 0] - seed[0], world[..., 1] - seed[1])
+    near = valid & (horiz <= gate_m)
+
+    support = _support_z(world[..., 2][near & (nz > HORIZONTAL_NZ)], float(seed[2]))
+    obj = near & in_box
+    if support is not None:
+        obj &= world[..., 2] > support + ABOVE_SUPPORT_M
+    for ex0, ey0, ex1, ey1 in exclude_px or []:
+        obj[
+            max(int(ey0) - y0, 0) : max(math.ceil(ey1) - y0, 0),
+            max(int(ex0) - x0, 0) : max(math.ceil(ex1) - x0, 0),
+        ] = False
+    pts = world[obj]
+    if len(pts) < MIN_POINTS // 2:
+        return None
+    if shape == "sphere":
+        result = _sphere(pts, support)
+    elif shape == "cylinder":
+        result = _cylinder(pts, nz[obj], support)
+    else:
+        # each depth sample stands for one pixel's footprint: the outline lies half a pixel out
+        pixel_m = float(np.median(depth_m[y0:y1, x0:x1][obj])) / camera.fx
+        result = _extent(pts, support, pixel_m)
+    return result
+
+
+def _support_z(zs: FloatArray, seed_z: float) -> float | None:
+    """The lowest horizontal layer with enough points, not above the object's centre region."""
+    zs = zs[zs <= seed_z + 0.01]
+    if len(zs) < 8:
+        return None
+    bin_m = 0.005
+    lo = float(zs.min())
+    hist = np.bincount(((zs - lo) / bin_m).astype(int))
+    need = max(8, int(0.05 * len(zs)))
+    for i, count in enumerate(hist):
+        window = hist[max(i - 1, 0) : i + 2].sum()
+        if count > 0 and window >= need:
+            centre = lo + (i + 0.5) * bin_m
+            layer = zs[np.abs(zs - centre) <= 1.5 * bin_m]
+            return float(np.median(layer))
+    return None
+
+
+def fit_sphere(pts: FloatArray) -> tuple[FloatArray, float]:
+    """Least-squares sphere through points: centre, radius."""
+    a = np.concatenate([2 * pts, np.ones((len(pts), 1))], axis=1)
+    b = (pts**2).sum(axis=1)
+    sol, *_ = np.linalg.lstsq(a, b, rcond=None)
+    centre = sol[:3]
+    radius = math.sqrt(max(float(sol[3] + centre @ centre), 0.0))
+    return centre, radius
+
+
+def fit_circle(xy: FloatArray) -> tuple[FloatArray, float]:
+    """Least-squares circle through 2D points: centre, radius."""
+    a = np.concatenate([2 * xy, np.ones((len(xy), 1))], axis=1)
+    b = (xy**2).sum(axis=1)
+    sol, *_ = np.linalg.lstsq(a, b, rcond=None)
+    centre = sol[:2]
+    radius = math.sqrt(max(float(sol[2] + centre @ centre), 0.0))
+    return centre, radius
+
+
+def _robust(fit: str, pts: FloatArray) -> tuple[FloatArray, float]:
+    """Fit, drop points far off the surface, refit (twice)."""
+    keep = pts
+    centre, radius = fit_sphere(keep) if fit == "sphere" else fit_circle(keep)
+    for _ in range(2):
+        resid = np.abs(np.linalg.norm(pts - centre, axis=1) - radius)
+        tol = max(0.004, 2.5 * float(np.median(resid)))
+        inliers = pts[resid <= tol]
+        if len(inliers) < MIN_POINTS // 2:
+            break
+        keep = inliers
+        centre, radius = fit_sphere(keep) if fit == "sphere" else fit_circle(keep)
+    return centre, radius
+
+
+def _sphere(pts: FloatArray, support: float | None) -> Measurement | None:
+    centre, radius = _robust("sphere", pts)
+    if not 0.005 < radius < 0.6:
+        return None
+    if support is not None and abs(centre[2] - radius - support) > max(0.3 * radius, 0.015):
+        # a cap too small to fit well: the object rests on the support
+        radius = float(np.clip((centre[2] - support + radius) / 2, 0.005, 0.6))
+        centre = np.array([centre[0], centre[1], support + radius])
+    d = 2 * radius
+    return Measurement(_t3(centre), (d, d, d), support, len(pts))
+
+
+def _cylinder(pts: FloatArray, nz: FloatArray, support: float | None) -> Measurement | None:
+    side = pts[nz < 0.5]
+    if len(side) < MIN_POINTS // 2:
+        side = pts
+    centre, radius = _robust("circle", side[:, :2])
+    if not 0.005 < radius < 0.6:
+        return None
+    top = float(np.percentile(pts[:, 2], 99))
+    bottom = support if support is not None else float(np.percentile(pts[:, 2], 1))
+    h = max(top - bottom, 0.0)
+    d = 2 * radius
+    return Measurement(
+        (float(centre[0]), float(centre[1]), bottom + h / 2), (d, d, h), support, len(pts)
+    )
+
+
+def _extent(pts: FloatArray, support: float | None, pixel_m: float) -> Measurement | None:
+    xy = pts[:, :2].astype(np.float32)
+    (rx, ry), (sw, sh), _angle = cv2.minAreaRect(xy)
+    top = float(np.percentile(pts[:, 2], 99.5))
+    bottom = support if support is not None else float(np.percentile(pts[:, 2], 0.5))
+    h = max(top - bottom, 0.0)
+    length, width = max(sw, sh) + pixel_m, min(sw, sh) + pixel_m
+    return Measurement(
+        (float(rx), float(ry), bottom + h / 2), (float(length), float(width), h), support, len(pts)
+    )
+
+
+def _t3(v: FloatArray) -> tuple[float, float, float]:
+    return (float(v[0]), float(v[1]), float(v[2]))

@@ -1,0 +1,139 @@
+"""One RGB-D frame in, one `DetectionBatch` out: decode, detect, measure; timed per stage."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from schemas.executor import CameraFrame
+from schemas.perception import Detection, DetectionBatch
+from services.perception import geometry
+from services.perception.detector import Box2D, Detector
+from services.perception.labels import shape_of
+
+
+class FrameError(Exception):
+    """A published frame that cannot be used (wrong dimensions or encoding)."""
+
+
+@dataclass(frozen=True)
+class RGBD:
+    """A decoded camera frame."""
+
+    camera: str
+    stamp_s: float
+    rgb: npt.NDArray[np.uint8]
+    """H x W x 3."""
+    depth_m: npt.NDArray[np.float32]
+    """H x W, metres along the optical axis."""
+    intrinsics: tuple[float, float, float, float]
+    """fx, fy, cx, cy in pixels."""
+    world_T_camera: npt.NDArray[np.float64]
+    """4 x 4, OpenCV optical frame in the world."""
+    frame_id: int = 0
+    received_s: float = 0.0
+    """Monotonic time this process received it (for `fresh`)."""
+
+
+MAX_SIDE_PX = 4096
+
+
+def decode_frame(msg: CameraFrame, frame_id: int = 0) -> RGBD:
+    """Check and view a `CameraFrame`'s bytes as arrays; raises FrameError saying what is wrong."""
+    w, h = msg.width, msg.height
+    if not (0 < w <= MAX_SIDE_PX and 0 < h <= MAX_SIDE_PX):
+        raise FrameError(f"frame size {w} x {h} px is outside 1..{MAX_SIDE_PX}")
+    if len(msg.rgb) != w * h * 3:
+        raise FrameError(f"rgb has {len(msg.rgb)} bytes; {w} x {h} x 3 uint8 needs {w * h * 3}")
+    if len(msg.depth_m) != w * h * 4:
+        raise FrameError(f"depth has {len(msg.depth_m)} bytes; {w} x {h} float32 needs {w * h * 4}")
+    if len(msg.world_T_camera) != 16:
+        raise FrameError(f"world_T_camera has {len(msg.world_T_camera)} values; needs 16")
+    if not all(np.isfinite([msg.fx, msg.fy, msg.cx, msg.cy])) or msg.fx <= 0 or msg.fy <= 0:
+        raise FrameError(f"bad intrinsics fx={msg.fx} fy={msg.fy} cx={msg.cx} cy={msg.cy}")
+    rgb = np.frombuffer(msg.rgb, np.uint8).reshape(h, w, 3)
+    depth = np.frombuffer(msg.depth_m, "<f4").reshape(h, w)
+    pose = np.array(msg.world_T_camera, dtype=np.float64).reshape(4, 4)
+    return RGBD(
+        camera=msg.camera,
+        stamp_s=msg.stamp_s,
+        rgb=rgb,
+        depth_m=depth,
+        intrinsics=(msg.fx, msg.fy, msg.cx, msg.cy),
+        world_T_camera=pose,
+        frame_id=frame_id,
+        received_s=time.monotonic(),
+    )
+
+
+@dataclass
+class Timings:
+    """Seconds spent per stage of one frame."""
+
+    inference_s: float = 0.0
+    geometry_s: float = 0.0
+
+
+@dataclass
+class Perceiver:
+    """A detector plus the geometry: what the service runs per frame."""
+
+    detector: Detector
+    score_threshold: float = 0.35
+    """Detections below this confidence are dropped."""
+    last: Timings = field(default_factory=Timings)
+
+    def perceive(self, frame: RGBD, labels: set[str] | None = None) -> DetectionBatch:
+        """Detections of `frame` (only `labels` when given), each measured from depth."""
+        t0 = time.perf_counter()
+        boxes = self.detector.detect(frame.rgb, self.score_threshold)
+        if labels is not None:
+            boxes = [b for b in boxes if b.label in labels]
+        t1 = time.perf_counter()
+        fx, fy, cx, cy = frame.intrinsics
+        camera = geometry.Camera(fx, fy, cx, cy, frame.world_T_camera)
+        detections = [self._measure(frame, camera, b, boxes) for b in boxes]
+        t2 = time.perf_counter()
+        self.last = Timings(inference_s=t1 - t0, geometry_s=t2 - t1)
+        h, w = frame.depth_m.shape
+        return DetectionBatch(
+            stamp_s=frame.stamp_s,
+            camera=frame.camera,
+            detections=detections,
+            frame_id=frame.frame_id,
+            width_px=w,
+            height_px=h,
+            intrinsics=frame.intrinsics,
+            world_T_camera=[float(v) for v in frame.world_T_camera.reshape(-1)],
+        )
+
+    def _measure(
+        self, frame: RGBD, camera: geometry.Camera, box: Box2D, others: list[Box2D]
+    ) -> Detection:
+        inside = [o.box_px for o in others if o is not box and _contained(o.box_px, box.box_px)]
+        m = geometry.measure(frame.depth_m, camera, box.box_px, shape_of(box.label), inside)
+        return Detection(
+            label=box.label,
+            score=round(box.score, 4),
+            box_px=tuple(round(v, 1) for v in box.box_px),  # type: ignore[arg-type]
+            position_m=None if m is None else tuple(round(v, 4) for v in m.position_m),  # type: ignore[arg-type]
+            size_m=None if m is None else tuple(round(v, 4) for v in m.size_m),  # type: ignore[arg-type]
+        )
+
+
+def _contained(
+    inner: tuple[float, float, float, float], outer: tuple[float, float, float, float]
+) -> bool:
+    """Most of `inner` lies in `outer`, and it is the smaller box (an apple on the plate)."""
+    ix0, iy0, ix1, iy1 = inner
+    ox0, oy0, ox1, oy1 = outer
+    area_i = max(ix1 - ix0, 0) * max(iy1 - iy0, 0)
+    area_o = max(ox1 - ox0, 0) * max(oy1 - oy0, 0)
+    if area_i <= 0 or area_i >= 0.7 * area_o:
+        return False
+    w = max(min(ix1, ox1) - max(ix0, ox0), 0)
+    h = max(min(iy1, oy1) - max(iy0, oy0), 0)
+    return w * h >= 0.6 * area_i

@@ -1,0 +1,278 @@
+"""The perception service: detections from the executor's RGB-D frames, on request and as a stream.
+
+Subscribes to `executor/frames/*` (msgpack `CameraFrame`s) and keeps the newest frame per
+camera. `perception/detect` answers a `DetectRequest` with the `DetectionBatch` of the newest (or
+a fresher) frame; `perception/detections` carries a batch per new frame at a configurable rate
+(the paper's `object_detect_listener`). Detections come from pixels and depth only.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import threading
+import time
+from typing import Any
+
+import msgspec
+import zenoh
+
+from artprof import zenoh_helper as zh
+from schemas.common import Ping, Pong, full_key
+from schemas.executor import CAMERA_NAMES, FRAME_KEY, CameraFrame
+from schemas.perception import DETECT_KEY, DETECTIONS_KEY, PING_KEY, DetectionBatch, DetectRequest
+from services.perception.detector import Detector, build_detector
+from services.perception.pipeline import RGBD, FrameError, Perceiver, decode_frame
+
+log = logging.getLogger(__name__)
+
+SERVICE_NAME = "perception"
+
+
+class PerceptionConfig(msgspec.Struct, forbid_unknown_fields=True):
+    """Everything the perception service needs; built once by `main()`."""
+
+    zenoh: zh.ZenohOptions = msgspec.field(default_factory=zh.ZenohOptions)
+    """How to join the Zenoh network, and the key prefix."""
+    backend: str = "torch"
+    """Detector backend: `torch` (the committed CenterNet) or `onnx` (onnxruntime)."""
+    model_path: str | None = None
+    """Weights (`.pt`) or ONNX model; None is the committed `weights/centernet.pt`."""
+    label_map_path: str | None = None
+    """JSON label map of an ONNX model; None looks beside the model (`<model>.json`)."""
+    threads: int = 2
+    """CPU threads of the detector."""
+    score_threshold: float = 0.35
+    """Detections below this confidence are dropped."""
+    cameras: list[str] = msgspec.field(default_factory=lambda: list(CAMERA_NAMES))
+    """Cameras whose frames are kept (executor names, `robot_cam`, `overview_cam`)."""
+    stream_camera: str = "robot_cam"
+    """Camera whose frames the asynchronous mode publishes detections of."""
+    stream_rate_hz: float = 2.0
+    """Most batches per second on `perception/detections`; 0 turns the stream off."""
+    fresh_timeout_s: float = 2.0
+    """How long a `fresh` request waits for a frame newer than itself."""
+
+
+class PerceptionService:
+    """Serves `detect`, publishes the detection stream; one Perceiver shared under a lock."""
+
+    def __init__(self, config: PerceptionConfig, detector: Detector | None = None) -> None:
+        self.config = config
+        self.prefix = config.zenoh.prefix
+        self._detector = detector
+        self.perceiver: Perceiver | None = None
+        self.session: zenoh.Session | None = None
+        self._served: list[zh.Served] = []
+        self._subscriber: Any = None
+        self._publisher: zenoh.Publisher | None = None
+        self._token: zenoh.LivelinessToken | None = None
+        self._frames: dict[str, RGBD] = {}
+        self._frame_counts: dict[str, int] = {}
+        self._frames_changed = threading.Condition()
+        self._perceive_lock = threading.Lock()
+        self._stop = threading.Event()
+        self._stream_thread: threading.Thread | None = None
+        self._started_s = time.monotonic()
+        self.dropped_frames = 0
+        self.published = 0
+
+    # ------------------------------------------------------------------ lifecycle
+
+    def start(self) -> None:
+        """Load the detector, subscribe to frames, serve, start the stream, declare readiness."""
+        detector = self._detector or build_detector(
+            self.config.backend,
+            self.config.model_path,
+            self.config.label_map_path,
+            self.config.threads,
+        )
+        self.perceiver = Perceiver(detector, self.config.score_threshold)
+        self.session = zh.open_session(self.config.zenoh)
+        self._subscriber = self.session.declare_subscriber(
+            full_key(self.prefix, FRAME_KEY.format(camera="*")), self._on_frame
+        )
+        self._served.append(
+            zh.Served(
+                self.session, full_key(self.prefix, DETECT_KEY), DetectRequest, self.on_detect
+            )
+        )
+        self._served.append(
+            zh.Served(self.session, full_key(self.prefix, PING_KEY), Ping, self.on_ping)
+        )
+        if self.config.stream_rate_hz > 0:
+            self._publisher = self.session.declare_publisher(full_key(self.prefix, DETECTIONS_KEY))
+            self._stream_thread = threading.Thread(
+                target=self._stream, name="perception-stream", daemon=True
+            )
+            self._stream_thread.start()
+        self._token = zh.declare_alive(self.session, self.prefix, SERVICE_NAME)
+        log.info(
+            "perception ready under %s/ (%s detector, %d labels, stream %.1f Hz)",
+            self.prefix,
+            self.config.backend,
+            len(detector.labels),
+            self.config.stream_rate_hz,
+        )
+
+    def close(self) -> None:
+        """Stop the stream and the queryables, then close the session."""
+        self._stop.set()
+        with self._frames_changed:
+            self._frames_changed.notify_all()
+        if self._token is not None:
+            self._token.undeclare()
+            self._token = None
+        if self._stream_thread is not None:
+            self._stream_thread.join(timeout=5.0)
+            self._stream_thread = None
+        for served in self._served:
+            served.close()
+        self._served.clear()
+        if self._subscriber is not None:
+            self._subscriber.undeclare()
+            self._subscriber = None
+        if self._publisher is not None:
+            self._publisher.undeclare()
+            self._publisher = None
+        if self.session is not None:
+            self.session.close()
+            self.session = None
+
+    def __enter__(self) -> PerceptionService:
+        self.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ frames
+
+    def _on_frame(self, sample: zenoh.Sample) -> None:
+        """Keep the newest valid frame per camera; drop a bad one with its reason."""
+        try:
+            msg = zh.decode_sample(sample, CameraFrame)
+            if msg.camera not in self.config.cameras:
+                return
+            count = self._frame_counts.get(msg.camera, 0) + 1
+            frame = decode_frame(msg, frame_id=count)
+        except (msgspec.DecodeError, msgspec.ValidationError, FrameError) as exc:
+            self.dropped_frames += 1
+            if self.dropped_frames <= 10 or self.dropped_frames % 100 == 0:
+                log.warning("dropped frame %d on %s: %s", self.dropped_frames, sample.key_expr, exc)
+            return
+        with self._frames_changed:
+            self._frame_counts[msg.camera] = count
+            self._frames[msg.camera] = frame
+            self._frames_changed.notify_all()
+
+    def add_frame(self, frame: RGBD) -> None:
+        """Hand a frame in directly (tests and benchmarks without an executor)."""
+        with self._frames_changed:
+            count = self._frame_counts.get(frame.camera, 0) + 1
+            self._frame_counts[frame.camera] = count
+            self._frames[frame.camera] = RGBD(
+                frame.camera,
+                frame.stamp_s,
+                frame.rgb,
+                frame.depth_m,
+                frame.intrinsics,
+                frame.world_T_camera,
+                count,
+                time.monotonic(),
+            )
+            self._frames_changed.notify_all()
+
+    def resolve_camera(self, name: str) -> str:
+        """An executor camera name; `robot` is accepted for `robot_cam` (the schema default)."""
+        if name in self.config.cameras:
+            return name
+        if f"{name}_cam" in self.config.cameras:
+            return f"{name}_cam"
+        raise zh.RequestError(
+            "unknown_name",
+            f"unknown camera {name!r}",
+            hint=f"cameras: {', '.join(self.config.cameras)}",
+        )
+
+    def frame(self, camera: str, newer_than_s: float | None, timeout_s: float) -> RGBD:
+        """The newest frame of `camera`, waiting for one received after `newer_than_s`."""
+        deadline = time.monotonic() + timeout_s
+        with self._frames_changed:
+            while True:
+                frame = self._frames.get(camera)
+                if frame is not None and (newer_than_s is None or frame.received_s > newer_than_s):
+                    return frame
+                remaining = deadline - time.monotonic()
+                if remaining <= 0 or self._stop.is_set():
+                    break
+                self._frames_changed.wait(remaining)
+        if frame is None:
+            raise zh.RequestError(
+                "no_frame",
+                f"no frame from camera {camera} yet",
+                hint=f"is the executor publishing {FRAME_KEY.format(camera=camera)}?",
+            )
+        raise zh.RequestError(
+            "no_fresh_frame",
+            f"no frame of {camera} newer than the request within {timeout_s:.1f} s",
+            hint="send fresh=false to use the newest frame held",
+        )
+
+    # ------------------------------------------------------------------ handlers
+
+    def on_detect(self, req: DetectRequest) -> DetectionBatch:
+        assert self.perceiver is not None
+        labels: set[str] | None = None
+        if req.class_filter is not None:
+            if req.class_filter not in self.perceiver.detector.labels:
+                raise zh.RequestError(
+                    "unknown_name",
+                    f"unknown class filter {req.class_filter!r}",
+                    hint=f"labels: {', '.join(self.perceiver.detector.labels)}",
+                )
+            labels = {req.class_filter}
+        camera = self.resolve_camera(req.camera)
+        asked_s = time.monotonic()
+        frame = self.frame(camera, asked_s if req.fresh else None, self.config.fresh_timeout_s)
+        return self.perceive(frame, labels)
+
+    def perceive(self, frame: RGBD, labels: set[str] | None = None) -> DetectionBatch:
+        """Run the perceiver on one frame (serialised: one model, two callers)."""
+        assert self.perceiver is not None
+        with self._perceive_lock:
+            batch = self.perceiver.perceive(frame, labels)
+            timings = self.perceiver.last
+        batch.inference_ms = round(timings.inference_s * 1000, 2)
+        batch.geometry_ms = round(timings.geometry_s * 1000, 2)
+        return batch
+
+    def on_ping(self, _req: Ping) -> Pong:
+        return Pong(
+            service=SERVICE_NAME, pid=os.getpid(), uptime_s=time.monotonic() - self._started_s
+        )
+
+    # ------------------------------------------------------------------ stream
+
+    def _stream(self) -> None:
+        """Publish the batch of each new frame of the stream camera, at most at the rate."""
+        period_s = 1.0 / self.config.stream_rate_hz
+        last_id = 0
+        camera = self.config.stream_camera
+        while not self._stop.is_set():
+            started = time.monotonic()
+            with self._frames_changed:
+                frame = self._frames.get(camera)
+                if frame is None or frame.frame_id == last_id:
+                    self._frames_changed.wait(period_s)
+                    continue
+            last_id = frame.frame_id
+            try:
+                batch = self.perceive(frame)
+            except Exception:  # a bug in one frame must not end the stream
+                log.exception("stream: perceiving frame %d failed", frame.frame_id)
+                continue
+            assert self._publisher is not None
+            zh.publish_json(self._publisher, batch)
+            self.published += 1
+            self._stop.wait(max(period_s - (time.monotonic() - started), 0.0))

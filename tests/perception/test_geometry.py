@@ -1,0 +1,75 @@
+"""Geometry on analytic depth: spheres, cylinders and boxes on a table plane."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from services.perception import geometry
+from tests.perception import raycast as rc
+
+TABLE_Z = 0.40
+EYE = (-0.25, -0.1, 1.05)
+
+
+@pytest.mark.parametrize(("r", "x"), [(0.04, 0.55), (0.10, 0.7), (0.03, 0.45)])
+def test_sphere_on_a_table(r: float, x: float) -> None:
+    cam = rc.look_at(EYE, (0.6, 0.0, TABLE_Z))
+    centre = (x, 0.05, TABLE_Z + r)
+    depth, mask = rc.scene(rc.plane(cam, TABLE_Z), rc.sphere(cam, centre, r))
+    m = geometry.measure(depth, cam, rc.box_of(mask), "sphere")
+    assert m is not None
+    np.testing.assert_allclose(m.size_m, (2 * r,) * 3, atol=0.004)
+    np.testing.assert_allclose(m.position_m, centre, atol=0.004)
+    assert m.support_z_m == pytest.approx(TABLE_Z, abs=0.002)
+
+
+def test_upright_cylinder_height_comes_from_the_support() -> None:
+    cam = rc.look_at(EYE, (0.6, 0.0, TABLE_Z))
+    r, h = 0.03, 0.20
+    depth, mask = rc.scene(
+        rc.plane(cam, TABLE_Z), rc.cylinder(cam, (0.55, -0.05), r, TABLE_Z, TABLE_Z + h)
+    )
+    m = geometry.measure(depth, cam, rc.box_of(mask), "cylinder")
+    assert m is not None
+    np.testing.assert_allclose(m.size_m, (2 * r, 2 * r, h), atol=0.005)
+    np.testing.assert_allclose(m.position_m, (0.55, -0.05, TABLE_Z + h / 2), atol=0.005)
+
+
+def test_box_extents_length_is_the_larger_side() -> None:
+    cam = rc.look_at(EYE, (0.6, 0.0, 0.0))
+    lo, hi = (0.45, -0.15, 0.0), (0.68, 0.12, 0.17)
+    depth, mask = rc.scene(rc.plane(cam, 0.0), rc.box(cam, lo, hi))
+    m = geometry.measure(depth, cam, rc.box_of(mask), "extent")
+    assert m is not None
+    np.testing.assert_allclose(m.size_m, (0.27, 0.23, 0.17), atol=0.01)
+    np.testing.assert_allclose(m.position_m, (0.565, -0.015, 0.085), atol=0.01)
+
+
+def test_an_object_on_another_is_left_out_of_its_extents() -> None:
+    cam = rc.look_at(EYE, (0.6, 0.0, TABLE_Z))
+    plate = rc.box(cam, (0.5, -0.1, TABLE_Z), (0.7, 0.1, TABLE_Z + 0.015))
+    apple = rc.sphere(cam, (0.6, 0.0, TABLE_Z + 0.055), 0.04)
+    depth, _ = rc.scene(rc.plane(cam, TABLE_Z), plate, apple)
+    _, plate_mask = rc.scene(rc.plane(cam, TABLE_Z), plate)
+    _, apple_mask = rc.scene(np.minimum(rc.plane(cam, TABLE_Z), plate), apple)
+    m = geometry.measure(
+        depth, cam, rc.box_of(plate_mask), "extent", exclude_px=[rc.box_of(apple_mask)]
+    )
+    assert m is not None
+    assert m.size_m[2] == pytest.approx(0.015, abs=0.004)
+
+
+def test_no_depth_gives_no_measurement() -> None:
+    cam = rc.look_at(EYE, (0.6, 0.0, TABLE_Z))
+    depth = np.zeros((rc.HEIGHT, rc.WIDTH), np.float32)
+    assert geometry.measure(depth, cam, (100, 100, 140, 130), "sphere") is None
+    assert geometry.measure(depth, cam, (100, 100, 100.5, 130), "extent") is None
+
+
+def test_backprojection_inverts_the_pinhole() -> None:
+    cam = rc.look_at(EYE, (0.6, 0.0, TABLE_Z))
+    depth, _ = rc.scene(rc.plane(cam, TABLE_Z), rc.plane(cam, -1.0))
+    world, valid = geometry.backproject(depth, cam, 0, 0)
+    assert valid.mean() > 0.5  # the rest looks past the far limit
+    np.testing.assert_allclose(world[..., 2][valid], TABLE_Z, atol=1e-5)
