@@ -105,10 +105,62 @@ def up(
     signal.signal(signal.SIGINT, lambda *_: stop.set())
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     with Launcher(config) as launcher:
+        if {"executor", "knowledge"} <= set(names):
+            semantic_map = launcher.load_semantic_map()
+            typer.echo(f"loaded the semantic map of {semantic_map.scene} into the knowledge base")
         typer.echo(f"artprof up on {launcher.endpoint}: {', '.join(names)} ready (Ctrl-C stops)")
         sys.stdout.flush()
         stop.wait()
     typer.echo("stopped")
+
+
+# ------------------------------------------------------------------------------- run
+
+
+@app.command()
+def run(
+    scene: Annotated[int | None, typer.Option(help="scene number (1-4)")] = None,
+    scene_file: Annotated[Path | None, typer.Option(help="scene file instead of a number")] = None,
+    seed: Annotated[int, typer.Option(help="scene jitter seed")] = 0,
+    task: Annotated[str, typer.Option(help="task class the ontology knows")] = "TakeAnAppleToPlate",
+    obj: Annotated[str | None, typer.Option("--object", help="object for a generic task")] = None,
+    place: Annotated[str | None, typer.Option("--place", help="place for a generic task")] = None,
+    record: Annotated[Path | None, typer.Option(help="write a Rerun recording (.rrd) here")] = None,
+    max_depth: Annotated[int, typer.Option(help="MAXLEN of Algorithm 1")] = 2,
+    connect: ConnectOpt = None,
+    port: Annotated[
+        int | None, typer.Option(help="embedded router port (default: a free one)")
+    ] = None,
+    prefix: PrefixOpt = DEFAULT_PREFIX,
+    log_dir: Annotated[
+        Path | None, typer.Option(help="where the services write their logs")
+    ] = None,
+    as_json: JsonOpt = False,
+    timeout: Annotated[float, typer.Option(help="longest the task may take, s")] = 900.0,
+) -> None:
+    """Run a task end to end: start everything, plan, act, record, stop; exit 1 on failure."""
+    from artprof.runner import RunOptions, run_task
+
+    options = RunOptions(
+        scene=scene,
+        scene_file=scene_file,
+        seed=seed,
+        task=task,
+        object=obj,
+        place=place,
+        record=record,
+        max_depth=max_depth,
+        connect=connect,
+        port=port,
+        prefix=prefix,
+        log_dir=log_dir,
+        timeout_s=timeout,
+        echo=None if as_json else typer.echo,
+    )
+    summary = run_task(options)
+    if as_json:
+        typer.echo(json.dumps(summary, indent=2))
+    raise typer.Exit(0 if summary["success"] else 1)
 
 
 # ------------------------------------------------------------------------------- kb

@@ -17,6 +17,9 @@ from types import TracebackType
 import zenoh
 
 from artprof import zenoh_helper as zh
+from schemas import knowledge as kn
+from schemas.common import full_key
+from schemas.executor import SEMANTIC_MAP_KEY, SemanticMapRequest
 
 log = logging.getLogger(__name__)
 
@@ -134,6 +137,25 @@ class Launcher:
                 pending.clear()
             except zh.NoReplyError:
                 pending -= zh.alive_services(self.session, self.config.prefix, timeout_s=0.5)
+
+    def load_semantic_map(self, timeout_s: float = 30.0) -> kn.SemanticMap:
+        """Hand the executor's prior map of the scene to the knowledge base (a new world)."""
+        assert self.session is not None
+        semantic_map = zh.call(
+            self.session,
+            full_key(self.config.prefix, SEMANTIC_MAP_KEY),
+            SemanticMapRequest(),
+            kn.SemanticMap,
+            timeout_s=timeout_s,
+        )
+        zh.call(
+            self.session,
+            full_key(self.config.prefix, kn.MAP_KEY),
+            semantic_map,
+            kn.MapReply,
+            timeout_s=timeout_s,
+        )
+        return semantic_map
 
     def kill(self, name: str, sig: int = signal.SIGKILL) -> None:
         """Signal one service's process group (tests use SIGKILL to simulate a crash)."""

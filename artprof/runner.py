@@ -1,0 +1,180 @@
+"""`artprof run`: start (or join) the system, run one task, record it, stop, summarise."""
+
+from __future__ import annotations
+
+import tempfile
+import threading
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import msgspec
+import zenoh
+
+from artprof import zenoh_helper as zh
+from artprof.launcher import LaunchConfig, Launcher, available_services
+from artprof.recorder import Recorder
+from schemas import knowledge as kn
+from schemas.common import full_key
+from schemas.executor import SEMANTIC_MAP_KEY, SemanticMapRequest
+from schemas.planner import EVENTS_KEY, RUN_KEY, PlanEvent, RunReply, RunRequest
+
+
+@dataclass
+class RunOptions:
+    """What `artprof run` was asked to do."""
+
+    scene: int | None = None
+    scene_file: Path | None = None
+    seed: int = 0
+    task: str = "TakeAnAppleToPlate"
+    object: str | None = None
+    place: str | None = None
+    record: Path | None = None
+    max_depth: int = 2
+    connect: list[str] | None = None
+    """Join a running system instead of starting one."""
+    port: int | None = None
+    prefix: str = "artprof"
+    log_dir: Path | None = None
+    timeout_s: float = 900.0
+    echo: Callable[[str], None] | None = print
+    """Where progress lines go (None: silent, for --json)."""
+    extra_args: dict[str, list[str]] | None = None
+    """More flags per service (tests use it for faults and rates)."""
+
+
+@contextmanager
+def _system(options: RunOptions, run_dir: Path) -> Iterator[tuple[zenoh.Session, Launcher | None]]:
+    if options.connect:
+        session = zh.open_session(
+            zh.ZenohOptions(mode="client", connect=options.connect, prefix=options.prefix)
+        )
+        try:
+            zh.wait_alive(session, options.prefix, ["knowledge", "executor", "planner"], 30)
+            yield session, None
+        finally:
+            session.close()
+        return
+    executor_args = ["--seed", str(options.seed)]
+    if options.scene_file is not None:
+        executor_args += ["--scene-file", str(options.scene_file)]
+    elif options.scene is not None:
+        executor_args += ["--scene", str(options.scene)]
+    extra = {
+        "knowledge": ["--journal", str(run_dir / "abox.jsonl")],
+        "executor": executor_args,
+    }
+    for name, args in (options.extra_args or {}).items():
+        extra[name] = extra.get(name, []) + args
+    config = LaunchConfig(
+        port=options.port or zh.free_port(),
+        prefix=options.prefix,
+        services=available_services(),
+        extra_args=extra,
+        log_dir=options.log_dir or run_dir / "logs",
+        ready_timeout_s=120.0,
+    )
+    with Launcher(config) as launcher:
+        assert launcher.session is not None
+        yield launcher.session, launcher
+
+
+def _load_map(session: zenoh.Session, prefix: str) -> kn.SemanticMap:
+    semantic_map = zh.call(
+        session, full_key(prefix, SEMANTIC_MAP_KEY), SemanticMapRequest(), kn.SemanticMap, 30
+    )
+    zh.call(session, full_key(prefix, kn.MAP_KEY), semantic_map, kn.MapReply, 30)
+    return semantic_map
+
+
+def run_task(options: RunOptions) -> dict[str, Any]:
+    """Run one task end to end and return the summary (also what `--json` prints)."""
+    say = options.echo or (lambda _line: None)
+    started = time.monotonic()
+    with tempfile.TemporaryDirectory(prefix="artprof-run-") as tmp:
+        run_dir = Path(tmp)
+        with _system(options, run_dir) as (session, launcher):
+            startup_s = time.monotonic() - started
+            semantic_map = None if options.connect else _load_map(session, options.prefix)
+            recorder = None
+            if options.record is not None:
+                recorder = Recorder(session, options.prefix, options.record)
+                recorder.start()
+                if semantic_map is not None:
+                    recorder.log_map(semantic_map)
+            printed = threading.Lock()
+            step = [0]
+
+            def on_event(sample: zenoh.Sample) -> None:
+                event = msgspec.json.decode(sample.payload.to_bytes(), type=PlanEvent)
+                with printed:
+                    if event.kind == "action_result":
+                        step[0] += 1
+                        say(f"{step[0]:>2}. {event.cls:<20} {event.action:<24} {event.message}")
+                    elif event.kind in {"precondition_unmet", "alternative_chosen", "waiting"}:
+                        say(f"    {event.kind.replace('_', ' ')}: {event.message}")
+
+            events = session.declare_subscriber(full_key(options.prefix, EVENTS_KEY), on_event)
+            scene_name = semantic_map.scene if semantic_map else "(running system)"
+            say(f"artprof: {options.task} in {scene_name} (seed {options.seed})")
+            request = RunRequest(
+                task=options.task,
+                object=options.object,
+                place=options.place,
+                max_depth=options.max_depth,
+            )
+            try:
+                reply = zh.call(
+                    session, full_key(options.prefix, RUN_KEY), request, RunReply, options.timeout_s
+                )
+            except (zh.RemoteError, zh.NoReplyError) as exc:
+                reply = RunReply(task="", success=False, reason=str(exc))
+            events.undeclare()
+            if recorder is not None:
+                recorder.close()
+            log_dir = launcher.config.log_dir if launcher is not None else None
+            if not reply.success and log_dir is not None and options.log_dir is None:
+                # keep the logs of a failed run: the temporary directory goes away
+                kept = Path(tempfile.mkdtemp(prefix="artprof-failed-run-"))
+                for path in log_dir.glob("*.log"):
+                    (kept / path.name).write_bytes(path.read_bytes())
+                log_dir = kept
+    wall_s = time.monotonic() - started
+    summary: dict[str, Any] = {
+        "scene": scene_name,
+        "seed": options.seed,
+        "task": reply.task,
+        "success": reply.success,
+        "reason": reply.reason,
+        "actions": [
+            {
+                "action": a.action,
+                "class": a.cls,
+                "object": a.object,
+                "target": a.target,
+                "operator": a.operator,
+                "result": "succeeded" if a.success else f"failed: {a.reason}",
+                "duration_s": round(a.duration_s, 3),
+            }
+            for a in reply.actions
+        ],
+        "wall_s": round(wall_s, 3),
+        "startup_s": round(startup_s, 3),
+        "run_s": round(reply.wall_s, 3),
+        "knowledge_s": round(reply.knowledge_s, 3),
+        "executor_s": round(reply.executor_s, 3),
+        "perception_s": round(reply.perception_s, 3),
+        "recording": str(options.record) if options.record else None,
+        "logs": str(log_dir) if log_dir is not None and not reply.success else None,
+    }
+    if reply.success:
+        say(f"done: {reply.task} in {wall_s:.1f} s ({len(reply.actions)} actions)")
+    else:
+        say(f"FAILED: {reply.reason}")
+        if summary["logs"]:
+            say(f"service logs: {summary['logs']}")
+    return summary
