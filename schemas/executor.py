@@ -135,6 +135,33 @@ class ResetRequest(msgspec.Struct, forbid_unknown_fields=True):
     """New seed; None keeps the current one."""
 
 
+GROUND_TRUTH_KEY: Final = "executor/eval/ground_truth"
+"""Query `GroundTruthRequest` (empty) -> `GroundTruth`. For tests and evaluation only (measuring
+what really happened, scoring perception); perception and the planner must never use it. The
+service flag `--no-ground-truth` removes it."""
+
+
+class GroundTruthRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """Empty."""
+
+
+class ObjectTruth(msgspec.Struct):
+    position_m: tuple[float, float, float]
+    """Centre, world frame."""
+    held: bool
+    """The grasp weld holds it."""
+    touching: list[str]
+    """Map/object ids it is in contact with (`table_1`, `plate_1`, `drawer_1`, ...)."""
+
+
+class GroundTruth(msgspec.Struct):
+    stamp_s: float
+    objects: dict[str, ObjectTruth]
+    articulations_rad_or_m: dict[str, float]
+    """Raw joint positions of lid hinges (rad) and drawer slides (m)."""
+    articulation_ranges: dict[str, tuple[float, float]]
+
+
 # ----------------------------------------------------------------------------- streams
 
 STATE_KEY: Final = "executor/state"

@@ -35,6 +35,11 @@ def parse_args(argv: list[str] | None = None) -> ExecutorConfig:
     )
     parser.add_argument("--frame-size", default="320x240", help="WIDTHxHEIGHT of streamed frames")
     parser.add_argument("--realtime", action="store_true", help="run actions at wall-clock pace")
+    parser.add_argument(
+        "--no-ground-truth",
+        action="store_true",
+        help="do not serve executor/eval/ground_truth (tests and evaluation use it)",
+    )
     parser.add_argument("--log-level", default="INFO")
     ns = parser.parse_args(argv)
     zh.configure_logging(ns.log_level)
@@ -55,6 +60,7 @@ def parse_args(argv: list[str] | None = None) -> ExecutorConfig:
         frame_width=width,
         frame_height=height,
         realtime=ns.realtime,
+        ground_truth=not ns.no_ground_truth,
     )
 
 

@@ -17,7 +17,14 @@ from typing import Any
 
 import numpy as np
 
-from schemas.executor import ACTION_NAMES, ActionResult, GraspParams, WorldState
+from schemas.executor import (
+    ACTION_NAMES,
+    ActionResult,
+    GraspParams,
+    GroundTruth,
+    ObjectTruth,
+    WorldState,
+)
 from schemas.knowledge import MapEntity, SemanticMap
 from services.executor import arm, navigation
 from services.executor.errors import BusyError, ExecutorError, UnknownNameError
@@ -159,11 +166,28 @@ class Executor:
             base_yaw_rad=yaw,
             gripper_opening_m=w.gripper_opening_m(),
             gripper_holding=w.gripper_holding(),
-            articulations=w.articulation_fractions(),
+            articulations={k: min(max(v, 0.0), 1.0) for k, v in w.articulation_fractions().items()},
             scene=w.scene.name,
             busy=self.busy,
             current_action=self._busy_action,
         )
+
+    def ground_truth(self) -> GroundTruth:
+        """Where every object really is (for tests and evaluation, never for the planner)."""
+        w = self.world
+        held = w.held_object()
+        objects = {}
+        for oid, body in w.ids.object_body.items():
+            p = w.object_position_m(oid)
+            touching = sorted({e for e in map(w.entity_of_body, w.contacts_of_body(body)) if e})
+            objects[oid] = ObjectTruth(
+                position_m=(float(p[0]), float(p[1]), float(p[2])),
+                held=held == oid,
+                touching=[t for t in touching if t != oid],
+            )
+        raw = {c: float(w.data.qpos[a.qpos_adr]) for c, a in w.ids.articulations.items()}
+        ranges = {c: (a.range_min, a.range_max) for c, a in w.ids.articulations.items()}
+        return GroundTruth(w.time_s, objects, raw, ranges)
 
     def semantic_map(self) -> SemanticMap:
         """The scene's furniture, containers and plate (prior knowledge; objects excluded)."""

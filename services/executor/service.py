@@ -26,6 +26,7 @@ from artprof import zenoh_helper as zh
 from schemas.common import Error, Ping, Pong, full_key
 from schemas.executor import (
     CAMERA_NAMES,
+    GROUND_TRUTH_KEY,
     INJECT_FAULT_KEY,
     NAVIGATE_TO_KEY,
     OPEN_BOX_KEY,
@@ -39,6 +40,8 @@ from schemas.executor import (
     STATE_KEY,
     ActionResult,
     CameraFrame,
+    GroundTruth,
+    GroundTruthRequest,
     InjectFaultReply,
     InjectFaultRequest,
     NavigateToRequest,
@@ -84,13 +87,15 @@ class ExecutorConfig(msgspec.Struct, forbid_unknown_fields=True):
     """Run actions at wall-clock pace (default: as fast as the CPU allows)."""
     idle_realtime: bool = True
     """Between actions keep stepping at wall-clock pace (False: the world pauses)."""
+    ground_truth: bool = True
+    """Serve `executor/eval/ground_truth` (for tests and evaluation only)."""
 
 
 @dataclass
 class _Job:
     name: str
     query: zenoh.Query
-    request_type: type[Any]
+    request: Any
     handler: Callable[[Any], Any]
 
 
@@ -114,6 +119,7 @@ class ExecutorService:
         self._state_lock = threading.Lock()
         self._state: WorldState | None = None
         self._map: SemanticMap | None = None
+        self._truth: GroundTruth | None = None
         self._executor: Executor | None = None
         self._started_s = time.monotonic()
         self.frames_published = 0
@@ -164,6 +170,8 @@ class ExecutorService:
             (INJECT_FAULT_KEY, InjectFaultRequest, self._inject_fault),
             (PING_KEY, Ping, self._ping),
         ]
+        if self.config.ground_truth:
+            quick.append((GROUND_TRUTH_KEY, GroundTruthRequest, self._ground_truth))
         for suffix, rtype, handler in quick:
             self._queryables.append(
                 self.session.declare_queryable(
@@ -213,6 +221,14 @@ class ExecutorService:
         self, name: str, request_type: type[Any], handler: Callable[[Any], Any]
     ) -> Callable[[zenoh.Query], None]:
         def on_query(query: zenoh.Query) -> None:
+            # decode here, so a malformed request is answered at once and never marks busy
+            try:
+                payload = query.payload.to_bytes() if query.payload is not None else b""
+                request = zh.decode_request(request_type, payload, zh.query_parameters(query))
+            except zh.RequestError as exc:
+                zh.reply_error(query, exc.error)
+                query.drop()
+                return
             with self._busy_lock:
                 running = self._busy
                 if not running:
@@ -229,7 +245,7 @@ class ExecutorService:
                 )
                 query.drop()
                 return
-            self._jobs.put(_Job(name, query, request_type, handler))
+            self._jobs.put(_Job(name, query, request, handler))
 
         return on_query
 
@@ -270,15 +286,31 @@ class ExecutorService:
                 continue
             ex.world.set_realtime(self.config.realtime)
             try:
-                zh.answer(job.query, job.request_type, self._guarded(job.handler))
+                self._run_job(job)
             finally:
                 job.query.drop()
-                self._refresh()
                 ex = self._ex()  # a reset may have rebuilt it
                 ex.world.set_realtime(True)
-                with self._busy_lock:
-                    self._busy = ""
         ex.world.close()
+
+    def _run_job(self, job: _Job) -> None:
+        """Run one action; refresh the caches and clear busy before the reply leaves."""
+        reply: Any = None
+        error: Error | None = None
+        try:
+            reply = self._guarded(job.handler)(job.request)
+        except zh.RequestError as exc:
+            error = exc.error
+        except Exception as exc:  # a bug must still answer and keep the service running
+            log.exception("%s failed", job.name)
+            error = Error(code="internal", message=f"{type(exc).__name__}: {exc}")
+        self._refresh()
+        with self._busy_lock:
+            self._busy = ""
+        if error is not None:
+            zh.reply_error(job.query, error)
+        else:
+            zh.reply_ok(job.query, reply)
 
     def _guarded(self, handler: Callable[[Any], Any]) -> Callable[[Any], Any]:
         """Turn the sim core's request errors into `Error` replies."""
@@ -327,16 +359,18 @@ class ExecutorService:
     def _publish_state(self, world: World) -> None:
         assert self._executor is not None
         state = self._executor.snapshot()
+        truth = self._executor.ground_truth() if self.config.ground_truth else None
         with self._state_lock:
-            self._state = state
+            self._state, self._truth = state, truth
         zh.publish_json(self._publishers["__state__"], state)
 
     def _refresh(self) -> None:
         assert self._executor is not None
         state = self._executor.snapshot()
         smap = self._executor.semantic_map()
+        truth = self._executor.ground_truth() if self.config.ground_truth else None
         with self._state_lock:
-            self._state, self._map = state, smap
+            self._state, self._map, self._truth = state, smap, truth
 
     # ----------------------------------------------------------------- handlers (sim thread)
 
@@ -385,6 +419,12 @@ class ExecutorService:
             smap = self._map
         assert smap is not None
         return smap
+
+    def _ground_truth(self, _req: GroundTruthRequest) -> GroundTruth:
+        with self._state_lock:
+            truth = self._truth
+        assert truth is not None
+        return truth
 
     def _inject_fault(self, req: InjectFaultRequest) -> InjectFaultReply:
         try:

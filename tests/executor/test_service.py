@@ -1,0 +1,240 @@
+"""The executor service over Zenoh: `python -m services.executor` spawned on a free loopback port.
+
+Every action is called over Zenoh and the world checked afterwards through the evaluation-only
+ground-truth queryable. Pick-up gets the apple's position from that ground truth as a stand-in
+for perception (the real system passes perception's estimate).
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import msgspec
+import numpy as np
+import pytest
+import zenoh
+
+from artprof import zenoh_helper as zh
+from schemas.common import full_key
+from schemas.executor import (
+    GROUND_TRUTH_KEY,
+    INJECT_FAULT_KEY,
+    NAVIGATE_TO_KEY,
+    OPEN_BOX_KEY,
+    OPEN_DRAWER_KEY,
+    PICK_UP_KEY,
+    PUT_DOWN_KEY,
+    SEMANTIC_MAP_KEY,
+    SNAPSHOT_KEY,
+    STATE_KEY,
+    ActionResult,
+    CameraFrame,
+    GroundTruth,
+    GroundTruthRequest,
+    InjectFaultReply,
+    InjectFaultRequest,
+    NavigateToRequest,
+    OpenBoxRequest,
+    OpenDrawerRequest,
+    PickUpRequest,
+    PutDownRequest,
+    SemanticMapRequest,
+    SnapshotRequest,
+    WorldState,
+    frame_key,
+)
+from schemas.knowledge import SemanticMap
+from tests.utils import running
+
+pytestmark = [pytest.mark.integration, pytest.mark.slow]
+
+PREFIX = "artprof"
+ACTION_TIMEOUT_S = 60.0
+
+
+class Client:
+    """Typed calls to one running executor."""
+
+    def __init__(self, session: zenoh.Session) -> None:
+        self.session = session
+
+    def call(self, suffix: str, request: Any, reply: type[Any], timeout_s: float = 10.0) -> Any:
+        return zh.call(self.session, full_key(PREFIX, suffix), request, reply, timeout_s)
+
+    def act(self, suffix: str, request: Any) -> ActionResult:
+        result: ActionResult = self.call(suffix, request, ActionResult, ACTION_TIMEOUT_S)
+        return result
+
+    def truth(self) -> GroundTruth:
+        truth: GroundTruth = self.call(GROUND_TRUTH_KEY, GroundTruthRequest(), GroundTruth)
+        return truth
+
+    def apple(self) -> tuple[float, float, float]:
+        return self.truth().objects["apple_1"].position_m
+
+    def snapshot(self) -> WorldState:
+        state: WorldState = self.call(SNAPSHOT_KEY, SnapshotRequest(), WorldState)
+        return state
+
+
+@pytest.fixture
+def executor_for(tmp_path: Path) -> Iterator[Any]:
+    stack: list[Any] = []
+
+    def start(scene: int, *extra: str) -> Client:
+        ctx = running(
+            tmp_path, ["executor"], {"executor": ["--scene", str(scene), "--seed", "3", *extra]}
+        )
+        launcher = ctx.__enter__()
+        stack.append(ctx)
+        assert launcher.session is not None
+        return Client(launcher.session)
+
+    yield start
+    for ctx in reversed(stack):
+        ctx.__exit__(None, None, None)
+
+
+def ok(result: ActionResult) -> ActionResult:
+    assert result.success, f"{result.action}: {result.code}: {result.reason} {result.details}"
+    return result
+
+
+def test_scene2_slip_out_of_reach_put_down_then_plate(executor_for: Any) -> None:
+    ex: Client = executor_for(2)
+    rest = ex.apple()
+    first = ex.act(PICK_UP_KEY, PickUpRequest(position_m=rest, object_id="apple_1"))
+    assert not first.success and first.code == "slipped"
+    truth = ex.truth().objects["apple_1"]
+    assert not truth.held and "table_1" in truth.touching
+    assert truth.position_m[2] == pytest.approx(rest[2], abs=0.01)
+
+    ok(ex.act(PICK_UP_KEY, PickUpRequest(position_m=ex.apple(), operator="pickingUpOrange")))
+    truth = ex.truth().objects["apple_1"]
+    assert truth.held and truth.position_m[2] > rest[2] + 0.03
+    assert ex.snapshot().gripper_holding
+
+    before = ex.truth()
+    base_before = ex.snapshot()
+    far = ex.act(PUT_DOWN_KEY, PutDownRequest(target="plate_1"))
+    assert not far.success and far.code == "not_reachable" and far.reason
+    after = ex.truth()
+    assert np.allclose(
+        after.objects["apple_1"].position_m, before.objects["apple_1"].position_m, atol=1e-3
+    )
+    base_after = ex.snapshot()
+    assert base_after.base_x_m == pytest.approx(base_before.base_x_m, abs=1e-3)
+    assert base_after.base_y_m == pytest.approx(base_before.base_y_m, abs=1e-3)
+
+    ok(ex.act(NAVIGATE_TO_KEY, NavigateToRequest(target="plate_1")))
+    ok(ex.act(PUT_DOWN_KEY, PutDownRequest(target="plate_1")))
+    truth = ex.truth().objects["apple_1"]
+    assert not truth.held and "plate_1" in truth.touching
+    assert not ex.snapshot().gripper_holding
+
+
+def test_scene4_open_box_and_drawer_over_zenoh(executor_for: Any) -> None:
+    ex: Client = executor_for(4)
+    smap: SemanticMap = ex.call(SEMANTIC_MAP_KEY, SemanticMapRequest(), SemanticMap)
+    assert {e.id: e.state for e in smap.entities if e.state} == {
+        "box_1": "closed",
+        "drawer_1": "closed",
+    }
+    ok(ex.act(NAVIGATE_TO_KEY, NavigateToRequest(target="box_1")))
+    ok(ex.act(OPEN_BOX_KEY, OpenBoxRequest(box_id="box_1")))
+    ok(ex.act(NAVIGATE_TO_KEY, NavigateToRequest(target="drawer_1")))
+    ok(ex.act(OPEN_DRAWER_KEY, OpenDrawerRequest(drawer_id="drawer_1")))
+    truth = ex.truth()
+    for cid in ("box_1", "drawer_1"):
+        lo, hi = truth.articulation_ranges[cid]
+        assert truth.articulations_rad_or_m[cid] >= lo + 0.9 * (hi - lo), cid
+    state = ex.snapshot()
+    assert state.articulations["box_1"] > 0.9 and state.articulations["drawer_1"] > 0.9
+    smap = ex.call(SEMANTIC_MAP_KEY, SemanticMapRequest(), SemanticMap)
+    assert {e.id: e.state for e in smap.entities if e.state} == {
+        "box_1": "open",
+        "drawer_1": "open",
+    }
+    ok(ex.act(PICK_UP_KEY, PickUpRequest(position_m=ex.apple())))
+    assert ex.truth().objects["apple_1"].held
+    ok(ex.act(NAVIGATE_TO_KEY, NavigateToRequest(target="plate_1")))
+    ok(ex.act(PUT_DOWN_KEY, PutDownRequest(target="plate_1")))
+    assert "plate_1" in ex.truth().objects["apple_1"].touching
+
+
+def test_bad_requests_busy_faults_and_streams(executor_for: Any) -> None:
+    ex: Client = executor_for(1, "--frame-rate-hz", "10")
+    s = ex.session
+
+    frames: list[CameraFrame] = []
+    states: list[WorldState] = []
+    got = threading.Event()
+
+    def on_frame(sample: zenoh.Sample) -> None:
+        frames.append(zh.decode_sample(sample, CameraFrame))
+        got.set()
+
+    sub_f = s.declare_subscriber(full_key(PREFIX, frame_key("robot_cam")), on_frame)
+    sub_s = s.declare_subscriber(
+        full_key(PREFIX, STATE_KEY), lambda smp: states.append(zh.decode_sample(smp, WorldState))
+    )
+    assert got.wait(20), "no robot_cam frame"
+    f = frames[-1]
+    assert (f.width, f.height) == (320, 240) and len(f.rgb) == 320 * 240 * 3
+    depth = np.frombuffer(f.depth_m, dtype="<f4").reshape(240, 320)
+    assert 0.1 < float(np.median(depth)) < 10.0
+    assert len(f.world_T_camera) == 16 and f.fx > 0 and f.cx == 160.0
+
+    # bad requests: an Error that says what was wrong, never silence
+    with pytest.raises(zh.RemoteError) as err:
+        ex.act(OPEN_BOX_KEY, {"box_id": "box_9"})
+    assert err.value.error.code == "unknown_name" and "box_1" in err.value.error.hint
+    with pytest.raises(zh.RemoteError) as err:
+        ex.act(OPEN_DRAWER_KEY, {"drawer": "drawer_1"})
+    assert err.value.error.code == "bad_request" and "drawer_id" in err.value.error.hint
+    with pytest.raises(zh.RemoteError) as err:
+        ex.act(PICK_UP_KEY, {"position_m": "here"})
+    assert err.value.error.code == "bad_request"
+    with pytest.raises(zh.RemoteError) as err:
+        ex.act(NAVIGATE_TO_KEY, {})
+    assert err.value.error.code == "bad_request" and "exactly one" in err.value.error.message
+    with pytest.raises(zh.RemoteError) as err:
+        ex.call(INJECT_FAULT_KEY, {"action": "fly"}, InjectFaultReply)
+    assert err.value.error.code == "unknown_name"
+
+    # injected fault: the next pick-up fails once
+    armed: InjectFaultReply = ex.call(
+        INJECT_FAULT_KEY, InjectFaultRequest(action="pick_up", reason="test"), InjectFaultReply
+    )
+    assert armed.armed == {"pick_up": "test"}
+    failed = ex.act(PICK_UP_KEY, PickUpRequest(position_m=ex.apple()))
+    assert not failed.success and failed.code == "injected"
+
+    # a second action while one runs is refused with a busy Error
+    results: list[ActionResult] = []
+    worker = threading.Thread(
+        target=lambda: results.append(ex.act(NAVIGATE_TO_KEY, NavigateToRequest(target="box_1")))
+    )
+    worker.start()
+    refused: zh.RemoteError | None = None
+    while worker.is_alive() and refused is None:
+        if ex.snapshot().busy:
+            try:
+                ex.act(OPEN_BOX_KEY, OpenBoxRequest(box_id="box_1"))
+            except zh.RemoteError as exc:
+                refused = exc
+    worker.join(ACTION_TIMEOUT_S)
+    assert refused is not None and refused.error.code == "busy"
+    assert "navigate_to is running" in refused.error.message
+    assert results and results[0].success
+
+    assert states, "WorldState is published"
+    last = states[-1]
+    assert set(last.articulations) == {"box_1", "drawer_1"} and last.scene == "scene1"
+    raw = msgspec.json.encode(last)
+    assert b"base_yaw_rad" in raw
+    sub_f.undeclare()
+    sub_s.undeclare()
