@@ -26,6 +26,8 @@ from services.perception.labels import CLASSES
 
 WEIGHTS_DIR = Path(__file__).parent / "weights"
 DEFAULT_WEIGHTS = WEIGHTS_DIR / "centernet.pt"
+DEFAULT_CACHE = Path.home() / ".cache" / "artprof" / "perception"
+"""Rendered training sets are kept here between runs (delete it to render again)."""
 
 
 @dataclass
@@ -200,7 +202,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--cache",
         type=Path,
-        default=Path.home() / ".cache" / "artprof" / "perception",
+        default=DEFAULT_CACHE,
         help="where rendered training sets are kept between runs",
     )
     ns = parser.parse_args(argv)
