@@ -104,7 +104,12 @@ def up(
     stop = threading.Event()
     signal.signal(signal.SIGINT, lambda *_: stop.set())
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
-    with Launcher(config) as launcher:
+    try:
+        launcher = Launcher(config).__enter__()
+    except StartupError as exc:
+        typer.echo(f"error: the system did not start: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    with launcher:
         if {"executor", "knowledge"} <= set(names):
             semantic_map = launcher.load_semantic_map()
             typer.echo(f"loaded the semantic map of {semantic_map.scene} into the knowledge base")
@@ -157,7 +162,11 @@ def run(
         timeout_s=timeout,
         echo=None if as_json else typer.echo,
     )
-    summary = run_task(options)
+    try:
+        summary = run_task(options)
+    except StartupError as exc:
+        typer.echo(f"error: the system did not start: {exc}", err=True)
+        raise typer.Exit(2) from exc
     if as_json:
         typer.echo(json.dumps(summary, indent=2))
     raise typer.Exit(0 if summary["success"] else 1)

@@ -41,6 +41,10 @@ def available_services() -> list[str]:
     return names
 
 
+class StartupError(RuntimeError):
+    """A service exited or did not declare itself ready while the system was starting."""
+
+
 @dataclass
 class LaunchConfig:
     """What `artprof up` starts."""
@@ -126,10 +130,17 @@ class Launcher:
             for name in list(pending):
                 proc = self.children.get(name)
                 if proc is not None and proc.poll() is not None:
-                    raise RuntimeError(f"{name} exited with code {proc.returncode} while starting")
+                    raise StartupError(
+                        f"{name} exited with code {proc.returncode} while starting"
+                        + self._log_tail(name)
+                    )
             remaining = deadline - time.monotonic()
             if remaining <= 0:
-                raise zh.NoReplyError(f"not ready in time: {', '.join(sorted(pending))}")
+                raise StartupError(
+                    f"not ready after {self.config.ready_timeout_s:.0f} s: "
+                    + ", ".join(sorted(pending))
+                    + "".join(self._log_tail(name) for name in sorted(pending))
+                )
             try:
                 zh.wait_alive(
                     self.session, self.config.prefix, sorted(pending), min(1.0, remaining)
@@ -156,6 +167,15 @@ class Launcher:
             timeout_s=timeout_s,
         )
         return semantic_map
+
+    def _log_tail(self, name: str, lines: int = 5) -> str:
+        if self.config.log_dir is None:
+            return ""
+        path = self.config.log_dir / f"{name}.log"
+        if not path.exists():
+            return ""
+        tail = path.read_text(errors="replace").splitlines()[-lines:]
+        return f"\n--- last lines of {path}:\n" + "\n".join(tail)
 
     def kill(self, name: str, sig: int = signal.SIGKILL) -> None:
         """Signal one service's process group (tests use SIGKILL to simulate a crash)."""

@@ -71,19 +71,19 @@ role_subject(Action, Role, Value, Subject) :-
 %!  condition_holds(+Pred, +Value, +Subject, -Result) is det.
 %   Value is what the role names (class or individual), Subject the individual it resolved to
 %   (or none). Result = true or false(Reason).
-condition_holds(perceived, Value, Subject, R) :- !,
-    (   Subject \== none, ( rdf(Subject, ap:knowledgeSource, literal(map)) ; visible(Subject) )
-    ->  R = true
-    ;   iri_name(Value, VN), format(string(M), "no visible instance of ~w", [VN]), R = false(M)
-    ).
-condition_holds(withinReach, Value, Subject, R) :- !,
+condition_holds(Pred, Value, Subject, R) :-
+    condition_holds(none, Pred, Value, Subject, R).
+
+%!  condition_holds(+Condition, +Pred, +Value, +Subject, -Result) is det.
+%   As condition_holds/4; a withinReach condition may carry its own radius (reachRadiusM).
+condition_holds(C, withinReach, Value, Subject, R) :- !,
     (   Subject == none
     ->  iri_name(Value, VN), format(string(M), "no known position for ~w", [VN]), R = false(M)
     ;   \+ robot_xy(_, _)
     ->  R = false("the robot's pose is unknown (no state received)")
     ;   \+ position_of(Subject, _)
     ->  iri_name(Subject, SN), format(string(M), "~w has no known position", [SN]), R = false(M)
-    ;   distance_to_robot(Subject, D), reach_m(Reach),
+    ;   distance_to_robot(Subject, D), condition_reach_m(C, Reach),
         (   D =< Reach -> R = true
         ;   iri_name(Subject, SN),
             format(string(M), "~w is ~2f m from the base, beyond the arm's reach of ~2f m",
@@ -91,7 +91,18 @@ condition_holds(withinReach, Value, Subject, R) :- !,
             R = false(M)
         )
     ).
-condition_holds(gripperEmpty, _, _, R) :- !,
+condition_holds(_, Pred, Value, Subject, R) :-
+    condition_holds_(Pred, Value, Subject, R).
+
+condition_reach_m(C, Reach) :- C \== none, number_of(C, ap:reachRadiusM, Reach), !.
+condition_reach_m(_, Reach) :- reach_m(Reach).
+
+condition_holds_(perceived, Value, Subject, R) :- !,
+    (   Subject \== none, ( rdf(Subject, ap:knowledgeSource, literal(map)) ; visible(Subject) )
+    ->  R = true
+    ;   iri_name(Value, VN), format(string(M), "no visible instance of ~w", [VN]), R = false(M)
+    ).
+condition_holds_(gripperEmpty, _, _, R) :- !,
     robot(Rb),
     (   rdf(Rb, ap:holdsObject, O) -> iri_name(O, ON),
         format(string(M), "the gripper holds ~w", [ON]), R = false(M)
@@ -99,22 +110,22 @@ condition_holds(gripperEmpty, _, _, R) :- !,
     ->  R = false("the gripper senses an object between its fingers")
     ;   R = true
     ).
-condition_holds(holding, Value, _, R) :- !,
+condition_holds_(holding, Value, _, R) :- !,
     robot(Rb),
     (   rdf(Rb, ap:holdsObject, O), ( O == Value ; is_class(Value), instance_of(O, Value) ),
         \+ rdf(Rb, ap:gripperHolding, literal(type(_, false)))
     ->  R = true
     ;   iri_name(Value, VN), format(string(M), "the gripper does not hold ~w", [VN]), R = false(M)
     ).
-condition_holds(closed, Value, Subject, R) :- !,
+condition_holds_(closed, Value, Subject, R) :- !,
     (   Subject \== none, rdf(Subject, ap:containerState, ap:'ClosedState') -> R = true
     ;   iri_name(Value, VN), format(string(M), "~w is not closed", [VN]), R = false(M)
     ).
-condition_holds(open, Value, Subject, R) :- !,
+condition_holds_(open, Value, Subject, R) :- !,
     (   Subject \== none, rdf(Subject, ap:containerState, ap:'OpenState') -> R = true
     ;   iri_name(Value, VN), format(string(M), "~w is not open", [VN]), R = false(M)
     ).
-condition_holds(Pred, _, _, false(M)) :-
+condition_holds_(Pred, _, _, false(M)) :-
     format(string(M), "no rule evaluates the condition predicate ~w", [Pred]).
 
 %   `at` is binary: object at place.
@@ -137,7 +148,7 @@ action_conditions(Action, Statuses) :-
 condition_status(Action, C, st(C, Pred, Role, Subject, Holds, Reason)) :-
     condition_spec(C, Pred, Role, Role2),
     role_subject(Action, Role, Value, Subject),
-    (   Role2 == none -> condition_holds(Pred, Value, Subject, R)
+    (   Role2 == none -> condition_holds(C, Pred, Value, Subject, R)
     ;   role_subject(Action, Role2, _, Subject2),
         condition_holds2(Pred, Value, Subject, none, Subject2, R)
     ),
@@ -202,7 +213,7 @@ regress_all([], _, _, _, []).
 regress_all([C|Cs], AC, Binding, D, Steps) :-
     condition_spec(C, Pred, Role, _),
     hypothetical_subject(Role, Binding, Value, Subject),
-    condition_holds(Pred, Value, Subject, R),
+    condition_holds(C, Pred, Value, Subject, R),
     (   R == true -> First = []
     ;   Subject == none, Pred \== perceived -> First = []   % decided once it is located
     ;   achieve(Pred, Value, Subject, D, First)
