@@ -15,7 +15,7 @@ import msgspec
 import typer
 
 from artprof import zenoh_helper as zh
-from artprof.launcher import LaunchConfig, Launcher, available_services
+from artprof.launcher import LaunchConfig, Launcher, StartupError, available_services
 from schemas import knowledge as kn
 from schemas.common import DEFAULT_PREFIX, full_key
 
