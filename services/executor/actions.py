@@ -8,6 +8,7 @@ else, failures in the world included, comes back as an `ActionResult`.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import threading
 import time
@@ -136,6 +137,7 @@ class Executor:
                 success, code, reason, details = False, exc.code, exc.reason, exc.details
             except MotionTimeoutError as exc:
                 success, code, reason, details = False, "timeout", str(exc), {}
+                self._recover()
             return ActionResult(
                 action=name,
                 success=success,
@@ -145,6 +147,12 @@ class Executor:
                 sim_time_s=self.world.time_s - sim0,
                 details=details,
             )
+
+    def _recover(self) -> None:
+        """After a motion that did not converge (blocked): back to the carry pose, keeping
+        whatever is held."""
+        with contextlib.suppress(MotionTimeoutError):
+            self.robot.go_carry()
 
     def inject_fault(self, action: str = "any", reason: str = "injected fault") -> dict[str, str]:
         """Make the next call of `action` (or of any action) fail once with `reason`."""
@@ -352,7 +360,7 @@ class Executor:
         opening_each = min(max(params.opening_m / 2, 0.01), 0.06)
         r.open_gripper(opening_each)
         if not r.follow(approach):
-            raise MotionTimeoutError("arm did not reach the grasp pose")
+            raise MotionTimeoutError("arm did not reach the grasp pose (blocked on the way down?)")
         r.close_gripper()
         left, right = w.finger_contacts()
         robot_bodies = w.ids.robot_bodies

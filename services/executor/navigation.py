@@ -312,6 +312,13 @@ def standoffs_for_point(
     (nearest side first), or facing it on the open floor."""
     px, py = point_xy
     if support is None:
+        # a point in a box or a drawer: stand where that container is opened from
+        for p in composed.furniture.values():
+            if p.template.approach != "front" or p.spec.template == "drawer":
+                continue
+            rect = Rect(p.x_m, p.y_m, p.half_size_m[0] + 0.3, p.half_size_m[1], p.yaw_rad)
+            if rect.distance_to_point(px, py) == 0.0:
+                return standoffs_for_entity(composed, p.id)
         for p in composed.furniture.values():
             if p.spec.parent is None and p.spec.template == "table":
                 rect = Rect(p.x_m, p.y_m, p.half_size_m[0], p.half_size_m[1], p.yaw_rad)

@@ -80,7 +80,9 @@ class ExecutorConfig(msgspec.Struct, forbid_unknown_fields=True):
     state_rate_hz: float = 20.0
     """`WorldState` messages per simulated second."""
     frame_width: int = 320
+    """Streamed frame width, pixels."""
     frame_height: int = 240
+    """Streamed frame height, pixels."""
     cameras: list[str] = msgspec.field(default_factory=lambda: list(CAMERA_NAMES))
     """Which cameras stream frames."""
     realtime: bool = False

@@ -27,6 +27,7 @@ from schemas.executor import (
     OPEN_DRAWER_KEY,
     PICK_UP_KEY,
     PUT_DOWN_KEY,
+    RESET_KEY,
     SEMANTIC_MAP_KEY,
     SNAPSHOT_KEY,
     STATE_KEY,
@@ -41,6 +42,7 @@ from schemas.executor import (
     OpenDrawerRequest,
     PickUpRequest,
     PutDownRequest,
+    ResetRequest,
     SemanticMapRequest,
     SnapshotRequest,
     WorldState,
@@ -230,6 +232,11 @@ def test_bad_requests_busy_faults_and_streams(executor_for: Any) -> None:
     assert refused is not None and refused.error.code == "busy"
     assert "navigate_to is running" in refused.error.message
     assert results and results[0].success
+
+    # reset rebuilds the scene for a new seed: the robot is back at its start
+    reset: WorldState = ex.call(RESET_KEY, ResetRequest(seed=5), WorldState, ACTION_TIMEOUT_S)
+    assert abs(reset.base_x_m - (-0.04)) < 0.03 and abs(reset.base_y_m) < 0.03
+    assert "table_1" in ex.truth().objects["apple_1"].touching
 
     assert states, "WorldState is published"
     last = states[-1]
