@@ -18,6 +18,7 @@ from artprof import zenoh_helper as zh
 from artprof.launcher import LaunchConfig, Launcher, StartupError, available_services
 from schemas import knowledge as kn
 from schemas.common import DEFAULT_PREFIX, full_key
+from schemas.perception import DETECT_KEY, DetectionBatch, DetectRequest
 
 app = typer.Typer(help=__doc__, no_args_is_help=True, add_completion=False)
 kb_app = typer.Typer(help="Ask the knowledge base.", no_args_is_help=True)
@@ -349,22 +350,48 @@ def kb_map(
     _print(reply, as_json, f"loaded {reply.entities} entities of {reply.scene}")
 
 
-def _mount_optional(module: str, name: str) -> None:
-    """Mount a service's own typer app (e.g. the executor's `sim`) when that service exists."""
-    if importlib.util.find_spec(module.rsplit(".", 1)[0]) is None:
-        return
+@app.command("detect")
+def detect(
+    cls: Annotated[str | None, typer.Option("--class", help="keep only this label")] = None,
+    camera: Annotated[str, typer.Option(help="which camera's newest frame")] = "robot_cam",
+    fresh: Annotated[bool, typer.Option(help="wait for a frame newer than the request")] = True,
+    connect: ConnectOpt = None,
+    prefix: PrefixOpt = DEFAULT_PREFIX,
+    as_json: JsonOpt = False,
+    timeout: TimeoutOpt = 15.0,
+) -> None:
+    """Detect objects in the newest camera frame (perception's synchronous mode)."""
+    req = DetectRequest(class_filter=cls, camera=camera, fresh=fresh)
+    reply = _request(DETECT_KEY, req, DetectionBatch, connect, prefix, timeout)
+    lines = []
+    for d in reply.detections:
+        where = (
+            "" if d.position_m is None else " at ({:.2f}, {:.2f}, {:.2f}) m".format(*d.position_m)
+        )
+        size = "" if d.size_m is None else " size {:.3f} x {:.3f} x {:.3f} m".format(*d.size_m)
+        lines.append(f"{d.label}\t{d.score:.2f}{where}{size}")
+    _print(reply, as_json, "\n".join(lines) or "nothing detected")
+
+
+def _optional_app(module: str) -> typer.Typer | None:
+    """A service's own typer app, when that service exists in this checkout."""
     try:
         if importlib.util.find_spec(module) is None:
-            return
+            return None
     except ModuleNotFoundError:
-        return
-    sub = importlib.import_module(module)
-    sub_app = getattr(sub, "app", None)
-    if isinstance(sub_app, typer.Typer):
-        app.add_typer(sub_app, name=name)
+        return None
+    sub_app = getattr(importlib.import_module(module), "app", None)
+    return sub_app if isinstance(sub_app, typer.Typer) else None
 
 
-_mount_optional("services.executor.cli", "sim")
+_perception_app = _optional_app("services.perception.cli")
+if _perception_app is not None:
+    app.add_typer(_perception_app, name="perception")
+_executor_cli = _optional_app("services.executor.cli")
+if _executor_cli is not None:
+    from services.executor.cli import sim as _sim
+
+    app.command("sim")(_sim)
 
 
 def main() -> None:
