@@ -56,10 +56,25 @@ def assert_on_plate(ex: Executor) -> None:
     assert w.object_speed_m_s("apple_1") < 0.02
 
 
+def assert_apple_visible(w: World) -> None:
+    """The robot camera sees the apple: its centre projects onto a red pixel whose depth is the
+    apple's near surface."""
+    frame = w.render("robot_cam", 320, 240)
+    k = frame.intrinsics
+    in_cam = np.linalg.inv(frame.world_T_camera) @ np.append(w.object_position_m("apple_1"), 1.0)
+    u = int(k.fx * in_cam[0] / in_cam[2] + k.cx)
+    v = int(k.fy * in_cam[1] / in_cam[2] + k.cy)
+    assert 0 <= u < k.width and 0 <= v < k.height, "the apple is in the image"
+    r, g, b = (int(c) for c in frame.rgb[v, u])
+    assert r > 150 and g < 80 and b < 80, f"the apple's pixel is red, got {(r, g, b)}"
+    assert frame.depth_m[v, u] == pytest.approx(in_cam[2] - 0.04, abs=0.02)
+
+
 def test_scene1_pick_navigate_put(scene1: Executor) -> None:
     w = scene1.world
     rest_z = apple_at(w)[2]
     assert "table_1" in touching(w, "apple_1")
+    assert_apple_visible(w)
     pick = scene1.pick_up(apple_at(w))
     assert_ok(pick)
     assert pick.sim_time_s > 1.0 and pick.details["object"] == "apple_1"
@@ -109,6 +124,7 @@ def test_scene3_open_box_then_take_the_apple() -> None:
     assert_ok(ex.navigate_to("box_1"))
     opened = ex.open_box("box_1")
     assert_ok(opened)
+    assert_apple_visible(w)
     art = w.ids.articulations["box_1"]
     hinge = float(w.data.qpos[art.qpos_adr])
     assert hinge >= art.range_min + 0.9 * (art.range_max - art.range_min)
@@ -134,6 +150,7 @@ def test_scene4_box_then_drawer_then_apple() -> None:
     slide = float(w.data.qpos[art.qpos_adr])
     assert slide >= art.range_min + 0.9 * (art.range_max - art.range_min)
     assert "drawer_1" in touching(w, "apple_1"), "the apple rode out with the drawer"
+    assert_apple_visible(w)
     rest_z = apple_at(w)[2]
     assert_ok(ex.pick_up(apple_at(w)))
     assert_held_and_lifted(ex, rest_z)

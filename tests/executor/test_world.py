@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 
 import mujoco
 import numpy as np
@@ -86,3 +87,16 @@ def test_weld_releases_when_the_gripper_opens(scene1: Executor) -> None:
     assert not w.gripper_holding()
     # it fell: no longer at the carry height
     assert w.object_position_m("apple_1")[2] < 0.45
+
+
+def test_realtime_mode_follows_the_wall_clock(scene1: Executor) -> None:
+    w = scene1.world
+    w.set_realtime(True)
+    t0 = time.monotonic()
+    scene1.robot.wait(0.3)
+    elapsed = time.monotonic() - t0
+    w.set_realtime(False)
+    assert elapsed >= 0.25, "real-time mode does not run ahead of the clock"
+    t0 = time.monotonic()
+    scene1.robot.wait(0.3)
+    assert time.monotonic() - t0 < elapsed, "the default runs faster than real time"
