@@ -55,7 +55,7 @@ def test_sim_writes_frames_of_each_action(tmp_path: Path) -> None:
         frames = sorted(d.glob("*.png"))
         assert frames, d
         img = cv2.imread(str(frames[-1]))
-        assert img.shape == (120, 320, 3)
+        assert img is not None and img.shape == (120, 320, 3)
 
 
 def test_sim_exit_code_reports_failures(tmp_path: Path) -> None:
