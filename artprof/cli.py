@@ -105,18 +105,20 @@ def up(
     stop = threading.Event()
     signal.signal(signal.SIGINT, lambda *_: stop.set())
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    launcher = Launcher(config)
     try:
-        launcher = Launcher(config).__enter__()
-    except StartupError as exc:
-        typer.echo(f"error: the system did not start: {exc}", err=True)
-        raise typer.Exit(2) from exc
-    with launcher:
+        launcher.start()
         if {"executor", "knowledge"} <= set(names):
             semantic_map = launcher.load_semantic_map()
             typer.echo(f"loaded the semantic map of {semantic_map.scene} into the knowledge base")
         typer.echo(f"artprof up on {launcher.endpoint}: {', '.join(names)} ready (Ctrl-C stops)")
         sys.stdout.flush()
         stop.wait()
+    except StartupError as exc:
+        typer.echo(f"error: the system did not start: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    finally:
+        launcher.close()
     typer.echo("stopped")
 
 
