@@ -23,8 +23,9 @@ CLEARANCE_M = 0.03
 """Minimum gap between the robot and furniture along a path."""
 EDGE_STANDOFF_M = 0.345
 """Base centre to a table edge when standing at it (chassis front 5.5 cm from the edge)."""
-MAX_REACH_M = 0.48
-"""Stand-offs leaving a point farther than this from the arm's yaw axis are not offered."""
+MAX_REACH_M = 0.38
+"""Stand-offs at a table leaving the point farther than this from the arm's yaw axis are not
+offered (top-down grasps at table height reach 0.395 m with a 12 cm approach)."""
 GRID_M = 0.05
 CHECK_STEP_M = 0.04
 YAW_CHECK_STEP_RAD = 0.1

@@ -418,9 +418,41 @@ class World:
         if r is None:
             r = mujoco.Renderer(self.model, height, width)
             if depth:
-                r.enable_depth_rendering()
+                r.enable_segmentation_rendering()
             self._renderers[key] = r
         return r
+
+    def render_segmentation(
+        self, camera: str, width: int = 320, height: int = 240
+    ) -> tuple[npt.NDArray[np.int32], list[str]]:
+        """Per-pixel labels for training data and evaluation (ground truth: never for detection).
+
+        Returns (labels H x W, names): `names[label]` is `background`, `floor`, `robot`, or the
+        scene entity a pixel shows (`table_1`, `box_1`, `drawer_1`, `apple_1`, ...).
+        """
+        cam = self._camera_id(camera)
+        r = self._renderer(width, height, True)
+        r.update_scene(self.data, camera=cam)
+        seg = r.render()
+        names = ["background", "floor", "robot"]
+        index = {n: i for i, n in enumerate(names)}
+        geom_label = np.zeros(self.model.ngeom + 1, dtype=np.int32)
+        for g in range(self.model.ngeom):
+            body = int(self.model.geom_bodyid[g])
+            if body == 0:
+                name = "floor"
+            elif body in self.ids.robot_bodies:
+                name = "robot"
+            else:
+                name = self.entity_of_body(body) or "background"
+            if name not in index:
+                index[name] = len(names)
+                names.append(name)
+            geom_label[g] = index[name]
+        objid, objtype = seg[:, :, 0], seg[:, :, 1]
+        is_geom = objtype == int(mujoco.mjtObj.mjOBJ_GEOM)
+        labels = np.where(is_geom, geom_label[np.clip(objid, 0, self.model.ngeom)], 0)
+        return labels.astype(np.int32), names
 
     def render(self, camera: str, width: int = 320, height: int = 240, depth: bool = True) -> Frame:
         """Render one RGB(-D) frame with its intrinsics and camera pose."""

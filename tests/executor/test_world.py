@@ -100,3 +100,11 @@ def test_realtime_mode_follows_the_wall_clock(scene1: Executor) -> None:
     t0 = time.monotonic()
     scene1.robot.wait(0.3)
     assert time.monotonic() - t0 < elapsed, "the default runs faster than real time"
+
+
+def test_segmentation_labels_the_apple_and_furniture(scene1: Executor) -> None:
+    labels, names = scene1.world.render_segmentation("robot_cam", 160, 120)
+    assert labels.shape == (120, 160)
+    seen = {names[i] for i in np.unique(labels)}
+    assert {"apple_1", "table_1", "floor", "robot"} <= seen
+    assert 10 < int((labels == names.index("apple_1")).sum()) < 2000
