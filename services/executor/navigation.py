@@ -290,8 +290,10 @@ def standoffs_for_entity(composed: ComposedScene, entity_id: str) -> list[Stando
         return [_front_standoff(cabinet, placed.template.standoff_m or cabinet.template.standoff_m)]
     if placed.template.approach == "front":
         return [_front_standoff(placed, placed.template.standoff_m)]
-    if placed.spec.template == "table":
-        return standoffs_for_point(composed, (placed.x_m, placed.y_m), support=placed)
+    if placed.spec.template == "table":  # any side will do: nothing in particular to reach
+        return standoffs_for_point(
+            composed, (placed.x_m, placed.y_m), support=placed, max_reach_m=None
+        )
     # a plate (or anything standing on a table): stand at its table, near it
     if placed.spec.parent is not None:
         support = composed.furniture.get(placed.spec.parent)
@@ -307,7 +309,10 @@ def _front_standoff(placed: Placed, standoff_m: float) -> Standoff:
 
 
 def standoffs_for_point(
-    composed: ComposedScene, point_xy: tuple[float, float], support: Placed | None = None
+    composed: ComposedScene,
+    point_xy: tuple[float, float],
+    support: Placed | None = None,
+    max_reach_m: float | None = MAX_REACH_M,
 ) -> list[Standoff]:
     """Candidate poses to reach a point, best first: at each side of the furniture it lies on
     (nearest side first), or facing it on the open floor."""
@@ -359,7 +364,7 @@ def standoffs_for_point(
         wy = support.y_m + s * bx_l + c * by_l
         yaw = math.atan2(-(s * nx + c * ny), -(c * nx - s * ny))
         reach = depth + EDGE_STANDOFF_M - 0.17
-        if reach <= MAX_REACH_M:
+        if max_reach_m is None or reach <= max_reach_m:
             cands.append(Standoff((wx, wy, yaw), reach, f"at the {side} side of {support.id}"))
     cands.sort(key=lambda st: st.reach_m)
     return cands
