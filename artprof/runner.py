@@ -45,6 +45,8 @@ class RunOptions:
     """Where progress lines go (None: silent, for --json)."""
     extra_args: dict[str, list[str]] | None = None
     """More flags per service (tests use it for faults and rates)."""
+    before_stop: Callable[[zenoh.Session], None] | None = None
+    """Called with the session after the task, before the system stops (tests read the world)."""
 
 
 @contextmanager
@@ -134,6 +136,8 @@ def run_task(options: RunOptions) -> dict[str, Any]:
             except (zh.RemoteError, zh.NoReplyError) as exc:
                 reply = RunReply(task="", success=False, reason=str(exc))
             events.undeclare()
+            if options.before_stop is not None:
+                options.before_stop(session)
             if recorder is not None:
                 recorder.close()
             log_dir = launcher.config.log_dir if launcher is not None else None

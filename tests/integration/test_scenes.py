@@ -1,0 +1,191 @@
+"""The whole system on the paper's four scenes: real processes, pixels to actions, one recording.
+
+Each run starts the embedded router and the four services, runs TakeAnAppleToPlate, and checks
+the exact action sequence of DESIGN.md, the world at the end (ground truth, read only here to
+measure what happened) and what the Rerun recording holds.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import pytest
+import zenoh
+
+from artprof import zenoh_helper as zh
+from artprof.runner import RunOptions, run_task
+from schemas.common import full_key
+from schemas.executor import GROUND_TRUTH_KEY, GroundTruth, GroundTruthRequest
+from tests.utils import dump_logs
+
+pytestmark = [pytest.mark.integration, pytest.mark.slow]
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+
+EXPECTED: dict[int, list[tuple[str, str, str]]] = {
+    1: [
+        ("PickingUpAnObject", "apple_1", "succeeded"),
+        ("NavigatingTo", "plate_1", "succeeded"),
+        ("PuttingDownAnObject", "plate_1", "succeeded"),
+    ],
+    2: [
+        ("PickingUpAnObject", "apple_1", "failed"),
+        ("PickingUpAnObject", "apple_1", "succeeded"),
+        ("NavigatingTo", "plate_1", "succeeded"),
+        ("PuttingDownAnObject", "plate_1", "succeeded"),
+    ],
+    3: [
+        ("NavigatingTo", "box_1", "succeeded"),
+        ("OpeningABox", "box_1", "succeeded"),
+        ("PickingUpAnObject", "apple_1", "succeeded"),
+        ("NavigatingTo", "plate_1", "succeeded"),
+        ("PuttingDownAnObject", "plate_1", "succeeded"),
+    ],
+    4: [
+        ("NavigatingTo", "box_1", "succeeded"),
+        ("OpeningABox", "box_1", "succeeded"),
+        ("NavigatingTo", "drawer_1", "succeeded"),
+        ("OpeningADrawer", "drawer_1", "succeeded"),
+        ("PickingUpAnObject", "apple_1", "succeeded"),
+        ("NavigatingTo", "plate_1", "succeeded"),
+        ("PuttingDownAnObject", "plate_1", "succeeded"),
+    ],
+}
+
+
+def executed(summary: dict[str, Any]) -> list[tuple[str, str, str]]:
+    out = []
+    for a in summary["actions"]:
+        subject = (
+            a["target"] if a["class"] in {"NavigatingTo", "PuttingDownAnObject"} else a["object"]
+        )
+        out.append((a["class"], subject, a["result"].split(":")[0]))
+    return out
+
+
+def run_scene(
+    tmp_path: Path, scene: int, seed: int, record: bool
+) -> tuple[dict[str, Any], GroundTruth]:
+    truth: list[GroundTruth] = []
+
+    def read_world(session: zenoh.Session) -> None:
+        key = full_key("artprof", GROUND_TRUTH_KEY)
+        truth.append(zh.call(session, key, GroundTruthRequest(), GroundTruth, timeout_s=30))
+
+    options = RunOptions(
+        scene=scene,
+        seed=seed,
+        record=tmp_path / "run.rrd" if record else None,
+        log_dir=tmp_path / "logs",
+        echo=None,
+        before_stop=read_world,
+    )
+    summary = run_task(options)
+    if not summary["success"] or not truth:
+        dump_logs(tmp_path / "logs")
+    return summary, truth[0]
+
+
+def assert_apple_on_plate(truth: GroundTruth) -> None:
+    apple = truth.objects["apple_1"]
+    assert not apple.held
+    assert "plate_1" in apple.touching, apple
+
+
+def recording_contents(path: Path) -> Counter[str]:
+    from rerun.chunk import RrdReader
+
+    rows: Counter[str] = Counter()
+    for chunk in RrdReader(path).stream():
+        names = chunk.to_record_batch().schema.names
+        for name in names:
+            if ":" in name:
+                rows[f"{chunk.entity_path}|{name.split(':')[0]}"] += chunk.num_rows
+    return rows
+
+
+@pytest.mark.parametrize("scene", [1, 2, 3, 4])
+def test_scene_produces_the_paper_sequence(tmp_path: Path, scene: int) -> None:
+    summary, truth = run_scene(tmp_path, scene, seed=0, record=scene == 4)
+    assert executed(summary) == EXPECTED[scene], summary
+    assert summary["success"] is True
+    assert_apple_on_plate(truth)
+    if scene == 4:
+        rows = recording_contents(tmp_path / "run.rrd")
+        kinds = {key.split("|")[1] for key in rows}
+        assert {
+            "Image",
+            "DepthImage",
+            "Pinhole",
+            "Boxes2D",
+            "Boxes3D",
+            "Transform3D",
+            "TextLog",
+        } <= kinds
+        assert rows["/world/cameras/robot_cam/rgb|Image"] > 10
+        assert rows["/world/cameras/overview_cam/rgb|Image"] > 10
+        assert rows["/world/cameras/robot_cam/rgb/detections|Boxes2D"] > 0
+        assert rows["/world/detections|Boxes3D"] > 0
+        assert rows["/world/robot|Transform3D"] > 10
+        assert rows["/world/map|Boxes3D"] == 1
+        assert rows["/plan/events|TextLog"] >= len(EXPECTED[4])
+        assert rows["/plan/action_results|TextLog"] == len(EXPECTED[4])
+        assert rows["/knowledge/changes|TextLog"] > 0
+
+
+@pytest.mark.parametrize("scene", [3, 4])
+def test_other_seeds_give_the_same_sequence(tmp_path: Path, scene: int) -> None:
+    summary, truth = run_scene(tmp_path, scene, seed=7, record=False)
+    assert executed(summary) == EXPECTED[scene], summary
+    assert_apple_on_plate(truth)
+
+
+def artprof(*args: str, timeout_s: float = 600) -> subprocess.CompletedProcess[str]:
+    exe = Path(sys.executable).parent / "artprof"
+    return subprocess.run(
+        [str(exe), *args], capture_output=True, text=True, timeout=timeout_s, check=False
+    )
+
+
+def test_an_apple_in_neither_container_fails_cleanly_and_exits_non_zero() -> None:
+    proc = artprof("run", "--scene-file", str(DATA / "scene_no_apple.toml"), "--json")
+    assert proc.returncode == 1, proc.stderr[-3000:]
+    summary = json.loads(proc.stdout)
+    assert summary["success"] is False
+    assert "PickingUpAnObject" in summary["reason"]
+    assert "no visible instance of Apple" in summary["reason"]
+    assert (
+        "OpeningABox(box_1)" in summary["reason"]
+        and "OpeningADrawer(drawer_1)" in summary["reason"]
+    )
+    assert [a["class"] for a in summary["actions"]] == [
+        "NavigatingTo",
+        "OpeningABox",
+        "NavigatingTo",
+        "OpeningADrawer",
+    ]
+
+
+def test_a_task_on_an_unknown_object_is_refused_with_the_known_names() -> None:
+    proc = artprof(
+        "run",
+        "--scene",
+        "1",
+        "--task",
+        "PuttingSomethingSomewhere",
+        "--object",
+        "Unicorn",
+        "--place",
+        "plate_1",
+        "--json",
+    )
+    assert proc.returncode == 1
+    summary = json.loads(proc.stdout)
+    assert "Unicorn" in summary["reason"]
+    assert "Apple" in summary["reason"] and "Watermelon" in summary["reason"]
+    assert summary["actions"] == []
