@@ -25,6 +25,9 @@ def parse_args(argv: list[str] | None = None) -> PerceptionConfig:
     parser.add_argument("--threads", type=int, default=d.threads, help="detector CPU threads")
     parser.add_argument("--score-threshold", type=float, default=d.score_threshold)
     parser.add_argument(
+        "--labels", default=None, help="comma-separated labels to report (default: all)"
+    )
+    parser.add_argument(
         "--stream-rate", type=float, default=d.stream_rate_hz, help="detections/s; 0: off"
     )
     parser.add_argument("--stream-camera", default=d.stream_camera)
@@ -39,6 +42,7 @@ def parse_args(argv: list[str] | None = None) -> PerceptionConfig:
         label_map_path=ns.label_map,
         threads=ns.threads,
         score_threshold=ns.score_threshold,
+        labels=ns.labels.split(",") if ns.labels else None,
         stream_camera=ns.stream_camera,
         stream_rate_hz=ns.stream_rate,
         fresh_timeout_s=ns.fresh_timeout,

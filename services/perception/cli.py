@@ -17,8 +17,8 @@ app = typer.Typer(
 @app.command()
 def train(
     seed: Annotated[int, typer.Option(help="dataset and initialisation seed")] = 1,
-    images: Annotated[int, typer.Option(help="training renders")] = 2000,
-    epochs: Annotated[int, typer.Option()] = 10,
+    images: Annotated[int, typer.Option(help="training renders")] = 3000,
+    epochs: Annotated[int, typer.Option()] = 20,
     threads: Annotated[int, typer.Option(help="torch CPU threads")] = 2,
     out: Annotated[
         Path, typer.Option(help="weights file (.pt; .json beside it)")

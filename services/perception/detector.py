@@ -10,6 +10,9 @@ takes its label map from a JSON file (`{"classes": [...], "input_width_px": ..,
 from __future__ import annotations
 
 import json
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
@@ -162,21 +165,46 @@ def export_onnx(detector: TorchDetector, path: Path) -> None:
 
     w, h = detector.input_size
     dummy = torch.zeros(1, 3, h, w)
-    torch.onnx.export(
-        detector.net,
-        (dummy,),
-        str(path),
-        input_names=["image"],
-        output_names=["heat", "box"],
-        opset_version=17,
-        dynamo=False,
-    )
+    with warnings.catch_warnings(), _without_onnx_package():
+        # the TorchScript exporter: the dynamo one needs `onnxscript`, which is not installed
+        warnings.simplefilter("ignore", DeprecationWarning)
+        torch.onnx.export(
+            detector.net,
+            (dummy,),
+            str(path),
+            input_names=["image"],
+            output_names=["heat", "box"],
+            opset_version=17,
+            dynamo=False,
+        )
     meta: dict[str, Any] = {
         "classes": list(detector.labels),
         "input_width_px": w,
         "input_height_px": h,
     }
     path.with_suffix(".json").write_text(json.dumps(meta, indent=2) + "\n")
+
+
+@contextmanager
+def _without_onnx_package() -> Iterator[None]:
+    """Let the TorchScript exporter run without the `onnx` package.
+
+    Its last step imports `onnx` only to splice onnxscript functions into the model; this model
+    has none, so when `onnx` is absent that step is skipped (the bytes are already complete).
+    """
+    try:
+        import onnx  # noqa: F401
+    except ImportError:
+        from torch.onnx._internal.torchscript_exporter import onnx_proto_utils
+
+        original = onnx_proto_utils._add_onnxscript_fn
+        onnx_proto_utils._add_onnxscript_fn = lambda model_bytes, custom_opsets: model_bytes
+        try:
+            yield
+        finally:
+            onnx_proto_utils._add_onnxscript_fn = original
+        return
+    yield
 
 
 def build_detector(

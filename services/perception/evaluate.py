@@ -28,6 +28,14 @@ EVAL_SEED = 1000
 """Evaluation renders start at this seed; training uses small seeds (default 1)."""
 
 Box = tuple[float, float, float, float]
+CLEAR_MIN_PX = 150
+"""Instances with fewer visible pixels (or cut by the image border) are `hard`."""
+
+
+def _clear(box: Box, visible_px: int, width: int, height: int) -> bool:
+    x0, y0, x1, y1 = box
+    inside = x0 > 0 and y0 > 0 and x1 < width and y1 < height
+    return inside and visible_px >= CLEAR_MIN_PX
 
 
 def iou(a: Box, b: Box) -> float:
@@ -83,6 +91,11 @@ class Report:
     frames: int
     ap: dict[str, float]
     map50: float
+    clear_ap: dict[str, float] = field(default_factory=dict)
+    """AP where instances cut by the border or under CLEAR_MIN_PX visible pixels are ignored."""
+    clear_map50: float = float("nan")
+    instances: dict[str, int] = field(default_factory=dict)
+    clear_instances: dict[str, int] = field(default_factory=dict)
     size_error_cm: dict[str, list[float]] = field(default_factory=dict)
     position_error_cm: dict[str, float] = field(default_factory=dict)
     object_size_error_cm: list[float] = field(default_factory=list)
@@ -114,6 +127,8 @@ def evaluate(
     labels = list(detector.labels)
     scored: dict[str, list[tuple[float, bool]]] = {c: [] for c in labels}
     n_gt = dict.fromkeys(labels, 0)
+    clear_scored: dict[str, list[tuple[float, bool]]] = {c: [] for c in labels}
+    clear_gt = dict.fromkeys(labels, 0)
     size_err: dict[str, list[np.ndarray]] = {}
     pos_err: dict[str, list[float]] = {}
     total_ms: list[float] = []
@@ -123,20 +138,25 @@ def evaluate(
         gts = [(i.label, i.box_px) for i in s.instances]
         for label, _ in gts:
             n_gt[label] = n_gt.get(label, 0) + 1
-        # AP over all scores
+        # AP over all scores; the service's share (above its threshold) is measured from depth
+        t0 = time.perf_counter()
         boxes = detector.detect(s.rgb, 0.05)
+        t1 = time.perf_counter()
         dets = [(b.label, b.score, b.box_px) for b in boxes]
+        h, w = s.depth_m.shape
+        clear = [_clear(i.box_px, i.visible_px, w, h) for i in s.instances]
         for di, gi in _match(dets, gts):
             scored.setdefault(dets[di][0], []).append((dets[di][1], gi is not None))
-        # geometry and latency as the service runs it
+            if gi is None or clear[gi]:  # a hit on a hard instance is neither right nor wrong
+                clear_scored.setdefault(dets[di][0], []).append((dets[di][1], gi is not None))
+        for (label, _), c in zip(gts, clear, strict=True):
+            clear_gt[label] = clear_gt.get(label, 0) + int(c)
         frame = RGBD("robot_cam", 0.0, s.rgb, s.depth_m, s.intrinsics, s.world_T_camera)
-        t0 = time.perf_counter()
-        batch = perceiver.perceive(frame)
-        total_ms.append((time.perf_counter() - t0) * 1000)
-        infer_ms.append(perceiver.last.inference_s * 1000)
+        batch = perceiver.measure(frame, [b for b in boxes if b.score >= score_threshold])
+        infer_ms.append((t1 - t0) * 1000)
         geom_ms.append(perceiver.last.geometry_s * 1000)
+        total_ms.append(infer_ms[-1] + geom_ms[-1])
         sdets = [(d.label, d.score, d.box_px) for d in batch.detections]
-        h, w = s.depth_m.shape
         for di, gi in _match(sdets, gts):
             d = batch.detections[di]
             if gi is None or d.size_m is None or d.position_m is None:
@@ -152,7 +172,18 @@ def evaluate(
                 float(np.linalg.norm(np.array(d.position_m) - np.array(inst.position_m))) * 100
             )
     ap = {c: average_precision(scored[c], n_gt[c]) for c in labels if n_gt[c] > 0}
-    report = Report(frames=len(samples), ap=ap, map50=float(np.mean(list(ap.values()))))
+    clear_ap = {
+        c: average_precision(clear_scored[c], clear_gt[c]) for c in labels if clear_gt[c] > 0
+    }
+    report = Report(
+        frames=len(samples),
+        ap=ap,
+        map50=float(np.mean(list(ap.values()))),
+        clear_ap=clear_ap,
+        clear_map50=float(np.mean(list(clear_ap.values()))),
+        instances=n_gt,
+        clear_instances=clear_gt,
+    )
     for label, errs in size_err.items():
         report.size_error_cm[label] = [float(v) for v in np.median(np.stack(errs), axis=0)]
         report.position_error_cm[label] = statistics.median(pos_err[label])
@@ -174,14 +205,25 @@ def evaluate(
 
 def print_report(report: Report, n_gt_note: str = "") -> None:
     print(f"held-out frames: {report.frames} {n_gt_note}")
-    print(f"{'class':<12} {'AP@0.5':>7} {'size err L/W/H cm':>20} {'pos err cm':>10}")
+    print(
+        f"{'class':<12} {'n':>5} {'AP@0.5':>7} {'n clear':>8} {'AP clear':>8} "
+        f"{'size err L/W/H cm':>20} {'pos err cm':>10}"
+    )
     for label, ap in report.ap.items():
         se = report.size_error_cm.get(label)
         pe = report.position_error_cm.get(label)
         se_s = "/".join(f"{v:.1f}" for v in se) if se else "-"
         pe_s = f"{pe:.1f}" if pe is not None else "-"
-        print(f"{label:<12} {ap:7.3f} {se_s:>20} {pe_s:>10}")
-    print(f"{'mAP@0.5':<12} {report.map50:7.3f}")
+        print(
+            f"{label:<12} {report.instances.get(label, 0):5d} {ap:7.3f} "
+            f"{report.clear_instances.get(label, 0):8d} "
+            f"{report.clear_ap.get(label, float('nan')):8.3f} {se_s:>20} {pe_s:>10}"
+        )
+    print(f"{'mAP@0.5':<12} {'':5} {report.map50:7.3f} {'':8} {report.clear_map50:8.3f}")
+    print(
+        f"(clear: instances cut by the image border or under {CLEAR_MIN_PX} visible pixels "
+        "are ignored, COCO-style)"
+    )
     obj = "/".join(f"{v:.2f}" for v in report.object_size_error_cm)
     print(
         f"objects ({report.matched_objects} matched, not cut by the border): median size error "

@@ -143,7 +143,11 @@ def measure(
         ] = False
     pts = world[obj]
     if len(pts) < MIN_POINTS // 2:
-        return None
+        # nothing above the support where the detector sees an object: depth looked through it
+        # (a transparent bottle writes no depth); stand its box on the support instead
+        if support is None:
+            return None
+        return on_support(camera, box_px, support, shape)
     if shape == "sphere":
         result = _sphere(pts, support)
     elif shape == "cylinder":
@@ -153,6 +157,60 @@ def measure(
         pixel_m = float(np.median(depth_m[y0:y1, x0:x1][obj])) / camera.fx
         result = _extent(pts, support, pixel_m)
     return result
+
+
+def _ray(camera: Camera, u: float, v: float) -> FloatArray:
+    """World direction of the ray through pixel (u, v), scaled to unit depth."""
+    d = np.array([(u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0])
+    out: FloatArray = camera.world_T_camera[:3, :3] @ d
+    return out
+
+
+def on_support(
+    camera: Camera, box_px: tuple[float, float, float, float], support_z: float, shape: Shape
+) -> Measurement | None:
+    """Position and size from the 2D box alone, for an upright object standing on the support.
+
+    The box's bottom edge is where the object's near side meets the support plane; its width at
+    that depth is the diameter; its top edge is the top's far rim. Less exact than depth (about
+    a pixel's footprint, a few millimetres at a metre), used when depth shows no object.
+    """
+    x0, y0, x1, y1 = box_px
+    eye = camera.world_T_camera[:3, 3]
+    u = (x0 + x1) / 2
+    down = _ray(camera, u, y1 - 0.5)
+    if down[2] >= -1e-6 or eye[2] <= support_z:
+        return None
+    t = (support_z - eye[2]) / down[2]
+    foot = eye + t * down
+    width = float((x1 - x0) * t / camera.fx)
+    r = width / 2
+    away = foot[:2] - eye[:2]
+    dist = float(np.linalg.norm(away))
+    if dist < 1e-6:
+        return None
+    away /= dist
+    centre_xy = foot[:2] + r * away
+    if shape == "sphere":
+        return Measurement(
+            (float(centre_xy[0]), float(centre_xy[1]), support_z + r),
+            (width, width, width),
+            support_z,
+            0,
+        )
+    # the top edge: where the ray through it passes above the far rim (or the far face)
+    up = _ray(camera, u, y0 + 0.5)
+    horiz = float(up[:2] @ away)
+    if horiz <= 1e-6:
+        return None
+    s = (dist + 2 * r) / horiz
+    height = max(float(eye[2] + s * up[2]) - support_z, 0.0)
+    return Measurement(
+        (float(centre_xy[0]), float(centre_xy[1]), support_z + height / 2),
+        (width, width, height),
+        support_z,
+        0,
+    )
 
 
 def _support_z(zs: FloatArray, seed_z: float) -> float | None:

@@ -92,12 +92,18 @@ class Perceiver:
         boxes = self.detector.detect(frame.rgb, self.score_threshold)
         if labels is not None:
             boxes = [b for b in boxes if b.label in labels]
+        inference_s = time.perf_counter() - t0
+        batch = self.measure(frame, boxes)
+        self.last.inference_s = inference_s
+        return batch
+
+    def measure(self, frame: RGBD, boxes: list[Box2D]) -> DetectionBatch:
+        """The batch of `boxes` found in `frame`, each measured from its depth."""
         t1 = time.perf_counter()
         fx, fy, cx, cy = frame.intrinsics
         camera = geometry.Camera(fx, fy, cx, cy, frame.world_T_camera)
         detections = [self._measure(frame, camera, b, boxes) for b in boxes]
-        t2 = time.perf_counter()
-        self.last = Timings(inference_s=t1 - t0, geometry_s=t2 - t1)
+        self.last = Timings(inference_s=0.0, geometry_s=time.perf_counter() - t1)
         h, w = frame.depth_m.shape
         return DetectionBatch(
             stamp_s=frame.stamp_s,

@@ -44,6 +44,9 @@ class PerceptionConfig(msgspec.Struct, forbid_unknown_fields=True):
     """CPU threads of the detector."""
     score_threshold: float = 0.35
     """Detections below this confidence are dropped."""
+    labels: list[str] | None = None
+    """Report only these labels (e.g. leave out the furniture the semantic map already has);
+    None reports every label the detector knows."""
     cameras: list[str] = msgspec.field(default_factory=lambda: list(CAMERA_NAMES))
     """Cameras whose frames are kept (executor names, `robot_cam`, `overview_cam`)."""
     stream_camera: str = "robot_cam"
@@ -87,6 +90,11 @@ class PerceptionService:
             self.config.label_map_path,
             self.config.threads,
         )
+        unknown = sorted(set(self.config.labels or []) - set(detector.labels))
+        if unknown:
+            raise ValueError(
+                f"labels {', '.join(unknown)} are not the detector's: {', '.join(detector.labels)}"
+            )
         self.perceiver = Perceiver(detector, self.config.score_threshold)
         self.session = zh.open_session(self.config.zenoh)
         self._subscriber = self.session.declare_subscriber(
@@ -221,15 +229,21 @@ class PerceptionService:
 
     # ------------------------------------------------------------------ handlers
 
-    def on_detect(self, req: DetectRequest) -> DetectionBatch:
+    @property
+    def labels(self) -> tuple[str, ...]:
+        """The labels this service reports."""
         assert self.perceiver is not None
-        labels: set[str] | None = None
+        known = self.perceiver.detector.labels
+        return tuple(c for c in known if self.config.labels is None or c in self.config.labels)
+
+    def on_detect(self, req: DetectRequest) -> DetectionBatch:
+        labels = set(self.labels)
         if req.class_filter is not None:
-            if req.class_filter not in self.perceiver.detector.labels:
+            if req.class_filter not in labels:
                 raise zh.RequestError(
                     "unknown_name",
                     f"unknown class filter {req.class_filter!r}",
-                    hint=f"labels: {', '.join(self.perceiver.detector.labels)}",
+                    hint=f"labels: {', '.join(self.labels)}",
                 )
             labels = {req.class_filter}
         camera = self.resolve_camera(req.camera)
@@ -240,6 +254,8 @@ class PerceptionService:
     def perceive(self, frame: RGBD, labels: set[str] | None = None) -> DetectionBatch:
         """Run the perceiver on one frame (serialised: one model, two callers)."""
         assert self.perceiver is not None
+        if labels is None and self.config.labels is not None:
+            labels = set(self.labels)
         with self._perceive_lock:
             batch = self.perceiver.perceive(frame, labels)
             timings = self.perceiver.last

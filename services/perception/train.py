@@ -9,6 +9,7 @@ make the weights close to, not bit-equal with, the committed ones.
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import random
 import sys
@@ -36,9 +37,9 @@ class TrainConfig:
 
     seed: int = 1
     """Dataset and initialisation seed (evaluation uses seeds from 1000 on, never these)."""
-    images: int = 2400
+    images: int = 3000
     """Training renders."""
-    epochs: int = 14
+    epochs: int = 20
     batch: int = 16
     lr: float = 3e-3
     threads: int = 2
@@ -127,6 +128,10 @@ def train(config: TrainConfig, out: Path, cache_dir: Path | None = None) -> dict
     sched = torch.optim.lr_scheduler.OneCycleLR(
         opt, max_lr=config.lr, total_steps=steps_per_epoch * config.epochs, pct_start=0.15
     )
+    # an exponential moving average of the weights is what gets saved: steadier than the last
+    # step's weights, and usable after any epoch
+    ema = copy.deepcopy(net)
+    ema.eval()
     rng = np.random.default_rng(config.seed)
     history: list[dict[str, float]] = []
     meta: dict[str, object] = {}
@@ -151,12 +156,22 @@ def train(config: TrainConfig, out: Path, cache_dir: Path | None = None) -> dict
             total.backward()
             opt.step()
             sched.step()
+            _update_ema(ema, net, sched.last_epoch)
             for k, v in parts.items():
                 totals[k] += v
             bar.set_postfix(loss=f"{float(total):.3f}")
         history.append({k: round(v / steps_per_epoch, 4) for k, v in totals.items()})
-        meta = _save(net, out, config, render_s, time.monotonic() - started - render_s, history)
+        meta = _save(ema, out, config, render_s, time.monotonic() - started - render_s, history)
     return meta
+
+
+def _update_ema(ema: cn.CenterNet, net: cn.CenterNet, step: int) -> None:
+    decay = min(0.998, (1 + step) / (10 + step))
+    with torch.no_grad():
+        for e, p in zip(ema.parameters(), net.parameters(), strict=True):
+            e.mul_(decay).add_(p.detach(), alpha=1 - decay)
+        for eb, b in zip(ema.buffers(), net.buffers(), strict=True):
+            eb.copy_(b)
 
 
 def _save(

@@ -94,3 +94,14 @@ def test_fresh_waits_for_a_newer_frame_and_says_when_none_came() -> None:
     with pytest.raises(zh.RequestError) as info:
         svc.on_detect(DetectRequest(fresh=True))
     assert info.value.error.code == "no_fresh_frame"
+
+
+def test_configured_labels_limit_what_is_reported() -> None:
+    frame, box = apple_frame()
+    svc = PerceptionService(PerceptionConfig(labels=["Box"]))
+    svc.perceiver = Perceiver(FakeDetector([Box2D("Apple", 0.9, box)]))
+    svc.add_frame(frame)
+    assert svc.on_detect(DetectRequest()).detections == []
+    with pytest.raises(zh.RequestError) as info:
+        svc.on_detect(DetectRequest(class_filter="Apple"))
+    assert info.value.error.hint == "labels: Box"
