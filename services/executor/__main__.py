@@ -33,6 +33,12 @@ def parse_args(argv: list[str] | None = None) -> ExecutorConfig:
     parser.add_argument(
         "--state-rate-hz", type=float, default=20.0, help="WorldState per sim second"
     )
+    parser.add_argument(
+        "--state-max-wall-hz",
+        type=float,
+        default=50.0,
+        help="cap on WorldState messages per wall-clock second (0: none)",
+    )
     parser.add_argument("--frame-size", default="320x240", help="WIDTHxHEIGHT of streamed frames")
     parser.add_argument("--realtime", action="store_true", help="run actions at wall-clock pace")
     parser.add_argument(
@@ -57,6 +63,7 @@ def parse_args(argv: list[str] | None = None) -> ExecutorConfig:
         seed=ns.seed,
         frame_rate_hz=ns.frame_rate_hz,
         state_rate_hz=ns.state_rate_hz,
+        state_max_wall_hz=ns.state_max_wall_hz,
         frame_width=width,
         frame_height=height,
         realtime=ns.realtime,

@@ -79,6 +79,10 @@ class ExecutorConfig(msgspec.Struct, forbid_unknown_fields=True):
     """RGB-D frames per simulated second, per camera; 0 publishes none."""
     state_rate_hz: float = 20.0
     """`WorldState` messages per simulated second."""
+    state_max_wall_hz: float = 50.0
+    """At most this many `WorldState` messages per wall-clock second (the sim may run 10x real
+    time; subscribers that update a knowledge base per message need not keep up with that); 0:
+    no cap. The state at the end of every action is always published, before its reply."""
     frame_width: int = 320
     """Streamed frame width, pixels."""
     frame_height: int = 240
@@ -124,6 +128,7 @@ class ExecutorService:
         self._truth: GroundTruth | None = None
         self._executor: Executor | None = None
         self._started_s = time.monotonic()
+        self._last_state_wall_s = 0.0
         self.frames_published = 0
 
     # ----------------------------------------------------------------- lifecycle
@@ -309,6 +314,10 @@ class ExecutorService:
         self._refresh()
         with self._busy_lock:
             self._busy = ""
+        with self._state_lock:
+            final = self._state
+        if final is not None:  # subscribers see the action's end state before its reply
+            zh.publish_json(self._publishers["__state__"], final)
         if error is not None:
             zh.reply_error(job.query, error)
         else:
@@ -360,6 +369,11 @@ class ExecutorService:
 
     def _publish_state(self, world: World) -> None:
         assert self._executor is not None
+        now = time.monotonic()
+        cap = self.config.state_max_wall_hz
+        if cap > 0 and now - self._last_state_wall_s < 1.0 / cap:
+            return
+        self._last_state_wall_s = now
         state = self._executor.snapshot()
         truth = self._executor.ground_truth() if self.config.ground_truth else None
         with self._state_lock:
