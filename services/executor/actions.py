@@ -374,9 +374,10 @@ class Executor:
             touched = sorted({w.entity_of_body(b) or w.body_name(b) for b in bodies_l | bodies_r})
             raise ActionFailed(
                 "nothing_grasped",
-                "the fingers closed on nothing graspable at the given position",
+                f"the fingers closed on nothing graspable at ({px:.3f}, {py:.3f}, {pz:.3f})",
                 touched=touched,
                 gripper_opening_m=w.gripper_opening_m(),
+                position_m=[px, py, pz],
             )
         body = min(pinched)
         obj = w.entity_of_body(body) or w.body_name(body)
@@ -400,6 +401,7 @@ class Executor:
         held = w.held_object() == obj and all(r.touching(w.geoms_of_body(body)))
         details: dict[str, Any] = {
             "object": obj,
+            "position_m": [px, py, pz],
             "lifted_m": z_now - z_rest,
             "gripper_opening_m": w.gripper_opening_m(),
         }
