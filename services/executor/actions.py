@@ -45,9 +45,34 @@ HANDLE_PRE_M = 0.06
 """The gripper comes at a handle horizontally from this far in front of it."""
 SLIP_AT_LIFT_FRACTION = 0.4
 """Scene slip faults strike at this fraction of the lift."""
+FINGER_MAX_EACH_M = 0.07
+"""Each finger's travel limit (14 cm between the pads at most)."""
+GRASP_CORRECTION_M = 0.03
+"""How far a pick-up shifts its grasp point when a fingertip lands on something."""
+MAX_GRASP_CORRECTIONS = 2
+DESCENT_BLOCKED_M = 0.012
+"""A descent counts as held up when the grasp point lags its setpoint by this much."""
+FINGERTIP_ZONE_M = 0.18
+"""Contacts farther than this from the wrist along the gripper are on the fingertips (the pads
+end at 0.19 m)."""
 NAV_GOAL_TOL_M = 0.03
 NAV_GOAL_TOL_RAD = math.radians(3.0)
 NAV_SPEED_M_S = 0.5
+
+
+@dataclass(frozen=True)
+class _Touch:
+    surface: bool
+    direction: np.ndarray
+
+
+@dataclass(frozen=True)
+class _PickPlan:
+    pre: Waypoint
+    transit: list[tuple[float, ...]]
+    down: list[tuple[float, ...]]
+    lift: list[tuple[float, ...]]
+    back: list[tuple[float, ...]]
 
 
 class ActionFailed(ExecutorError):  # noqa: N818 (it is a result, not a bug)
@@ -336,31 +361,55 @@ class Executor:
         if w.held_eq() is not None:
             raise ActionFailed("hands_full", f"already holding {w.held_object() or 'a handle'}")
         px, py, pz = position_m
+        requested = [px, py, pz]
         gz = pz + params.grasp_height_offset_m
-        rim = self._clear_height_m(px, py)
-        # fingertips (3 cm below the grasp point) clear a container's rim on the way in; the
-        # object's bottom (assumed within 5 cm of the grasp point) clears it on the way out
-        pre_z = max(gz + params.approach_height_m, rim + 0.05)
-        lift_z = max(gz + params.lift_height_m, rim + 0.07)
-        grasp_wp = Waypoint((px, py, gz), arm.PITCH_DOWN)
-        pre_wp = Waypoint((px, py, pre_z), arm.PITCH_DOWN)
-        lift_wp = Waypoint((px, py, lift_z), arm.PITCH_DOWN)
-        approach = _concat(r.plan_joint(pre_wp), lambda: r.plan_path([grasp_wp], start=pre_wp))
-        lift = r.plan_path([lift_wp], start=grasp_wp)
-        back = r.plan_joint(r.carry_waypoint(), start_q=lift[-1]) if lift else None
         base_xy = np.array(w.base_pose()[:2])
         horiz = float(np.linalg.norm(np.array([px, py]) - base_xy))
-        if approach is None or lift is None or back is None:
+        plan = self._plan_pick(px, py, gz, params)
+        if plan is None:
             raise ActionFailed(
                 "not_reachable",
                 f"({px:.2f}, {py:.2f}, {pz:.2f}) is out of the arm's reach from here "
                 f"({horiz:.2f} m from the base centre)",
                 distance_from_base_m=horiz,
             )
-        opening_each = min(max(params.opening_m / 2, 0.01), 0.06)
+        opening_each = min(max(params.opening_m / 2, 0.01), FINGER_MAX_EACH_M)
         r.open_gripper(opening_each)
-        if not r.follow(approach):
-            raise MotionTimeoutError("arm did not reach the grasp pose (blocked on the way down?)")
+        corrections: list[list[float]] = []
+        if not r.follow(plan.transit):
+            raise MotionTimeoutError("arm did not reach the pre-grasp pose")
+        while True:
+            touch = r.follow_until(plan.down, lambda: self._fingertip_touch(gz))
+            if touch is None or touch.surface:
+                break  # reached the grasp point, or both tips rest on the support: grasp here
+            # a fingertip landed on something: the object lies under that finger, not between
+            # the fingers; back up and shift the grasp towards that finger (tactile correction)
+            if len(corrections) >= MAX_GRASP_CORRECTIONS:
+                r.follow(r.plan_path([plan.pre]) or [])
+                r.go_carry()
+                raise ActionFailed(
+                    "nothing_grasped",
+                    "a fingertip kept landing on the object: the position estimate is off by more "
+                    "than the gripper can correct",
+                    requested_position_m=requested,
+                    corrections_m=corrections,
+                )
+            shift = touch.direction * GRASP_CORRECTION_M
+            corrections.append([float(v) for v in shift])
+            r.follow(r.plan_path([plan.pre]) or [])
+            px, py = px + float(shift[0]), py + float(shift[1])
+            new_plan = self._plan_pick(px, py, gz, params)
+            if new_plan is None:
+                r.go_carry()
+                raise ActionFailed(
+                    "not_reachable",
+                    "the corrected grasp point is out of reach",
+                    position_m=[px, py, gz],
+                )
+            plan = new_plan
+            if not r.follow(r.plan_path([plan.pre]) or []):
+                raise MotionTimeoutError("arm did not reach the corrected pre-grasp pose")
+        lift, back = plan.lift, plan.back
         r.close_gripper()
         left, right = w.finger_contacts()
         robot_bodies = w.ids.robot_bodies
@@ -377,7 +426,9 @@ class Executor:
                 f"the fingers closed on nothing graspable at ({px:.3f}, {py:.3f}, {pz:.3f})",
                 touched=touched,
                 gripper_opening_m=w.gripper_opening_m(),
-                position_m=[px, py, pz],
+                requested_position_m=requested,
+                grasp_point_m=[px, py, gz],
+                corrections_m=corrections,
             )
         body = min(pinched)
         obj = w.entity_of_body(body) or w.body_name(body)
@@ -401,7 +452,9 @@ class Executor:
         held = w.held_object() == obj and all(r.touching(w.geoms_of_body(body)))
         details: dict[str, Any] = {
             "object": obj,
-            "position_m": [px, py, pz],
+            "requested_position_m": requested,
+            "grasp_point_m": [px, py, gz],
+            "corrections_m": corrections,
             "lifted_m": z_now - z_rest,
             "gripper_opening_m": w.gripper_opening_m(),
         }
@@ -422,6 +475,68 @@ class Executor:
             raise ActionFailed("slipped", f"{obj} slipped out while moving to carry", **details)
         details["lifted_m"] = float(w.xpos_z(body)) - z_rest
         return f"holding {obj}, {details['lifted_m']:.2f} m above where it lay", details
+
+    def _plan_pick(self, px: float, py: float, gz: float, params: GraspParams) -> _PickPlan | None:
+        """The whole pick-up path for a grasp point, or None when any of it is out of reach."""
+        r = self.robot
+        rim = self._clear_height_m(px, py)
+        # fingertips (3 cm below the grasp point) clear a container's rim on the way in; the
+        # object's bottom (assumed within 5 cm of the grasp point) clears it on the way out
+        pre_z = max(gz + params.approach_height_m, rim + 0.05)
+        lift_z = max(gz + params.lift_height_m, rim + 0.07)
+        grasp_wp = Waypoint((px, py, gz), arm.PITCH_DOWN)
+        pre_wp = Waypoint((px, py, pre_z), arm.PITCH_DOWN)
+        lift_wp = Waypoint((px, py, lift_z), arm.PITCH_DOWN)
+        transit = r.plan_joint(pre_wp)
+        down = r.plan_path([grasp_wp], start=pre_wp)
+        lift = r.plan_path([lift_wp], start=grasp_wp)
+        back = r.plan_joint(r.carry_waypoint(), start_q=lift[-1]) if lift else None
+        if transit is None or down is None or lift is None or back is None:
+            return None
+        return _PickPlan(pre_wp, transit, down, lift, back)
+
+    def _fingertip_touch(self, object_z_m: float) -> _Touch | None:
+        """What the fingertips rest on when a descent is held up, from contacts alone (the
+        robot's touch).
+
+        Both tips down: a surface (stop and grasp here). One tip on something no higher than the
+        object's estimated top: the object lies under that finger (shift towards it). One tip on
+        something higher: a rim or a wall (shift away). Contacts on the pads' inner faces (an
+        object between the fingers) do not count."""
+        w = self.world
+        commanded_z = arm.forward(tuple(self.robot.arm_target()))[2]
+        if w.grasp_site_m()[2] - commanded_z < DESCENT_BLOCKED_M:
+            return None  # still following: a tip sliding down a flank centres the object itself
+        rot = w.data.xmat[w.ids.gripper_body].reshape(3, 3)
+        origin = w.data.xpos[w.ids.gripper_body]
+        robot = w.ids.robot_bodies
+        gb = w.model.geom_bodyid
+        fl, fr = w.ids.finger_geoms
+        tips: dict[float, float] = {}
+        for k in range(w.data.ncon):
+            c = w.data.contact[k]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            for finger, sign in ((fl, 1.0), (fr, -1.0)):
+                if finger not in (g1, g2):
+                    continue
+                other = g2 if g1 == finger else g1
+                if int(gb[other]) in robot:
+                    continue
+                local = rot.T @ (np.array(c.pos) - origin)
+                if local[2] > FINGERTIP_ZONE_M:
+                    tips[sign] = max(tips.get(sign, -1.0), float(c.pos[2]))
+        if not tips:
+            return None
+        if len(tips) == 2:
+            return _Touch(surface=True, direction=np.zeros(3))
+        sign, z = next(iter(tips.items()))
+        y = rot[:, 1] * sign
+        y[2] = 0.0
+        n = float(np.linalg.norm(y))
+        if n < 1e-6:
+            return None
+        toward = y / n
+        return _Touch(surface=False, direction=toward if z <= object_z_m + 0.07 else -toward)
 
     def _take_scene_fault(self, action: str, obj: str) -> _SceneFault | None:
         for f in self._scene_faults:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TypeVar
 
 import mujoco
 import numpy as np
@@ -27,6 +28,9 @@ FINGER_OPEN_EACH_M = 0.06
 """Each finger's travel when fully opened (12 cm between pads)."""
 LOST_CONTACT_RELEASE_S = 0.15
 """A grasp constraint lets go after both pads lost contact this long."""
+
+
+T = TypeVar("T")
 
 
 class MotionTimeoutError(Exception):
@@ -189,6 +193,20 @@ class Robot:
             if during is not None:
                 during(i, n)
         return self.settle_arm() if settle else True
+
+    def follow_until(self, path: list[tuple[float, ...]], stop: Callable[[], T | None]) -> T | None:
+        """Stream a path until `stop()` returns something (returned; the arm holds where it is),
+        else settle and return None."""
+        for q in path:
+            self.set_arm(q)
+            self.tick()
+            hit = stop()
+            if hit is not None:
+                self.set_arm(tuple(float(v) for v in self.world.arm_q()))
+                return hit
+        if not self.settle_arm():
+            raise MotionTimeoutError("arm did not reach its setpoint")
+        return None
 
     def move_arm_through(
         self, waypoints: list[Waypoint], during: Callable[[int, int], None] | None = None

@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from schemas.executor import ActionResult
+from schemas.executor import ActionResult, GraspParams
 from services.executor.actions import Executor
 from services.executor.errors import BusyError, ExecutorError, UnknownNameError
 from services.executor.world import World
@@ -157,6 +157,28 @@ def test_scene4_box_then_drawer_then_apple() -> None:
     assert_ok(ex.navigate_to("plate_1"))
     assert_ok(ex.put_down("plate_1"))
     assert_on_plate(ex)
+
+
+@pytest.mark.parametrize("error_m", [(0.015, 0.02, 0.02), (-0.015, -0.02, -0.015)])
+def test_pick_up_tolerates_perception_error_on_the_table(
+    scene1: Executor, error_m: tuple[float, float, float]
+) -> None:
+    x, y, z = apple_at(scene1.world)
+    res = scene1.pick_up((x + error_m[0], y + error_m[1], z + error_m[2]))
+    assert_ok(res)
+    assert scene1.world.held_object() == "apple_1"
+
+
+def test_pick_up_corrects_by_touch_when_a_fingertip_lands_on_the_apple() -> None:
+    ex = make_executor(3)
+    assert_ok(ex.navigate_to("box_1"))
+    assert_ok(ex.open_box("box_1"))
+    x, y, z = apple_at(ex.world)
+    # 4.5 cm off along the fingers' closing axis (world y here): one fingertip lands on the apple
+    res = ex.pick_up((x - 0.016, y + 0.045, z + 0.03), GraspParams(opening_m=0.12))
+    assert_ok(res)
+    assert res.details["corrections_m"], "the grasp point was shifted by touch"
+    assert ex.world.held_object() == "apple_1"
 
 
 def test_pick_up_where_nothing_is(scene1: Executor) -> None:

@@ -50,12 +50,12 @@
             <site name="grasp_site" pos="0 0 0.16" size="0.008" rgba="0 1 0 0.3"/>
             <body name="finger_left" pos="0 0 0" gravcomp="1">
               <joint name="finger_left" type="slide" axis="0 1 0" range="0 0.07" damping="4" armature="0.01"/>
-              <geom name="finger_left_geom" type="box" size="0.012 0.006 0.05" pos="0 0.006 0.14"
+              <geom name="finger_left_geom" type="box" size="0.02 0.006 0.05" pos="0 0.006 0.14"
                     mass="0.05" rgba="0.6 0.62 0.65 1" contype="4" conaffinity="1" friction="1.5 0.05 0.005" priority="1" solref="0.004 1"/>
             </body>
             <body name="finger_right" pos="0 0 0" gravcomp="1">
               <joint name="finger_right" type="slide" axis="0 -1 0" range="0 0.07" damping="4" armature="0.01"/>
-              <geom name="finger_right_geom" type="box" size="0.012 0.006 0.05" pos="0 -0.006 0.14"
+              <geom name="finger_right_geom" type="box" size="0.02 0.006 0.05" pos="0 -0.006 0.14"
                     mass="0.05" rgba="0.55 0.57 0.6 1" contype="4" conaffinity="1" friction="1.5 0.05 0.005" priority="1" solref="0.004 1"/>
             </body>
           </body>
