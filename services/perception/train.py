@@ -46,19 +46,36 @@ class TrainConfig:
     """torch CPU threads."""
     width_px: int = 320
     height_px: int = 240
+    """Frame size the detector runs at (the JSON's input size)."""
+    crop_width_px: int = 240
+    crop_height_px: int = 176
+    """Training sees random crops this big (about half the frame: twice the steps per minute;
+    the network is fully convolutional, so it runs on whole frames)."""
 
 
 Boxes = list[tuple[int, tuple[float, float, float, float]]]
 
 
 def _augment(
-    rng: np.random.Generator, rgb: npt.NDArray[np.uint8], boxes: Boxes
+    rng: np.random.Generator, rgb: npt.NDArray[np.uint8], boxes: Boxes, crop: tuple[int, int]
 ) -> tuple[npt.NDArray[np.float32], Boxes]:
+    """Flip, crop (height, width), gain, bias and noise."""
     img = rgb.astype(np.float32)
     if rng.random() < 0.5:
         img = img[:, ::-1]
         w = img.shape[1]
         boxes = [(c, (w - b[2], b[1], w - b[0], b[3])) for c, b in boxes]
+    h, w = img.shape[:2]
+    ch, cw = min(crop[0], h), min(crop[1], w)
+    y0, x0 = int(rng.integers(0, h - ch + 1)), int(rng.integers(0, w - cw + 1))
+    img = img[y0 : y0 + ch, x0 : x0 + cw]
+    cropped: Boxes = []
+    for c, (bx0, by0, bx1, by1) in boxes:
+        nx0, ny0 = max(bx0 - x0, 0.0), max(by0 - y0, 0.0)
+        nx1, ny1 = min(bx1 - x0, float(cw)), min(by1 - y0, float(ch))
+        if nx1 - nx0 >= 4 and ny1 - ny0 >= 4:  # the part in view, as the frame border cuts
+            cropped.append((c, (nx0, ny0, nx1, ny1)))
+    boxes = cropped
     gain = rng.uniform(0.75, 1.25)
     bias = rng.uniform(-20, 20)
     img = img * gain + bias + rng.normal(0, 3.0, img.shape).astype(np.float32)
@@ -133,6 +150,7 @@ def train(config: TrainConfig, out: Path, cache_dir: Path | None = None) -> dict
     ema = copy.deepcopy(net)
     ema.eval()
     rng = np.random.default_rng(config.seed)
+    crop = (config.crop_height_px, config.crop_width_px)
     history: list[dict[str, float]] = []
     meta: dict[str, object] = {}
     net.train()
@@ -145,11 +163,12 @@ def train(config: TrainConfig, out: Path, cache_dir: Path | None = None) -> dict
             images: list[npt.NDArray[np.float32]] = []
             batch_boxes: list[Boxes] = []
             for i in idx:
-                img, bx = _augment(rng, *samples[i])
+                rgb, labelled = samples[i]
+                img, bx = _augment(rng, rgb, labelled, crop)
                 images.append(img)
                 batch_boxes.append(bx)
             batch = torch.from_numpy(np.stack(images).transpose(0, 3, 1, 2).copy())
-            targets = cn.encode(batch_boxes, len(CLASSES), config.height_px, config.width_px)
+            targets = cn.encode(batch_boxes, len(CLASSES), *crop)
             heat, box = net(batch)
             total, parts = cn.loss(heat, box, targets)
             opt.zero_grad()
