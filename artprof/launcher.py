@@ -41,6 +41,10 @@ def available_services() -> list[str]:
     return names
 
 
+def _path_or_none(path: Path | None) -> str | None:
+    return str(path) if path is not None else None
+
+
 class StartupError(RuntimeError):
     """A service exited or did not declare itself ready while the system was starting."""
 
@@ -63,6 +67,13 @@ class LaunchConfig:
     """How long every service may take to declare itself ready."""
     router: bool = True
     """Run the embedded router; False connects to a router already listening on `port`."""
+    router_config: Path | None = None
+    """Zenoh config file of the embedded router (e.g. `deploy/zenoh/router.json5`: user/password
+    authentication and access control); its listen endpoints become 127.0.0.1:`port`."""
+    client_config: Path | None = None
+    """Zenoh config file of the launcher's own client session (its credentials)."""
+    service_configs: dict[str, Path] = field(default_factory=dict)
+    """Zenoh config file per service (`--config`, e.g. its credentials)."""
 
 
 class Launcher:
@@ -82,8 +93,18 @@ class Launcher:
     def start(self) -> None:
         """Start the router, spawn every service, and wait until each is ready."""
         if self.config.router:
-            self.router = zh.open_session(zh.router_options(self.config.port))
-        self.session = zh.open_session(zh.client_options(self.config.port, self.config.prefix))
+            self.router = zh.open_session(
+                zh.router_options(
+                    self.config.port, config_path=_path_or_none(self.config.router_config)
+                )
+            )
+        self.session = zh.open_session(
+            zh.client_options(
+                self.config.port,
+                self.config.prefix,
+                config_path=_path_or_none(self.config.client_config),
+            )
+        )
         for name in self.config.services:
             self.spawn(name)
         self.wait_ready(self.config.services)
@@ -100,6 +121,11 @@ class Launcher:
             self.endpoint,
             "--prefix",
             self.config.prefix,
+            *(
+                ["--config", str(self.config.service_configs[name])]
+                if name in self.config.service_configs
+                else []
+            ),
             *self.config.extra_args.get(name, []),
         ]
 

@@ -95,16 +95,30 @@ def open_session(options: ZenohOptions) -> zenoh.Session:
     return zenoh.open(make_config(options))
 
 
-def router_options(port: int, host: str = "127.0.0.1") -> ZenohOptions:
-    """Options of the embeddable router: listens on `host:port` only, connects nowhere."""
-    return ZenohOptions(mode="router", connect=[], listen=[f"tcp/{host}:{port}"])
+def router_options(
+    port: int, host: str = "127.0.0.1", config_path: str | None = None
+) -> ZenohOptions:
+    """Options of the embeddable router: listens on `host:port` only.
+
+    With `config_path` (e.g. `deploy/zenoh/router.json5`) the file's authentication and access
+    control apply; its listen endpoints are replaced by `host:port` and its `connect` endpoints
+    (router-to-router links) are kept.
+    """
+    return ZenohOptions(
+        mode="router", connect=[], listen=[f"tcp/{host}:{port}"], config_path=config_path
+    )
 
 
 def client_options(
-    port: int, prefix: str = DEFAULT_PREFIX, host: str = "127.0.0.1"
+    port: int,
+    prefix: str = DEFAULT_PREFIX,
+    host: str = "127.0.0.1",
+    config_path: str | None = None,
 ) -> ZenohOptions:
-    """Options of a client of the router at `host:port`."""
-    return ZenohOptions(mode="client", connect=[f"tcp/{host}:{port}"], prefix=prefix)
+    """Options of a client of the router at `host:port` (credentials from `config_path`)."""
+    return ZenohOptions(
+        mode="client", connect=[f"tcp/{host}:{port}"], prefix=prefix, config_path=config_path
+    )
 
 
 def free_port() -> int:
@@ -395,9 +409,15 @@ def wait_alive(
 
 
 @contextmanager
-def embedded_router(port: int, host: str = "127.0.0.1") -> Iterator[zenoh.Session]:
-    """Run a Zenoh router inside this process for as long as the context lasts."""
-    session = open_session(router_options(port, host))
+def embedded_router(
+    port: int, host: str = "127.0.0.1", config_path: str | None = None
+) -> Iterator[zenoh.Session]:
+    """Run a Zenoh router inside this process for as long as the context lasts.
+
+    `config_path` applies a router config file (authentication, access control); see
+    `router_options`. A zenohd plugin section in it (REST) is ignored here: plugins need zenohd.
+    """
+    session = open_session(router_options(port, host, config_path))
     try:
         yield session
     finally:
