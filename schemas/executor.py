@@ -43,7 +43,8 @@ class GraspParams(msgspec.Struct, forbid_unknown_fields=True):
     """How to grasp, from the knowledge base's manipulation operator (`serviceReq`)."""
 
     opening_m: float = 0.10
-    """Distance between the finger pads before closing (at most 0.12)."""
+    """Distance between the finger pads before closing (at most 0.14); wider tolerates more
+    position error across the fingers."""
     approach_height_m: float = 0.12
     """The gripper comes down on the object from this far above the grasp point."""
     lift_height_m: float = 0.10
