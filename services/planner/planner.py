@@ -81,19 +81,16 @@ class DynamicPlanner:
         self.emit = emit
 
     def run(self, request: RunRequest) -> RunReply:
-        """Plan and execute one task to the end; never raises for a task that fails."""
+        """Plan and execute one task to the end; a task that fails is a reply, not an exception.
+
+        Raises `PlanningError` when the knowledge base refuses the task itself (unknown names).
+        """
         started = time.monotonic()
         self.knowledge.timing = Timing()
         self._request = request
-        try:
-            task = self.knowledge.task(
-                kn.TaskRequest(task=request.task, object=request.object, place=request.place)
-            )
-        except PlanningError as exc:
-            self._event("task_failed", _Run("", started), message=str(exc))
-            return RunReply(
-                task="", success=False, reason=str(exc), wall_s=time.monotonic() - started
-            )
+        task = self.knowledge.task(
+            kn.TaskRequest(task=request.task, object=request.object, place=request.place)
+        )
         run = _Run(task.task, started)
         self._event(
             "task_started",

@@ -204,6 +204,9 @@ class PlannerService:
             planner = DynamicPlanner(ZenohKnowledge(calls), ZenohRobot(calls), self.emit)
             try:
                 return planner.run(req)
+            except PlanningError as exc:
+                self.emit(PlanEvent(kind="task_failed", message=str(exc)))
+                raise zh.RequestError("refused", str(exc)) from exc
             except (ServiceUnavailableError, RequestBuildError) as exc:
                 self.emit(PlanEvent(kind="task_failed", message=str(exc)))
                 return RunReply(task="", success=False, reason=str(exc))

@@ -247,11 +247,12 @@ def test_depth_zero_forbids_pre_actions(worker: PrologWorker) -> None:
 
 def test_an_unknown_object_is_refused_with_the_known_names(worker: PrologWorker) -> None:
     world = SymbolicWorld(apple_in="table_1")
-    reply, _ = run_scene(
-        worker, world, task="PuttingSomethingSomewhere", object="Unicorn", place="plate_1"
-    )
-    assert not reply.success
-    assert "Unicorn" in reply.reason and "Apple" in reply.reason and "WaterBottle" in reply.reason
+    with pytest.raises(PlanningError) as err:
+        run_scene(
+            worker, world, task="PuttingSomethingSomewhere", object="Unicorn", place="plate_1"
+        )
+    message = str(err.value)
+    assert "Unicorn" in message and "Apple" in message and "WaterBottle" in message
 
 
 def test_a_repeatedly_failing_action_stops_after_max_attempts(worker: PrologWorker) -> None:

@@ -1,0 +1,93 @@
+"""Whole-run benchmark: wall time per scene, where it went, and what recording costs.
+
+    .venv/bin/python bench/run/run.py [--scenes 1 2 3 4] [--repeats 1] [--out results.json]
+
+For each scene: wall time including start-up, and the shares spent in planning and knowledge
+queries, in executed actions (simulation) and in the detects that precondition checks trigger
+(perception). Then scene 4 with and without a Rerun recording, to show the recording's overhead
+as a ratio. Nothing here asserts an absolute time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from artprof.runner import RunOptions, run_task  # noqa: E402
+
+
+def one_run(scene: int, seed: int, record: Path | None) -> dict[str, Any]:
+    summary = run_task(RunOptions(scene=scene, seed=seed, record=record, echo=None))
+    return {
+        k: summary[k]
+        for k in (
+            "success",
+            "wall_s",
+            "startup_s",
+            "run_s",
+            "knowledge_s",
+            "executor_s",
+            "perception_s",
+        )
+    } | {"actions": len(summary["actions"])}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawTextHelpFormatter
+    )
+    parser.add_argument("--scenes", type=int, nargs="+", default=[1, 2, 3, 4])
+    parser.add_argument("--repeats", type=int, default=1)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--no-recording-check", action="store_true")
+    parser.add_argument("--out", type=Path, default=None)
+    ns = parser.parse_args(argv)
+    results: dict[str, Any] = {"scenes": {}}
+    for scene in ns.scenes:
+        runs = [one_run(scene, ns.seed, None) for _ in range(ns.repeats)]
+        results["scenes"][str(scene)] = runs
+        r = runs[-1]
+        planning = r["knowledge_s"] / r["wall_s"] if r["wall_s"] else 0.0
+        print(
+            f"scene {scene}: {'ok' if r['success'] else 'FAILED'}  wall {r['wall_s']:.1f} s "
+            f"(start-up {r['startup_s']:.1f} s, run {r['run_s']:.1f} s)  "
+            f"planning+knowledge {r['knowledge_s']:.2f} s = {100 * planning:.1f} %  "
+            f"actions {r['executor_s']:.1f} s  detects {r['perception_s']:.1f} s  "
+            f"[{r['actions']} actions]"
+        )
+    if not ns.no_recording_check:
+        scene = ns.scenes[-1]
+        plain = [one_run(scene, ns.seed, None)["run_s"] for _ in range(max(1, ns.repeats))]
+        with tempfile.TemporaryDirectory() as tmp:
+            recorded = [
+                one_run(scene, ns.seed, Path(tmp) / f"r{k}.rrd")["run_s"]
+                for k in range(max(1, ns.repeats))
+            ]
+            size_mb = sum(p.stat().st_size for p in Path(tmp).glob("*.rrd")) / len(recorded) / 1e6
+        ratio = statistics.median(recorded) / statistics.median(plain)
+        results["recording"] = {
+            "plain_run_s": plain,
+            "recorded_run_s": recorded,
+            "ratio": ratio,
+            "rrd_mb": size_mb,
+        }
+        print(
+            f"recording scene {scene}: run {statistics.median(recorded):.1f} s vs "
+            f"{statistics.median(plain):.1f} s without -> {ratio:.3f}x ({size_mb:.1f} MB .rrd)"
+        )
+    if ns.out is not None:
+        ns.out.parent.mkdir(parents=True, exist_ok=True)
+        ns.out.write_text(json.dumps(results, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
