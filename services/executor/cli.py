@@ -101,6 +101,7 @@ def sim(
     import cv2
     import numpy as np
 
+    from services.executor import names
     from services.executor.actions import Executor
     from services.executor.errors import ExecutorError
     from services.executor.scene import scene_path
@@ -118,7 +119,8 @@ def sim(
 
     def grab(w: World) -> None:
         tiles = [
-            w.render(cam, width, height, depth=False).rgb for cam in ("overview_cam", "robot_cam")
+            w.render(cam, width, height, depth=False).rgb
+            for cam in (names.OVERVIEW_CAMERA, names.ROBOT_CAMERA)
         ]
         img = np.concatenate(tiles, axis=1)
         cv2.imwrite(

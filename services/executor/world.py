@@ -380,12 +380,13 @@ class World:
 
     def entity_of_body(self, body: int) -> str | None:
         """The scene entity (furniture or object id) a body belongs to."""
+        lids = {names.lid_body(cid): cid for cid in self.composed.furniture}
         while body > 0:
             name = self.body_name(body)
             if name in self.composed.furniture or name in self.composed.objects:
                 return name
-            if name.endswith("_lid") and name[:-4] in self.composed.furniture:
-                return name[:-4]
+            if name in lids:
+                return lids[name]
             body = int(self.model.body_parentid[body])
         return None
 

@@ -1,0 +1,44 @@
+"""Objects move only through physics: no executor module but the scene reset writes poses."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import services.executor
+
+POSE_FIELDS = {"qpos", "qvel", "xpos", "xquat", "body_pos", "body_quat", "mocap_pos", "mocap_quat"}
+PACKAGE = Path(services.executor.__file__).parent
+
+
+def _pose_writes(tree: ast.AST) -> list[tuple[str, int]]:
+    """(function, line) of every assignment into a pose field (`data.qpos[i] = ...`)."""
+    out: list[tuple[str, int]] = []
+
+    def visit(node: ast.AST, func: str) -> None:
+        for child in ast.iter_child_nodes(node):
+            name = child.name if isinstance(child, ast.FunctionDef) else func
+            if isinstance(child, ast.Assign | ast.AugAssign):
+                targets = child.targets if isinstance(child, ast.Assign) else [child.target]
+                for t in targets:
+                    for sub in ast.walk(t):
+                        if (
+                            isinstance(sub, ast.Subscript)
+                            and isinstance(sub.value, ast.Attribute)
+                            and sub.value.attr in POSE_FIELDS
+                        ):
+                            out.append((name, child.lineno))
+            visit(child, name)
+
+    visit(tree, "<module>")
+    return out
+
+
+def test_only_the_scene_reset_sets_poses() -> None:
+    writes = {}
+    for path in sorted(PACKAGE.glob("*.py")):
+        found = _pose_writes(ast.parse(path.read_text()))
+        if found:
+            writes[path.name] = found
+    assert set(writes) == {"world.py"}, writes
+    assert {func for func, _ in writes["world.py"]} == {"reset"}, writes
