@@ -221,6 +221,9 @@ class OutcomeRequest(msgspec.Struct, forbid_unknown_fields=True):
     action: str
     success: bool
     reason: str = ""
+    code: str = ""
+    """The executor's failure code; `not_reachable` teaches the knowledge base that the action's
+    subject is out of reach from where the robot stands."""
 
 
 class OutcomeReply(msgspec.Struct):

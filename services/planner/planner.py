@@ -26,7 +26,7 @@ class Knowledge(Protocol):
     def preconditions(self, action: str) -> kn.PreconditionsReply: ...
     def alternatives(self, action: str) -> kn.AlternativesReply: ...
     def resolve(self, action: str) -> kn.ResolveReply: ...
-    def outcome(self, action: str, success: bool, reason: str) -> kn.OutcomeReply: ...
+    def outcome(self, action: str, success: bool, reason: str, code: str) -> kn.OutcomeReply: ...
 
 
 class Robot(Protocol):
@@ -192,7 +192,7 @@ class DynamicPlanner:
                 details={"request": request, "attempt": attempt},
             )
             result = self.knowledge.perform(self.robot, resolved.operator.service_name, request)
-            self.knowledge.outcome(action.id, result.success, result.reason)
+            self.knowledge.outcome(action.id, result.success, result.reason, result.code)
             executed.success = result.success
             executed.reason = result.reason
             executed.duration_s = result.duration_s
@@ -270,8 +270,8 @@ class _TimedKnowledge:
     def resolve(self, action: str) -> kn.ResolveReply:
         return self._timed(self.inner.resolve, action)  # type: ignore[no-any-return]
 
-    def outcome(self, action: str, success: bool, reason: str) -> kn.OutcomeReply:
-        return self._timed(self.inner.outcome, action, success, reason)  # type: ignore[no-any-return]
+    def outcome(self, action: str, success: bool, reason: str, code: str) -> kn.OutcomeReply:
+        return self._timed(self.inner.outcome, action, success, reason, code)  # type: ignore[no-any-return]
 
     def perform(self, robot: Robot, service_name: str, request: dict[str, Any]) -> ActionResult:
         t0 = time.perf_counter()

@@ -110,8 +110,9 @@ class ZenohKnowledge:
     def resolve(self, action: str) -> kn.ResolveReply:
         return self._q(kn.RESOLVE_KEY, kn.ResolveRequest(action), kn.ResolveReply)
 
-    def outcome(self, action: str, success: bool, reason: str) -> kn.OutcomeReply:
-        return self._q(kn.OUTCOME_KEY, kn.OutcomeRequest(action, success, reason), kn.OutcomeReply)
+    def outcome(self, action: str, success: bool, reason: str, code: str) -> kn.OutcomeReply:
+        request = kn.OutcomeRequest(action, success, reason, code)
+        return self._q(kn.OUTCOME_KEY, request, kn.OutcomeReply)
 
 
 class ZenohRobot:

@@ -104,9 +104,9 @@ class SymbolicKnowledge:
     def resolve(self, action: str) -> kn.ResolveReply:
         return msgspec.convert(self.worker.call("resolve", {"action": action}), kn.ResolveReply)
 
-    def outcome(self, action: str, success: bool, reason: str) -> kn.OutcomeReply:
+    def outcome(self, action: str, success: bool, reason: str, code: str) -> kn.OutcomeReply:
         reply = self.worker.call(
-            "outcome", {"action": action, "success": success, "reason": reason}
+            "outcome", {"action": action, "success": success, "reason": reason, "code": code}
         )
         return msgspec.convert(reply, kn.OutcomeReply)
 
@@ -269,3 +269,32 @@ def test_a_repeatedly_failing_action_stops_after_max_attempts(worker: PrologWork
     assert not reply.success
     assert [a.success for a in reply.actions] == [False, False, False]
     assert "failed 3 times" in reply.reason
+
+
+def test_an_object_the_arm_cannot_reach_makes_the_robot_drive_closer(worker: PrologWorker) -> None:
+    class ShortArm(SymbolicRobot):
+        """The first pick-up is out of the real arm's reach from the start pose."""
+
+        def perform(self, service_name: str, request: dict[str, Any]) -> ActionResult:
+            if service_name.endswith("pick_up") and self.world.robot_xy == (0.6, 0.0):
+                return ActionResult(
+                    action="pick_up",
+                    success=False,
+                    code="not_reachable",
+                    reason="out of the arm's reach from here",
+                )
+            return super().perform(service_name, request)
+
+    world = SymbolicWorld(apple_in="table_1", robot_xy=(0.6, 0.0))
+    worker.call("map", SCENE_MAP)
+    knowledge = SymbolicKnowledge(worker, world)
+    knowledge.sense()
+    reply = DynamicPlanner(knowledge, ShortArm(world)).run(RunRequest())
+    assert reply.success, reply.reason
+    assert sequence(reply) == [
+        ("PickingUpAnObject", "apple_1", False),
+        ("NavigatingTo", "apple_1", True),
+        ("PickingUpAnObject", "apple_1", True),
+        ("NavigatingTo", "plate_1", True),
+        ("PuttingDownAnObject", "plate_1", True),
+    ]

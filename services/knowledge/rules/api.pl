@@ -85,7 +85,8 @@ api(resolve, R, _{action: AN, class: CN, roles: Roles, operator: Op}) :-
 api(outcome, R, _{action: AN, asserted: As}) :-
     known_action_instance(R.action, A), iri_name(A, AN),
     (   R.success == true -> S = true ; S = false ),
-    apply_outcome(A, S, As).
+    apply_outcome(A, S, As),
+    (   S == false, R.get(code, "") == "not_reachable" -> learn_unreachable(A) ; true ).
 
 api(tell, R, _{asserted: N}) :-
     maplist(tell_triple_check, R.triples, Ts),

@@ -83,6 +83,10 @@ condition_holds(C, withinReach, Value, Subject, R) :- !,
     ->  R = false("the robot's pose is unknown (no state received)")
     ;   \+ position_of(Subject, _)
     ->  iri_name(Subject, SN), format(string(M), "~w has no known position", [SN]), R = false(M)
+    ;   unreachable_from_here(Subject)
+    ->  iri_name(Subject, SN),
+        format(string(M), "the arm could not reach ~w from where the robot stands", [SN]),
+        R = false(M)
     ;   distance_to_robot(Subject, D), condition_reach_m(C, Reach),
         (   D =< Reach -> R = true
         ;   iri_name(Subject, SN),
@@ -275,6 +279,22 @@ instantiate_step(For, step(AC, Role-Target), Action) :-
     (   rdf(For, ap:taskOf, T) -> rdf_assert(Action, ap:taskOf, T, tasks) ; true ).
 
 % ---------------------------------------------------------------------------- outcomes
+
+%   The reach radius is a model; the executor knows better. When it reports `not_reachable`,
+%   the subject is out of reach from this base pose (within 5 cm) until the robot moves.
+learn_unreachable(Action) :-
+    robot_xy(X, Y),
+    forall(( member(Role, [objectActedOn, toLocation]),
+             role_subject(Action, Role, _, S), S \== none ),
+           (   set_number(S, ap:unreachableFromXM, X, state),
+               set_number(S, ap:unreachableFromYM, Y, state)
+           )), !.
+learn_unreachable(_).
+
+unreachable_from_here(S) :-
+    number_of(S, ap:unreachableFromXM, UX), number_of(S, ap:unreachableFromYM, UY),
+    robot_xy(X, Y),
+    sqrt((X - UX)**2 + (Y - UY)**2) =< 0.05.
 
 %!  apply_outcome(+Action, +Success, -Asserted) is det.
 %   A succeeded action's effects enter the ABox (what the robot holds, where things stand,

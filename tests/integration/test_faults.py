@@ -1,0 +1,145 @@
+"""Faults in the middle of a run: services killed with SIGKILL, restarted or not."""
+
+from __future__ import annotations
+
+import queue
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import msgspec
+import pytest
+import zenoh
+
+from artprof import zenoh_helper as zh
+from artprof.launcher import Launcher
+from schemas.common import full_key
+from schemas.executor import GROUND_TRUTH_KEY, GroundTruth, GroundTruthRequest
+from schemas.planner import EVENTS_KEY, RUN_KEY, PlanEvent, RunReply, RunRequest
+from tests.integration.test_scenes import EXPECTED
+from tests.utils import running
+
+pytestmark = [pytest.mark.integration, pytest.mark.slow]
+
+ALL = ["knowledge", "perception", "executor", "planner"]
+
+
+class Run:
+    """A task running on a background thread, its plan events on a queue."""
+
+    def __init__(self, launcher: Launcher) -> None:
+        assert launcher.session is not None
+        self.session = launcher.session
+        self.events: queue.Queue[PlanEvent] = queue.Queue()
+        self._sub = self.session.declare_subscriber(full_key("artprof", EVENTS_KEY), self._on_event)
+        self.reply: RunReply | None = None
+        self.error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _on_event(self, sample: zenoh.Sample) -> None:
+        self.events.put(msgspec.json.decode(sample.payload.to_bytes(), type=PlanEvent))
+
+    def _run(self) -> None:
+        try:
+            self.reply = zh.call(
+                self.session, full_key("artprof", RUN_KEY), RunRequest(), RunReply, timeout_s=600
+            )
+        except BaseException as exc:
+            self.error = exc
+
+    def wait_for(self, kind: str, timeout_s: float = 300) -> PlanEvent:
+        deadline = time.monotonic() + timeout_s
+        while True:
+            event = self.events.get(timeout=max(0.1, deadline - time.monotonic()))
+            if event.kind == kind:
+                return event
+
+    def result(self, timeout_s: float = 600) -> RunReply:
+        self._thread.join(timeout_s)
+        self._sub.undeclare()
+        if self.error is not None:
+            raise self.error
+        assert self.reply is not None
+        return self.reply
+
+
+def sequence(reply: RunReply) -> list[tuple[str, str | None, str]]:
+    out = []
+    for a in reply.actions:
+        subject = a.target if a.cls in {"NavigatingTo", "PuttingDownAnObject"} else a.object
+        out.append((a.cls, subject, "succeeded" if a.success else "failed"))
+    return out
+
+
+@pytest.fixture()
+def scene4(tmp_path: Path) -> Iterator[Launcher]:
+    extra = {
+        "executor": ["--scene", "4"],
+        "knowledge": ["--journal", str(tmp_path / "abox.jsonl")],
+        "planner": ["--service-wait-s", "30"],
+    }
+    with running(tmp_path, ALL, extra) as launcher:
+        launcher.load_semantic_map()
+        yield launcher
+
+
+def apple_on_plate(launcher: Launcher) -> bool:
+    assert launcher.session is not None
+    truth = zh.call(
+        launcher.session,
+        full_key("artprof", GROUND_TRUTH_KEY),
+        GroundTruthRequest(),
+        GroundTruth,
+        30,
+    )
+    apple = truth.objects["apple_1"]
+    return not apple.held and "plate_1" in apple.touching
+
+
+def test_knowledge_killed_mid_run_restores_its_abox_and_the_task_completes(
+    scene4: Launcher,
+) -> None:
+    run = Run(scene4)
+    run.wait_for("action_result")  # the first action is done: the ABox holds facts
+    scene4.kill("knowledge")
+    scene4.spawn("knowledge")
+    scene4.wait_ready(["knowledge"])
+    reply = run.result()
+    assert reply.success, reply.reason
+    assert sequence(reply) == EXPECTED[4]
+    assert apple_on_plate(scene4)
+
+
+def test_perception_killed_and_restarted_mid_run_the_planner_waits_and_completes(
+    scene4: Launcher,
+) -> None:
+    run = Run(scene4)
+    run.wait_for("action_result")
+    scene4.kill("perception")
+    scene4.spawn("perception")
+    scene4.wait_ready(["perception"])
+    reply = run.result()
+    assert reply.success, reply.reason
+    assert sequence(reply) == EXPECTED[4]
+
+
+def test_an_executor_that_never_comes_back_fails_the_run_with_that_reason(tmp_path: Path) -> None:
+    extra = {"executor": ["--scene", "4"], "planner": ["--service-wait-s", "5"]}
+    with running(tmp_path, ALL, extra) as launcher:
+        launcher.load_semantic_map()
+        run = Run(launcher)
+        run.wait_for("action_result")
+        launcher.kill("executor")
+        started = time.monotonic()
+        reply = run.result()
+        waited_s = time.monotonic() - started
+        events: list[Any] = []
+        while not run.events.empty():
+            events.append(run.events.get())
+    assert not reply.success
+    assert "executor" in reply.reason
+    assert waited_s < 60
+    assert any(e.kind == "waiting" and "executor" in e.message for e in events)
