@@ -139,3 +139,18 @@ def test_the_examples_are_parsed() -> None:
     """The parser reads the README's shell quoting (the ask example quotes inside quotes)."""
     ask = [args for key, args in EXAMPLES if key == kn.ASK_KEY]
     assert ask and ask[0][ask[0].index("-v") + 1] == '{"goal": "subclass_of(X, ap:\'Fruit\')"}'
+
+
+def test_the_scene_map_is_handed_to_the_knowledge_base_with_the_cli(system: Launcher) -> None:
+    """docs/deploy.md loads the executor's map into the knowledge base with two `zenoh get`s."""
+    maps, logged = zenoh_get(system, ["get", "-s", full_key("artprof", ex.SEMANTIC_MAP_KEY)])
+    assert len(maps) == 1, logged
+    payload = json.dumps(maps[0])
+    replies, logged = zenoh_get(
+        system, ["get", "-s", full_key("artprof", kn.MAP_KEY), "-v", payload]
+    )
+    assert len(replies) == 1, logged
+    msgspec.convert(replies[0], kn.MapReply)
+    tables, _ = zenoh_get(system, ["get", "-s", "artprof/knowledge/instances?class=Table"])
+    ids = {instance["id"] for instance in tables[0]["instances"]}
+    assert {"table_1", "table_2"} <= ids
