@@ -10,8 +10,11 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
+import subprocess
 import time
 from collections.abc import Callable, Iterator
+from pathlib import Path
 
 import msgspec
 import pytest
@@ -247,5 +250,55 @@ def test_routers_linked_site_to_site_keep_the_rules() -> None:
                 assert wait_until(lambda: bool(list(planner.get(navigate, timeout=1))))
             with open_client(port_b, "perception") as other:
                 assert list(other.get(navigate, timeout=REFUSED_TIMEOUT_S)) == []
+        finally:
+            served.undeclare()
+
+
+def test_tls_links_with_the_certificates_the_script_makes(tmp_path: Path) -> None:
+    """docs/deploy.md's TLS recipe: make-tls-certs.sh, then the tls block in each config."""
+    if shutil.which("openssl") is None:
+        pytest.skip("openssl is not installed")
+    certs = tmp_path / "tls"
+    subprocess.run(
+        ["bash", str(ZENOH_CONFIGS / "make-tls-certs.sh"), str(certs), "127.0.0.1", "localhost"],
+        check=True,
+        capture_output=True,
+        timeout=120,
+    )
+    port = zh.free_port()
+    endpoint = f"tls/127.0.0.1:{port}"
+    config = zenoh.Config.from_file(str(ZENOH_CONFIGS / "router.json5"))
+    config.insert_json5("listen/endpoints", json.dumps([endpoint]))
+    users = str(ZENOH_CONFIGS / "users.txt")
+    config.insert_json5("transport/auth/usrpwd/dictionary_file", json.dumps(users))
+    config.insert_json5(
+        "transport/link/tls",
+        json.dumps(
+            {
+                "listen_certificate": str(certs / "router.pem"),
+                "listen_private_key": str(certs / "router-key.pem"),
+            }
+        ),
+    )
+
+    def client(user: str, trust_ca: bool) -> zenoh.Session:
+        conf = zenoh.Config.from_file(str(client_config_path(user)))
+        conf.insert_json5("connect/endpoints", json.dumps([endpoint]))
+        if trust_ca:
+            ca = json.dumps(str(certs / "ca.pem"))
+            conf.insert_json5("transport/link/tls/root_ca_certificate", ca)
+        return zenoh.open(conf)
+
+    navigate = full_key(PREFIX, NAVIGATE_TO_KEY)
+    with zenoh.open(config), client("executor", trust_ca=True) as executor:
+        served = executor.declare_queryable(navigate, lambda q: q.reply(q.key_expr, b'"ok"'))
+        try:
+            with client("planner", trust_ca=True) as planner:
+                assert wait_until(lambda: bool(list(planner.get(navigate, timeout=1))))
+            with client("perception", trust_ca=True) as other:
+                assert list(other.get(navigate, timeout=REFUSED_TIMEOUT_S)) == []
+            # A client that does not trust the project's CA does not connect at all.
+            with pytest.raises(zenoh.ZError):
+                client("planner", trust_ca=False).close()
         finally:
             served.undeclare()
