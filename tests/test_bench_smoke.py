@@ -1,0 +1,37 @@
+"""The benchmark suite's short version runs and reports every figure (never gated on times)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+pytestmark = pytest.mark.slow
+
+
+def test_bench_all_quick_reports_every_benchmark(tmp_path: Path) -> None:
+    out = tmp_path / "results.json"
+    proc = subprocess.run(
+        [sys.executable, "bench/all.py", "--quick", "--out", str(out)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=1200,
+        check=False,
+    )
+    results = json.loads(out.read_text())["results"]
+    failed = {k: v.get("stderr", "") for k, v in results.items() if not v["ok"]}
+    assert not failed, failed
+    assert set(results) == {"knowledge", "load", "soak", "executor", "perception", "run", "planner"}
+    knowledge = results["knowledge"]["data"]
+    assert knowledge["ingest"]["lost"] == 0
+    assert knowledge["hermit_update"] is not None
+    assert results["load"]["data"]["errors"] == 0
+    assert results["soak"]["data"]["lost"] == 0
+    assert "recording" in "\n".join(results["run"]["lines"])
+    assert proc.returncode == 0, proc.stdout[-3000:]
