@@ -44,7 +44,9 @@ REPLY_TYPES: dict[str, type[Any]] = {
     ex.INJECT_FAULT_KEY: ex.InjectFaultReply,
     ex.SNAPSHOT_KEY: ex.WorldState,
     ex.SEMANTIC_MAP_KEY: kn.SemanticMap,
+    ex.RESET_KEY: ex.WorldState,
     ex.PING_KEY: Pong,
+    ex.GROUND_TRUTH_KEY: ex.GroundTruth,
 }
 """Key suffix -> the type its reply must decode to."""
 NOT_RUNNING = ("perception/", "planner/")
