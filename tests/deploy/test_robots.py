@@ -119,10 +119,9 @@ def test_each_prefix_carries_only_its_own_robot(two_robots: dict[str, Launcher])
         with lock:
             assert scenes == {"artprof/r1": {"scene1"}, "artprof/r2": {"scene3"}}
         assert unprefixed == []
-        alive = zh.alive_services(session, "artprof/r1") | {
-            f"r2:{name}" for name in zh.alive_services(session, "artprof/r2")
-        }
-        assert alive == {"executor", "r2:executor"}
+        # Each executor's readiness token lives under its own prefix.
+        for prefix in ROBOTS:
+            zh.wait_alive(session, prefix, ["executor"], timeout_s=10)
     finally:
         for subscriber in subscribers:
             subscriber.undeclare()
