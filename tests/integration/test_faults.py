@@ -56,6 +56,8 @@ class Run:
             event = self.events.get(timeout=max(0.1, deadline - time.monotonic()))
             if event.kind == kind:
                 return event
+            if event.kind == "task_failed":
+                raise AssertionError(f"the task failed while waiting for {kind}: {event.message}")
 
     def result(self, timeout_s: float = 600) -> RunReply:
         self._thread.join(timeout_s)
@@ -143,3 +145,22 @@ def test_an_executor_that_never_comes_back_fails_the_run_with_that_reason(tmp_pa
     assert "executor" in reply.reason
     assert waited_s < 60
     assert any(e.kind == "waiting" and "executor" in e.message for e in events)
+
+
+def test_a_router_restart_mid_run_the_sessions_reconnect_and_the_run_goes_on(
+    tmp_path: Path,
+) -> None:
+    extra = {
+        "executor": ["--scene", "1"],
+        "planner": ["--service-wait-s", "60", "--query-timeout-s", "5"],
+    }
+    with running(tmp_path, ALL, extra) as launcher:
+        launcher.load_semantic_map()
+        run = Run(launcher)  # its reply may be lost with the old router: follow the events instead
+        run.wait_for("action_result")
+        assert launcher.router is not None
+        launcher.router.close()
+        launcher.router = zh.open_session(zh.router_options(launcher.config.port))
+        done = run.wait_for("task_done", timeout_s=240)
+        assert done.message.startswith("3 actions")
+        assert apple_on_plate(launcher)
