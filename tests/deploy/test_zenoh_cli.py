@@ -130,9 +130,7 @@ def test_an_error_reply_is_reported_and_nothing_printed(system: Launcher) -> Non
 
 
 def test_liveliness_lists_the_running_services(system: Launcher) -> None:
-    proc = run_zenoh_cli(
-        system.config.port, "liveliness", "get", "-k", "artprof/alive/*", "-t", "2"
-    )
+    proc = run_zenoh_cli(system.config.port, "liveliness", "get", "-k", "artprof/alive/*")
     keys = {json.loads(line)["key"] for line in proc.stdout.splitlines() if line.startswith("{")}
     assert keys == {full_key("artprof", "alive/knowledge"), full_key("artprof", "alive/executor")}
 
