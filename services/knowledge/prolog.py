@@ -58,8 +58,7 @@ class PrologWorker:
         self._ready = threading.Event()
         self._startup_error: BaseException | None = None
         self._thread = threading.Thread(target=self._run, name="prolog", daemon=True)
-        self._new_query: Callable[[str, str, Any], Any] | None = None
-        self._new_variable: Callable[[], Any] | None = None
+        self._api: _KbApi | None = None
 
     def start(self, timeout_s: float = 30.0) -> None:
         """Start the thread and load the rules; raises if Prolog could not start."""
@@ -102,20 +101,18 @@ class PrologWorker:
 
     def _run(self) -> None:
         try:
-            from pyswip import Functor, Prolog, Query, Variable
+            from pyswip import Prolog
 
             prolog = Prolog()
             list(prolog.query(f"set_prolog_flag(stack_limit, {STACK_LIMIT_BYTES})"))
             rules = str(RULES_PATH).replace("'", "\\'")
             list(prolog.query(f"use_module('{rules}')"))
-            api_functor = Functor("kb_api", 3)
+            self._api = _KbApi()
         except BaseException as exc:
             self._startup_error = exc
             self._ready.set()
             return
         self._ready.set()
-        self._new_query = lambda api, text, out: Query(api_functor(api, text, out))
-        self._new_variable = Variable
         while True:
             job = self._queue.get()
             if job is _STOP:
@@ -130,22 +127,90 @@ class PrologWorker:
 
     def _execute(self, job: _Job) -> None:
         try:
-            assert self._new_query is not None and self._new_variable is not None
-            out = self._new_variable()
-            query = self._new_query(job.api, job.payload.decode("utf-8"), out)
-            try:
-                if not query.nextSolution():
-                    raise RuntimeError(f"kb_api({job.api}) failed")
-                value = out.value
-            finally:
-                query.closeQuery()
-            raw = value if isinstance(value, bytes) else str(value).encode("utf-8")
+            assert self._api is not None
+            raw = self._api.call(job.api, job.payload)
             if job.then is not None and not raw.startswith(ERROR_PREFIX):
                 job.then(raw)
             job.future.set_result(raw)
         except BaseException as exc:
             log.exception("Prolog job %s failed", job.api)
             job.future.set_exception(exc)
+
+
+class _KbApi:
+    """`kb_api(+Name, +Request, -Reply)` called through SWI-Prolog's C interface.
+
+    pyswip turns every Python string into a Prolog atom, and atoms made that way are never
+    collected: one per request would grow the atom table for as long as the service runs. Here
+    the request travels as a Prolog string and each call's terms live in a foreign frame that is
+    discarded afterwards, so a call leaves nothing behind. Constants from SWI-Prolog.h (9.x).
+    """
+
+    PL_ATOM = 2
+    PL_STRING = 6
+    REP_UTF8 = 0x00100000
+    CVT_ATOM = 0x00000001
+    CVT_STRING = 0x00000002
+    BUF_DISCARDABLE = 0x00000000
+    PL_Q_NODEBUG = 0x04
+    PL_Q_CATCH_EXCEPTION = 0x08
+
+    def __init__(self) -> None:
+        import ctypes
+
+        from pyswip.core import _lib
+
+        self._ct = ctypes
+        lib = _lib
+        term_t = ctypes.c_size_t
+        self._open = lib.PL_open_foreign_frame
+        self._open.restype = ctypes.c_size_t
+        self._open.argtypes = []
+        self._discard = lib.PL_discard_foreign_frame
+        self._discard.restype = None
+        self._discard.argtypes = [ctypes.c_size_t]
+        self._refs = lib.PL_new_term_refs
+        self._refs.restype = term_t
+        self._refs.argtypes = [ctypes.c_int]
+        self._put_chars = lib.PL_put_chars
+        self._put_chars.restype = ctypes.c_int
+        self._put_chars.argtypes = [term_t, ctypes.c_int, ctypes.c_size_t, ctypes.c_char_p]
+        self._get_nchars = lib.PL_get_nchars
+        self._get_nchars.restype = ctypes.c_int
+        self._get_nchars.argtypes = [
+            term_t,
+            ctypes.POINTER(ctypes.c_size_t),
+            ctypes.POINTER(ctypes.c_char_p),
+            ctypes.c_uint,
+        ]
+        predicate = lib.PL_predicate
+        predicate.restype = ctypes.c_void_p
+        predicate.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p]
+        self._call = lib.PL_call_predicate
+        self._call.restype = ctypes.c_int
+        self._call.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_void_p, term_t]
+        self._predicate = predicate(b"kb_api", 3, b"user")
+
+    def call(self, api: str, payload: bytes) -> bytes:
+        """One call; returns the reply JSON as bytes."""
+        ct = self._ct
+        frame = self._open()
+        try:
+            args = self._refs(3)
+            name = api.encode()
+            self._put_chars(args, self.PL_ATOM | self.REP_UTF8, len(name), name)
+            self._put_chars(args + 1, self.PL_STRING | self.REP_UTF8, len(payload), payload)
+            flags = self.PL_Q_NODEBUG | self.PL_Q_CATCH_EXCEPTION
+            if not self._call(None, flags, self._predicate, args):
+                raise RuntimeError(f"kb_api({api}) failed or raised")
+            length = ct.c_size_t()
+            text = ct.c_char_p()
+            cvt = self.CVT_STRING | self.CVT_ATOM | self.REP_UTF8 | self.BUF_DISCARDABLE
+            if not self._get_nchars(args + 2, ct.byref(length), ct.byref(text), cvt):
+                raise RuntimeError(f"kb_api({api}) gave no text reply")
+            return ct.string_at(text, length.value)
+        finally:
+            self._discard(frame)
 
 
 def decode_reply(raw: bytes) -> dict[str, Any]:

@@ -61,7 +61,9 @@ def test_the_same_apple_stays_one_instance_with_timestamped_perceptions(world: K
         world("ingest", batch(detection("Apple", (1.0 + 0.01 * k, 0.0, 0.45)), stamp=2.0 + k))
     apples = world("instances", {"class": "Apple"})["instances"]
     assert [a["id"] for a in apples] == ["apple_1"]
-    assert apples[0]["latest_detection"] == "apple_1_det_12"
+    assert apples[0]["latest_detection"] == "apple_1_det_2"  # slot of the 12th of ten
+    latest = world("ask", {"goal": "rdf(ap:apple_1_det_2, ap:detectionNumber, L), literal_value(L, N)"})
+    assert latest["solutions"][0]["N"] == 12
     assert apples[0]["stamp_s"] == 13.0
     assert apples[0]["position_m"][0] == pytest.approx(1.11)
     kept = world(

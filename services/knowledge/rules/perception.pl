@@ -4,7 +4,10 @@
     material (from its class), linked to a timestamped perception instance with its pose;
     latestDetection points at the newest. Instances are tracked across frames by class and
     distance, so the same apple stays one instance; an object not seen where the camera looked
-    is marked visible=false, never deleted. Each object keeps its newest detections only.
+    is marked visible=false, never deleted. Each object keeps its newest ten detections, in ten
+    perception-instance slots reused in turn (`apple_1_det_1` .. `apple_1_det_10`, each with its
+    own stamp and `detectionNumber`): fresh names per detection would grow the triple store's
+    resource table without bound.
 */
 
 track_radius_m(0.20).
@@ -106,9 +109,13 @@ record_detection(I, Stamp, Camera, D, X-Y-Z) :-
     (   number_of(I, ap:detectionCount, N0) -> true ; N0 = 0 ),
     N is truncate(N0) + 1,
     iri_name(I, IN),
-    format(atom(PL), "~w_det_~d", [IN, N]),
+    kept_detections(K),
+    Slot is (N - 1) mod K + 1,
+    format(atom(PL), "~w_det_~d", [IN, Slot]),
     rdf_global_id(ap:PL, P),
+    rdf_retractall(P, _, _, perception),
     rdf_assert(P, rdf:type, ap:'PerceptionInstance', perception),
+    num(P, ap:detectionNumber, N),
     rdf_assert(P, ap:perceptionOf, I, perception),
     num(P, ap:stampS, Stamp),
     num(P, ap:positionXM, X), num(P, ap:positionYM, Y), num(P, ap:positionZM, Z),
@@ -129,20 +136,9 @@ record_detection(I, Stamp, Camera, D, X-Y-Z) :-
     ),
     rdf_retractall(I, ap:visible, _, perception),
     rdf_retractall(I, ap:missCount, _, perception),
-    rdf_retractall(I, ap:notSeenSinceS, _, perception),
-    forget_old_detections(IN, N).
+    rdf_retractall(I, ap:notSeenSinceS, _, perception).
 
 num(S, P, V) :- F is float(V), rdf_assert(S, P, literal(type(xsd:double, F)), perception).
-
-forget_old_detections(IN, N) :-
-    kept_detections(K),
-    Old is N - K,
-    (   Old >= 1
-    ->  format(atom(PL), "~w_det_~d", [IN, Old]),
-        rdf_global_id(ap:PL, P),
-        rdf_retractall(P, _, _, perception)
-    ;   true
-    ).
 
 %   Visible instances the camera looked at but did not see are marked, not deleted.
 mark_unseen(B, Matched, Unseen) :-
