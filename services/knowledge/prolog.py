@@ -208,7 +208,8 @@ class _KbApi:
             cvt = self.CVT_STRING | self.CVT_ATOM | self.REP_UTF8 | self.BUF_DISCARDABLE
             if not self._get_nchars(args + 2, ct.byref(length), ct.byref(text), cvt):
                 raise RuntimeError(f"kb_api({api}) gave no text reply")
-            return ct.string_at(text, length.value)
+            reply: bytes = ct.string_at(text, length.value)
+            return reply
         finally:
             self._discard(frame)
 
