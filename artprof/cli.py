@@ -33,9 +33,27 @@ JsonOpt = Annotated[bool, typer.Option("--json", help="print the reply as JSON")
 TimeoutOpt = Annotated[float, typer.Option("--timeout", help="seconds to wait for the reply")]
 
 
+_zenoh_config: dict[str, Path | None] = {"path": None}
+"""The `--config` zenoh file given to `artprof kb` or `artprof detect` (logins, TLS)."""
+
+
+@kb_app.callback()
+def _kb_options(
+    config: Annotated[
+        Path | None, typer.Option("--config", help="zenoh JSON5 client config (logins, TLS)")
+    ] = None,
+) -> None:
+    """Ask the knowledge base."""
+    _zenoh_config["path"] = config
+
+
 def _session(connect: list[str] | None, prefix: str) -> Any:
+    config = _zenoh_config["path"]
     options = zh.ZenohOptions(
-        mode="client", connect=connect or [zh.DEFAULT_ROUTER_ENDPOINT], prefix=prefix
+        mode="client",
+        connect=connect or [zh.DEFAULT_ROUTER_ENDPOINT],
+        prefix=prefix,
+        config_path=str(config) if config is not None else None,
     )
     return zh.open_session(options)
 
@@ -355,6 +373,9 @@ def kb_map(
 @app.command("detect")
 def detect(
     cls: Annotated[str | None, typer.Option("--class", help="keep only this label")] = None,
+    config: Annotated[
+        Path | None, typer.Option("--config", help="zenoh JSON5 client config (logins, TLS)")
+    ] = None,
     camera: Annotated[str, typer.Option(help="which camera's newest frame")] = "robot_cam",
     fresh: Annotated[bool, typer.Option(help="wait for a frame newer than the request")] = True,
     connect: ConnectOpt = None,
@@ -363,6 +384,7 @@ def detect(
     timeout: TimeoutOpt = 15.0,
 ) -> None:
     """Detect objects in the newest camera frame (perception's synchronous mode)."""
+    _zenoh_config["path"] = config
     req = DetectRequest(class_filter=cls, camera=camera, fresh=fresh)
     reply = _request(DETECT_KEY, req, DetectionBatch, connect, prefix, timeout)
     lines = []

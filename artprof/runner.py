@@ -37,6 +37,8 @@ class RunOptions:
     max_depth: int = 2
     connect: list[str] | None = None
     """Join a running system instead of starting one."""
+    zenoh_config: Path | None = None
+    """Zenoh client config used with `connect` (logins, TLS)."""
     port: int | None = None
     prefix: str = "artprof"
     log_dir: Path | None = None
@@ -53,7 +55,12 @@ class RunOptions:
 def _system(options: RunOptions, run_dir: Path) -> Iterator[tuple[zenoh.Session, Launcher | None]]:
     if options.connect:
         session = zh.open_session(
-            zh.ZenohOptions(mode="client", connect=options.connect, prefix=options.prefix)
+            zh.ZenohOptions(
+                mode="client",
+                connect=options.connect,
+                prefix=options.prefix,
+                config_path=str(options.zenoh_config) if options.zenoh_config else None,
+            )
         )
         try:
             zh.wait_alive(session, options.prefix, ["knowledge", "executor", "planner"], 30)
