@@ -154,6 +154,9 @@ def run(
     record: Annotated[Path | None, typer.Option(help="write a Rerun recording (.rrd) here")] = None,
     max_depth: Annotated[int, typer.Option(help="MAXLEN of Algorithm 1")] = 2,
     connect: ConnectOpt = None,
+    config: Annotated[
+        Path | None, typer.Option("--config", help="zenoh JSON5 client config for --connect")
+    ] = None,
     port: Annotated[
         int | None, typer.Option(help="embedded router port (default: a free one)")
     ] = None,
@@ -180,6 +183,8 @@ def run(
         port=port,
         prefix=prefix,
         log_dir=log_dir,
+        zenoh_config=config,
+        zenoh_config=config,
         timeout_s=timeout,
         echo=None if as_json else typer.echo,
     )
