@@ -184,7 +184,6 @@ def run(
         prefix=prefix,
         log_dir=log_dir,
         zenoh_config=config,
-        zenoh_config=config,
         timeout_s=timeout,
         echo=None if as_json else typer.echo,
     )
