@@ -29,6 +29,18 @@ DEFAULT_WEIGHTS = Path(__file__).parent / "weights" / "centernet.pt"
 F32 = npt.NDArray[np.float32]
 
 
+SAME_OBJECT_IOU = 0.5
+"""Two boxes overlapping this much are one object, whatever their labels."""
+
+
+def _iou(a: tuple[float, float, float, float], b: tuple[float, float, float, float]) -> float:
+    w = max(min(a[2], b[2]) - max(a[0], b[0]), 0.0)
+    h = max(min(a[3], b[3]) - max(a[1], b[1]), 0.0)
+    inter = w * h
+    union = (a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter
+    return inter / union if union > 0 else 0.0
+
+
 class DetectorError(Exception):
     """A detector could not be built from its configuration."""
 
@@ -91,12 +103,14 @@ class _HeatmapDetector:
         x, sx, sy = self._input(rgb)
         heat_logits, box = self._run(x)
         heat = 1.0 / (1.0 + np.exp(-heat_logits[0]))
-        out = []
-        for d in cn.decode(heat, box[0], score_threshold):
+        out: list[Box2D] = []
+        for d in cn.decode(heat, box[0], score_threshold):  # best first
             x0, y0, x1, y1 = d.box_px
-            out.append(
-                Box2D(self.labels[d.class_index], d.score, (x0 * sx, y0 * sy, x1 * sx, y1 * sy))
-            )
+            box_px = (x0 * sx, y0 * sy, x1 * sx, y1 * sy)
+            # one object, two classes' peaks (a grey cup that might be a milk bottle): keep the
+            # better; CenterNet's peaks need no suppression within a class
+            if all(_iou(box_px, o.box_px) < SAME_OBJECT_IOU for o in out):
+                out.append(Box2D(self.labels[d.class_index], d.score, box_px))
         return out
 
 

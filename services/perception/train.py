@@ -49,6 +49,9 @@ class TrainConfig:
     """Frame size the detector runs at (the JSON's input size)."""
     crop_width_px: int = 240
     crop_height_px: int = 176
+    init_from: str | None = None
+    """Start from these weights (a second, fine-tuning stage) instead of from scratch; their
+    JSON's training record is kept under `earlier_stages`."""
     """Training sees random crops this big (about half the frame: twice the steps per minute;
     the network is fully convolutional, so it runs on whole frames)."""
 
@@ -140,6 +143,12 @@ def train(config: TrainConfig, out: Path, cache_dir: Path | None = None) -> dict
     render_s = time.monotonic() - started
 
     net = cn.CenterNet(len(CLASSES))
+    earlier: list[object] = []
+    if config.init_from is not None:
+        init = Path(config.init_from)
+        net.load_state_dict(torch.load(init, map_location="cpu", weights_only=True))
+        before = json.loads(init.with_suffix(".json").read_text())
+        earlier = [*before.get("earlier_stages", []), before["train"]]
     opt = torch.optim.AdamW(net.parameters(), lr=config.lr, weight_decay=1e-4)
     steps_per_epoch = len(samples) // config.batch
     sched = torch.optim.lr_scheduler.OneCycleLR(
@@ -181,6 +190,9 @@ def train(config: TrainConfig, out: Path, cache_dir: Path | None = None) -> dict
             bar.set_postfix(loss=f"{float(total):.3f}")
         history.append({k: round(v / steps_per_epoch, 4) for k, v in totals.items()})
         meta = _save(ema, out, config, render_s, time.monotonic() - started - render_s, history)
+        if earlier:
+            meta["earlier_stages"] = earlier
+            out.with_suffix(".json").write_text(json.dumps(meta, indent=2) + "\n")
     return meta
 
 
@@ -233,6 +245,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--lr", type=float, default=d.lr)
     parser.add_argument("--threads", type=int, default=d.threads)
     parser.add_argument("--out", type=Path, default=DEFAULT_WEIGHTS)
+    parser.add_argument("--init-from", default=None, help="weights to fine-tune instead")
     parser.add_argument(
         "--cache",
         type=Path,
@@ -247,6 +260,7 @@ def main(argv: list[str] | None = None) -> int:
         batch=ns.batch,
         lr=ns.lr,
         threads=ns.threads,
+        init_from=ns.init_from,
     )
     meta = train(config, ns.out, ns.cache)
     print(f"wrote {ns.out} ({meta['parameters']} parameters, train {meta['train_s']} s)")

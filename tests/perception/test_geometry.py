@@ -73,3 +73,16 @@ def test_backprojection_inverts_the_pinhole() -> None:
     world, valid = geometry.backproject(depth, cam, 0, 0)
     assert valid.mean() > 0.5  # the rest looks past the far limit
     np.testing.assert_allclose(world[..., 2][valid], TABLE_Z, atol=1e-5)
+
+
+def test_a_bottle_depth_looks_through_is_fitted_to_its_box_on_the_support() -> None:
+    """A transparent bottle writes no depth: its box and the support plane still measure it."""
+    cam = rc.look_at(EYE, (0.6, 0.0, TABLE_Z))
+    r, h = 0.03, 0.20
+    table = rc.plane(cam, TABLE_Z)
+    _, mask = rc.scene(table, rc.cylinder(cam, (0.5, -0.25), r, TABLE_Z, TABLE_Z + h))
+    depth, _ = rc.scene(table, table)  # the table seen through the bottle
+    m = geometry.measure(depth, cam, rc.box_of(mask), "cylinder")
+    assert m is not None and m.points == 0
+    np.testing.assert_allclose(m.size_m, (2 * r, 2 * r, h), atol=0.006)
+    np.testing.assert_allclose(m.position_m, (0.5, -0.25, TABLE_Z + h / 2), atol=0.006)
