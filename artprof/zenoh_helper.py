@@ -9,13 +9,15 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import os
 import queue
+import signal
 import socket
 import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager, suppress
 from functools import partial
-from typing import Any, TypeVar
+from typing import Any, Protocol, TypeVar
 
 import msgspec
 import zenoh
@@ -443,3 +445,37 @@ def decode_sample(sample: zenoh.Sample, message_type: type[Rep]) -> Rep:
 def publish_json(publisher: zenoh.Publisher, message: Any) -> None:
     """Publish a message as JSON."""
     publisher.put(to_json(message), encoding=zenoh.Encoding.APPLICATION_JSON)
+
+
+class Service(Protocol):
+    """What every artprof service offers its `main()`."""
+
+    def start(self) -> None: ...
+    def close(self) -> None: ...
+
+
+def serve_until_signalled(service: Service, name: str) -> int:
+    """Start `service`, run until SIGINT/SIGTERM (a second one forces), close it; exit code.
+
+    A service that cannot start is closed and reported; the code is 2, as for bad flags.
+    """
+    stop = threading.Event()
+
+    def on_signal(_signum: int, _frame: object) -> None:
+        if stop.is_set():
+            os._exit(130)
+        stop.set()
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    try:
+        service.start()
+    except Exception as exc:
+        log.error("%s could not start: %s", name, exc)
+        service.close()
+        return 2
+    try:
+        stop.wait()
+    finally:
+        service.close()
+    return 0

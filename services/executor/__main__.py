@@ -4,9 +4,7 @@ from __future__ import annotations
 
 import argparse
 import logging
-import signal
 import sys
-import threading
 from pathlib import Path
 
 from artprof import zenoh_helper as zh
@@ -73,26 +71,12 @@ def parse_args(argv: list[str] | None = None) -> ExecutorConfig:
 
 def main(argv: list[str] | None = None) -> int:
     config = parse_args(argv)
-    stop = threading.Event()
-
-    def on_signal(signum: int, _frame: object) -> None:
-        if stop.is_set():  # a second Ctrl-C forces
-            sys.exit(130)
-        stop.set()
-
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
     try:
         service = ExecutorService(config)
-        service.start()
     except ExecutorError as exc:
         log.error("cannot start: %s", exc)
         return 2
-    try:
-        stop.wait()
-    finally:
-        service.close()
-    return 0
+    return zh.serve_until_signalled(service, "executor")
 
 
 if __name__ == "__main__":
