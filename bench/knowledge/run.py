@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
 import sys
 import tempfile
 import time
@@ -26,30 +25,11 @@ sys.path.insert(0, str(ROOT))
 
 from artprof import zenoh_helper as zh  # noqa: E402
 from artprof.launcher import LaunchConfig, Launcher  # noqa: E402
+from bench.common import PREFIX, SCENE, percentiles_ms  # noqa: E402
 from schemas import knowledge as kn  # noqa: E402
 from schemas.common import full_key  # noqa: E402
 from schemas.executor import STATE_KEY, WorldState  # noqa: E402
 from schemas.perception import DETECTIONS_KEY, Detection, DetectionBatch  # noqa: E402
-
-PREFIX = "artprof"
-
-SCENE = kn.SemanticMap(
-    scene="bench",
-    entities=[
-        kn.MapEntity("table_1", "Table", (1.0, 0.0, 0.4)),
-        kn.MapEntity("table_2", "Table", (-2.0, 2.0, 0.4)),
-        kn.MapEntity("plate_1", "Plate", (-2.0, 2.0, 0.41), on="table_2"),
-        kn.MapEntity("box_1", "Box", (2.5, 2.0, 0.5), state="closed"),
-        kn.MapEntity("cabinet_1", "Cabinet", (2.5, -2.0, 0.4)),
-        kn.MapEntity("drawer_1", "Drawer", (2.2, -2.0, 0.5), part_of="cabinet_1", state="closed"),
-    ],
-)
-
-
-def percentiles_ms(samples_s: list[float]) -> dict[str, float]:
-    ordered = sorted(samples_s)
-    p99 = ordered[min(len(ordered) - 1, round(0.99 * (len(ordered) - 1)))]
-    return {"p50_ms": statistics.median(ordered) * 1e3, "p99_ms": p99 * 1e3, "n": len(ordered)}
 
 
 def timed(fn: Callable[[], object], n: int, warmup: int = 20) -> dict[str, float]:

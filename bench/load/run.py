@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
 import sys
 import tempfile
 import threading
@@ -30,31 +29,17 @@ sys.path.insert(0, str(ROOT))
 
 from artprof import zenoh_helper as zh  # noqa: E402
 from artprof.launcher import LaunchConfig, Launcher  # noqa: E402
+from bench.common import PREFIX, SCENE, percentiles_ms  # noqa: E402
 from schemas import knowledge as kn  # noqa: E402
 from schemas.common import full_key  # noqa: E402
 from schemas.perception import DETECTIONS_KEY, Detection, DetectionBatch  # noqa: E402
 
-PREFIX = "artprof"
-SCENE = kn.SemanticMap(
-    scene="load",
-    entities=[
-        kn.MapEntity("table_1", "Table", (1.0, 0.0, 0.4)),
-        kn.MapEntity("plate_1", "Plate", (1.0, 0.2, 0.41), on="table_1"),
-        kn.MapEntity("box_1", "Box", (2.5, 2.0, 0.5), state="closed"),
-    ],
-)
 QUERIES: list[tuple[str, Any, type[Any]]] = [
     (kn.INSTANCES_KEY, kn.InstancesRequest(cls="Fruit"), kn.InstancesReply),
     (kn.OPERATOR_KEY, kn.OperatorRequest("PickingUpAnObject", "Apple"), kn.OperatorReply),
     (kn.SIMILARITY_KEY, kn.SimilarityRequest("Apple", "WaterBottle"), kn.SimilarityReply),
     (kn.ASK_KEY, kn.AskRequest("subclass_of(X, ap:'Fruit')"), kn.AskReply),
 ]
-
-
-def percentiles(samples: list[float]) -> dict[str, float]:
-    ordered = sorted(samples)
-    p99 = ordered[min(len(ordered) - 1, round(0.99 * (len(ordered) - 1)))]
-    return {"p50_ms": statistics.median(ordered) * 1e3, "p99_ms": p99 * 1e3, "n": len(ordered)}
 
 
 def client_loop(port: int, n: int, latencies: list[float], errors: list[str]) -> None:
@@ -96,8 +81,8 @@ def load(launcher: Launcher, clients: int, queries: int) -> dict[str, Any]:
         "queries_per_client": queries,
         "errors": len(errors),
         "first_errors": errors[:5],
-        "single_client": percentiles(single),
-        "loaded": percentiles(everything),
+        "single_client": percentiles_ms(single),
+        "loaded": percentiles_ms(everything),
         "queries_per_s": len(everything) / elapsed,
     }
     base = result["single_client"]["p50_ms"]

@@ -1,0 +1,29 @@
+"""What the benchmarks share: percentiles and the small world the knowledge benchmarks load."""
+
+from __future__ import annotations
+
+import statistics
+
+from schemas import knowledge as kn
+
+PREFIX = "artprof"
+
+SCENE = kn.SemanticMap(
+    scene="bench",
+    entities=[
+        kn.MapEntity("table_1", "Table", (1.0, 0.0, 0.4)),
+        kn.MapEntity("table_2", "Table", (-2.0, 2.0, 0.4)),
+        kn.MapEntity("plate_1", "Plate", (-2.0, 2.0, 0.41), on="table_2"),
+        kn.MapEntity("box_1", "Box", (2.5, 2.0, 0.5), state="closed"),
+        kn.MapEntity("cabinet_1", "Cabinet", (2.5, -2.0, 0.4)),
+        kn.MapEntity("drawer_1", "Drawer", (2.2, -2.0, 0.5), part_of="cabinet_1", state="closed"),
+    ],
+)
+"""A semantic map like scene 4's, for benchmarks that need no simulator."""
+
+
+def percentiles_ms(samples_s: list[float]) -> dict[str, float]:
+    """p50 and p99 in milliseconds of samples in seconds."""
+    ordered = sorted(samples_s)
+    p99 = ordered[min(len(ordered) - 1, round(0.99 * (len(ordered) - 1)))]
+    return {"p50_ms": statistics.median(ordered) * 1e3, "p99_ms": p99 * 1e3, "n": len(ordered)}
