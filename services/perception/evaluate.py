@@ -117,7 +117,7 @@ class Report:
 
 
 def evaluate(
-    detector: Detector, seed: int = EVAL_SEED, frames: int = 300, score_threshold: float = 0.35
+    detector: Detector, seed: int = EVAL_SEED, frames: int = 300, score_threshold: float = 0.3
 ) -> Report:
     """Render `frames` held-out views from `seed` and measure the detector and the geometry."""
     from services.perception import synth

@@ -82,7 +82,7 @@ class Perceiver:
     """A detector plus the geometry: what the service runs per frame."""
 
     detector: Detector
-    score_threshold: float = 0.35
+    score_threshold: float = 0.3
     """Detections below this confidence are dropped."""
     last: Timings = field(default_factory=Timings)
 

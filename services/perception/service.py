@@ -42,7 +42,7 @@ class PerceptionConfig(msgspec.Struct, forbid_unknown_fields=True):
     """JSON label map of an ONNX model; None looks beside the model (`<model>.json`)."""
     threads: int = 2
     """CPU threads of the detector."""
-    score_threshold: float = 0.35
+    score_threshold: float = 0.3
     """Detections below this confidence are dropped."""
     labels: list[str] | None = None
     """Report only these labels (e.g. leave out the furniture the semantic map already has);
