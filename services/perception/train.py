@@ -86,6 +86,28 @@ def _augment(
     return out, boxes
 
 
+RECIPE: tuple[TrainConfig, ...] = (
+    TrainConfig(seed=1, images=3000, epochs=20, lr=3e-3),
+    TrainConfig(seed=2, images=3000, epochs=12, lr=1.5e-3),
+)
+"""The stages that made the committed weights: from scratch on seed 1's renders, then
+fine-tuned on seed 2's (new scenes, lower rate). `--recipe` replays them."""
+
+
+def train_recipe(out: Path, cache_dir: Path | None, threads: int) -> dict[str, object]:
+    """Run every RECIPE stage, each starting from the last; intermediate weights go to the cache."""
+    stage_dir = cache_dir or out.parent
+    previous: str | None = None
+    meta: dict[str, object] = {}
+    for i, stage in enumerate(RECIPE, start=1):
+        last = i == len(RECIPE)
+        target = out if last else stage_dir / f"{out.stem}.stage{i}.pt"
+        config = TrainConfig(**{**asdict(stage), "threads": threads, "init_from": previous})
+        meta = train(config, target, cache_dir)
+        previous = str(target)
+    return meta
+
+
 def render_dataset(
     seed: int, images: int, cache_dir: Path | None = None
 ) -> list[tuple[npt.NDArray[np.uint8], Boxes]]:
@@ -247,6 +269,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=DEFAULT_WEIGHTS)
     parser.add_argument("--init-from", default=None, help="weights to fine-tune instead")
     parser.add_argument(
+        "--recipe",
+        action="store_true",
+        help="replay every stage that made the committed weights (the other settings are ignored)",
+    )
+    parser.add_argument(
         "--cache",
         type=Path,
         default=DEFAULT_CACHE,
@@ -262,7 +289,9 @@ def main(argv: list[str] | None = None) -> int:
         threads=ns.threads,
         init_from=ns.init_from,
     )
-    meta = train(config, ns.out, ns.cache)
+    meta = (
+        train_recipe(ns.out, ns.cache, ns.threads) if ns.recipe else train(config, ns.out, ns.cache)
+    )
     print(f"wrote {ns.out} ({meta['parameters']} parameters, train {meta['train_s']} s)")
     return 0
 
