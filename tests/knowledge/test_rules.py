@@ -62,7 +62,9 @@ def test_the_same_apple_stays_one_instance_with_timestamped_perceptions(world: K
     apples = world("instances", {"class": "Apple"})["instances"]
     assert [a["id"] for a in apples] == ["apple_1"]
     assert apples[0]["latest_detection"] == "apple_1_det_2"  # slot of the 12th of ten
-    latest = world("ask", {"goal": "rdf(ap:apple_1_det_2, ap:detectionNumber, L), literal_value(L, N)"})
+    latest = world(
+        "ask", {"goal": "rdf(ap:apple_1_det_2, ap:detectionNumber, L), literal_value(L, N)"}
+    )
     assert latest["solutions"][0]["N"] == 12
     assert apples[0]["stamp_s"] == 13.0
     assert apples[0]["position_m"][0] == pytest.approx(1.11)
@@ -368,3 +370,13 @@ def test_resolve_names_the_entity_its_position_and_the_operator(world: KB) -> No
     assert resolved["operator"]["parameters"]["opening_m"] == pytest.approx(0.10)
     place = world("resolve", {"action": put["id"]})["roles"]["toLocation"]
     assert (place["value"], place["entity"], place["source"]) == ("Plate", "plate_1", "map")
+
+
+def test_a_detection_of_a_map_entity_is_that_entity_seen_its_pose_stays_the_maps(world: KB) -> None:
+    world("ingest", batch(detection("Plate", (-1.8, 2.1, 0.45), (0.2, 0.2, 0.03))))
+    plates = world("instances", {"class": "Plate"})["instances"]
+    assert [(p["id"], p["source"]) for p in plates] == [("plate_1", "map")]
+    assert plates[0]["position_m"] == pytest.approx([-2.0, 2.0, 0.41])
+    assert plates[0]["latest_detection"] == "plate_1_det_1"
+    far = world("ingest", batch(detection("Plate", (1.0, 0.0, 0.45), (0.2, 0.2, 0.03))))
+    assert far["created"] == 1  # a second plate, elsewhere, is a new object

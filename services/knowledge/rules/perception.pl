@@ -33,13 +33,17 @@ ingest_detection(Stamp, Camera, D, s(C0, U0, K0), s(C, U, K)) :-
     ;   D.position_m == null
     ->  C = C0, U = U0, K = K0        % no depth support: nothing to place
     ;   D.position_m = [X, Y, Z],
-        (   track(Class, X-Y-Z, C0, U0, I)
-        ->  C = C0, U = [I|U0]
-        ;   new_object(Class, I), C = [I|C0], U = U0
+        (   map_entity_seen(Class, X-Y-Z, I)
+        ->  C = C0, U = [I|U0],
+            record_detection(I, Stamp, Camera, D, X-Y-Z, map)
+        ;   (   track(Class, X-Y-Z, C0, U0, I)
+            ->  C = C0, U = [I|U0]
+            ;   new_object(Class, I), C = [I|C0], U = U0
+            ),
+            record_detection(I, Stamp, Camera, D, X-Y-Z, perception),
+            move_to_cell(Class, I, X-Y-Z)
         ),
-        K = K0,
-        record_detection(I, Stamp, Camera, D, X-Y-Z),
-        move_to_cell(Class, I, X-Y-Z)
+        K = K0
     ).
 
 %   The instance this detection is of: a visible one nearby, the held one, or a hidden one.
@@ -105,7 +109,18 @@ snake([C|Cs], First) -->
     ),
     snake(Cs, false).
 
-record_detection(I, Stamp, Camera, D, X-Y-Z) :-
+%   A detection of something the prior map already holds (the plate, the box) is that map
+%   entity seen: its perception instance is recorded, its pose stays the map's.
+map_entity_seen(Class, P, I) :-
+    map_match_radius_m(R),
+    findall(Dist-J, ( rdf(J, rdf:type, Class, map), position_of(J, Q), dist3(P, Q, Dist),
+                      Dist =< R ), Near),
+    Near \== [],
+    min_member(_-I, Near).
+
+map_match_radius_m(0.5).
+
+record_detection(I, Stamp, Camera, D, X-Y-Z, Source) :-
     (   number_of(I, ap:detectionCount, N0) -> true ; N0 = 0 ),
     N is truncate(N0) + 1,
     iri_name(I, IN),
@@ -123,15 +138,21 @@ record_detection(I, Stamp, Camera, D, X-Y-Z) :-
     atom_string(CamA, Camera), rdf_assert(P, ap:cameraName, literal(CamA), perception),
     set_value(I, ap:latestDetection, P, perception),
     set_number(I, ap:detectionCount, N, perception),
-    set_number(I, ap:stampS, Stamp, perception),
-    set_number(I, ap:positionXM, X, perception),
-    set_number(I, ap:positionYM, Y, perception),
-    set_number(I, ap:positionZM, Z, perception),
     (   D.size_m = [L, W, H]
-    ->  num(P, ap:lengthM, L), num(P, ap:widthM, W), num(P, ap:heightM, H),
-        set_number(I, ap:lengthM, L, perception),
-        set_number(I, ap:widthM, W, perception),
-        set_number(I, ap:heightM, H, perception)
+    ->  num(P, ap:lengthM, L), num(P, ap:widthM, W), num(P, ap:heightM, H)
+    ;   true
+    ),
+    (   Source == perception
+    ->  set_number(I, ap:stampS, Stamp, perception),
+        set_number(I, ap:positionXM, X, perception),
+        set_number(I, ap:positionYM, Y, perception),
+        set_number(I, ap:positionZM, Z, perception),
+        (   D.size_m = [L2, W2, H2]
+        ->  set_number(I, ap:lengthM, L2, perception),
+            set_number(I, ap:widthM, W2, perception),
+            set_number(I, ap:heightM, H2, perception)
+        ;   true
+        )
     ;   true
     ),
     rdf_retractall(I, ap:visible, _, perception),
