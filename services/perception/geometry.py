@@ -95,11 +95,13 @@ def measure(
     box_px: tuple[float, float, float, float],
     shape: Shape,
     exclude_px: list[tuple[float, float, float, float]] | None = None,
+    rgb: npt.NDArray[np.uint8] | None = None,
 ) -> Measurement | None:
     """Position and size of the object in `box_px`; None when depth does not support one.
 
     `exclude_px` are boxes of other objects in front of or on this one (an apple on the plate):
-    their pixels are left out of the object, not of the support.
+    their pixels are left out of the object, not of the support. `rgb` (the frame) lets an
+    object that depth does not see be outlined by colour instead.
     """
     height, width = depth_m.shape
     bx0, by0, bx1, by1 = box_px
@@ -147,7 +149,8 @@ def measure(
         # (a transparent bottle writes no depth); stand its box on the support instead
         if support is None:
             return None
-        return on_support(camera, box_px, support, shape)
+        outline = refine_box(rgb, box_px) if rgb is not None else box_px
+        return on_support(camera, outline, support, shape)
     if shape == "sphere":
         result = _sphere(pts, support)
     elif shape == "cylinder":
@@ -164,6 +167,42 @@ def _ray(camera: Camera, u: float, v: float) -> FloatArray:
     d = np.array([(u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0])
     out: FloatArray = camera.world_T_camera[:3, :3] @ d
     return out
+
+
+def refine_box(
+    rgb: npt.NDArray[np.uint8], box_px: tuple[float, float, float, float]
+) -> tuple[float, float, float, float]:
+    """The object's outline by colour (GrabCut started from the box grown by 15 %), as a box.
+
+    A detector's box is a few pixels off; fitting a primitive to it turns that into centimetres
+    when depth cannot help. Returns the box itself when the segmentation does not agree with it.
+    """
+    height, width = rgb.shape[:2]
+    x0, y0, x1, y1 = box_px
+    bw, bh = x1 - x0, y1 - y0
+    wx0, wy0 = int(max(x0 - 0.3 * bw - 4, 0)), int(max(y0 - 0.3 * bh - 4, 0))
+    wx1, wy1 = int(min(x1 + 0.3 * bw + 4, width)), int(min(y1 + 0.3 * bh + 4, height))
+    roi = np.ascontiguousarray(rgb[wy0:wy1, wx0:wx1])
+    rx, ry = max(int(x0 - 0.15 * bw) - 1 - wx0, 0), max(int(y0 - 0.15 * bh) - 1 - wy0, 0)
+    rw, rh = min(int(1.3 * bw) + 2, roi.shape[1] - rx), min(int(1.3 * bh) + 2, roi.shape[0] - ry)
+    if rw < 3 or rh < 3:
+        return box_px
+    mask = np.zeros(roi.shape[:2], np.uint8)
+    bg, fg = np.zeros((1, 65)), np.zeros((1, 65))
+    cv2.grabCut(roi, mask, (rx, ry, rw, rh), bg, fg, 3, cv2.GC_INIT_WITH_RECT)
+    ys, xs = np.nonzero((mask == cv2.GC_FGD) | (mask == cv2.GC_PR_FGD))
+    if len(xs) < 6:
+        return box_px
+    out = (
+        float(xs.min() + wx0),
+        float(ys.min() + wy0),
+        float(xs.max() + 1 + wx0),
+        float(ys.max() + 1 + wy0),
+    )
+    inter_w = max(min(out[2], x1) - max(out[0], x0), 0.0)
+    inter_h = max(min(out[3], y1) - max(out[1], y0), 0.0)
+    union = bw * bh + (out[2] - out[0]) * (out[3] - out[1]) - inter_w * inter_h
+    return out if union > 0 and inter_w * inter_h / union >= 0.5 else box_px
 
 
 def on_support(

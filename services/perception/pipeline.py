@@ -120,7 +120,9 @@ class Perceiver:
         self, frame: RGBD, camera: geometry.Camera, box: Box2D, others: list[Box2D]
     ) -> Detection:
         inside = [o.box_px for o in others if o is not box and _contained(o.box_px, box.box_px)]
-        m = geometry.measure(frame.depth_m, camera, box.box_px, shape_of(box.label), inside)
+        m = geometry.measure(
+            frame.depth_m, camera, box.box_px, shape_of(box.label), inside, frame.rgb
+        )
         return Detection(
             label=box.label,
             score=round(box.score, 4),

@@ -89,9 +89,10 @@ def _augment(
 RECIPE: tuple[TrainConfig, ...] = (
     TrainConfig(seed=1, images=3000, epochs=20, lr=3e-3),
     TrainConfig(seed=2, images=3000, epochs=12, lr=1.5e-3),
+    TrainConfig(seed=3, images=3000, epochs=12, lr=1e-3),
 )
 """The stages that made the committed weights: from scratch on seed 1's renders, then
-fine-tuned on seed 2's (new scenes, lower rate). `--recipe` replays them."""
+fine-tuned on seed 2's and seed 3's (new scenes each, lower rates). `--recipe` replays them."""
 
 
 def train_recipe(out: Path, cache_dir: Path | None, threads: int) -> dict[str, object]:

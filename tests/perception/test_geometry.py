@@ -86,3 +86,11 @@ def test_a_bottle_depth_looks_through_is_fitted_to_its_box_on_the_support() -> N
     assert m is not None and m.points == 0
     np.testing.assert_allclose(m.size_m, (2 * r, 2 * r, h), atol=0.006)
     np.testing.assert_allclose(m.position_m, (0.5, -0.25, TABLE_Z + h / 2), atol=0.006)
+
+
+def test_refine_box_outlines_the_object_by_colour() -> None:
+    rgb = np.zeros((rc.HEIGHT, rc.WIDTH, 3), np.uint8)
+    rgb[:] = (140, 90, 50)  # a wooden table
+    rgb[40:82, 198:222] = (70, 150, 230)  # a blue bottle
+    refined = geometry.refine_box(rgb, (201.0, 43.0, 219.0, 79.0))  # the detector's, a bit tight
+    np.testing.assert_allclose(refined, (198, 40, 222, 82), atol=1.0)

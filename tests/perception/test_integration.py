@@ -33,9 +33,9 @@ SCENES = Path(__file__).resolve().parents[2] / "services" / "perception" / "scen
 PREFIX = "artprof"
 T = TypeVar("T")
 
-# The water bottle is transparent: MuJoCo writes no depth for it, so its size comes from its box
-# alone (fitted on the support plane) and is only as good as the box: a pixel is 5 mm there.
-TOLERANCE_M = {"WaterBottle": 0.025}
+# The water bottle is transparent: MuJoCo writes no depth for it, so it is outlined by colour and
+# an upright cylinder on the table is fitted to that outline; it is held to the same tolerance.
+TOLERANCE_M: dict[str, float] = {}
 TABLE4 = {
     # object id -> (class, operator the knowledge base must pick, diameter/width m, height m)
     "orange_1": ("Orange", "pickingUpOrange", 0.08, 0.08),
