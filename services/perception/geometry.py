@@ -28,6 +28,7 @@ ABOVE_SUPPORT_M = 0.004
 HORIZONTAL_NZ = 0.9
 """|normal z| above this is a horizontal surface (a support candidate)."""
 MIN_POINTS = 12
+RANSAC_ITERATIONS = 64
 
 
 @dataclass(frozen=True)
@@ -331,17 +332,32 @@ def fit_circle(xy: FloatArray) -> tuple[FloatArray, float]:
 
 
 def _robust(fit: str, pts: FloatArray) -> tuple[FloatArray, float]:
-    """Fit, drop points far off the surface, refit (twice)."""
-    keep = pts
-    centre, radius = fit_sphere(keep) if fit == "sphere" else fit_circle(keep)
+    """RANSAC over minimal samples, then least squares on the inliers (refit twice).
+
+    A wall edge or a neighbour inside the box can be a tenth of the points; a plain least-squares
+    fit on a small visible cap bends towards them, the consensus of minimal samples does not.
+    """
+    fit_fn = fit_sphere if fit == "sphere" else fit_circle
+    k = 4 if fit == "sphere" else 3
+    rng = np.random.default_rng(0)  # deterministic: same frame, same answer
+    best_centre, best_radius = fit_fn(pts)
+    best_count = -1
+    if len(pts) > k:
+        for _ in range(RANSAC_ITERATIONS):
+            sample = pts[rng.choice(len(pts), size=k, replace=False)]
+            centre, radius = fit_fn(sample)
+            if not 0.003 < radius < 0.6:
+                continue
+            count = int((np.abs(np.linalg.norm(pts - centre, axis=1) - radius) < 0.003).sum())
+            if count > best_count:
+                best_count, best_centre, best_radius = count, centre, radius
+    centre, radius = best_centre, best_radius
     for _ in range(2):
         resid = np.abs(np.linalg.norm(pts - centre, axis=1) - radius)
-        tol = max(0.004, 2.5 * float(np.median(resid)))
-        inliers = pts[resid <= tol]
-        if len(inliers) < MIN_POINTS // 2:
+        inliers = pts[resid <= 0.004]
+        if len(inliers) < max(k + 1, MIN_POINTS // 2):
             break
-        keep = inliers
-        centre, radius = fit_sphere(keep) if fit == "sphere" else fit_circle(keep)
+        centre, radius = fit_fn(inliers)
     return centre, radius
 
 

@@ -94,3 +94,18 @@ def test_refine_box_outlines_the_object_by_colour() -> None:
     rgb[40:82, 198:222] = (70, 150, 230)  # a blue bottle
     refined = geometry.refine_box(rgb, (201.0, 43.0, 219.0, 79.0))  # the detector's, a bit tight
     np.testing.assert_allclose(refined, (198, 40, 222, 82), atol=1.0)
+
+
+def test_a_sphere_seen_over_a_wall_is_fitted_despite_the_wall_in_its_box() -> None:
+    """An apple in a box: its box holds the front wall's top too; the fit must ignore it."""
+    cam = rc.look_at(EYE, (0.6, 0.0, 0.0))
+    centre = (0.6, 0.0, 0.056)
+    wall = rc.box(cam, (0.5, -0.15, 0.0), (0.512, 0.15, 0.085))
+    apple = rc.sphere(cam, centre, 0.04)
+    depth, _ = rc.scene(rc.plane(cam, 0.016), wall, apple)
+    _, apple_mask = rc.scene(np.minimum(rc.plane(cam, 0.016), wall), apple)
+    x0, y0, x1, y1 = rc.box_of(apple_mask)
+    m = geometry.measure(depth, cam, (x0, y0, x1, y1 + 3), "sphere")  # 3 rows of wall included
+    assert m is not None
+    np.testing.assert_allclose(m.position_m, centre, atol=0.004)
+    np.testing.assert_allclose(m.size_m, (0.08,) * 3, atol=0.004)
