@@ -339,18 +339,25 @@ def _robust(fit: str, pts: FloatArray) -> tuple[FloatArray, float]:
     """
     fit_fn = fit_sphere if fit == "sphere" else fit_circle
     k = 4 if fit == "sphere" else 3
-    rng = np.random.default_rng(0)  # deterministic: same frame, same answer
     best_centre, best_radius = fit_fn(pts)
-    best_count = -1
     if len(pts) > k:
-        for _ in range(RANSAC_ITERATIONS):
-            sample = pts[rng.choice(len(pts), size=k, replace=False)]
-            centre, radius = fit_fn(sample)
-            if not 0.003 < radius < 0.6:
-                continue
-            count = int((np.abs(np.linalg.norm(pts - centre, axis=1) - radius) < 0.003).sum())
-            if count > best_count:
-                best_count, best_centre, best_radius = count, centre, radius
+        # all minimal samples at once: |p|^2 = 2 c.p + (r^2 - |c|^2), k equations, k unknowns
+        rng = np.random.default_rng(0)  # deterministic: same frame, same answer
+        idx = np.argsort(rng.random((RANSAC_ITERATIONS, len(pts))), axis=1)[:, :k]
+        sample = pts[idx]  # (n, k, dim)
+        a = np.concatenate([2 * sample, np.ones((*sample.shape[:2], 1))], axis=2)
+        b = (sample**2).sum(axis=2)
+        ok = np.abs(np.linalg.det(a)) > 1e-12
+        if ok.any():
+            sol = np.linalg.solve(a[ok], b[ok][..., None])[..., 0]
+            centres = sol[:, :-1]
+            radii = np.sqrt(np.maximum(sol[:, -1] + (centres**2).sum(axis=1), 0.0))
+            dist = np.linalg.norm(pts[None] - centres[:, None], axis=2)
+            counts = (np.abs(dist - radii[:, None]) < 0.003).sum(axis=1)
+            counts[(radii <= 0.003) | (radii >= 0.6)] = -1
+            best = int(np.argmax(counts))
+            if counts[best] > 0:
+                best_centre, best_radius = centres[best], float(radii[best])
     centre, radius = best_centre, best_radius
     for _ in range(2):
         resid = np.abs(np.linalg.norm(pts - centre, axis=1) - radius)
