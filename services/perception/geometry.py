@@ -28,7 +28,7 @@ ABOVE_SUPPORT_M = 0.004
 HORIZONTAL_NZ = 0.9
 """|normal z| above this is a horizontal surface (a support candidate)."""
 MIN_POINTS = 12
-RANSAC_ITERATIONS = 64
+RANSAC_ITERATIONS = 40
 
 
 @dataclass(frozen=True)
@@ -231,16 +231,19 @@ def on_support(
     params = np.array([foot[0], foot[1], r0] + ([] if sphere else [4 * r0]))
     target = np.array(box_px)
 
+    cam_T_world: FloatArray = np.linalg.inv(camera.world_T_camera)
+
     def project(p: FloatArray) -> FloatArray:
-        return _primitive_box(camera, p, support_z, sphere)
+        return _primitive_box(camera, cam_T_world, p, support_z, sphere)
 
     for _ in range(15):
-        res = project(params) - target
+        here = project(params)
+        res = here - target
         jac = np.empty((4, len(params)))
         for j in range(len(params)):
             step = np.zeros(len(params))
             step[j] = 1e-4
-            jac[:, j] = (project(params + step) - project(params - step)) / 2e-4
+            jac[:, j] = (project(params + step) - here) / 1e-4
         delta = np.linalg.lstsq(jac.T @ jac + 1e-3 * np.eye(len(params)), -jac.T @ res)[0]
         params = params + delta
         params[2] = max(params[2], 0.003)
@@ -260,7 +263,9 @@ def on_support(
 _RING = np.linspace(0.0, 2 * math.pi, 24, endpoint=False)
 
 
-def _primitive_box(camera: Camera, p: FloatArray, support_z: float, sphere: bool) -> FloatArray:
+def _primitive_box(
+    camera: Camera, cam_T_world: FloatArray, p: FloatArray, support_z: float, sphere: bool
+) -> FloatArray:
     """Image bounding box of an upright cylinder (x, y, r, h) or sphere (x, y, r) on the support."""
     x, y, r = p[0], p[1], p[2]
     if sphere:
@@ -285,7 +290,6 @@ def _primitive_box(camera: Camera, p: FloatArray, support_z: float, sphere: bool
         world = np.concatenate(
             [np.c_[ring, np.full(24, support_z)], np.c_[ring, np.full(24, support_z + h)]]
         )
-    cam_T_world = np.linalg.inv(camera.world_T_camera)
     c = world @ cam_T_world[:3, :3].T + cam_T_world[:3, 3]
     z = np.maximum(c[:, 2], 1e-3)
     u = camera.fx * c[:, 0] / z + camera.cx
@@ -343,8 +347,9 @@ def _robust(fit: str, pts: FloatArray) -> tuple[FloatArray, float]:
     if len(pts) > k:
         # all minimal samples at once: |p|^2 = 2 c.p + (r^2 - |c|^2), k equations, k unknowns
         rng = np.random.default_rng(0)  # deterministic: same frame, same answer
-        idx = np.argsort(rng.random((RANSAC_ITERATIONS, len(pts))), axis=1)[:, :k]
-        sample = pts[idx]  # (n, k, dim)
+        sample = pts[rng.integers(0, len(pts), size=(RANSAC_ITERATIONS, k))]  # (n, k, dim)
+        # repeated points make a singular sample, dropped below; count on at most 300 points
+        probe = pts[:: max(len(pts) // 300, 1)]
         a = np.concatenate([2 * sample, np.ones((*sample.shape[:2], 1))], axis=2)
         b = (sample**2).sum(axis=2)
         ok = np.abs(np.linalg.det(a)) > 1e-12
@@ -352,7 +357,7 @@ def _robust(fit: str, pts: FloatArray) -> tuple[FloatArray, float]:
             sol = np.linalg.solve(a[ok], b[ok][..., None])[..., 0]
             centres = sol[:, :-1]
             radii = np.sqrt(np.maximum(sol[:, -1] + (centres**2).sum(axis=1), 0.0))
-            dist = np.linalg.norm(pts[None] - centres[:, None], axis=2)
+            dist = np.linalg.norm(probe[None] - centres[:, None], axis=2)
             counts = (np.abs(dist - radii[:, None]) < 0.003).sum(axis=1)
             counts[(radii <= 0.003) | (radii >= 0.6)] = -1
             best = int(np.argmax(counts))
