@@ -231,7 +231,7 @@ def on_support(
     params = np.array([foot[0], foot[1], r0] + ([] if sphere else [4 * r0]))
     target = np.array(box_px)
 
-    cam_T_world: FloatArray = np.linalg.inv(camera.world_T_camera)
+    cam_T_world = np.asarray(np.linalg.inv(camera.world_T_camera), dtype=np.float64)
 
     def project(p: FloatArray) -> FloatArray:
         return _primitive_box(camera, cam_T_world, p, support_z, sphere)
