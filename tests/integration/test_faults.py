@@ -18,7 +18,7 @@ from artprof.launcher import Launcher
 from schemas.common import full_key
 from schemas.executor import GROUND_TRUTH_KEY, GroundTruth, GroundTruthRequest
 from schemas.planner import EVENTS_KEY, RUN_KEY, PlanEvent, RunReply, RunRequest
-from tests.integration.test_scenes import EXPECTED
+from tests.integration.test_scenes import EXPECTED, subject_of
 from tests.utils import running
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
@@ -68,12 +68,11 @@ class Run:
         return self.reply
 
 
-def sequence(reply: RunReply) -> list[tuple[str, str | None, str]]:
-    out = []
-    for a in reply.actions:
-        subject = a.target if a.cls in {"NavigatingTo", "PuttingDownAnObject"} else a.object
-        out.append((a.cls, subject, "succeeded" if a.success else "failed"))
-    return out
+def sequence(reply: RunReply) -> list[tuple[str, str, str]]:
+    return [
+        (a.cls, subject_of(a.cls, a.object, a.target), "succeeded" if a.success else "failed")
+        for a in reply.actions
+    ]
 
 
 @pytest.fixture()
