@@ -23,12 +23,21 @@ def train(
     out: Annotated[
         Path, typer.Option(help="weights file (.pt; .json beside it)")
     ] = DEFAULT_WEIGHTS,
+    recipe: Annotated[
+        bool,
+        typer.Option(
+            help="replay every stage of the committed weights (ignores seed/images/epochs)"
+        ),
+    ] = True,
 ) -> None:
-    """Render a randomised dataset and train the CenterNet from scratch (progress bars)."""
+    """Render randomised datasets and train the CenterNet from scratch (progress bars)."""
     from services.perception import train as tr
 
-    config = tr.TrainConfig(seed=seed, images=images, epochs=epochs, threads=threads)
-    meta = tr.train(config, out, tr.DEFAULT_CACHE)
+    if recipe:
+        meta = tr.train_recipe(out, tr.DEFAULT_CACHE, threads)
+    else:
+        config = tr.TrainConfig(seed=seed, images=images, epochs=epochs, threads=threads)
+        meta = tr.train(config, out, tr.DEFAULT_CACHE)
     typer.echo(f"wrote {out} ({meta['parameters']} parameters, train {meta['train_s']} s)")
 
 
