@@ -40,16 +40,18 @@ class Recorder:
         prefix: str,
         path: Path,
         recording_id: str | None = None,
-        frame_stride: int = 1,
+        max_frame_rate_hz: float = 5.0,
     ) -> None:
         self.session = session
         self.prefix = prefix
         self.path = path
-        self.frame_stride = max(1, frame_stride)
-        """Log every n-th camera frame (1: all)."""
+        self.min_frame_period_s = 1.0 / max_frame_rate_hz if max_frame_rate_hz > 0 else 0.0
+        """Camera frames are logged at most this often per camera (wall clock): the simulation
+        publishes 10 Hz of sim time, which at several times real time is far more images than a
+        recording needs, and encoding them all would slow the run."""
+        self._last_frame_s: dict[str, float] = {}
         self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
         self._subscribers: list[Any] = []
-        self._frame_counts: dict[str, int] = {}
         self._lock = threading.Lock()
         self.counts: dict[str, int] = {}
         """Entries logged per kind, for the run summary and tests."""
@@ -113,11 +115,12 @@ class Recorder:
         self._count("map")
 
     def _on_frame(self, sample: zenoh.Sample) -> None:
+        camera_key = str(sample.key_expr)
+        now = time.monotonic()
+        if now - self._last_frame_s.get(camera_key, -1e9) < self.min_frame_period_s:
+            return  # decided before decoding: a skipped frame costs nothing
+        self._last_frame_s[camera_key] = now
         frame = zh.decode_sample(sample, CameraFrame)
-        n = self._frame_counts.get(frame.camera, 0)
-        self._frame_counts[frame.camera] = n + 1
-        if n % self.frame_stride:
-            return
         rgb = np.frombuffer(frame.rgb, dtype=np.uint8).reshape(frame.height, frame.width, 3)
         depth = np.frombuffer(frame.depth_m, dtype="<f4").reshape(frame.height, frame.width)
         pose = np.asarray(frame.world_T_camera, dtype=np.float64).reshape(4, 4)
