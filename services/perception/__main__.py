@@ -4,10 +4,7 @@ from __future__ import annotations
 
 import argparse
 import logging
-import os
-import signal
 import sys
-import threading
 
 from artprof import zenoh_helper as zh
 from services.perception.service import PerceptionConfig, PerceptionService
@@ -51,27 +48,7 @@ def parse_args(argv: list[str] | None = None) -> PerceptionConfig:
 
 def main(argv: list[str] | None = None) -> int:
     config = parse_args(argv)
-    stop = threading.Event()
-
-    def on_signal(_signum: int, _frame: object) -> None:
-        if stop.is_set():
-            os._exit(130)  # a second Ctrl-C forces
-        stop.set()
-
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
-    service = PerceptionService(config)
-    try:
-        service.start()
-    except Exception as exc:
-        log.error("perception service could not start: %s", exc)
-        service.close()
-        return 2
-    try:
-        stop.wait()
-    finally:
-        service.close()
-    return 0
+    return zh.serve_until_signalled(PerceptionService(config), "perception service")
 
 
 if __name__ == "__main__":
