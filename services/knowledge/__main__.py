@@ -3,15 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import logging
 import os
 import sys
 from pathlib import Path
 
 from artprof import zenoh_helper as zh
 from services.knowledge.service import KnowledgeConfig, KnowledgeService
-
-log = logging.getLogger("services.knowledge")
 
 
 def default_journal_path(prefix: str) -> Path:

@@ -3,13 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import logging
 import sys
 
 from artprof import zenoh_helper as zh
 from services.perception.service import PerceptionConfig, PerceptionService
-
-log = logging.getLogger("services.perception")
 
 
 def parse_args(argv: list[str] | None = None) -> PerceptionConfig:

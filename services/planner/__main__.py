@@ -3,13 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import logging
 import sys
 
 from artprof import zenoh_helper as zh
 from services.planner.service import PlannerConfig, PlannerService
-
-log = logging.getLogger("services.planner")
 
 
 def parse_args(argv: list[str] | None = None) -> PlannerConfig:
