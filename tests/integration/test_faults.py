@@ -163,3 +163,22 @@ def test_a_router_restart_mid_run_the_sessions_reconnect_and_the_run_goes_on(
         done = run.wait_for("task_done", timeout_s=240)
         assert done.message.startswith("3 actions")
         assert apple_on_plate(launcher)
+
+
+def test_an_executor_killed_and_restarted_mid_run_the_planner_waits_and_completes(
+    tmp_path: Path,
+) -> None:
+    """A restarted simulator starts its scene afresh (robot at the start, containers closed):
+    the planner waits for it with back-off, the knowledge base follows the new world through the
+    state stream, and the task still ends with the apple on the plate, by a longer way."""
+    extra = {"executor": ["--scene", "1"], "planner": ["--service-wait-s", "60"]}
+    with running(tmp_path, ALL, extra) as launcher:
+        launcher.load_semantic_map()
+        run = Run(launcher)
+        run.wait_for("action_result")  # the apple is picked up
+        launcher.kill("executor")
+        launcher.spawn("executor")
+        launcher.wait_ready(["executor"])
+        done = run.wait_for("task_done", timeout_s=300)
+        assert done.kind == "task_done"
+        assert apple_on_plate(launcher)

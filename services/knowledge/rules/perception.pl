@@ -211,6 +211,9 @@ ingest_state(S) :-
     set_number(R, ap:stampS, S.stamp_s, state),
     (   S.get(gripper_holding) == true -> B = true ; B = false ),
     set_bool(R, ap:gripperHolding, B, state),
+    % the gripper's own sensing wins: empty fingers hold nothing, whatever was believed (the
+    % executor publishes each action's end state before it replies, so this is never stale)
+    (   B == false -> rdf_retractall(R, ap:holdsObject, _) ; true ),
     open_fraction(Open),
     dict_pairs(S.get(articulations, _{}), _, Arts),
     forall(( member(K-F, Arts), name_iri(K, KI), is_individual(KI) ),
