@@ -120,7 +120,9 @@ class_restriction(C, some(P, F)) :-
     rdfs_subclass_of(C, R), rdf_is_bnode(R),
     rdf(R, owl:onProperty, P), rdf(R, owl:someValuesFrom, F).
 
-clear_tbox_caches :- retractall(restriction_cache(_, _)).
+clear_tbox_caches :-
+    retractall(restriction_cache(_, _)),
+    retractall(operator_cache(_, _, _, _)).
 
 %   The most specific filler of a someValuesFrom restriction (TakeAnAppleToPlate: Apple).
 most_specific_some(C, P, F) :-
