@@ -61,6 +61,10 @@ def _names(seq: list[kn.ActionInstance]) -> str:
     return " -> ".join(f"{a.cls}({a.object_acted_on or a.to_location})" for a in seq)
 
 
+def _unmet_set(pre: kn.PreconditionsReply) -> set[tuple[str, str | None]]:
+    return {(c.condition, c.subject) for c in pre.conditions if not c.holds}
+
+
 def _unmet(pre: kn.PreconditionsReply) -> str:
     return "; ".join(c.reason or c.condition for c in pre.conditions if not c.holds)
 
@@ -131,34 +135,41 @@ class DynamicPlanner:
                 f"depth limit of {self._request.max_depth} is reached"
             )
             return False
-        alts = self.knowledge.alternatives(action.id)
-        if not alts.sequences:
-            run.failure = (
-                f"{action.cls} {action.id} cannot execute: {alts.explanation or _unmet(pre)}"
-            )
-            return False
         tried: list[str] = []
-        for number, sequence in enumerate(alts.sequences, start=1):
-            self._event(
-                "alternative_chosen",
-                run,
-                action,
-                message=_names(sequence),
-                details={"alternative": number, "of": len(alts.sequences), "depth": depth},
-            )
-            tried.append(_names(sequence))
-            if not all(self._achieve(run, step, depth + 1) for step in sequence):
-                continue
-            pre = self.knowledge.preconditions(action.id)
-            if pre.holds:
-                return self._execute(run, action, depth)
-            self._event(
-                "precondition_unmet",
-                run,
-                action,
-                message=_unmet(pre),
-                details={"after_alternative": number, "depth": depth},
-            )
+        # Algorithm 1 tries the alternatives it was given; when trying them changed which
+        # preconditions fail (the world moved under the robot: a restarted simulator), the
+        # knowledge base is asked again, at most max_attempts rounds.
+        for _round in range(self._request.max_attempts):
+            unmet_before = _unmet_set(pre)
+            alts = self.knowledge.alternatives(action.id)
+            if not alts.sequences:
+                run.failure = (
+                    f"{action.cls} {action.id} cannot execute: {alts.explanation or _unmet(pre)}"
+                )
+                return False
+            for number, sequence in enumerate(alts.sequences, start=1):
+                self._event(
+                    "alternative_chosen",
+                    run,
+                    action,
+                    message=_names(sequence),
+                    details={"alternative": number, "of": len(alts.sequences), "depth": depth},
+                )
+                tried.append(_names(sequence))
+                if not all(self._achieve(run, step, depth + 1) for step in sequence):
+                    continue
+                pre = self.knowledge.preconditions(action.id)
+                if pre.holds:
+                    return self._execute(run, action, depth)
+                self._event(
+                    "precondition_unmet",
+                    run,
+                    action,
+                    message=_unmet(pre),
+                    details={"after_alternative": number, "depth": depth},
+                )
+            if _unmet_set(pre) == unmet_before:
+                break
         run.failure = (
             f"{action.cls} {action.id} cannot execute ({_unmet(pre)}); tried "
             + "; ".join(f"[{t}]" for t in tried)
