@@ -36,7 +36,6 @@ class Journal:
         self._lock = threading.Lock()
         path.parent.mkdir(parents=True, exist_ok=True)
         self._file = path.open("ab")
-        self.appended = 0
 
     def append(self, api: str, payload: bytes) -> None:
         """Write one change; called on the Prolog thread right after the change is made."""
@@ -49,7 +48,6 @@ class Journal:
             self._file.flush()
             if self.fsync:
                 os.fsync(self._file.fileno())
-            self.appended += 1
 
     def close(self) -> None:
         with self._lock:

@@ -89,10 +89,6 @@ class PrologWorker:
         raw = self.submit(api, payload).result(timeout=timeout_s)
         return decode_reply(raw)
 
-    def pending(self) -> int:
-        """Jobs waiting in the queue."""
-        return self._queue.qsize()
-
     def close(self) -> None:
         """Finish the queued jobs, then stop the thread."""
         if self._thread.is_alive():

@@ -62,7 +62,6 @@ class KnowledgeService:
         self._subscribers: list[Any] = []
         self._token: zenoh.LivelinessToken | None = None
         self._started_s = time.monotonic()
-        self.dropped_messages = 0
         self.replayed = 0
         self._detect_lock = threading.Lock()
         self._changes: zenoh.Publisher | None = None
@@ -276,7 +275,6 @@ class KnowledgeService:
             try:
                 message = zh.decode_sample(sample, message_type)
             except (msgspec.DecodeError, msgspec.ValidationError) as exc:
-                self.dropped_messages += 1
                 log.warning("dropped a bad %s message on %s: %s", api, sample.key_expr, exc)
                 return
             payload = msgspec.json.encode(message)
