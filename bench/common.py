@@ -3,8 +3,15 @@
 from __future__ import annotations
 
 import statistics
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
 
+from artprof import zenoh_helper as zh
+from artprof.launcher import LaunchConfig, Launcher
 from schemas import knowledge as kn
+from schemas.common import full_key
 
 PREFIX = "artprof"
 
@@ -27,3 +34,20 @@ def percentiles_ms(samples_s: list[float]) -> dict[str, float]:
     ordered = sorted(samples_s)
     p99 = ordered[min(len(ordered) - 1, round(0.99 * (len(ordered) - 1)))]
     return {"p50_ms": statistics.median(ordered) * 1e3, "p99_ms": p99 * 1e3, "n": len(ordered)}
+
+
+@contextmanager
+def knowledge_alone() -> Iterator[Launcher]:
+    """The embedded router and the knowledge service alone, with `SCENE` loaded."""
+    with tempfile.TemporaryDirectory() as tmp:
+        config = LaunchConfig(
+            port=zh.free_port(),
+            prefix=PREFIX,
+            services=["knowledge"],
+            extra_args={"knowledge": ["--journal", str(Path(tmp) / "abox.jsonl")]},
+            log_dir=Path(tmp) / "logs",
+        )
+        with Launcher(config) as launcher:
+            assert launcher.session is not None
+            zh.call(launcher.session, full_key(PREFIX, kn.MAP_KEY), SCENE, kn.MapReply, 30)
+            yield launcher

@@ -26,6 +26,13 @@ def running(
         extra_args=extra_args or {},
         log_dir=tmp_path / "logs",
     )
+    with launched(config) as launcher:
+        yield launcher
+
+
+@contextmanager
+def launched(config: LaunchConfig) -> Iterator[Launcher]:
+    """Start a launcher; on failure print every service log it wrote."""
     launcher = Launcher(config)
     failed = False
     try:
@@ -36,8 +43,8 @@ def running(
         raise
     finally:
         launcher.close()
-        if failed:
-            dump_logs(tmp_path / "logs")
+        if failed and config.log_dir is not None:
+            dump_logs(config.log_dir)
 
 
 def dump_logs(log_dir: Path) -> None:

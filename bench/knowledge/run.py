@@ -24,8 +24,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from artprof import zenoh_helper as zh  # noqa: E402
-from artprof.launcher import LaunchConfig, Launcher  # noqa: E402
-from bench.common import PREFIX, SCENE, percentiles_ms  # noqa: E402
+from bench.common import PREFIX, SCENE, knowledge_alone, percentiles_ms  # noqa: E402
 from schemas import knowledge as kn  # noqa: E402
 from schemas.common import full_key  # noqa: E402
 from schemas.executor import STATE_KEY, WorldState  # noqa: E402
@@ -273,41 +272,32 @@ def main(argv: list[str] | None = None) -> int:
     ns = parser.parse_args(argv)
     n = 200 if ns.quick else 2000
     results: dict[str, Any] = {"quick": ns.quick}
-    with tempfile.TemporaryDirectory() as tmp:
-        config = LaunchConfig(
-            port=zh.free_port(),
-            prefix=PREFIX,
-            services=["knowledge"],
-            extra_args={"knowledge": ["--journal", str(Path(tmp) / "abox.jsonl")]},
-            log_dir=Path(tmp) / "logs",
+    with knowledge_alone() as launcher:
+        assert launcher.session is not None
+        client = Client(launcher.session)
+        zh.publish_json(
+            launcher.session.declare_publisher(full_key(PREFIX, STATE_KEY)),
+            WorldState(stamp_s=0.0, base_x_m=0.0, base_y_m=0.0, base_yaw_rad=0.0),
         )
-        with Launcher(config) as launcher:
-            assert launcher.session is not None
-            client = Client(launcher.session)
-            client.call(kn.MAP_KEY, SCENE, kn.MapReply)
-            zh.publish_json(
-                launcher.session.declare_publisher(full_key(PREFIX, STATE_KEY)),
-                WorldState(stamp_s=0.0, base_x_m=0.0, base_y_m=0.0, base_yaw_rad=0.0),
-            )
-            results["zenoh_floor"] = zenoh_floor(config.port, n)
-            results["queries"] = query_latency(client, n)
-            results["update_requery"] = update_and_requery(client, 50 if ns.quick else 300)
-            results["update_requery_in_process"] = update_and_requery_in_process(
-                50 if ns.quick else 300
-            )
-            results["hermit_update"] = hermit_update(2 if ns.quick else 5)
-            results["ingest"] = ingest_rate(client, 2000 if ns.quick else 20000)
-            # a fresh world with one apple, then the ABox grows with unrelated objects
-            client.call(kn.MAP_KEY, SCENE, kn.MapReply)
-            publish_detection(launcher.session, "Apple", (0.5, 0.0, 0.45))
-            scaling = {}
-            for target in [1_000, 10_000] + ([] if ns.quick else [100_000]):
-                triples = grow_abox(client, target)
-                scaling[str(target)] = {
-                    "abox_triples": triples,
-                    **query_latency(client, n // 2, "Apple"),
-                }
-            results["scaling"] = scaling
+        results["zenoh_floor"] = zenoh_floor(launcher.config.port, n)
+        results["queries"] = query_latency(client, n)
+        results["update_requery"] = update_and_requery(client, 50 if ns.quick else 300)
+        results["update_requery_in_process"] = update_and_requery_in_process(
+            50 if ns.quick else 300
+        )
+        results["hermit_update"] = hermit_update(2 if ns.quick else 5)
+        results["ingest"] = ingest_rate(client, 2000 if ns.quick else 20000)
+        # a fresh world with one apple, then the ABox grows with unrelated objects
+        client.call(kn.MAP_KEY, SCENE, kn.MapReply)
+        publish_detection(launcher.session, "Apple", (0.5, 0.0, 0.45))
+        scaling = {}
+        for target in [1_000, 10_000] + ([] if ns.quick else [100_000]):
+            triples = grow_abox(client, target)
+            scaling[str(target)] = {
+                "abox_triples": triples,
+                **query_latency(client, n // 2, "Apple"),
+            }
+        results["scaling"] = scaling
     report(results)
     if ns.out is not None:
         ns.out.parent.mkdir(parents=True, exist_ok=True)

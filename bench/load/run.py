@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import tempfile
 import threading
 import time
 from pathlib import Path
@@ -28,8 +27,8 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from artprof import zenoh_helper as zh  # noqa: E402
-from artprof.launcher import LaunchConfig, Launcher  # noqa: E402
-from bench.common import PREFIX, SCENE, percentiles_ms  # noqa: E402
+from artprof.launcher import Launcher  # noqa: E402
+from bench.common import PREFIX, knowledge_alone, percentiles_ms  # noqa: E402
 from schemas import knowledge as kn  # noqa: E402
 from schemas.common import full_key  # noqa: E402
 from schemas.perception import DETECTIONS_KEY, Detection, DetectionBatch  # noqa: E402
@@ -76,7 +75,7 @@ def load(launcher: Launcher, clients: int, queries: int) -> dict[str, Any]:
         t.join()
     elapsed = time.perf_counter() - t0
     everything = [x for lat in per_client for x in lat]
-    result = {
+    result: dict[str, Any] = {
         "clients": clients,
         "queries_per_client": queries,
         "errors": len(errors),
@@ -178,21 +177,11 @@ def main(argv: list[str] | None = None) -> int:
     p_soak.add_argument("--minutes", type=float, default=10.0)
     parser.add_argument("--out", type=Path, default=None)
     ns = parser.parse_args(argv)
-    with tempfile.TemporaryDirectory() as tmp:
-        config = LaunchConfig(
-            port=zh.free_port(),
-            prefix=PREFIX,
-            services=["knowledge"],
-            extra_args={"knowledge": ["--journal", str(Path(tmp) / "abox.jsonl")]},
-            log_dir=Path(tmp) / "logs",
-        )
-        with Launcher(config) as launcher:
-            assert launcher.session is not None
-            zh.call(launcher.session, full_key(PREFIX, kn.MAP_KEY), SCENE, kn.MapReply, 30)
-            if ns.what == "load":
-                result = load(launcher, ns.clients, ns.queries)
-            else:
-                result = soak(launcher, ns.rate_hz, ns.minutes * 60)
+    with knowledge_alone() as launcher:
+        if ns.what == "load":
+            result = load(launcher, ns.clients, ns.queries)
+        else:
+            result = soak(launcher, ns.rate_hz, ns.minutes * 60)
     if ns.out is not None:
         ns.out.parent.mkdir(parents=True, exist_ok=True)
         ns.out.write_text(json.dumps(result, indent=2))

@@ -6,14 +6,9 @@ import json
 import shutil
 import subprocess
 import sys
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import zenoh
-
-from artprof.launcher import LaunchConfig, Launcher
-from tests.utils import dump_logs
 
 REPO = Path(__file__).resolve().parents[2]
 DEPLOY = REPO / "deploy"
@@ -38,23 +33,6 @@ def open_client(port: int, user: str | None, password: str | None = None) -> zen
     if password is not None:
         config.insert_json5("transport/auth/usrpwd/password", json.dumps(password))
     return zenoh.open(config)
-
-
-@contextmanager
-def launched(config: LaunchConfig) -> Iterator[Launcher]:
-    """Start a launcher; on failure print every service log it wrote."""
-    launcher = Launcher(config)
-    failed = False
-    try:
-        launcher.start()
-        yield launcher
-    except BaseException:
-        failed = True
-        raise
-    finally:
-        launcher.close()
-        if failed and config.log_dir is not None:
-            dump_logs(config.log_dir)
 
 
 def zenoh_cli() -> str | None:

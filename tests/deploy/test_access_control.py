@@ -40,11 +40,11 @@ from tests.deploy.conftest import (
     REPO,
     ZENOH_CONFIGS,
     client_config_path,
-    launched,
     open_client,
     run_zenoh_cli,
     zenoh_cli,
 )
+from tests.utils import launched
 
 pytestmark = pytest.mark.integration
 

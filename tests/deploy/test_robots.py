@@ -23,7 +23,7 @@ from schemas.executor import (
     SnapshotRequest,
     WorldState,
 )
-from tests.deploy.conftest import launched
+from tests.utils import launched
 
 pytestmark = pytest.mark.integration
 
