@@ -9,7 +9,8 @@ import pytest
 
 from artprof import zenoh_helper as zh
 from artprof.launcher import Launcher
-from bench.load.run import SCENE, load, soak
+from bench.common import SCENE
+from bench.load.run import load, soak
 from schemas import knowledge as kn
 from schemas.common import full_key
 from tests.utils import running
