@@ -9,7 +9,6 @@ for all services) and, where the message has one, the `sim_time` timeline.
 from __future__ import annotations
 
 import logging
-import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -52,9 +51,6 @@ class Recorder:
         self._last_frame_s: dict[str, float] = {}
         self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
         self._subscribers: list[Any] = []
-        self._lock = threading.Lock()
-        self.counts: dict[str, int] = {}
-        """Entries logged per kind, for the run summary and tests."""
         self._camera_of_detections: dict[str, str] = {}
 
     def start(self) -> None:
@@ -94,10 +90,6 @@ class Recorder:
         if sim_s is not None:
             rr.set_time("sim_time", duration=sim_s, recording=self.rec)
 
-    def _count(self, kind: str) -> None:
-        with self._lock:
-            self.counts[kind] = self.counts.get(kind, 0) + 1
-
     def log_map(self, semantic_map: kn.SemanticMap) -> None:
         """The prior semantic map as static 3D boxes."""
         entities = semantic_map.entities
@@ -112,7 +104,6 @@ class Recorder:
             ),
             static=True,
         )
-        self._count("map")
 
     def _on_frame(self, sample: zenoh.Sample) -> None:
         camera_key = str(sample.key_expr)
@@ -139,7 +130,6 @@ class Recorder:
         )
         self.rec.log(f"{base}/rgb", rr.Image(rgb))
         self.rec.log(f"{base}/depth", rr.DepthImage(depth, meter=1.0))
-        self._count("frames")
 
     def _on_state(self, sample: zenoh.Sample) -> None:
         state = zh.decode_sample(sample, WorldState)
@@ -156,7 +146,6 @@ class Recorder:
         self.rec.log("robot/gripper_opening_m", rr.Scalars(state.gripper_opening_m))
         for container, fraction in state.articulations.items():
             self.rec.log(f"robot/articulations/{container}", rr.Scalars(fraction))
-        self._count("states")
 
     def _on_detections(self, sample: zenoh.Sample) -> None:
         batch = zh.decode_sample(sample, DetectionBatch)
@@ -181,7 +170,6 @@ class Recorder:
             "world/detections",
             rr.Boxes3D(centers=centers, half_sizes=half_sizes, labels=[d.label for d in placed]),
         )
-        self._count("detections")
 
     def _on_plan_event(self, sample: zenoh.Sample) -> None:
         event = zh.decode_sample(sample, PlanEvent)
@@ -193,14 +181,12 @@ class Recorder:
         )
         if event.kind == "action_result":
             self.rec.log("plan/action_results", rr.TextLog(f"{event.action}: {event.message}"))
-        self._count("plan_events")
 
     def _on_change(self, sample: zenoh.Sample) -> None:
         change = zh.decode_sample(sample, kn.KnowledgeChange)
         self._time()
         summary = msgspec.json.encode(change.summary).decode()
         self.rec.log("knowledge/changes", rr.TextLog(f"{change.api}: {summary[:500]}"))
-        self._count("knowledge_changes")
 
 
 def _guarded(callback: Any) -> Any:
