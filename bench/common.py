@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import statistics
 import tempfile
 from collections.abc import Iterator
@@ -51,3 +52,10 @@ def knowledge_alone() -> Iterator[Launcher]:
             assert launcher.session is not None
             zh.call(launcher.session, full_key(PREFIX, kn.MAP_KEY), SCENE, kn.MapReply, 30)
             yield launcher
+
+
+def write_results(out: Path | None, results: object) -> None:
+    """Write a benchmark's results as JSON when `--out` was given."""
+    if out is not None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(results, indent=2))

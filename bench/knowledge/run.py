@@ -9,7 +9,6 @@ Prints figures and ratios; nothing here asserts an absolute time.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import tempfile
 import time
@@ -24,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from artprof import zenoh_helper as zh  # noqa: E402
-from bench.common import PREFIX, SCENE, knowledge_alone, percentiles_ms  # noqa: E402
+from bench.common import PREFIX, SCENE, knowledge_alone, percentiles_ms, write_results  # noqa: E402
 from schemas import knowledge as kn  # noqa: E402
 from schemas.common import full_key  # noqa: E402
 from schemas.executor import STATE_KEY, WorldState  # noqa: E402
@@ -299,9 +298,7 @@ def main(argv: list[str] | None = None) -> int:
             }
         results["scaling"] = scaling
     report(results)
-    if ns.out is not None:
-        ns.out.parent.mkdir(parents=True, exist_ok=True)
-        ns.out.write_text(json.dumps(results, indent=2))
+    write_results(ns.out, results)
     return 0
 
 

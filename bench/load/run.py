@@ -13,7 +13,6 @@ in the ABox. Both talk only to 127.0.0.1 and stop by themselves.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import threading
 import time
@@ -28,7 +27,7 @@ sys.path.insert(0, str(ROOT))
 
 from artprof import zenoh_helper as zh  # noqa: E402
 from artprof.launcher import Launcher  # noqa: E402
-from bench.common import PREFIX, knowledge_alone, percentiles_ms  # noqa: E402
+from bench.common import PREFIX, knowledge_alone, percentiles_ms, write_results  # noqa: E402
 from schemas import knowledge as kn  # noqa: E402
 from schemas.common import full_key  # noqa: E402
 from schemas.perception import DETECTIONS_KEY, Detection, DetectionBatch  # noqa: E402
@@ -182,9 +181,7 @@ def main(argv: list[str] | None = None) -> int:
             result = load(launcher, ns.clients, ns.queries)
         else:
             result = soak(launcher, ns.rate_hz, ns.minutes * 60)
-    if ns.out is not None:
-        ns.out.parent.mkdir(parents=True, exist_ok=True)
-        ns.out.write_text(json.dumps(result, indent=2))
+    write_results(ns.out, result)
     return 0
 
 

@@ -24,6 +24,8 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
+from bench.common import write_results  # noqa: E402
+
 SCENES = ROOT / "services" / "executor" / "scenes"
 REACH_M = 0.75
 
@@ -145,9 +147,7 @@ def main(argv: list[str] | None = None) -> int:
             f"({', '.join(plan)}); artprof executed {done} -> {ratio:.2f}x "
             f"(pyperplan {solve_s:.2f} s)"
         )
-    if ns.out is not None:
-        ns.out.parent.mkdir(parents=True, exist_ok=True)
-        ns.out.write_text(json.dumps(results, indent=2))
+    write_results(ns.out, results)
     return 0
 
 

@@ -11,7 +11,6 @@ as a ratio. Nothing here asserts an absolute time.
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import sys
 import tempfile
@@ -22,6 +21,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from artprof.runner import RunOptions, run_task  # noqa: E402
+from bench.common import write_results  # noqa: E402
 
 
 def one_run(scene: int, seed: int, record: Path | None) -> dict[str, Any]:
@@ -83,9 +83,7 @@ def main(argv: list[str] | None = None) -> int:
             f"recording scene {scene}: run {statistics.median(recorded):.1f} s vs "
             f"{statistics.median(plain):.1f} s without -> {ratio:.3f}x ({size_mb:.1f} MB .rrd)"
         )
-    if ns.out is not None:
-        ns.out.parent.mkdir(parents=True, exist_ok=True)
-        ns.out.write_text(json.dumps(results, indent=2))
+    write_results(ns.out, results)
     return 0
 
 
