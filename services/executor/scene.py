@@ -223,7 +223,9 @@ def _darker(rgba: tuple[float, float, float, float], factor: float = 0.7) -> str
 
 
 def _object_rest_height_m(template: TemplateSpec) -> float:
-    if template.file == "cylinder_object.xml":
+    """Height of an object's origin above what it rests on: upright cylinders stand on their
+    base (the body's half height), the rest lie on their radius."""
+    if template.half_height_m > 0:
         return template.half_height_m
     return template.radius_m
 

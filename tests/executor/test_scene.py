@@ -111,6 +111,7 @@ def test_a_user_scene_with_table4_objects_needs_no_python(tmp_path: Path) -> Non
         [
             ("orange", "Orange"),
             ("cup", "Cup"),
+            ("milk_bottle", "MilkBottle"),
             ("football", "Football"),
             ("water_bottle", "Waterbottle"),
             ("watermelon", "Watermelon"),
@@ -119,7 +120,7 @@ def test_a_user_scene_with_table4_objects_needs_no_python(tmp_path: Path) -> Non
     ):
         text += (
             f'[[objects]]\nid = "{tpl}_1"\nclass = "{cls}"\ntemplate = "{tpl}"\n'
-            f'parent = "table_1"\ny_m = {-0.5 + 0.2 * i:.2f}\n'
+            f'parent = "table_1"\ny_m = {-0.5 + 0.16 * i:.2f}\n'
         )
     composed = compose(load_scene(_write(tmp_path, text)), seed=1)
     model = mujoco.MjModel.from_xml_string(composed.xml)
@@ -128,4 +129,8 @@ def test_a_user_scene_with_table4_objects_needs_no_python(tmp_path: Path) -> Non
     for oid in composed.objects:
         body = model.body(oid).id
         assert data.xpos[body][2] > 0.38, f"{oid} fell through the table"
+    # the milk bottle stands on its base: its body's centre half its 8.6 cm body above the top
+    milk = model.body("milk_bottle_1").id
+    assert data.xpos[milk][2] == pytest.approx(0.38 + 0.043, abs=0.005)
+    assert data.xmat[milk][8] > 0.99, "the milk bottle fell over"
     assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, names.grasp_eq("cup_1")) >= 0
