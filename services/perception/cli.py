@@ -17,35 +17,32 @@ app = typer.Typer(
 @app.command()
 def train(
     seed: Annotated[int, typer.Option(help="dataset and initialisation seed")] = 1,
-    images: Annotated[int, typer.Option(help="training renders")] = 3000,
-    epochs: Annotated[int, typer.Option()] = 20,
-    threads: Annotated[int, typer.Option(help="torch CPU threads")] = 2,
+    images: Annotated[int, typer.Option(help="training renders")] = 6000,
+    epochs: Annotated[int, typer.Option()] = 30,
+    threads: Annotated[int, typer.Option(help="torch CPU threads and render processes")] = 2,
     out: Annotated[
         Path, typer.Option(help="weights file (.pt; .json beside it)")
     ] = DEFAULT_WEIGHTS,
-    recipe: Annotated[
-        bool,
-        typer.Option(
-            help="replay every stage of the committed weights (ignores seed/images/epochs)"
-        ),
-    ] = True,
 ) -> None:
-    """Render randomised datasets and train the CenterNet from scratch (progress bars)."""
+    """Render a randomised dataset and train the CenterNet from scratch (progress bars).
+
+    The defaults are the recipe of the committed weights.
+    """
     from services.perception import train as tr
 
-    if recipe:
-        meta = tr.train_recipe(out, tr.DEFAULT_CACHE, threads)
-    else:
-        config = tr.TrainConfig(seed=seed, images=images, epochs=epochs, threads=threads)
-        meta = tr.train(config, out, tr.DEFAULT_CACHE)
-    typer.echo(f"wrote {out} ({meta['parameters']} parameters, train {meta['train_s']} s)")
+    config = tr.TrainConfig(seed=seed, images=images, epochs=epochs, threads=threads)
+    meta = tr.train(config, out, tr.DEFAULT_CACHE)
+    typer.echo(
+        f"wrote {out} ({meta['parameters']} parameters, render {meta['render_s']} s, "
+        f"train {meta['train_s']} s)"
+    )
 
 
 @app.command("eval")
 def evaluate(
     weights: Annotated[Path, typer.Option()] = DEFAULT_WEIGHTS,
     seed: Annotated[int, typer.Option(help="first held-out seed")] = 1000,
-    frames: Annotated[int, typer.Option(help="held-out renders")] = 300,
+    frames: Annotated[int, typer.Option(help="held-out renders")] = 1000,
     threads: Annotated[int, typer.Option()] = 2,
     write: Annotated[bool, typer.Option(help="store the figures in the weights' JSON")] = False,
 ) -> None:

@@ -25,12 +25,18 @@ import numpy.typing as npt
 from services.perception import model as cn
 
 DEFAULT_WEIGHTS = Path(__file__).parent / "weights" / "centernet.pt"
+LEGACY_WIDTHS = (16, 24, 48, 64, 96)
+"""Stage widths of weights whose JSON predates its `widths` key."""
 
 F32 = npt.NDArray[np.float32]
 
 
 SAME_OBJECT_IOU = 0.5
-"""Two boxes overlapping this much are one object, whatever their labels."""
+SAME_OBJECT_CENTRE = 0.15
+"""Two peaks of different classes are one object (keep the better) when their boxes overlap by
+SAME_OBJECT_IOU and their centres are within SAME_OBJECT_CENTRE of the smaller box's width and
+height: a grey cup that might be a milk bottle. Overlap alone is not enough: a drawer fills much
+of its cabinet's box, and both are there."""
 
 
 def _iou(a: tuple[float, float, float, float], b: tuple[float, float, float, float]) -> float:
@@ -107,11 +113,22 @@ class _HeatmapDetector:
         for d in cn.decode(heat, box[0], score_threshold):  # best first
             x0, y0, x1, y1 = d.box_px
             box_px = (x0 * sx, y0 * sy, x1 * sx, y1 * sy)
-            # one object, two classes' peaks (a grey cup that might be a milk bottle): keep the
-            # better; CenterNet's peaks need no suppression within a class
-            if all(_iou(box_px, o.box_px) < SAME_OBJECT_IOU for o in out):
+            # CenterNet's peaks need no suppression within a class
+            if not any(_same_object(box_px, o.box_px) for o in out):
                 out.append(Box2D(self.labels[d.class_index], d.score, box_px))
         return out
+
+
+def _same_object(
+    a: tuple[float, float, float, float], b: tuple[float, float, float, float]
+) -> bool:
+    if _iou(a, b) < SAME_OBJECT_IOU:
+        return False
+    width = min(a[2] - a[0], b[2] - b[0])
+    height = min(a[3] - a[1], b[3] - b[1])
+    dx = abs((a[0] + a[2]) - (b[0] + b[2])) / 2
+    dy = abs((a[1] + a[3]) - (b[1] + b[3])) / 2
+    return dx <= SAME_OBJECT_CENTRE * width and dy <= SAME_OBJECT_CENTRE * height
 
 
 class TorchDetector(_HeatmapDetector):
@@ -124,11 +141,14 @@ class TorchDetector(_HeatmapDetector):
         super().__init__(label_map)
         torch.set_num_threads(threads)
         self._torch = torch
-        self.net = cn.CenterNet(len(self.labels))
         try:
+            meta = json.loads(weights.with_suffix(".json").read_text())
+            widths = tuple(meta.get("widths", LEGACY_WIDTHS))
+            head = int(meta.get("head_width", cn.HEAD_WIDTH))
+            self.net = cn.CenterNet(len(self.labels), widths, head)
             state = torch.load(weights, map_location="cpu", weights_only=True)
             self.net.load_state_dict(state)
-        except (OSError, RuntimeError) as exc:
+        except (OSError, RuntimeError, ValueError, TypeError) as exc:
             raise DetectorError(f"weights {weights}: {exc}") from exc
         self.net.eval()
 

@@ -117,7 +117,7 @@ class Report:
 
 
 def evaluate(
-    detector: Detector, seed: int = EVAL_SEED, frames: int = 300, score_threshold: float = 0.3
+    detector: Detector, seed: int = EVAL_SEED, frames: int = 1000, score_threshold: float = 0.3
 ) -> Report:
     """Render `frames` held-out views from `seed` and measure the detector and the geometry."""
     from services.perception import synth
@@ -221,8 +221,9 @@ def print_report(report: Report, n_gt_note: str = "") -> None:
         )
     print(f"{'mAP@0.5':<12} {'':5} {report.map50:7.3f} {'':8} {report.clear_map50:8.3f}")
     print(
-        f"(clear: instances cut by the image border or under {CLEAR_MIN_PX} visible pixels "
-        "are ignored, COCO-style)"
+        f"(clear: instances cut by the image border or under {CLEAR_MIN_PX} visible pixels are "
+        "'difficult' and ignored, as VOC does: a detection of one is neither right nor wrong; "
+        "the 0.95 target is on this column)"
     )
     obj = "/".join(f"{v:.2f}" for v in report.object_size_error_cm)
     print(
@@ -242,7 +243,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--weights", type=Path, default=DEFAULT_WEIGHTS)
     parser.add_argument("--seed", type=int, default=EVAL_SEED)
-    parser.add_argument("--frames", type=int, default=300)
+    parser.add_argument("--frames", type=int, default=1000)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--write", action="store_true", help="store the figures in the JSON")
     ns = parser.parse_args(argv)

@@ -18,6 +18,13 @@ from torch.nn import functional
 STRIDE = 4
 """Output cells per input pixel: a 320 x 240 frame gives an 80 x 60 heatmap."""
 
+WIDTHS = (16, 32, 64, 128, 192)
+"""Channels of the five backbone stages. The stride-16 and stride-32 stages are wide (they cost
+little at their resolution and carry what tells a grey cup from a grey box); the stride-2 and
+stride-4 ones, where most of the arithmetic is, stay narrow."""
+HEAD_WIDTH = 24
+"""Channels of the stride-4 neck and head."""
+
 FloatArray = npt.NDArray[np.float32]
 
 
@@ -30,10 +37,11 @@ def _cbr(cin: int, cout: int, stride: int = 1) -> nn.Sequential:
 class CenterNet(nn.Module):
     """RGB uint8-range input (N, 3, H, W) -> heatmap logits (N, C, H/4, W/4), box (N, 4, ...)."""
 
-    def __init__(self, num_classes: int, widths: tuple[int, ...] = (16, 24, 48, 64, 96)) -> None:
+    def __init__(
+        self, num_classes: int, widths: tuple[int, ...] = WIDTHS, head: int = HEAD_WIDTH
+    ) -> None:
         super().__init__()
         c1, c2, c3, c4, c5 = widths
-        head = 24
         self.num_classes = num_classes
         self.s1 = _cbr(3, c1, 2)
         self.s2 = nn.Sequential(_cbr(c1, c2, 2), _cbr(c2, c2))

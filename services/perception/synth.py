@@ -1,7 +1,7 @@
 """Domain-randomised training and evaluation renders of the executor's MuJoCo world.
 
 Each sample is a random scene composed with the executor's own templates (tables, plate, box with
-lid, cabinet with drawer, the Table 4 objects and a milk bottle), seen from the robot's mast
+lid, cabinet with drawer, the Table 4 objects and the milk bottle), seen from the robot's mast
 camera with the robot placed near a random piece of furniture. Object colours (small hue jitter
 around the class colour), furniture and floor colours (anything), lights, the camera pose and
 static distractor primitives are randomised. Labels come from MuJoCo's segmentation rendering;
@@ -29,7 +29,6 @@ from services.executor.scene import (
     Jitter,
     RobotStart,
     SceneFile,
-    TemplateSpec,
     compose,
     load_catalog,
 )
@@ -55,23 +54,10 @@ OBJECT_TEMPLATES: dict[str, str] = {
 SMALL_TEMPLATES = ("apple", "orange", "banana", "cup")
 """Objects that fit into the box, the drawer and onto the plate."""
 
-MILK_BOTTLE = TemplateSpec(
-    file="cylinder_object.xml",
-    kind="object",
-    radius_m=0.035,
-    half_height_m=0.11,
-    mass_kg=0.3,
-    rgba=(0.96, 0.96, 0.93, 1.0),
-)
-"""The executor's catalog has no milk bottle; the detector learns one from this template."""
-
 
 def training_catalog() -> Catalog:
-    """The executor's template catalog plus the templates only perception needs."""
-    catalog = load_catalog()
-    templates = dict(catalog.templates)
-    templates.setdefault("milk_bottle", MILK_BOTTLE)
-    return Catalog(templates=templates)
+    """The executor's template catalog: perception learns exactly the objects the world has."""
+    return load_catalog()
 
 
 FloatArray = npt.NDArray[np.float64]

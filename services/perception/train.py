@@ -1,22 +1,27 @@
 """`python -m services.perception.train`: rebuild the committed detector weights from a seed.
 
-Renders a domain-randomised dataset (services/perception/synth.py), trains the CenterNet from
-scratch on CPU and writes `<out>.pt` (state dict) and `<out>.json` (classes, input size, dataset
-seed, training settings, losses; `eval` adds metrics). Same seed, same data; torch's CPU kernels
-make the weights close to, not bit-equal with, the committed ones.
+Renders a domain-randomised dataset (services/perception/synth.py, in parallel worker processes),
+trains the CenterNet from scratch on CPU and writes `<out>.pt` (state dict) and `<out>.json`
+(classes, input size, dataset seed, training settings, losses; `evaluate --write` adds metrics).
+Same seed, same renders; torch's CPU kernels make the weights close to, not bit-equal with, the
+committed ones.
 """
 
 from __future__ import annotations
 
 import argparse
 import copy
+import hashlib
 import json
+import multiprocessing
 import random
 import sys
 import time
+from collections.abc import Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import cv2
 import numpy as np
 import numpy.typing as npt
 import torch
@@ -30,121 +35,151 @@ DEFAULT_WEIGHTS = WEIGHTS_DIR / "centernet.pt"
 DEFAULT_CACHE = Path.home() / ".cache" / "artprof" / "perception"
 """Rendered training sets are kept here between runs (delete it to render again)."""
 
+CHUNK_IMAGES = 64
+"""Renders per worker task; chunk k of seed s draws from its own generator seeded "s:k", so the
+dataset is the same whatever the number of workers (and never meets the evaluation's seeds)."""
+
 
 @dataclass
 class TrainConfig:
     """What `train` does; written into the weights' JSON."""
 
     seed: int = 1
-    """Dataset and initialisation seed (evaluation uses seeds from 1000 on, never these)."""
-    images: int = 3000
+    """Dataset and initialisation seed (evaluation renders come from other generators).
+    The defaults are the recipe of the committed weights."""
+    images: int = 6000
     """Training renders."""
-    epochs: int = 20
+    epochs: int = 30
     batch: int = 16
     lr: float = 3e-3
     threads: int = 2
-    """torch CPU threads."""
+    """torch CPU threads (and render worker processes)."""
     width_px: int = 320
     height_px: int = 240
     """Frame size the detector runs at (the JSON's input size)."""
-    crop_width_px: int = 240
-    crop_height_px: int = 176
+    crop_width_px: int = 192
+    crop_height_px: int = 144
+    """Training sees random crops this big (a third of the frame: three times the steps per
+    minute; the network is fully convolutional, so it runs on whole frames)."""
+    object_crop_p: float = 0.8
+    """Share of crops placed around a random labelled instance (most of a mast-camera frame is
+    the robot itself and the floor)."""
+    scale_min: float = 0.8
+    scale_max: float = 1.4
+    """Random zoom of the frame before cropping."""
+    widths: tuple[int, ...] = cn.WIDTHS
+    head_width: int = cn.HEAD_WIDTH
+    """The backbone's stage widths (the JSON keeps them: the detector builds the same net)."""
     init_from: str | None = None
-    """Start from these weights (a second, fine-tuning stage) instead of from scratch; their
-    JSON's training record is kept under `earlier_stages`."""
-    """Training sees random crops this big (about half the frame: twice the steps per minute;
-    the network is fully convolutional, so it runs on whole frames)."""
+    """Start from these weights (a fine-tuning stage) instead of from scratch; their JSON's
+    training record is kept under `earlier_stages`."""
 
 
 Boxes = list[tuple[int, tuple[float, float, float, float]]]
+Dataset = list[tuple[npt.NDArray[np.uint8], Boxes]]
 
 
 def _augment(
-    rng: np.random.Generator, rgb: npt.NDArray[np.uint8], boxes: Boxes, crop: tuple[int, int]
+    rng: np.random.Generator,
+    rgb: npt.NDArray[np.uint8],
+    boxes: Boxes,
+    config: TrainConfig,
 ) -> tuple[npt.NDArray[np.float32], Boxes]:
-    """Flip, crop (height, width), gain, bias and noise."""
-    img = rgb.astype(np.float32)
+    """Zoom, flip, crop (around an instance or anywhere), gain, bias and noise."""
+    s = float(rng.uniform(config.scale_min, config.scale_max))
+    img = cv2.resize(rgb, None, fx=s, fy=s, interpolation=cv2.INTER_LINEAR)
+    boxes = [(c, (b[0] * s, b[1] * s, b[2] * s, b[3] * s)) for c, b in boxes]
+    h, w = img.shape[:2]
     if rng.random() < 0.5:
         img = img[:, ::-1]
-        w = img.shape[1]
         boxes = [(c, (w - b[2], b[1], w - b[0], b[3])) for c, b in boxes]
-    h, w = img.shape[:2]
-    ch, cw = min(crop[0], h), min(crop[1], w)
-    y0, x0 = int(rng.integers(0, h - ch + 1)), int(rng.integers(0, w - cw + 1))
-    img = img[y0 : y0 + ch, x0 : x0 + cw]
+    ch, cw = min(config.crop_height_px, h), min(config.crop_width_px, w)
+    if boxes and rng.random() < config.object_crop_p:
+        _, (bx0, by0, bx1, by1) = boxes[int(rng.integers(len(boxes)))]
+        cx = (bx0 + bx1) / 2 + rng.uniform(-0.4, 0.4) * cw
+        cy = (by0 + by1) / 2 + rng.uniform(-0.4, 0.4) * ch
+        x0 = int(np.clip(cx - cw / 2, 0, w - cw))
+        y0 = int(np.clip(cy - ch / 2, 0, h - ch))
+    else:
+        y0, x0 = int(rng.integers(0, h - ch + 1)), int(rng.integers(0, w - cw + 1))
+    out = img[y0 : y0 + ch, x0 : x0 + cw].astype(np.float32)
     cropped: Boxes = []
     for c, (bx0, by0, bx1, by1) in boxes:
         nx0, ny0 = max(bx0 - x0, 0.0), max(by0 - y0, 0.0)
         nx1, ny1 = min(bx1 - x0, float(cw)), min(by1 - y0, float(ch))
         if nx1 - nx0 >= 4 and ny1 - ny0 >= 4:  # the part in view, as the frame border cuts
             cropped.append((c, (nx0, ny0, nx1, ny1)))
-    boxes = cropped
     gain = rng.uniform(0.75, 1.25)
     bias = rng.uniform(-20, 20)
-    img = img * gain + bias + rng.normal(0, 3.0, img.shape).astype(np.float32)
-    out: npt.NDArray[np.float32] = np.clip(img, 0, 255)
-    return out, boxes
+    out *= gain
+    out += bias + rng.standard_normal(out.shape, dtype=np.float32) * rng.uniform(0.0, 4.0)
+    np.clip(out, 0, 255, out=out)
+    return out, cropped
 
 
-RECIPE: tuple[TrainConfig, ...] = (
-    TrainConfig(seed=1, images=3000, epochs=20, lr=3e-3),
-    TrainConfig(seed=2, images=3000, epochs=12, lr=1.5e-3),
-    TrainConfig(seed=3, images=3000, epochs=12, lr=1e-3),
-)
-"""The stages that made the committed weights: from scratch on seed 1's renders, then
-fine-tuned on seed 2's and seed 3's (new scenes each, lower rates). `--recipe` replays them."""
+def _render_chunk(job: tuple[int, int, int]) -> Dataset:
+    """Renders `count` training samples of chunk `k` of `seed` (runs in a worker process)."""
+    from services.perception import synth
+
+    seed, k, count = job
+    rng = random.Random(f"{seed}:{k}")
+    catalog = synth.training_catalog()
+    out: Dataset = []
+    while len(out) < count:
+        scene = synth.SceneRenderer(rng, catalog)
+        try:
+            for _ in range(min(4, count - len(out))):
+                scene.randomise()
+                s = scene.render(with_depth=False)
+                out.append((s.rgb, [(CLASSES.index(i.label), i.box_px) for i in s.instances]))
+        finally:
+            scene.close()
+    return out
 
 
-def train_recipe(out: Path, cache_dir: Path | None, threads: int) -> dict[str, object]:
-    """Run every RECIPE stage, each starting from the last; intermediate weights go to the cache."""
-    stage_dir = cache_dir or out.parent
-    previous: str | None = None
-    meta: dict[str, object] = {}
-    for i, stage in enumerate(RECIPE, start=1):
-        last = i == len(RECIPE)
-        target = out if last else stage_dir / f"{out.stem}.stage{i}.pt"
-        config = TrainConfig(**{**asdict(stage), "threads": threads, "init_from": previous})
-        meta = train(config, target, cache_dir)
-        previous = str(target)
-    return meta
+def _chunks(seed: int, images: int) -> Iterator[tuple[int, int, int]]:
+    for k, start in enumerate(range(0, images, CHUNK_IMAGES)):
+        yield seed, k, min(CHUNK_IMAGES, images - start)
+
+
+def _world_digest() -> str:
+    """A digest of what the renders depend on (the renderer and the executor's assets), so a
+    cached dataset of an older world is never reused."""
+    from services.executor.scene import ASSETS_DIR
+    from services.perception import synth
+
+    digest = hashlib.sha256(Path(synth.__file__).read_bytes())
+    for path in sorted(ASSETS_DIR.iterdir()):
+        digest.update(path.name.encode() + path.read_bytes())
+    return digest.hexdigest()[:12]
 
 
 def render_dataset(
-    seed: int, images: int, cache_dir: Path | None = None
-) -> list[tuple[npt.NDArray[np.uint8], Boxes]]:
+    seed: int, images: int, cache_dir: Path | None = None, workers: int = 2
+) -> Dataset:
     """The training renders of `seed` (from the cache when an earlier run left them there)."""
-    from services.perception import synth
-
-    cache = cache_dir / f"train_seed{seed}_n{images}.npz" if cache_dir else None
+    cache = cache_dir / f"train_{_world_digest()}_seed{seed}_n{images}.npz" if cache_dir else None
     if cache is not None and cache.exists():
         data = np.load(cache, allow_pickle=False)
         rgb, labels = data["rgb"], data["labels"]
-        return [
-            (
-                rgb[i],
-                [
-                    (int(c), (float(a), float(b), float(x), float(y)))
-                    for n, c, a, b, x, y in labels
-                    if n == i
-                ],
-            )
-            for i in range(len(rgb))
-        ]
-    samples: list[tuple[npt.NDArray[np.uint8], Boxes]] = []
+        per_image: list[Boxes] = [[] for _ in range(len(rgb))]
+        for n, c, a, b, x, y in labels:
+            per_image[int(n)].append((int(c), (float(a), float(b), float(x), float(y))))
+        return [(rgb[i], per_image[i]) for i in range(len(rgb))]
+    samples: Dataset = []
     bar = tqdm(total=images, desc="render", unit="img")
-    rng_scene = random.Random(seed)
-    catalog = synth.training_catalog()
-    while len(samples) < images:
-        scene = synth.SceneRenderer(rng_scene, catalog)
-        try:
-            for _ in range(min(4, images - len(samples))):
-                scene.randomise()
-                s = scene.render(with_depth=False)
-                labelled: Boxes = [(CLASSES.index(i.label), i.box_px) for i in s.instances]
-                samples.append((s.rgb, labelled))
-                bar.update()
-        finally:
-            scene.close()
+    jobs = list(_chunks(seed, images))
+    if workers > 1:
+        # spawned, not forked: each worker opens its own EGL context
+        with multiprocessing.get_context("spawn").Pool(workers) as pool:
+            for chunk in pool.imap(_render_chunk, jobs):
+                samples.extend(chunk)
+                bar.update(len(chunk))
+    else:
+        for job in jobs:
+            chunk = _render_chunk(job)
+            samples.extend(chunk)
+            bar.update(len(chunk))
     bar.close()
     if cache is not None:
         cache.parent.mkdir(parents=True, exist_ok=True)
@@ -162,16 +197,18 @@ def train(config: TrainConfig, out: Path, cache_dir: Path | None = None) -> dict
     torch.set_num_threads(config.threads)
     torch.manual_seed(config.seed)
     started = time.monotonic()
-    samples = render_dataset(config.seed, config.images, cache_dir)
+    samples = render_dataset(config.seed, config.images, cache_dir, config.threads)
     render_s = time.monotonic() - started
 
-    net = cn.CenterNet(len(CLASSES))
+    net = cn.CenterNet(len(CLASSES), config.widths, config.head_width)
     earlier: list[object] = []
     if config.init_from is not None:
         init = Path(config.init_from)
         net.load_state_dict(torch.load(init, map_location="cpu", weights_only=True))
         before = json.loads(init.with_suffix(".json").read_text())
         earlier = [*before.get("earlier_stages", []), before["train"]]
+    # channels-last runs oneDNN's faster convolution kernels on CPU (about 10 % a step)
+    net = net.to(memory_format=torch.channels_last)  # type: ignore[call-overload]  # torch's stubs lack it
     opt = torch.optim.AdamW(net.parameters(), lr=config.lr, weight_decay=1e-4)
     steps_per_epoch = len(samples) // config.batch
     sched = torch.optim.lr_scheduler.OneCycleLR(
@@ -196,10 +233,10 @@ def train(config: TrainConfig, out: Path, cache_dir: Path | None = None) -> dict
             batch_boxes: list[Boxes] = []
             for i in idx:
                 rgb, labelled = samples[i]
-                img, bx = _augment(rng, rgb, labelled, crop)
+                img, bx = _augment(rng, rgb, labelled, config)
                 images.append(img)
                 batch_boxes.append(bx)
-            batch = torch.from_numpy(np.stack(images).transpose(0, 3, 1, 2).copy())
+            batch = torch.from_numpy(np.stack(images)).permute(0, 3, 1, 2)  # NHWC memory
             targets = cn.encode(batch_boxes, len(CLASSES), *crop)
             heat, box = net(batch)
             total, parts = cn.loss(heat, box, targets)
@@ -210,7 +247,7 @@ def train(config: TrainConfig, out: Path, cache_dir: Path | None = None) -> dict
             _update_ema(ema, net, sched.last_epoch)
             for k, v in parts.items():
                 totals[k] += v
-            bar.set_postfix(loss=f"{float(total):.3f}")
+            bar.set_postfix(loss=f"{float(total.detach()):.3f}")
         history.append({k: round(v / steps_per_epoch, 4) for k, v in totals.items()})
         meta = _save(ema, out, config, render_s, time.monotonic() - started - render_s, history)
         if earlier:
@@ -238,14 +275,21 @@ def _save(
 ) -> dict[str, object]:
     """Write the weights and their JSON (after every epoch: an interrupted run leaves both)."""
     out.parent.mkdir(parents=True, exist_ok=True)
-    torch.save(net.state_dict(), out)
+    state = {k: v.contiguous() for k, v in net.state_dict().items()}
+    torch.save(state, out)
     meta: dict[str, object] = {
         "model": "centernet-tiny",
         "classes": list(CLASSES),
         "input_width_px": config.width_px,
         "input_height_px": config.height_px,
         "stride": cn.STRIDE,
+        "widths": list(config.widths),
+        "head_width": config.head_width,
         "train": asdict(config),
+        "rebuild": (
+            "MUJOCO_GL=egl python -m services.perception.train "
+            f"--seed {config.seed} --images {config.images} --epochs {config.epochs}"
+        ),
         "epochs_done": len(history),
         "render_s": round(render_s, 1),
         "train_s": round(train_s, 1),
@@ -267,13 +311,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--batch", type=int, default=d.batch)
     parser.add_argument("--lr", type=float, default=d.lr)
     parser.add_argument("--threads", type=int, default=d.threads)
+    parser.add_argument("--object-crop-p", type=float, default=d.object_crop_p)
+    parser.add_argument("--head-width", type=int, default=d.head_width)
     parser.add_argument("--out", type=Path, default=DEFAULT_WEIGHTS)
     parser.add_argument("--init-from", default=None, help="weights to fine-tune instead")
-    parser.add_argument(
-        "--recipe",
-        action="store_true",
-        help="replay every stage that made the committed weights (the other settings are ignored)",
-    )
     parser.add_argument(
         "--cache",
         type=Path,
@@ -288,12 +329,15 @@ def main(argv: list[str] | None = None) -> int:
         batch=ns.batch,
         lr=ns.lr,
         threads=ns.threads,
+        object_crop_p=ns.object_crop_p,
+        head_width=ns.head_width,
         init_from=ns.init_from,
     )
-    meta = (
-        train_recipe(ns.out, ns.cache, ns.threads) if ns.recipe else train(config, ns.out, ns.cache)
+    meta = train(config, ns.out, ns.cache)
+    print(
+        f"wrote {ns.out} ({meta['parameters']} parameters, render {meta['render_s']} s, "
+        f"train {meta['train_s']} s)"
     )
-    print(f"wrote {ns.out} ({meta['parameters']} parameters, train {meta['train_s']} s)")
     return 0
 
 
