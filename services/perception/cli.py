@@ -43,6 +43,7 @@ def evaluate(
     weights: Annotated[Path, typer.Option()] = DEFAULT_WEIGHTS,
     seed: Annotated[int, typer.Option(help="first held-out seed")] = 1000,
     frames: Annotated[int, typer.Option(help="held-out renders")] = 1000,
+    sets: Annotated[int, typer.Option(help="held-out sets (seeds 1000, 2000, ...)")] = 1,
     threads: Annotated[int, typer.Option()] = 2,
     write: Annotated[bool, typer.Option(help="store the figures in the weights' JSON")] = False,
 ) -> None:
@@ -50,6 +51,7 @@ def evaluate(
     from services.perception import evaluate as ev
 
     args = ["--weights", str(weights), "--seed", str(seed), "--frames", str(frames)]
+    args += ["--sets", str(sets)]
     args += ["--threads", str(threads)] + (["--write"] if write else [])
     raise typer.Exit(ev.main(args))
 

@@ -26,7 +26,8 @@ from services.perception import model as cn
 
 DEFAULT_WEIGHTS = Path(__file__).parent / "weights" / "centernet.pt"
 LEGACY_WIDTHS = (16, 24, 48, 64, 96)
-"""Stage widths of weights whose JSON predates its `widths` key."""
+LEGACY_HEAD_WIDTH = 24
+"""Stage and head widths of weights whose JSON predates its `widths` and `head_width` keys."""
 
 F32 = npt.NDArray[np.float32]
 
@@ -144,7 +145,7 @@ class TorchDetector(_HeatmapDetector):
         try:
             meta = json.loads(weights.with_suffix(".json").read_text())
             widths = tuple(meta.get("widths", LEGACY_WIDTHS))
-            head = int(meta.get("head_width", cn.HEAD_WIDTH))
+            head = int(meta.get("head_width", LEGACY_HEAD_WIDTH))
             self.net = cn.CenterNet(len(self.labels), widths, head)
             state = torch.load(weights, map_location="cpu", weights_only=True)
             self.net.load_state_dict(state)

@@ -25,7 +25,9 @@ from services.perception.labels import OBJECT_CLASSES
 from services.perception.pipeline import RGBD, Perceiver
 
 EVAL_SEED = 1000
-"""Evaluation renders start at this seed; training uses small seeds (default 1)."""
+"""Evaluation renders start at this seed; training draws from generators seeded "seed:chunk"."""
+SET_SEED_STEP = 1000
+"""`--sets N` measures seeds EVAL_SEED, EVAL_SEED + 1000, ..."""
 
 Box = tuple[float, float, float, float]
 CLEAR_MIN_PX = 150
@@ -244,16 +246,35 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--weights", type=Path, default=DEFAULT_WEIGHTS)
     parser.add_argument("--seed", type=int, default=EVAL_SEED)
     parser.add_argument("--frames", type=int, default=1000)
+    parser.add_argument(
+        "--sets",
+        type=int,
+        default=1,
+        help="held-out sets to measure: seeds SEED, SEED + 1000, ... (one AP is noisy)",
+    )
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--write", action="store_true", help="store the figures in the JSON")
     ns = parser.parse_args(argv)
     detector = TorchDetector(ns.weights, ns.threads)
-    report = evaluate(detector, ns.seed, ns.frames)
-    print_report(report)
+    reports: list[tuple[int, Report]] = []
+    for k in range(ns.sets):
+        seed = ns.seed + SET_SEED_STEP * k
+        report = evaluate(detector, seed, ns.frames)
+        print_report(report, f"(seed {seed})")
+        reports.append((seed, report))
+    if len(reports) > 1:
+        print("mAP@0.5 per held-out set (every instance / clear):")
+        for seed, r in reports:
+            print(f"  seed {seed}: {r.map50:.3f} / {r.clear_map50:.3f}")
     if ns.write:
         meta_path = ns.weights.with_suffix(".json")
         meta = json.loads(meta_path.read_text())
-        meta["eval"] = {"seed": ns.seed, **report.as_json()}
+        seed, first = reports[0]
+        meta["eval"] = {"seed": seed, **first.as_json()}
+        meta["eval_sets"] = [
+            {"seed": s, "frames": r.frames, "map50": r.map50, "clear_map50": r.clear_map50}
+            for s, r in reports
+        ]
         meta_path.write_text(json.dumps(meta, indent=2) + "\n")
         print(f"wrote metrics into {meta_path}")
     return 0

@@ -22,8 +22,9 @@ WIDTHS = (16, 32, 64, 128, 192)
 """Channels of the five backbone stages. The stride-16 and stride-32 stages are wide (they cost
 little at their resolution and carry what tells a grey cup from a grey box); the stride-2 and
 stride-4 ones, where most of the arithmetic is, stay narrow."""
-HEAD_WIDTH = 24
-"""Channels of the stride-4 neck and head."""
+HEAD_WIDTH = 32
+"""Channels of the stride-4 neck and head (24 in the first weights; 32 localises the small
+objects a little better for 10 % more time a step)."""
 
 FloatArray = npt.NDArray[np.float32]
 

@@ -40,10 +40,12 @@ def test_a_short_training_run_writes_weights_the_detector_loads(tmp_path: Path) 
     assert written == json.loads(json.dumps(meta))  # what train returned is what it wrote
     assert written["classes"] == list(CLASSES)
     assert written["widths"] == list(config.widths)
+    assert written["head_width"] == config.head_width
     assert written["epochs_done"] == 2 and len(written["loss_per_epoch"]) == 2
     assert all(np.isfinite(v) for epoch in written["loss_per_epoch"] for v in epoch.values())
     detector = TorchDetector(out, threads=1)  # a strict state-dict load: the widths must agree
     assert detector.net.s5[0][0].out_channels == config.widths[-1]
+    assert detector.net.head[0].out_channels == config.head_width
     assert detector.detect(np.zeros((240, 320, 3), np.uint8), 0.99) == []
     # the second call reads the cached renders instead of rendering again
     again = train.render_dataset(5, 8, tmp_path / "cache")
