@@ -15,7 +15,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Protocol, TypeVar
 
 import cv2
 import msgspec
@@ -23,6 +23,7 @@ import numpy as np
 import numpy.typing as npt
 
 from services.perception import model as cn
+from services.perception.geometry import Box, box_iou
 
 DEFAULT_WEIGHTS = Path(__file__).parent / "weights" / "centernet.pt"
 LEGACY_WIDTHS = (16, 24, 48, 64, 96)
@@ -38,14 +39,6 @@ SAME_OBJECT_CENTRE = 0.15
 SAME_OBJECT_IOU and their centres are within SAME_OBJECT_CENTRE of the smaller box's width and
 height: a grey cup that might be a milk bottle. Overlap alone is not enough: a drawer fills much
 of its cabinet's box, and both are there."""
-
-
-def _iou(a: tuple[float, float, float, float], b: tuple[float, float, float, float]) -> float:
-    w = max(min(a[2], b[2]) - max(a[0], b[0]), 0.0)
-    h = max(min(a[3], b[3]) - max(a[1], b[1]), 0.0)
-    inter = w * h
-    union = (a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter
-    return inter / union if union > 0 else 0.0
 
 
 class DetectorError(Exception):
@@ -80,9 +73,24 @@ class LabelMap(msgspec.Struct):
     input_height_px: int = 240
 
 
+class WeightsMeta(LabelMap):
+    """The committed weights' JSON as the torch backend reads it: the label map plus the
+    network's widths (older JSONs have none: the first weights' widths)."""
+
+    widths: tuple[int, ...] = LEGACY_WIDTHS
+    head_width: int = LEGACY_HEAD_WIDTH
+
+
+M = TypeVar("M", bound=LabelMap)
+
+
 def load_label_map(path: Path) -> LabelMap:
+    return _load_json(path, LabelMap)
+
+
+def _load_json(path: Path, kind: type[M]) -> M:
     try:
-        return msgspec.json.decode(path.read_bytes(), type=LabelMap)
+        return msgspec.json.decode(path.read_bytes(), type=kind)
     except (OSError, msgspec.DecodeError, msgspec.ValidationError) as exc:
         raise DetectorError(f"label map {path}: {exc}") from exc
 
@@ -120,10 +128,8 @@ class _HeatmapDetector:
         return out
 
 
-def _same_object(
-    a: tuple[float, float, float, float], b: tuple[float, float, float, float]
-) -> bool:
-    if _iou(a, b) < SAME_OBJECT_IOU:
+def _same_object(a: Box, b: Box) -> bool:
+    if box_iou(a, b) < SAME_OBJECT_IOU:
         return False
     width = min(a[2] - a[0], b[2] - b[0])
     height = min(a[3] - a[1], b[3] - b[1])
@@ -138,18 +144,15 @@ class TorchDetector(_HeatmapDetector):
     def __init__(self, weights: Path = DEFAULT_WEIGHTS, threads: int = 2) -> None:
         import torch
 
-        label_map = load_label_map(weights.with_suffix(".json"))
-        super().__init__(label_map)
+        meta = _load_json(weights.with_suffix(".json"), WeightsMeta)
+        super().__init__(meta)
         torch.set_num_threads(threads)
         self._torch = torch
         try:
-            meta = json.loads(weights.with_suffix(".json").read_text())
-            widths = tuple(meta.get("widths", LEGACY_WIDTHS))
-            head = int(meta.get("head_width", LEGACY_HEAD_WIDTH))
-            self.net = cn.CenterNet(len(self.labels), widths, head)
+            self.net = cn.CenterNet(len(self.labels), meta.widths, meta.head_width)
             state = torch.load(weights, map_location="cpu", weights_only=True)
             self.net.load_state_dict(state)
-        except (OSError, RuntimeError, ValueError, TypeError) as exc:
+        except (OSError, RuntimeError, ValueError) as exc:
             raise DetectorError(f"weights {weights}: {exc}") from exc
         self.net.eval()
 

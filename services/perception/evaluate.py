@@ -21,6 +21,7 @@ import numpy as np
 from tqdm import tqdm
 
 from services.perception.detector import DEFAULT_WEIGHTS, Detector, TorchDetector
+from services.perception.geometry import box_iou
 from services.perception.labels import OBJECT_CLASSES
 from services.perception.pipeline import RGBD, Perceiver
 
@@ -38,14 +39,6 @@ def _clear(box: Box, visible_px: int, width: int, height: int) -> bool:
     x0, y0, x1, y1 = box
     inside = x0 > 0 and y0 > 0 and x1 < width and y1 < height
     return inside and visible_px >= CLEAR_MIN_PX
-
-
-def iou(a: Box, b: Box) -> float:
-    w = max(min(a[2], b[2]) - max(a[0], b[0]), 0.0)
-    h = max(min(a[3], b[3]) - max(a[1], b[1]), 0.0)
-    inter = w * h
-    union = (a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter
-    return inter / union if union > 0 else 0.0
 
 
 def average_precision(scored: list[tuple[float, bool]], n_gt: int) -> float:
@@ -77,7 +70,7 @@ def _match(
         for gi, (gl, gb) in enumerate(gts):
             if gi in used or gl != label:
                 continue
-            v = iou(box, gb)
+            v = box_iou(box, gb)
             if v >= best_iou:
                 best, best_iou = gi, v
         if best is not None:

@@ -57,6 +57,19 @@ class Measurement:
     """Depth points the estimate rests on."""
 
 
+Box = tuple[float, float, float, float]
+"""An image box: x0, y0, x1, y1 in pixels."""
+
+
+def box_iou(a: Box, b: Box) -> float:
+    """Intersection over union of two image boxes."""
+    w = max(min(a[2], b[2]) - max(a[0], b[0]), 0.0)
+    h = max(min(a[3], b[3]) - max(a[1], b[1]), 0.0)
+    inter = w * h
+    union = (a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter
+    return inter / union if union > 0 else 0.0
+
+
 def backproject(
     depth_m: npt.NDArray[np.float32], camera: Camera, x0: int, y0: int
 ) -> tuple[FloatArray, npt.NDArray[np.bool_]]:
@@ -200,10 +213,7 @@ def refine_box(
         float(xs.max() + 1 + wx0),
         float(ys.max() + 1 + wy0),
     )
-    inter_w = max(min(out[2], x1) - max(out[0], x0), 0.0)
-    inter_h = max(min(out[3], y1) - max(out[1], y0), 0.0)
-    union = bw * bh + (out[2] - out[0]) * (out[3] - out[1]) - inter_w * inter_h
-    return out if union > 0 and inter_w * inter_h / union >= 0.5 else box_px
+    return out if box_iou(out, box_px) >= 0.5 else box_px
 
 
 def on_support(

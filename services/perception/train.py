@@ -143,13 +143,15 @@ def _chunks(seed: int, images: int) -> Iterator[tuple[int, int, int]]:
 
 
 def _world_digest() -> str:
-    """A digest of what the renders depend on (the renderer and the executor's assets), so a
-    cached dataset of an older world is never reused."""
-    from services.executor.scene import ASSETS_DIR
+    """A digest of what the renders depend on (the renderer, the executor's scene composer and
+    its assets), so a cached dataset of an older world is never reused."""
+    from services.executor import arm, names, scene
     from services.perception import synth
 
-    digest = hashlib.sha256(Path(synth.__file__).read_bytes())
-    for path in sorted(ASSETS_DIR.iterdir()):
+    digest = hashlib.sha256()
+    for module in (synth, scene, arm, names):  # the renderer and the composer it builds on
+        digest.update(Path(module.__file__ or "").read_bytes())
+    for path in sorted(scene.ASSETS_DIR.iterdir()):
         digest.update(path.name.encode() + path.read_bytes())
     return digest.hexdigest()[:12]
 
@@ -249,10 +251,8 @@ def train(config: TrainConfig, out: Path, cache_dir: Path | None = None) -> dict
                 totals[k] += v
             bar.set_postfix(loss=f"{float(total.detach()):.3f}")
         history.append({k: round(v / steps_per_epoch, 4) for k, v in totals.items()})
-        meta = _save(ema, out, config, render_s, time.monotonic() - started - render_s, history)
-        if earlier:
-            meta["earlier_stages"] = earlier
-            out.with_suffix(".json").write_text(json.dumps(meta, indent=2) + "\n")
+        train_s = time.monotonic() - started - render_s
+        meta = _save(ema, out, config, render_s, train_s, history, earlier)
     return meta
 
 
@@ -272,6 +272,7 @@ def _save(
     render_s: float,
     train_s: float,
     history: list[dict[str, float]],
+    earlier: list[object],
 ) -> dict[str, object]:
     """Write the weights and their JSON (after every epoch: an interrupted run leaves both)."""
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -286,18 +287,33 @@ def _save(
         "widths": list(config.widths),
         "head_width": config.head_width,
         "train": asdict(config),
-        "rebuild": (
-            "MUJOCO_GL=egl python -m services.perception.train "
-            f"--seed {config.seed} --images {config.images} --epochs {config.epochs}"
-        ),
+        "rebuild": rebuild_command(config),
         "epochs_done": len(history),
         "render_s": round(render_s, 1),
         "train_s": round(train_s, 1),
         "loss_per_epoch": history,
         "parameters": sum(p.numel() for p in net.parameters()),
     }
+    if earlier:
+        meta["earlier_stages"] = earlier
     out.with_suffix(".json").write_text(json.dumps(meta, indent=2) + "\n")
     return meta
+
+
+CLI_FIELDS = ("seed", "images", "epochs", "batch", "lr", "object_crop_p", "head_width", "init_from")
+"""The TrainConfig fields `main` takes as flags (`--object-crop-p` for object_crop_p)."""
+
+
+def rebuild_command(config: TrainConfig) -> str:
+    """The command that trains `config` again: seed, images and epochs always, the other
+    flags where they differ from the defaults."""
+    default = TrainConfig()
+    flags = [
+        f"--{name.replace('_', '-')} {getattr(config, name)}"
+        for name in CLI_FIELDS
+        if name in ("seed", "images", "epochs") or getattr(config, name) != getattr(default, name)
+    ]
+    return "MUJOCO_GL=egl python -m services.perception.train " + " ".join(flags)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from services.perception import model as cn
+from services.perception.detector import LabelMap, _HeatmapDetector
 
 
 def _logit(p: np.ndarray) -> np.ndarray:
@@ -52,3 +53,28 @@ def test_network_output_shapes_match_the_stride() -> None:
         heat, box = net(torch.zeros(1, 3, 240, 320))
     assert heat.shape == (1, 12, 240 // cn.STRIDE, 320 // cn.STRIDE)
     assert box.shape == (1, 4, 240 // cn.STRIDE, 320 // cn.STRIDE)
+
+
+class _Fixed(_HeatmapDetector):
+    """A detector whose network output is given: encoded boxes with a score per class."""
+
+    def __init__(self, boxes: list[tuple[int, tuple[float, float, float, float]]]) -> None:
+        super().__init__(LabelMap(classes=["Cup", "MilkBottle", "Cabinet", "Drawer"]))
+        t = cn.encode([boxes], num_classes=4, height_px=240, width_px=320)
+        scores = np.array([0.9, 0.6, 0.8, 0.7], np.float32)[:, None, None]
+        self.heat = _logit(t.heat[0] * scores)[None].astype(np.float32)
+        raw = t.box[0].copy()
+        raw[2:] = _logit(raw[2:])
+        self.box = raw[None].astype(np.float32)
+
+    def _run(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return self.heat, self.box
+
+
+def test_one_object_keeps_one_label_but_a_drawer_stays_inside_its_cabinet() -> None:
+    cup_as_milk = _Fixed([(0, (100.0, 60.0, 112.0, 92.0)), (1, (100.0, 61.0, 112.0, 92.0))])
+    assert [b.label for b in cup_as_milk.detect(np.zeros((240, 320, 3), np.uint8), 0.3)] == ["Cup"]
+    # the drawer is the upper 60 % of the cabinet's box: IoU 0.6, centres a fifth apart
+    nested = _Fixed([(2, (40.0, 40.0, 200.0, 200.0)), (3, (40.0, 40.0, 200.0, 136.0))])
+    found = nested.detect(np.zeros((240, 320, 3), np.uint8), 0.3)
+    assert sorted(b.label for b in found) == ["Cabinet", "Drawer"]

@@ -33,9 +33,10 @@ SCENES = Path(__file__).resolve().parents[2] / "services" / "perception" / "scen
 PREFIX = "artprof"
 T = TypeVar("T")
 
-# The water bottle is transparent: MuJoCo writes no depth for it, so it is outlined by colour and
-# an upright cylinder on the table is fitted to that outline; it is held to the same tolerance.
-TOLERANCE_M: dict[str, float] = {}
+TOLERANCE_M = 0.015
+"""Every Table 4 object's measured width and height, the water bottle included: MuJoCo writes no
+depth for that transparent bottle, so it is outlined by colour and an upright cylinder on the
+table is fitted to the outline."""
 TABLE4 = {
     # object id -> (class, operator the knowledge base must pick, diameter/width m, height m)
     "orange_1": ("Orange", "pickingUpOrange", 0.08, 0.08),
@@ -187,9 +188,8 @@ def test_experiment1_operators_of_table4_objects_from_perceived_sizes(table4: La
         assert inst.size_m is not None and inst.position_m is not None
         length, width, height = inst.size_m
         assert length >= width
-        tol = TOLERANCE_M.get(cls, 0.015)
-        assert width == pytest.approx(width_m, abs=tol), f"{cls} width {width}"
-        assert height == pytest.approx(height_m, abs=tol), f"{cls} height {height}"
+        assert width == pytest.approx(width_m, abs=TOLERANCE_M), f"{cls} width {width}"
+        assert height == pytest.approx(height_m, abs=TOLERANCE_M), f"{cls} height {height}"
         err = np.linalg.norm(np.subtract(inst.position_m, gt[object_id].position_m))
         assert err < 0.03, f"{cls} is {err:.3f} m off"
         op = call(

@@ -41,6 +41,7 @@ def test_a_short_training_run_writes_weights_the_detector_loads(tmp_path: Path) 
     assert written["classes"] == list(CLASSES)
     assert written["widths"] == list(config.widths)
     assert written["head_width"] == config.head_width
+    assert written["rebuild"].endswith("--seed 5 --images 8 --epochs 2 --batch 4")
     assert written["epochs_done"] == 2 and len(written["loss_per_epoch"]) == 2
     assert all(np.isfinite(v) for epoch in written["loss_per_epoch"] for v in epoch.values())
     detector = TorchDetector(out, threads=1)  # a strict state-dict load: the widths must agree

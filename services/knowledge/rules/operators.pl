@@ -20,6 +20,9 @@ has_operator(Action) :- action_operator(Action, _, _), !.
 %   2. an operator for a superclass of it (the most specific one: puttingDownObject for Object);
 %   3. otherwise the operator whose object is most similar (paper 4.3).
 %   Candidates lists every operator of the action with its similarity, best first.
+%   For classes the choice depends on the TBox only: cached, cleared when an ontology loads.
+:- dynamic operator_cache/4.
+
 choose_operator(Action, Object, Choice, Candidates) :-
     is_class(Object), !,
     (   operator_cache(Action, Object, Choice0, Candidates0)
@@ -29,9 +32,6 @@ choose_operator(Action, Object, Choice, Candidates) :-
     ).
 choose_operator(Action, Object, Choice, Candidates) :-
     choose_operator_(Action, Object, Choice, Candidates).
-
-%   For classes the choice depends on the TBox only: cached, cleared when an ontology loads.
-:- dynamic operator_cache/4.
 
 choose_operator_(Action, Object, Choice, Candidates) :-
     (   is_class(Object) -> Class = Object ; most_specific_type(Object, Class) ),

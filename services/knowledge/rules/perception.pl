@@ -138,21 +138,23 @@ record_detection(I, Stamp, Camera, D, X-Y-Z, Source) :-
     atom_string(CamA, Camera), rdf_assert(P, ap:cameraName, literal(CamA), perception),
     set_value(I, ap:latestDetection, P, perception),
     set_number(I, ap:detectionCount, N, perception),
+    % the detection keeps what was measured; only a perception instance takes it as its own
+    % (a map entity's pose and size stay the map's)
     (   D.size_m = [L, W, H]
-    ->  num(P, ap:lengthM, L), num(P, ap:widthM, W), num(P, ap:heightM, H)
+    ->  num(P, ap:lengthM, L), num(P, ap:widthM, W), num(P, ap:heightM, H),
+        (   Source == perception
+        ->  set_number(I, ap:lengthM, L, perception),
+            set_number(I, ap:widthM, W, perception),
+            set_number(I, ap:heightM, H, perception)
+        ;   true
+        )
     ;   true
     ),
     (   Source == perception
     ->  set_number(I, ap:stampS, Stamp, perception),
         set_number(I, ap:positionXM, X, perception),
         set_number(I, ap:positionYM, Y, perception),
-        set_number(I, ap:positionZM, Z, perception),
-        (   D.size_m = [L2, W2, H2]
-        ->  set_number(I, ap:lengthM, L2, perception),
-            set_number(I, ap:widthM, W2, perception),
-            set_number(I, ap:heightM, H2, perception)
-        ;   true
-        )
+        set_number(I, ap:positionZM, Z, perception)
     ;   true
     ),
     rdf_retractall(I, ap:visible, _, perception),
