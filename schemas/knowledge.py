@@ -206,11 +206,30 @@ class PreconditionsReply(msgspec.Struct):
     """Wall time the synchronous detect took (perception), seconds."""
 
 
+class AlternativeScore(msgspec.Struct):
+    """What ranked one pre-action sequence: the condition it makes hold (conditions in ontology
+    order), then the storage-habit likelihood (higher first), then the distance (nearer first)."""
+
+    addresses: str
+    """The unmet condition's predicate it makes hold: perceived, withinReach, open, ..."""
+    role: str
+    """The action role that condition is about: objectActedOn, toLocation, ..."""
+    steps: int
+    """How many actions the sequence has."""
+    habit_likelihood: float | None = None
+    """For a search: likelihood of the storage habit that puts the object in the container the
+    sequence opens; None when no habit ranks it."""
+    distance_m: float | None = None
+    """Distance from the robot's base to the entity the sequence ends acting on."""
+
+
 class AlternativesReply(msgspec.Struct):
     action: str
     unmet: list[ConditionStatus]
     sequences: list[list[ActionInstance]]
     """Pre-action sequences that could make the preconditions hold, best ranked first."""
+    scores: list[AlternativeScore] = []
+    """One per sequence, in the same order: why it ranks where it does."""
     explanation: str = ""
     """Why there are none, when there are none."""
 

@@ -243,6 +243,29 @@ def test_scene_3_and_4_an_unseen_apple_is_looked_for_in_box_then_drawer(world: K
     ]
 
 
+def test_each_alternative_says_what_ranked_it(world: KB) -> None:
+    pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    alts = world("alternatives", {"action": pick["id"]})
+    scores = alts["scores"]
+    assert len(scores) == len(alts["sequences"]) == 2
+    box, drawer = scores
+    # the ontology's storage habits: fruit in a box 0.6, in a drawer 0.4; the robot is at 0, 0
+    assert (box["addresses"], box["role"], box["steps"]) == ("perceived", "objectActedOn", 2)
+    assert box["habit_likelihood"] == pytest.approx(0.6)
+    assert drawer["habit_likelihood"] == pytest.approx(0.4)
+    assert box["distance_m"] == pytest.approx(math.hypot(2.5, 2.0))
+    assert drawer["distance_m"] == pytest.approx(math.hypot(2.2, -2.0))
+
+
+def test_a_navigation_alternative_has_no_habit_but_a_distance(world: KB) -> None:
+    world("ingest", batch(detection("Apple", (-2.0, -2.0, 0.45))))
+    pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    (score,) = world("alternatives", {"action": pick["id"]})["scores"]
+    assert score["addresses"] == "withinReach"
+    assert score["habit_likelihood"] is None
+    assert score["distance_m"] == pytest.approx(math.hypot(2.0, 2.0), abs=0.02)
+
+
 def test_a_container_within_reach_is_opened_without_driving(world: KB) -> None:
     world("state", state(x=2.3, y=1.8))
     pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]

@@ -68,9 +68,10 @@ api(preconditions, R, _{action: AN, holds: Holds, conditions: Js}) :-
     maplist(status_json, Sts, Js),
     (   memberchk(st(_, _, _, _, false, _), Sts) -> Holds = false ; Holds = true ).
 
-api(alternatives, R, _{action: AN, unmet: UJs, sequences: SJs, explanation: Expl}) :-
+api(alternatives, R, _{action: AN, unmet: UJs, sequences: SJs, scores: Scores,
+                       explanation: Expl}) :-
     known_action_instance(R.action, A), iri_name(A, AN),
-    pre_action_sequences(A, alts(Unmet, Seqs, Expl)),
+    pre_action_sequences(A, alts(Unmet, Seqs, Scores, Expl)),
     maplist(status_json, Unmet, UJs),
     maplist([Seq, SJ]>>maplist(action_json, Seq, SJ), Seqs, SJs).
 

@@ -166,20 +166,50 @@ status_json(st(C, Pred, Role, Subject, Holds, Reason), J) :-
 % ---------------------------------------------------------------------------- regression
 
 %!  pre_action_sequences(+Action, -Result) is det.
-%   Result = alts(Unmet, Sequences, Explanation); Sequences are lists of new action instances.
-pre_action_sequences(Action, alts(Unmet, Seqs, Expl)) :-
+%   Result = alts(Unmet, Sequences, Scores, Explanation); Sequences are lists of new action
+%   instances, best first; Scores says for each what ranked it (sequence_score/3).
+pre_action_sequences(Action, alts(Unmet, Seqs, Scores, Expl)) :-
     action_conditions(Action, Statuses),
     include([st(_, _, _, _, false, _)]>>true, Statuses, Unmet),
     (   Unmet == []
-    ->  Seqs = [], Expl = "all preconditions hold"
+    ->  Seqs = [], Scores = [], Expl = "all preconditions hold"
     ;   regression_depth(D),
-        plan_unmet(Action, Unmet, D, StepSeqs),
-        (   StepSeqs == []
-        ->  Seqs = [], unmet_reasons(Unmet, Rs),
+        plan_unmet(Action, Unmet, D, Ranked),
+        (   Ranked == []
+        ->  Seqs = [], Scores = [], unmet_reasons(Unmet, Rs),
             format(string(Expl), "no action sequence can make the preconditions hold: ~w", [Rs])
-        ;   maplist(instantiate_steps(Action), StepSeqs, Seqs), Expl = ""
+        ;   pairs_values(Ranked, StepSeqs),
+            maplist(sequence_score(Action), Ranked, Scores),
+            maplist(instantiate_steps(Action), StepSeqs, Seqs), Expl = ""
         )
     ).
+
+%!  sequence_score(+Action, +Ranked, -Score) is det.
+%   What placed a step sequence where it stands in the ranking: the unmet condition it makes
+%   hold (conditions in ontology order), the storage-habit likelihood of the container it
+%   opens (for a search), and the distance from the robot to the entity it ends acting on.
+sequence_score(Action, goal(Pred, Role)-Steps,
+               _{addresses: PredS, role: Role, habit_likelihood: L, distance_m: Dist,
+                 steps: N}) :-
+    atom_string(Pred, PredS),
+    length(Steps, N),
+    last(Steps, step(_, _-Target)),
+    (   Pred == perceived, role_subject(Action, Role, Value, _),
+        habit_likelihood(Value, Target, L0)
+    ->  L = L0
+    ;   L = null
+    ),
+    (   distance_to_robot(Target, D0) -> Dist = D0 ; Dist = null ).
+
+%   The most likely storage habit that puts things like Value into container K.
+habit_likelihood(Value, K, L) :-
+    (   is_class(Value) -> OC = Value ; most_specific_type(Value, OC) ),
+    aggregate_all(max(L0),
+                  ( rdf(H, rdf:type, ap:'StorageHabit'),
+                    rdf(H, ap:habitObjectClass, HC), rdfs_subclass_of(OC, HC),
+                    rdf(H, ap:habitContainerClass, KC), instance_of(K, KC),
+                    ( number_of(H, ap:habitLikelihood, L0) -> true ; L0 = 0.5 ) ),
+                  L).
 
 unmet_reasons(Unmet, Text) :-
     findall(R, member(st(_, _, _, _, _, R), Unmet), Rs),
@@ -187,14 +217,23 @@ unmet_reasons(Unmet, Text) :-
 
 %   Conditions about something nobody has located yet (subject none) wait for the ones that
 %   can locate it; the first regressable unmet condition decides the alternatives.
-plan_unmet(Action, Unmet, D, Seqs) :-
-    findall(Seq,
+%   Ranked is a list of goal(Pred, Role)-Steps, best first, each step sequence once.
+plan_unmet(Action, Unmet, D, Ranked) :-
+    findall(goal(Pred, Role)-Seq,
             ( member(st(_, Pred, Role, Subject, false, _), Unmet),
               \+ ( Subject == none, Pred \== perceived ),
               role_subject(Action, Role, Value, _),
               achieve(Pred, Value, Subject, D, Seq) ),
-            Seqs0),
-    list_to_set(Seqs0, Seqs).
+            Ranked0),
+    first_of_each_sequence(Ranked0, [], Ranked).
+
+first_of_each_sequence([], _, []).
+first_of_each_sequence([G-S|Rest], Seen, Out) :-
+    (   memberchk(S, Seen)
+    ->  Out = Out1
+    ;   Out = [G-S|Out1]
+    ),
+    first_of_each_sequence(Rest, [S|Seen], Out1).
 
 %!  achieve(+Pred, +Value, +Subject, +Depth, -Steps) is nondet.
 %   Steps is a list of step(ActionClass, Role-Entity) that brings about Pred of Subject.
