@@ -63,7 +63,9 @@ class PlanEvent(msgspec.Struct):
     """What happened in a run: kind, the action it is about, and details."""
 
     kind: str
-    """task_started, action_started, precondition_unmet, alternative_chosen, action_result,
+    """task_started, precondition_unmet (details: `conditions` as checked), alternatives_ranked
+    (details: `alternatives`, each with `rank`, `sequence` and its `score`), alternative_chosen,
+    action_started (details: the executor `request`, the `conditions` that held), action_result,
     waiting, task_done, task_failed."""
     task: str = ""
     action: str = ""

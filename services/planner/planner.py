@@ -13,6 +13,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
+import msgspec
+
 from schemas import knowledge as kn
 from schemas.executor import ActionResult
 from schemas.planner import ExecutedAction, PlanEvent, RunReply, RunRequest
@@ -67,6 +69,28 @@ def _unmet_set(pre: kn.PreconditionsReply) -> set[tuple[str, str | None]]:
 
 def _unmet(pre: kn.PreconditionsReply) -> str:
     return "; ".join(c.reason or c.condition for c in pre.conditions if not c.holds)
+
+
+def _checked(pre: kn.PreconditionsReply) -> list[dict[str, Any]]:
+    """The preconditions as checked, for plan events (and so for the recording)."""
+    return [
+        {"condition": c.condition, "subject": c.subject, "holds": c.holds, "reason": c.reason}
+        for c in pre.conditions
+    ]
+
+
+def _ranked(alts: kn.AlternativesReply) -> list[dict[str, Any]]:
+    """The alternatives in the knowledge base's order, each with what ranked it."""
+    scores: list[kn.AlternativeScore | None] = list(alts.scores)
+    scores += [None] * (len(alts.sequences) - len(scores))
+    return [
+        {
+            "rank": rank,
+            "sequence": _names(sequence),
+            "score": msgspec.to_builtins(score) if score is not None else {},
+        }
+        for rank, (sequence, score) in enumerate(zip(alts.sequences, scores, strict=False), 1)
+    ]
 
 
 class DynamicPlanner:
@@ -125,9 +149,13 @@ class DynamicPlanner:
         """Execute `action`, first making its preconditions hold when they do not."""
         pre = self.knowledge.preconditions(action.id)
         if pre.holds:
-            return self._execute(run, action, depth)
+            return self._execute(run, action, depth, pre)
         self._event(
-            "precondition_unmet", run, action, message=_unmet(pre), details={"depth": depth}
+            "precondition_unmet",
+            run,
+            action,
+            message=_unmet(pre),
+            details={"depth": depth, "conditions": _checked(pre)},
         )
         if depth >= self._request.max_depth:
             run.failure = (
@@ -147,6 +175,13 @@ class DynamicPlanner:
                     f"{action.cls} {action.id} cannot execute: {alts.explanation or _unmet(pre)}"
                 )
                 return False
+            self._event(
+                "alternatives_ranked",
+                run,
+                action,
+                message=f"{len(alts.sequences)} alternative(s)",
+                details={"depth": depth, "alternatives": _ranked(alts)},
+            )
             for number, sequence in enumerate(alts.sequences, start=1):
                 self._event(
                     "alternative_chosen",
@@ -160,13 +195,17 @@ class DynamicPlanner:
                     continue
                 pre = self.knowledge.preconditions(action.id)
                 if pre.holds:
-                    return self._execute(run, action, depth)
+                    return self._execute(run, action, depth, pre)
                 self._event(
                     "precondition_unmet",
                     run,
                     action,
                     message=_unmet(pre),
-                    details={"after_alternative": number, "depth": depth},
+                    details={
+                        "after_alternative": number,
+                        "depth": depth,
+                        "conditions": _checked(pre),
+                    },
                 )
             if _unmet_set(pre) == unmet_before:
                 break
@@ -176,7 +215,9 @@ class DynamicPlanner:
         )
         return False
 
-    def _execute(self, run: _Run, action: kn.ActionInstance, depth: int) -> bool:
+    def _execute(
+        self, run: _Run, action: kn.ActionInstance, depth: int, pre: kn.PreconditionsReply
+    ) -> bool:
         """Perform the action; repeat it while it fails with its preconditions still holding."""
         while True:
             attempt = run.attempts.get(action.id, 0) + 1
@@ -200,7 +241,7 @@ class DynamicPlanner:
                 run,
                 action,
                 message=resolved.operator.service_name,
-                details={"request": request, "attempt": attempt},
+                details={"request": request, "attempt": attempt, "conditions": _checked(pre)},
             )
             result = self.knowledge.perform(self.robot, resolved.operator.service_name, request)
             self.knowledge.outcome(action.id, result.success, result.reason, result.code)

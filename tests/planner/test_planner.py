@@ -221,6 +221,28 @@ def test_scene_4_apple_in_the_drawer(worker: PrologWorker) -> None:
     assert reply.knowledge_s > 0
 
 
+def test_the_events_carry_the_reasoning_a_recording_shows(worker: PrologWorker) -> None:
+    world = SymbolicWorld(apple_in="drawer_1")
+    reply, events = run_scene(worker, world)
+    assert reply.success, reply.reason
+    first_unmet = next(e for e in events if e.kind == "precondition_unmet")
+    checked = {c["condition"]: c for c in first_unmet.details["conditions"]}
+    assert checked["ObjectPerceived"]["holds"] is False
+    assert "no visible instance of Apple" in checked["ObjectPerceived"]["reason"]
+    ranked = next(e for e in events if e.kind == "alternatives_ranked")
+    assert ranked.action == first_unmet.action
+    box, drawer = ranked.details["alternatives"]
+    assert (box["rank"], drawer["rank"]) == (1, 2)
+    assert box["sequence"] == "NavigatingTo(box_1) -> OpeningABox(box_1)"
+    assert box["score"]["habit_likelihood"] > drawer["score"]["habit_likelihood"]
+    assert box["score"]["addresses"] == "perceived" and box["score"]["distance_m"] > 0
+    chosen = next(e for e in events if e.kind == "alternative_chosen")
+    assert chosen.message == box["sequence"]
+    started = [e for e in events if e.kind == "action_started"]
+    assert all(all(c["holds"] for c in e.details["conditions"]) for e in started)
+    assert all(e.details["conditions"] for e in started if e.cls == "PickingUpAnObject")
+
+
 def test_apple_in_neither_container_fails_with_an_explanation(worker: PrologWorker) -> None:
     world = SymbolicWorld(apple_in="nowhere")
     reply, events = run_scene(worker, world)
