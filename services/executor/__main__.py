@@ -37,6 +37,15 @@ def parse_args(argv: list[str] | None = None) -> ExecutorConfig:
         default=50.0,
         help="cap on WorldState messages per wall-clock second (0: none)",
     )
+    parser.add_argument(
+        "--viz-rate-hz", type=float, default=10.0, help="viewer BodyPoses per sim second (0: none)"
+    )
+    parser.add_argument(
+        "--viz-max-wall-hz",
+        type=float,
+        default=10.0,
+        help="cap on viewer BodyPoses per wall-clock second (0: none)",
+    )
     parser.add_argument("--frame-size", default="320x240", help="WIDTHxHEIGHT of streamed frames")
     parser.add_argument("--realtime", action="store_true", help="run actions at wall-clock pace")
     parser.add_argument(
@@ -62,6 +71,8 @@ def parse_args(argv: list[str] | None = None) -> ExecutorConfig:
         frame_rate_hz=ns.frame_rate_hz,
         state_rate_hz=ns.state_rate_hz,
         state_max_wall_hz=ns.state_max_wall_hz,
+        viz_rate_hz=ns.viz_rate_hz,
+        viz_max_wall_hz=ns.viz_max_wall_hz,
         frame_width=width,
         frame_height=height,
         realtime=ns.realtime,

@@ -38,6 +38,8 @@ from schemas.executor import (
     SEMANTIC_MAP_KEY,
     SNAPSHOT_KEY,
     STATE_KEY,
+    VIZ_GEOMETRY_KEY,
+    VIZ_POSES_KEY,
     ActionResult,
     CameraFrame,
     GroundTruth,
@@ -50,14 +52,17 @@ from schemas.executor import (
     PickUpRequest,
     PutDownRequest,
     ResetRequest,
+    SceneGeometry,
     SemanticMapRequest,
     SnapshotRequest,
+    VizGeometryRequest,
     WorldState,
     frame_key,
 )
 from schemas.knowledge import SemanticMap
 from services.executor.actions import Executor
 from services.executor.errors import BusyError, ExecutorError, UnknownNameError
+from services.executor.viz import body_poses, moving_bodies, scene_geometry
 from services.executor.world import World
 
 log = logging.getLogger(__name__)
@@ -95,6 +100,12 @@ class ExecutorConfig(msgspec.Struct, forbid_unknown_fields=True):
     """Between actions keep stepping at wall-clock pace (False: the world pauses)."""
     ground_truth: bool = True
     """Serve `executor/eval/ground_truth` (for tests and evaluation only)."""
+    viz_rate_hz: float = 10.0
+    """`BodyPoses` for viewers per simulated second; 0 publishes none (the scene geometry is
+    still served)."""
+    viz_max_wall_hz: float = 10.0
+    """At most this many `BodyPoses` per wall-clock second; 0: no cap. The poses at the end of
+    every action are always published."""
 
 
 @dataclass
@@ -129,6 +140,10 @@ class ExecutorService:
         self._executor: Executor | None = None
         self._started_s = time.monotonic()
         self._last_state_wall_s = 0.0
+        self._last_viz_wall_s = 0.0
+        self._generation = 0
+        self._geometry: SceneGeometry | None = None
+        self._moving: list[int] = []
         self.frames_published = 0
 
     # ----------------------------------------------------------------- lifecycle
@@ -152,6 +167,10 @@ class ExecutorService:
         self._publishers["__state__"] = self.session.declare_publisher(
             self.key(STATE_KEY), encoding=zenoh.Encoding.APPLICATION_JSON
         )
+        for suffix in (VIZ_GEOMETRY_KEY, VIZ_POSES_KEY):
+            self._publishers[suffix] = self.session.declare_publisher(
+                self.key(suffix), encoding=zenoh.Encoding.APPLICATION_JSON
+            )
         self._thread = threading.Thread(target=self._sim_loop, name="executor-sim", daemon=True)
         self._thread.start()
         self._ready.wait()
@@ -175,6 +194,7 @@ class ExecutorService:
             (SNAPSHOT_KEY, SnapshotRequest, self._snapshot),
             (SEMANTIC_MAP_KEY, SemanticMapRequest, self._semantic_map),
             (INJECT_FAULT_KEY, InjectFaultRequest, self._inject_fault),
+            (VIZ_GEOMETRY_KEY, VizGeometryRequest, self._viz_geometry),
             (PING_KEY, Ping, self._ping),
         ]
         if self.config.ground_truth:
@@ -318,6 +338,7 @@ class ExecutorService:
             final = self._state
         if final is not None:  # subscribers see the action's end state before its reply
             zh.publish_json(self._publishers["__state__"], final)
+        self._publish_poses(self._ex().world, final=True)
         if error is not None:
             zh.reply_error(job.query, error)
         else:
@@ -341,11 +362,31 @@ class ExecutorService:
         return run
 
     def _install_observers(self, world: World) -> None:
+        """Stream frames, state and viewer poses of a (re)loaded world; publish its geometry."""
         world.clear_observers()
         if self.config.frame_rate_hz > 0:
             world.add_observer(1.0 / self.config.frame_rate_hz, self._publish_frames)
         if self.config.state_rate_hz > 0:
             world.add_observer(1.0 / self.config.state_rate_hz, self._publish_state)
+        if self.config.viz_rate_hz > 0:
+            world.add_observer(1.0 / self.config.viz_rate_hz, self._publish_poses)
+        self._generation += 1
+        self._moving = moving_bodies(world)
+        geometry = scene_geometry(world, self._generation)
+        with self._state_lock:
+            self._geometry = geometry
+        zh.publish_json(self._publishers[VIZ_GEOMETRY_KEY], geometry)
+
+    def _publish_poses(self, world: World, final: bool = False) -> None:
+        if self.config.viz_rate_hz <= 0:
+            return
+        now = time.monotonic()
+        cap = self.config.viz_max_wall_hz
+        if not final and cap > 0 and now - self._last_viz_wall_s < 1.0 / cap:
+            return
+        self._last_viz_wall_s = now
+        poses = body_poses(world, self._generation, self._moving)
+        zh.publish_json(self._publishers[VIZ_POSES_KEY], poses)
 
     def _publish_frames(self, world: World) -> None:
         for cam in self.config.cameras:
@@ -435,6 +476,12 @@ class ExecutorService:
             smap = self._map
         assert smap is not None
         return smap
+
+    def _viz_geometry(self, _req: VizGeometryRequest) -> SceneGeometry:
+        with self._state_lock:
+            geometry = self._geometry
+        assert geometry is not None
+        return geometry
 
     def _ground_truth(self, _req: GroundTruthRequest) -> GroundTruth:
         with self._state_lock:

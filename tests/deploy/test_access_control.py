@@ -27,12 +27,16 @@ from schemas.executor import (
     INJECT_FAULT_KEY,
     NAVIGATE_TO_KEY,
     SNAPSHOT_KEY,
+    VIZ_GEOMETRY_KEY,
+    VIZ_POSES_KEY,
     ActionResult,
     CameraFrame,
     InjectFaultReply,
     InjectFaultRequest,
     NavigateToRequest,
+    SceneGeometry,
     SnapshotRequest,
+    VizGeometryRequest,
     WorldState,
     frame_key,
 )
@@ -134,6 +138,26 @@ def test_reset_and_fault_injection_are_the_operators(secured: Launcher) -> None:
     assert secured.session is not None  # logged in as the operator
     reply = zh.call(secured.session, key, request, InjectFaultReply, 10)
     assert reply.armed.get("open_drawer") == "acl test"
+
+
+def test_the_viewer_geometry_is_the_operators_not_a_services(secured: Launcher) -> None:
+    key = full_key(PREFIX, VIZ_GEOMETRY_KEY)
+    for user in ("knowledge", "perception", "planner"):
+        with open_client(secured.config.port, user) as session, pytest.raises(zh.NoReplyError):
+            zh.call(session, key, VizGeometryRequest(), SceneGeometry, REFUSED_TIMEOUT_S)
+    assert secured.session is not None  # logged in as the operator (the recorder's login)
+    geometry = zh.call(secured.session, key, VizGeometryRequest(), SceneGeometry, 10)
+    assert any(body.entity == "robot" for body in geometry.bodies)
+    refused: list[zenoh.Sample] = []
+    allowed: list[zenoh.Sample] = []
+    with open_client(secured.config.port, "planner") as session:
+        sub = session.declare_subscriber(full_key(PREFIX, VIZ_POSES_KEY), refused.append)
+        seen = secured.session.declare_subscriber(full_key(PREFIX, VIZ_POSES_KEY), allowed.append)
+        # declared after the planner's: five poses here would have reached the planner too
+        assert wait_until(lambda: len(allowed) >= 5), "no poses from the executor"
+        sub.undeclare()
+        seen.undeclare()
+    assert refused == []
 
 
 def test_only_the_executor_publishes_frames(secured: Launcher) -> None:
