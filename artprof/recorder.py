@@ -1,14 +1,18 @@
 """One run, one Rerun recording: everything the services publish, on one shared timeline.
 
-The recorder is a Zenoh subscriber like any other client: camera frames (RGB, depth, pinhole and
-pose), detections (2D boxes on the image, 3D boxes in the world), the robot's pose, the prior map,
-plan events and knowledge-base changes. Every entry carries the `wall_time` timeline (one clock
-for all services) and, where the message has one, the `sim_time` timeline.
+The recorder is a Zenoh subscriber like any other client: the world as the executor's viewer
+geometry with every moving body's pose over time (robot links, lids, drawers, objects), camera
+frames (RGB, depth, pinhole and pose, and the robot camera's depth as a coloured point cloud in
+the world), detections (2D boxes on the image, 3D boxes in the world), the prior map, the
+planner's reasoning as one markdown page per action, plan events and knowledge-base changes.
+Every entry carries the `wall_time` timeline (one clock for all services) and, where the message
+has one, the `sim_time` timeline; the file opens with the layout of `rr_layout.blueprint()`.
 """
 
 from __future__ import annotations
 
 import logging
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -18,16 +22,34 @@ import numpy as np
 import rerun as rr
 import zenoh
 
+from artprof import rr_geometry, rr_layout
 from artprof import zenoh_helper as zh
+from artprof.rr_plan import PlanPages
 from schemas import knowledge as kn
 from schemas.common import full_key
-from schemas.executor import CAMERA_NAMES, STATE_KEY, CameraFrame, WorldState, frame_key
+from schemas.executor import (
+    CAMERA_NAMES,
+    STATE_KEY,
+    VIZ_GEOMETRY_KEY,
+    VIZ_POSES_KEY,
+    BodyPoses,
+    CameraFrame,
+    SceneGeometry,
+    VizGeometryRequest,
+    WorldState,
+    frame_key,
+)
 from schemas.perception import DETECTIONS_KEY, DetectionBatch
 from schemas.planner import EVENTS_KEY, PlanEvent
 
 log = logging.getLogger(__name__)
 
 APPLICATION_ID = "artprof"
+POINT_CLOUD_CAMERAS = ("robot_cam",)
+"""Cameras whose depth is drawn in the world as a point cloud (the overview camera only shows)."""
+POINT_CLOUD_STRIDE = 3
+"""Every third pixel of each row and column: 8,500 points of a 320 x 240 frame, 3 ms a frame to
+back-project and log (every second pixel: 9 ms)."""
 
 
 class Recorder:
@@ -51,16 +73,29 @@ class Recorder:
         self._last_frame_s: dict[str, float] = {}
         self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
         self._subscribers: list[Any] = []
-        self._camera_of_detections: dict[str, str] = {}
+        self._lock = threading.Lock()
+        """Guards the world's entity paths and the plan pages (callbacks run on several
+        threads)."""
+        self._body_paths: dict[str, str] = {}
+        self._generation = -1
+        self._draw_base_box = False
+        """True when the executor serves no viewer geometry: the base is drawn from the state."""
+        self._pages = PlanPages()
 
     def start(self) -> None:
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.rec.save(str(self.path))
+        # the world's geometry first: the layout's 3D eye is placed from the room's size
+        geometry = self._fetch_geometry()
+        self.rec.save(str(self.path), default_blueprint=rr_layout.blueprint(geometry))
         self.rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        if geometry is not None:
+            self.log_geometry(geometry)
         subscriptions = [
             (full_key(self.prefix, frame_key(c)), self._on_frame) for c in CAMERA_NAMES
         ]
         subscriptions += [
+            (full_key(self.prefix, VIZ_GEOMETRY_KEY), self._on_geometry),  # after a reset
+            (full_key(self.prefix, VIZ_POSES_KEY), self._on_poses),
             (full_key(self.prefix, STATE_KEY), self._on_state),
             (full_key(self.prefix, DETECTIONS_KEY), self._on_detections),
             (full_key(self.prefix, EVENTS_KEY), self._on_plan_event),
@@ -68,6 +103,21 @@ class Recorder:
         ]
         for key, callback in subscriptions:
             self._subscribers.append(self.session.declare_subscriber(key, _guarded(callback)))
+
+    def _fetch_geometry(self) -> SceneGeometry | None:
+        """The world as it is now, asked once: its geometry is published only when it changes."""
+        try:
+            return zh.call(
+                self.session,
+                full_key(self.prefix, VIZ_GEOMETRY_KEY),
+                VizGeometryRequest(),
+                SceneGeometry,
+                timeout_s=5.0,
+            )
+        except (zh.NoReplyError, zh.RemoteError) as exc:
+            log.info("no viewer geometry from the executor (%s): the robot is drawn as a box", exc)
+            self._draw_base_box = True
+            return None
 
     def close(self) -> None:
         for sub in self._subscribers:
@@ -101,9 +151,33 @@ class Recorder:
                 centers=[e.position_m for e in entities],
                 half_sizes=[tuple(max(s, 0.02) / 2 for s in e.size_m) for e in entities],
                 labels=[f"{e.id} ({e.cls})" for e in entities],
+                show_labels=False,  # the real geometry is drawn: names on hover, not over it
             ),
             static=True,
         )
+
+    def log_geometry(self, geometry: SceneGeometry) -> None:
+        """Draw a (re)loaded world; a generation already drawn is skipped."""
+        with self._lock:
+            if geometry.generation == self._generation:
+                return
+            self._generation = geometry.generation
+            self._draw_base_box = False
+            self._time(geometry.stamp_s)
+            if self._body_paths:
+                self.rec.log(rr_geometry.SCENE_ROOT, rr.Clear(recursive=True))
+            self._body_paths = rr_geometry.log_geometry(self.rec, geometry)
+
+    def _on_geometry(self, sample: zenoh.Sample) -> None:
+        self.log_geometry(zh.decode_sample(sample, SceneGeometry))
+
+    def _on_poses(self, sample: zenoh.Sample) -> None:
+        poses = zh.decode_sample(sample, BodyPoses)
+        with self._lock:
+            if poses.generation != self._generation:
+                return  # poses of a world not drawn (yet): its geometry comes first
+            self._time(poses.stamp_s)
+            rr_geometry.log_poses(self.rec, poses, self._body_paths)
 
     def _on_frame(self, sample: zenoh.Sample) -> None:
         camera_key = str(sample.key_expr)
@@ -130,19 +204,30 @@ class Recorder:
         )
         self.rec.log(f"{base}/rgb", rr.Image(rgb))
         self.rec.log(f"{base}/depth", rr.DepthImage(depth, meter=1.0))
+        if frame.camera in POINT_CLOUD_CAMERAS:
+            points, colours = rr_geometry.depth_points(
+                depth, rgb, (frame.fx, frame.fy, frame.cx, frame.cy), pose, POINT_CLOUD_STRIDE
+            )
+            self.rec.log(
+                f"world/points/{frame.camera}", rr.Points3D(points, colors=colours, radii=0.004)
+            )
 
     def _on_state(self, sample: zenoh.Sample) -> None:
         state = zh.decode_sample(sample, WorldState)
         self._time(state.stamp_s)
         yaw = state.base_yaw_rad
         rotation = rr.RotationAxisAngle(axis=[0, 0, 1], radians=yaw)
-        self.rec.log(
-            "world/robot",
-            rr.Transform3D(translation=[state.base_x_m, state.base_y_m, 0.0], rotation=rotation),
-        )
-        self.rec.log(
-            "world/robot/base", rr.Boxes3D(half_sizes=[[0.29, 0.19, 0.07]], centers=[[0, 0, 0.08]])
-        )
+        if self._draw_base_box:  # no viewer geometry: the base pose from the state, as a box
+            self.rec.log(
+                "world/robot",
+                rr.Transform3D(
+                    translation=[state.base_x_m, state.base_y_m, 0.0], rotation=rotation
+                ),
+            )
+            self.rec.log(
+                "world/robot/base",
+                rr.Boxes3D(half_sizes=[[0.29, 0.19, 0.07]], centers=[[0, 0, 0.08]]),
+            )
         self.rec.log("robot/gripper_opening_m", rr.Scalars(state.gripper_opening_m))
         for container, fraction in state.articulations.items():
             self.rec.log(f"robot/articulations/{container}", rr.Scalars(fraction))
@@ -177,16 +262,24 @@ class Recorder:
         level = {"task_failed": rr.TextLogLevel.ERROR, "precondition_unmet": rr.TextLogLevel.WARN}
         text = f"{event.kind} {event.action} {event.cls} {event.message}".strip()
         self.rec.log(
-            "plan/events", rr.TextLog(text, level=level.get(event.kind, rr.TextLogLevel.INFO))
+            rr_layout.PLAN_EVENTS_PATH,
+            rr.TextLog(text, level=level.get(event.kind, rr.TextLogLevel.INFO)),
         )
         if event.kind == "action_result":
             self.rec.log("plan/action_results", rr.TextLog(f"{event.action}: {event.message}"))
+        with self._lock:
+            page = self._pages.update(event)
+        if page is not None:
+            self.rec.log(
+                rr_layout.PLAN_STEP_PATH,
+                rr.TextDocument(page.markdown(), media_type=rr.MediaType.MARKDOWN),
+            )
 
     def _on_change(self, sample: zenoh.Sample) -> None:
         change = zh.decode_sample(sample, kn.KnowledgeChange)
         self._time()
         summary = msgspec.json.encode(change.summary).decode()
-        self.rec.log("knowledge/changes", rr.TextLog(f"{change.api}: {summary[:500]}"))
+        self.rec.log(rr_layout.KNOWLEDGE_PATH, rr.TextLog(f"{change.api}: {summary[:500]}"))
 
 
 def _guarded(callback: Any) -> Any:

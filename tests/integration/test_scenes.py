@@ -139,8 +139,17 @@ def test_scene_produces_the_paper_sequence(tmp_path: Path, scene: int) -> None:
         assert rows["/world/cameras/overview_cam/rgb|Image"] > 10
         assert rows["/world/cameras/robot_cam/rgb/detections|Boxes2D"] > 0
         assert rows["/world/detections|Boxes3D"] > 0
-        assert rows["/world/robot|Transform3D"] > 10
+        # the robot drawn as its links, moving over time; the furniture and the apple as shapes
+        for link in ("base", "arm_link1", "arm_link2", "gripper", "finger_left"):
+            assert rows[f"/world/scene/robot/{link}|Transform3D"] > 10, link
+        assert rows["/world/scene/drawer_1/drawer_1|Transform3D"] > 10
+        assert rows["/world/scene/box_1/box_1_lid|Transform3D"] > 10
+        assert rows["/world/scene/apple_1/apple_1/ellipsoids|Ellipsoids3D"] == 1
+        assert rows["/world/scene/table_1/table_1/boxes|Boxes3D"] == 1
+        assert rows["/world/points/robot_cam|Points3D"] > 10
         assert rows["/world/map|Boxes3D"] == 1
+        # one page per planned action, re-logged as its events arrive
+        assert rows["/plan/step|TextDocument"] >= 2 * len(EXPECTED[4])
         assert rows["/plan/events|TextLog"] >= len(EXPECTED[4])
         assert rows["/plan/action_results|TextLog"] == len(EXPECTED[4])
         assert rows["/knowledge/changes|TextLog"] > 0
