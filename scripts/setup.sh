@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Install what artprof needs on a fresh Debian/Ubuntu machine (as root): the system packages
 # (SWI-Prolog, Mesa EGL/OSMesa for headless MuJoCo) and a virtual environment in .venv with the
-# Python packages. `--dev` adds the test tools (and a Java runtime for the HermiT check).
+# Python packages. `--dev` adds the test tools (and a Java runtime for the HermiT check, Chromium
+# for the viewer test).
 # Safe to run again: it installs only what is missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,6 +13,9 @@ dev=0
 packages=(swi-prolog-nox libegl1 libegl-mesa0 libgl1 libosmesa6 libglx-mesa0 python3-venv)
 # HermiT (the ontology consistency test) runs on Java; any JRE on PATH will do.
 if [ "$dev" = 1 ] && ! command -v java >/dev/null 2>&1; then packages+=(default-jre-headless); fi
+# The viewer test (tests/test_viewer.py) opens a recording in the Rerun web viewer in headless
+# Chromium; any Chromium on PATH will do.
+if [ "$dev" = 1 ] && ! command -v chromium >/dev/null 2>&1; then packages+=(chromium); fi
 missing=()
 for pkg in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
