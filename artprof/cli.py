@@ -5,7 +5,10 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import json
+import os
 import signal
+import socket
+import subprocess
 import sys
 import threading
 from pathlib import Path
@@ -14,13 +17,24 @@ from typing import Annotated, Any
 import msgspec
 import typer
 
+from artprof import viewer
 from artprof import zenoh_helper as zh
-from artprof.launcher import LaunchConfig, Launcher, StartupError, available_services
+from artprof.cli_errors import Commands, one_line
+from artprof.launcher import (
+    LaunchConfig,
+    Launcher,
+    StartupError,
+    available_services,
+)
 from schemas import knowledge as kn
 from schemas.common import DEFAULT_PREFIX, full_key
 from schemas.perception import DETECT_KEY, DetectionBatch, DetectRequest
 
-app = typer.Typer(help=__doc__, no_args_is_help=True, add_completion=False)
+RERUN_REQUIREMENT = "rerun-sdk==0.41.0"
+"""What `pip install` needs for `artprof view` (the version pyproject.toml pins)."""
+
+
+app = typer.Typer(help=__doc__, no_args_is_help=True, add_completion=False, cls=Commands)
 kb_app = typer.Typer(help="Ask the knowledge base.", no_args_is_help=True)
 app.add_typer(kb_app, name="kb")
 
@@ -33,6 +47,18 @@ JsonOpt = Annotated[bool, typer.Option("--json", help="print the reply as JSON")
 TimeoutOpt = Annotated[float, typer.Option("--timeout", help="seconds to wait for the reply")]
 
 
+@app.callback()
+def _options(
+    debug: Annotated[
+        bool,
+        typer.Option(
+            "--debug", envvar="ARTPROF_DEBUG", help="show the traceback of an unexpected error"
+        ),
+    ] = False,
+) -> None:
+    """`artprof`: start the system and talk to its services from a terminal."""
+
+
 _zenoh_config: dict[str, Path | None] = {"path": None}
 """The `--config` zenoh file given to `artprof kb` or `artprof detect` (logins, TLS)."""
 
@@ -40,7 +66,10 @@ _zenoh_config: dict[str, Path | None] = {"path": None}
 @kb_app.callback()
 def _kb_options(
     config: Annotated[
-        Path | None, typer.Option("--config", help="zenoh JSON5 client config (logins, TLS)")
+        Path | None,
+        typer.Option(
+            "--config", exists=True, dir_okay=False, help="zenoh JSON5 client config (logins, TLS)"
+        ),
     ] = None,
 ) -> None:
     """Ask the knowledge base."""
@@ -66,17 +95,9 @@ def _request(
     prefix: str,
     timeout_s: float,
 ) -> Any:
-    session = _session(connect, prefix)
+    session = _session(connect, prefix)  # no router: NotConnectedError, see error_lines
     try:
         return zh.call(session, full_key(prefix, suffix), request, reply_type, timeout_s=timeout_s)
-    except zh.RemoteError as exc:
-        typer.echo(f"error: {exc.error.code}: {exc.error.message}", err=True)
-        if exc.error.hint:
-            typer.echo(f"hint: {exc.error.hint}", err=True)
-        raise typer.Exit(1) from exc
-    except zh.NoReplyError as exc:
-        typer.echo(f"error: {exc} (is `artprof up` running?)", err=True)
-        raise typer.Exit(2) from exc
     finally:
         session.close()
 
@@ -155,7 +176,10 @@ def run(
     max_depth: Annotated[int, typer.Option(help="MAXLEN of Algorithm 1")] = 2,
     connect: ConnectOpt = None,
     config: Annotated[
-        Path | None, typer.Option("--config", help="zenoh JSON5 client config for --connect")
+        Path | None,
+        typer.Option(
+            "--config", exists=True, dir_okay=False, help="zenoh JSON5 client config for --connect"
+        ),
     ] = None,
     port: Annotated[
         int | None, typer.Option(help="embedded router port (default: a free one)")
@@ -378,7 +402,10 @@ def kb_map(
 def detect(
     cls: Annotated[str | None, typer.Option("--class", help="keep only this label")] = None,
     config: Annotated[
-        Path | None, typer.Option("--config", help="zenoh JSON5 client config (logins, TLS)")
+        Path | None,
+        typer.Option(
+            "--config", exists=True, dir_okay=False, help="zenoh JSON5 client config (logins, TLS)"
+        ),
     ] = None,
     camera: Annotated[str, typer.Option(help="which camera's newest frame")] = "robot_cam",
     fresh: Annotated[bool, typer.Option(help="wait for a frame newer than the request")] = True,
@@ -399,6 +426,90 @@ def detect(
         size = "" if d.size_m is None else " size {:.3f} x {:.3f} x {:.3f} m".format(*d.size_m)
         lines.append(f"{d.label}\t{d.score:.2f}{where}{size}")
     _print(reply, as_json, "\n".join(lines) or "nothing detected")
+
+
+# ------------------------------------------------------------------------------- view
+
+
+def _has_display() -> bool:
+    if sys.platform in {"darwin", "win32"}:
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def _port_in_use(port: int) -> bool:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        try:
+            sock.bind(("127.0.0.1", port))
+        except OSError:
+            return True
+    return False
+
+
+def _until_signalled() -> None:
+    """Block until Ctrl-C or SIGTERM."""
+    stop = threading.Event()
+    handlers = {
+        signum: signal.signal(signum, lambda *_: stop.set())
+        for signum in (signal.SIGINT, signal.SIGTERM)
+    }
+    try:
+        stop.wait()
+    finally:
+        for signum, handler in handlers.items():
+            signal.signal(signum, handler)
+
+
+@app.command()
+def view(
+    recording: Annotated[
+        Path, typer.Argument(metavar="RUN.rrd", help="a recording of `artprof run --record`")
+    ],
+    web: Annotated[
+        bool, typer.Option("--web", help="serve the web viewer (the default with no display)")
+    ] = False,
+    web_port: Annotated[
+        int, typer.Option("--web-port", min=1, max=65535, help="web viewer HTTP port")
+    ] = 9090,
+    data_port: Annotated[
+        int, typer.Option("--data-port", min=1, max=65535, help="port the recording is served on")
+    ] = 9876,
+) -> None:
+    """Open a recording in the Rerun viewer; serve the web viewer when there is no display."""
+    if not recording.is_file():
+        typer.echo(f"error: no recording at {recording}", err=True)
+        raise typer.Exit(2)
+    exe = viewer.rerun_executable()
+    if exe is None:
+        typer.echo("error: the Rerun viewer (`rerun`) is not installed", err=True)
+        typer.echo(f"install it with: pip install {RERUN_REQUIREMENT}", err=True)
+        raise typer.Exit(2)
+    if not web and _has_display():
+        # its own process group: the `rerun` script runs the viewer binary as its child
+        child = subprocess.Popen([exe, str(recording)], start_new_session=True)
+        try:
+            raise typer.Exit(child.wait())
+        except KeyboardInterrupt:
+            raise typer.Exit(130) from None
+        finally:
+            viewer.kill_group(child)
+    for port, flag in ((web_port, "--web-port"), (data_port, "--data-port")):
+        if _port_in_use(port):
+            typer.echo(
+                f"error: port {port} is in use on 127.0.0.1; pick another with {flag}", err=True
+            )
+            raise typer.Exit(2)
+    why = "" if web else " (no display)"
+    try:
+        with viewer.serve_web(recording, web_port, data_port) as url:
+            typer.echo(f"serving {recording} in the Rerun web viewer{why}; open in a browser:")
+            typer.echo(url)
+            typer.echo("Ctrl-C stops it")
+            sys.stdout.flush()
+            _until_signalled()
+    except viewer.ViewerError as exc:
+        typer.echo(f"error: the Rerun web viewer did not start: {one_line(str(exc))}", err=True)
+        raise typer.Exit(2) from exc
 
 
 def _optional_app(module: str) -> typer.Typer | None:

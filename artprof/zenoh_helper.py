@@ -14,7 +14,7 @@ import queue
 import signal
 import socket
 import threading
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager, suppress
 from functools import partial
 from typing import Any, Protocol, TypeVar
@@ -93,8 +93,18 @@ def make_config(options: ZenohOptions) -> zenoh.Config:
 
 
 def open_session(options: ZenohOptions) -> zenoh.Session:
-    """Open one Zenoh session for these options."""
-    return zenoh.open(make_config(options))
+    """Open one Zenoh session for these options.
+
+    A client that reaches no router at any of its endpoints raises `NotConnectedError` (a
+    `zenoh.ZError`), so that callers can say "nothing is running there" instead of a traceback.
+    """
+    config = make_config(options)
+    if options.mode != "client":
+        return zenoh.open(config)
+    try:
+        return zenoh.open(config)
+    except zenoh.ZError as exc:
+        raise NotConnectedError(options.connect, str(exc), options.config_path) from exc
 
 
 def router_options(
@@ -153,7 +163,31 @@ class RemoteError(Exception):
 
 
 class NoReplyError(Exception):
-    """Nothing answered a query within its timeout (the service is not running or is stuck)."""
+    """Nothing answered a query within its timeout (the service is not running or is stuck).
+
+    `key` is the key that was asked (from `call`), `services` the services that were awaited
+    (from `wait_alive`); either may be empty.
+    """
+
+    def __init__(self, message: str, key: str | None = None, services: Sequence[str] = ()) -> None:
+        super().__init__(message)
+        self.key = key
+        self.services = list(services)
+
+
+class NotConnectedError(zenoh.ZError):  # type: ignore[misc]  # final in the stubs only
+    """A client session reached no router at any of its endpoints (or was refused by it).
+
+    A `zenoh.ZError`, as `zenoh.open` raised before; `reason` is zenoh's own message.
+    """
+
+    def __init__(
+        self, endpoints: Sequence[str], reason: str = "", config_path: str | None = None
+    ) -> None:
+        super().__init__(f"no router at {', '.join(endpoints)}" + (f": {reason}" if reason else ""))
+        self.endpoints = list(endpoints)
+        self.reason = reason
+        self.config_path = config_path
 
 
 # --------------------------------------------------------------------------- decoding
@@ -339,7 +373,7 @@ def call(
             except msgspec.MsgspecError:
                 error = Error(code="remote", message=raw.decode("utf-8", "replace"))
             raise RemoteError(key, error)
-    raise NoReplyError(f"no reply from {key} within {timeout_s:.1f} s")
+    raise NoReplyError(f"no reply from {key} within {timeout_s:.1f} s", key=key)
 
 
 def call_raw(
@@ -354,7 +388,9 @@ def call_raw(
             return True, reply.ok.payload.to_bytes()
         if reply.err is not None:
             return False, reply.err.payload.to_bytes()
-    raise NoReplyError(f"no reply from {selector} within {timeout_s:.1f} s")
+    raise NoReplyError(
+        f"no reply from {selector} within {timeout_s:.1f} s", key=selector.split("?", 1)[0]
+    )
 
 
 # --------------------------------------------------------------------------- readiness
@@ -405,7 +441,10 @@ def wait_alive(
         if not done.wait(timeout_s):
             with lock:
                 missing = sorted(wanted - seen)
-            raise NoReplyError(f"services not ready after {timeout_s:.0f} s: {', '.join(missing)}")
+            raise NoReplyError(
+                f"services not ready after {timeout_s:.0f} s: {', '.join(missing)}",
+                services=missing,
+            )
     finally:
         subscriber.undeclare()
 
