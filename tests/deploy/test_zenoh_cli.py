@@ -47,6 +47,7 @@ REPLY_TYPES: dict[str, type[Any]] = {
     ex.RESET_KEY: ex.WorldState,
     ex.PING_KEY: Pong,
     ex.GROUND_TRUTH_KEY: ex.GroundTruth,
+    ex.VIZ_GEOMETRY_KEY: ex.SceneGeometry,
 }
 """Key suffix -> the type its reply must decode to."""
 NOT_RUNNING = ("perception/", "planner/")
