@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import time
 from collections import Counter
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -136,6 +137,15 @@ def test_plan_pages_say_what_was_checked_ranked_chosen_and_done() -> None:
     assert list(pages.pages) == ["PickingUpAnObject_001"]  # task events have no page
 
 
+def wait_for(predicate: Callable[[], bool], timeout_s: float = 10.0) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while not predicate():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.02)
+    return True
+
+
 def _rows(path: Path) -> tuple[Counter[str], int]:
     rows: Counter[str] = Counter()
     reader = RrdReader(path)
@@ -170,7 +180,11 @@ def test_the_recorder_draws_the_served_world_moves_it_and_writes_the_plan(tmp_pa
         poses_pub = executor.declare_publisher(full_key(PREFIX, VIZ_POSES_KEY))
         events_pub = executor.declare_publisher(full_key(PREFIX, EVENTS_KEY))
         path = tmp_path / "run.rrd"
+        geometry_pub = executor.declare_publisher(full_key(PREFIX, VIZ_GEOMETRY_KEY))
         with Recorder(viewer_side, PREFIX, path) as recorder:
+            # the recorder's subscriptions have reached the router: nothing put is lost
+            for publisher in (poses_pub, events_pub, geometry_pub):
+                assert wait_for(lambda p=publisher: p.matching_status.matching)
             for i in range(5):
                 poses_pub.put(
                     to_json(BodyPoses(0.1 * i, 1, ["arm_link1"], [[0.1 * i] * 3 + [1, 0, 0, 0]]))
@@ -182,19 +196,24 @@ def test_the_recorder_draws_the_served_world_moves_it_and_writes_the_plan(tmp_pa
             # one link, one priority: the samples arrive in the order they were put, so the
             # last event's page being complete means everything before it was recorded
             pages = recorder._pages.pages
-            deadline = time.monotonic() + 10.0
-            while time.monotonic() < deadline and (
-                "PickingUpAnObject_001" not in pages
-                or len(pages["PickingUpAnObject_001"].sections) < 5
-            ):
-                time.sleep(0.02)
+            assert wait_for(
+                lambda: len(getattr(pages.get("PickingUpAnObject_001"), "sections", [])) == 5
+            )
+            # a reset: the executor publishes the new world's geometry, then its poses
+            geometry_pub.put(to_json(_geometry(generation=2)))
+            poses_pub.put(to_json(BodyPoses(2.0, 2, ["arm_link1"], [[1.0, 1.0, 1.0, 1, 0, 0, 0]])))
+            events_pub.put(to_json(_events()[-1]))
+            assert wait_for(lambda: len(pages["PickingUpAnObject_001"].sections) == 6)
         queryable.undeclare()
     rows, views = _rows(path)
-    assert rows["/world/scene/robot/arm_link1/capsules|Capsules3D"] == 1
-    assert rows["/world/scene/table_1/table_1/boxes|Boxes3D"] == 1
-    # the moving link: its first pose from the geometry, then the five of generation 1
-    assert rows["/world/scene/robot/arm_link1|Transform3D"] == 6
-    assert rows["/world/scene/table_1/table_1|Transform3D"] == 1
-    assert rows["/plan/step|TextDocument"] == 5  # every event of the one action
-    assert rows["/plan/events|TextLog"] == len(_events())
+    # drawn once per world: the served one, then the one after the reset (the old one cleared)
+    assert rows["/world/scene/robot/arm_link1/capsules|Capsules3D"] == 2
+    assert rows["/world/scene/table_1/table_1/boxes|Boxes3D"] == 2
+    assert rows["/world/scene|Clear"] == 1
+    # the moving link: its first pose and the five of generation 1, then its first pose and the
+    # one of generation 2; the generation-2 pose sent before that world was drawn is dropped
+    assert rows["/world/scene/robot/arm_link1|Transform3D"] == 6 + 2
+    assert rows["/world/scene/table_1/table_1|Transform3D"] == 2
+    assert rows["/plan/step|TextDocument"] == 6  # every event of the one action
+    assert rows["/plan/events|TextLog"] == len(_events()) + 1
     assert views == 7  # the layout: 3D, two cameras, plan step, events, knowledge, time series
