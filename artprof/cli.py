@@ -12,14 +12,14 @@ import subprocess
 import sys
 import threading
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, NoReturn
 
 import msgspec
 import typer
 
 from artprof import viewer
 from artprof import zenoh_helper as zh
-from artprof.cli_errors import Commands, one_line
+from artprof.cli_errors import Commands, one_line, startup_error_lines
 from artprof.launcher import (
     LaunchConfig,
     Launcher,
@@ -112,6 +112,29 @@ def _print(reply: Any, as_json: bool, text: str) -> None:
 # ------------------------------------------------------------------------------- up
 
 
+def _check_scene(scene: int | None, scene_file: Path | None) -> None:
+    """Refuse a scene the executor could not load before anything starts (one line, exit 2)."""
+    try:
+        from services.executor.errors import SceneError
+        from services.executor.scene import load_scene, scene_path
+    except ImportError:  # no executor in this checkout: nothing to check against
+        return
+    try:
+        if scene_file is not None:
+            load_scene(scene_file)
+        elif scene is not None:
+            scene_path(scene)
+    except SceneError as exc:
+        typer.echo(f"error: {one_line(str(exc))}", err=True)
+        raise typer.Exit(2) from exc
+
+
+def _startup_failed(exc: StartupError) -> NoReturn:
+    for line in startup_error_lines(exc):
+        typer.echo(line, err=True)
+    raise typer.Exit(2) from exc
+
+
 @app.command()
 def up(
     port: Annotated[int, typer.Option(help="router port on 127.0.0.1")] = zh.DEFAULT_ROUTER_PORT,
@@ -127,6 +150,7 @@ def up(
     log_dir: Annotated[Path | None, typer.Option(help="write each service's log here")] = None,
 ) -> None:
     """Start the embedded router and the services; stop them all with Ctrl-C."""
+    _check_scene(scene, scene_file)
     names = services.split(",") if services else available_services()
     extra: dict[str, list[str]] = {"knowledge": [], "executor": []}
     if journal is not None:
@@ -154,8 +178,7 @@ def up(
         sys.stdout.flush()
         stop.wait()
     except StartupError as exc:
-        typer.echo(f"error: the system did not start: {exc}", err=True)
-        raise typer.Exit(2) from exc
+        _startup_failed(exc)
     finally:
         launcher.close()
     typer.echo("stopped")
@@ -192,6 +215,8 @@ def run(
     timeout: Annotated[float, typer.Option(help="longest the task may take, s")] = 900.0,
 ) -> None:
     """Run a task end to end: start everything, plan, act, record, stop; exit 1 on failure."""
+    if not connect:
+        _check_scene(scene, scene_file)
     from artprof.runner import RunOptions, run_task
 
     options = RunOptions(
@@ -214,8 +239,7 @@ def run(
     try:
         summary = run_task(options)
     except StartupError as exc:
-        typer.echo(f"error: the system did not start: {exc}", err=True)
-        raise typer.Exit(2) from exc
+        _startup_failed(exc)
     if as_json:
         typer.echo(json.dumps(summary, indent=2))
     raise typer.Exit(0 if summary["success"] else 1)

@@ -76,3 +76,19 @@ class Commands(TyperGroup):
             for line in lines:
                 typer.echo(line, err=True)
             raise typer.Exit(code) from exc
+
+
+def startup_error_lines(exc: BaseException) -> list[str]:
+    """A system that did not start, in three lines: what, the failing service's last log line,
+    and where the logs are (the launcher's message carries the tail of that log)."""
+    first, _, rest = str(exc).partition("\n")
+    lines = [f"error: the system did not start: {first}"]
+    tail = [line for line in rest.splitlines() if line.strip()]
+    marks = [i for i, line in enumerate(tail) if line.startswith("--- last lines of ")]
+    said = tail[marks[-1] + 1 :] if marks else tail  # the last log shown: its last line
+    if said:
+        lines.append(f"  {one_line(said[-1])[:300]}")
+    if marks:
+        logs = tail[marks[-1]].removeprefix("--- last lines of ").rstrip(":")
+        lines.append(f"  logs: {logs}")
+    return lines

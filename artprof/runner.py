@@ -15,7 +15,7 @@ import msgspec
 import zenoh
 
 from artprof import zenoh_helper as zh
-from artprof.launcher import LaunchConfig, Launcher, available_services
+from artprof.launcher import LaunchConfig, Launcher, StartupError, available_services
 from artprof.recorder import Recorder
 from schemas import knowledge as kn
 from schemas.common import full_key
@@ -100,60 +100,77 @@ def _load_map(session: zenoh.Session, prefix: str) -> kn.SemanticMap:
     return semantic_map
 
 
+def _keep_logs(log_dir: Path) -> Path:
+    """Copy a run's service logs out of its temporary directory, which goes away."""
+    kept = Path(tempfile.mkdtemp(prefix="artprof-failed-run-"))
+    for path in log_dir.glob("*.log"):
+        (kept / path.name).write_bytes(path.read_bytes())
+    return kept
+
+
 def run_task(options: RunOptions) -> dict[str, Any]:
-    """Run one task end to end and return the summary (also what `--json` prints)."""
-    say = options.echo or (lambda _line: None)
+    """Run one task end to end and return the summary (also what `--json` prints).
+
+    Raises `StartupError` when the system does not start; the logs it names outlive the run.
+    """
     started = time.monotonic()
     with tempfile.TemporaryDirectory(prefix="artprof-run-") as tmp:
         run_dir = Path(tmp)
-        with _system(options, run_dir) as (session, launcher):
-            startup_s = time.monotonic() - started
-            semantic_map = None if options.connect else _load_map(session, options.prefix)
-            recorder = None
-            if options.record is not None:
-                recorder = Recorder(session, options.prefix, options.record)
-                recorder.start()
-                if semantic_map is not None:
-                    recorder.log_map(semantic_map)
-            printed = threading.Lock()
-            step = [0]
+        try:
+            return _run_in(options, run_dir, started)
+        except StartupError as exc:
+            if options.log_dir is not None or options.connect:
+                raise
+            kept = _keep_logs(run_dir / "logs")
+            raise StartupError(str(exc).replace(str(run_dir / "logs"), str(kept))) from exc
 
-            def on_event(sample: zenoh.Sample) -> None:
-                event = msgspec.json.decode(sample.payload.to_bytes(), type=PlanEvent)
-                with printed:
-                    if event.kind == "action_result":
-                        step[0] += 1
-                        say(f"{step[0]:>2}. {event.cls:<20} {event.action:<24} {event.message}")
-                    elif event.kind in {"precondition_unmet", "alternative_chosen", "waiting"}:
-                        say(f"    {event.kind.replace('_', ' ')}: {event.message}")
 
-            events = session.declare_subscriber(full_key(options.prefix, EVENTS_KEY), on_event)
-            scene_name = semantic_map.scene if semantic_map else "(running system)"
-            say(f"artprof: {options.task} in {scene_name} (seed {options.seed})")
-            request = RunRequest(
-                task=options.task,
-                object=options.object,
-                place=options.place,
-                max_depth=options.max_depth,
+def _run_in(options: RunOptions, run_dir: Path, started: float) -> dict[str, Any]:
+    say = options.echo or (lambda _line: None)
+    with _system(options, run_dir) as (session, launcher):
+        startup_s = time.monotonic() - started
+        semantic_map = None if options.connect else _load_map(session, options.prefix)
+        recorder = None
+        if options.record is not None:
+            recorder = Recorder(session, options.prefix, options.record)
+            recorder.start()
+            if semantic_map is not None:
+                recorder.log_map(semantic_map)
+        printed = threading.Lock()
+        step = [0]
+
+        def on_event(sample: zenoh.Sample) -> None:
+            event = msgspec.json.decode(sample.payload.to_bytes(), type=PlanEvent)
+            with printed:
+                if event.kind == "action_result":
+                    step[0] += 1
+                    say(f"{step[0]:>2}. {event.cls:<20} {event.action:<24} {event.message}")
+                elif event.kind in {"precondition_unmet", "alternative_chosen", "waiting"}:
+                    say(f"    {event.kind.replace('_', ' ')}: {event.message}")
+
+        events = session.declare_subscriber(full_key(options.prefix, EVENTS_KEY), on_event)
+        scene_name = semantic_map.scene if semantic_map else "(running system)"
+        say(f"artprof: {options.task} in {scene_name} (seed {options.seed})")
+        request = RunRequest(
+            task=options.task,
+            object=options.object,
+            place=options.place,
+            max_depth=options.max_depth,
+        )
+        try:
+            reply = zh.call(
+                session, full_key(options.prefix, RUN_KEY), request, RunReply, options.timeout_s
             )
-            try:
-                reply = zh.call(
-                    session, full_key(options.prefix, RUN_KEY), request, RunReply, options.timeout_s
-                )
-            except (zh.RemoteError, zh.NoReplyError) as exc:
-                reply = RunReply(task="", success=False, reason=str(exc))
-            events.undeclare()
-            if options.before_stop is not None:
-                options.before_stop(session)
-            if recorder is not None:
-                recorder.close()
-            log_dir = launcher.config.log_dir if launcher is not None else None
-            if not reply.success and log_dir is not None and options.log_dir is None:
-                # keep the logs of a failed run: the temporary directory goes away
-                kept = Path(tempfile.mkdtemp(prefix="artprof-failed-run-"))
-                for path in log_dir.glob("*.log"):
-                    (kept / path.name).write_bytes(path.read_bytes())
-                log_dir = kept
+        except (zh.RemoteError, zh.NoReplyError) as exc:
+            reply = RunReply(task="", success=False, reason=str(exc))
+        events.undeclare()
+        if options.before_stop is not None:
+            options.before_stop(session)
+        if recorder is not None:
+            recorder.close()
+        log_dir = launcher.config.log_dir if launcher is not None else None
+        if not reply.success and log_dir is not None and options.log_dir is None:
+            log_dir = _keep_logs(log_dir)
     wall_s = time.monotonic() - started
     summary: dict[str, Any] = {
         "scene": scene_name,

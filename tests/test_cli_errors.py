@@ -27,6 +27,7 @@ from typer.testing import CliRunner
 
 from artprof import cli, cli_errors, viewer
 from artprof import zenoh_helper as zh
+from artprof.launcher import StartupError
 from schemas import knowledge as kn
 from schemas.common import Error
 
@@ -334,3 +335,67 @@ def test_view_web_serves_prints_the_url_and_stops(tmp_path: Path, stop: signal.S
     deadline = time.monotonic() + 10.0
     while viewer.port_open(data_port) or viewer.port_open(web_port):
         assert time.monotonic() < deadline, "the viewer outlived `artprof view`"
+
+
+# ------------------------------------------------------------------------------ scenes, start-up
+
+
+@pytest.mark.parametrize(
+    ("args", "says"),
+    [
+        (["run", "--scene", "9"], "error: no built-in scene 9; known: scene1, scene2"),
+        (["up", "--scene", "9"], "error: no built-in scene 9; known: scene1, scene2"),
+        (["run", "--scene-file", "/no/such.toml"], "error: cannot read scene file /no/such.toml"),
+    ],
+)
+def test_a_scene_that_cannot_load_is_refused_before_anything_starts(
+    args: list[str], says: str
+) -> None:
+    started = time.monotonic()
+    proc = artprof(*args)
+    assert proc.returncode == 2, proc.stdout
+    (line,) = lines_of(proc.stdout)
+    assert line.startswith(says), line
+    assert time.monotonic() - started < 30  # refused up front: no service was started
+
+
+def test_a_scene_file_with_a_typo_names_the_field(tmp_path: Path) -> None:
+    scene = tmp_path / "typo.toml"
+    scene.write_text('name = "typo"\nfurnitre = []\n')
+    proc = artprof("run", "--scene-file", str(scene))
+    assert proc.returncode == 2
+    (line,) = lines_of(proc.stdout)
+    assert "furnitre" in line, line
+
+
+@pytest.mark.integration
+def test_a_service_that_fails_to_start_is_three_lines_with_its_logs_kept(tmp_path: Path) -> None:
+    scene1 = (REPO / "services/executor/scenes/scene1.toml").read_text()
+    assert 'template = "apple"' in scene1
+    scene = tmp_path / "unicorn.toml"
+    scene.write_text(scene1.replace('template = "apple"', 'template = "unicorn"'))
+    proc = artprof("run", "--scene-file", str(scene), timeout=120)
+    assert proc.returncode == 2, proc.stdout
+    lines = lines_of(proc.stdout)
+    assert len(lines) == 3, lines
+    assert lines[0] == "error: the system did not start: executor exited with code 2 while starting"
+    assert "unknown template 'unicorn'" in lines[1]
+    assert "Traceback" not in proc.stdout
+    logs = Path(lines[2].removeprefix("  logs: "))
+    assert logs.is_file(), lines[2]  # the run's temporary directory went, its logs did not
+    assert "unknown template 'unicorn'" in logs.read_text()
+
+
+def test_startup_error_lines_keep_what_failed_and_where_the_logs_are() -> None:
+    error = StartupError(
+        "executor exited with code 2 while starting\n--- last lines of /tmp/x/executor.log:\n"
+        "INFO loading\n\nERROR cannot load scene: bad\n"
+    )
+    assert cli_errors.startup_error_lines(error) == [
+        "error: the system did not start: executor exited with code 2 while starting",
+        "  ERROR cannot load scene: bad",
+        "  logs: /tmp/x/executor.log",
+    ]
+    assert cli_errors.startup_error_lines(StartupError("not ready after 30 s: perception")) == [
+        "error: the system did not start: not ready after 30 s: perception"
+    ]
