@@ -151,6 +151,13 @@ def up(
 ) -> None:
     """Start the embedded router and the services; stop them all with Ctrl-C."""
     _check_scene(scene, scene_file)
+    if _port_in_use(port):
+        typer.echo(
+            f"error: port {port} is in use on 127.0.0.1 (another `artprof up`?) - stop it, "
+            "or pick another with --port",
+            err=True,
+        )
+        raise typer.Exit(2)
     names = services.split(",") if services else available_services()
     extra: dict[str, list[str]] = {"knowledge": [], "executor": []}
     if journal is not None:

@@ -10,6 +10,7 @@ import os
 import queue
 import re
 import signal
+import socket
 import subprocess
 import sys
 import threading
@@ -399,3 +400,14 @@ def test_startup_error_lines_keep_what_failed_and_where_the_logs_are() -> None:
     assert cli_errors.startup_error_lines(StartupError("not ready after 30 s: perception")) == [
         "error: the system did not start: not ready after 30 s: perception"
     ]
+
+
+def test_up_on_a_port_in_use_says_so_in_one_line() -> None:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        sock.listen()
+        port = sock.getsockname()[1]
+        proc = artprof("up", "--port", str(port), "--services", "knowledge")
+    assert proc.returncode == 2, proc.stdout
+    (line,) = lines_of(proc.stdout)
+    assert line.startswith(f"error: port {port} is in use on 127.0.0.1"), line
