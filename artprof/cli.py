@@ -5,10 +5,7 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import json
-import os
 import signal
-import socket
-import subprocess
 import sys
 import threading
 from pathlib import Path
@@ -17,7 +14,6 @@ from typing import Annotated, Any, NoReturn
 import msgspec
 import typer
 
-from artprof import viewer
 from artprof import zenoh_helper as zh
 from artprof.cli_errors import Commands, one_line, startup_error_lines
 from artprof.launcher import (
@@ -26,13 +22,11 @@ from artprof.launcher import (
     StartupError,
     available_services,
 )
+from artprof.viewer import port_in_use
+from artprof.viewer_cli import view
 from schemas import knowledge as kn
 from schemas.common import DEFAULT_PREFIX, full_key
 from schemas.perception import DETECT_KEY, DetectionBatch, DetectRequest
-
-RERUN_REQUIREMENT = "rerun-sdk==0.41.0"
-"""What `pip install` needs for `artprof view` (the version pyproject.toml pins)."""
-
 
 app = typer.Typer(help=__doc__, no_args_is_help=True, add_completion=False, cls=Commands)
 kb_app = typer.Typer(help="Ask the knowledge base.", no_args_is_help=True)
@@ -151,7 +145,7 @@ def up(
 ) -> None:
     """Start the embedded router and the services; stop them all with Ctrl-C."""
     _check_scene(scene, scene_file)
-    if _port_in_use(port):
+    if port_in_use(port):
         typer.echo(
             f"error: port {port} is in use on 127.0.0.1 (another `artprof up`?) - stop it, "
             "or pick another with --port",
@@ -459,90 +453,6 @@ def detect(
     _print(reply, as_json, "\n".join(lines) or "nothing detected")
 
 
-# ------------------------------------------------------------------------------- view
-
-
-def _has_display() -> bool:
-    if sys.platform in {"darwin", "win32"}:
-        return True
-    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-
-
-def _port_in_use(port: int) -> bool:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
-        try:
-            sock.bind(("127.0.0.1", port))
-        except OSError:
-            return True
-    return False
-
-
-def _until_signalled() -> None:
-    """Block until Ctrl-C or SIGTERM."""
-    stop = threading.Event()
-    handlers = {
-        signum: signal.signal(signum, lambda *_: stop.set())
-        for signum in (signal.SIGINT, signal.SIGTERM)
-    }
-    try:
-        stop.wait()
-    finally:
-        for signum, handler in handlers.items():
-            signal.signal(signum, handler)
-
-
-@app.command()
-def view(
-    recording: Annotated[
-        Path, typer.Argument(metavar="RUN.rrd", help="a recording of `artprof run --record`")
-    ],
-    web: Annotated[
-        bool, typer.Option("--web", help="serve the web viewer (the default with no display)")
-    ] = False,
-    web_port: Annotated[
-        int, typer.Option("--web-port", min=1, max=65535, help="web viewer HTTP port")
-    ] = 9090,
-    data_port: Annotated[
-        int, typer.Option("--data-port", min=1, max=65535, help="port the recording is served on")
-    ] = 9876,
-) -> None:
-    """Open a recording in the Rerun viewer; serve the web viewer when there is no display."""
-    if not recording.is_file():
-        typer.echo(f"error: no recording at {recording}", err=True)
-        raise typer.Exit(2)
-    exe = viewer.rerun_executable()
-    if exe is None:
-        typer.echo("error: the Rerun viewer (`rerun`) is not installed", err=True)
-        typer.echo(f"install it with: pip install {RERUN_REQUIREMENT}", err=True)
-        raise typer.Exit(2)
-    if not web and _has_display():
-        # its own process group: the `rerun` script runs the viewer binary as its child
-        child = subprocess.Popen([exe, str(recording)], start_new_session=True)
-        try:
-            raise typer.Exit(child.wait())
-        except KeyboardInterrupt:
-            raise typer.Exit(130) from None
-        finally:
-            viewer.kill_group(child)
-    for port, flag in ((web_port, "--web-port"), (data_port, "--data-port")):
-        if _port_in_use(port):
-            typer.echo(
-                f"error: port {port} is in use on 127.0.0.1; pick another with {flag}", err=True
-            )
-            raise typer.Exit(2)
-    why = "" if web else " (no display)"
-    try:
-        with viewer.serve_web(recording, web_port, data_port) as url:
-            typer.echo(f"serving {recording} in the Rerun web viewer{why}; open in a browser:")
-            typer.echo(url)
-            typer.echo("Ctrl-C stops it")
-            sys.stdout.flush()
-            _until_signalled()
-    except viewer.ViewerError as exc:
-        typer.echo(f"error: the Rerun web viewer did not start: {one_line(str(exc))}", err=True)
-        raise typer.Exit(2) from exc
-
-
 def _optional_app(module: str) -> typer.Typer | None:
     """A service's own typer app, when that service exists in this checkout."""
     try:
@@ -553,6 +463,8 @@ def _optional_app(module: str) -> typer.Typer | None:
     sub_app = getattr(importlib.import_module(module), "app", None)
     return sub_app if isinstance(sub_app, typer.Typer) else None
 
+
+app.command()(view)
 
 _perception_app = _optional_app("services.perception.cli")
 if _perception_app is not None:

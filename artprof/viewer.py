@@ -57,6 +57,16 @@ def free_port() -> int:
         return port
 
 
+def port_in_use(port: int, host: str = HOST) -> bool:
+    """Something holds `port` on `host` (it cannot be bound now)."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        try:
+            s.bind((host, port))
+        except OSError:
+            return True
+    return False
+
+
 def port_open(port: int, host: str = HOST) -> bool:
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
         s.settimeout(0.5)

@@ -26,7 +26,7 @@ import pytest
 import zenoh
 from typer.testing import CliRunner
 
-from artprof import cli, cli_errors, viewer
+from artprof import cli, cli_errors, viewer, viewer_cli
 from artprof import zenoh_helper as zh
 from artprof.launcher import StartupError
 from schemas import knowledge as kn
@@ -99,7 +99,7 @@ def test_no_system_is_a_short_message_and_exit_2(command: str, map_file: Path) -
 
 @pytest.mark.integration
 def test_no_system_on_the_default_endpoint_says_artprof_up() -> None:
-    if not cli._port_in_use(zh.DEFAULT_ROUTER_PORT):
+    if not viewer.port_in_use(zh.DEFAULT_ROUTER_PORT):
         result = artprof("kb", "ask", "true")
         assert result.returncode == 2, result.stdout
         assert lines_of(result.stdout) == [
@@ -236,7 +236,7 @@ def test_view_without_rerun_says_how_to_install(
 
 def test_the_install_hint_is_the_version_pyproject_pins() -> None:
     pyproject = tomllib.loads((REPO / "pyproject.toml").read_text())
-    assert cli.RERUN_REQUIREMENT in pyproject["project"]["dependencies"]
+    assert viewer_cli.RERUN_REQUIREMENT in pyproject["project"]["dependencies"]
 
 
 @pytest.fixture()
