@@ -78,6 +78,8 @@ class Recorder:
         threads)."""
         self._body_paths: dict[str, str] = {}
         self._generation = -1
+        self.poses_drawn = 0
+        """`BodyPoses` messages drawn so far (a test or a dashboard can wait on it)."""
         self._draw_base_box = False
         """True when the executor serves no viewer geometry: the base is drawn from the state."""
         self._pages = PlanPages()
@@ -178,6 +180,7 @@ class Recorder:
                 return  # poses of a world not drawn (yet): its geometry comes first
             self._time(poses.stamp_s)
             rr_geometry.log_poses(self.rec, poses, self._body_paths)
+            self.poses_drawn += 1
 
     def _on_frame(self, sample: zenoh.Sample) -> None:
         camera_key = str(sample.key_expr)

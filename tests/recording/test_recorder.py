@@ -193,17 +193,20 @@ def test_the_recorder_draws_the_served_world_moves_it_and_writes_the_plan(tmp_pa
             poses_pub.put(to_json(BodyPoses(1.0, 2, ["arm_link1"], [[9.0, 9.0, 9.0, 1, 0, 0, 0]])))
             for event in _events():
                 events_pub.put(to_json(event))
-            # one link, one priority: the samples arrive in the order they were put, so the
-            # last event's page being complete means everything before it was recorded
+            # each key has its own subscriber, whose samples may be handled in any order
+            assert wait_for(lambda: recorder.poses_drawn == 5)
             pages = recorder._pages.pages
             assert wait_for(
                 lambda: len(getattr(pages.get("PickingUpAnObject_001"), "sections", [])) == 5
             )
             # a reset: the executor publishes the new world's geometry, then its poses
             geometry_pub.put(to_json(_geometry(generation=2)))
+            # each key has its own subscriber: the new world must be drawn before its poses
+            assert wait_for(lambda: recorder._generation == 2)
             poses_pub.put(to_json(BodyPoses(2.0, 2, ["arm_link1"], [[1.0, 1.0, 1.0, 1, 0, 0, 0]])))
             events_pub.put(to_json(_events()[-1]))
             assert wait_for(lambda: len(pages["PickingUpAnObject_001"].sections) == 6)
+            assert wait_for(lambda: recorder.poses_drawn == 6)
         queryable.undeclare()
     rows, views = _rows(path)
     # drawn once per world: the served one, then the one after the reset (the old one cleared)
