@@ -113,3 +113,44 @@ def test_the_robot_camera_cloud_lies_on_the_room_not_under_the_floor(scene1: Exe
     assert points[:, 2].min() > -0.02
     # most of what the camera sees ahead is the floor or furniture of the room
     assert np.mean(points[:, 2] < 1.5) > 0.9
+
+
+def test_a_mesh_geom_is_described_and_drawn_in_its_body_frame() -> None:
+    import mujoco
+
+    from services.executor.viz import _geom
+
+    model = mujoco.MjModel.from_xml_string(
+        """
+        <mujoco>
+          <asset>
+            <mesh name="tetra" vertex="0 0 0  1 0 0  0 1 0  0 0 1"/>
+          </asset>
+          <worldbody>
+            <body name="b" pos="0 0 1">
+              <freejoint/>
+              <geom name="m" type="mesh" mesh="tetra" pos="0.5 0 0" rgba="0 0.5 1 1"/>
+            </body>
+          </worldbody>
+        </mujoco>
+        """
+    )
+    geom = _geom(model, 0)
+    assert geom is not None and geom.shape == "mesh"
+    assert len(geom.vertices_m) == 4 and len(geom.faces) == 4
+    body = VizBody(name="b", entity="b", moving=True, world_T_body=[0.0] * 7, geoms=[geom])
+    ((path, mesh),) = rr_geometry.geom_archetypes(body)
+    assert path == "mesh/m"
+    vertices = np.asarray(mesh.vertex_positions.as_arrow_array().to_pylist())
+    # MuJoCo keeps a mesh's vertices in the geom frame; the geom's pose puts them in the body's
+    pos, quat = np.asarray(geom.body_T_geom[:3]), np.asarray(geom.body_T_geom[3:])
+    w, q = quat[0], quat[1:]
+    expected = []
+    for v in np.asarray(geom.vertices_m):
+        t = 2.0 * np.cross(q, v)
+        expected.append(v + w * t + np.cross(q, t) + pos)
+    assert np.allclose(vertices, expected, atol=1e-6)
+    # and the body frame holds the tetrahedron where the XML put it: corners 0.5 m along x
+    assert vertices.min(axis=0) == pytest.approx([0.5, 0.0, 0.0], abs=1e-6)
+    assert vertices.max(axis=0) == pytest.approx([1.5, 1.0, 1.0], abs=1e-6)
+    assert mesh.triangle_indices.as_arrow_array().to_pylist() == geom.faces
