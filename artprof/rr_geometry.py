@@ -52,6 +52,15 @@ def _colour(geom: VizGeom) -> list[int]:
     return [round(255 * min(max(c, 0.0), 1.0)) for c in geom.rgba]
 
 
+def _placed(geoms: list[VizGeom]) -> dict[str, Any]:
+    """What every shape batch shares: each geom's rotation in the body frame, colour, solid."""
+    return {
+        "quaternions": [rr.Quaternion(xyzw=_xyzw(g.body_T_geom[3:])) for g in geoms],
+        "colors": [_colour(g) for g in geoms],
+        "fill_mode": rr.components.FillMode.Solid,
+    }
+
+
 def geom_archetypes(body: VizBody) -> list[tuple[str, Any]]:
     """(sub-path, archetype) pairs drawing a body's geoms in its frame, one batch per shape."""
     groups: dict[str, list[VizGeom]] = defaultdict(list)
@@ -61,7 +70,6 @@ def geom_archetypes(body: VizBody) -> list[tuple[str, Any]]:
             out.append((f"mesh/{_part(geom.name)}", _mesh(geom)))
         else:
             groups[geom.shape].append(geom)
-    solid = rr.components.FillMode.Solid
     boxes = groups["box"] + groups["plane"]
     if boxes:
         out.append(
@@ -70,9 +78,7 @@ def geom_archetypes(body: VizBody) -> list[tuple[str, Any]]:
                 rr.Boxes3D(
                     half_sizes=[_box_half_size(g) for g in boxes],
                     centers=[_plane_centre(g) for g in boxes],
-                    quaternions=[rr.Quaternion(xyzw=_xyzw(g.body_T_geom[3:])) for g in boxes],
-                    colors=[_colour(g) for g in boxes],
-                    fill_mode=solid,
+                    **_placed(boxes),
                 ),
             )
         )
@@ -86,9 +92,7 @@ def geom_archetypes(body: VizBody) -> list[tuple[str, Any]]:
                         [g.size_m[0]] * 3 if g.shape == "sphere" else g.size_m[:3] for g in round_
                     ],
                     centers=[g.body_T_geom[:3] for g in round_],
-                    quaternions=[rr.Quaternion(xyzw=_xyzw(g.body_T_geom[3:])) for g in round_],
-                    colors=[_colour(g) for g in round_],
-                    fill_mode=solid,
+                    **_placed(round_),
                 ),
             )
         )
@@ -101,9 +105,7 @@ def geom_archetypes(body: VizBody) -> list[tuple[str, Any]]:
                     lengths=[2 * g.size_m[1] for g in cylinders],
                     radii=[g.size_m[0] for g in cylinders],
                     centers=[g.body_T_geom[:3] for g in cylinders],
-                    quaternions=[rr.Quaternion(xyzw=_xyzw(g.body_T_geom[3:])) for g in cylinders],
-                    colors=[_colour(g) for g in cylinders],
-                    fill_mode=solid,
+                    **_placed(cylinders),
                 ),
             )
         )
@@ -122,9 +124,7 @@ def geom_archetypes(body: VizBody) -> list[tuple[str, Any]]:
                     lengths=[2 * g.size_m[1] for g in capsules],
                     radii=[g.size_m[0] for g in capsules],
                     translations=starts,
-                    quaternions=[rr.Quaternion(xyzw=_xyzw(g.body_T_geom[3:])) for g in capsules],
-                    colors=[_colour(g) for g in capsules],
-                    fill_mode=solid,
+                    **_placed(capsules),
                 ),
             )
         )

@@ -20,6 +20,7 @@ import urllib.parse
 import urllib.request
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import msgspec
 import pytest
@@ -48,19 +49,21 @@ KB_ARGS: dict[str, list[str]] = {
 """Arguments of each `artprof kb` command, enough for it to get as far as connecting."""
 
 
+def cli_process(*args: str, drop_env: tuple[str, ...] = ("ARTPROF_DEBUG",)) -> dict[str, Any]:
+    """How the tests start `python -m artprof.cli ARGS`: stdout and stderr together, as text."""
+    return {
+        "args": [sys.executable, "-m", "artprof.cli", *args],
+        "cwd": REPO,
+        "env": {k: v for k, v in os.environ.items() if k not in drop_env},
+        "stdout": subprocess.PIPE,
+        "stderr": subprocess.STDOUT,
+        "text": True,
+    }
+
+
 def artprof(*args: str, timeout: float = 60.0) -> subprocess.CompletedProcess[str]:
-    """Run `python -m artprof.cli ARGS`; stdout and stderr together in `.stdout`."""
-    env = {k: v for k, v in os.environ.items() if k != "ARTPROF_DEBUG"}
-    return subprocess.run(
-        [sys.executable, "-m", "artprof.cli", *args],
-        cwd=REPO,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        timeout=timeout,
-        check=False,
-    )
+    """Run `python -m artprof.cli ARGS` to the end; the output in `.stdout`."""
+    return subprocess.run(**cli_process(*args), timeout=timeout, check=False)
 
 
 def lines_of(text: str) -> list[str]:
@@ -287,16 +290,8 @@ def test_view_web_serves_prints_the_url_and_stops(tmp_path: Path, stop: signal.S
         pytest.skip("rerun-sdk is not installed")
     recording = _recording(tmp_path / "small.rrd")
     web_port, data_port = zh.free_port(), zh.free_port()
-    env = {k: v for k, v in os.environ.items() if k not in {"DISPLAY", "WAYLAND_DISPLAY"}}
     args = ["view", str(recording), "--web-port", str(web_port), "--data-port", str(data_port)]
-    child = subprocess.Popen(
-        [sys.executable, "-m", "artprof.cli", *args],
-        cwd=REPO,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
+    child = subprocess.Popen(**cli_process(*args, drop_env=("DISPLAY", "WAYLAND_DISPLAY")))
     assert child.stdout is not None
     seen: queue.SimpleQueue[str] = queue.SimpleQueue()
     reader = threading.Thread(target=lambda: [seen.put(line) for line in child.stdout or []])

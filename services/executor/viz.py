@@ -82,16 +82,10 @@ def scene_geometry(world: World, generation: int) -> SceneGeometry:
         geoms = [geom for g in range(first, first + count) if (geom := _geom(model, g))]
         if not geoms:
             continue
-        if b == 0:
-            entity = "world"
-        elif b in world.ids.robot_bodies:
-            entity = "robot"
-        else:
-            entity = world.entity_of_body(b) or "world"
         bodies.append(
             VizBody(
                 name=world.body_name(b),
-                entity=entity,
+                entity=world.owner_of_body(b) or "world",
                 moving=b in moving,
                 world_T_body=_pose(data.xpos[b], data.xquat[b]),
                 geoms=geoms,

@@ -378,6 +378,12 @@ class World:
     def body_name(self, body: int) -> str:
         return str(mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_BODY, body))
 
+    def owner_of_body(self, body: int) -> str | None:
+        """`robot`, the scene entity a body belongs to, or None (the world body, strays)."""
+        if body in self.ids.robot_bodies:
+            return "robot"
+        return self.entity_of_body(body) if body > 0 else None
+
     def entity_of_body(self, body: int) -> str | None:
         """The scene entity (furniture or object id) a body belongs to."""
         lids = {names.lid_body(cid): cid for cid in self.composed.furniture}
@@ -440,12 +446,7 @@ class World:
         geom_label = np.zeros(self.model.ngeom + 1, dtype=np.int32)
         for g in range(self.model.ngeom):
             body = int(self.model.geom_bodyid[g])
-            if body == 0:
-                name = "floor"
-            elif body in self.ids.robot_bodies:
-                name = "robot"
-            else:
-                name = self.entity_of_body(body) or "background"
+            name = "floor" if body == 0 else self.owner_of_body(body) or "background"
             if name not in index:
                 index[name] = len(names)
                 names.append(name)

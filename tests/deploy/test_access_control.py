@@ -13,7 +13,7 @@ import math
 import shutil
 import subprocess
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 
 import msgspec
@@ -48,7 +48,7 @@ from tests.deploy.conftest import (
     run_zenoh_cli,
     zenoh_cli,
 )
-from tests.utils import launched
+from tests.utils import launched, wait_until
 
 pytestmark = pytest.mark.integration
 
@@ -82,15 +82,6 @@ def snapshot(launcher: Launcher) -> WorldState:
     return zh.call(
         launcher.session, full_key(PREFIX, SNAPSHOT_KEY), SnapshotRequest(), WorldState, 10
     )
-
-
-def wait_until(predicate: Callable[[], bool], timeout_s: float = 10.0) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while not predicate():
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(0.05)
-    return True
 
 
 @pytest.mark.parametrize(

@@ -3,9 +3,7 @@ poses, and for the planner's reasoning, read back from the `.rrd` it wrote."""
 
 from __future__ import annotations
 
-import time
 from collections import Counter
-from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -25,6 +23,7 @@ from schemas.executor import (
     VizGeom,
 )
 from schemas.planner import EVENTS_KEY, PlanEvent
+from tests.utils import wait_until
 
 PREFIX = "artprof"
 
@@ -137,15 +136,6 @@ def test_plan_pages_say_what_was_checked_ranked_chosen_and_done() -> None:
     assert list(pages.pages) == ["PickingUpAnObject_001"]  # task events have no page
 
 
-def wait_for(predicate: Callable[[], bool], timeout_s: float = 10.0) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while not predicate():
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(0.02)
-    return True
-
-
 def _rows(path: Path) -> tuple[Counter[str], int]:
     rows: Counter[str] = Counter()
     reader = RrdReader(path)
@@ -184,7 +174,7 @@ def test_the_recorder_draws_the_served_world_moves_it_and_writes_the_plan(tmp_pa
         with Recorder(viewer_side, PREFIX, path) as recorder:
             # the recorder's subscriptions have reached the router: nothing put is lost
             for publisher in (poses_pub, events_pub, geometry_pub):
-                assert wait_for(lambda p=publisher: p.matching_status.matching)
+                assert wait_until(lambda p=publisher: p.matching_status.matching)
             for i in range(5):
                 poses_pub.put(
                     to_json(BodyPoses(0.1 * i, 1, ["arm_link1"], [[0.1 * i] * 3 + [1, 0, 0, 0]]))
@@ -194,19 +184,19 @@ def test_the_recorder_draws_the_served_world_moves_it_and_writes_the_plan(tmp_pa
             for event in _events():
                 events_pub.put(to_json(event))
             # each key has its own subscriber, whose samples may be handled in any order
-            assert wait_for(lambda: recorder.poses_drawn == 5)
+            assert wait_until(lambda: recorder.poses_drawn == 5)
             pages = recorder._pages.pages
-            assert wait_for(
+            assert wait_until(
                 lambda: len(getattr(pages.get("PickingUpAnObject_001"), "sections", [])) == 5
             )
             # a reset: the executor publishes the new world's geometry, then its poses
             geometry_pub.put(to_json(_geometry(generation=2)))
             # each key has its own subscriber: the new world must be drawn before its poses
-            assert wait_for(lambda: recorder._generation == 2)
+            assert wait_until(lambda: recorder._generation == 2)
             poses_pub.put(to_json(BodyPoses(2.0, 2, ["arm_link1"], [[1.0, 1.0, 1.0, 1, 0, 0, 0]])))
             events_pub.put(to_json(_events()[-1]))
-            assert wait_for(lambda: len(pages["PickingUpAnObject_001"].sections) == 6)
-            assert wait_for(lambda: recorder.poses_drawn == 6)
+            assert wait_until(lambda: len(pages["PickingUpAnObject_001"].sections) == 6)
+            assert wait_until(lambda: recorder.poses_drawn == 6)
         queryable.undeclare()
     rows, views = _rows(path)
     # drawn once per world: the served one, then the one after the reset (the old one cleared)
