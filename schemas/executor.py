@@ -25,6 +25,9 @@ OPEN_BOX_KEY: Final = "executor/action/open_box"
 """Query `OpenBoxRequest` -> `ActionResult`."""
 OPEN_DRAWER_KEY: Final = "executor/action/open_drawer"
 """Query `OpenDrawerRequest` -> `ActionResult`."""
+OPEN_KEY: Final = "executor/action/open"
+"""Query `OpenRequest` -> `ActionResult`: open the storage place or door the robot stands at
+(backends with openable places and doors, e.g. PyRoboSim)."""
 INJECT_FAULT_KEY: Final = "executor/inject_fault"
 """Query `InjectFaultRequest` -> `InjectFaultReply`."""
 SNAPSHOT_KEY: Final = "executor/snapshot"
@@ -36,7 +39,7 @@ RESET_KEY: Final = "executor/reset"
 PING_KEY: Final = "executor/ping"
 """Query `schemas.common.Ping` -> `schemas.common.Pong`."""
 
-ACTION_NAMES: Final = ("navigate_to", "pick_up", "put_down", "open_box", "open_drawer")
+ACTION_NAMES: Final = ("navigate_to", "pick_up", "put_down", "open_box", "open_drawer", "open")
 
 
 class GraspParams(msgspec.Struct, forbid_unknown_fields=True):
@@ -91,6 +94,12 @@ class OpenBoxRequest(msgspec.Struct, forbid_unknown_fields=True):
 class OpenDrawerRequest(msgspec.Struct, forbid_unknown_fields=True):
     drawer_id: str
     """Map id of the drawer (`drawer_1`); the robot must stand in front of its cabinet."""
+
+
+class OpenRequest(msgspec.Struct, forbid_unknown_fields=True):
+    place_id: str
+    """Map id of a storage place (`trash_top`) or a door (`hall_bedroom_kitchen`); the robot must
+    stand at it."""
 
 
 class ActionResult(msgspec.Struct):
@@ -188,6 +197,11 @@ class WorldState(msgspec.Struct, forbid_unknown_fields=True):
     busy: bool = False
     """An action is running."""
     current_action: str = ""
+    location: str = ""
+    """Map id of the named place the robot stands at, for backends that move between places
+    (PyRoboSim: a surface, a door or a room); empty where the base moves freely (MuJoCo)."""
+    room: str = ""
+    """Map id of the room the base is in; empty when the backend has no rooms."""
 
 
 FRAME_KEY: Final = "executor/frames/{camera}"

@@ -284,7 +284,11 @@ class MapEntity(msgspec.Struct, forbid_unknown_fields=True):
     on: str | None = None
     """The entity it stands on (a plate on a table)."""
     state: str | None = None
-    """`open` or `closed` for containers."""
+    """`open` or `closed` for containers and doors."""
+    room: str | None = None
+    """Map id of the room it is in (worlds with rooms)."""
+    connects: list[str] | None = None
+    """A door: the map ids of the two rooms it joins."""
 
 
 class SemanticMap(msgspec.Struct, forbid_unknown_fields=True):

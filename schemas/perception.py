@@ -66,3 +66,7 @@ class DetectionBatch(msgspec.Struct, forbid_unknown_fields=True):
     """Time the detector took on this frame (0 when unknown)."""
     geometry_ms: float = 0.0
     """Time the depth geometry took for all detections of this frame."""
+    observed_places: list[str] = []
+    """Map ids of the places whose surface or inside this sensor reading covered, when the
+    sensor itself knows (a place-level sensor such as PyRoboSim's detect). For camera frames the
+    knowledge base works it out from `world_T_camera` and `intrinsics`."""

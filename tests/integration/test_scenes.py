@@ -180,12 +180,14 @@ def test_an_apple_in_neither_container_fails_cleanly_and_exits_non_zero() -> Non
         "OpeningABox(box_1)" in summary["reason"]
         and "OpeningADrawer(drawer_1)" in summary["reason"]
     )
-    assert [a["class"] for a in summary["actions"]] == [
-        "NavigatingTo",
-        "OpeningABox",
-        "NavigatingTo",
-        "OpeningADrawer",
-    ]
+    # the search opens where apples are kept, then looks at every table the camera has not
+    # covered yet, then stops and says where it looked
+    classes = [a["class"] for a in summary["actions"]]
+    assert classes[:4] == ["NavigatingTo", "OpeningABox", "NavigatingTo", "OpeningADrawer"]
+    looks = summary["actions"][4:]
+    assert all(a["class"] == "LookingAt" and a["target"].startswith("table_") for a in looks)
+    looked = summary["reason"].split("places looked at: ")[1]
+    assert {"box_1", "drawer_1", "table_1", "table_2"} <= set(looked.split(")")[0].split(", "))
 
 
 def test_a_task_on_an_unknown_object_is_refused_with_the_known_names() -> None:

@@ -229,26 +229,46 @@ def test_scene_3_and_4_an_unseen_apple_is_looked_for_in_box_then_drawer(world: K
     pre = conditions(world, pick["id"])
     assert pre["ObjectPerceived"] == (False, None)
     alts = world("alternatives", {"action": pick["id"]})
+    # storage habits first (fruit in a box 0.6, in a drawer 0.4), then the tables nobody has
+    # looked at yet (things are left on tables, 0.3), nearest first
     assert [seq_names(s) for s in alts["sequences"]] == [
         [("NavigatingTo", "box_1"), ("OpeningABox", "box_1")],
         [("NavigatingTo", "drawer_1"), ("OpeningADrawer", "drawer_1")],
+        [("LookingAt", "table_1")],
+        [("LookingAt", "table_2")],
     ]
     assert alts["sequences"][0][1]["service_name"] == "executor/action/open_box"
     assert alts["sequences"][1][1]["service_name"] == "executor/action/open_drawer"
-    # scene 4: the box is opened (its hinge reports open) and it is empty
+    assert alts["sequences"][2][0]["service_name"] == "executor/action/navigate_to"
+    # scene 4: the box is opened (its hinge reports open), the camera covers its inside and it
+    # is empty; the tables were in view too
     world("state", state(x=2.0, y=2.0, box_1=1.0))
+    world("ingest", batch(observed_places=["box_1", "table_1", "table_2"]))
     alts = world("alternatives", {"action": pick["id"]})
     assert [seq_names(s) for s in alts["sequences"]] == [
         [("NavigatingTo", "drawer_1"), ("OpeningADrawer", "drawer_1")]
     ]
+    # every place covered and nothing found: the reason says where the robot looked
+    world("state", state(x=2.0, y=2.0, box_1=1.0, drawer_1=1.0))
+    world("ingest", batch(observed_places=["drawer_1"], stamp=3.0))
+    assert world("alternatives", {"action": pick["id"]})["sequences"] == []
+    reason = next(
+        c["reason"]
+        for c in world("preconditions", {"action": pick["id"]})["conditions"]
+        if c["condition"] == "ObjectPerceived"
+    )
+    looked = reason.removeprefix("no visible instance of Apple (places looked at: ")
+    assert looked.endswith(", drawer_1)")  # in the order they were covered
+    assert sorted(looked.rstrip(")").split(", ")) == ["box_1", "drawer_1", "table_1", "table_2"]
 
 
 def test_each_alternative_says_what_ranked_it(world: KB) -> None:
     pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
     alts = world("alternatives", {"action": pick["id"]})
     scores = alts["scores"]
-    assert len(scores) == len(alts["sequences"]) == 2
-    box, drawer = scores
+    assert len(scores) == len(alts["sequences"]) == 4
+    box, drawer, table, _ = scores
+    assert table["habit_likelihood"] == pytest.approx(0.3)
     # the ontology's storage habits: fruit in a box 0.6, in a drawer 0.4; the robot is at 0, 0
     assert (box["addresses"], box["role"], box["steps"]) == ("perceived", "objectActedOn", 2)
     assert box["habit_likelihood"] == pytest.approx(0.6)
@@ -276,6 +296,13 @@ def test_a_container_within_reach_is_opened_without_driving(world: KB) -> None:
 def test_apple_in_neither_container_has_no_alternatives_and_says_why(world: KB) -> None:
     world("state", state(box_1=1.0, drawer_1=1.0))
     pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    # open, but nobody has looked inside yet: a search looks
+    alts = world("alternatives", {"action": pick["id"]})
+    assert [seq_names(s)[-1] for s in alts["sequences"]][:2] == [
+        ("LookingAt", "box_1"),
+        ("LookingAt", "drawer_1"),
+    ]
+    world("ingest", batch(observed_places=["box_1", "drawer_1", "table_1", "table_2"]))
     alts = world("alternatives", {"action": pick["id"]})
     assert alts["sequences"] == []
     assert "no visible instance of Apple" in alts["explanation"]

@@ -59,6 +59,15 @@ class SymbolicWorld:
             }
         ]
 
+    def observed_places(self) -> list[str]:
+        """The places whose surface or inside the camera covers from here (closed lids hide)."""
+        return [
+            place
+            for place, pos in POSITIONS.items()
+            if math.dist(self.robot_xy, pos[:2]) <= VIEW_RANGE_M
+            and not (place in {"box_1", "drawer_1"} and place not in self.opened)
+        ]
+
     def state(self) -> dict[str, Any]:
         return {
             "stamp_s": 1.0,
@@ -81,7 +90,12 @@ class SymbolicKnowledge:
         self.worker.call("state", self.world.state())
         self.worker.call(
             "ingest",
-            {"stamp_s": 1.0, "camera": "robot", "detections": self.world.visible_detections()},
+            {
+                "stamp_s": 1.0,
+                "camera": "robot",
+                "detections": self.world.visible_detections(),
+                "observed_places": self.world.observed_places(),
+            },
         )
 
     def task(self, request: kn.TaskRequest) -> kn.TaskReply:
@@ -231,8 +245,10 @@ def test_the_events_carry_the_reasoning_a_recording_shows(worker: PrologWorker) 
     assert "no visible instance of Apple" in checked["ObjectPerceived"]["reason"]
     ranked = next(e for e in events if e.kind == "alternatives_ranked")
     assert ranked.action == first_unmet.action
-    box, drawer = ranked.details["alternatives"]
+    box, drawer, *looks = ranked.details["alternatives"]
     assert (box["rank"], drawer["rank"]) == (1, 2)
+    # table_1 is in view from the start; table_2 nobody has looked at
+    assert [a["sequence"] for a in looks] == ["LookingAt(table_2)"]
     assert box["sequence"] == "NavigatingTo(box_1) -> OpeningABox(box_1)"
     assert box["score"]["habit_likelihood"] > drawer["score"]["habit_likelihood"]
     assert box["score"]["addresses"] == "perceived" and box["score"]["distance_m"] > 0
@@ -251,12 +267,15 @@ def test_apple_in_neither_container_fails_with_an_explanation(worker: PrologWork
     assert "no visible instance of Apple" in reply.reason
     assert "OpeningABox(box_1)" in reply.reason and "OpeningADrawer(drawer_1)" in reply.reason
     assert events[-1].kind == "task_failed"
-    assert [a.cls for a in reply.actions] == [
-        "NavigatingTo",
-        "OpeningABox",
-        "NavigatingTo",
-        "OpeningADrawer",
+    # a search opens where apples are kept, then looks at the table nobody has seen, then stops
+    assert [(a.cls, a.target or a.object) for a in reply.actions] == [
+        ("NavigatingTo", "box_1"),
+        ("OpeningABox", "box_1"),
+        ("NavigatingTo", "drawer_1"),
+        ("OpeningADrawer", "drawer_1"),
+        ("LookingAt", "table_2"),
     ]
+    assert "places looked at: " in reply.reason and "table_2" in reply.reason
 
 
 def test_depth_zero_forbids_pre_actions(worker: PrologWorker) -> None:

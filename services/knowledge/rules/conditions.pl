@@ -7,8 +7,11 @@
     Regression (getPreActionsList of Algorithm 1): an unmet condition is achieved by an action
     class with an operator whose effect has the same predicate, bound to the same subject; that
     action's own unmet preconditions are regressed first (bounded depth). `perceived` of an object
-    nobody sees is achieved by opening a closed container that hides its contents and where, by a
-    storage habit, things of the object's class are kept; most likely habit first, nearest next.
+    nobody sees is achieved by a search (places.pl): opening a closed container that hides its
+    contents, or looking at a place not yet covered, where by a storage or placement habit things
+    of the object's class are kept or left; most likely habit first, nearest next. `accessible`
+    (a place that takes objects) is achieved by opening it, `routeOpen` by opening a door, and an
+    empty gripper by setting the held object down at the nearest place that takes it.
 */
 
 regression_depth(3).
@@ -76,6 +79,8 @@ condition_holds(Pred, Value, Subject, R) :-
 
 %!  condition_holds(+Condition, +Pred, +Value, +Subject, -Result) is det.
 %   As condition_holds/4; a withinReach condition may carry its own radius (reachRadiusM).
+condition_holds(_, withinReach, Value, Subject, R) :- place_reach_robot, !,
+    place_reach(Value, Subject, R).
 condition_holds(C, withinReach, Value, Subject, R) :- !,
     (   Subject == none
     ->  iri_name(Value, VN), format(string(M), "no known position for ~w", [VN]), R = false(M)
@@ -104,7 +109,20 @@ condition_reach_m(_, Reach) :- reach_m(Reach).
 condition_holds_(perceived, Value, Subject, R) :- !,
     (   Subject \== none, ( rdf(Subject, ap:knowledgeSource, literal(map)) ; visible(Subject) )
     ->  R = true
-    ;   iri_name(Value, VN), format(string(M), "no visible instance of ~w", [VN]), R = false(M)
+    ;   iri_name(Value, VN), observed_places_text(Looked),
+        format(string(M), "no visible instance of ~w (places looked at: ~w)", [VN, Looked]),
+        R = false(M)
+    ).
+condition_holds_(routeOpen, _, Subject, R) :- !,
+    routeopen_holds(Subject, R).
+condition_holds_(accessible, Value, Subject, R) :- !,
+    (   Subject \== none, rdf(Subject, ap:containerState, ap:'ClosedState')
+    ->  iri_name(Value, VN), format(string(M), "~w is closed", [VN]), R = false(M)
+    ;   R = true
+    ).
+condition_holds_(observed, Value, Subject, R) :- !,
+    (   Subject \== none, observed(Subject) -> R = true
+    ;   iri_name(Value, VN), format(string(M), "~w has not been looked at", [VN]), R = false(M)
     ).
 condition_holds_(gripperEmpty, _, _, R) :- !,
     robot(Rb),
@@ -193,7 +211,8 @@ sequence_score(Action, goal(Pred, Role)-Steps,
                  steps: N}) :-
     atom_string(Pred, PredS),
     length(Steps, N),
-    last(Steps, step(_, _-Target)),
+    last(Steps, step(_, Binding)),
+    (   is_list(Binding) -> last(Binding, _-Target) ; Binding = _-Target ),
     (   Pred == perceived, role_subject(Action, Role, Value, _),
         habit_likelihood(Value, Target, L0)
     ->  L = L0
@@ -201,15 +220,10 @@ sequence_score(Action, goal(Pred, Role)-Steps,
     ),
     (   distance_to_robot(Target, D0) -> Dist = D0 ; Dist = null ).
 
-%   The most likely storage habit that puts things like Value into container K.
+%   The most likely storage or placement habit that puts things like Value at place K.
 habit_likelihood(Value, K, L) :-
     (   is_class(Value) -> OC = Value ; most_specific_type(Value, OC) ),
-    aggregate_all(max(L0),
-                  ( rdf(H, rdf:type, ap:'StorageHabit'),
-                    rdf(H, ap:habitObjectClass, HC), rdfs_subclass_of(OC, HC),
-                    rdf(H, ap:habitContainerClass, KC), instance_of(K, KC),
-                    ( number_of(H, ap:habitLikelihood, L0) -> true ; L0 = 0.5 ) ),
-                  L).
+    aggregate_all(max(L0), ( habit_place(OC, PC, L0), instance_of(K, PC) ), L).
 
 unmet_reasons(Unmet, Text) :-
     findall(R, member(st(_, _, _, _, _, R), Unmet), Rs),
@@ -238,18 +252,43 @@ first_of_each_sequence([G-S|Rest], Seen, Out) :-
 %!  achieve(+Pred, +Value, +Subject, +Depth, -Steps) is nondet.
 %   Steps is a list of step(ActionClass, Role-Entity) that brings about Pred of Subject.
 achieve(_, _, _, D, _) :- D =< 0, !, fail.
-achieve(perceived, Value, _, D, Steps) :- !,
-    hiding_containers(Value, Containers),
+achieve(perceived, Value, _, D, Steps) :- !,     % a search step is the achiever itself
+    search_places(Value, Items),
+    member(Item, Items),
+    (   Item = open(K) -> achieve(open, K, K, D, Steps)
+    ;   Item = look(P), achieve(observed, P, P, D, Steps)
+    ).
+achieve(accessible, _, Subject, D, Steps) :- !,
+    Subject \== none,
+    achieve(open, Subject, Subject, D, Steps).
+achieve(routeOpen, _, Subject, D, Steps) :- !,
+    Subject \== none,
+    doors_to_open(Subject, Doors),
+    member(Door, Doors),
+    achieve(open, Door, Door, D, Steps).
+achieve(gripperEmpty, _, _, D, Steps) :-
+    robot(R), rdf(R, ap:holdsObject, O),
+    set_down_place(O, P), !,
+    Binding = [objectActedOn-O, toLocation-P],
+    rdf_global_id(ap:'PuttingDownAnObject', AC),
     D1 is D - 1,
-    member(K, Containers),
-    achieve(open, K, K, D1, Steps).
+    findall(C, precondition(AC, C), Cs0), regression_order(Cs0, Cs),
+    regress_all(Cs, AC, Binding, D1, Pre),
+    append(Pre, [step(AC, Binding)], Steps).
 achieve(Pred, Value, Subject, D, Steps) :-
     ( Subject == none -> Target = Value ; Target = Subject ),
     achiever(Pred, Target, AC, Role),
     D1 is D - 1,
-    findall(C, precondition(AC, C), Cs0), sort(Cs0, Cs),
+    findall(C, precondition(AC, C), Cs0), regression_order(Cs0, Cs),
     regress_all(Cs, AC, Role-Target, D1, Pre),
     append(Pre, [step(AC, Role-Target)], Steps).
+
+%   The order pre-actions are planned in: freeing the gripper first (it is done where the robot
+%   stands, before the robot drives off to what needs both hands), then ontology order.
+regression_order(Cs0, Cs) :-
+    sort(Cs0, Sorted),
+    partition([C]>>condition_spec(C, gripperEmpty, _, _), Sorted, Hands, Others),
+    append(Hands, Others, Cs).
 
 %   Every precondition of AC under the binding: holds now, or regressed.
 regress_all([], _, _, _, []).
@@ -264,6 +303,11 @@ regress_all([C|Cs], AC, Binding, D, Steps) :-
     regress_all(Cs, AC, Binding, D, Rest),
     append(First, Rest, Steps).
 
+hypothetical_subject(Role, Bindings, E, S) :- is_list(Bindings), !,
+    (   memberchk(Role-E, Bindings) -> ( resolve_role_entity(E, S) -> true ; S = none )
+    ;   Role == performedBy -> robot(E), S = E
+    ;   E = none, S = none
+    ).
 hypothetical_subject(Role, Role-E, E, S) :- !, ( resolve_role_entity(E, S) -> true ; S = none ).
 hypothetical_subject(performedBy, _, R, R) :- !, robot(R).
 hypothetical_subject(_, _, none, none).
@@ -284,36 +328,27 @@ fits_role(AC, Role, Target) :-
     ;   true
     ).
 
-%!  hiding_containers(+ObjectValue, -Containers) is det.
-%   Closed containers that hide their contents and, by a storage habit, may hold the object;
-%   most likely habit first, then nearest to the robot.
-hiding_containers(Value, Containers) :-
-    (   is_class(Value) -> OC = Value ; most_specific_type(Value, OC) ),
-    findall(Key-K,
-            ( rdf(H, rdf:type, ap:'StorageHabit'),
-              rdf(H, ap:habitObjectClass, HC), rdfs_subclass_of(OC, HC),
-              rdf(H, ap:habitContainerClass, KC),
-              ( number_of(H, ap:habitLikelihood, L) -> true ; L = 0.5 ),
-              instance_of(K, KC),
-              most_specific_type(K, KT), class_feature(KT, ap:hidesContentsWhenClosed, true),
-              rdf(K, ap:containerState, ap:'ClosedState'),
-              ( distance_to_robot(K, Dist) -> true ; Dist = 1.0e6 ),
-              NegL is -L, Key = NegL-Dist ),
-            Pairs0),
-    keysort(Pairs0, Pairs),
-    pairs_values(Pairs, Ks0),
-    list_to_set(Ks0, Containers).
+%!  set_down_place(+Object, -Place) is semidet.
+%   Where to set a held object down to free the gripper: the nearest map place (no room, no
+%   door) that takes objects, the one the robot stands at first.
+set_down_place(_, P) :- robot_place(P), map_place(P), \+ rdf(P, ap:containerState, ap:'ClosedState'), !.
+set_down_place(_, P) :-
+    findall(D-Q, ( map_place(Q), \+ rdf(Q, ap:containerState, ap:'ClosedState'),
+                   \+ instance_of(Q, ap:'Container'),
+                   distance_to_robot(Q, D) ), Ds),
+    Ds \== [], min_member(_-P, Ds).
 
 instantiate_steps(For, Steps, Actions) :-
     maplist(instantiate_step(For), Steps, Actions).
 
-instantiate_step(For, step(AC, Role-Target), Action) :-
+instantiate_step(For, step(AC, Binding), Action) :-
     iri_name(AC, Base),
     fresh_individual(Base, 3, Action),
     rdf_assert(Action, rdf:type, AC, tasks),
     rdf_assert(Action, rdf:type, owl:'NamedIndividual', tasks),
-    role_property(Role, P),
-    rdf_assert(Action, P, Target, tasks),
+    (   is_list(Binding) -> Bindings = Binding ; Bindings = [Binding] ),
+    forall(member(Role-Target, Bindings),
+           ( role_property(Role, P), rdf_assert(Action, P, Target, tasks) )),
     rdf_assert(Action, ap:alternativeFor, For, tasks),
     (   rdf(For, ap:taskOf, T) -> rdf_assert(Action, ap:taskOf, T, tasks) ; true ).
 

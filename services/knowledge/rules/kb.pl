@@ -65,5 +65,6 @@
 :- include(tasks).
 :- include(conditions).
 :- include(perception).
+:- include(places).
 :- include(ask).
 :- include(api).

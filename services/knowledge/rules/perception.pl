@@ -20,13 +20,18 @@ kept_detections(10).
 ingest_batch(B, _{created: NC, updated: NU, unknown_labels: Unknown, unseen: NH}) :-
     Stamp = B.stamp_s,
     Camera = B.camera,
-    foldl(ingest_detection(Stamp, Camera), B.detections, s([], [], []), s(Created, Updated, Unk)),
+    (   B.get(observed_places, []) \== [] -> PlaceLevel = true ; PlaceLevel = false ),
+    foldl(ingest_detection(Stamp, Camera, PlaceLevel), B.detections, s([], [], []),
+          s(Created, Updated, Unk)),
     append(Created, Updated, Matched),
-    mark_unseen(B, Matched, Unseen),
+    mark_observed(B),
+    mark_unseen(B, Matched, Unseen0),
+    mark_unseen_at_places(B, Matched, Unseen1),
+    append(Unseen0, Unseen1, Unseen),
     length(Created, NC), length(Updated, NU), length(Unseen, NH),
     sort(Unk, Unknown).
 
-ingest_detection(Stamp, Camera, D, s(C0, U0, K0), s(C, U, K)) :-
+ingest_detection(Stamp, Camera, PlaceLevel, D, s(C0, U0, K0), s(C, U, K)) :-
     name_iri(D.label, Class),
     (   \+ is_class(Class)
     ->  C = C0, U = U0, K = [D.label|K0]
@@ -36,7 +41,7 @@ ingest_detection(Stamp, Camera, D, s(C0, U0, K0), s(C, U, K)) :-
         (   map_entity_seen(Class, X-Y-Z, I)
         ->  C = C0, U = [I|U0],
             record_detection(I, Stamp, Camera, D, X-Y-Z, map)
-        ;   (   track(Class, X-Y-Z, C0, U0, I)
+        ;   (   track(Class, X-Y-Z, C0, U0, PlaceLevel, I)
             ->  C = C0, U = [I|U0]
             ;   new_object(Class, I), C = [I|C0], U = U0
             ),
@@ -46,19 +51,21 @@ ingest_detection(Stamp, Camera, D, s(C0, U0, K0), s(C, U, K)) :-
         K = K0
     ).
 
-%   The instance this detection is of: a visible one nearby, the held one, or a hidden one.
-%   Candidates come from a grid over the floor, so tracking costs the same with 10 or 10,000
-%   objects in the ABox.
-track(Class, P, C0, U0, I) :-
+%   The instance this detection is of: a visible one nearby, the held one, (for a place-level
+%   sensor) the one believed at the same place, or a hidden one nearby. Candidates come from a
+%   grid over the floor, so tracking costs the same with 10 or 10,000 objects in the ABox.
+track(Class, P, C0, U0, _, I) :-
     nearby(Class, P, C0, U0, Near),
     track_radius_m(R),
     include([Dd-J]>>(Dd =< R, visible(J)), Near, Close),
     Close \== [], !,
     min_member(_-I, Close).
-track(Class, _, C0, U0, I) :-
+track(Class, _, C0, U0, _, I) :-
     robot(Rb), rdf(Rb, ap:holdsObject, I), rdf(I, rdf:type, Class),
     \+ memberchk(I, C0), \+ memberchk(I, U0), !.
-track(Class, P, C0, U0, I) :-
+track(Class, P, C0, U0, true, I) :-
+    track_at_place(Class, P, C0, U0, I), !.
+track(Class, P, C0, U0, _, I) :-
     nearby(Class, P, C0, U0, Near),
     hidden_track_radius_m(R),
     include([Dd-J]>>(Dd =< R, \+ visible(J)), Near, Close),
@@ -213,6 +220,16 @@ ingest_state(S) :-
     set_number(R, ap:stampS, S.stamp_s, state),
     (   S.get(gripper_holding) == true -> B = true ; B = false ),
     set_bool(R, ap:gripperHolding, B, state),
+    rdf_retractall(R, ap:atPlace, _, state),
+    rdf_retractall(R, ap:inRoom, _, state),
+    (   S.get(location, "") \== "", name_iri(S.location, LI), is_individual(LI)
+    ->  rdf_assert(R, ap:atPlace, LI, state)
+    ;   true
+    ),
+    (   S.get(room, "") \== "", name_iri(S.room, RI), is_individual(RI)
+    ->  rdf_assert(R, ap:inRoom, RI, state)
+    ;   true
+    ),
     % the gripper's own sensing wins: empty fingers hold nothing, whatever was believed (the
     % executor publishes each action's end state before it replies, so this is never stale)
     (   B == false -> rdf_retractall(R, ap:holdsObject, _) ; true ),
@@ -263,6 +280,9 @@ load_entity(E) :-
     (   class_feature(C, ap:materialOfObject, Mt) -> rdf_assert(I, ap:materialOfObject, Mt, map) ; true ),
     (   E.get(part_of, null) \== null -> name_iri(E.part_of, P), rdf_assert(I, ap:partOf, P, map) ; true ),
     (   E.get(on, null) \== null -> name_iri(E.on, O), rdf_assert(I, ap:standsOn, O, state) ; true ),
+    (   E.get(room, null) \== null -> name_iri(E.room, Rm), rdf_assert(I, ap:inRoom, Rm, map) ; true ),
+    forall(member(Rn, E.get(connects, [])),
+           ( name_iri(Rn, Rc), rdf_assert(I, ap:connectsRoom, Rc, map) )),
     (   E.get(state, null) == "open" -> set_value(I, ap:containerState, ap:'OpenState', state)
     ;   E.get(state, null) == "closed" -> set_value(I, ap:containerState, ap:'ClosedState', state)
     ;   true

@@ -1,0 +1,222 @@
+/*  Places, rooms and doors, and the search for what nobody has seen.
+
+    Worlds of named places (PyRoboSim) tell the knowledge base where the robot stands (atPlace)
+    and which room it is in (inRoom); the map gives each place its room and each door the two
+    rooms it joins. A robot whose arm reaches from its place only (reachesFromPlaceOnly) can act
+    on a thing exactly when the thing is at the place where it stands.
+
+    routeOpen(Target): a route of rooms joined by doors not known to be closed leads from the
+    robot's room to the target's; it holds wherever rooms are unknown (the MuJoCo rooms). When no
+    route is open, the way to make it hold is to open a closed door that one can get to now, the
+    doors that complete a route first, nearest next.
+
+    Search (perceived of an object nobody sees): the places where, by a storage or placement
+    habit, things of its class are kept or left. A closed container that hides its contents is
+    opened; a surface or an open container that the sensors have not covered yet (observedAtS)
+    is looked at. Most likely habit first, nearest next; a place already covered is not looked at
+    again, so a search ends once every such place was covered.
+*/
+
+place_margin_m(0.10).
+
+% ---------------------------------------------------------------------------- where things are
+
+%!  place_reach_robot is semidet.
+%   The robot's arm acts on what is at the place where the robot stands.
+place_reach_robot :-
+    robot_class(C),
+    class_feature(C, ap:hasComponent, Arm),
+    value_of(Arm, ap:reachesFromPlaceOnly, V), truthy(V), !.
+
+robot_place(P) :- robot(R), rdf(R, ap:atPlace, P), !.
+robot_room(Room) :- robot(R), rdf(R, ap:inRoom, Room), !.
+
+%   A place of the map things can be at: no room, no door.
+map_place(P) :-
+    rdf(P, ap:knowledgeSource, literal(map)),
+    instance_of(P, ap:'Place'),
+    \+ instance_of(P, ap:'Room'), \+ instance_of(P, ap:'Door').
+
+%!  place_of(+Entity, -Place) is semidet.
+%   A map place is its own place; a thing is at what it stands on, else at the map place whose
+%   footprint (its half-diagonal plus a margin around its centre) holds the thing's x, y, the
+%   nearest centre when several do.
+place_of(E, E) :- map_place(E), !.
+place_of(E, P) :- rdf(E, ap:standsOn, P), !.
+place_of(E, P) :- position_of(E, Pos), place_of_point(Pos, P).
+
+%!  place_reach(+Value, +Subject, -Result) is det.
+place_reach(Value, Subject, R) :-
+    (   Subject == none
+    ->  iri_name(Value, VN), format(string(M), "no known position for ~w", [VN]), R = false(M)
+    ;   \+ robot_place(_)
+    ->  iri_name(Subject, SN),
+        format(string(M), "the robot stands at no place from which it could act on ~w", [SN]),
+        R = false(M)
+    ;   robot_place(Here), place_of(Subject, Here)
+    ->  R = true
+    ;   robot_place(Here), iri_name(Here, HN), iri_name(Subject, SN),
+        (   place_of(Subject, There)
+        ->  iri_name(There, TN),
+            format(string(M), "~w is at ~w; the robot stands at ~w", [SN, TN, HN])
+        ;   format(string(M), "~w is at no known place; the robot stands at ~w", [SN, HN])
+        ),
+        R = false(M)
+    ).
+
+% ---------------------------------------------------------------------------- rooms and doors
+
+%   The rooms from which one acts on or enters Target.
+target_rooms(T, Rooms) :- instance_of(T, ap:'Door'), !,
+    findall(Rm, rdf(T, ap:connectsRoom, Rm), Rooms), Rooms \== [].
+target_rooms(T, [T]) :- instance_of(T, ap:'Room'), !.
+target_rooms(T, [Rm]) :- rdf(T, ap:inRoom, Rm), !.
+target_rooms(T, [Rm]) :- place_of(T, P), rdf(P, ap:inRoom, Rm), !.
+
+passable(Door, Opened) :-
+    (   memberchk(Door, Opened) -> true
+    ;   \+ rdf(Door, ap:containerState, ap:'ClosedState')
+    ).
+
+%!  reachable_rooms(+From, +Opened, -Rooms) is det.
+%   Rooms reachable from From through passable doors (Opened counts as open).
+reachable_rooms(From, Opened, Rooms) :- reach_closure([From], Opened, [From], Rooms).
+
+reach_closure([], _, Seen, Seen).
+reach_closure([Rm|Queue], Opened, Seen, Rooms) :-
+    findall(Next, ( rdf(D, ap:connectsRoom, Rm), passable(D, Opened),
+                    rdf(D, ap:connectsRoom, Next), Next \== Rm, \+ memberchk(Next, Seen) ),
+            New0),
+    sort(New0, New),
+    append(Seen, New, Seen1),
+    append(Queue, New, Queue1),
+    reach_closure(Queue1, Opened, Seen1, Rooms).
+
+route_open(Target, Opened) :-
+    (   robot_room(From), target_rooms(Target, Rooms)
+    ->  reachable_rooms(From, Opened, Reach),
+        member(Rm, Rooms), memberchk(Rm, Reach), !
+    ;   true   % no rooms known: nothing stands in the way
+    ).
+
+routeopen_holds(Subject, R) :-
+    (   Subject == none
+    ->  R = true     % decided once it is located
+    ;   route_open(Subject, [])
+    ->  R = true
+    ;   iri_name(Subject, SN),
+        ( robot_room(From) -> iri_name(From, FN) ; FN = '?' ),
+        findall(DN, ( instance_of(D, ap:'Door'), rdf(D, ap:containerState, ap:'ClosedState'),
+                      iri_name(D, DN) ), DNs),
+        atomic_list_concat(DNs, ', ', Closed),
+        format(string(M), "no open route from ~w to ~w (closed: ~w)", [FN, SN, Closed]),
+        R = false(M)
+    ).
+
+%!  doors_to_open(+Target, -Doors) is det.
+%   Closed doors the robot can get to now (one side reachable), those whose opening completes
+%   a route to Target first, then nearest.
+doors_to_open(Target, Doors) :-
+    (   robot_room(From)
+    ->  reachable_rooms(From, [], Reach),
+        findall(Key-D,
+                ( instance_of(D, ap:'Door'), rdf(D, ap:containerState, ap:'ClosedState'),
+                  rdf(D, ap:connectsRoom, Side), memberchk(Side, Reach),
+                  ( route_open(Target, [D]) -> Completes = 0 ; Completes = 1 ),
+                  ( distance_to_robot(D, Dist) -> true ; Dist = 1.0e6 ),
+                  Key = Completes-Dist ),
+                Pairs0),
+        keysort(Pairs0, Pairs), pairs_values(Pairs, Ds0), list_to_set(Ds0, Doors)
+    ;   Doors = []
+    ).
+
+% ---------------------------------------------------------------------------- search
+
+%!  search_places(+ObjectValue, -Items) is det.
+%   Items are open(Container) and look(Place), best first: most likely habit, then nearest.
+search_places(Value, Items) :-
+    (   is_class(Value) -> OC = Value ; most_specific_type(Value, OC) ),
+    findall(Key-Item,
+            ( habit_place(OC, PC, L),
+              instance_of(K, PC), map_place(K),
+              search_item(K, Item),
+              ( distance_to_robot(K, Dist) -> true ; Dist = 1.0e6 ),
+              NegL is -L, Key = NegL-Dist ),
+            Pairs0),
+    keysort(Pairs0, Pairs),
+    pairs_values(Pairs, Items0),
+    first_item_per_place(Items0, [], Items).
+
+%   A storage habit (habitContainerClass) or a placement habit (habitPlaceClass) for OC.
+habit_place(OC, PC, L) :-
+    (   rdf(H, rdf:type, ap:'StorageHabit'), rdf(H, ap:habitContainerClass, PC)
+    ;   rdf(H, rdf:type, ap:'PlacementHabit'), rdf(H, ap:habitPlaceClass, PC)
+    ),
+    rdf(H, ap:habitObjectClass, HC), rdfs_subclass_of(OC, HC),
+    ( number_of(H, ap:habitLikelihood, L) -> true ; L = 0.5 ).
+
+search_item(K, open(K)) :- hides_contents(K), rdf(K, ap:containerState, ap:'ClosedState'), !.
+search_item(K, look(K)) :- \+ observed(K).
+
+hides_contents(K) :-
+    most_specific_type(K, KT), class_feature(KT, ap:hidesContentsWhenClosed, true).
+
+observed(P) :- number_of(P, ap:observedAtS, _).
+
+first_item_per_place([], _, []).
+first_item_per_place([I|Is], Seen, Out) :-
+    arg(1, I, K),
+    (   memberchk(K, Seen) -> Out = Out1 ; Out = [I|Out1] ),
+    first_item_per_place(Is, [K|Seen], Out1).
+
+%   Places covered so far, in the order they were covered (for a search's failure message).
+observed_places_text(Text) :-
+    findall(S-PN, ( map_place(P), number_of(P, ap:observedAtS, S), iri_name(P, PN) ), Ps0),
+    keysort(Ps0, Ps), pairs_values(Ps, Names),
+    (   Names == [] -> Text = "none" ; atomic_list_concat(Names, ', ', Text) ).
+
+%!  mark_observed(+Batch:dict) is det.
+%   The places this reading covered: those the sensor names (observed_places) and, for a camera
+%   frame with its pose, every map place whose centre is in view and whose inside is not hidden
+%   by a closed lid or drawer front.
+mark_observed(B) :-
+    Stamp = B.stamp_s,
+    forall(( member(PN, B.get(observed_places, [])), name_iri(PN, P), is_individual(P) ),
+           set_number(P, ap:observedAtS, Stamp, perception)),
+    (   is_list(B.get(world_T_camera, null)), is_list(B.get(intrinsics, null))
+    ->  forall(( map_place(P), \+ ( hides_contents(P),
+                                    rdf(P, ap:containerState, ap:'ClosedState') ),
+                 position_of(P, Pos), in_view(B, Pos) ),
+               set_number(P, ap:observedAtS, Stamp, perception))
+    ;   true
+    ).
+
+%   A place-level sensor covers everything at the places it names: a perceived instance
+%   believed there and not seen in this reading is not visible any more.
+mark_unseen_at_places(B, Matched, Unseen) :-
+    findall(I, ( member(PN, B.get(observed_places, [])), name_iri(PN, P),
+                 rdf(I, ap:knowledgeSource, literal(perception), perception), visible(I),
+                 \+ memberchk(I, Matched), \+ held(I), place_of(I, P) ),
+            Is0),
+    sort(Is0, Unseen),
+    forall(member(I, Unseen),
+           (   set_bool(I, ap:visible, false, perception),
+               set_number(I, ap:notSeenSinceS, B.stamp_s, perception)
+           )).
+
+%   A detection from a place-level sensor is of the instance of its class believed at the
+%   same place (the robot put it down there, or saw it there before), if one is not matched yet.
+track_at_place(Class, X-Y-Z, C0, U0, I) :-
+    place_of_point(X-Y-Z, P),
+    rdf(I, rdf:type, Class), rdf(I, ap:knowledgeSource, literal(perception)),
+    \+ memberchk(I, C0), \+ memberchk(I, U0), \+ held(I),
+    place_of(I, P), !.
+
+place_of_point(X-Y-_, P) :-
+    place_margin_m(M),
+    findall(D-Q, ( map_place(Q), position_of(Q, QX-QY-_),
+                   D is sqrt((X - QX)**2 + (Y - QY)**2),
+                   ( size_of(Q, L-W-_) -> Half is sqrt(L*L + W*W) / 2 ; Half = 0.0 ),
+                   D =< Half + M ),
+            Ds),
+    Ds \== [], min_member(_-P, Ds).
