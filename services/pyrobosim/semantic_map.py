@@ -1,0 +1,76 @@
+"""The prior semantic map of a PyRoboSim world: object spawns, rooms and doors (hallways)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Set
+from typing import Any
+
+from shapely.geometry import Polygon
+
+from schemas.knowledge import MapEntity, SemanticMap
+from services.pyrobosim.mapping import Mapping
+
+
+def footprint_size(polygon: Polygon, height: float) -> tuple[float, float, float]:
+    """Length >= width of the polygon's smallest enclosing rectangle, and `height`."""
+    rect = polygon.minimum_rotated_rectangle
+    if isinstance(rect, Polygon):
+        xs, ys = rect.exterior.coords.xy
+        sides = [math.dist((xs[i], ys[i]), (xs[i + 1], ys[i + 1])) for i in range(2)]
+    else:  # degenerate (a line or a point)
+        minx, miny, maxx, maxy = polygon.bounds
+        sides = [maxx - minx, maxy - miny]
+    return (float(max(sides)), float(min(sides)), float(height))
+
+
+def centroid(polygon: Polygon, z: float = 0.0) -> tuple[float, float, float]:
+    c = polygon.centroid
+    return (float(c.x), float(c.y), float(z))
+
+
+def build_semantic_map(
+    sim: Any, mapping: Mapping, openable: Set[str], robot_class: str
+) -> SemanticMap:
+    """One entity per object spawn (class of its location's category, centre at the surface
+    height, `state` where its location opens), per room (`Room`) and per hallway (`Door`, with
+    the rooms it `connects`). Objects are not in it: perception finds them."""
+    entities: list[MapEntity] = []
+    spawns = [spawn for loc in sim.locations for spawn in loc.children]
+    for spawn in sorted(spawns, key=lambda s: str(s.name)):
+        loc = spawn.parent
+        height = float(loc.height)
+        entities.append(
+            MapEntity(
+                id=str(spawn.name),
+                cls=mapping.location_class(loc.category),
+                position_m=centroid(spawn.polygon, height),
+                size_m=footprint_size(spawn.polygon, height),
+                yaw_rad=float(loc.pose.get_yaw()),
+                room=str(loc.parent.name) if loc.parent is not None else None,
+                state=("open" if spawn.is_open else "closed") if loc.name in openable else None,
+            )
+        )
+    for room in sorted(sim.rooms, key=lambda r: str(r.name)):
+        minx, miny, maxx, maxy = room.polygon.bounds
+        dx, dy = float(maxx - minx), float(maxy - miny)
+        entities.append(
+            MapEntity(
+                id=str(room.name),
+                cls="Room",
+                position_m=centroid(room.polygon),
+                size_m=(max(dx, dy), min(dx, dy), 0.0),
+            )
+        )
+    for hall in sorted(sim.hallways, key=lambda h: str(h.name)):
+        entities.append(
+            MapEntity(
+                id=str(hall.name),
+                cls="Door",
+                position_m=centroid(hall.polygon),
+                size_m=footprint_size(hall.polygon, 0.0),
+                state="open" if hall.is_open else "closed",
+                connects=[str(hall.room_start.name), str(hall.room_end.name)],
+            )
+        )
+    return SemanticMap(scene=str(sim.name), entities=entities, robot_class=robot_class)

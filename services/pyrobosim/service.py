@@ -1,0 +1,363 @@
+"""The PyRoboSim backend service: the executor's keys and perception's detect over one world.
+
+One worker thread owns the PyRoboSim world (PyRoboSim is not thread-safe). The Zenoh callbacks
+only decode, refuse a second action while one runs (`busy`) and queue work for that thread;
+snapshot, semantic map and ground truth are answered from caches the worker refreshes after every
+action. This one process stands in for both the executor and perception: it declares both
+liveliness tokens.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import queue
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import msgspec
+import zenoh
+
+from artprof import zenoh_helper as zh
+from schemas import executor as ex
+from schemas import perception as pc
+from schemas.common import Error, Ping, Pong, full_key
+from schemas.executor import (
+    GroundTruth,
+    GroundTruthRequest,
+    InjectFaultReply,
+    InjectFaultRequest,
+    NavigateToRequest,
+    OpenRequest,
+    PickUpRequest,
+    PutDownRequest,
+    ResetRequest,
+    SemanticMapRequest,
+    SnapshotRequest,
+    WorldState,
+)
+from schemas.knowledge import SemanticMap
+from schemas.perception import DetectionBatch, DetectRequest
+from services.pyrobosim.errors import PyRoboSimError, UnknownNameError
+from services.pyrobosim.mapping import DEFAULT_MAPPING
+from services.pyrobosim.world import CAMERA, PyRoboSimWorld
+
+log = logging.getLogger(__name__)
+
+EXECUTOR = "executor"
+PERCEPTION = "perception"
+CAMERAS = ("robot", "robot_cam", CAMERA)
+"""Camera names `detect` accepts (PyRoboSim's detect has one sensor: the robot's)."""
+
+
+class PyRoboSimConfig(msgspec.Struct, forbid_unknown_fields=True):
+    """Everything the service needs; built once by `main()`."""
+
+    world_file: str
+    """PyRoboSim world YAML."""
+    mapping_file: str = str(DEFAULT_MAPPING)
+    """Category-to-class mapping TOML."""
+    seed: int = 0
+    """numpy seed at load and reset (RRT paths, grasps, placements)."""
+    zenoh: zh.ZenohOptions = msgspec.field(default_factory=zh.ZenohOptions)
+    state_rate_hz: float = 10.0
+    """`WorldState` messages per wall-clock second while idle (0: only after each action)."""
+    ground_truth: bool = True
+    """Serve `executor/eval/ground_truth` (for tests and evaluation only)."""
+
+
+@dataclass
+class _Job:
+    name: str
+    query: zenoh.Query
+    request: Any
+    handler: Callable[[Any], Any]
+    action: bool
+    """An action (holds busy until it ends); otherwise a queued query such as detect."""
+
+
+class PyRoboSimService:
+    """Serves the backend's queryables and state stream; `start()`/`close()` or a context
+    manager."""
+
+    def __init__(self, config: PyRoboSimConfig, session: zenoh.Session | None = None) -> None:
+        self.config = config
+        self._own_session = session is None
+        self._session = session
+        self._jobs: queue.Queue[_Job | None] = queue.Queue()
+        self._busy_lock = threading.Lock()
+        self._busy = ""
+        self._ready = threading.Event()
+        self._startup_error: BaseException | None = None
+        self._thread: threading.Thread | None = None
+        self._world: PyRoboSimWorld | None = None
+        self._queryables: list[zenoh.Queryable[None]] = []
+        self._served: list[zh.Served] = []
+        self._publishers: dict[str, zenoh.Publisher] = {}
+        self._tokens: list[zenoh.LivelinessToken] = []
+        self._cache_lock = threading.Lock()
+        self._state: WorldState | None = None
+        self._map: SemanticMap | None = None
+        self._truth: GroundTruth | None = None
+        self._started_s = time.monotonic()
+
+    # ----------------------------------------------------------------- lifecycle
+
+    @property
+    def session(self) -> zenoh.Session:
+        assert self._session is not None, "start() first"
+        return self._session
+
+    def key(self, suffix: str) -> str:
+        return full_key(self.config.zenoh.prefix, suffix)
+
+    def start(self) -> None:
+        """Load the world on the worker, declare queryables and publishers, then liveliness."""
+        if self._session is None:
+            self._session = zh.open_session(self.config.zenoh)
+        for suffix in (ex.STATE_KEY, pc.DETECTIONS_KEY):
+            self._publishers[suffix] = self.session.declare_publisher(
+                self.key(suffix), encoding=zenoh.Encoding.APPLICATION_JSON
+            )
+        self._thread = threading.Thread(target=self._loop, name="pyrobosim-world", daemon=True)
+        self._thread.start()
+        self._ready.wait()
+        if self._startup_error is not None:
+            raise self._startup_error
+        actions: list[tuple[str, str, type[Any], Callable[[Any], Any]]] = [
+            ("navigate_to", ex.NAVIGATE_TO_KEY, NavigateToRequest, self._w().navigate_to),
+            ("pick_up", ex.PICK_UP_KEY, PickUpRequest, self._w().pick_up),
+            ("put_down", ex.PUT_DOWN_KEY, PutDownRequest, self._w().put_down),
+            ("open", ex.OPEN_KEY, OpenRequest, self._w().open),
+            ("reset", ex.RESET_KEY, ResetRequest, self._reset),
+        ]
+        for name, suffix, rtype, handler in actions:
+            self._queryables.append(
+                self.session.declare_queryable(
+                    self.key(suffix), self._queue_callback(name, rtype, handler, action=True)
+                )
+            )
+        self._queryables.append(
+            self.session.declare_queryable(
+                self.key(pc.DETECT_KEY),
+                self._queue_callback("detect", DetectRequest, self._detect, action=False),
+            )
+        )
+        quick: list[tuple[str, type[Any], Callable[[Any], Any]]] = [
+            (ex.SNAPSHOT_KEY, SnapshotRequest, self._snapshot),
+            (ex.SEMANTIC_MAP_KEY, SemanticMapRequest, self._semantic_map),
+            (ex.INJECT_FAULT_KEY, InjectFaultRequest, self._inject_fault),
+            (ex.PING_KEY, Ping, lambda _req: self._pong(EXECUTOR)),
+            (pc.PING_KEY, Ping, lambda _req: self._pong(PERCEPTION)),
+        ]
+        if self.config.ground_truth:
+            quick.append((ex.GROUND_TRUTH_KEY, GroundTruthRequest, self._ground_truth))
+        for suffix, rtype, handler in quick:
+            self._served.append(zh.Served(self.session, self.key(suffix), rtype, handler))
+        prefix = self.config.zenoh.prefix
+        self._tokens = [zh.declare_alive(self.session, prefix, s) for s in (EXECUTOR, PERCEPTION)]
+        log.info("pyrobosim ready: world %s, prefix %s", self.config.world_file, prefix)
+
+    def close(self) -> None:
+        """Stop serving, answer what was queued, close the session if owned."""
+        for token in self._tokens:
+            token.undeclare()
+        self._tokens.clear()
+        for q in self._queryables:
+            q.undeclare()
+        self._queryables.clear()
+        for served in self._served:
+            served.close()
+        self._served.clear()
+        if self._thread is not None:
+            self._jobs.put(None)
+            self._thread.join(timeout=30)
+            self._thread = None
+        for pub in self._publishers.values():
+            pub.undeclare()
+        self._publishers.clear()
+        if self._own_session and self._session is not None:
+            self._session.close()
+            self._session = None
+
+    def __enter__(self) -> PyRoboSimService:
+        self.start()
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    # ----------------------------------------------------------------- zenoh side
+
+    def _queue_callback(
+        self, name: str, request_type: type[Any], handler: Callable[[Any], Any], action: bool
+    ) -> Callable[[zenoh.Query], None]:
+        def on_query(query: zenoh.Query) -> None:
+            # decode here, so a malformed request is answered at once and never marks busy
+            try:
+                payload = query.payload.to_bytes() if query.payload is not None else b""
+                request = zh.decode_request(request_type, payload, zh.query_parameters(query))
+            except zh.RequestError as exc:
+                zh.reply_error(query, exc.error)
+                query.drop()
+                return
+            if action:
+                with self._busy_lock:
+                    running = self._busy
+                    if not running:
+                        self._busy = name
+                if running:
+                    zh.reply_error(
+                        query,
+                        Error(
+                            code="busy",
+                            message=f"cannot start {name}: {running} is running; actions run "
+                            "one at a time",
+                            hint="wait for the running action's reply, then ask again",
+                        ),
+                    )
+                    query.drop()
+                    return
+            self._jobs.put(_Job(name, query, request, handler, action))
+
+        return on_query
+
+    # ----------------------------------------------------------------- worker thread
+
+    def _loop(self) -> None:
+        try:
+            self._world = PyRoboSimWorld(
+                Path(self.config.world_file), Path(self.config.mapping_file), self.config.seed
+            )
+            self._refresh()
+        except BaseException as exc:  # reported to start(), which raises it
+            self._startup_error = exc
+            self._ready.set()
+            return
+        self._ready.set()
+        rate = self.config.state_rate_hz
+        period = 1.0 / rate if rate > 0 else None
+        next_s = time.monotonic()
+        while True:
+            timeout = None if period is None else max(0.0, next_s - time.monotonic())
+            try:
+                job = self._jobs.get(timeout=timeout)
+            except queue.Empty:
+                assert period is not None
+                next_s = time.monotonic() + period
+                try:
+                    self._publish_state(self._w().state())
+                except Exception:  # keep the worker alive; the next tick tries again
+                    log.exception("publishing the state failed")
+                continue
+            if job is None:
+                self._w().close()
+                return
+            try:
+                self._run_job(job)
+            finally:
+                job.query.drop()
+
+    def _run_job(self, job: _Job) -> None:
+        """Run one job; for an action refresh the caches, clear busy and publish the state
+        before the reply leaves."""
+        reply: Any = None
+        error: Error | None = None
+        try:
+            reply = job.handler(job.request)
+        except zh.RequestError as exc:
+            error = exc.error
+        except UnknownNameError as exc:
+            error = Error(
+                code="unknown_name", message=str(exc), hint=f"known: {', '.join(exc.known)}"
+            )
+        except PyRoboSimError as exc:
+            error = Error(code="bad_request", message=str(exc))
+        except Exception as exc:  # a bug must still answer and keep the service running
+            log.exception("%s failed", job.name)
+            error = Error(code="internal", message=f"{type(exc).__name__}: {exc}")
+        if job.action:
+            self._refresh()
+            with self._busy_lock:
+                self._busy = ""
+            with self._cache_lock:
+                final = self._state
+            if final is not None:  # subscribers see the action's end state before its reply
+                zh.publish_json(self._publishers[ex.STATE_KEY], final)
+        if error is not None:
+            zh.reply_error(job.query, error)
+        else:
+            zh.reply_ok(job.query, reply)
+
+    def _w(self) -> PyRoboSimWorld:
+        assert self._world is not None
+        return self._world
+
+    def _refresh(self) -> None:
+        world = self._w()
+        state, smap = world.state(), world.semantic_map()
+        truth = world.ground_truth() if self.config.ground_truth else None
+        with self._cache_lock:
+            self._state, self._map, self._truth = state, smap, truth
+
+    def _publish_state(self, state: WorldState) -> None:
+        with self._cache_lock:
+            self._state = state
+        zh.publish_json(self._publishers[ex.STATE_KEY], state)
+
+    def _reset(self, req: ResetRequest) -> WorldState:
+        self._w().reset(req.seed)
+        return self._w().state()
+
+    def _detect(self, req: DetectRequest) -> DetectionBatch:
+        if req.camera not in CAMERAS:
+            raise zh.RequestError(
+                "unknown_name", f"unknown camera {req.camera!r}", hint=f"cameras: {CAMERAS}"
+            )
+        batch = self._w().detect(req)
+        zh.publish_json(self._publishers[pc.DETECTIONS_KEY], batch)
+        return batch
+
+    # ----------------------------------------------------------------- quick handlers
+
+    def _snapshot(self, _req: SnapshotRequest) -> WorldState:
+        with self._cache_lock:
+            state = self._state
+        assert state is not None
+        with self._busy_lock:
+            busy = self._busy
+        return msgspec.structs.replace(state, busy=bool(busy), current_action=busy)
+
+    def _semantic_map(self, _req: SemanticMapRequest) -> SemanticMap:
+        with self._cache_lock:
+            smap = self._map
+        assert smap is not None
+        return smap
+
+    def _ground_truth(self, _req: GroundTruthRequest) -> GroundTruth:
+        with self._cache_lock:
+            truth = self._truth
+        assert truth is not None
+        return truth
+
+    def _inject_fault(self, req: InjectFaultRequest) -> InjectFaultReply:
+        try:
+            armed = self._w().inject_fault(req.action, req.reason)
+        except UnknownNameError as exc:
+            raise zh.RequestError(
+                "unknown_name", str(exc), hint=f"known: {', '.join(exc.known)}"
+            ) from exc
+        return InjectFaultReply(armed=armed)
+
+    def _pong(self, service: str) -> Pong:
+        return Pong(service=service, pid=os.getpid(), uptime_s=time.monotonic() - self._started_s)

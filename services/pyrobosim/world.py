@@ -1,0 +1,431 @@
+"""A PyRoboSim world behind the executor's actions and perception's detect (no Zenoh).
+
+Places are PyRoboSim's object spawns (`table0_tabletop`, `trash_top`), hallways (doors) and
+rooms, by name. Every action runs PyRoboSim's own action and returns an `ActionResult`: a failure
+carries a typed `code` and PyRoboSim's message as the reason. A request that names nothing in the
+world raises `UnknownNameError`; one that is malformed raises `PyRoboSimError`. Not thread-safe:
+one thread owns an instance.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pyrobosim.core import Hallway, Object, ObjectSpawn, Room, WorldYamlLoader
+from pyrobosim.planning.actions import ExecutionResult, ExecutionStatus
+from pyrobosim.utils.pose import Pose
+from shapely.geometry import Point
+
+from schemas.executor import (
+    ACTION_NAMES,
+    ActionResult,
+    GroundTruth,
+    NavigateToRequest,
+    ObjectTruth,
+    OpenRequest,
+    PickUpRequest,
+    PutDownRequest,
+    WorldState,
+)
+from schemas.knowledge import SemanticMap
+from schemas.perception import Detection, DetectionBatch, DetectRequest
+from services.pyrobosim.errors import PyRoboSimError, UnknownNameError, WorldFileError
+from services.pyrobosim.mapping import DEFAULT_MAPPING, load_mapping
+from services.pyrobosim.semantic_map import build_semantic_map
+
+ROBOT_CLASS = "PyRoboSimRobot"
+CAMERA = "pyrobosim"
+PICK_RADIUS_M = 0.25
+"""A pick takes the object nearest the requested point in x, y, if it is this close."""
+SNAP_RADIUS_M = 0.5
+"""A point outside every spawn navigates to the nearest spawn this close to it."""
+MANIPULATION_S = 1.0
+"""Sim time one pick, place or open takes."""
+FULL = (0.0, 1.0)
+
+
+class _FailedError(Exception):
+    def __init__(self, code: str, reason: str, details: dict[str, Any] | None = None) -> None:
+        super().__init__(reason)
+        self.code, self.reason, self.details = code, reason, details or {}
+
+
+def _message(result: ExecutionResult, fallback: str) -> str:
+    return str(result.message) if result.message else fallback
+
+
+class PyRoboSimWorld:
+    """One PyRoboSim world and its robot (`robots[0]`), with the executor's actions."""
+
+    def __init__(self, world_file: Path, mapping_file: Path = DEFAULT_MAPPING, seed: int = 0):
+        self.world_file = Path(world_file)
+        self.mapping = load_mapping(Path(mapping_file))
+        self.seed = seed
+        self._faults: dict[str, str] = {}
+        self._faults_lock = threading.Lock()
+        self.reset(seed)
+
+    # ----------------------------------------------------------------- loading
+
+    def reset(self, seed: int | None = None) -> None:
+        """Reload the world file with `seed` (None keeps the current one); clears faults."""
+        if seed is not None:
+            self.seed = seed
+        np.random.seed(self.seed)  # RRT, grasp choice and placements draw from numpy
+        try:
+            self.sim = WorldYamlLoader().from_file(self.world_file)
+        except FileNotFoundError as exc:
+            raise WorldFileError(f"cannot read world file {self.world_file}: {exc}") from exc
+        if not self.sim.robots:
+            raise WorldFileError(f"world file {self.world_file} has no robot")
+        self.close()  # one thread owns the world: no background sensor threads (lidar)
+        self.robot = self.sim.robots[0]
+        self.time_s = 0.0
+        with self._faults_lock:
+            self._faults.clear()
+        containers = set(self.mapping.containers.categories)
+        self._openable = {
+            loc.name for loc in self.sim.locations if not loc.is_open or loc.category in containers
+        }
+        self.spawns: dict[str, ObjectSpawn] = {
+            spawn.name: spawn for loc in self.sim.locations for spawn in loc.children
+        }
+        self.hallways: dict[str, Hallway] = {h.name: h for h in self.sim.hallways}
+        self.rooms: dict[str, Room] = {r.name: r for r in self.sim.rooms}
+
+    def close(self) -> None:
+        """Stop the robots' sensor threads (a world file may start them); idempotent."""
+        for robot in self.sim.robots:
+            for sensor in robot.sensors.values():
+                sensor.stop_thread()
+
+    @property
+    def scene(self) -> str:
+        return str(self.sim.name)
+
+    def openable_places(self) -> list[str]:
+        """Spawn ids of openable locations, then hallways."""
+        spawns = [n for n, s in self.spawns.items() if s.parent.name in self._openable]
+        return sorted(spawns) + sorted(self.hallways)
+
+    def _location(self) -> Any:
+        loc = self.robot.location
+        return self.sim.get_entity_by_name(loc) if isinstance(loc, str) else loc
+
+    def _location_name(self) -> str:
+        loc = self._location()
+        return str(loc.name) if loc is not None else ""
+
+    def _spawn_here(self, action: str) -> ObjectSpawn:
+        loc = self._location()
+        if not isinstance(loc, ObjectSpawn):
+            where = loc.name if loc is not None else "no named place"
+            raise _FailedError(
+                "not_reachable",
+                f"the robot is at {where}, not at a place objects lie on; navigate to one before "
+                f"{action}",
+                {"location": self._location_name()},
+            )
+        return loc
+
+    # ----------------------------------------------------------------- faults and timing
+
+    def inject_fault(self, action: str = "any", reason: str = "injected fault") -> dict[str, str]:
+        """Make the next call of `action` (or of any action) fail once with `reason`."""
+        if action != "any" and action not in ACTION_NAMES:
+            raise UnknownNameError("action", action, [*ACTION_NAMES, "any"])
+        with self._faults_lock:
+            self._faults[action] = reason
+            return dict(self._faults)
+
+    def _run(self, name: str, body: Callable[[], tuple[str, dict[str, Any]]]) -> ActionResult:
+        wall0, sim0 = time.monotonic(), self.time_s
+        try:
+            with self._faults_lock:
+                fault = self._faults.pop(name, None) or self._faults.pop("any", None)
+            if fault is not None:
+                raise _FailedError("injected", f"injected fault: {fault}")
+            reason, details = body()
+            success, code = True, ""
+        except _FailedError as exc:
+            success, code, reason, details = False, exc.code, exc.reason, exc.details
+        details.setdefault("location", self._location_name())
+        return ActionResult(
+            action=name,
+            success=success,
+            reason=reason,
+            code=code,
+            duration_s=time.monotonic() - wall0,
+            sim_time_s=self.time_s - sim0,
+            details=details,
+        )
+
+    # ----------------------------------------------------------------- navigate
+
+    def _target_entity(self, target: str) -> Any:
+        for table in (self.spawns, self.hallways, self.rooms):
+            if target in table:
+                return table[target]
+        raise UnknownNameError("place", target, [*self.spawns, *self.hallways, *self.rooms])
+
+    def spawn_at(self, position_m: tuple[float, float, float]) -> ObjectSpawn | None:
+        """The spawn whose polygon holds the point (x, y), else the nearest within 0.5 m."""
+        point = Point(position_m[0], position_m[1])
+        best: tuple[float, ObjectSpawn] | None = None
+        for spawn in self.spawns.values():
+            d = float(spawn.polygon.distance(point))
+            if d == 0.0:
+                return spawn
+            if d <= SNAP_RADIUS_M and (best is None or d < best[0]):
+                best = (d, spawn)
+        return best[1] if best is not None else None
+
+    def navigate_to(self, req: NavigateToRequest) -> ActionResult:
+        """Drive to a spawn, hallway or room by id, or to the spawn at a world point."""
+        if (req.target is None) == (req.position_m is None):
+            raise PyRoboSimError("navigate_to takes exactly one of target or position_m")
+        if req.target is not None:
+            goal = self._target_entity(req.target)
+        else:
+            assert req.position_m is not None
+            goal = self.spawn_at(req.position_m)
+        return self._run("navigate_to", lambda: self._navigate(goal, req.position_m))
+
+    def _navigate(
+        self, goal: Any, position_m: tuple[float, float, float] | None
+    ) -> tuple[str, dict[str, Any]]:
+        start = self._location_name()
+        if goal is None:
+            assert position_m is not None
+            raise _FailedError(
+                "not_reachable",
+                f"no place at ({position_m[0]:.2f}, {position_m[1]:.2f}): the point is on no "
+                f"surface and none is within {SNAP_RADIUS_M} m",
+                {"position_m": list(position_m)},
+            )
+        context = {"from": start, "goal": goal.name}
+        path = self.robot.plan_path(goal=goal)
+        if path is None or path.num_poses == 0:
+            closed = sorted(h.name for h in self.sim.hallways if not h.is_open)
+            raise _FailedError(
+                "no_path",
+                f"Failed to plan a path. (from {start or 'here'} to {goal.name}; closed doors: "
+                f"{', '.join(closed) or 'none'})",
+                {**context, "closed_doors": closed},
+            )
+        result = self.robot.navigate(path=path, realtime_factor=-1)
+        speed = float(getattr(self.robot.path_executor, "linear_velocity", 1.0) or 1.0)
+        self.time_s += float(path.length) / speed
+        context["path_length_m"] = float(path.length)
+        if not result.is_success():
+            code = "no_path" if result.status == ExecutionStatus.PLANNING_FAILURE else "blocked"
+            raise _FailedError(
+                code, f"{_message(result, 'navigation failed')} (to {goal.name})", context
+            )
+        return f"at {self._location_name()}", context
+
+    # ----------------------------------------------------------------- pick, place, open
+
+    def pick_up(self, req: PickUpRequest) -> ActionResult:
+        """Pick the object at the current spawn nearest `position_m` in x, y (within 0.25 m)."""
+        result = self._run("pick_up", lambda: self._pick(req.position_m))
+        if req.object_id is not None:
+            result.details["requested_object"] = req.object_id
+        if req.operator is not None:
+            result.details["operator"] = req.operator
+        return result
+
+    def _pick(self, position_m: tuple[float, float, float]) -> tuple[str, dict[str, Any]]:
+        r = self.robot
+        if r.manipulated_object is not None:
+            result = r.pick_object(None)  # PyRoboSim checks this first and says what is held
+            raise _FailedError(
+                "hands_full", _message(result, "the gripper already holds something")
+            )
+        spawn = self._spawn_here("picking up")
+        if not spawn.is_open:
+            raise _FailedError("not_open", f"{spawn.parent.name} is not open. Cannot pick object.")
+        near: list[tuple[float, Object]] = []
+        for obj in spawn.children:
+            d = math.hypot(obj.pose.x - position_m[0], obj.pose.y - position_m[1])
+            near.append((d, obj))
+        near.sort(key=lambda pair: pair[0])
+        if not near or near[0][0] > PICK_RADIUS_M:
+            closest = f"; the nearest is {near[0][0]:.2f} m away" if near else ""
+            raise _FailedError(
+                "nothing_grasped",
+                f"no object within {PICK_RADIUS_M} m of ({position_m[0]:.2f}, "
+                f"{position_m[1]:.2f}) at {spawn.name}{closest}",
+            )
+        distance, obj = near[0]
+        result = r.pick_object(obj)
+        details = {"object": obj.name, "distance_m": distance}
+        if not result.is_success():
+            message = _message(result, "pick failed")
+            code = "not_open" if "not open" in message else "nothing_grasped"
+            raise _FailedError(code, f"{message} ({obj.name} at {spawn.name})", details)
+        self.time_s += MANIPULATION_S
+        return f"holding {obj.name}", details
+
+    def put_down(self, req: PutDownRequest) -> ActionResult:
+        """Place the held object at the current spawn (`target`), or at a point on it."""
+        if (req.target is None) == (req.position_m is None):
+            raise PyRoboSimError("put_down takes exactly one of target or position_m")
+        if req.target is not None and req.target not in self.spawns:
+            raise UnknownNameError("place to put down on", req.target, list(self.spawns))
+        return self._run("put_down", lambda: self._place(req.target, req.position_m))
+
+    def _place(
+        self, target: str | None, position_m: tuple[float, float, float] | None
+    ) -> tuple[str, dict[str, Any]]:
+        r = self.robot
+        if r.manipulated_object is None:
+            result = r.place_object()  # "No manipulated object. Cannot place."
+            raise _FailedError("not_holding", _message(result, "the gripper holds nothing"))
+        spawn = self._spawn_here("putting down")
+        if target is not None and target != spawn.name:
+            raise _FailedError(
+                "not_reachable",
+                f"the robot is at {spawn.name}, not at {target}; navigate there first",
+                {"target": target},
+            )
+        obj = r.manipulated_object
+        pose = None
+        if position_m is not None:
+            if not spawn.polygon.contains(Point(position_m[0], position_m[1])):
+                raise _FailedError(
+                    "not_reachable",
+                    f"({position_m[0]:.2f}, {position_m[1]:.2f}) is not on {spawn.name}, where "
+                    "the robot is",
+                    {"position_m": list(position_m)},
+                )
+            pose = Pose(x=position_m[0], y=position_m[1], z=0.0)
+        result = r.place_object(pose)
+        sampled = pose is None
+        if not result.is_success() and pose is not None and "collision" in _message(result, ""):
+            result, sampled = r.place_object(), True  # the point is taken: anywhere on the spawn
+        details: dict[str, Any] = {"object": obj.name, "place": spawn.name, "sampled": sampled}
+        if not result.is_success():
+            message = _message(result, "place failed")
+            code = "not_open" if "not open" in message else "not_placed"
+            raise _FailedError(code, f"{message} (holding {obj.name})", details)
+        self.time_s += MANIPULATION_S
+        details["position_m"] = [float(obj.pose.x), float(obj.pose.y), float(obj.pose.z)]
+        return f"{obj.name} put down on {spawn.name}", details
+
+    def open(self, req: OpenRequest) -> ActionResult:
+        """Open the storage spawn or door (hallway) the robot stands at."""
+        place = req.place_id
+        openable = self.openable_places()
+        if place not in openable:
+            if place in self.spawns or place in self.rooms:
+                raise PyRoboSimError(
+                    f"{place} cannot be opened; openable: {', '.join(openable) or '(none)'}"
+                )
+            raise UnknownNameError("openable place", place, openable)
+        return self._run("open", lambda: self._open(place))
+
+    def _open(self, place: str) -> tuple[str, dict[str, Any]]:
+        here = self._location_name()
+        if here != place:
+            raise _FailedError(
+                "not_reachable",
+                f"the robot is at {here or 'no named place'}, not at {place}; navigate there first",
+            )
+        result = self.robot.open_location()
+        if not result.is_success():
+            message = _message(result, "open failed")
+            code = "hands_full" if "holding" in message else "blocked"
+            raise _FailedError(code, f"{message} ({place})")
+        self.time_s += MANIPULATION_S
+        return _message(result, f"{place} is open"), {"state": "open"}
+
+    # ----------------------------------------------------------------- perception
+
+    def detect(self, req: DetectRequest | None = None) -> DetectionBatch:
+        """PyRoboSim's detect at the current spawn: every object lying there, by class."""
+        r = self.robot
+        result = r.detect_objects()
+        detections: list[Detection] = []
+        observed: list[str] = []
+        if result.is_success():
+            observed = [self._location_name()]
+            for obj in sorted(r.last_detected_objects, key=lambda o: o.name):
+                label = self.mapping.object_class(obj.category)
+                if req is not None and req.class_filter and label != req.class_filter:
+                    continue
+                dx, dy, dz = (float(v) for v in obj.cuboid_dims)
+                detections.append(
+                    Detection(
+                        label=label,
+                        score=1.0,
+                        box_px=(0.0, 0.0, 0.0, 0.0),
+                        position_m=(float(obj.pose.x), float(obj.pose.y), float(obj.pose.z)),
+                        size_m=(max(dx, dy), min(dx, dy), dz),
+                    )
+                )
+        return DetectionBatch(
+            stamp_s=self.time_s, camera=CAMERA, detections=detections, observed_places=observed
+        )
+
+    # ----------------------------------------------------------------- state, map, truth
+
+    def _open_fraction(self) -> dict[str, float]:
+        out = {
+            name: 1.0 if spawn.is_open and spawn.parent.is_open else 0.0
+            for name, spawn in sorted(self.spawns.items())
+            if spawn.parent.name in self._openable
+        }
+        out.update({name: 1.0 if h.is_open else 0.0 for name, h in sorted(self.hallways.items())})
+        return out
+
+    def room_of(self, x: float, y: float) -> str:
+        point = Point(x, y)
+        for room in self.sim.rooms:
+            if room.polygon.covers(point):  # a door's nav pose lies on the wall line
+                return str(room.name)
+        return ""
+
+    def state(self) -> WorldState:
+        pose = self.robot.get_pose()
+        return WorldState(
+            stamp_s=self.time_s,
+            base_x_m=float(pose.x),
+            base_y_m=float(pose.y),
+            base_yaw_rad=float(pose.get_yaw()),
+            gripper_holding=self.robot.manipulated_object is not None,
+            articulations=self._open_fraction(),
+            scene=self.scene,
+            location=self._location_name(),
+            room=self.room_of(float(pose.x), float(pose.y)),
+        )
+
+    def semantic_map(self) -> SemanticMap:
+        """Spawns (furniture surfaces and storage), rooms and doors; objects are left to
+        perception."""
+        return build_semantic_map(self.sim, self.mapping, self._openable, ROBOT_CLASS)
+
+    def ground_truth(self) -> GroundTruth:
+        """Every object by PyRoboSim name; openings as fractions (0 closed, 1 open)."""
+        held = self.robot.manipulated_object
+        objects: dict[str, ObjectTruth] = {}
+        for obj in self.sim.objects:
+            parent = obj.parent
+            objects[str(obj.name)] = ObjectTruth(
+                position_m=(float(obj.pose.x), float(obj.pose.y), float(obj.pose.z)),
+                held=obj is held,
+                touching=[str(parent.name)] if isinstance(parent, ObjectSpawn) else [],
+            )
+        fractions = self._open_fraction()
+        return GroundTruth(
+            stamp_s=self.time_s,
+            objects=objects,
+            articulations_rad_or_m=fractions,
+            articulation_ranges=dict.fromkeys(fractions, FULL),
+        )
