@@ -21,6 +21,7 @@ from artprof.launcher import (
     Launcher,
     StartupError,
     available_services,
+    world_launch,
 )
 from artprof.viewer import port_in_use
 from artprof.viewer_cli import view
@@ -37,6 +38,13 @@ ConnectOpt = Annotated[
     typer.Option("--connect", help=f"router endpoint (default {zh.DEFAULT_ROUTER_ENDPOINT})"),
 ]
 PrefixOpt = Annotated[str, typer.Option("--prefix", help="key prefix")]
+WorldOpt = Annotated[
+    str | None,
+    typer.Option(
+        help="PyRoboSim world YAML (a path, or a world PyRoboSim ships: test_world.yaml) "
+        "instead of a MuJoCo scene"
+    ),
+]
 JsonOpt = Annotated[bool, typer.Option("--json", help="print the reply as JSON")]
 TimeoutOpt = Annotated[float, typer.Option("--timeout", help="seconds to wait for the reply")]
 
@@ -106,8 +114,16 @@ def _print(reply: Any, as_json: bool, text: str) -> None:
 # ------------------------------------------------------------------------------- up
 
 
-def _check_scene(scene: int | None, scene_file: Path | None) -> None:
+def _check_scene(scene: int | None, scene_file: Path | None, world: str | None = None) -> None:
     """Refuse a scene the executor could not load before anything starts (one line, exit 2)."""
+    if world is not None:
+        if scene is not None or scene_file is not None:
+            typer.echo(
+                "error: --world runs a PyRoboSim world: give no --scene or --scene-file", err=True
+            )
+            raise typer.Exit(2)
+        _check_world(world)
+        return
     try:
         from services.executor.errors import SceneError
         from services.executor.scene import load_scene, scene_path
@@ -119,6 +135,21 @@ def _check_scene(scene: int | None, scene_file: Path | None) -> None:
         elif scene is not None:
             scene_path(scene)
     except SceneError as exc:
+        typer.echo(f"error: {one_line(str(exc))}", err=True)
+        raise typer.Exit(2) from exc
+
+
+def _check_world(world: str) -> None:
+    """Refuse a world file that does not exist before anything starts (one line, exit 2)."""
+    try:
+        from services.pyrobosim.errors import WorldFileError
+        from services.pyrobosim.mapping import world_path
+    except ImportError as exc:
+        typer.echo(f"error: --world needs PyRoboSim ({exc})", err=True)
+        raise typer.Exit(2) from exc
+    try:
+        world_path(world)
+    except WorldFileError as exc:
         typer.echo(f"error: {one_line(str(exc))}", err=True)
         raise typer.Exit(2) from exc
 
@@ -138,13 +169,14 @@ def up(
     ] = None,
     scene: Annotated[int | None, typer.Option(help="scene number to load in the executor")] = None,
     scene_file: Annotated[Path | None, typer.Option(help="scene file to load instead")] = None,
+    world: WorldOpt = None,
     seed: Annotated[int, typer.Option(help="scene jitter seed")] = 0,
     journal: Annotated[Path | None, typer.Option(help="knowledge ABox journal file")] = None,
     ontology: Annotated[list[Path] | None, typer.Option(help="extra OWL file (repeatable)")] = None,
     log_dir: Annotated[Path | None, typer.Option(help="write each service's log here")] = None,
 ) -> None:
     """Start the embedded router and the services; stop them all with Ctrl-C."""
-    _check_scene(scene, scene_file)
+    _check_scene(scene, scene_file, world)
     if port_in_use(port):
         typer.echo(
             f"error: port {port} is in use on 127.0.0.1 (another `artprof up`?) - stop it, "
@@ -153,7 +185,11 @@ def up(
         )
         raise typer.Exit(2)
     names = services.split(",") if services else available_services()
+    modules: dict[str, str] = {}
     extra: dict[str, list[str]] = {"knowledge": [], "executor": []}
+    if world is not None:
+        world_names, modules, extra["executor"] = world_launch(world, seed)
+        names = [n for n in names if n in world_names]
     if journal is not None:
         extra["knowledge"] += ["--journal", str(journal)]
     for path in ontology or []:
@@ -162,9 +198,15 @@ def up(
         extra["executor"] += ["--scene", str(scene)]
     if scene_file is not None:
         extra["executor"] += ["--scene-file", str(scene_file)]
-    extra["executor"] += ["--seed", str(seed)]
+    if world is None:
+        extra["executor"] += ["--seed", str(seed)]
     config = LaunchConfig(
-        port=port, prefix=prefix, services=names, extra_args=extra, log_dir=log_dir
+        port=port,
+        prefix=prefix,
+        services=names,
+        extra_args=extra,
+        log_dir=log_dir,
+        modules=modules,
     )
     stop = threading.Event()
     signal.signal(signal.SIGINT, lambda *_: stop.set())
@@ -192,6 +234,7 @@ def up(
 def run(
     scene: Annotated[int | None, typer.Option(help="scene number (1-4)")] = None,
     scene_file: Annotated[Path | None, typer.Option(help="scene file instead of a number")] = None,
+    world: WorldOpt = None,
     seed: Annotated[int, typer.Option(help="scene jitter seed")] = 0,
     task: Annotated[str, typer.Option(help="task class the ontology knows")] = "TakeAnAppleToPlate",
     obj: Annotated[str | None, typer.Option("--object", help="object for a generic task")] = None,
@@ -217,12 +260,13 @@ def run(
 ) -> None:
     """Run a task end to end: start everything, plan, act, record, stop; exit 1 on failure."""
     if not connect:
-        _check_scene(scene, scene_file)
+        _check_scene(scene, scene_file, world)
     from artprof.runner import RunOptions, run_task
 
     options = RunOptions(
         scene=scene,
         scene_file=scene_file,
+        world=world,
         seed=seed,
         task=task,
         object=obj,

@@ -31,6 +31,20 @@ SERVICE_MODULES = {
 }
 """Service name → module run with `python -m`; a service whose module is absent is skipped."""
 
+WORLD_BACKEND_MODULE = "services.pyrobosim"
+"""The backend that stands in for both the executor and perception on a PyRoboSim world."""
+
+
+def world_launch(world: str, seed: int = 0) -> tuple[list[str], dict[str, str], list[str]]:
+    """Services, module overrides and executor flags that run a PyRoboSim world file.
+
+    One process (`services.pyrobosim`) serves the executor's keys and perception's, so the
+    perception service is not started; knowledge, planner and recorder are the same as for
+    the MuJoCo rooms.
+    """
+    services = [name for name in available_services() if name != "perception"]
+    return services, {"executor": WORLD_BACKEND_MODULE}, ["--world", world, "--seed", str(seed)]
+
 
 def available_services() -> list[str]:
     """Services whose code exists in this checkout, in start order."""
@@ -74,6 +88,9 @@ class LaunchConfig:
     """Zenoh config file of the launcher's own client session (its credentials)."""
     service_configs: dict[str, Path] = field(default_factory=dict)
     """Zenoh config file per service (`--config`, e.g. its credentials)."""
+    modules: dict[str, str] = field(default_factory=dict)
+    """Module per service that replaces `SERVICE_MODULES` (a PyRoboSim world runs
+    `services.pyrobosim` as the executor)."""
 
 
 class Launcher:
@@ -116,7 +133,7 @@ class Launcher:
         return [
             sys.executable,
             "-m",
-            SERVICE_MODULES[name],
+            self.config.modules.get(name, SERVICE_MODULES[name]),
             "--connect",
             self.endpoint,
             "--prefix",

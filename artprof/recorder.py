@@ -81,6 +81,8 @@ class Recorder:
         self.poses_drawn = 0
         """`BodyPoses` messages drawn so far (a test or a dashboard can wait on it)."""
         self._draw_base_box = False
+        self._path_xy: list[tuple[float, float]] = []
+        """Where the base has been, for the path drawn on the floor (`world/robot_path`)."""
         """True when the executor serves no viewer geometry: the base is drawn from the state."""
         self._pages = PlanPages()
 
@@ -165,6 +167,7 @@ class Recorder:
                 return
             self._generation = geometry.generation
             self._draw_base_box = False
+            self._path_xy = []  # a new world: the old path is gone with it
             self._time(geometry.stamp_s)
             if self._body_paths:
                 self.rec.log(rr_geometry.SCENE_ROOT, rr.Clear(recursive=True))
@@ -231,9 +234,29 @@ class Recorder:
                 "world/robot/base",
                 rr.Boxes3D(half_sizes=[[0.29, 0.19, 0.07]], centers=[[0, 0, 0.08]]),
             )
+        self._log_path(state.base_x_m, state.base_y_m)
         self.rec.log("robot/gripper_opening_m", rr.Scalars(state.gripper_opening_m))
         for container, fraction in state.articulations.items():
             self.rec.log(f"robot/articulations/{container}", rr.Scalars(fraction))
+
+    def _log_path(self, x: float, y: float) -> None:
+        """Extend the base's path on the floor when it moved more than 2 cm."""
+        with self._lock:
+            if (
+                self._path_xy
+                and np.hypot(x - self._path_xy[-1][0], y - self._path_xy[-1][1]) < 0.02
+            ):
+                return
+            self._path_xy.append((x, y))
+            strip = [[px, py, 0.01] for px, py in self._path_xy]
+        if len(strip) >= 2:
+            self.rec.log("world/robot_path", rr.LineStrips3D([strip], radii=0.01))
+
+    @property
+    def path_points(self) -> int:
+        """How many points the base's drawn path has."""
+        with self._lock:
+            return len(self._path_xy)
 
     def _on_detections(self, sample: zenoh.Sample) -> None:
         batch = zh.decode_sample(sample, DetectionBatch)

@@ -15,7 +15,13 @@ import msgspec
 import zenoh
 
 from artprof import zenoh_helper as zh
-from artprof.launcher import LaunchConfig, Launcher, StartupError, available_services
+from artprof.launcher import (
+    LaunchConfig,
+    Launcher,
+    StartupError,
+    available_services,
+    world_launch,
+)
 from artprof.recorder import Recorder
 from schemas import knowledge as kn
 from schemas.common import full_key
@@ -29,6 +35,8 @@ class RunOptions:
 
     scene: int | None = None
     scene_file: Path | None = None
+    world: str | None = None
+    """A PyRoboSim world file (or the name of one PyRoboSim ships) instead of a MuJoCo scene."""
     seed: int = 0
     task: str = "TakeAnAppleToPlate"
     object: str | None = None
@@ -68,8 +76,12 @@ def _system(options: RunOptions, run_dir: Path) -> Iterator[tuple[zenoh.Session,
         finally:
             session.close()
         return
+    services = available_services()
+    modules: dict[str, str] = {}
     executor_args = ["--seed", str(options.seed)]
-    if options.scene_file is not None:
+    if options.world is not None:
+        services, modules, executor_args = world_launch(options.world, options.seed)
+    elif options.scene_file is not None:
         executor_args += ["--scene-file", str(options.scene_file)]
     elif options.scene is not None:
         executor_args += ["--scene", str(options.scene)]
@@ -82,7 +94,8 @@ def _system(options: RunOptions, run_dir: Path) -> Iterator[tuple[zenoh.Session,
     config = LaunchConfig(
         port=options.port or zh.free_port(),
         prefix=options.prefix,
-        services=available_services(),
+        services=services,
+        modules=modules,
         extra_args=extra,
         log_dir=options.log_dir or run_dir / "logs",
         ready_timeout_s=120.0,

@@ -65,6 +65,10 @@ def benches(quick: bool, tmp: Path) -> list[tuple[str, list[str]]]:
             ],
         ),
         (
+            "pyrobosim",
+            ["bench/pyrobosim/run.py", *q, "--out", str(tmp / "pyrobosim.json")],
+        ),
+        (
             "planner",
             [
                 "bench/planner/run.py",

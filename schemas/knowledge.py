@@ -204,6 +204,8 @@ class PreconditionsReply(msgspec.Struct):
     detect: str = "not_requested"
     detect_s: float = 0.0
     """Wall time the synchronous detect took (perception), seconds."""
+    achieved: bool = False
+    """Every effect of the action holds already: as a pre-action it has nothing left to do."""
 
 
 class AlternativeScore(msgspec.Struct):

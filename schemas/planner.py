@@ -65,8 +65,9 @@ class PlanEvent(msgspec.Struct):
     kind: str
     """task_started, precondition_unmet (details: `conditions` as checked), alternatives_ranked
     (details: `alternatives`, each with `rank`, `sequence` and its `score`), alternative_chosen,
+    alternative_skipped (an earlier alternative made the condition it is for hold),
     action_started (details: the executor `request`, the `conditions` that held), action_result,
-    waiting, task_done, task_failed."""
+    action_skipped (a pre-action whose effects hold already), waiting, task_done, task_failed."""
     task: str = ""
     action: str = ""
     cls: str = msgspec.field(name="class", default="")

@@ -27,11 +27,23 @@ def test_bench_all_quick_reports_every_benchmark(tmp_path: Path) -> None:
     results = json.loads(out.read_text())["results"]
     failed = {k: v.get("stderr", "") for k, v in results.items() if not v["ok"]}
     assert not failed, failed
-    assert set(results) == {"knowledge", "load", "soak", "executor", "perception", "run", "planner"}
+    assert set(results) == {
+        "knowledge",
+        "load",
+        "soak",
+        "executor",
+        "perception",
+        "run",
+        "pyrobosim",
+        "planner",
+    }
     knowledge = results["knowledge"]["data"]
     assert knowledge["ingest"]["lost"] == 0
     assert knowledge["hermit_update"] is not None
     assert results["load"]["data"]["errors"] == 0
     assert results["soak"]["data"]["lost"] == 0
     assert "recording" in "\n".join(results["run"]["lines"])
+    pyrobosim = results["pyrobosim"]["data"]
+    assert all(t["success"] == t["feasible"] for t in pyrobosim["tasks"]), pyrobosim["tasks"]
+    assert all(t["ratio"] >= 1.0 for t in pyrobosim["tasks"] if t["success"])
     assert proc.returncode == 0, proc.stdout[-3000:]

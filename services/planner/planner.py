@@ -67,6 +67,18 @@ def _unmet_set(pre: kn.PreconditionsReply) -> set[tuple[str, str | None]]:
     return {(c.condition, c.subject) for c in pre.conditions if not c.holds}
 
 
+def _unmet_preds(pre: kn.PreconditionsReply) -> set[tuple[str, str]]:
+    return {(c.predicate, c.role) for c in pre.conditions if not c.holds}
+
+
+def _addressed(alts: kn.AlternativesReply, number: int) -> tuple[str, str] | None:
+    """The unmet condition (predicate, role) alternative `number` was planned to make hold."""
+    if number > len(alts.scores):
+        return None
+    score = alts.scores[number - 1]
+    return (score.addresses, score.role)
+
+
 def _unmet(pre: kn.PreconditionsReply) -> str:
     return "; ".join(c.reason or c.condition for c in pre.conditions if not c.holds)
 
@@ -148,6 +160,11 @@ class DynamicPlanner:
     def _achieve(self, run: _Run, action: kn.ActionInstance, depth: int) -> bool:
         """Execute `action`, first making its preconditions hold when they do not."""
         pre = self.knowledge.preconditions(action.id)
+        if depth > 0 and pre.achieved:
+            # a pre-action whose effects the world already shows (the alternatives were ranked
+            # before an earlier one changed it): doing it again would change nothing
+            self._event("action_skipped", run, action, message="its effects hold already")
+            return True
         if pre.holds:
             return self._execute(run, action, depth, pre)
         self._event(
@@ -183,6 +200,17 @@ class DynamicPlanner:
                 details={"depth": depth, "alternatives": _ranked(alts)},
             )
             for number, sequence in enumerate(alts.sequences, start=1):
+                addressed = _addressed(alts, number)
+                if addressed is not None and addressed not in _unmet_preds(pre):
+                    # an earlier alternative made the condition this one is for hold already
+                    self._event(
+                        "alternative_skipped",
+                        run,
+                        action,
+                        message=_names(sequence),
+                        details={"alternative": number, "depth": depth, "holds": addressed[0]},
+                    )
+                    continue
                 self._event(
                     "alternative_chosen",
                     run,

@@ -62,11 +62,12 @@ api(task, R, Reply) :-
     ( rdf(Task, ap:toLocation, P) -> iri_name(P, PN) ; PN = null ),
     Reply = _{task: TN, task_class: TCN, object_acted_on: ON, to_location: PN, actions: AJs}.
 
-api(preconditions, R, _{action: AN, holds: Holds, conditions: Js}) :-
+api(preconditions, R, _{action: AN, holds: Holds, conditions: Js, achieved: Achieved}) :-
     known_action_instance(R.action, A), iri_name(A, AN),
     action_conditions(A, Sts),
     maplist(status_json, Sts, Js),
-    (   memberchk(st(_, _, _, _, false, _), Sts) -> Holds = false ; Holds = true ).
+    (   memberchk(st(_, _, _, _, false, _), Sts) -> Holds = false ; Holds = true ),
+    (   effects_hold(A) -> Achieved = true ; Achieved = false ).
 
 api(alternatives, R, _{action: AN, unmet: UJs, sequences: SJs, scores: Scores,
                        explanation: Expl}) :-
@@ -79,7 +80,8 @@ api(resolve, R, _{action: AN, class: CN, roles: Roles, operator: Op}) :-
     known_action_instance(R.action, A), iri_name(A, AN),
     most_specific_type(A, C), iri_name(C, CN),
     findall(Role-J, ( action_role(Role), Role \== performedBy, role_property(Role, P),
-                      rdf(A, P, V), binding_json(V, J) ), Pairs),
+                      rdf(A, P, V), role_subject(A, Role, V, E), binding_json(V, E, J) ),
+            Pairs),
     dict_pairs(Roles, _, Pairs),
     (   choose_action_operator(A, O), operator_json(O, OJ) -> Op = OJ ; Op = null ).
 
@@ -115,9 +117,9 @@ api(load_ontology, R, _{path: R.path, triples: N}) :-
 % ---------------------------------------------------------------------------- helpers
 
 %   What a role names and what it resolves to now (the entity, where it is, how big).
-binding_json(V, _{value: VN, entity: EN, position_m: Pos, size_m: Size, source: Src}) :-
+binding_json(V, E, _{value: VN, entity: EN, position_m: Pos, size_m: Size, source: Src}) :-
     iri_name(V, VN),
-    (   resolve_role_entity(V, E)
+    (   E \== none
     ->  iri_name(E, EN),
         ( position_of(E, X-Y-Z) -> Pos = [X, Y, Z] ; Pos = null ),
         ( size_of(E, L-W-H) -> Size = [L, W, H] ; Size = null ),

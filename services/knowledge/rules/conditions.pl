@@ -46,17 +46,26 @@ robot_xy(X, Y) :-
 % ---------------------------------------------------------------------------- entities
 
 %!  resolve_role_entity(+Value, -Entity) is semidet.
-%   An individual stands for itself; a class stands for its best instance: a visible perceived
-%   one (newest first), else the one the robot holds, else one from the map.
-resolve_role_entity(V, V) :- \+ is_class(V), !.
-resolve_role_entity(C, E) :-
+%   An individual stands for itself; a class stands for its best instance: the one the robot
+%   holds, else a visible perceived one (newest first), else one from the map.
+resolve_role_entity(V, E) :- resolve_role_entity(V, none, E).
+
+%!  resolve_role_entity(+Value, +Avoid, -Entity) is semidet.
+%   As resolve_role_entity/2, preferring a perceived instance that is not at place Avoid (the
+%   task's destination: putting an apple into the trash means one that is not in it yet).
+resolve_role_entity(V, _, V) :- \+ is_class(V), !.
+resolve_role_entity(C, _, E) :-
+    robot(R), rdf(R, ap:holdsObject, E), instance_of(E, C), !.
+resolve_role_entity(C, Avoid, E) :-
     findall(S-I, ( instance_of(I, C), rdf(I, ap:knowledgeSource, literal(perception)),
                    visible(I), ( number_of(I, ap:stampS, S0) -> S = S0 ; S = 0 ) ), Seen),
-    Seen \== [], !,
-    max_member(_-E, Seen).
-resolve_role_entity(C, E) :-
-    robot(R), rdf(R, ap:holdsObject, E), instance_of(E, C), !.
-resolve_role_entity(C, E) :-
+    Seen \== [],
+    (   Avoid \== none,
+        exclude([_-I]>>place_of(I, Avoid), Seen, Elsewhere), Elsewhere \== []
+    ->  max_member(_-E, Elsewhere)
+    ;   max_member(_-E, Seen)
+    ), !.
+resolve_role_entity(C, _, E) :-
     instance_of(E, C), rdf(E, ap:knowledgeSource, literal(map)), !.
 
 visible(I) :- \+ rdf(I, ap:visible, literal(type(_, false))).
@@ -67,7 +76,13 @@ role_subject(Action, Role, Value, Subject) :-
     ;   Role == performedBy -> robot(Value)
     ;   Value = none
     ),
-    (   Value \== none, resolve_role_entity(Value, S) -> Subject = S ; Subject = none ).
+    (   Role == objectActedOn, task_destination(Action, Avoid) -> true ; Avoid = none ),
+    (   Value \== none, resolve_role_entity(Value, Avoid, S) -> Subject = S ; Subject = none ).
+
+%   Where the task an action belongs to takes its object (a map place), if anywhere.
+task_destination(Action, Place) :-
+    rdf(Action, ap:taskOf, T), rdf(T, ap:toLocation, P0),
+    resolve_role_entity(P0, Place), !.
 
 % ---------------------------------------------------------------------------- evaluation
 
@@ -175,6 +190,15 @@ condition_status(Action, C, st(C, Pred, Role, Subject, Holds, Reason)) :-
         condition_holds2(Pred, Value, Subject, none, Subject2, R)
     ),
     (   R == true -> Holds = true, Reason = "" ; R = false(Reason), Holds = false ).
+
+%!  effects_hold(+Action) is semidet.
+%   The action has effects and every one of them holds already: as a pre-action it has nothing
+%   left to do (an alternative tried after the world changed under it).
+effects_hold(Action) :-
+    most_specific_type(Action, AC),
+    findall(C, effect(AC, C), Cs0), sort(Cs0, Cs),
+    Cs \== [],
+    forall(member(C, Cs), condition_status(Action, C, st(_, _, _, _, true, _))).
 
 status_json(st(C, Pred, Role, Subject, Holds, Reason), J) :-
     iri_name(C, CN),

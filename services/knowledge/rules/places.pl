@@ -53,10 +53,12 @@ place_reach(Value, Subject, R) :-
     ->  iri_name(Subject, SN),
         format(string(M), "the robot stands at no place from which it could act on ~w", [SN]),
         R = false(M)
-    ;   robot_place(Here), place_of(Subject, Here)
+    ;   robot_place(Here), ( Here == Subject ; place_of(Subject, Here) )
     ->  R = true
     ;   robot_place(Here), iri_name(Here, HN), iri_name(Subject, SN),
-        (   place_of(Subject, There)
+        (   ( map_place(Subject) ; instance_of(Subject, ap:'Door') )
+        ->  format(string(M), "the robot stands at ~w, not at ~w", [HN, SN])
+        ;   place_of(Subject, There)
         ->  iri_name(There, TN),
             format(string(M), "~w is at ~w; the robot stands at ~w", [SN, TN, HN])
         ;   format(string(M), "~w is at no known place; the robot stands at ~w", [SN, HN])

@@ -1,0 +1,71 @@
+"""Variants of PyRoboSim world files: what-if worlds for tests and benchmarks.
+
+A variant changes what a person could change in a flat: a door shut, an object taken away or put
+somewhere else. It never changes how the world file is written, so the loader is the real one.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from services.pyrobosim.mapping import world_path
+
+
+def shipped(name: str) -> Path:
+    """A world file PyRoboSim ships (`test_world.yaml`)."""
+    return world_path(name)
+
+
+def variant(
+    name: str,
+    out_dir: Path,
+    close: tuple[str, ...] = (),
+    remove: tuple[tuple[str, str], ...] = (),
+    move: tuple[tuple[str, str, str], ...] = (),
+) -> Path:
+    """A copy of a shipped world with hallways closed, objects removed or moved.
+
+    close: hallways by their rooms, `"kitchen-bedroom"` (either order);
+    remove: (category, parent location) pairs, every such object goes;
+    move: (category, from location, to location), the first such object moves.
+    """
+    source = shipped(name)
+    world: dict[str, Any] = yaml.safe_load(source.read_text())
+    data_dir = source.parent
+    for kind in ("locations", "objects"):  # `$DATA/...` would resolve against the copy
+        world["metadata"][kind] = [
+            str(p).replace("$DATA", str(data_dir)) for p in world["metadata"][kind]
+        ]
+    for pair in close:
+        rooms = set(pair.split("-"))
+        halls = [h for h in world["hallways"] if {h["room_start"], h["room_end"]} == rooms]
+        assert halls, f"no hallway joins {pair} in {name}"
+        for hall in halls:
+            hall["is_open"] = False
+    for category, parent in remove:
+        before = len(world["objects"])
+        world["objects"] = [
+            o for o in world["objects"] if not (o["category"] == category and o["parent"] == parent)
+        ]
+        assert len(world["objects"]) < before, f"no {category} on {parent} in {name}"
+    for category, parent, to in move:
+        obj = next(
+            o for o in world["objects"] if o["category"] == category and o["parent"] == parent
+        )
+        obj["parent"] = to
+        obj.pop("pose", None)  # sampled on the new location
+    stem = (
+        source.stem
+        + "_"
+        + "_".join(
+            [f"closed-{c}" for c in close]
+            + [f"no-{c}-{p}" for c, p in remove]
+            + [f"{c}-{p}-to-{t}" for c, p, t in move]
+        )
+    )
+    out = out_dir / f"{stem}.yaml"
+    out.write_text(yaml.safe_dump(world, sort_keys=False))
+    return out
