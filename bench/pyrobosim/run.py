@@ -42,6 +42,11 @@ class Task:
     remove: tuple[tuple[str, str], ...] = field(default_factory=tuple)
 
 
+ROSCON = "roscon_2024_workshop_world.yaml"
+"""A third PyRoboSim world (its ROSCon 2024 workshop): tried after the rules were written for the
+first two; its soda, kept in a storage place no habit names, is why a search ends with every
+other place (the `objectsCanBeAnywhere` habit)."""
+
 TASKS = [
     Task("apple into the closed trash can", "test_world.yaml", "Apple", "trash_top"),
     Task(
@@ -79,6 +84,9 @@ TASKS = [
         "Banana",
         "desk0_desktop",
     ),
+    Task("waste into the dumpster (roscon world)", ROSCON, "Waste", "dumpster_disposal"),
+    Task("bread to the table (roscon world)", ROSCON, "Bread", "table_tabletop"),
+    Task("soda to the desk (roscon world)", ROSCON, "Soda", "desk_desktop"),
     Task(
         "coke that is nowhere (infeasible)",
         "test_world.yaml",

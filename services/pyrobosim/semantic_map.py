@@ -1,4 +1,5 @@
-"""The prior semantic map of a PyRoboSim world: object spawns, rooms and doors (hallways)."""
+"""What a PyRoboSim world shows the rest of the system: the prior semantic map (object spawns,
+rooms and doors) and the base's states along a path it drove."""
 
 from __future__ import annotations
 
@@ -6,8 +7,10 @@ import math
 from collections.abc import Set
 from typing import Any
 
+import msgspec
 from shapely.geometry import Polygon
 
+from schemas.executor import WorldState
 from schemas.knowledge import MapEntity, SemanticMap
 from services.pyrobosim.mapping import Mapping
 
@@ -74,3 +77,27 @@ def build_semantic_map(
             )
         )
     return SemanticMap(scene=str(sim.name), entities=entities, robot_class=robot_class)
+
+
+def trail_states(poses: list[Any], speed_m_s: float, start: WorldState) -> list[WorldState]:
+    """`start` moved along `poses` (PyRoboSim poses), stamped as at a constant speed."""
+    out: list[WorldState] = []
+    t, last = start.stamp_s, None
+    for pose in poses:
+        if last is not None:
+            t += math.hypot(pose.x - last.x, pose.y - last.y) / speed_m_s
+        out.append(
+            msgspec.structs.replace(
+                start,
+                stamp_s=t,
+                base_x_m=float(pose.x),
+                base_y_m=float(pose.y),
+                base_yaw_rad=float(pose.get_yaw()),
+                location="",
+                room="",
+                busy=True,
+                current_action="navigate_to",
+            )
+        )
+        last = pose
+    return out

@@ -292,6 +292,8 @@ class PyRoboSimService:
                 self._busy = ""
             with self._cache_lock:
                 final = self._state
+            for along in self._w().take_trail():  # the route driven, then the end state
+                zh.publish_json(self._publishers[ex.STATE_KEY], along)
             if final is not None:  # subscribers see the action's end state before its reply
                 zh.publish_json(self._publishers[ex.STATE_KEY], final)
         if error is not None:

@@ -37,7 +37,7 @@ from schemas.knowledge import SemanticMap
 from schemas.perception import Detection, DetectionBatch, DetectRequest
 from services.pyrobosim.errors import PyRoboSimError, UnknownNameError, WorldFileError
 from services.pyrobosim.mapping import DEFAULT_MAPPING, load_mapping
-from services.pyrobosim.semantic_map import build_semantic_map
+from services.pyrobosim.semantic_map import build_semantic_map, trail_states
 
 ROBOT_CLASS = "PyRoboSimRobot"
 CAMERA = "pyrobosim"
@@ -87,6 +87,7 @@ class PyRoboSimWorld:
         self.close()  # one thread owns the world: no background sensor threads (lidar)
         self.robot = self.sim.robots[0]
         self.time_s = 0.0
+        self.trail: list[WorldState] = []
         with self._faults_lock:
             self._faults.clear()
         containers = set(self.mapping.containers.categories)
@@ -221,6 +222,7 @@ class PyRoboSimWorld:
             )
         result = self.robot.navigate(path=path, realtime_factor=-1)
         speed = float(getattr(self.robot.path_executor, "linear_velocity", 1.0) or 1.0)
+        self._record_trail(path.poses, speed)
         self.time_s += float(path.length) / speed
         context["path_length_m"] = float(path.length)
         if not result.is_success():
@@ -391,6 +393,17 @@ class PyRoboSimWorld:
             if room.polygon.covers(point):  # a door's nav pose lies on the wall line
                 return str(room.name)
         return ""
+
+    def _record_trail(self, poses: list[Pose], speed_m_s: float) -> None:
+        """Keep the states along the path driven (the service streams them before the end
+        state, so a recording shows the route and not a jump)."""
+        here = self.state()
+        self.trail += trail_states(poses, speed_m_s, here)
+
+    def take_trail(self) -> list[WorldState]:
+        """The states along the last navigation, once."""
+        trail, self.trail = self.trail, []
+        return trail
 
     def state(self) -> WorldState:
         pose = self.robot.get_pose()

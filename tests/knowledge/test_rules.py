@@ -259,7 +259,14 @@ def test_scene_3_and_4_an_unseen_apple_is_looked_for_in_box_then_drawer(world: K
     )
     looked = reason.removeprefix("no visible instance of Apple (places looked at: ")
     assert looked.endswith(", drawer_1)")  # in the order they were covered
-    assert sorted(looked.rstrip(")").split(", ")) == ["box_1", "drawer_1", "table_1", "table_2"]
+    # the plate on table_2 was covered with its table
+    assert sorted(looked.rstrip(")").split(", ")) == [
+        "box_1",
+        "drawer_1",
+        "plate_1",
+        "table_1",
+        "table_2",
+    ]
 
 
 def test_each_alternative_says_what_ranked_it(world: KB) -> None:

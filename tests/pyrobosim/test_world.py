@@ -86,6 +86,20 @@ def test_navigate_to_a_spawn_moves_the_robot_and_the_clock(world: PyRoboSimWorld
     assert state.stamp_s == pytest.approx(result.sim_time_s)
 
 
+def test_a_drive_leaves_the_states_along_its_route_once(world: PyRoboSimWorld) -> None:
+    start = world.state()
+    result = world.navigate_to(NavigateToRequest(target="my_desk_desktop"))
+    assert result.success, result
+    trail = world.take_trail()
+    assert len(trail) >= 2
+    assert (trail[0].base_x_m, trail[0].base_y_m) == pytest.approx((start.base_x_m, start.base_y_m))
+    end = world.state()
+    assert (trail[-1].base_x_m, trail[-1].base_y_m) == pytest.approx((end.base_x_m, end.base_y_m))
+    stamps = [s.stamp_s for s in trail]
+    assert stamps == sorted(stamps) and stamps[-1] == pytest.approx(end.stamp_s)
+    assert world.take_trail() == []
+
+
 def test_detect_sees_only_the_current_spawn(world: PyRoboSimWorld) -> None:
     nowhere = world.detect()
     assert nowhere.detections == []

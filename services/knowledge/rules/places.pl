@@ -140,7 +140,7 @@ search_places(Value, Items) :-
     (   is_class(Value) -> OC = Value ; most_specific_type(Value, OC) ),
     findall(Key-Item,
             ( habit_place(OC, PC, L),
-              instance_of(K, PC), map_place(K),
+              instance_of(K, PC), map_place(K), \+ on_other_place(K),
               search_item(K, Item),
               ( distance_to_robot(K, Dist) -> true ; Dist = 1.0e6 ),
               NegL is -L, Key = NegL-Dist ),
@@ -159,6 +159,9 @@ habit_place(OC, PC, L) :-
 
 search_item(K, open(K)) :- hides_contents(K), rdf(K, ap:containerState, ap:'ClosedState'), !.
 search_item(K, look(K)) :- \+ observed(K).
+
+%   A place standing on another (a plate on a table) is looked at with the one it stands on.
+on_other_place(K) :- rdf(K, ap:standsOn, P), map_place(P), !.
 
 hides_contents(K) :-
     most_specific_type(K, KT), class_feature(KT, ap:hidesContentsWhenClosed, true).
@@ -184,14 +187,20 @@ observed_places_text(Text) :-
 mark_observed(B) :-
     Stamp = B.stamp_s,
     forall(( member(PN, B.get(observed_places, [])), name_iri(PN, P), is_individual(P) ),
-           set_number(P, ap:observedAtS, Stamp, perception)),
+           observed_at(P, Stamp)),
     (   is_list(B.get(world_T_camera, null)), is_list(B.get(intrinsics, null))
     ->  forall(( map_place(P), \+ ( hides_contents(P),
                                     rdf(P, ap:containerState, ap:'ClosedState') ),
                  position_of(P, Pos), in_view(B, Pos) ),
-               set_number(P, ap:observedAtS, Stamp, perception))
+               observed_at(P, Stamp))
     ;   true
     ).
+
+%   Covering a place covers what stands on it (the plate on the table).
+observed_at(P, Stamp) :-
+    set_number(P, ap:observedAtS, Stamp, perception),
+    forall(( rdf(Q, ap:standsOn, P), map_place(Q) ),
+           set_number(Q, ap:observedAtS, Stamp, perception)).
 
 %   A place-level sensor covers everything at the places it names: a perceived instance
 %   believed there and not seen in this reading is not visible any more.
