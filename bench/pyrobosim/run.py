@@ -1,7 +1,7 @@
 """PyRoboSim worlds benchmark: per task, success, executed actions against the shortest
 full-knowledge sequence, and wall time.
 
-    .venv/bin/python bench/pyrobosim/run.py [--quick] [--seed 0] [--out results.json]
+    .venv/bin/python bench/pyrobosim/run.py [--quick] [--seeds 0 1] [--out results.json]
 
 Each task runs the whole system as `artprof run --world` does (knowledge, planner and the
 PyRoboSim backend as processes; the robot starts knowing the map of places and doors, not where
@@ -141,19 +141,22 @@ def main(argv: list[str] | None = None) -> int:
         description=__doc__, formatter_class=argparse.RawTextHelpFormatter
     )
     parser.add_argument("--quick", action="store_true", help="two tasks only (CI smoke)")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--seeds", type=int, nargs="+", default=[0, 1], help="PyRoboSim seeds (RRT, placements)"
+    )
     parser.add_argument("--out", type=Path, default=None)
     ns = parser.parse_args(argv)
     tasks = [t for k, t in enumerate(TASKS) if not ns.quick or k in QUICK]
+    seeds = ns.seeds[:1] if ns.quick else ns.seeds
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for task in tasks:
-            row = one_task(task, ns.seed, Path(tmp))
+        for seed, task in ((seed, task) for seed in seeds for task in tasks):
+            row = {"seed": seed} | one_task(task, seed, Path(tmp))
             rows.append(row)
             ratio = f"{row['ratio']:.2f}x" if row["ratio"] is not None else "-"
             oracle = row["oracle_actions"] if row["feasible"] else "infeasible"
             print(
-                f"{task.name}: {'done' if row['success'] else 'FAILED'}  "
+                f"seed {seed} {task.name}: {'done' if row['success'] else 'FAILED'}  "
                 f"{row['executed_actions']} actions vs oracle {oracle} ({ratio})  "
                 f"wall {row['wall_s']:.1f} s (run {row['run_s']:.1f} s)"
             )
@@ -170,12 +173,16 @@ def main(argv: list[str] | None = None) -> int:
         "median_run_s": statistics.median(r["run_s"] for r in rows) if rows else None,
     }
     print(
-        f"done {len(done)}/{len(feasible)} feasible tasks; executed/oracle actions mean "
+        f"done {len(done)}/{len(feasible)} feasible task runs over seeds {seeds}; "
+        f"executed/oracle actions mean "
         f"{summary['mean_ratio']:.2f}x, max {summary['max_ratio']:.2f}x; "
         f"infeasible ended with a failure: {summary['infeasible_refused']}"
         f"/{len(rows) - len(feasible)}"
     )
-    write_results(ns.out, {"seed": ns.seed, "summary": summary, "tasks": rows})
+    for row in rows:
+        if row["feasible"] and not row["success"]:
+            print(f"  failed (seed {row['seed']}) {row['task']}: {row['reason']}")
+    write_results(ns.out, {"seeds": seeds, "summary": summary, "tasks": rows})
     return 0
 
 
