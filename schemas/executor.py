@@ -26,8 +26,8 @@ OPEN_BOX_KEY: Final = "executor/action/open_box"
 OPEN_DRAWER_KEY: Final = "executor/action/open_drawer"
 """Query `OpenDrawerRequest` -> `ActionResult`."""
 OPEN_KEY: Final = "executor/action/open"
-"""Query `OpenRequest` -> `ActionResult`: open the storage place or door the robot stands at
-(backends with openable places and doors, e.g. PyRoboSim)."""
+"""Query `OpenRequest` -> `ActionResult`: open what `place_id` names, whatever its kind (MuJoCo: a
+box or a drawer; PyRoboSim: the storage place or door the robot stands at)."""
 INJECT_FAULT_KEY: Final = "executor/inject_fault"
 """Query `InjectFaultRequest` -> `InjectFaultReply`."""
 SNAPSHOT_KEY: Final = "executor/snapshot"
@@ -98,8 +98,8 @@ class OpenDrawerRequest(msgspec.Struct, forbid_unknown_fields=True):
 
 class OpenRequest(msgspec.Struct, forbid_unknown_fields=True):
     place_id: str
-    """Map id of a storage place (`trash_top`) or a door (`hall_bedroom_kitchen`); the robot must
-    stand at it."""
+    """Map id of a box or drawer (`box_1`), a storage place (`trash_top`) or a door
+    (`hall_bedroom_kitchen`); the robot must stand in front of it or at it."""
 
 
 class ActionResult(msgspec.Struct):

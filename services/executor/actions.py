@@ -677,6 +677,11 @@ class Executor:
         self._furniture(drawer_id, ("drawer",))
         return self._run("open_drawer", lambda: self._open_container(drawer_id))
 
+    def open(self, place_id: str) -> ActionResult:
+        """Open the box or drawer `place_id`: the backend-neutral `executor/action/open`."""
+        self._furniture(place_id, ("box", "drawer"))
+        return self._run("open", lambda: self._open_container(place_id))
+
     def _open_container(self, cid: str) -> tuple[str, dict[str, Any]]:
         w, r = self.world, self.robot
         art = w.ids.articulations[cid]

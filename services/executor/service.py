@@ -31,6 +31,7 @@ from schemas.executor import (
     NAVIGATE_TO_KEY,
     OPEN_BOX_KEY,
     OPEN_DRAWER_KEY,
+    OPEN_KEY,
     PICK_UP_KEY,
     PING_KEY,
     PUT_DOWN_KEY,
@@ -49,6 +50,7 @@ from schemas.executor import (
     NavigateToRequest,
     OpenBoxRequest,
     OpenDrawerRequest,
+    OpenRequest,
     PickUpRequest,
     PutDownRequest,
     ResetRequest,
@@ -182,6 +184,7 @@ class ExecutorService:
             ("put_down", PUT_DOWN_KEY, PutDownRequest, self._put_down),
             ("open_box", OPEN_BOX_KEY, OpenBoxRequest, self._open_box),
             ("open_drawer", OPEN_DRAWER_KEY, OpenDrawerRequest, self._open_drawer),
+            ("open", OPEN_KEY, OpenRequest, self._open),
             ("reset", RESET_KEY, ResetRequest, self._reset),
         ]
         for name, suffix, rtype, handler in actions:
@@ -454,6 +457,9 @@ class ExecutorService:
 
     def _open_drawer(self, req: OpenDrawerRequest) -> ActionResult:
         return self._ex().open_drawer(req.drawer_id)
+
+    def _open(self, req: OpenRequest) -> ActionResult:
+        return self._ex().open(req.place_id)
 
     def _reset(self, req: ResetRequest) -> WorldState:
         ex = self._ex()

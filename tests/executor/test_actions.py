@@ -145,7 +145,7 @@ def test_scene4_box_then_drawer_then_apple() -> None:
     assert_ok(ex.open_box("box_1"))
     assert "drawer_1" in touching(w, "apple_1"), "the box was empty; the apple is in the drawer"
     assert_ok(ex.navigate_to("drawer_1"))
-    assert_ok(ex.open_drawer("drawer_1"))
+    assert_ok(ex.open("drawer_1"))  # the backend-neutral open: a drawer is pulled out
     art = w.ids.articulations["drawer_1"]
     slide = float(w.data.qpos[art.qpos_adr])
     assert slide >= art.range_min + 0.9 * (art.range_max - art.range_min)
@@ -215,6 +215,8 @@ def test_unknown_ids_list_the_known_ones(scene1: Executor) -> None:
         scene1.open_box("box_7")
     with pytest.raises(UnknownNameError, match=r"known: drawer_1$"):
         scene1.open_drawer("box_1")
+    with pytest.raises(UnknownNameError, match=r"known: box_1, drawer_1$"):
+        scene1.open("plate_1")
     with pytest.raises(UnknownNameError, match="plate_1"):
         scene1.navigate_to("plate_9")
     with pytest.raises(ExecutorError, match="exactly one"):
