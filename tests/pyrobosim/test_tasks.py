@@ -27,8 +27,9 @@ pytestmark = [pytest.mark.integration]
 
 
 def run_world(
-    tmp_path: Path, world: Path, obj: str, place: str, record: bool = False
+    tmp_path: Path, world: Path, obj: str, place: str
 ) -> tuple[dict[str, Any], GroundTruth]:
+    """Run the task with a recording; check the recording holds the run; read the world back."""
     truth: list[GroundTruth] = []
 
     def read_world(session: zenoh.Session) -> None:
@@ -41,7 +42,7 @@ def run_world(
             task="PuttingSomethingSomewhere",
             object=obj,
             place=place,
-            record=tmp_path / "run.rrd" if record else None,
+            record=tmp_path / "run.rrd",
             log_dir=tmp_path / "logs",
             echo=None,
             before_stop=read_world,
@@ -49,6 +50,12 @@ def run_world(
     )
     if not summary["success"] or not truth:
         dump_logs(tmp_path / "logs")
+    rows = recording_rows(tmp_path / "run.rrd")
+    assert rows["/plan/action_results|TextLog"] == len(summary["actions"])
+    assert rows["/knowledge/changes|TextLog"] > 0
+    assert rows["/world/map|Boxes3D"] == 1
+    if any(a["class"] in {"NavigatingTo", "LookingAt"} for a in summary["actions"]):
+        assert rows["/world/robot_path|LineStrips3D"] >= 2  # the path grows as the robot drives
     return summary, truth[0]
 
 
@@ -101,18 +108,15 @@ def test_a_closed_door_on_the_shortest_route_is_driven_around(tmp_path: Path) ->
 
 def test_a_door_is_opened_when_every_route_is_closed(tmp_path: Path) -> None:
     world = variant("test_world.yaml", tmp_path, close=("kitchen-bedroom", "bathroom-bedroom"))
-    summary, truth = run_world(tmp_path, world, "Banana", "my_desk_desktop", record=True)
+    summary, truth = run_world(tmp_path, world, "Banana", "my_desk_desktop")
     assert summary["success"], summary["reason"]
     done = classes(summary)
     assert done.count("OpeningADoor") == 1
     # hands are freed before the door, and the banana fetched again after it
     assert done.index("OpeningADoor") > done.index("PuttingDownAnObject")
     assert on(truth, "my_desk_desktop", "banana") == ["banana0"]
-    rows = recording_rows(tmp_path / "run.rrd")
-    assert rows["/world/robot_path|LineStrips3D"] >= 3  # the path grows as the robot drives
-    assert rows["/plan/action_results|TextLog"] == len(done)
-    assert rows["/knowledge/changes|TextLog"] > 0
-    assert rows["/world/map|Boxes3D"] == 1
+    # the route through the opened door is drawn point by point, not as one jump
+    assert recording_rows(tmp_path / "run.rrd")["/world/robot_path|LineStrips3D"] >= 10
 
 
 def test_the_pddlstream_world_an_apple_to_the_counter(tmp_path: Path) -> None:
