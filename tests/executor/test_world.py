@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -12,6 +13,7 @@ import pytest
 from services.executor import arm
 from services.executor.actions import Executor
 from services.executor.errors import UnknownNameError
+from services.executor.world import World
 
 
 @pytest.mark.parametrize(
@@ -108,3 +110,45 @@ def test_segmentation_labels_the_apple_and_furniture(scene1: Executor) -> None:
     seen = {names[i] for i in np.unique(labels)}
     assert {"apple_1", "table_1", "floor", "robot"} <= seen
     assert 10 < int((labels == names.index("apple_1")).sum()) < 2000
+
+
+def test_an_object_in_a_drawer_the_scene_opens_starts_inside_it(tmp_path: Path) -> None:
+    scene = """
+name = "drawer_open"
+[robot]
+x_m = 0.0
+y_m = 0.0
+[[furniture]]
+id = "cabinet_1"
+class = "Cabinet"
+template = "cabinet"
+x_m = 1.2
+y_m = 0.4
+yaw_deg = 150.0
+[[furniture]]
+id = "drawer_1"
+class = "Drawer"
+template = "drawer"
+parent = "cabinet_1"
+open_fraction = OPEN
+[[objects]]
+id = "apple_1"
+class = "Apple"
+template = "apple"
+parent = "drawer_1"
+x_m = 0.03
+y_m = -0.05
+"""
+    offsets = []
+    for fraction in (0.0, 1.0):
+        path = tmp_path / f"open_{fraction}.toml"
+        path.write_text(scene.replace("OPEN", str(fraction)))
+        world = World(path, seed=0)
+        world.step(int(1.0 / world.model.opt.timestep))  # a second: nothing falls anywhere
+        apple = world.data.xpos[world.ids.object_body["apple_1"]]
+        drawer = world.data.xpos[world.ids.articulations["drawer_1"].moving_body]
+        offsets.append(apple - drawer)
+        assert "drawer_1" in Executor(world).ground_truth().objects["apple_1"].touching
+        world.close()
+    # the apple lies where it lay in the closed drawer, relative to the drawer
+    assert offsets[1] == pytest.approx(offsets[0], abs=0.005)
