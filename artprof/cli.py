@@ -114,7 +114,9 @@ def _print(reply: Any, as_json: bool, text: str) -> None:
 # ------------------------------------------------------------------------------- up
 
 
-def _check_scene(scene: int | None, scene_file: Path | None, world: str | None = None) -> None:
+def _check_scene(
+    scene: int | None, scene_file: Path | None, world: str | None = None, seed: int = 0
+) -> None:
     """Refuse a scene the executor could not load before anything starts (one line, exit 2)."""
     if world is not None:
         if scene is not None or scene_file is not None:
@@ -126,12 +128,13 @@ def _check_scene(scene: int | None, scene_file: Path | None, world: str | None =
         return
     try:
         from services.executor.errors import SceneError
-        from services.executor.scene import load_scene, scene_path
+        from services.executor.layout import check_layout
+        from services.executor.scene import compose, load_scene, scene_path
     except ImportError:  # no executor in this checkout: nothing to check against
         return
     try:
         if scene_file is not None:
-            load_scene(scene_file)
+            check_layout(compose(load_scene(scene_file), seed))
         elif scene is not None:
             scene_path(scene)
     except SceneError as exc:
@@ -176,7 +179,7 @@ def up(
     log_dir: Annotated[Path | None, typer.Option(help="write each service's log here")] = None,
 ) -> None:
     """Start the embedded router and the services; stop them all with Ctrl-C."""
-    _check_scene(scene, scene_file, world)
+    _check_scene(scene, scene_file, world, seed)
     if port_in_use(port):
         typer.echo(
             f"error: port {port} is in use on 127.0.0.1 (another `artprof up`?) - stop it, "
@@ -260,7 +263,7 @@ def run(
 ) -> None:
     """Run a task end to end: start everything, plan, act, record, stop; exit 1 on failure."""
     if not connect:
-        _check_scene(scene, scene_file, world)
+        _check_scene(scene, scene_file, world, seed)
     from artprof.runner import RunOptions, run_task
 
     options = RunOptions(

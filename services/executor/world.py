@@ -19,6 +19,7 @@ import numpy.typing as npt
 
 from services.executor import arm, names
 from services.executor.errors import UnknownNameError
+from services.executor.layout import check_layout
 from services.executor.scene import ComposedScene, SceneFile, compose, load_scene
 
 FloatArray = npt.NDArray[np.float64]
@@ -192,6 +193,7 @@ class World:
         """Rebuild the scene for `seed`: the one place that sets object and furniture poses."""
         self.seed = seed
         self.composed = compose(self.scene, seed)
+        check_layout(self.composed)
         self.model = mujoco.MjModel.from_xml_string(self.composed.xml)
         self.data = mujoco.MjData(self.model)
         self.ids = resolve_ids(self.model, self.composed)
