@@ -42,7 +42,13 @@ parent = "table_1"
 x_m = APPLE_X
 y_m = 0.0
 """
-GOOD = {"ROBOT_X": "-0.04", "BOX_X": "-1.2", "BOX_Y": "0.8", "YAW_OF_BOX": "180.0", "APPLE_X": "-0.1"}
+GOOD = {
+    "ROBOT_X": "-0.04",
+    "BOX_X": "-1.2",
+    "BOX_Y": "0.8",
+    "YAW_OF_BOX": "180.0",
+    "APPLE_X": "-0.1",
+}
 
 
 def scene(tmp_path: Path, **changes: str) -> Path:

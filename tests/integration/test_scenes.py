@@ -8,6 +8,7 @@ measure what happened) and what the Rerun recording holds.
 from __future__ import annotations
 
 import json
+import math
 import re
 import subprocess
 import sys
@@ -20,6 +21,7 @@ import zenoh
 
 from artprof import zenoh_helper as zh
 from artprof.runner import RunOptions, run_task
+from schemas import knowledge as kn
 from schemas.common import full_key
 from schemas.executor import GROUND_TRUTH_KEY, GroundTruth, GroundTruthRequest
 from tests.utils import dump_logs
@@ -77,6 +79,10 @@ def executed(summary: dict[str, Any]) -> list[tuple[str, str, str]]:
     ]
 
 
+BELIEVED_APPLES: dict[tuple[int, int], list[kn.Instance]] = {}
+"""Every Apple instance the knowledge base holds at the end of a run (hidden ones included)."""
+
+
 def run_scene(
     tmp_path: Path, scene: int, seed: int, record: bool
 ) -> tuple[dict[str, Any], GroundTruth]:
@@ -85,6 +91,14 @@ def run_scene(
     def read_world(session: zenoh.Session) -> None:
         key = full_key("artprof", GROUND_TRUTH_KEY)
         truth.append(zh.call(session, key, GroundTruthRequest(), GroundTruth, timeout_s=30))
+        apples = zh.call(
+            session,
+            full_key("artprof", kn.INSTANCES_KEY),
+            kn.InstancesRequest(cls="Apple", include_hidden=True),
+            kn.InstancesReply,
+            timeout_s=30,
+        )
+        BELIEVED_APPLES[(scene, seed)] = apples.instances
 
     options = RunOptions(
         scene=scene,
@@ -106,6 +120,17 @@ def assert_apple_on_plate(truth: GroundTruth) -> None:
     assert "plate_1" in apple.touching, apple
 
 
+def assert_one_apple_believed_where_it_is(scene: int, seed: int, truth: GroundTruth) -> None:
+    """One physical apple, one ABox instance (a slip or a put-down re-anchors, never
+    duplicates), and the knowledge base believes it where it really is."""
+    apples = BELIEVED_APPLES[(scene, seed)]
+    assert len(apples) == 1, [(a.id, a.visible, a.position_m) for a in apples]
+    believed = apples[0].position_m
+    assert believed is not None
+    real = truth.objects["apple_1"].position_m
+    assert math.dist(believed[:2], real[:2]) < 0.12, (believed, real)
+
+
 def recording_contents(path: Path) -> Counter[str]:
     from rerun.chunk import RrdReader
 
@@ -123,6 +148,7 @@ def test_scene_produces_the_paper_sequence(tmp_path: Path, scene: int) -> None:
     assert executed(summary) == EXPECTED[scene], summary
     assert summary["success"] is True
     assert_apple_on_plate(truth)
+    assert_one_apple_believed_where_it_is(scene, 0, truth)
     if scene == 4:
         rows = recording_contents(tmp_path / "run.rrd")
         kinds = {key.split("|")[1] for key in rows}
@@ -160,6 +186,39 @@ def test_other_seeds_give_the_same_sequence(tmp_path: Path, scene: int) -> None:
     summary, truth = run_scene(tmp_path, scene, seed=7, record=False)
     assert executed(summary) == EXPECTED[scene], summary
     assert_apple_on_plate(truth)
+
+
+def test_an_apple_on_a_table_out_of_view_is_found_by_looking(tmp_path: Path) -> None:
+    truth: list[GroundTruth] = []
+
+    def read_world(session: zenoh.Session) -> None:
+        key = full_key("artprof", GROUND_TRUTH_KEY)
+        truth.append(zh.call(session, key, GroundTruthRequest(), GroundTruth, timeout_s=30))
+
+    summary = run_task(
+        RunOptions(
+            scene_file=DATA / "scene_apple_elsewhere.toml",
+            log_dir=tmp_path / "logs",
+            echo=None,
+            before_stop=read_world,
+        )
+    )
+    if not summary["success"]:
+        dump_logs(tmp_path / "logs")
+    assert summary["success"] is True, summary["reason"]
+    done = executed(summary)
+    # where apples are kept first (the box, the drawer: empty), then the tables not yet seen
+    assert [cls for cls, _, _ in done[:4]] == [
+        "NavigatingTo",
+        "OpeningABox",
+        "NavigatingTo",
+        "OpeningADrawer",
+    ]
+    pick = [cls for cls, _, _ in done].index("PickingUpAnObject")
+    looked = [a["target"] for a in summary["actions"][4:pick] if a["class"] == "LookingAt"]
+    assert looked and looked[-1] == "table_3", summary["actions"]
+    assert len(set(looked)) == len(looked)
+    assert_apple_on_plate(truth[0])
 
 
 def artprof(*args: str, timeout_s: float = 600) -> subprocess.CompletedProcess[str]:

@@ -114,6 +114,72 @@ def test_an_object_outside_the_view_is_not_marked_unseen(world: KB) -> None:
     assert ids(world("instances", {"class": "Apple"})) == ["apple_1"]
 
 
+def test_an_apple_that_moved_in_view_is_re_anchored_not_duplicated(world: KB) -> None:
+    cam = _camera_looking_down_x()
+    world("ingest", batch(detection("Apple", (1.5, 0.0, 0.9)), **cam))
+    # a slip: the apple rolled 0.4 m; the camera sees where it was and does not see it there
+    world("ingest", batch(detection("Apple", (1.5, 0.4, 0.9)), stamp=3.0, **cam))
+    apples = world("instances", {"class": "Apple", "include_hidden": True})["instances"]
+    assert [(a["id"], a["visible"]) for a in apples] == [("apple_1", True)]
+    assert apples[0]["position_m"][1] == pytest.approx(0.4)
+
+
+def test_a_second_apple_in_view_is_not_taken_for_the_first(world: KB) -> None:
+    cam = _camera_looking_down_x()
+    world("ingest", batch(detection("Apple", (1.5, 0.0, 0.9)), **cam))
+    # both seen: the first where it was, another 0.4 m away
+    world(
+        "ingest",
+        batch(
+            detection("Apple", (1.5, 0.4, 0.9)),
+            detection("Apple", (1.51, 0.0, 0.9)),
+            stamp=3.0,
+            **cam,
+        ),
+    )
+    assert ids(world("instances", {"class": "Apple"})) == ["apple_1", "apple_2"]
+    first = world("instances", {"class": "Apple"})["instances"][0]
+    assert first["position_m"][0] == pytest.approx(1.51)
+
+
+def test_an_apple_out_of_view_is_not_re_anchored_to_one_in_view(world: KB) -> None:
+    cam = _camera_looking_down_x()
+    world("ingest", batch(detection("Apple", (0.6, 1.0, 0.9))))  # seen by another camera
+    # this camera does not cover (0.6, 1.0); an apple 0.57 m from it in view is another one
+    world("ingest", batch(detection("Apple", (1.0, 0.6, 0.9)), stamp=3.0, **cam))
+    assert ids(world("instances", {"class": "Apple"})) == ["apple_1", "apple_2"]
+
+
+def test_an_apple_put_down_is_believed_on_the_plate_and_seen_there_as_itself(world: KB) -> None:
+    world("ingest", batch(detection("Apple", (0.9, 0.0, 0.45))))
+    pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    world("state", state(x=0.6, y=0.0, holding=True))
+    world("outcome", {"action": pick["id"], "success": True})
+    world("state", state(x=-1.6, y=1.7, holding=False))
+    world("outcome", {"action": put["id"], "success": True})
+    apple = world("instances", {"class": "Apple"})["instances"][0]
+    assert apple["position_m"][:2] == pytest.approx([-2.0, 2.0])  # the plate's centre
+    # perception then sees it 8 cm off the plate's centre: the same apple
+    world("ingest", batch(detection("Apple", (-1.92, 2.0, 0.46)), stamp=5.0))
+    assert ids(world("instances", {"class": "Apple"})) == ["apple_1"]
+
+
+def test_an_apple_let_go_of_and_seen_before_the_outcome_is_still_itself(world: KB) -> None:
+    world("ingest", batch(detection("Apple", (0.9, 0.0, 0.45))))
+    pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    world("state", state(x=0.6, y=0.0, holding=True))
+    world("outcome", {"action": pick["id"], "success": True})
+    # the gripper opens over the plate; perception sees the apple there before the put-down's
+    # outcome arrives: the released apple, not a new one
+    world("state", state(x=-1.6, y=1.7, holding=False))
+    world("ingest", batch(detection("Apple", (-1.92, 2.0, 0.46)), stamp=5.0))
+    world("outcome", {"action": put["id"], "success": True})
+    apples = world("instances", {"class": "Apple", "include_hidden": True})["instances"]
+    assert [a["id"] for a in apples] == ["apple_1"]
+    on = world("ask", {"goal": "rdf(ap:apple_1, ap:standsOn, P)"})["solutions"]
+    assert on == [{"P": "http://artprof.org/ontology#plate_1"}]
+
+
 # ---------------------------------------------------------------------------- tasks
 
 

@@ -56,6 +56,10 @@ resolve_role_entity(V, E) :- resolve_role_entity(V, none, E).
 resolve_role_entity(V, _, V) :- \+ is_class(V), !.
 resolve_role_entity(C, _, E) :-
     robot(R), rdf(R, ap:holdsObject, E), instance_of(E, C), !.
+resolve_role_entity(C, _, E) :-     % just let go of, not seen since (a put-down's outcome)
+    findall(T-I, ( instance_of(I, C), number_of(I, ap:releasedAtS, T) ), Released),
+    Released \== [], !,
+    max_member(_-E, Released).
 resolve_role_entity(C, Avoid, E) :-
     findall(S-I, ( instance_of(I, C), rdf(I, ap:knowledgeSource, literal(perception)),
                    visible(I), ( number_of(I, ap:stampS, S0) -> S = S0 ; S = 0 ) ), Seen),
@@ -429,7 +433,23 @@ effect_assertion(gripperEmpty, R, _, _) :-
 effect_assertion(at, R, Obj, Place) :- Obj \== none, Place \== none,
     rdf_retractall(R, ap:holdsObject, _),
     rdf_retractall(Obj, ap:standsOn, _),
-    rdf_assert(Obj, ap:standsOn, Place, state).
+    rdf_assert(Obj, ap:standsOn, Place, state),
+    believe_at(Obj, Place).
+
+%   Put down at a place, the object is believed there (at the place's centre, resting on it)
+%   until perception says exactly where: the next detection of it anchors to this instance.
+believe_at(Obj, Place) :-
+    (   position_of(Place, X-Y-Z), rdf(Obj, ap:knowledgeSource, literal(perception))
+    ->  ( size_of(Obj, _-_-H) -> Up is H / 2 ; Up = 0.0 ),
+        Z1 is Z + Up,
+        set_number(Obj, ap:positionXM, X, perception),
+        set_number(Obj, ap:positionYM, Y, perception),
+        set_number(Obj, ap:positionZM, Z1, perception),
+        move_to_cell_of(Obj, X-Y-Z1),
+        clear_released(Obj)
+    ;   true
+    ).
+
 effect_assertion(open, _, Obj, _) :- Obj \== none,
     set_value(Obj, ap:containerState, ap:'OpenState', state).
 effect_assertion(closed, _, Obj, _) :- Obj \== none,

@@ -17,12 +17,13 @@ kept_detections(10).
 % ---------------------------------------------------------------------------- detections
 
 %!  ingest_batch(+Batch:dict, -Summary:dict) is det.
+%   Two passes: first every detection that is plainly of a known instance (one close by, the
+%   held one, the one at the same place), then the rest, which may re-anchor an instance that
+%   moved (a slip, a push) before a new one is made.
 ingest_batch(B, _{created: NC, updated: NU, unknown_labels: Unknown, unseen: NH}) :-
-    Stamp = B.stamp_s,
-    Camera = B.camera,
-    (   B.get(observed_places, []) \== [] -> PlaceLevel = true ; PlaceLevel = false ),
-    foldl(ingest_detection(Stamp, Camera, PlaceLevel), B.detections, s([], [], []),
-          s(Created, Updated, Unk)),
+    foldl(ingest_detection(B, first), B.detections, s([], [], [], []), s(C1, U1, K1, Later0)),
+    reverse(Later0, Later),
+    foldl(ingest_detection(B, second), Later, s(C1, U1, K1, []), s(Created, Updated, Unk, _)),
     append(Created, Updated, Matched),
     mark_observed(B),
     mark_unseen(B, Matched, Unseen0),
@@ -31,46 +32,69 @@ ingest_batch(B, _{created: NC, updated: NU, unknown_labels: Unknown, unseen: NH}
     length(Created, NC), length(Updated, NU), length(Unseen, NH),
     sort(Unk, Unknown).
 
-ingest_detection(Stamp, Camera, PlaceLevel, D, s(C0, U0, K0), s(C, U, K)) :-
+ingest_detection(B, Pass, D, s(C0, U0, K0, L0), s(C, U, K, L)) :-
     name_iri(D.label, Class),
     (   \+ is_class(Class)
-    ->  C = C0, U = U0, K = [D.label|K0]
+    ->  C = C0, U = U0, K = [D.label|K0], L = L0
     ;   D.position_m == null
-    ->  C = C0, U = U0, K = K0        % no depth support: nothing to place
+    ->  C = C0, U = U0, K = K0, L = L0      % no depth support: nothing to place
     ;   D.position_m = [X, Y, Z],
+        K = K0,
         (   map_entity_seen(Class, X-Y-Z, I)
-        ->  C = C0, U = [I|U0],
-            record_detection(I, Stamp, Camera, D, X-Y-Z, map)
-        ;   (   track(Class, X-Y-Z, C0, U0, PlaceLevel, I)
-            ->  C = C0, U = [I|U0]
-            ;   new_object(Class, I), C = [I|C0], U = U0
-            ),
-            record_detection(I, Stamp, Camera, D, X-Y-Z, perception),
-            move_to_cell(Class, I, X-Y-Z)
-        ),
-        K = K0
+        ->  C = C0, U = [I|U0], L = L0,
+            record_detection(I, B.stamp_s, B.camera, D, X-Y-Z, map)
+        ;   track(Pass, B, Class, X-Y-Z, C0, U0, I)
+        ->  C = C0, U = [I|U0], L = L0,
+            record_perceived(I, B, D, Class, X-Y-Z)
+        ;   Pass == first
+        ->  C = C0, U = U0, L = [D|L0]         % decided once the plain matches are known
+        ;   new_object(Class, I), C = [I|C0], U = U0, L = L0,
+            record_perceived(I, B, D, Class, X-Y-Z)
+        )
     ).
+
+record_perceived(I, B, D, Class, P) :-
+    record_detection(I, B.stamp_s, B.camera, D, P, perception),
+    move_to_cell(Class, I, P),
+    clear_released(I).
 
 %   The instance this detection is of: a visible one nearby, the held one, (for a place-level
 %   sensor) the one believed at the same place, or a hidden one nearby. Candidates come from a
 %   grid over the floor, so tracking costs the same with 10 or 10,000 objects in the ABox.
-track(Class, P, C0, U0, _, I) :-
+track(first, _, Class, P, C0, U0, I) :-
     nearby(Class, P, C0, U0, Near),
     track_radius_m(R),
     include([Dd-J]>>(Dd =< R, visible(J)), Near, Close),
     Close \== [], !,
     min_member(_-I, Close).
-track(Class, _, C0, U0, _, I) :-
+track(first, _, Class, _, C0, U0, I) :-
     robot(Rb), rdf(Rb, ap:holdsObject, I), rdf(I, rdf:type, Class),
     \+ memberchk(I, C0), \+ memberchk(I, U0), !.
-track(Class, P, C0, U0, true, I) :-
+track(first, B, Class, P, C0, U0, I) :-
+    B.get(observed_places, []) \== [],
     track_at_place(Class, P, C0, U0, I), !.
-track(Class, P, C0, U0, _, I) :-
+%   Second pass: what the robot just let go of, if the detection is near where it let go.
+track(second, _, Class, X-Y-_, C0, U0, I) :-
+    release_radius_m(R),
+    findall(T-J, ( rdf(J, rdf:type, Class), number_of(J, ap:releasedAtS, T),
+                   \+ memberchk(J, C0), \+ memberchk(J, U0),
+                   number_of(J, ap:releasedXM, RX), number_of(J, ap:releasedYM, RY),
+                   sqrt((X - RX)**2 + (Y - RY)**2) =< R ), Released),
+    Released \== [], !,
+    max_member(_-I, Released).
+%   Second pass: an instance of the class nearby that this reading should have shown where it
+%   was believed (hidden, or in view of this frame) moved here: the same object, re-anchored.
+track(second, B, Class, P, C0, U0, I) :-
     nearby(Class, P, C0, U0, Near),
     hidden_track_radius_m(R),
-    include([Dd-J]>>(Dd =< R, \+ visible(J)), Near, Close),
+    include([Dd-J]>>(Dd =< R, \+ held(J), ( \+ visible(J) ; believed_in_view(B, J) )),
+            Near, Close),
     Close \== [],
     min_member(_-I, Close).
+
+believed_in_view(B, J) :-
+    is_list(B.get(world_T_camera, null)), is_list(B.get(intrinsics, null)),
+    position_of(J, Pos), in_view(B, Pos).
 
 :- dynamic object_cell/4.      % object_cell(Class, CellX, CellY, Instance)
 
@@ -91,6 +115,9 @@ move_to_cell(Class, I, P) :-
     retractall(object_cell(_, _, _, I)),
     cell_of(P, CX, CY),
     assertz(object_cell(Class, CX, CY, I)).
+
+move_to_cell_of(I, P) :-
+    (   most_specific_type(I, Class) -> move_to_cell(Class, I, P) ; true ).
 
 dist3(X1-Y1-Z1, X2-Y2-Z2, D) :- D is sqrt((X1-X2)**2 + (Y1-Y2)**2 + (Z1-Z2)**2).
 
@@ -174,7 +201,7 @@ num(S, P, V) :- F is float(V), rdf_assert(S, P, literal(type(xsd:double, F)), pe
 mark_unseen(B, Matched, Unseen) :-
     (   is_list(B.get(world_T_camera, null)), is_list(B.get(intrinsics, null))
     ->  findall(I, ( rdf(I, ap:knowledgeSource, literal(perception), perception), visible(I),
-                     \+ memberchk(I, Matched), \+ held(I),
+                     \+ memberchk(I, Matched), \+ held(I), \+ released(I),
                      position_of(I, P), in_view(B, P) ), Cands),
         foldl(miss(B.stamp_s), Cands, [], Unseen)
     ;   Unseen = []
@@ -232,13 +259,35 @@ ingest_state(S) :-
     ),
     % the gripper's own sensing wins: empty fingers hold nothing, whatever was believed (the
     % executor publishes each action's end state before it replies, so this is never stale)
-    (   B == false -> rdf_retractall(R, ap:holdsObject, _) ; true ),
+    (   B == false -> release_held(R, S) ; true ),
     open_fraction(Open),
     dict_pairs(S.get(articulations, _{}), _, Arts),
     forall(( member(K-F, Arts), name_iri(K, KI), is_individual(KI) ),
            (   F >= Open -> set_value(KI, ap:containerState, ap:'OpenState', state)
            ;   set_value(KI, ap:containerState, ap:'ClosedState', state)
            )).
+
+%   Let go of what the robot held: it is where the hand was, which the knowledge base does not
+%   know better than "near the robot, just now". The next detection of its class near there that
+%   nothing else explains is it (track/7, second pass), and a put-down's outcome is about it.
+release_held(R, S) :-
+    forall(rdf(R, ap:holdsObject, O),
+           (   set_number(O, ap:releasedAtS, S.stamp_s, perception),
+               set_number(O, ap:releasedXM, S.base_x_m, perception),
+               set_number(O, ap:releasedYM, S.base_y_m, perception),
+               rdf_retractall(O, ap:visible, _, perception),
+               rdf_retractall(O, ap:missCount, _, perception)
+           )),
+    rdf_retractall(R, ap:holdsObject, _).
+
+released(I) :- number_of(I, ap:releasedAtS, _).
+
+clear_released(I) :-
+    rdf_retractall(I, ap:releasedAtS, _, perception),
+    rdf_retractall(I, ap:releasedXM, _, perception),
+    rdf_retractall(I, ap:releasedYM, _, perception).
+
+release_radius_m(1.2).
 
 % ---------------------------------------------------------------------------- semantic map
 

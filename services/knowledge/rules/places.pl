@@ -207,7 +207,7 @@ observed_at(P, Stamp) :-
 mark_unseen_at_places(B, Matched, Unseen) :-
     findall(I, ( member(PN, B.get(observed_places, [])), name_iri(PN, P),
                  rdf(I, ap:knowledgeSource, literal(perception), perception), visible(I),
-                 \+ memberchk(I, Matched), \+ held(I), place_of(I, P) ),
+                 \+ memberchk(I, Matched), \+ held(I), \+ released(I), place_of(I, P) ),
             Is0),
     sort(Is0, Unseen),
     forall(member(I, Unseen),
