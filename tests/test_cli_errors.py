@@ -366,20 +366,34 @@ def test_a_scene_file_with_a_typo_names_the_field(tmp_path: Path) -> None:
 
 @pytest.mark.integration
 def test_a_service_that_fails_to_start_is_three_lines_with_its_logs_kept(tmp_path: Path) -> None:
+    # a scene the command line's own check accepts (known templates, a layout that fits) but
+    # MuJoCo refuses to compile: only the executor finds out, while starting
     scene1 = (REPO / "services/executor/scenes/scene1.toml").read_text()
-    assert 'template = "apple"' in scene1
-    scene = tmp_path / "unicorn.toml"
-    scene.write_text(scene1.replace('template = "apple"', 'template = "unicorn"'))
+    assert "size_m = [0.6, 0.8, 0.38]" in scene1
+    scene = tmp_path / "negative.toml"
+    scene.write_text(scene1.replace("size_m = [0.6, 0.8, 0.38]", "size_m = [0.6, 0.8, -0.38]"))
     proc = artprof("run", "--scene-file", str(scene), timeout=120)
     assert proc.returncode == 2, proc.stdout
     lines = lines_of(proc.stdout)
     assert len(lines) == 3, lines
     assert lines[0] == "error: the system did not start: executor exited with code 2 while starting"
-    assert "unknown template 'unicorn'" in lines[1]
+    assert "table_1" in lines[1]  # MuJoCo's last word: the element it refused
     assert "Traceback" not in proc.stdout
     logs = Path(lines[2].removeprefix("  logs: "))
     assert logs.is_file(), lines[2]  # the run's temporary directory went, its logs did not
-    assert "unknown template 'unicorn'" in logs.read_text()
+    assert "must be positive" in logs.read_text()
+
+
+def test_a_scene_with_an_unknown_template_is_refused_before_anything_starts(
+    tmp_path: Path,
+) -> None:
+    scene1 = (REPO / "services/executor/scenes/scene1.toml").read_text()
+    scene = tmp_path / "unicorn.toml"
+    scene.write_text(scene1.replace('template = "apple"', 'template = "unicorn"'))
+    proc = artprof("run", "--scene-file", str(scene), timeout=60)
+    assert proc.returncode == 2, proc.stdout
+    lines = lines_of(proc.stdout)
+    assert len(lines) == 1 and "unknown template 'unicorn'" in lines[0], lines
 
 
 def test_startup_error_lines_keep_what_failed_and_where_the_logs_are() -> None:

@@ -218,28 +218,23 @@ class World:
             art = self.ids.articulations[cid]
             self.data.qpos[art.qpos_adr] = art.range_min + frac * (art.range_max - art.range_min)
         mujoco.mj_forward(self.model, self.data)
-        self._carry_contents(closed)
+        # an object whose scene parent is a drawer the scene opens starts inside the opened
+        # drawer: it moves with the drawer's displacement (a box's lid moves nothing inside)
+        for oid, placed in self.composed.objects.items():
+            parent = placed.spec.parent
+            holder = self.composed.furniture.get(parent) if parent is not None else None
+            if parent is None or holder is None or holder.spec.template != "drawer":
+                continue
+            moved = self.data.xpos[self.ids.articulations[parent].moving_body] - closed[parent]
+            q = self.ids.object_qpos[oid]
+            self.data.qpos[q] += moved[0]
+            self.data.qpos[q + 1] += moved[1]
         mujoco.mj_forward(self.model, self.data)
         for obs in self._observers:
             obs[1][0] = 0.0
         self._pace_origin = None
         # let objects settle onto their supports before anybody looks
         self.step(int(0.3 / self.model.opt.timestep))
-
-    def _carry_contents(self, closed_xpos: dict[str, np.ndarray]) -> None:
-        """An object whose scene parent is a drawer the scene opens starts inside the opened
-        drawer: it moves with the drawer's displacement (a box's lid moves nothing inside)."""
-        for oid, placed in self.composed.objects.items():
-            parent = placed.spec.parent
-            holder = self.composed.furniture.get(parent) if parent is not None else None
-            if parent is None or holder is None or holder.spec.template != "drawer":
-                continue
-            moved = self.data.xpos[self.ids.articulations[parent].moving_body] - closed_xpos[parent]
-            if float(np.hypot(moved[0], moved[1])) < 1e-6:
-                continue
-            q = self.ids.object_qpos[oid]
-            self.data.qpos[q] += moved[0]
-            self.data.qpos[q + 1] += moved[1]
 
     def close_renderers(self) -> None:
         for r in self._renderers.values():
