@@ -516,6 +516,9 @@ app.command()(view)
 _perception_app = _optional_app("services.perception.cli")
 if _perception_app is not None:
     app.add_typer(_perception_app, name="perception")
+_scenes_app = _optional_app("services.executor.scenes_cli")
+if _scenes_app is not None:
+    app.add_typer(_scenes_app, name="scenes")
 _executor_cli = _optional_app("services.executor.cli")
 if _executor_cli is not None:
     from services.executor.cli import sim as _sim

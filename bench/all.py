@@ -65,6 +65,16 @@ def benches(quick: bool, tmp: Path) -> list[tuple[str, list[str]]]:
             ],
         ),
         (
+            "generalization",
+            [
+                "bench/generalization/run.py",
+                "--rooms",
+                "2" if quick else "20",
+                "--out",
+                str(tmp / "generalization.json"),
+            ],
+        ),
+        (
             "pyrobosim",
             ["bench/pyrobosim/run.py", *q, "--out", str(tmp / "pyrobosim.json")],
         ),

@@ -35,6 +35,7 @@ def test_bench_all_quick_reports_every_benchmark(tmp_path: Path) -> None:
         "perception",
         "run",
         "pyrobosim",
+        "generalization",
         "planner",
     }
     knowledge = results["knowledge"]["data"]
@@ -43,6 +44,9 @@ def test_bench_all_quick_reports_every_benchmark(tmp_path: Path) -> None:
     assert results["load"]["data"]["errors"] == 0
     assert results["soak"]["data"]["lost"] == 0
     assert "recording" in "\n".join(results["run"]["lines"])
+    rooms = results["generalization"]["data"]
+    assert len(rooms["runs"]) == 2  # generated rooms, each by the oracle and by the system
+    assert all(r["success"] or r["reason"] for r in rooms["runs"])  # a failure says why
     pyrobosim = results["pyrobosim"]["data"]
     assert all(t["success"] == t["feasible"] for t in pyrobosim["tasks"]), pyrobosim["tasks"]
     assert all(t["ratio"] >= 1.0 for t in pyrobosim["tasks"] if t["success"])

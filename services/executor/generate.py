@@ -1,0 +1,193 @@
+"""Random rooms in the scene format, for measuring how the system does in rooms nobody wrote.
+
+`generate_room(rng, name)` lays out the default room the way people furnish one: two or three
+tables, a box and a cabinet with its drawer against the walls, their fronts to the room; a plate
+on one table; the target apple where a person could leave it (on any table, in the box, in the
+drawer, each open or closed), and distractor fruit and cups on the tables. The robot starts on
+free floor anywhere, facing anywhere. Every room is checked by `check_layout` for no jitter and
+for the benchmark seeds, and drawn again until it passes.
+
+`write_rooms(count, seed, out)` writes `room_NNN.toml` files and `index.json`: where each
+room's target is (kind, parent, open or closed), the ground truth a benchmark scores against.
+"""
+
+from __future__ import annotations
+
+import json
+import random
+from pathlib import Path
+from typing import Any
+
+from services.executor.errors import SceneError
+from services.executor.layout import check_layout
+from services.executor.scene import (
+    EntitySpec,
+    RobotStart,
+    Room,
+    SceneFile,
+    compose,
+    load_catalog,
+)
+
+WALL_GAP_M = 0.05
+"""Furniture stands this far from its wall."""
+CHECKED_SEEDS = (None, 0, 1)
+"""A room must lay out with no jitter and with the benchmark's jitter seeds."""
+TARGET_PLACES = ("table", "box", "drawer")
+DISTRACTORS = ("orange", "banana", "cup")
+MAX_TRIES = 400
+
+
+def _against_wall(
+    rng: random.Random, room: Room, depth_half_m: float, width_half_m: float
+) -> tuple[float, float, float]:
+    """A pose with the piece's back to a random wall and its front (local -x) to the room."""
+    wall = rng.choice(("west", "east", "south", "north"))
+    off = depth_half_m + WALL_GAP_M
+    if wall in ("west", "east"):
+        y = rng.uniform(room.y_min_m + width_half_m + 0.1, room.y_max_m - width_half_m - 0.1)
+        if wall == "west":
+            return room.x_min_m + off, y, 180.0
+        return room.x_max_m - off, y, 0.0
+    x = rng.uniform(room.x_min_m + width_half_m + 0.1, room.x_max_m - width_half_m - 0.1)
+    if wall == "south":
+        return x, room.y_min_m + off, -90.0
+    return x, room.y_max_m - off, 90.0
+
+
+def _spec(id_: str, cls: str, template: str, **fields: Any) -> EntitySpec:
+    return EntitySpec(id=id_, cls=cls, template=template, **fields)
+
+
+def _on_top(rng: random.Random, half_x: float, half_y: float, r: float) -> tuple[float, float]:
+    return rng.uniform(-half_x + r, half_x - r), rng.uniform(-half_y + r, half_y - r)
+
+
+def _draw(rng: random.Random, name: str) -> tuple[SceneFile, dict[str, Any]]:
+    catalog = load_catalog()
+    room = Room()
+    furniture: list[EntitySpec] = []
+    tables: list[tuple[str, float, float]] = []
+    for k in range(rng.choice((2, 3))):
+        sx, sy = rng.uniform(0.6, 0.9), rng.uniform(0.5, 0.8)
+        h = rng.uniform(0.36, 0.44)
+        x, y, yaw = _against_wall(rng, room, sx / 2, sy / 2)
+        tid = f"table_{k + 1}"
+        furniture.append(
+            _spec(tid, "Table", "table", x_m=x, y_m=y, yaw_deg=yaw, size_m=(sx, sy, h))
+        )
+        tables.append((tid, sx / 2, sy / 2))
+    box = catalog.templates["box"].half_size_m
+    cab = catalog.templates["cabinet"].half_size_m
+    assert box is not None and cab is not None
+    box_open = rng.random() < 0.5
+    drawer_open = rng.random() < 0.5
+    x, y, yaw = _against_wall(rng, room, box[0], box[1])
+    furniture.append(
+        _spec("box_1", "Box", "box", x_m=x, y_m=y, yaw_deg=yaw, open_fraction=float(box_open))
+    )
+    x, y, yaw = _against_wall(rng, room, cab[0], cab[1])
+    furniture.append(_spec("cabinet_1", "Cabinet", "cabinet", x_m=x, y_m=y, yaw_deg=yaw))
+    furniture.append(
+        _spec("drawer_1", "Drawer", "drawer", parent="cabinet_1", open_fraction=float(drawer_open))
+    )
+    plate_table, phx, phy = rng.choice(tables)
+    px, py = _on_top(rng, phx, phy, 0.13)
+    furniture.append(_spec("plate_1", "Plate", "plate", parent=plate_table, x_m=px, y_m=py))
+    objects: list[EntitySpec] = []
+    where = rng.choice(TARGET_PLACES)
+    if where == "table":
+        tid, hx, hy = rng.choice(tables)
+        ax, ay = _on_top(rng, hx, hy, 0.05)
+        objects.append(_spec("apple_1", "Apple", "apple", parent=tid, x_m=ax, y_m=ay))
+        target = {"kind": "table", "parent": tid, "open": True}
+    elif where == "box":
+        objects.append(_spec("apple_1", "Apple", "apple", parent="box_1"))
+        target = {"kind": "box", "parent": "box_1", "open": box_open}
+    else:
+        objects.append(_spec("apple_1", "Apple", "apple", parent="drawer_1"))
+        target = {"kind": "drawer", "parent": "drawer_1", "open": drawer_open}
+    for k in range(rng.choice((0, 1, 2))):
+        template = rng.choice(DISTRACTORS)
+        tid, hx, hy = rng.choice(tables)
+        dx, dy = _on_top(rng, hx, hy, 0.05)
+        cls = {"orange": "Orange", "banana": "Banana", "cup": "Cup"}[template]
+        objects.append(_spec(f"{template}_{k + 1}", cls, template, parent=tid, x_m=dx, y_m=dy))
+    robot = RobotStart(
+        x_m=rng.uniform(room.x_min_m + 0.6, room.x_max_m - 0.6),
+        y_m=rng.uniform(room.y_min_m + 0.6, room.y_max_m - 0.6),
+        yaw_deg=rng.uniform(-180.0, 180.0),
+    )
+    scene = SceneFile(
+        name=name,
+        description=f"generated: apple {target['kind']} {target['parent']}",
+        robot=robot,
+        room=room,
+        furniture=furniture,
+        objects=objects,
+    )
+    return scene, target
+
+
+def generate_room(rng: random.Random, name: str) -> tuple[SceneFile, dict[str, Any]]:
+    """One valid random room and where its target is; raises SceneError after many tries."""
+    for _ in range(MAX_TRIES):
+        scene, target = _draw(rng, name)
+        try:
+            for seed in CHECKED_SEEDS:
+                check_layout(compose(scene, seed))
+        except SceneError:
+            continue
+        return scene, target
+    raise SceneError(f"{name}: no valid layout in {MAX_TRIES} draws")
+
+
+def to_toml(scene: SceneFile) -> str:
+    """The scene as a TOML scene file (the format `load_scene` reads)."""
+
+    def value(v: Any) -> str:
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, str):
+            return json.dumps(v)
+        if isinstance(v, float):
+            return f"{v:.4f}"
+        if isinstance(v, int):
+            return str(v)
+        if isinstance(v, list | tuple):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        raise TypeError(f"cannot write {v!r} as TOML")
+
+    def table(d: dict[str, Any]) -> list[str]:
+        return [f"{k} = {value(v)}" for k, v in d.items() if v is not None]
+
+    lines = [f"name = {value(scene.name)}", f"description = {value(scene.description)}", ""]
+    for section, struct in (("robot", scene.robot), ("room", scene.room)):
+        lines += [f"[{section}]", *table(_fields(struct)), ""]
+    for group, specs in (("furniture", scene.furniture), ("objects", scene.objects)):
+        for spec in specs:
+            fields = _fields(spec)
+            fields["class"] = fields.pop("cls")
+            if not fields.get("open_fraction"):
+                fields.pop("open_fraction", None)
+            lines += [f"[[{group}]]", *table(fields), ""]
+    return "\n".join(lines)
+
+
+def _fields(struct: Any) -> dict[str, Any]:
+    return {f: getattr(struct, f) for f in struct.__struct_fields__}
+
+
+def write_rooms(count: int, seed: int, out: Path) -> list[dict[str, Any]]:
+    """Write `count` rooms drawn from `seed` into `out`, with `index.json`; return the index."""
+    rng = random.Random(seed)
+    out.mkdir(parents=True, exist_ok=True)
+    index = []
+    for k in range(count):
+        name = f"room_{seed}_{k:03d}"
+        scene, target = generate_room(rng, name)
+        path = out / f"{name}.toml"
+        path.write_text(to_toml(scene))
+        index.append({"scene": name, "file": path.name, "target": "apple_1", **target})
+    (out / "index.json").write_text(json.dumps({"seed": seed, "rooms": index}, indent=2))
+    return index

@@ -1,0 +1,99 @@
+"""`artprof scenes generate`: random rooms that load, lay out, and say where their apple is."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from services.executor.generate import write_rooms
+from services.executor.layout import check_layout
+from services.executor.scene import compose, load_scene
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_generated_rooms_load_lay_out_and_match_their_index(tmp_path: Path) -> None:
+    index = write_rooms(12, 5, tmp_path)
+    assert json.loads((tmp_path / "index.json").read_text())["rooms"] == index
+    kinds = set()
+    for room in index:
+        scene = load_scene(tmp_path / room["file"])
+        for seed in (None, 0, 1):
+            check_layout(compose(scene, seed))
+        ids = {e.id: e for e in [*scene.furniture, *scene.objects]}
+        assert ids["apple_1"].parent == room["parent"]
+        assert ids["plate_1"].parent is not None and ids["plate_1"].parent.startswith("table_")
+        if room["kind"] in ("box", "drawer"):
+            assert (ids[room["parent"]].open_fraction == 1.0) == room["open"]
+        kinds.add(room["kind"])
+    assert kinds == {"table", "box", "drawer"}  # twelve rooms draw every kind of place
+
+
+def test_the_same_seed_gives_the_same_rooms(tmp_path: Path) -> None:
+    a = write_rooms(3, 9, tmp_path / "a")
+    b = write_rooms(3, 9, tmp_path / "b")
+    assert a == b
+    for room in a:
+        assert (tmp_path / "a" / room["file"]).read_text() == (
+            tmp_path / "b" / room["file"]
+        ).read_text()
+    assert write_rooms(3, 10, tmp_path / "c") != a
+
+
+def test_furniture_stands_against_the_walls_facing_the_room(tmp_path: Path) -> None:
+    for room in write_rooms(6, 3, tmp_path):
+        scene = load_scene(tmp_path / room["file"])
+        composed = compose(scene, seed=None)
+        r = scene.room
+        for placed in composed.furniture.values():
+            if placed.spec.parent is not None:
+                continue
+            gaps = [
+                placed.x_m - r.x_min_m,
+                r.x_max_m - placed.x_m,
+                placed.y_m - r.y_min_m,
+                r.y_max_m - placed.y_m,
+            ]
+            # its back is at the nearest wall: the half depth plus the wall gap from it
+            assert min(gaps) < max(placed.half_size_m[0], placed.half_size_m[1]) + 0.06
+            # its front (local -x) points into the room, away from that wall
+            fx, fy = placed.to_world_xy(-1.0, 0.0)
+            assert r.x_min_m - 1 < fx < r.x_max_m + 1 and r.y_min_m - 1 < fy < r.y_max_m + 1
+            inward = (fx - placed.x_m, fy - placed.y_m)
+            centre = (
+                (r.x_min_m + r.x_max_m) / 2 - placed.x_m,
+                (r.y_min_m + r.y_max_m) / 2 - placed.y_m,
+            )
+            assert inward[0] * centre[0] + inward[1] * centre[1] > 0
+
+
+def test_the_cli_writes_rooms_and_says_what_it_wrote(tmp_path: Path) -> None:
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "artprof.cli",
+            "scenes",
+            "generate",
+            "--count",
+            "2",
+            "--seed",
+            "4",
+            "--out",
+            str(tmp_path),
+        ],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith(f"wrote 2 rooms to {tmp_path}")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "index.json",
+        "room_4_000.toml",
+        "room_4_001.toml",
+    ]
