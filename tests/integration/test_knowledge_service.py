@@ -22,7 +22,7 @@ from schemas.common import Error, full_key
 from schemas.executor import STATE_KEY, WorldState
 from schemas.perception import DETECTIONS_KEY, Detection, DetectionBatch
 from tests.knowledge.world import SCENE_MAP
-from tests.utils import running
+from tests.utils import running, wait_until
 
 pytestmark = pytest.mark.integration
 
@@ -201,6 +201,12 @@ def test_kill_9_and_restart_restores_every_acknowledged_fact(system: Launcher) -
     before = call(system, kn.INSTANCES_KEY, kn.InstancesRequest(cls="Object"), kn.InstancesReply)
 
     system.kill("knowledge")
+    # the killed session's liveliness token lingers until the router notices it is gone: wait
+    # for that, or wait_ready could see the dead service's token and return at once
+    assert wait_until(
+        lambda: "knowledge" not in zh.alive_services(system.session, "artprof", timeout_s=0.3),
+        timeout_s=30,
+    )
     system.spawn("knowledge")
     system.wait_ready(["knowledge"])
 
