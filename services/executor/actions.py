@@ -19,7 +19,6 @@ from typing import Any
 import numpy as np
 
 from schemas.executor import (
-    ACTION_NAMES,
     ActionResult,
     GraspParams,
     GroundTruth,
@@ -27,6 +26,7 @@ from schemas.executor import (
     WorldState,
 )
 from schemas.knowledge import MapEntity, SemanticMap
+from services.backend import ArmedFaults
 from services.executor import arm, navigation
 from services.executor.errors import BusyError, ExecutorError, UnknownNameError
 from services.executor.robot import MotionTimeoutError, Robot, Waypoint
@@ -101,7 +101,7 @@ class Executor:
         self.robot = Robot(world)
         self._lock = threading.Lock()
         self._busy_action = ""
-        self._armed: dict[str, str] = {}
+        self._faults = ArmedFaults(UnknownNameError)
         self._scene_faults: list[_SceneFault] = []
         self._load_scene_faults()
 
@@ -126,7 +126,7 @@ class Executor:
         with self._exclusive("reset"):
             self.world.reset(seed if seed is not None else self.world.seed)
             self.robot = Robot(self.world)
-            self._armed.clear()
+            self._faults.clear()
             self._load_scene_faults()
 
     class _Guard:
@@ -153,7 +153,7 @@ class Executor:
         with self._exclusive(name):
             wall0, sim0 = time.monotonic(), self.world.time_s
             try:
-                fault = self._armed.pop(name, None) or self._armed.pop("any", None)
+                fault = self._faults.take(name)
                 if fault is not None:
                     raise ActionFailed("injected", f"injected fault: {fault}")
                 reason, details = body()
@@ -181,10 +181,7 @@ class Executor:
 
     def inject_fault(self, action: str = "any", reason: str = "injected fault") -> dict[str, str]:
         """Make the next call of `action` (or of any action) fail once with `reason`."""
-        if action != "any" and action not in ACTION_NAMES:
-            raise UnknownNameError("action", action, [*ACTION_NAMES, "any"])
-        self._armed[action] = reason
-        return dict(self._armed)
+        return self._faults.arm(action, reason)
 
     # ----------------------------------------------------------------- queries
 

@@ -9,7 +9,6 @@ fast as it can (or at wall-clock pace with `realtime`).
 from __future__ import annotations
 
 import logging
-import os
 import queue
 import threading
 import time
@@ -43,7 +42,6 @@ from schemas.executor import (
     VIZ_POSES_KEY,
     ActionResult,
     CameraFrame,
-    GroundTruth,
     GroundTruthRequest,
     InjectFaultReply,
     InjectFaultRequest,
@@ -61,7 +59,7 @@ from schemas.executor import (
     WorldState,
     frame_key,
 )
-from schemas.knowledge import SemanticMap
+from services import backend
 from services.executor.actions import Executor
 from services.executor.errors import BusyError, ExecutorError, UnknownNameError
 from services.executor.viz import body_poses, moving_bodies, scene_geometry
@@ -126,8 +124,7 @@ class ExecutorService:
         self._own_session = session is None
         self._session = session
         self._jobs: queue.Queue[_Job | None] = queue.Queue()
-        self._busy_lock = threading.Lock()
-        self._busy = ""
+        self._busy = backend.BusyGuard()
         self._stop = threading.Event()
         self._ready = threading.Event()
         self._startup_error: BaseException | None = None
@@ -135,16 +132,12 @@ class ExecutorService:
         self._queryables: list[zenoh.Queryable[None]] = []
         self._publishers: dict[str, zenoh.Publisher] = {}
         self._token: zenoh.LivelinessToken | None = None
-        self._state_lock = threading.Lock()
-        self._state: WorldState | None = None
-        self._map: SemanticMap | None = None
-        self._truth: GroundTruth | None = None
+        self._cache = backend.WorldCache(self._busy)
         self._executor: Executor | None = None
         self._started_s = time.monotonic()
         self._last_state_wall_s = 0.0
         self._last_viz_wall_s = 0.0
         self._generation = 0
-        self._geometry: SceneGeometry | None = None
         self._moving: list[int] = []
         self.frames_published = 0
 
@@ -190,18 +183,19 @@ class ExecutorService:
         for name, suffix, rtype, handler in actions:
             self._queryables.append(
                 self.session.declare_queryable(
-                    self.key(suffix), self._action_callback(name, rtype, handler)
+                    self.key(suffix),
+                    backend.action_callback(name, rtype, self._busy, self._enqueue(name, handler)),
                 )
             )
         quick: list[tuple[str, type[Any], Callable[[Any], Any]]] = [
-            (SNAPSHOT_KEY, SnapshotRequest, self._snapshot),
-            (SEMANTIC_MAP_KEY, SemanticMapRequest, self._semantic_map),
+            (SNAPSHOT_KEY, SnapshotRequest, self._cache.snapshot),
+            (SEMANTIC_MAP_KEY, SemanticMapRequest, self._cache.semantic_map),
             (INJECT_FAULT_KEY, InjectFaultRequest, self._inject_fault),
             (VIZ_GEOMETRY_KEY, VizGeometryRequest, self._viz_geometry),
             (PING_KEY, Ping, self._ping),
         ]
         if self.config.ground_truth:
-            quick.append((GROUND_TRUTH_KEY, GroundTruthRequest, self._ground_truth))
+            quick.append((GROUND_TRUTH_KEY, GroundTruthRequest, self._cache.ground_truth))
         for suffix, rtype, handler in quick:
             self._queryables.append(
                 self.session.declare_queryable(
@@ -247,37 +241,13 @@ class ExecutorService:
 
     # ----------------------------------------------------------------- zenoh side
 
-    def _action_callback(
-        self, name: str, request_type: type[Any], handler: Callable[[Any], Any]
-    ) -> Callable[[zenoh.Query], None]:
-        def on_query(query: zenoh.Query) -> None:
-            # decode here, so a malformed request is answered at once and never marks busy
-            try:
-                payload = query.payload.to_bytes() if query.payload is not None else b""
-                request = zh.decode_request(request_type, payload, zh.query_parameters(query))
-            except zh.RequestError as exc:
-                zh.reply_error(query, exc.error)
-                query.drop()
-                return
-            with self._busy_lock:
-                running = self._busy
-                if not running:
-                    self._busy = name
-            if running:
-                zh.reply_error(
-                    query,
-                    Error(
-                        code="busy",
-                        message=f"cannot start {name}: {running} is running; actions run one "
-                        "at a time",
-                        hint="wait for the running action's reply, then ask again",
-                    ),
-                )
-                query.drop()
-                return
+    def _enqueue(
+        self, name: str, handler: Callable[[Any], Any]
+    ) -> Callable[[zenoh.Query, Any], None]:
+        def put(query: zenoh.Query, request: Any) -> None:
             self._jobs.put(_Job(name, query, request, handler))
 
-        return on_query
+        return put
 
     def _quick_callback(
         self, request_type: type[Any], handler: Callable[[Any], Any]
@@ -335,10 +305,8 @@ class ExecutorService:
             log.exception("%s failed", job.name)
             error = Error(code="internal", message=f"{type(exc).__name__}: {exc}")
         self._refresh()
-        with self._busy_lock:
-            self._busy = ""
-        with self._state_lock:
-            final = self._state
+        self._busy.release()
+        final = self._cache.get("state")
         if final is not None:  # subscribers see the action's end state before its reply
             zh.publish_json(self._publishers["__state__"], final)
         self._publish_poses(self._ex().world, final=True)
@@ -354,9 +322,7 @@ class ExecutorService:
             try:
                 return handler(request)
             except UnknownNameError as exc:
-                raise zh.RequestError(
-                    "unknown_name", str(exc), hint=f"known: {', '.join(exc.known)}"
-                ) from exc
+                raise backend.unknown_name_reply(exc) from exc
             except BusyError as exc:
                 raise zh.RequestError("busy", str(exc)) from exc
             except ExecutorError as exc:
@@ -376,8 +342,7 @@ class ExecutorService:
         self._generation += 1
         self._moving = moving_bodies(world)
         geometry = scene_geometry(world, self._generation)
-        with self._state_lock:
-            self._geometry = geometry
+        self._cache.update(geometry=geometry)
         zh.publish_json(self._publishers[VIZ_GEOMETRY_KEY], geometry)
 
     def _publish_poses(self, world: World, final: bool = False) -> None:
@@ -420,8 +385,7 @@ class ExecutorService:
         self._last_state_wall_s = now
         state = self._executor.snapshot()
         truth = self._executor.ground_truth() if self.config.ground_truth else None
-        with self._state_lock:
-            self._state, self._truth = state, truth
+        self._cache.update(state=state, ground_truth=truth)
         zh.publish_json(self._publishers["__state__"], state)
 
     def _refresh(self) -> None:
@@ -429,8 +393,7 @@ class ExecutorService:
         state = self._executor.snapshot()
         smap = self._executor.semantic_map()
         truth = self._executor.ground_truth() if self.config.ground_truth else None
-        with self._state_lock:
-            self._state, self._map, self._truth = state, smap, truth
+        self._cache.update(state=state, semantic_map=smap, ground_truth=truth)
 
     # ----------------------------------------------------------------- handlers (sim thread)
 
@@ -469,42 +432,13 @@ class ExecutorService:
 
     # ----------------------------------------------------------------- handlers (zenoh threads)
 
-    def _snapshot(self, _req: SnapshotRequest) -> WorldState:
-        with self._state_lock:
-            state = self._state
-        assert state is not None
-        with self._busy_lock:
-            busy = self._busy
-        return msgspec.structs.replace(state, busy=bool(busy), current_action=busy)
-
-    def _semantic_map(self, _req: SemanticMapRequest) -> SemanticMap:
-        with self._state_lock:
-            smap = self._map
-        assert smap is not None
-        return smap
-
     def _viz_geometry(self, _req: VizGeometryRequest) -> SceneGeometry:
-        with self._state_lock:
-            geometry = self._geometry
+        geometry: SceneGeometry | None = self._cache.get("geometry")
         assert geometry is not None
         return geometry
 
-    def _ground_truth(self, _req: GroundTruthRequest) -> GroundTruth:
-        with self._state_lock:
-            truth = self._truth
-        assert truth is not None
-        return truth
-
     def _inject_fault(self, req: InjectFaultRequest) -> InjectFaultReply:
-        try:
-            armed = self._ex().inject_fault(req.action, req.reason)
-        except UnknownNameError as exc:
-            raise zh.RequestError(
-                "unknown_name", str(exc), hint=f"known: {', '.join(exc.known)}"
-            ) from exc
-        return InjectFaultReply(armed=armed)
+        return backend.inject_fault_reply(self._ex().inject_fault, req)
 
     def _ping(self, _req: Ping) -> Pong:
-        return Pong(
-            service=SERVICE_NAME, pid=os.getpid(), uptime_s=time.monotonic() - self._started_s
-        )
+        return backend.pong(SERVICE_NAME, self._started_s)

@@ -2,19 +2,15 @@
 
 from __future__ import annotations
 
+from services import backend
+
 
 class PyRoboSimError(Exception):
     """Base of every error the backend raises on purpose; the service answers `bad_request`."""
 
 
-class UnknownNameError(PyRoboSimError):
+class UnknownNameError(PyRoboSimError, backend.UnknownNameError):
     """A request named an id that is not in the world; the message lists the known ids."""
-
-    def __init__(self, kind: str, name: str, known: list[str]) -> None:
-        super().__init__(f"unknown {kind} {name!r}; known: {', '.join(sorted(known)) or '(none)'}")
-        self.kind = kind
-        self.name = name
-        self.known = sorted(known)
 
 
 class WorldFileError(PyRoboSimError):

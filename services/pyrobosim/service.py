@@ -10,7 +10,6 @@ liveliness tokens.
 from __future__ import annotations
 
 import logging
-import os
 import queue
 import threading
 import time
@@ -26,9 +25,8 @@ import zenoh
 from artprof import zenoh_helper as zh
 from schemas import executor as ex
 from schemas import perception as pc
-from schemas.common import Error, Ping, Pong, full_key
+from schemas.common import Error, Ping, full_key
 from schemas.executor import (
-    GroundTruth,
     GroundTruthRequest,
     InjectFaultReply,
     InjectFaultRequest,
@@ -41,8 +39,8 @@ from schemas.executor import (
     SnapshotRequest,
     WorldState,
 )
-from schemas.knowledge import SemanticMap
 from schemas.perception import DetectionBatch, DetectRequest
+from services import backend
 from services.pyrobosim.errors import PyRoboSimError, UnknownNameError
 from services.pyrobosim.mapping import DEFAULT_MAPPING
 from services.pyrobosim.world import CAMERA, PyRoboSimWorld
@@ -90,8 +88,7 @@ class PyRoboSimService:
         self._own_session = session is None
         self._session = session
         self._jobs: queue.Queue[_Job | None] = queue.Queue()
-        self._busy_lock = threading.Lock()
-        self._busy = ""
+        self._busy = backend.BusyGuard()
         self._ready = threading.Event()
         self._startup_error: BaseException | None = None
         self._thread: threading.Thread | None = None
@@ -100,10 +97,7 @@ class PyRoboSimService:
         self._served: list[zh.Served] = []
         self._publishers: dict[str, zenoh.Publisher] = {}
         self._tokens: list[zenoh.LivelinessToken] = []
-        self._cache_lock = threading.Lock()
-        self._state: WorldState | None = None
-        self._map: SemanticMap | None = None
-        self._truth: GroundTruth | None = None
+        self._cache = backend.WorldCache(self._busy)
         self._started_s = time.monotonic()
 
     # ----------------------------------------------------------------- lifecycle
@@ -149,14 +143,14 @@ class PyRoboSimService:
             )
         )
         quick: list[tuple[str, type[Any], Callable[[Any], Any]]] = [
-            (ex.SNAPSHOT_KEY, SnapshotRequest, self._snapshot),
-            (ex.SEMANTIC_MAP_KEY, SemanticMapRequest, self._semantic_map),
+            (ex.SNAPSHOT_KEY, SnapshotRequest, self._cache.snapshot),
+            (ex.SEMANTIC_MAP_KEY, SemanticMapRequest, self._cache.semantic_map),
             (ex.INJECT_FAULT_KEY, InjectFaultRequest, self._inject_fault),
-            (ex.PING_KEY, Ping, lambda _req: self._pong(EXECUTOR)),
-            (pc.PING_KEY, Ping, lambda _req: self._pong(PERCEPTION)),
+            (ex.PING_KEY, Ping, lambda _req: backend.pong(EXECUTOR, self._started_s)),
+            (pc.PING_KEY, Ping, lambda _req: backend.pong(PERCEPTION, self._started_s)),
         ]
         if self.config.ground_truth:
-            quick.append((ex.GROUND_TRUTH_KEY, GroundTruthRequest, self._ground_truth))
+            quick.append((ex.GROUND_TRUTH_KEY, GroundTruthRequest, self._cache.ground_truth))
         for suffix, rtype, handler in quick:
             self._served.append(zh.Served(self.session, self.key(suffix), rtype, handler))
         prefix = self.config.zenoh.prefix
@@ -202,35 +196,12 @@ class PyRoboSimService:
     def _queue_callback(
         self, name: str, request_type: type[Any], handler: Callable[[Any], Any], action: bool
     ) -> Callable[[zenoh.Query], None]:
-        def on_query(query: zenoh.Query) -> None:
-            # decode here, so a malformed request is answered at once and never marks busy
-            try:
-                payload = query.payload.to_bytes() if query.payload is not None else b""
-                request = zh.decode_request(request_type, payload, zh.query_parameters(query))
-            except zh.RequestError as exc:
-                zh.reply_error(query, exc.error)
-                query.drop()
-                return
-            if action:
-                with self._busy_lock:
-                    running = self._busy
-                    if not running:
-                        self._busy = name
-                if running:
-                    zh.reply_error(
-                        query,
-                        Error(
-                            code="busy",
-                            message=f"cannot start {name}: {running} is running; actions run "
-                            "one at a time",
-                            hint="wait for the running action's reply, then ask again",
-                        ),
-                    )
-                    query.drop()
-                    return
+        """Decode, guard an action (not a detect, which waits its turn), hand to the worker."""
+
+        def put(query: zenoh.Query, request: Any) -> None:
             self._jobs.put(_Job(name, query, request, handler, action))
 
-        return on_query
+        return backend.action_callback(name, request_type, self._busy if action else None, put)
 
     # ----------------------------------------------------------------- worker thread
 
@@ -278,9 +249,7 @@ class PyRoboSimService:
         except zh.RequestError as exc:
             error = exc.error
         except UnknownNameError as exc:
-            error = Error(
-                code="unknown_name", message=str(exc), hint=f"known: {', '.join(exc.known)}"
-            )
+            error = backend.unknown_name_reply(exc).error
         except PyRoboSimError as exc:
             error = Error(code="bad_request", message=str(exc))
         except Exception as exc:  # a bug must still answer and keep the service running
@@ -288,10 +257,8 @@ class PyRoboSimService:
             error = Error(code="internal", message=f"{type(exc).__name__}: {exc}")
         if job.action:
             self._refresh()
-            with self._busy_lock:
-                self._busy = ""
-            with self._cache_lock:
-                final = self._state
+            self._busy.release()
+            final = self._cache.get("state")
             for along in self._w().take_trail():  # the route driven, then the end state
                 zh.publish_json(self._publishers[ex.STATE_KEY], along)
             if final is not None:  # subscribers see the action's end state before its reply
@@ -309,12 +276,10 @@ class PyRoboSimService:
         world = self._w()
         state, smap = world.state(), world.semantic_map()
         truth = world.ground_truth() if self.config.ground_truth else None
-        with self._cache_lock:
-            self._state, self._map, self._truth = state, smap, truth
+        self._cache.update(state=state, semantic_map=smap, ground_truth=truth)
 
     def _publish_state(self, state: WorldState) -> None:
-        with self._cache_lock:
-            self._state = state
+        self._cache.update(state=state)
         zh.publish_json(self._publishers[ex.STATE_KEY], state)
 
     def _reset(self, req: ResetRequest) -> WorldState:
@@ -332,34 +297,5 @@ class PyRoboSimService:
 
     # ----------------------------------------------------------------- quick handlers
 
-    def _snapshot(self, _req: SnapshotRequest) -> WorldState:
-        with self._cache_lock:
-            state = self._state
-        assert state is not None
-        with self._busy_lock:
-            busy = self._busy
-        return msgspec.structs.replace(state, busy=bool(busy), current_action=busy)
-
-    def _semantic_map(self, _req: SemanticMapRequest) -> SemanticMap:
-        with self._cache_lock:
-            smap = self._map
-        assert smap is not None
-        return smap
-
-    def _ground_truth(self, _req: GroundTruthRequest) -> GroundTruth:
-        with self._cache_lock:
-            truth = self._truth
-        assert truth is not None
-        return truth
-
     def _inject_fault(self, req: InjectFaultRequest) -> InjectFaultReply:
-        try:
-            armed = self._w().inject_fault(req.action, req.reason)
-        except UnknownNameError as exc:
-            raise zh.RequestError(
-                "unknown_name", str(exc), hint=f"known: {', '.join(exc.known)}"
-            ) from exc
-        return InjectFaultReply(armed=armed)
-
-    def _pong(self, service: str) -> Pong:
-        return Pong(service=service, pid=os.getpid(), uptime_s=time.monotonic() - self._started_s)
+        return backend.inject_fault_reply(self._w().inject_fault, req)

@@ -10,7 +10,6 @@ one thread owns an instance.
 from __future__ import annotations
 
 import math
-import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -23,7 +22,6 @@ from pyrobosim.utils.pose import Pose
 from shapely.geometry import Point
 
 from schemas.executor import (
-    ACTION_NAMES,
     ActionResult,
     GroundTruth,
     NavigateToRequest,
@@ -35,6 +33,7 @@ from schemas.executor import (
 )
 from schemas.knowledge import SemanticMap
 from schemas.perception import Detection, DetectionBatch, DetectRequest
+from services.backend import ArmedFaults
 from services.pyrobosim.errors import PyRoboSimError, UnknownNameError, WorldFileError
 from services.pyrobosim.mapping import DEFAULT_MAPPING, load_mapping
 from services.pyrobosim.semantic_map import build_semantic_map, trail_states
@@ -67,8 +66,7 @@ class PyRoboSimWorld:
         self.world_file = Path(world_file)
         self.mapping = load_mapping(Path(mapping_file))
         self.seed = seed
-        self._faults: dict[str, str] = {}
-        self._faults_lock = threading.Lock()
+        self._faults = ArmedFaults(UnknownNameError)
         self.reset(seed)
 
     # ----------------------------------------------------------------- loading
@@ -88,8 +86,7 @@ class PyRoboSimWorld:
         self.robot = self.sim.robots[0]
         self.time_s = 0.0
         self.trail: list[WorldState] = []
-        with self._faults_lock:
-            self._faults.clear()
+        self._faults.clear()
         containers = set(self.mapping.containers.categories)
         self._openable = {
             loc.name for loc in self.sim.locations if not loc.is_open or loc.category in containers
@@ -139,17 +136,12 @@ class PyRoboSimWorld:
 
     def inject_fault(self, action: str = "any", reason: str = "injected fault") -> dict[str, str]:
         """Make the next call of `action` (or of any action) fail once with `reason`."""
-        if action != "any" and action not in ACTION_NAMES:
-            raise UnknownNameError("action", action, [*ACTION_NAMES, "any"])
-        with self._faults_lock:
-            self._faults[action] = reason
-            return dict(self._faults)
+        return self._faults.arm(action, reason)
 
     def _run(self, name: str, body: Callable[[], tuple[str, dict[str, Any]]]) -> ActionResult:
         wall0, sim0 = time.monotonic(), self.time_s
         try:
-            with self._faults_lock:
-                fault = self._faults.pop(name, None) or self._faults.pop("any", None)
+            fault = self._faults.take(name)
             if fault is not None:
                 raise _FailedError("injected", f"injected fault: {fault}")
             reason, details = body()

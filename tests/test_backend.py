@@ -1,0 +1,57 @@
+"""What every executor backend shares (`services/backend.py`), without a simulator."""
+
+from __future__ import annotations
+
+import pytest
+
+from artprof import zenoh_helper as zh
+from schemas.executor import InjectFaultRequest, SnapshotRequest, WorldState
+from services import backend
+from services.executor.errors import UnknownNameError as ExecutorUnknownName
+from services.pyrobosim.errors import UnknownNameError as PyRoboSimUnknownName
+
+
+def test_a_fault_fails_the_next_call_once_and_any_covers_every_action() -> None:
+    faults = backend.ArmedFaults()
+    assert faults.arm("pick_up", "slips") == {"pick_up": "slips"}
+    assert faults.take("navigate_to") is None
+    assert faults.take("pick_up") == "slips"
+    assert faults.take("pick_up") is None
+    faults.arm("any", "power cut")
+    assert faults.take("open") == "power cut"
+    assert faults.take("open") is None
+
+
+@pytest.mark.parametrize("unknown", [ExecutorUnknownName, PyRoboSimUnknownName])
+def test_a_bad_action_name_raises_the_backends_own_error(
+    unknown: type[backend.UnknownNameError],
+) -> None:
+    faults = backend.ArmedFaults(unknown)
+    with pytest.raises(unknown, match=r"known: .*navigate_to"):
+        faults.arm("fly")
+    with pytest.raises(zh.RequestError) as info:
+        backend.inject_fault_reply(faults.arm, InjectFaultRequest(action="fly"))
+    assert info.value.error.code == "unknown_name"
+    assert "pick_up" in info.value.error.hint
+
+
+def test_one_action_at_a_time() -> None:
+    guard = backend.BusyGuard()
+    assert guard.claim("pick_up") == ""
+    assert guard.claim("navigate_to") == "pick_up"  # refused: pick_up runs
+    assert guard.current == "pick_up"
+    guard.release()
+    assert guard.claim("navigate_to") == ""
+    error = backend.busy_error("open", "navigate_to")
+    assert error.code == "busy" and "navigate_to is running" in error.message
+
+
+def test_the_snapshot_says_which_action_runs() -> None:
+    guard = backend.BusyGuard()
+    cache = backend.WorldCache(guard)
+    cache.update(state=WorldState(stamp_s=1.0, base_x_m=0.5, base_y_m=0.0, base_yaw_rad=0.0))
+    assert cache.snapshot(SnapshotRequest()).busy is False
+    guard.claim("put_down")
+    snap = cache.snapshot(SnapshotRequest())
+    assert (snap.busy, snap.current_action, snap.base_x_m) == (True, "put_down", 0.5)
+    assert cache.get("semantic_map") is None  # nothing cached is nothing served
