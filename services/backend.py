@@ -1,6 +1,8 @@
 """What every executor backend shares (the MuJoCo executor, the PyRoboSim world).
 
 - `UnknownNameError`: a request named an id the world does not have; the reply lists the known.
+- `ActionFailed` and `run_action`: an action timed, its armed fault applied, a failure raised
+  inside it turned into a failed `ActionResult` with its code.
 - `ArmedFaults`: `executor/inject_fault`'s one-shot faults, the same rules for every backend.
 - `BusyGuard`: one action at a time; a second one is answered `busy` at once.
 - `action_callback`: decode in the Zenoh callback (a malformed request never marks busy), guard,
@@ -24,6 +26,7 @@ from artprof import zenoh_helper as zh
 from schemas.common import Error, Pong
 from schemas.executor import (
     ACTION_NAMES,
+    ActionResult,
     GroundTruth,
     GroundTruthRequest,
     InjectFaultReply,
@@ -48,6 +51,49 @@ class UnknownNameError(Exception):
 def unknown_name_reply(exc: UnknownNameError) -> zh.RequestError:
     """The `unknown_name` error reply for `exc`, the known ids as its hint."""
     return zh.RequestError("unknown_name", str(exc), hint=f"known: {', '.join(exc.known)}")
+
+
+class ActionFailed(Exception):  # noqa: N818 (it is a result, not a bug)
+    """Raised inside an action to end it with a failure result (`code`, `reason`, details)."""
+
+    def __init__(
+        self, code: str, reason: str, details: dict[str, Any] | None = None, **more: Any
+    ) -> None:
+        super().__init__(reason)
+        self.code = code
+        self.reason = reason
+        self.details = {**(details or {}), **more}
+
+
+def run_action(
+    name: str,
+    body: Callable[[], tuple[str, dict[str, Any]]],
+    faults: ArmedFaults,
+    sim_time_s: Callable[[], float],
+    add_details: Callable[[dict[str, Any]], None] | None = None,
+) -> ActionResult:
+    """Run one action: an armed fault fails it first; `body` returns (what it achieved, details)
+    or raises `ActionFailed`; wall and simulated time are measured."""
+    wall0, sim0 = time.monotonic(), sim_time_s()
+    try:
+        fault = faults.take(name)
+        if fault is not None:
+            raise ActionFailed("injected", f"injected fault: {fault}")
+        reason, details = body()
+        success, code = True, ""
+    except ActionFailed as exc:
+        success, code, reason, details = False, exc.code, exc.reason, exc.details
+    if add_details is not None:
+        add_details(details)
+    return ActionResult(
+        action=name,
+        success=success,
+        reason=reason,
+        code=code,
+        duration_s=time.monotonic() - wall0,
+        sim_time_s=sim_time_s() - sim0,
+        details=details,
+    )
 
 
 class ArmedFaults:

@@ -55,3 +55,27 @@ def test_the_snapshot_says_which_action_runs() -> None:
     snap = cache.snapshot(SnapshotRequest())
     assert (snap.busy, snap.current_action, snap.base_x_m) == (True, "put_down", 0.5)
     assert cache.get("semantic_map") is None  # nothing cached is nothing served
+
+
+def test_an_action_is_timed_and_a_failure_inside_it_is_its_result() -> None:
+    faults = backend.ArmedFaults()
+    clock = [0.0]
+
+    def drive() -> tuple[str, dict[str, object]]:
+        clock[0] += 2.5
+        return "arrived", {"path_m": 1.0}
+
+    def blocked() -> tuple[str, dict[str, object]]:
+        raise backend.ActionFailed("no_path", "a door is shut", {"door": "hall_1"}, tried=2)
+
+    ok = backend.run_action("navigate_to", drive, faults, lambda: clock[0])
+    assert (ok.success, ok.reason, ok.code, ok.sim_time_s) == (True, "arrived", "", 2.5)
+    failed = backend.run_action(
+        "navigate_to", blocked, faults, lambda: clock[0], lambda d: d.setdefault("at", "room")
+    )
+    assert (failed.success, failed.code, failed.reason) == (False, "no_path", "a door is shut")
+    assert failed.details == {"door": "hall_1", "tried": 2, "at": "room"}
+    faults.arm("navigate_to", "wheel slip")
+    injected = backend.run_action("navigate_to", drive, faults, lambda: clock[0])
+    assert (injected.code, injected.reason) == ("injected", "injected fault: wheel slip")
+    assert clock[0] == 2.5  # the armed fault struck before anything moved

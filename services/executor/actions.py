@@ -11,7 +11,6 @@ from __future__ import annotations
 import contextlib
 import math
 import threading
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -26,6 +25,7 @@ from schemas.executor import (
     WorldState,
 )
 from schemas.knowledge import MapEntity, SemanticMap
+from services import backend
 from services.backend import ArmedFaults
 from services.executor import arm, navigation
 from services.executor.errors import BusyError, ExecutorError, UnknownNameError
@@ -75,14 +75,8 @@ class _PickPlan:
     back: list[tuple[float, ...]]
 
 
-class ActionFailed(ExecutorError):  # noqa: N818 (it is a result, not a bug)
+class ActionFailed(ExecutorError, backend.ActionFailed):  # noqa: N818 (a result, not a bug)
     """Raised inside an action to end it with a failure result."""
-
-    def __init__(self, code: str, reason: str, **details: Any) -> None:
-        super().__init__(reason)
-        self.code = code
-        self.reason = reason
-        self.details = details
 
 
 @dataclass
@@ -150,28 +144,16 @@ class Executor:
 
     def _run(self, name: str, body: Callable[[], tuple[str, dict[str, Any]]]) -> ActionResult:
         """Run one action exclusively, timing it and turning failures into results."""
-        with self._exclusive(name):
-            wall0, sim0 = time.monotonic(), self.world.time_s
+
+        def guarded() -> tuple[str, dict[str, Any]]:
             try:
-                fault = self._faults.take(name)
-                if fault is not None:
-                    raise ActionFailed("injected", f"injected fault: {fault}")
-                reason, details = body()
-                success, code = True, ""
-            except ActionFailed as exc:
-                success, code, reason, details = False, exc.code, exc.reason, exc.details
-            except MotionTimeoutError as exc:
-                success, code, reason, details = False, "timeout", str(exc), {}
+                return body()
+            except MotionTimeoutError as exc:  # a motion that did not converge: blocked
                 self._recover()
-            return ActionResult(
-                action=name,
-                success=success,
-                reason=reason,
-                code=code,
-                duration_s=time.monotonic() - wall0,
-                sim_time_s=self.world.time_s - sim0,
-                details=details,
-            )
+                raise ActionFailed("timeout", str(exc)) from exc
+
+        with self._exclusive(name):
+            return backend.run_action(name, guarded, self._faults, lambda: self.world.time_s)
 
     def _recover(self) -> None:
         """After a motion that did not converge (blocked): back to the carry pose, keeping
@@ -777,7 +759,7 @@ class Executor:
             "pitch_schedule": list(pitches or ()),
         }
         if frac < OPEN_SUCCESS_FRACTION:
-            raise ActionFailed("not_open", f"{cid} is only {100 * frac:.0f} % open", **details)
+            raise ActionFailed("not_open", f"{cid} is only {100 * frac:.0f} % open", details)
         return f"{cid} is {100 * frac:.0f} % open", details
 
 

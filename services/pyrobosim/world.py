@@ -10,7 +10,6 @@ one thread owns an instance.
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -33,7 +32,7 @@ from schemas.executor import (
 )
 from schemas.knowledge import SemanticMap
 from schemas.perception import Detection, DetectionBatch, DetectRequest
-from services.backend import ArmedFaults
+from services.backend import ActionFailed, ArmedFaults, run_action
 from services.pyrobosim.errors import PyRoboSimError, UnknownNameError, WorldFileError
 from services.pyrobosim.mapping import DEFAULT_MAPPING, load_mapping
 from services.pyrobosim.semantic_map import build_semantic_map, trail_states
@@ -47,12 +46,6 @@ SNAP_RADIUS_M = 0.5
 MANIPULATION_S = 1.0
 """Sim time one pick, place or open takes."""
 FULL = (0.0, 1.0)
-
-
-class _FailedError(Exception):
-    def __init__(self, code: str, reason: str, details: dict[str, Any] | None = None) -> None:
-        super().__init__(reason)
-        self.code, self.reason, self.details = code, reason, details or {}
 
 
 def _message(result: ExecutionResult, fallback: str) -> str:
@@ -124,7 +117,7 @@ class PyRoboSimWorld:
         loc = self._location()
         if not isinstance(loc, ObjectSpawn):
             where = loc.name if loc is not None else "no named place"
-            raise _FailedError(
+            raise ActionFailed(
                 "not_reachable",
                 f"the robot is at {where}, not at a place objects lie on; navigate to one before "
                 f"{action}",
@@ -139,25 +132,10 @@ class PyRoboSimWorld:
         return self._faults.arm(action, reason)
 
     def _run(self, name: str, body: Callable[[], tuple[str, dict[str, Any]]]) -> ActionResult:
-        wall0, sim0 = time.monotonic(), self.time_s
-        try:
-            fault = self._faults.take(name)
-            if fault is not None:
-                raise _FailedError("injected", f"injected fault: {fault}")
-            reason, details = body()
-            success, code = True, ""
-        except _FailedError as exc:
-            success, code, reason, details = False, exc.code, exc.reason, exc.details
-        details.setdefault("location", self._location_name())
-        return ActionResult(
-            action=name,
-            success=success,
-            reason=reason,
-            code=code,
-            duration_s=time.monotonic() - wall0,
-            sim_time_s=self.time_s - sim0,
-            details=details,
-        )
+        def where(details: dict[str, Any]) -> None:
+            details.setdefault("location", self._location_name())
+
+        return run_action(name, body, self._faults, lambda: self.time_s, where)
 
     # ----------------------------------------------------------------- navigate
 
@@ -196,7 +174,7 @@ class PyRoboSimWorld:
         start = self._location_name()
         if goal is None:
             assert position_m is not None
-            raise _FailedError(
+            raise ActionFailed(
                 "not_reachable",
                 f"no place at ({position_m[0]:.2f}, {position_m[1]:.2f}): the point is on no "
                 f"surface and none is within {SNAP_RADIUS_M} m",
@@ -206,7 +184,7 @@ class PyRoboSimWorld:
         path = self.robot.plan_path(goal=goal)
         if path is None or path.num_poses == 0:
             closed = sorted(h.name for h in self.sim.hallways if not h.is_open)
-            raise _FailedError(
+            raise ActionFailed(
                 "no_path",
                 f"Failed to plan a path. (from {start or 'here'} to {goal.name}; closed doors: "
                 f"{', '.join(closed) or 'none'})",
@@ -219,7 +197,7 @@ class PyRoboSimWorld:
         context["path_length_m"] = float(path.length)
         if not result.is_success():
             code = "no_path" if result.status == ExecutionStatus.PLANNING_FAILURE else "blocked"
-            raise _FailedError(
+            raise ActionFailed(
                 code, f"{_message(result, 'navigation failed')} (to {goal.name})", context
             )
         return f"at {self._location_name()}", context
@@ -239,12 +217,12 @@ class PyRoboSimWorld:
         r = self.robot
         if r.manipulated_object is not None:
             result = r.pick_object(None)  # PyRoboSim checks this first and says what is held
-            raise _FailedError(
+            raise ActionFailed(
                 "hands_full", _message(result, "the gripper already holds something")
             )
         spawn = self._spawn_here("picking up")
         if not spawn.is_open:
-            raise _FailedError("not_open", f"{spawn.parent.name} is not open. Cannot pick object.")
+            raise ActionFailed("not_open", f"{spawn.parent.name} is not open. Cannot pick object.")
         near: list[tuple[float, Object]] = []
         for obj in spawn.children:
             d = math.hypot(obj.pose.x - position_m[0], obj.pose.y - position_m[1])
@@ -252,7 +230,7 @@ class PyRoboSimWorld:
         near.sort(key=lambda pair: pair[0])
         if not near or near[0][0] > PICK_RADIUS_M:
             closest = f"; the nearest is {near[0][0]:.2f} m away" if near else ""
-            raise _FailedError(
+            raise ActionFailed(
                 "nothing_grasped",
                 f"no object within {PICK_RADIUS_M} m of ({position_m[0]:.2f}, "
                 f"{position_m[1]:.2f}) at {spawn.name}{closest}",
@@ -263,7 +241,7 @@ class PyRoboSimWorld:
         if not result.is_success():
             message = _message(result, "pick failed")
             code = "not_open" if "not open" in message else "nothing_grasped"
-            raise _FailedError(code, f"{message} ({obj.name} at {spawn.name})", details)
+            raise ActionFailed(code, f"{message} ({obj.name} at {spawn.name})", details)
         self.time_s += MANIPULATION_S
         return f"holding {obj.name}", details
 
@@ -281,10 +259,10 @@ class PyRoboSimWorld:
         r = self.robot
         if r.manipulated_object is None:
             result = r.place_object()  # "No manipulated object. Cannot place."
-            raise _FailedError("not_holding", _message(result, "the gripper holds nothing"))
+            raise ActionFailed("not_holding", _message(result, "the gripper holds nothing"))
         spawn = self._spawn_here("putting down")
         if target is not None and target != spawn.name:
-            raise _FailedError(
+            raise ActionFailed(
                 "not_reachable",
                 f"the robot is at {spawn.name}, not at {target}; navigate there first",
                 {"target": target},
@@ -293,7 +271,7 @@ class PyRoboSimWorld:
         pose = None
         if position_m is not None:
             if not spawn.polygon.contains(Point(position_m[0], position_m[1])):
-                raise _FailedError(
+                raise ActionFailed(
                     "not_reachable",
                     f"({position_m[0]:.2f}, {position_m[1]:.2f}) is not on {spawn.name}, where "
                     "the robot is",
@@ -308,7 +286,7 @@ class PyRoboSimWorld:
         if not result.is_success():
             message = _message(result, "place failed")
             code = "not_open" if "not open" in message else "not_placed"
-            raise _FailedError(code, f"{message} (holding {obj.name})", details)
+            raise ActionFailed(code, f"{message} (holding {obj.name})", details)
         self.time_s += MANIPULATION_S
         details["position_m"] = [float(obj.pose.x), float(obj.pose.y), float(obj.pose.z)]
         return f"{obj.name} put down on {spawn.name}", details
@@ -328,7 +306,7 @@ class PyRoboSimWorld:
     def _open(self, place: str) -> tuple[str, dict[str, Any]]:
         here = self._location_name()
         if here != place:
-            raise _FailedError(
+            raise ActionFailed(
                 "not_reachable",
                 f"the robot is at {here or 'no named place'}, not at {place}; navigate there first",
             )
@@ -336,7 +314,7 @@ class PyRoboSimWorld:
         if not result.is_success():
             message = _message(result, "open failed")
             code = "hands_full" if "holding" in message else "blocked"
-            raise _FailedError(code, f"{message} ({place})")
+            raise ActionFailed(code, f"{message} ({place})")
         self.time_s += MANIPULATION_S
         return _message(result, f"{place} is open"), {"state": "open"}
 

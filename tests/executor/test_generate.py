@@ -3,15 +3,12 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 from services.executor.generate import write_rooms
 from services.executor.layout import check_layout
 from services.executor.scene import compose, load_scene
-
-REPO = Path(__file__).resolve().parents[2]
+from tests.utils import artprof_cli
 
 
 def test_generated_rooms_load_lay_out_and_match_their_index(tmp_path: Path) -> None:
@@ -70,25 +67,8 @@ def test_furniture_stands_against_the_walls_facing_the_room(tmp_path: Path) -> N
 
 
 def test_the_cli_writes_rooms_and_says_what_it_wrote(tmp_path: Path) -> None:
-    proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "artprof.cli",
-            "scenes",
-            "generate",
-            "--count",
-            "2",
-            "--seed",
-            "4",
-            "--out",
-            str(tmp_path),
-        ],
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        timeout=60,
-        check=False,
+    proc = artprof_cli(
+        "scenes", "generate", "--count", "2", "--seed", "4", "--out", str(tmp_path), timeout_s=60
     )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.startswith(f"wrote 2 rooms to {tmp_path}")

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -11,8 +9,8 @@ import pytest
 from services.executor.errors import SceneError
 from services.executor.layout import check_layout
 from services.executor.scene import compose, load_scene
+from tests.utils import REPO, artprof_cli
 
-REPO = Path(__file__).resolve().parents[2]
 SCENES = sorted((REPO / "services" / "executor" / "scenes").glob("*.toml"))
 
 BASE = """
@@ -100,21 +98,7 @@ def test_a_box_facing_a_wall_has_no_room_in_front(tmp_path: Path) -> None:
 
 
 def test_the_cli_refuses_it_in_one_line_before_anything_starts(tmp_path: Path) -> None:
-    proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "artprof.cli",
-            "run",
-            "--scene-file",
-            str(scene(tmp_path, ROBOT_X="0.5")),
-        ],
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        timeout=60,
-        check=False,
-    )
+    proc = artprof_cli("run", "--scene-file", str(scene(tmp_path, ROBOT_X="0.5")), timeout_s=60)
     assert proc.returncode == 2
     lines = [line for line in proc.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and "the robot starts inside table_1" in lines[0], proc.stderr

@@ -12,7 +12,6 @@ import math
 import re
 import subprocess
 import sys
-from collections import Counter
 from pathlib import Path
 from typing import Any
 
@@ -23,8 +22,8 @@ from artprof import zenoh_helper as zh
 from artprof.runner import RunOptions, run_task
 from schemas import knowledge as kn
 from schemas.common import full_key
-from schemas.executor import GROUND_TRUTH_KEY, GroundTruth, GroundTruthRequest
-from tests.utils import dump_logs
+from schemas.executor import GroundTruth
+from tests.utils import dump_logs, ground_truth, recording_rows
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
@@ -89,8 +88,7 @@ def run_scene(
     truth: list[GroundTruth] = []
 
     def read_world(session: zenoh.Session) -> None:
-        key = full_key("artprof", GROUND_TRUTH_KEY)
-        truth.append(zh.call(session, key, GroundTruthRequest(), GroundTruth, timeout_s=30))
+        truth.append(ground_truth(session))
         apples = zh.call(
             session,
             full_key("artprof", kn.INSTANCES_KEY),
@@ -131,17 +129,6 @@ def assert_one_apple_believed_where_it_is(scene: int, seed: int, truth: GroundTr
     assert math.dist(believed[:2], real[:2]) < 0.12, (believed, real)
 
 
-def recording_contents(path: Path) -> Counter[str]:
-    from rerun.chunk import RrdReader
-
-    rows: Counter[str] = Counter()
-    for chunk in RrdReader(path).stream():
-        archetypes = {n.split(":")[0] for n in chunk.to_record_batch().schema.names if ":" in n}
-        for archetype in archetypes:
-            rows[f"{chunk.entity_path}|{archetype}"] += chunk.num_rows
-    return rows
-
-
 @pytest.mark.parametrize("scene", [1, 2, 3, 4])
 def test_scene_produces_the_paper_sequence(tmp_path: Path, scene: int) -> None:
     summary, truth = run_scene(tmp_path, scene, seed=0, record=scene == 4)
@@ -150,7 +137,7 @@ def test_scene_produces_the_paper_sequence(tmp_path: Path, scene: int) -> None:
     assert_apple_on_plate(truth)
     assert_one_apple_believed_where_it_is(scene, 0, truth)
     if scene == 4:
-        rows = recording_contents(tmp_path / "run.rrd")
+        rows = recording_rows(tmp_path / "run.rrd")
         kinds = {key.split("|")[1] for key in rows}
         assert {
             "Image",
@@ -192,8 +179,7 @@ def test_an_apple_on_a_table_out_of_view_is_found_by_looking(tmp_path: Path) -> 
     truth: list[GroundTruth] = []
 
     def read_world(session: zenoh.Session) -> None:
-        key = full_key("artprof", GROUND_TRUTH_KEY)
-        truth.append(zh.call(session, key, GroundTruthRequest(), GroundTruth, timeout_s=30))
+        truth.append(ground_truth(session))
 
     summary = run_task(
         RunOptions(

@@ -8,7 +8,6 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 
@@ -16,25 +15,13 @@ from artprof import zenoh_helper as zh
 from schemas import knowledge as kn
 from schemas.common import full_key
 from schemas.executor import SNAPSHOT_KEY, SnapshotRequest, WorldState
+from tests.utils import REPO, artprof_cli
 
 pytestmark = [pytest.mark.integration]
 
-REPO = Path(__file__).resolve().parents[2]
-
-
-def artprof(*args: str, timeout_s: float = 180.0) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "artprof.cli", *args],
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        timeout=timeout_s,
-        check=False,
-    )
-
 
 def test_run_world_does_the_task_and_exits_zero() -> None:
-    proc = artprof(
+    proc = artprof_cli(
         "run",
         "--world",
         "test_world.yaml",
@@ -54,7 +41,7 @@ def test_run_world_does_the_task_and_exits_zero() -> None:
 
 
 def test_a_world_that_does_not_exist_is_one_line_and_exit_2() -> None:
-    proc = artprof("run", "--world", "no_such_world.yaml")
+    proc = artprof_cli("run", "--world", "no_such_world.yaml")
     assert proc.returncode == 2
     lines = [line for line in proc.stderr.splitlines() if line.strip()]
     assert len(lines) == 1, proc.stderr
@@ -62,7 +49,7 @@ def test_a_world_that_does_not_exist_is_one_line_and_exit_2() -> None:
 
 
 def test_a_world_and_a_scene_together_are_refused() -> None:
-    proc = artprof("run", "--world", "test_world.yaml", "--scene", "1")
+    proc = artprof_cli("run", "--world", "test_world.yaml", "--scene", "1")
     assert proc.returncode == 2
     assert "--world" in proc.stderr and "--scene" in proc.stderr
 

@@ -9,19 +9,16 @@ variants of them with a door shut or an object taken away.
 
 from __future__ import annotations
 
-from collections import Counter
 from pathlib import Path
 from typing import Any
 
 import pytest
 import zenoh
 
-from artprof import zenoh_helper as zh
 from artprof.runner import RunOptions, run_task
-from schemas.common import full_key
-from schemas.executor import GROUND_TRUTH_KEY, GroundTruth, GroundTruthRequest
+from schemas.executor import GroundTruth
 from services.pyrobosim.variants import shipped, variant
-from tests.utils import dump_logs
+from tests.utils import dump_logs, ground_truth, recording_rows
 
 pytestmark = [pytest.mark.integration]
 
@@ -33,8 +30,7 @@ def run_world(
     truth: list[GroundTruth] = []
 
     def read_world(session: zenoh.Session) -> None:
-        key = full_key("artprof", GROUND_TRUTH_KEY)
-        truth.append(zh.call(session, key, GroundTruthRequest(), GroundTruth, timeout_s=30))
+        truth.append(ground_truth(session))
 
     summary = run_task(
         RunOptions(
@@ -135,14 +131,3 @@ def test_a_search_that_finds_nothing_lists_every_place_it_looked(tmp_path: Path)
     assert "no visible instance of Coke" in summary["reason"]
     looked = summary["reason"].split("places looked at: ")[1].split(")")[0].split(", ")
     assert {"table0_tabletop", "counter0_left", "counter0_right", "my_desk_desktop"} <= set(looked)
-
-
-def recording_rows(path: Path) -> Counter[str]:
-    from rerun.chunk import RrdReader
-
-    rows: Counter[str] = Counter()
-    for chunk in RrdReader(path).stream():
-        archetypes = {n.split(":")[0] for n in chunk.to_record_batch().schema.names if ":" in n}
-        for archetype in archetypes:
-            rows[f"{chunk.entity_path}|{archetype}"] += chunk.num_rows
-    return rows
