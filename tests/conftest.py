@@ -8,7 +8,7 @@ from typing import Any
 import pytest
 
 from services.knowledge.prolog import PrologWorker
-from services.knowledge.service import BASE_ONTOLOGY
+from services.knowledge.service import BASE_ONTOLOGIES
 
 
 class KB:
@@ -25,7 +25,8 @@ class KB:
 def worker() -> Iterator[PrologWorker]:
     w = PrologWorker()
     w.start()
-    w.call("load_ontology", {"path": str(BASE_ONTOLOGY)})
+    for path in BASE_ONTOLOGIES:
+        w.call("load_ontology", {"path": str(path)})
     yield w
     w.close()
 

@@ -137,12 +137,13 @@ def update_and_requery_in_process(n: int) -> dict[str, float]:
     """The same update and re-query on a Prolog worker in this process: the reasoning cost alone,
     measured like HermiT's below (both in-process, no network)."""
     from services.knowledge.prolog import PrologWorker
-    from services.knowledge.service import BASE_ONTOLOGY
+    from services.knowledge.service import BASE_ONTOLOGIES
 
     worker = PrologWorker()
     worker.start()
     try:
-        worker.call("load_ontology", {"path": str(BASE_ONTOLOGY)})
+        for path in BASE_ONTOLOGIES:
+            worker.call("load_ontology", {"path": str(path)})
         worker.call("map", SCENE)
         counter = iter(range(10**9))
 

@@ -27,7 +27,7 @@ from schemas.executor import (
 from schemas.knowledge import MapEntity, SemanticMap
 from services import backend
 from services.backend import ArmedFaults
-from services.executor import arm, navigation
+from services.executor import arm, navigation, workspace
 from services.executor.errors import BusyError, ExecutorError, UnknownNameError
 from services.executor.robot import MotionTimeoutError, Robot, Waypoint
 from services.executor.scene import Placed
@@ -262,7 +262,7 @@ class Executor:
             what = target
         else:
             assert position_m is not None
-            cands = navigation.standoffs_for_point(w.composed, (position_m[0], position_m[1]))
+            cands = navigation.standoffs_for_point(w.composed, position_m)
             what = f"point ({position_m[0]:.2f}, {position_m[1]:.2f})"
         plan = navigation.FloorPlan(w.composed, self._drawer_open_m())
         start = w.base_pose()
@@ -344,7 +344,10 @@ class Executor:
         gz = pz + params.grasp_height_offset_m
         base_xy = np.array(w.base_pose()[:2])
         horiz = float(np.linalg.norm(np.array([px, py]) - base_xy))
-        plan = self._plan_pick(px, py, gz, params)
+        # the workspace is the one model of reach (the knowledge base's withinReach is the same
+        # table); the IK of the whole path below is the backstop
+        inside = workspace.reaches_world((px, py, gz), w.base_pose())
+        plan = self._plan_pick(px, py, gz, params) if inside else None
         if plan is None:
             raise ActionFailed(
                 "not_reachable",
@@ -591,6 +594,9 @@ class Executor:
         base_xy = np.array(w.base_pose()[:2])
         horiz = float(np.linalg.norm(np.array(surface[:2]) - base_xy))
         where = target or f"({surface[0]:.2f}, {surface[1]:.2f}, {surface[2]:.2f})"
+        judged_at = (surface[0], surface[1], surface[2] + workspace.PLACE_HALF_HEIGHT_M)
+        if not workspace.reaches_world(judged_at, w.base_pose()):
+            approach = None
         if approach is None or retreat is None:
             raise ActionFailed(
                 "not_reachable",

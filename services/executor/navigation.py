@@ -13,6 +13,7 @@ import itertools
 import math
 from dataclasses import dataclass
 
+from services.executor import arm, workspace
 from services.executor.scene import ComposedScene, Placed
 
 ROBOT_HALF_LENGTH_M = 0.30
@@ -23,9 +24,12 @@ CLEARANCE_M = 0.03
 """Minimum gap between the robot and furniture along a path."""
 EDGE_STANDOFF_M = 0.345
 """Base centre to a table edge when standing at it (chassis front 5.5 cm from the edge)."""
-MAX_REACH_M = 0.38
-"""Stand-offs at a table leaving the point farther than this from the arm's yaw axis are not
-offered (top-down grasps at table height reach 0.395 m with a 12 cm approach)."""
+STANDOFF_MARGIN_M = 0.04
+"""A stand-off at a table is offered only when the point lies this far inside the arm's
+workspace (perception's position error and the base's stopping error stay inside it)."""
+EDGE_SHIFTS_M = (0.0, 0.15, -0.15, 0.3, -0.3)
+"""Shifts of the base along a table's edge from level with the point, tried in this order
+when the pose level with it is blocked or out of reach."""
 GRID_M = 0.05
 CHECK_STEP_M = 0.04
 YAW_CHECK_STEP_RAD = 0.1
@@ -292,14 +296,15 @@ def standoffs_for_entity(composed: ComposedScene, entity_id: str) -> list[Stando
         return [_front_standoff(placed, placed.template.standoff_m)]
     if placed.spec.template == "table":  # any side will do: nothing in particular to reach
         return standoffs_for_point(
-            composed, (placed.x_m, placed.y_m), support=placed, max_reach_m=None
+            composed, (placed.x_m, placed.y_m, placed.support_z_m), support=placed, reach=False
         )
-    # a plate (or anything standing on a table): stand at its table, near it
+    # a plate (or anything standing on a table): stand at its table, where the arm reaches it
+    point = (placed.x_m, placed.y_m, placed.support_z_m + workspace.PLACE_HALF_HEIGHT_M)
     if placed.spec.parent is not None:
         support = composed.furniture.get(placed.spec.parent)
         if support is not None:
-            return standoffs_for_point(composed, (placed.x_m, placed.y_m), support=support)
-    return standoffs_for_point(composed, (placed.x_m, placed.y_m))
+            return standoffs_for_point(composed, point, support=support)
+    return standoffs_for_point(composed, point)
 
 
 def _front_standoff(placed: Placed, standoff_m: float) -> Standoff:
@@ -310,13 +315,15 @@ def _front_standoff(placed: Placed, standoff_m: float) -> Standoff:
 
 def standoffs_for_point(
     composed: ComposedScene,
-    point_xy: tuple[float, float],
+    point_m: tuple[float, float, float],
     support: Placed | None = None,
-    max_reach_m: float | None = MAX_REACH_M,
+    reach: bool = True,
 ) -> list[Standoff]:
-    """Candidate poses to reach a point, best first: at each side of the furniture it lies on
-    (nearest side first), or facing it on the open floor."""
-    px, py = point_xy
+    """Candidate poses to reach a point, best first: at each side of the furniture it lies on,
+    square to that side and level with the point or shifted along the edge (the arm reaching
+    sideways), or facing it on the open floor. With `reach`, only poses from which the point
+    lies inside the arm's workspace with `STANDOFF_MARGIN_M` to spare (`workspace.reaches`)."""
+    px, py, pz = point_m
     if support is None:
         # a point in a box or a drawer: stand where that container is opened from
         for p in composed.furniture.values():
@@ -348,26 +355,29 @@ def standoffs_for_point(
         -s * (px - support.x_m) + c * (py - support.y_m),
     )
     hx, hy = support.half_size_m[0], support.half_size_m[1]
-    cands = []
-    for nx, ny, depth, side in (
-        (-1.0, 0.0, lx + hx, "-x"),
-        (1.0, 0.0, hx - lx, "+x"),
-        (0.0, -1.0, ly + hy, "-y"),
-        (0.0, 1.0, hy - ly, "+y"),
-    ):
-        # base centre: outside the edge along the side's normal, level with the point
-        if nx != 0.0:
-            bx_l, by_l = nx * (hx + EDGE_STANDOFF_M), ly
-        else:
-            bx_l, by_l = lx, ny * (hy + EDGE_STANDOFF_M)
-        wx = support.x_m + c * bx_l - s * by_l
-        wy = support.y_m + s * bx_l + c * by_l
-        yaw = math.atan2(-(s * nx + c * ny), -(c * nx - s * ny))
-        reach = depth + EDGE_STANDOFF_M - 0.17
-        if max_reach_m is None or reach <= max_reach_m:
-            cands.append(Standoff((wx, wy, yaw), reach, f"at the {side} side of {support.id}"))
-    cands.sort(key=lambda st: st.reach_m)
-    return cands
+    scored = []
+    for nx, ny, side in ((-1.0, 0.0, "-x"), (1.0, 0.0, "+x"), (0.0, -1.0, "-y"), (0.0, 1.0, "+y")):
+        for shift in EDGE_SHIFTS_M:
+            # base centre: outside the edge along the side's normal, level with the point
+            # (shifted along the edge), facing the table
+            if nx != 0.0:
+                bx_l, by_l = nx * (hx + EDGE_STANDOFF_M), ly + shift
+            else:
+                bx_l, by_l = lx + shift, ny * (hy + EDGE_STANDOFF_M)
+            wx = support.x_m + c * bx_l - s * by_l
+            wy = support.y_m + s * bx_l + c * by_l
+            yaw = math.atan2(-(s * nx + c * ny), -(c * nx - s * ny))
+            pose = (wx, wy, yaw)
+            point_base = arm.world_to_base((px, py, pz), pose)
+            r_m, _ = workspace.base_polar(point_base)
+            if reach and not workspace.reaches(point_base, STANDOFF_MARGIN_M):
+                continue
+            note = f"at the {side} side of {support.id}"
+            if shift:
+                note += f", {shift:+.2f} m along it"
+            scored.append((abs(shift), r_m, Standoff(pose, r_m, note)))
+    scored.sort(key=lambda t: (t[0], t[1]))
+    return [st for _, _, st in scored]
 
 
 def _wrap(angle: float) -> float:

@@ -26,6 +26,9 @@ log = logging.getLogger(__name__)
 SERVICE_NAME = "knowledge"
 ONTOLOGY_DIR = Path(__file__).resolve().parents[2] / "ontology"
 BASE_ONTOLOGY = ONTOLOGY_DIR / "artprof.ttl"
+BASE_ONTOLOGIES = (BASE_ONTOLOGY, ONTOLOGY_DIR / "youbot_workspace.ttl")
+"""Loaded at start, in this order: the TBox, then the youBot arm's workspace (generated from its
+kinematics by `python -m services.executor.workspace --write`)."""
 
 Rep = TypeVar("Rep")
 
@@ -71,7 +74,7 @@ class KnowledgeService:
     def start(self) -> None:
         """Load the ontology, replay the journal, then serve on Zenoh and declare readiness."""
         self.worker.start()
-        for path in [str(BASE_ONTOLOGY), *self.config.ontology_paths]:
+        for path in [*map(str, BASE_ONTOLOGIES), *self.config.ontology_paths]:
             reply = self.worker.call("load_ontology", {"path": path})
             log.info("loaded %s (%d triples)", path, reply["triples"])
         if self.config.journal_path:

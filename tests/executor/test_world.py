@@ -20,7 +20,7 @@ from services.executor.world import World
     ("point", "pitch"),
     [
         ((0.45, 0.05, 0.44), arm.PITCH_DOWN),
-        ((0.50, -0.10, 0.30), arm.PITCH_FORWARD),
+        ((0.62, -0.10, 0.30), arm.PITCH_FORWARD),
         ((0.35, 0.20, 0.60), 2.5),
         (arm.CARRY_POINT_BASE_M, arm.PITCH_DOWN),
     ],

@@ -268,7 +268,7 @@ def test_scene_1_pick_holds_then_put_down_needs_navigation(world: KB) -> None:
     nav = alts["sequences"][0][0]
     assert nav["service_name"] == "executor/action/navigate_to"
     assert world("preconditions", {"action": nav["id"]})["holds"] is True
-    world("state", state(x=-1.6, y=1.7, holding=True))  # the executor drove there
+    world("state", state(x=-2.55, y=2.0, holding=True))  # the executor drove there, facing it
     assert world("preconditions", {"action": put["id"]})["holds"] is True
     assert world("outcome", {"action": put["id"], "success": True})["asserted"] == [
         "GripperEmpty",

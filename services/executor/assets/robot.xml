@@ -33,13 +33,13 @@
           rgba="0.95 0.55 0.1 1" contype="4" conaffinity="1"/>
     <body name="arm_link2" pos="0 0 0.112" gravcomp="1">
       <joint name="arm_2" type="hinge" axis="0 1 0" range="-1.7 1.7" damping="8" armature="0.05"/>
-      <geom name="arm_link2_geom" type="capsule" fromto="0 0 0 0 0 0.3" size="0.035" mass="1.2"
+      <geom name="arm_link2_geom" type="capsule" fromto="0 0 0 0 0 0.38" size="0.035" mass="1.2"
             rgba="1.0 0.6 0.15 1" contype="4" conaffinity="1"/>
-      <body name="arm_link3" pos="0 0 0.3" gravcomp="1">
+      <body name="arm_link3" pos="0 0 0.38" gravcomp="1">
         <joint name="arm_3" type="hinge" axis="0 1 0" range="-2.6 2.6" damping="6" armature="0.04"/>
-        <geom name="arm_link3_geom" type="capsule" fromto="0 0 0 0 0 0.3" size="0.03" mass="0.9"
+        <geom name="arm_link3_geom" type="capsule" fromto="0 0 0 0 0 0.38" size="0.03" mass="0.9"
               rgba="0.9 0.5 0.08 1" contype="4" conaffinity="1"/>
-        <body name="arm_link4" pos="0 0 0.3" gravcomp="1">
+        <body name="arm_link4" pos="0 0 0.38" gravcomp="1">
           <joint name="arm_4" type="hinge" axis="0 1 0" range="-2.7 2.7" damping="4" armature="0.03"/>
           <geom name="arm_link4_geom" type="cylinder" size="0.03 0.03" zaxis="0 1 0" mass="0.3"
                 rgba="0.25 0.25 0.28 1" contype="4" conaffinity="1"/>

@@ -97,7 +97,8 @@ condition_holds(Pred, Value, Subject, R) :-
     condition_holds(none, Pred, Value, Subject, R).
 
 %!  condition_holds(+Condition, +Pred, +Value, +Subject, -Result) is det.
-%   As condition_holds/4; a withinReach condition may carry its own radius (reachRadiusM).
+%   As condition_holds/4. withinReach is judged by the arm's workspace (reach.pl) where the arm
+%   has one, else by a reach radius, which a condition may carry itself (reachRadiusM).
 condition_holds(_, withinReach, Value, Subject, R) :- place_reach_robot, !,
     place_reach(Value, Subject, R).
 condition_holds(C, withinReach, Value, Subject, R) :- !,
@@ -111,6 +112,9 @@ condition_holds(C, withinReach, Value, Subject, R) :- !,
     ->  iri_name(Subject, SN),
         format(string(M), "the arm could not reach ~w from where the robot stands", [SN]),
         R = false(M)
+    ;   C \== none, value_of(C, ap:conditionRole, R0), atom_string(Role, R0),
+        workspace_holds(Role, Subject, R1)
+    ->  R = R1
     ;   distance_to_robot(Subject, D), condition_reach_m(C, Reach),
         (   D =< Reach -> R = true
         ;   iri_name(Subject, SN),

@@ -64,6 +64,7 @@
 :- include(operators).
 :- include(tasks).
 :- include(conditions).
+:- include(reach).
 :- include(perception).
 :- include(places).
 :- include(ask).
