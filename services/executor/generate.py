@@ -3,9 +3,12 @@
 `generate_room(rng, name)` lays out the default room the way people furnish one: two or three
 tables, a box and a cabinet with its drawer against the walls, their fronts to the room; a plate
 on one table; the target apple where a person could leave it (on any table, in the box, in the
-drawer, each open or closed), and distractor fruit and cups on the tables. The robot starts on
-free floor anywhere, facing anywhere. Every room is checked by `check_layout` for no jitter and
-for the benchmark seeds, and drawn again until it passes.
+drawer, each open or closed), and distractor fruit and cups on the tables. Things on a table lie
+within `WITHIN_EDGE_M` of its front or a side (the arm's reach from a free edge). The robot
+starts on free floor anywhere, facing anywhere. Every room is checked by `check_layout` and
+`check_reachable` (a path from the start to a stand-off of every piece of furniture, of the
+plate and of every object on a table) for no jitter and for the benchmark seeds, and drawn again
+until it passes.
 
 `write_rooms(count, seed, out)` writes `room_NNN.toml` files and `index.json`: where each
 room's target is (kind, parent, open or closed), the ground truth a benchmark scores against.
@@ -19,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from services.executor.errors import SceneError
-from services.executor.layout import check_layout
+from services.executor.layout import check_layout, check_reachable
 from services.executor.scene import (
     EntitySpec,
     RobotStart,
@@ -34,6 +37,9 @@ WALL_GAP_M = 0.05
 CHECKED_SEEDS = (None, 0, 1)
 """A room must lay out with no jitter and with the benchmark's jitter seeds."""
 TARGET_PLACES = ("table", "box", "drawer")
+WITHIN_EDGE_M = 0.28
+"""Things on a table lie at most this far in from one of its free edges (the arm reaches 0.3 m
+in, with perception's and the base's errors to spare; the back edge is against the wall)."""
 DISTRACTORS = ("orange", "banana", "cup")
 MAX_TRIES = 400
 
@@ -60,7 +66,12 @@ def _spec(id_: str, cls: str, template: str, **fields: Any) -> EntitySpec:
 
 
 def _on_top(rng: random.Random, half_x: float, half_y: float, r: float) -> tuple[float, float]:
-    return rng.uniform(-half_x + r, half_x - r), rng.uniform(-half_y + r, half_y - r)
+    """A spot on a wall table's top (back, local +x, to the wall) within `WITHIN_EDGE_M` of a
+    free edge: the front or either side."""
+    while True:
+        x, y = rng.uniform(-half_x + r, half_x - r), rng.uniform(-half_y + r, half_y - r)
+        if min(x + half_x, half_y - abs(y)) <= WITHIN_EDGE_M:
+            return x, y
 
 
 def _draw(rng: random.Random, name: str) -> tuple[SceneFile, dict[str, Any]]:
@@ -135,7 +146,9 @@ def generate_room(rng: random.Random, name: str) -> tuple[SceneFile, dict[str, A
         scene, target = _draw(rng, name)
         try:
             for seed in CHECKED_SEEDS:
-                check_layout(compose(scene, seed))
+                composed = compose(scene, seed)
+                check_layout(composed)
+                check_reachable(composed)
         except SceneError:
             continue
         return scene, target

@@ -9,13 +9,17 @@ nothing can stand in front of it. `check_layout` finds these for the pose the co
 
 from __future__ import annotations
 
+import math
+
 from services.executor.errors import SceneError
 from services.executor.navigation import (
     FloorPlan,
     Rect,
+    Standoff,
     rects_overlap,
     robot_rect,
     standoffs_for_entity,
+    standoffs_for_point,
 )
 from services.executor.scene import ComposedScene
 
@@ -88,3 +92,28 @@ def _no_standoff(composed: ComposedScene) -> list[str]:
         if not any(plan.pose_free(s.pose) for s in standoffs):
             out.append(f"there is no room to stand in front of {fid}")
     return out
+
+
+def check_reachable(composed: ComposedScene) -> None:
+    """Raise `SceneError` unless the robot can drive from its start to a stand-off of every
+    piece of furniture and to one from which the arm reaches the plate and every object on a
+    table (the generator's rooms must be workable, not only laid out)."""
+    plan = FloorPlan(composed)
+    robot = composed.scene.robot
+    start = (robot.x_m, robot.y_m, math.radians(robot.yaw_deg))
+    problems = []
+    targets: list[tuple[str, list[Standoff]]] = [
+        (fid, standoffs_for_entity(composed, fid))
+        for fid, p in composed.furniture.items()
+        if p.spec.template != "drawer"
+    ]
+    for oid, obj in composed.objects.items():
+        parent = composed.furniture.get(obj.spec.parent or "")
+        if parent is not None and parent.spec.template == "table":
+            point = (obj.x_m, obj.y_m, obj.z_m)
+            targets.append((oid, standoffs_for_point(composed, point, support=parent)))
+    for what, standoffs in targets:
+        if not any(plan.pose_free(s.pose) and plan.plan(start, s.pose) for s in standoffs):
+            problems.append(f"no stand-off for {what} can be driven to from the robot's start")
+    if problems:
+        raise SceneError(f"{composed.scene.name}: not workable: " + "; ".join(problems))

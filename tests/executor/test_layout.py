@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from services.executor.errors import SceneError
-from services.executor.layout import check_layout
+from services.executor.layout import check_layout, check_reachable
 from services.executor.scene import compose, load_scene
 from tests.utils import REPO, artprof_cli
 
@@ -102,3 +102,21 @@ def test_the_cli_refuses_it_in_one_line_before_anything_starts(tmp_path: Path) -
     assert proc.returncode == 2
     lines = [line for line in proc.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and "the robot starts inside table_1" in lines[0], proc.stderr
+
+
+def test_a_workable_room_has_a_path_to_everything(tmp_path: Path) -> None:
+    check_reachable(compose(load_scene(scene(tmp_path)), seed=None))
+
+
+def test_an_apple_in_the_middle_of_a_wide_table_is_not_workable(tmp_path: Path) -> None:
+    text = BASE.replace("size_m = [0.6, 0.8, 0.38]", "size_m = [1.5, 1.5, 0.38]")
+    text = text.replace("x_m = 0.62", "x_m = 1.2")
+    for key, value in {**GOOD, "ROBOT_X": "-0.5", "APPLE_X": "0.0"}.items():
+        text = text.replace(key, value)
+    path = tmp_path / "wide.toml"
+    path.write_text(text)
+    composed = compose(load_scene(path), seed=None)
+    check_layout(composed)  # it lays out
+    with pytest.raises(SceneError) as info:
+        check_reachable(composed)  # but the arm reaches the apple from no side
+    assert "no stand-off for apple_1 can be driven to" in str(info.value)
