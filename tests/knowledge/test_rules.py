@@ -397,15 +397,28 @@ def test_put_down_without_holding_regresses_to_a_pick_up(world: KB) -> None:
 
 
 def test_reach_comes_from_the_ontology(world: KB) -> None:
-    reach = world(
+    """withinReach of a pick is the arm's workspace section in the ontology: 1 cm inside its
+    outer distance holds, 1 cm beyond does not."""
+    rows = world(
         "ask",
-        {"goal": "class_feature(ap:'YouBot', ap:hasComponent, A), rdf(A, ap:reachRadiusM, R)"},
-    )
-    value = reach["solutions"][0]["R"]
-    world("ingest", batch(detection("Apple", (float(value) - 0.01, 0.0, 0.45))))
-    pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
-    assert conditions(world, pick["id"])["ObjectWithinReach"][0] is True
-    assert math.isfinite(float(value))
+        {
+            "goal": "class_feature(ap:'YouBot', ap:hasComponent, A), "
+            "rdf(S, ap:sectionOf, A), rdf(S, ap:heightM, literal(type(_, '0.4400'))), "
+            "rdf(S, ap:maxReachM, literal(type(_, R))), "
+            "rdf(A, ap:yawAxisForwardM, literal(type(_, X)))"
+        },
+    )["solutions"]
+    assert len(rows) == 1
+    outer = float(rows[0]["R"]) + float(rows[0]["X"])  # from the base centre, straight ahead
+    verdicts = []
+    for dx in (-0.01, 0.01):
+        world("ingest", batch(detection("Apple", (outer + dx, 0.0, 0.44)), stamp=3.0 + dx))
+        pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+        verdicts.append(conditions(world, pick["id"])["ObjectWithinReach"][0])
+        world("map", SCENE_MAP)
+        world("state", state())
+    assert verdicts == [True, False]
+    assert 0.4 < outer < 1.0
 
 
 def test_unknown_action_instance_lists_the_known_ones(world: KB) -> None:
