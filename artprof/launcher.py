@@ -12,11 +12,11 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import TracebackType
 
 import zenoh
 
 from artprof import zenoh_helper as zh
+from artprof.service_base import Lifecycle
 from schemas import knowledge as kn
 from schemas.common import full_key
 from schemas.executor import SEMANTIC_MAP_KEY, SemanticMapRequest
@@ -93,7 +93,7 @@ class LaunchConfig:
     `services.pyrobosim` as the executor)."""
 
 
-class Launcher:
+class Launcher(Lifecycle):
     """Owns the router session and the child processes; a context manager."""
 
     def __init__(self, config: LaunchConfig) -> None:
@@ -250,19 +250,3 @@ class Launcher:
         if self.router is not None:
             self.router.close()
             self.router = None
-
-    def __enter__(self) -> Launcher:
-        try:
-            self.start()
-        except BaseException:
-            self.close()
-            raise
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()

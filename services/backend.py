@@ -7,6 +7,10 @@
 - `BusyGuard`: one action at a time; a second one is answered `busy` at once.
 - `action_callback`: decode in the Zenoh callback (a malformed request never marks busy), guard,
   then hand the work to the thread that owns the simulator.
+- `Job`: a decoded request queued for the thread that owns the simulator.
+- `WorldThread`: the one thread that owns the simulator; it builds the world and `start()`
+  returns once it did, or raises what went wrong.
+- `add_ground_truth_flag`: the `--no-ground-truth` flag both services' command lines take.
 - `WorldCache`: what the world last showed (state, semantic map, ground truth, viewer geometry),
   so snapshot-like queries are answered from Zenoh threads without touching the simulator.
 """
@@ -17,6 +21,7 @@ import os
 import threading
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import msgspec
@@ -232,3 +237,60 @@ class WorldCache:
 def pong(service: str, started_s: float) -> Pong:
     """The ping reply of a service that started at monotonic time `started_s`."""
     return Pong(service=service, pid=os.getpid(), uptime_s=time.monotonic() - started_s)
+
+
+@dataclass
+class Job:
+    """A decoded request queued for the simulator's thread, with the query to answer."""
+
+    name: str
+    query: zenoh.Query
+    request: Any
+    handler: Callable[[Any], Any]
+    action: bool = True
+    """An action (holds busy until it ends); otherwise a queued query such as detect."""
+
+
+class WorldThread:
+    """The one thread that owns a simulator (neither MuJoCo's GL context nor PyRoboSim may be
+    touched from elsewhere): it runs `setup` (load the world), reports how that went to the
+    caller of `start`, then runs `serve` (jobs, until that returns)."""
+
+    def __init__(self, name: str, setup: Callable[[], None], serve: Callable[[], None]) -> None:
+        self._setup = setup
+        self._serve = serve
+        self._ready = threading.Event()
+        self._startup_error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name=name, daemon=True)
+        self._started = False
+
+    def start(self) -> None:
+        """Start the thread and wait until the world is loaded; raise what loading raised."""
+        self._started = True
+        self._thread.start()
+        self._ready.wait()
+        if self._startup_error is not None:
+            raise self._startup_error
+
+    def join(self, timeout_s: float = 30.0) -> None:
+        if self._started:
+            self._thread.join(timeout=timeout_s)
+
+    def _run(self) -> None:
+        try:
+            self._setup()
+        except BaseException as exc:  # reported to start(), which raises it
+            self._startup_error = exc
+            self._ready.set()
+            return
+        self._ready.set()
+        self._serve()
+
+
+def add_ground_truth_flag(parser: Any) -> None:
+    """`--no-ground-truth` on an `argparse` parser (the config's `ground_truth` is its negation)."""
+    parser.add_argument(
+        "--no-ground-truth",
+        action="store_true",
+        help="do not serve executor/eval/ground_truth (tests and evaluation use it)",
+    )

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from artprof import zenoh_helper as zh
+from services import backend
 from services.executor.errors import ExecutorError
 from services.executor.scene import scene_path
 from services.executor.service import ExecutorConfig, ExecutorService
@@ -48,11 +49,7 @@ def parse_args(argv: list[str] | None = None) -> ExecutorConfig:
     )
     parser.add_argument("--frame-size", default="320x240", help="WIDTHxHEIGHT of streamed frames")
     parser.add_argument("--realtime", action="store_true", help="run actions at wall-clock pace")
-    parser.add_argument(
-        "--no-ground-truth",
-        action="store_true",
-        help="do not serve executor/eval/ground_truth (tests and evaluation use it)",
-    )
+    backend.add_ground_truth_flag(parser)
     parser.add_argument("--log-level", default="INFO")
     ns = parser.parse_args(argv)
     zh.configure_logging(ns.log_level)

@@ -13,16 +13,15 @@ import queue
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
-from types import TracebackType
 from typing import Any
 
 import msgspec
 import zenoh
 
 from artprof import zenoh_helper as zh
-from schemas.common import Error, Ping, Pong, full_key
+from artprof.service_base import ServiceBase
+from schemas.common import Error, Ping, Pong
 from schemas.executor import (
     CAMERA_NAMES,
     GROUND_TRUTH_KEY,
@@ -108,30 +107,16 @@ class ExecutorConfig(msgspec.Struct, forbid_unknown_fields=True):
     every action are always published."""
 
 
-@dataclass
-class _Job:
-    name: str
-    query: zenoh.Query
-    request: Any
-    handler: Callable[[Any], Any]
-
-
-class ExecutorService:
+class ExecutorService(ServiceBase):
     """Serves the executor's queryables and streams; `start()`/`close()` or a context manager."""
 
     def __init__(self, config: ExecutorConfig, session: zenoh.Session | None = None) -> None:
+        super().__init__(config.zenoh, session)
         self.config = config
-        self._own_session = session is None
-        self._session = session
-        self._jobs: queue.Queue[_Job | None] = queue.Queue()
+        self._jobs: queue.Queue[backend.Job | None] = queue.Queue()
         self._busy = backend.BusyGuard()
         self._stop = threading.Event()
-        self._ready = threading.Event()
-        self._startup_error: BaseException | None = None
-        self._thread: threading.Thread | None = None
-        self._queryables: list[zenoh.Queryable[None]] = []
-        self._publishers: dict[str, zenoh.Publisher] = {}
-        self._token: zenoh.LivelinessToken | None = None
+        self._worker = backend.WorldThread("executor-sim", self._load_world, self._sim_loop)
         self._cache = backend.WorldCache(self._busy)
         self._executor: Executor | None = None
         self._started_s = time.monotonic()
@@ -143,34 +128,14 @@ class ExecutorService:
 
     # ----------------------------------------------------------------- lifecycle
 
-    @property
-    def session(self) -> zenoh.Session:
-        assert self._session is not None, "start() first"
-        return self._session
-
-    def key(self, suffix: str) -> str:
-        return full_key(self.config.zenoh.prefix, suffix)
-
     def start(self) -> None:
         """Load the world, declare queryables and publishers, then declare readiness."""
-        if self._session is None:
-            self._session = zh.open_session(self.config.zenoh)
+        self.open_session()
         for cam in self.config.cameras:
-            self._publishers[cam] = self.session.declare_publisher(
-                self.key(frame_key(cam)), encoding=MSGPACK
-            )
-        self._publishers["__state__"] = self.session.declare_publisher(
-            self.key(STATE_KEY), encoding=zenoh.Encoding.APPLICATION_JSON
-        )
-        for suffix in (VIZ_GEOMETRY_KEY, VIZ_POSES_KEY):
-            self._publishers[suffix] = self.session.declare_publisher(
-                self.key(suffix), encoding=zenoh.Encoding.APPLICATION_JSON
-            )
-        self._thread = threading.Thread(target=self._sim_loop, name="executor-sim", daemon=True)
-        self._thread.start()
-        self._ready.wait()
-        if self._startup_error is not None:
-            raise self._startup_error
+            self._publishers[cam] = self.publisher(frame_key(cam), encoding=MSGPACK)
+        for suffix in (STATE_KEY, VIZ_GEOMETRY_KEY, VIZ_POSES_KEY):
+            self.publisher(suffix, encoding=zenoh.Encoding.APPLICATION_JSON)
+        self._worker.start()
         actions: list[tuple[str, str, type[Any], Callable[[Any], Any]]] = [
             ("navigate_to", NAVIGATE_TO_KEY, NavigateToRequest, self._navigate_to),
             ("pick_up", PICK_UP_KEY, PickUpRequest, self._pick_up),
@@ -181,11 +146,9 @@ class ExecutorService:
             ("reset", RESET_KEY, ResetRequest, self._reset),
         ]
         for name, suffix, rtype, handler in actions:
-            self._queryables.append(
-                self.session.declare_queryable(
-                    self.key(suffix),
-                    backend.action_callback(name, rtype, self._busy, self._enqueue(name, handler)),
-                )
+            self.queryable(
+                suffix,
+                backend.action_callback(name, rtype, self._busy, self._enqueue(name, handler)),
             )
         quick: list[tuple[str, type[Any], Callable[[Any], Any]]] = [
             (SNAPSHOT_KEY, SnapshotRequest, self._cache.snapshot),
@@ -197,47 +160,17 @@ class ExecutorService:
         if self.config.ground_truth:
             quick.append((GROUND_TRUTH_KEY, GroundTruthRequest, self._cache.ground_truth))
         for suffix, rtype, handler in quick:
-            self._queryables.append(
-                self.session.declare_queryable(
-                    self.key(suffix), self._quick_callback(rtype, handler)
-                )
-            )
-        self._token = zh.declare_alive(self.session, self.config.zenoh.prefix, SERVICE_NAME)
+            self.queryable(suffix, self._quick_callback(rtype, handler))
+        self.declare_alive(SERVICE_NAME)
         log.info(
             "executor ready: scene %s, prefix %s", self.config.scene_file, self.config.zenoh.prefix
         )
 
-    def close(self) -> None:
-        """Stop serving, finish the running action's reply, close the session if owned."""
-        if self._token is not None:
-            self._token.undeclare()
-            self._token = None
-        for q in self._queryables:
-            q.undeclare()
-        self._queryables.clear()
+    def _stop_work(self) -> None:
+        """Finish the running action's reply and stop the simulation thread."""
         self._stop.set()
         self._jobs.put(None)
-        if self._thread is not None:
-            self._thread.join(timeout=30)
-            self._thread = None
-        for pub in self._publishers.values():
-            pub.undeclare()
-        self._publishers.clear()
-        if self._own_session and self._session is not None:
-            self._session.close()
-            self._session = None
-
-    def __enter__(self) -> ExecutorService:
-        self.start()
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
+        self._worker.join()
 
     # ----------------------------------------------------------------- zenoh side
 
@@ -245,7 +178,7 @@ class ExecutorService:
         self, name: str, handler: Callable[[Any], Any]
     ) -> Callable[[zenoh.Query, Any], None]:
         def put(query: zenoh.Query, request: Any) -> None:
-            self._jobs.put(_Job(name, query, request, handler))
+            self._jobs.put(backend.Job(name, query, request, handler))
 
         return put
 
@@ -262,18 +195,15 @@ class ExecutorService:
 
     # ----------------------------------------------------------------- sim thread
 
+    def _load_world(self) -> None:
+        world = World(Path(self.config.scene_file), seed=self.config.seed)
+        self._executor = Executor(world)
+        self._install_observers(world)
+        self._refresh()
+
     def _sim_loop(self) -> None:
-        try:
-            world = World(Path(self.config.scene_file), seed=self.config.seed)
-            self._executor = Executor(world)
-            self._install_observers(world)
-            self._refresh()
-        except BaseException as exc:  # reported to start(), which raises it
-            self._startup_error = exc
-            self._ready.set()
-            return
-        self._ready.set()
         ex = self._executor
+        assert ex is not None
         ex.world.set_realtime(True)
         while not self._stop.is_set():
             try:
@@ -293,7 +223,7 @@ class ExecutorService:
                 ex.world.set_realtime(True)
         ex.world.close()
 
-    def _run_job(self, job: _Job) -> None:
+    def _run_job(self, job: backend.Job) -> None:
         """Run one action; refresh the caches and clear busy before the reply leaves."""
         reply: Any = None
         error: Error | None = None
@@ -308,7 +238,7 @@ class ExecutorService:
         self._busy.release()
         final = self._cache.get("state")
         if final is not None:  # subscribers see the action's end state before its reply
-            zh.publish_json(self._publishers["__state__"], final)
+            zh.publish_json(self._publishers[STATE_KEY], final)
         self._publish_poses(self._ex().world, final=True)
         if error is not None:
             zh.reply_error(job.query, error)
@@ -386,7 +316,7 @@ class ExecutorService:
         state = self._executor.snapshot()
         truth = self._executor.ground_truth() if self.config.ground_truth else None
         self._cache.update(state=state, ground_truth=truth)
-        zh.publish_json(self._publishers["__state__"], state)
+        zh.publish_json(self._publishers[STATE_KEY], state)
 
     def _refresh(self) -> None:
         assert self._executor is not None

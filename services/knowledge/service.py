@@ -14,6 +14,7 @@ import msgspec
 import zenoh
 
 from artprof import zenoh_helper as zh
+from artprof.service_base import ServiceBase
 from schemas import knowledge as kn
 from schemas.common import Ping, Pong, full_key, to_json
 from schemas.executor import STATE_KEY, WorldState
@@ -52,18 +53,14 @@ class KnowledgeConfig(msgspec.Struct, forbid_unknown_fields=True):
     """Listen to the detection stream and the robot's state."""
 
 
-class KnowledgeService:
+class KnowledgeService(ServiceBase):
     """Serves the knowledge queryables; every Prolog call runs on one thread (PrologWorker)."""
 
     def __init__(self, config: KnowledgeConfig) -> None:
+        super().__init__(config.zenoh)
         self.config = config
-        self.prefix = config.zenoh.prefix
         self.worker = PrologWorker()
         self.journal: Journal | None = None
-        self.session: zenoh.Session | None = None
-        self._served: list[zh.Served] = []
-        self._subscribers: list[Any] = []
-        self._token: zenoh.LivelinessToken | None = None
         self._started_s = time.monotonic()
         self.replayed = 0
         self._detect_lock = threading.Lock()
@@ -81,44 +78,23 @@ class KnowledgeService:
             journal_path = Path(self.config.journal_path)
             self.replayed = self._replay(journal_path)
             self.journal = Journal(journal_path, fsync=self.config.journal_fsync)
-        self.session = zh.open_session(self.config.zenoh)
-        self._changes = self.session.declare_publisher(full_key(self.prefix, kn.CHANGES_KEY))
-        self._serve_all(self.session)
+        self.open_session()
+        self._changes = self.publisher(kn.CHANGES_KEY)
+        self._serve_all()
         if self.config.subscribe:
-            self._subscribe(self.session)
-        self._token = zh.declare_alive(self.session, self.prefix, SERVICE_NAME)
+            self._subscribe()
+        self.declare_alive(SERVICE_NAME)
         log.info(
             "knowledge service ready under %s/ (replayed %d changes)", self.prefix, self.replayed
         )
 
-    def close(self) -> None:
-        """Stop serving, finish queued work, close the journal and the session."""
-        if self._token is not None:
-            self._token.undeclare()
-            self._token = None
-        for sub in self._subscribers:
-            sub.undeclare()
-        self._subscribers.clear()
-        for served in self._served:
-            served.close()
-        self._served.clear()
+    def _stop_work(self) -> None:
+        """Finish queued work on the Prolog thread, then close the journal."""
         self.worker.close()
-        if self._changes is not None:
-            self._changes.undeclare()
-            self._changes = None
+        self._changes = None
         if self.journal is not None:
             self.journal.close()
             self.journal = None
-        if self.session is not None:
-            self.session.close()
-            self.session = None
-
-    def __enter__(self) -> KnowledgeService:
-        self.start()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
     # ------------------------------------------------------------------ core
 
@@ -165,7 +141,6 @@ class KnowledgeService:
 
     def detect(self) -> str:
         """Synchronous detect (paper `comp_object_detect`): ask perception, ingest what it saw."""
-        assert self.session is not None
         with self._detect_lock:
             try:
                 batch = zh.call(
@@ -233,7 +208,7 @@ class KnowledgeService:
             service=SERVICE_NAME, pid=os.getpid(), uptime_s=time.monotonic() - self._started_s
         )
 
-    def _serve_all(self, session: zenoh.Session) -> None:
+    def _serve_all(self) -> None:
         routes: list[tuple[str, type[Any], Any]] = [
             (kn.ASK_KEY, kn.AskRequest, self.on_ask),
             (kn.INSTANCES_KEY, kn.InstancesRequest, self.on_instances),
@@ -252,24 +227,15 @@ class KnowledgeService:
         # on the Prolog thread itself, one thread hop fewer.
         may_detect = {kn.INSTANCES_KEY, kn.PRECONDITIONS_KEY, kn.ALTERNATIVES_KEY}
         for suffix, request_type, handler in routes:
-            key = full_key(self.prefix, suffix)
-            dispatch = None if suffix in may_detect else self.worker.run
-            self._served.append(zh.Served(session, key, request_type, handler, dispatch))
+            self.serve(
+                suffix, request_type, handler, None if suffix in may_detect else self.worker.run
+            )
 
     # ------------------------------------------------------------------ streams
 
-    def _subscribe(self, session: zenoh.Session) -> None:
-        self._subscribers.append(
-            session.declare_subscriber(
-                full_key(self.prefix, DETECTIONS_KEY),
-                self._stream_handler("ingest", DetectionBatch),
-            )
-        )
-        self._subscribers.append(
-            session.declare_subscriber(
-                full_key(self.prefix, STATE_KEY), self._stream_handler("state", WorldState)
-            )
-        )
+    def _subscribe(self) -> None:
+        self.subscribe(DETECTIONS_KEY, self._stream_handler("ingest", DetectionBatch))
+        self.subscribe(STATE_KEY, self._stream_handler("state", WorldState))
 
     def _stream_handler(self, api: str, message_type: type[Any]) -> Any:
         """A subscriber callback that validates, then queues (never calls Prolog itself)."""

@@ -12,13 +12,13 @@ import logging
 import os
 import threading
 import time
-from typing import Any
 
 import msgspec
 import zenoh
 
 from artprof import zenoh_helper as zh
-from schemas.common import Ping, Pong, full_key
+from artprof.service_base import ServiceBase
+from schemas.common import Ping, Pong
 from schemas.executor import CAMERA_NAMES, FRAME_KEY, CameraFrame
 from schemas.perception import DETECT_KEY, DETECTIONS_KEY, PING_KEY, DetectionBatch, DetectRequest
 from services.perception.detector import Detector, build_detector
@@ -57,19 +57,15 @@ class PerceptionConfig(msgspec.Struct, forbid_unknown_fields=True):
     """How long a `fresh` request waits for a frame newer than itself."""
 
 
-class PerceptionService:
+class PerceptionService(ServiceBase):
     """Serves `detect`, publishes the detection stream; one Perceiver shared under a lock."""
 
     def __init__(self, config: PerceptionConfig, detector: Detector | None = None) -> None:
+        super().__init__(config.zenoh)
         self.config = config
-        self.prefix = config.zenoh.prefix
         self._detector = detector
         self.perceiver: Perceiver | None = None
-        self.session: zenoh.Session | None = None
-        self._served: list[zh.Served] = []
-        self._subscriber: Any = None
         self._publisher: zenoh.Publisher | None = None
-        self._token: zenoh.LivelinessToken | None = None
         self._frames: dict[str, RGBD] = {}
         self._frame_counts: dict[str, int] = {}
         self._frames_changed = threading.Condition()
@@ -96,25 +92,17 @@ class PerceptionService:
                 f"labels {', '.join(unknown)} are not the detector's: {', '.join(detector.labels)}"
             )
         self.perceiver = Perceiver(detector, self.config.score_threshold)
-        self.session = zh.open_session(self.config.zenoh)
-        self._subscriber = self.session.declare_subscriber(
-            full_key(self.prefix, FRAME_KEY.format(camera="*")), self._on_frame
-        )
-        self._served.append(
-            zh.Served(
-                self.session, full_key(self.prefix, DETECT_KEY), DetectRequest, self.on_detect
-            )
-        )
-        self._served.append(
-            zh.Served(self.session, full_key(self.prefix, PING_KEY), Ping, self.on_ping)
-        )
+        self.open_session()
+        self.subscribe(FRAME_KEY.format(camera="*"), self._on_frame)
+        self.serve(DETECT_KEY, DetectRequest, self.on_detect)
+        self.serve(PING_KEY, Ping, self.on_ping)
         if self.config.stream_rate_hz > 0:
-            self._publisher = self.session.declare_publisher(full_key(self.prefix, DETECTIONS_KEY))
+            self._publisher = self.publisher(DETECTIONS_KEY)
             self._stream_thread = threading.Thread(
                 target=self._stream, name="perception-stream", daemon=True
             )
             self._stream_thread.start()
-        self._token = zh.declare_alive(self.session, self.prefix, SERVICE_NAME)
+        self.declare_alive(SERVICE_NAME)
         log.info(
             "perception ready under %s/ (%s detector, %d labels, stream %.1f Hz)",
             self.prefix,
@@ -123,36 +111,15 @@ class PerceptionService:
             self.config.stream_rate_hz,
         )
 
-    def close(self) -> None:
-        """Stop the stream and the queryables, then close the session."""
+    def _stop_work(self) -> None:
+        """Stop the detection stream's thread."""
         self._stop.set()
         with self._frames_changed:
             self._frames_changed.notify_all()
-        if self._token is not None:
-            self._token.undeclare()
-            self._token = None
         if self._stream_thread is not None:
             self._stream_thread.join(timeout=5.0)
             self._stream_thread = None
-        for served in self._served:
-            served.close()
-        self._served.clear()
-        if self._subscriber is not None:
-            self._subscriber.undeclare()
-            self._subscriber = None
-        if self._publisher is not None:
-            self._publisher.undeclare()
-            self._publisher = None
-        if self.session is not None:
-            self.session.close()
-            self.session = None
-
-    def __enter__(self) -> PerceptionService:
-        self.start()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+        self._publisher = None
 
     # ------------------------------------------------------------------ frames
 

@@ -13,6 +13,7 @@ import msgspec
 import zenoh
 
 from artprof import zenoh_helper as zh
+from artprof.service_base import ServiceBase
 from schemas import knowledge as kn
 from schemas.common import Ping, Pong, full_key, to_json
 from schemas.executor import ActionResult
@@ -135,54 +136,27 @@ class ZenohRobot:
             )
 
 
-class PlannerService:
+class PlannerService(ServiceBase):
     """Serves `planner/run`, one run at a time, and publishes plan events."""
 
     def __init__(self, config: PlannerConfig) -> None:
+        super().__init__(config.zenoh)
         self.config = config
-        self.prefix = config.zenoh.prefix
-        self.session: zenoh.Session | None = None
-        self._served: list[zh.Served] = []
         self._events: zenoh.Publisher | None = None
-        self._token: zenoh.LivelinessToken | None = None
         self._busy = threading.Lock()
         self._started_s = time.monotonic()
 
     def start(self) -> None:
-        self.session = zh.open_session(self.config.zenoh)
-        self._events = self.session.declare_publisher(
-            full_key(self.prefix, EVENTS_KEY), congestion_control=zenoh.CongestionControl.BLOCK
-        )
-        self._served.append(
-            zh.Served(self.session, full_key(self.prefix, RUN_KEY), RunRequest, self.on_run)
-        )
+        self.open_session()
+        self._events = self.publisher(EVENTS_KEY, congestion_control=zenoh.CongestionControl.BLOCK)
+        self.serve(RUN_KEY, RunRequest, self.on_run)
         # ping answers on its own thread, so it is answered while a run is going on
-        self._served.append(
-            zh.Served(self.session, full_key(self.prefix, PING_KEY), Ping, self.on_ping)
-        )
-        self._token = zh.declare_alive(self.session, self.prefix, SERVICE_NAME)
+        self.serve(PING_KEY, Ping, self.on_ping)
+        self.declare_alive(SERVICE_NAME)
         log.info("planner ready under %s/", self.prefix)
 
-    def close(self) -> None:
-        if self._token is not None:
-            self._token.undeclare()
-            self._token = None
-        for served in self._served:
-            served.close()
-        self._served.clear()
-        if self._events is not None:
-            self._events.undeclare()
-            self._events = None
-        if self.session is not None:
-            self.session.close()
-            self.session = None
-
-    def __enter__(self) -> PlannerService:
-        self.start()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+    def _stop_work(self) -> None:
+        self._events = None
 
     def emit(self, event: PlanEvent) -> None:
         log.info("%s %s %s", event.kind, event.action, event.message)
@@ -200,7 +174,6 @@ class PlannerService:
         if not self._busy.acquire(blocking=False):
             raise zh.RequestError("busy", "a task is already running; wait for its reply")
         try:
-            assert self.session is not None
             calls = _Calls(self.session, self.config, self.emit)
             planner = DynamicPlanner(ZenohKnowledge(calls), ZenohRobot(calls), self.emit)
             try:

@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from artprof import zenoh_helper as zh
+from services import backend
 from services.pyrobosim.errors import PyRoboSimError
 from services.pyrobosim.mapping import DEFAULT_MAPPING, world_path
 from services.pyrobosim.service import PyRoboSimConfig, PyRoboSimService
@@ -42,11 +43,7 @@ def parse_args(argv: list[str] | None = None) -> PyRoboSimConfig:
     parser.add_argument(
         "--state-rate-hz", type=float, default=10.0, help="WorldState per second while idle"
     )
-    parser.add_argument(
-        "--no-ground-truth",
-        action="store_true",
-        help="do not serve executor/eval/ground_truth (tests and evaluation use it)",
-    )
+    backend.add_ground_truth_flag(parser)
     parser.add_argument("--log-level", default="INFO")
     ns = parser.parse_args(argv)
     zh.configure_logging(ns.log_level)

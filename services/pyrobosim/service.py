@@ -11,21 +11,19 @@ from __future__ import annotations
 
 import logging
 import queue
-import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
-from types import TracebackType
 from typing import Any
 
 import msgspec
 import zenoh
 
 from artprof import zenoh_helper as zh
+from artprof.service_base import ServiceBase
 from schemas import executor as ex
 from schemas import perception as pc
-from schemas.common import Error, Ping, full_key
+from schemas.common import Error, Ping
 from schemas.executor import (
     GroundTruthRequest,
     InjectFaultReply,
@@ -69,60 +67,28 @@ class PyRoboSimConfig(msgspec.Struct, forbid_unknown_fields=True):
     """Serve `executor/eval/ground_truth` (for tests and evaluation only)."""
 
 
-@dataclass
-class _Job:
-    name: str
-    query: zenoh.Query
-    request: Any
-    handler: Callable[[Any], Any]
-    action: bool
-    """An action (holds busy until it ends); otherwise a queued query such as detect."""
-
-
-class PyRoboSimService:
+class PyRoboSimService(ServiceBase):
     """Serves the backend's queryables and state stream; `start()`/`close()` or a context
     manager."""
 
     def __init__(self, config: PyRoboSimConfig, session: zenoh.Session | None = None) -> None:
+        super().__init__(config.zenoh, session)
         self.config = config
-        self._own_session = session is None
-        self._session = session
-        self._jobs: queue.Queue[_Job | None] = queue.Queue()
+        self._jobs: queue.Queue[backend.Job | None] = queue.Queue()
         self._busy = backend.BusyGuard()
-        self._ready = threading.Event()
-        self._startup_error: BaseException | None = None
-        self._thread: threading.Thread | None = None
+        self._worker = backend.WorldThread("pyrobosim-world", self._load_world, self._loop)
         self._world: PyRoboSimWorld | None = None
-        self._queryables: list[zenoh.Queryable[None]] = []
-        self._served: list[zh.Served] = []
-        self._publishers: dict[str, zenoh.Publisher] = {}
-        self._tokens: list[zenoh.LivelinessToken] = []
         self._cache = backend.WorldCache(self._busy)
         self._started_s = time.monotonic()
 
     # ----------------------------------------------------------------- lifecycle
 
-    @property
-    def session(self) -> zenoh.Session:
-        assert self._session is not None, "start() first"
-        return self._session
-
-    def key(self, suffix: str) -> str:
-        return full_key(self.config.zenoh.prefix, suffix)
-
     def start(self) -> None:
         """Load the world on the worker, declare queryables and publishers, then liveliness."""
-        if self._session is None:
-            self._session = zh.open_session(self.config.zenoh)
+        self.open_session()
         for suffix in (ex.STATE_KEY, pc.DETECTIONS_KEY):
-            self._publishers[suffix] = self.session.declare_publisher(
-                self.key(suffix), encoding=zenoh.Encoding.APPLICATION_JSON
-            )
-        self._thread = threading.Thread(target=self._loop, name="pyrobosim-world", daemon=True)
-        self._thread.start()
-        self._ready.wait()
-        if self._startup_error is not None:
-            raise self._startup_error
+            self.publisher(suffix, encoding=zenoh.Encoding.APPLICATION_JSON)
+        self._worker.start()
         actions: list[tuple[str, str, type[Any], Callable[[Any], Any]]] = [
             ("navigate_to", ex.NAVIGATE_TO_KEY, NavigateToRequest, self._w().navigate_to),
             ("pick_up", ex.PICK_UP_KEY, PickUpRequest, self._w().pick_up),
@@ -131,16 +97,9 @@ class PyRoboSimService:
             ("reset", ex.RESET_KEY, ResetRequest, self._reset),
         ]
         for name, suffix, rtype, handler in actions:
-            self._queryables.append(
-                self.session.declare_queryable(
-                    self.key(suffix), self._queue_callback(name, rtype, handler, action=True)
-                )
-            )
-        self._queryables.append(
-            self.session.declare_queryable(
-                self.key(pc.DETECT_KEY),
-                self._queue_callback("detect", DetectRequest, self._detect, action=False),
-            )
+            self.queryable(suffix, self._queue_callback(name, rtype, handler, action=True))
+        self.queryable(
+            pc.DETECT_KEY, self._queue_callback("detect", DetectRequest, self._detect, action=False)
         )
         quick: list[tuple[str, type[Any], Callable[[Any], Any]]] = [
             (ex.SNAPSHOT_KEY, SnapshotRequest, self._cache.snapshot),
@@ -152,44 +111,14 @@ class PyRoboSimService:
         if self.config.ground_truth:
             quick.append((ex.GROUND_TRUTH_KEY, GroundTruthRequest, self._cache.ground_truth))
         for suffix, rtype, handler in quick:
-            self._served.append(zh.Served(self.session, self.key(suffix), rtype, handler))
-        prefix = self.config.zenoh.prefix
-        self._tokens = [zh.declare_alive(self.session, prefix, s) for s in (EXECUTOR, PERCEPTION)]
-        log.info("pyrobosim ready: world %s, prefix %s", self.config.world_file, prefix)
+            self.serve(suffix, rtype, handler)
+        self.declare_alive(EXECUTOR, PERCEPTION)
+        log.info("pyrobosim ready: world %s, prefix %s", self.config.world_file, self.prefix)
 
-    def close(self) -> None:
-        """Stop serving, answer what was queued, close the session if owned."""
-        for token in self._tokens:
-            token.undeclare()
-        self._tokens.clear()
-        for q in self._queryables:
-            q.undeclare()
-        self._queryables.clear()
-        for served in self._served:
-            served.close()
-        self._served.clear()
-        if self._thread is not None:
-            self._jobs.put(None)
-            self._thread.join(timeout=30)
-            self._thread = None
-        for pub in self._publishers.values():
-            pub.undeclare()
-        self._publishers.clear()
-        if self._own_session and self._session is not None:
-            self._session.close()
-            self._session = None
-
-    def __enter__(self) -> PyRoboSimService:
-        self.start()
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
+    def _stop_work(self) -> None:
+        """Answer what was queued, then stop the world's thread."""
+        self._jobs.put(None)
+        self._worker.join()
 
     # ----------------------------------------------------------------- zenoh side
 
@@ -199,23 +128,19 @@ class PyRoboSimService:
         """Decode, guard an action (not a detect, which waits its turn), hand to the worker."""
 
         def put(query: zenoh.Query, request: Any) -> None:
-            self._jobs.put(_Job(name, query, request, handler, action))
+            self._jobs.put(backend.Job(name, query, request, handler, action))
 
         return backend.action_callback(name, request_type, self._busy if action else None, put)
 
     # ----------------------------------------------------------------- worker thread
 
+    def _load_world(self) -> None:
+        self._world = PyRoboSimWorld(
+            Path(self.config.world_file), Path(self.config.mapping_file), self.config.seed
+        )
+        self._refresh()
+
     def _loop(self) -> None:
-        try:
-            self._world = PyRoboSimWorld(
-                Path(self.config.world_file), Path(self.config.mapping_file), self.config.seed
-            )
-            self._refresh()
-        except BaseException as exc:  # reported to start(), which raises it
-            self._startup_error = exc
-            self._ready.set()
-            return
-        self._ready.set()
         rate = self.config.state_rate_hz
         period = 1.0 / rate if rate > 0 else None
         next_s = time.monotonic()
@@ -239,7 +164,7 @@ class PyRoboSimService:
             finally:
                 job.query.drop()
 
-    def _run_job(self, job: _Job) -> None:
+    def _run_job(self, job: backend.Job) -> None:
         """Run one job; for an action refresh the caches, clear busy and publish the state
         before the reply leaves."""
         reply: Any = None

@@ -150,11 +150,17 @@ def test_an_apple_out_of_view_is_not_re_anchored_to_one_in_view(world: KB) -> No
     assert ids(world("instances", {"class": "Apple"})) == ["apple_1", "apple_2"]
 
 
-def test_an_apple_put_down_is_believed_on_the_plate_and_seen_there_as_itself(world: KB) -> None:
+def holding_the_apple(world: KB) -> dict[str, Any]:
+    """The apple seen on table_1 and picked up; the task's put-down action."""
     world("ingest", batch(detection("Apple", (0.9, 0.0, 0.45))))
     pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
     world("state", state(x=0.6, y=0.0, holding=True))
     world("outcome", {"action": pick["id"], "success": True})
+    return put
+
+
+def test_an_apple_put_down_is_believed_on_the_plate_and_seen_there_as_itself(world: KB) -> None:
+    put = holding_the_apple(world)
     world("state", state(x=-1.6, y=1.7, holding=False))
     world("outcome", {"action": put["id"], "success": True})
     apple = world("instances", {"class": "Apple"})["instances"][0]
@@ -165,10 +171,7 @@ def test_an_apple_put_down_is_believed_on_the_plate_and_seen_there_as_itself(wor
 
 
 def test_an_apple_let_go_of_and_seen_before_the_outcome_is_still_itself(world: KB) -> None:
-    world("ingest", batch(detection("Apple", (0.9, 0.0, 0.45))))
-    pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
-    world("state", state(x=0.6, y=0.0, holding=True))
-    world("outcome", {"action": pick["id"], "success": True})
+    put = holding_the_apple(world)
     # the gripper opens over the plate; perception sees the apple there before the put-down's
     # outcome arrives: the released apple, not a new one
     world("state", state(x=-1.6, y=1.7, holding=False))
