@@ -79,6 +79,16 @@ def benches(quick: bool, tmp: Path) -> list[tuple[str, list[str]]]:
             ["bench/pyrobosim/run.py", *q, "--out", str(tmp / "pyrobosim.json")],
         ),
         (
+            "containers",
+            [
+                "bench/perception/containers.py",
+                "--per-cell",
+                "1" if quick else "25",
+                "--out",
+                str(tmp / "containers.json"),
+            ],
+        ),
+        (
             "planner",
             [
                 "bench/planner/run.py",

@@ -36,6 +36,7 @@ def test_bench_all_quick_reports_every_benchmark(tmp_path: Path) -> None:
         "run",
         "pyrobosim",
         "generalization",
+        "containers",
         "planner",
     }
     knowledge = results["knowledge"]["data"]
@@ -47,6 +48,8 @@ def test_bench_all_quick_reports_every_benchmark(tmp_path: Path) -> None:
     rooms = results["generalization"]["data"]
     assert len(rooms["runs"]) == 2  # generated rooms, each by the oracle and by the system
     assert all(r["success"] or r["reason"] for r in rooms["runs"])  # a failure says why
+    cells = results["containers"]["data"]["cells"]  # recall in opened containers per wall
+    assert len(cells) == 8 and all(c["of"] == 1 for c in cells.values())
     pyrobosim = results["pyrobosim"]["data"]
     assert all(t["success"] == t["feasible"] for t in pyrobosim["tasks"]), pyrobosim["tasks"]
     assert all(t["ratio"] >= 1.0 for t in pyrobosim["tasks"] if t["success"])

@@ -358,8 +358,9 @@ class Executor:
         opening_each = min(max(params.opening_m / 2, 0.01), FINGER_MAX_EACH_M)
         r.open_gripper(opening_each)
         corrections: list[list[float]] = []
-        if not r.follow(plan.transit):
+        if not r.arrive(plan.pre):
             raise MotionTimeoutError("arm did not reach the pre-grasp pose")
+        plan = self._plan_pick(px, py, gz, params) or plan  # from where the base stands now
         while True:
             touch = r.follow_until(plan.down, lambda: self._fingertip_touch(gz))
             if touch is None or touch.surface:
@@ -604,7 +605,7 @@ class Executor:
                 "centre); nothing was moved",
                 distance_from_base_m=horiz,
             )
-        if not r.follow(approach):
+        if not r.arrive(above) or not r.follow(r.plan_path([down], start=above) or []):
             raise MotionTimeoutError("arm did not reach the release pose")
         r.open_gripper()
         r.wait(0.4)
@@ -738,7 +739,7 @@ class Executor:
         if retreat is None:
             raise ActionFailed("not_reachable", f"no way back from the handle of {cid}")
         r.open_gripper(0.03)
-        if not r.follow(approach):
+        if not r.arrive(pre) or not r.follow(r.plan_path([at], start=pre) or []):
             raise MotionTimeoutError(f"arm did not reach the handle of {cid}")
         r.close_gripper()
         handle_geoms = {art.handle_geom}

@@ -96,10 +96,11 @@ def forward(q: tuple[float, ...]) -> tuple[float, float, float]:
 
 
 CARRY_POINT_BASE_M = (0.17, 0.17, 0.50)
-"""Where the grasp point rests between actions, base frame: behind and right of the arm's yaw axis,
-the arm folded with its elbow up and forward, so that it hides as little of the mast
-camera's view as it can (chosen by rendering: it covers 5 % of the upper three quarters of the
-image, 6.6 % before the arm grew) and a held object stays inside the base footprint."""
+"""Where the grasp point rests between actions, base frame: low on the left, inside the base
+footprint. The folded arm crosses part of the mast camera's view (with the 0.38 m links it hides
+12 % of the image's upper-central region, and part of an opened box seen from its stand-off; see
+docs/executor.md, "Reach"). Poses that hide less (behind the mast) were tried: the long swing to
+and from them hit furniture beside the robot and nudged the base."""
 
 
 def carry_q() -> tuple[float, float, float, float, float]:

@@ -219,6 +219,18 @@ class Robot:
             raise MotionTimeoutError("arm did not reach its setpoint")
         return True
 
+    def arrive(self, target: Waypoint) -> bool:
+        """Swing the arm to `target` in joint space, then re-aim at it from where the base now
+        stands: a long swing nudges the base by millimetres and milliradians, enough to miss a
+        handle. False (without moving) when `target` is unreachable; raises on no convergence."""
+        for _ in range(2):
+            path = self.plan_joint(target)
+            if path is None:
+                return False
+            if not self.follow(path):
+                raise MotionTimeoutError("arm did not reach its setpoint")
+        return True
+
     def go_carry(self) -> bool:
         path = self.plan_joint(self.carry_waypoint())
         if path is None:
