@@ -11,7 +11,6 @@ Example:
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated
@@ -97,7 +96,6 @@ def sim(
     height: Annotated[int, typer.Option()] = 360,
 ) -> None:
     """Run a scripted action list and write PNG frames (overview and robot camera) per action."""
-    os.environ.setdefault("MUJOCO_GL", "egl")
     import cv2
     import numpy as np
 

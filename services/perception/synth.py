@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import colorsys
 import math
-import os
 import random
 from dataclasses import dataclass, field
 
@@ -32,8 +31,6 @@ from services.executor.scene import (
     compose,
     load_catalog,
 )
-
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 WIDTH_PX = 320
 HEIGHT_PX = 240

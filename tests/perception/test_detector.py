@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +19,6 @@ from services.perception.detector import (
 from services.perception.labels import CLASSES
 from services.perception.pipeline import RGBD, Perceiver
 
-os.environ.setdefault("MUJOCO_GL", "egl")
 SCENES = Path(__file__).resolve().parents[2] / "services" / "perception" / "scenes"
 
 

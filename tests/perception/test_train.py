@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import numpy as np
@@ -12,8 +11,6 @@ import pytest
 from services.perception import train
 from services.perception.detector import TorchDetector
 from services.perception.labels import CLASSES
-
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 
 def test_renders_are_the_same_whatever_the_number_of_workers(
