@@ -94,7 +94,9 @@ class ServiceBase(Lifecycle):
         return self._session
 
     def publisher(self, suffix: str, **options: Any) -> zenoh.Publisher:
-        """Declare a publisher on `suffix`; `self._publishers[suffix]` holds it."""
+        """Declare a publisher on `suffix`; `self._publishers[suffix]` holds it (one per key)."""
+        if suffix in self._publishers:
+            raise ValueError(f"a publisher on {suffix!r} is declared already")
         pub = self.session.declare_publisher(self.key(suffix), **options)
         self._publishers[suffix] = pub
         return pub

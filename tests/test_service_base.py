@@ -48,3 +48,23 @@ def test_a_service_that_never_started_closes_cleanly_and_says_it_has_no_session(
     service.close()
     service.close()  # twice is fine
     assert service.stopped == 2
+
+
+def test_a_start_that_fails_after_declaring_closes_without_a_second_error() -> None:
+    """What a start declared before it failed is undeclared once, and the failure is what is
+    reported (the executor refusing a scene MuJoCo cannot compile, seen in a real run)."""
+    session = zh.open_session(zh.ZenohOptions(mode="peer", listen=[], connect=[]))
+    try:
+
+        class _Declares(ServiceBase):
+            def start(self) -> None:
+                self.publisher("executor/state")
+                self.publisher("executor/frames/robot_cam")
+                raise ValueError("size 2 must be positive in geom")
+
+        service = _Declares(zh.ZenohOptions(prefix="artprof/test"), session)
+        with pytest.raises(ValueError, match="must be positive"), service:
+            pass
+        assert not service._publishers
+    finally:
+        session.close()

@@ -132,7 +132,7 @@ class ExecutorService(ServiceBase):
         """Load the world, declare queryables and publishers, then declare readiness."""
         self.open_session()
         for cam in self.config.cameras:
-            self._publishers[cam] = self.publisher(frame_key(cam), encoding=MSGPACK)
+            self.publisher(frame_key(cam), encoding=MSGPACK)
         for suffix in (STATE_KEY, VIZ_GEOMETRY_KEY, VIZ_POSES_KEY):
             self.publisher(suffix, encoding=zenoh.Encoding.APPLICATION_JSON)
         self._worker.start()
@@ -303,7 +303,7 @@ class ExecutorService(ServiceBase):
                 rgb=frame.rgb.tobytes(),
                 depth_m=frame.depth_m.astype("<f4").tobytes(),
             )
-            self._publishers[cam].put(msgspec.msgpack.encode(msg), encoding=MSGPACK)
+            self._publishers[frame_key(cam)].put(msgspec.msgpack.encode(msg), encoding=MSGPACK)
             self.frames_published += 1
 
     def _publish_state(self, world: World) -> None:
