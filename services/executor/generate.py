@@ -7,8 +7,11 @@ drawer, each open or closed), and distractor fruit and cups on the tables. Thing
 within `WITHIN_EDGE_M` of its front or a side (the arm's reach from a free edge). The robot
 starts on free floor anywhere, facing anywhere. Every room is checked by `check_layout` and
 `check_reachable` (a path from the start to a stand-off of every piece of furniture, of the
-plate and of every object on a table) for no jitter and for the benchmark seeds, and drawn again
-until it passes.
+plate and of every object on a table, with the drawers as they start and open) for no jitter and
+for `JITTER_CHECKS` random jitter seeds, and drawn again until it passes. The layout itself
+(no overlaps, inside the room, room in front of every box and cabinet) is checked once more with
+every footprint grown by what the jitter can move it (`check_layout(any_jitter=True)`), so it
+holds for every seed; things on a table keep their spacing and edge margin for the same reason.
 
 `write_rooms(count, seed, out)` writes `room_NNN.toml` files and `index.json`: where each
 room's target is (kind, parent, open or closed), the ground truth a benchmark scores against.
@@ -17,6 +20,7 @@ room's target is (kind, parent, open or closed), the ground truth a benchmark sc
 from __future__ import annotations
 
 import json
+import math
 import random
 from pathlib import Path
 from typing import Any
@@ -32,15 +36,23 @@ from services.executor.scene import (
     load_catalog,
 )
 
-WALL_GAP_M = 0.05
-"""Furniture stands this far from its wall."""
-CHECKED_SEEDS = (None, 0, 1)
-"""A room must lay out with no jitter and with the benchmark's jitter seeds."""
+WALL_GAP_M = 0.09
+"""Furniture stands this far from its wall (more than its jitter can move a corner: 3 cm on each
+axis and 3 deg of yaw, `layout.jitter_slack_m`)."""
+JITTER_CHECKS = 4
+"""A room must lay out with no jitter and with this many jitter seeds drawn for it (at random,
+not the benchmark's: a room must survive the jitter, not particular draws of it)."""
 TARGET_PLACES = ("table", "box", "drawer")
 WITHIN_EDGE_M = 0.28
 """Things on a table lie at most this far in from one of its free edges (the arm reaches 0.3 m
 in, with perception's and the base's errors to spare; the back edge is against the wall)."""
 DISTRACTORS = ("orange", "banana", "cup")
+EDGE_MARGIN_M = 0.01
+"""Things drawn onto a table top stay this far inside its edge, beyond their own radius (the
+object jitter moves them 1 cm)."""
+SPACING_M = 0.04
+"""Least gap between the footprints of two things drawn onto one table top: layout's 1 cm
+(`OBJECT_GAP_M`) plus twice the objects' 1 cm jitter, with 1 cm to spare."""
 MAX_TRIES = 400
 
 
@@ -65,13 +77,31 @@ def _spec(id_: str, cls: str, template: str, **fields: Any) -> EntitySpec:
     return EntitySpec(id=id_, cls=cls, template=template, **fields)
 
 
-def _on_top(rng: random.Random, half_x: float, half_y: float, r: float) -> tuple[float, float]:
+def _on_top(
+    rng: random.Random,
+    half_x: float,
+    half_y: float,
+    r: float,
+    taken: list[tuple[float, float, float]] | None = None,
+) -> tuple[float, float]:
     """A spot on a wall table's top (back, local +x, to the wall) within `WITHIN_EDGE_M` of a
-    free edge: the front or either side."""
-    while True:
-        x, y = rng.uniform(-half_x + r, half_x - r), rng.uniform(-half_y + r, half_y - r)
-        if min(x + half_x, half_y - abs(y)) <= WITHIN_EDGE_M:
-            return x, y
+    free edge: the front or either side, and clear of what already stands there (`taken`:
+    x, y, radius; by `SPACING_M` more than layout's least gap, so the jitter cannot close it).
+    The spot is added to `taken`."""
+    inset = r + EDGE_MARGIN_M
+    for _ in range(MAX_TRIES):
+        x, y = (
+            rng.uniform(-half_x + inset, half_x - inset),
+            rng.uniform(-half_y + inset, half_y - inset),
+        )
+        if min(x + half_x, half_y - abs(y)) > WITHIN_EDGE_M:
+            continue
+        if any(math.hypot(x - tx, y - ty) < r + tr + SPACING_M for tx, ty, tr in taken or []):
+            continue
+        if taken is not None:
+            taken.append((x, y, r))
+        return x, y
+    raise SceneError("no free spot on a table top")
 
 
 def _draw(rng: random.Random, name: str) -> tuple[SceneFile, dict[str, Any]]:
@@ -102,14 +132,17 @@ def _draw(rng: random.Random, name: str) -> tuple[SceneFile, dict[str, Any]]:
     furniture.append(
         _spec("drawer_1", "Drawer", "drawer", parent="cabinet_1", open_fraction=float(drawer_open))
     )
+    taken: dict[str, list[tuple[float, float, float]]] = {tid: [] for tid, _, _ in tables}
     plate_table, phx, phy = rng.choice(tables)
-    px, py = _on_top(rng, phx, phy, 0.13)
+    plate_r = catalog.templates["plate"].half_size_m
+    assert plate_r is not None
+    px, py = _on_top(rng, phx, phy, plate_r[0] + 0.01, taken[plate_table])
     furniture.append(_spec("plate_1", "Plate", "plate", parent=plate_table, x_m=px, y_m=py))
     objects: list[EntitySpec] = []
     where = rng.choice(TARGET_PLACES)
     if where == "table":
         tid, hx, hy = rng.choice(tables)
-        ax, ay = _on_top(rng, hx, hy, 0.05)
+        ax, ay = _on_top(rng, hx, hy, catalog.templates["apple"].footprint_m(), taken[tid])
         objects.append(_spec("apple_1", "Apple", "apple", parent=tid, x_m=ax, y_m=ay))
         target = {"kind": "table", "parent": tid, "open": True}
     elif where == "box":
@@ -121,7 +154,8 @@ def _draw(rng: random.Random, name: str) -> tuple[SceneFile, dict[str, Any]]:
     for k in range(rng.choice((0, 1, 2))):
         template = rng.choice(DISTRACTORS)
         tid, hx, hy = rng.choice(tables)
-        dx, dy = _on_top(rng, hx, hy, 0.05)
+        r = catalog.templates[template].footprint_m()
+        dx, dy = _on_top(rng, hx, hy, r, taken[tid])
         cls = {"orange": "Orange", "banana": "Banana", "cup": "Cup"}[template]
         objects.append(_spec(f"{template}_{k + 1}", cls, template, parent=tid, x_m=dx, y_m=dy))
     robot = RobotStart(
@@ -144,8 +178,10 @@ def generate_room(rng: random.Random, name: str) -> tuple[SceneFile, dict[str, A
     """One valid random room and where its target is; raises SceneError after many tries."""
     for _ in range(MAX_TRIES):
         scene, target = _draw(rng, name)
+        seeds = [None, *(rng.randrange(1 << 30) for _ in range(JITTER_CHECKS))]
         try:
-            for seed in CHECKED_SEEDS:
+            check_layout(compose(scene, None), any_jitter=True)  # lays out for every seed
+            for seed in seeds:
                 composed = compose(scene, seed)
                 check_layout(composed)
                 check_reachable(composed)

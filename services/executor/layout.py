@@ -13,7 +13,9 @@ import math
 
 from services.executor.errors import SceneError
 from services.executor.navigation import (
+    CLEARANCE_M,
     FloorPlan,
+    Pose,
     Rect,
     Standoff,
     rects_overlap,
@@ -25,22 +27,52 @@ from services.executor.scene import ComposedScene
 
 ON_TOP_MARGIN_M = 0.005
 """How far an object's centre may lie past its support's top edge, less its own radius."""
+OBJECT_GAP_M = 0.01
+"""Least gap between two objects' footprints (or an object's and a plate's) on one support."""
 
 
-def check_layout(composed: ComposedScene) -> None:
-    """Raise `SceneError` when the scene cannot be laid out as composed."""
-    problems = [*_overlaps(composed), *_robot_start(composed), *_off_support(composed)]
-    problems += _no_standoff(composed)
+def check_layout(composed: ComposedScene, any_jitter: bool = False) -> None:
+    """Raise `SceneError` when the scene cannot be laid out as composed. With `any_jitter`
+    (for a scene composed without jitter) the furniture's and the robot's footprints are grown
+    by the most the scene's jitter can move their edges (`jitter_slack_m`), so the layout holds
+    whatever the seed: no overlap, nothing outside the room, room in front of every box and
+    cabinet. (Objects move 1 cm on their support: that is left to those who place them.)"""
+    rects = _footprints(composed, any_jitter)
+    problems = [*_overlaps(composed, rects), *_robot_start(composed, rects, any_jitter)]
+    problems += _off_support(composed)
+    problems += _objects_touching(composed)
+    problems += _no_standoff(composed, any_jitter)
     if problems:
         raise SceneError(f"{composed.scene.name}: cannot be laid out: " + "; ".join(problems))
 
 
-def _footprints(composed: ComposedScene) -> dict[str, Rect]:
-    return FloorPlan(composed).obstacles
+def jitter_slack_m(composed: ComposedScene, half_x_m: float, half_y_m: float, robot: bool) -> float:
+    """How far the scene's jitter can move an edge of a footprint of these half extents: the
+    position's half-width on both axes, plus the yaw's half-width swinging a corner."""
+    j = composed.scene.jitter
+    pos, yaw_deg = (
+        (j.robot_position_m, j.robot_yaw_deg)
+        if robot
+        else (j.furniture_position_m, j.furniture_yaw_deg)
+    )
+    return math.sqrt(2.0) * pos + math.hypot(half_x_m, half_y_m) * math.radians(yaw_deg)
 
 
-def _overlaps(composed: ComposedScene) -> list[str]:
-    rects = _footprints(composed)
+def _footprints(composed: ComposedScene, any_jitter: bool = False) -> dict[str, Rect]:
+    """Furniture footprints as the scene starts (a drawer it opens sticks out of its cabinet),
+    grown by their jitter slack with `any_jitter`."""
+    rects = FloorPlan(composed, drawer_openings_m(composed)).obstacles
+    if not any_jitter:
+        return rects
+    return {
+        k: Rect(
+            r.cx, r.cy, r.hx + (m := jitter_slack_m(composed, r.hx, r.hy, False)), r.hy + m, r.yaw
+        )
+        for k, r in rects.items()
+    }
+
+
+def _overlaps(composed: ComposedScene, rects: dict[str, Rect]) -> list[str]:
     ids = sorted(rects)
     out = []
     for i, a in enumerate(ids):
@@ -55,9 +87,12 @@ def _overlaps(composed: ComposedScene) -> list[str]:
     return out
 
 
-def _robot_start(composed: ComposedScene) -> list[str]:
+def _robot_start(composed: ComposedScene, rects: dict[str, Rect], any_jitter: bool) -> list[str]:
     body = robot_rect(composed.robot_start, margin_m=0.0)  # the chassis itself, no clearance
-    hit = sorted(oid for oid, rect in _footprints(composed).items() if rects_overlap(body, rect))
+    if any_jitter:
+        m = jitter_slack_m(composed, body.hx, body.hy, True)
+        body = Rect(body.cx, body.cy, body.hx + m, body.hy + m, body.yaw)
+    hit = sorted(oid for oid, rect in rects.items() if rects_overlap(body, rect))
     return [f"the robot starts inside {', '.join(hit)}"] if hit else []
 
 
@@ -82,23 +117,80 @@ def _off_support(composed: ComposedScene) -> list[str]:
     return out
 
 
-def _no_standoff(composed: ComposedScene) -> list[str]:
-    plan = FloorPlan(composed)
+def _objects_touching(composed: ComposedScene) -> list[str]:
+    """Objects that would start pressed into each other, or on the rim of a plate beside them
+    (either rolls away when the simulation starts): their footprints, as disks, come closer than
+    `OBJECT_GAP_M`."""
+    out = []
+    objs = sorted(composed.objects.values(), key=lambda o: o.spec.id)
+    plates = [p for p in composed.furniture.values() if p.spec.template == "plate"]
+    for i, a in enumerate(objs):
+        ra = a.template.footprint_m()
+        for b in objs[i + 1 :]:
+            if a.spec.parent != b.spec.parent:
+                continue
+            rb = b.template.footprint_m()
+            if math.hypot(a.x_m - b.x_m, a.y_m - b.y_m) < ra + rb + OBJECT_GAP_M:
+                out.append(f"{a.spec.id} and {b.spec.id} overlap")
+        for plate in plates:
+            if a.spec.parent != plate.spec.parent:
+                continue  # on the plate itself, or on another table
+            rp = max(plate.half_size_m[0], plate.half_size_m[1])
+            if math.hypot(a.x_m - plate.x_m, a.y_m - plate.y_m) < ra + rp + OBJECT_GAP_M:
+                out.append(f"{a.spec.id} lies on the rim of {plate.spec.id}")
+    return out
+
+
+def _no_standoff(composed: ComposedScene, any_jitter: bool) -> list[str]:
+    """Pieces with no free stand-off pose. With `any_jitter` the pose (which moves with its
+    piece) keeps the clearance plus that piece's slack from the other pieces' grown footprints."""
+    exact = FloorPlan(composed, drawer_openings_m(composed))
+    grown = _footprints(composed, any_jitter)
     out = []
     for fid, placed in composed.furniture.items():
         if placed.spec.parent is not None and placed.spec.template != "drawer":
             continue  # a plate is reached from its table's sides
+        own = fid if placed.spec.parent is None else placed.spec.parent
+        rect = exact.obstacles[own]
+        slack = jitter_slack_m(composed, rect.hx, rect.hy, False) if any_jitter else 0.0
         standoffs = standoffs_for_entity(composed, fid)  # as navigate_to would try them
-        if not any(plan.pose_free(s.pose) for s in standoffs):
+
+        if not any(_standoff_free(exact, grown, own, slack, s.pose) for s in standoffs):
             out.append(f"there is no room to stand in front of {fid}")
+    return out
+
+
+def _standoff_free(
+    exact: FloorPlan, grown: dict[str, Rect], own: str, slack_m: float, pose: Pose
+) -> bool:
+    if not exact.pose_free(pose, ignore=frozenset(exact.obstacles) - {own}):
+        return False  # the walls, or its own footprint
+    body = robot_rect(pose, CLEARANCE_M + slack_m)
+    return not any(rects_overlap(body, r) for k, r in grown.items() if k != own)
+
+
+def drawer_openings_m(composed: ComposedScene, fraction: float | None = None) -> dict[str, float]:
+    """How far each drawer sticks out of its cabinet: as the scene opens it, or at `fraction`
+    of its travel (the keys and the 2 cm of the executor's floor plan)."""
+    out = {}
+    for did, p in composed.furniture.items():
+        if p.spec.template == "drawer":
+            frac = composed.open_fractions.get(did, 0.0) if fraction is None else fraction
+            out[did] = frac * p.template.travel_m + 0.02
     return out
 
 
 def check_reachable(composed: ComposedScene) -> None:
     """Raise `SceneError` unless the robot can drive from its start to a stand-off of every
     piece of furniture and to one from which the arm reaches the plate and every object on a
-    table (the generator's rooms must be workable, not only laid out)."""
-    plan = FloorPlan(composed)
+    table (the generator's rooms must be workable, not only laid out): with the drawers as the
+    scene leaves them, and again with every drawer open (a search opens them and leaves them
+    open)."""
+    for opens in (drawer_openings_m(composed), drawer_openings_m(composed, 1.0)):
+        _check_reachable(composed, FloorPlan(composed, opens))
+
+
+def _check_reachable(composed: ComposedScene, plan: FloorPlan) -> None:
     robot = composed.scene.robot
     start = (robot.x_m, robot.y_m, math.radians(robot.yaw_deg))
     problems = []

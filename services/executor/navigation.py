@@ -3,11 +3,14 @@
 The floor plan is the furniture's footprints (oriented rectangles from the scene, the drawer's
 footprint growing as it opens). Paths come from A* on a 5 cm grid with the robot as a disk of
 its half-width, then shortcut and checked exactly with the robot's oriented rectangle along the
-way (its yaw turning as it drives). No pose or path: the caller fails honestly.
+way (its yaw turning as it drives). Where that path cannot be followed with the real rectangle
+(out of a corner, along a table it stands square to), A* over poses with the exact footprint
+finds one (`FloorPlan.lattice_path`). No pose or path: the caller fails honestly.
 """
 
 from __future__ import annotations
 
+import functools
 import heapq
 import itertools
 import math
@@ -31,6 +34,11 @@ EDGE_SHIFTS_M = (0.0, 0.15, -0.15, 0.3, -0.3)
 """Shifts of the base along a table's edge from level with the point, tried in this order
 when the pose level with it is blocked or out of reach."""
 GRID_M = 0.05
+LATTICE_YAW_BINS = 16
+"""Yaw steps (22.5 deg) of the fallback planner over poses."""
+TURN_COST_CELLS_PER_RAD = 4.0
+"""Cost of turning in place, in grid cells per radian (20 cm of driving per radian)."""
+LATTICE_MAX_STATES = 150_000
 CHECK_STEP_M = 0.04
 YAW_CHECK_STEP_RAD = 0.1
 
@@ -46,6 +54,15 @@ class Rect:
     hx: float
     hy: float
     yaw: float
+
+    @functools.cached_property
+    def radius(self) -> float:
+        """Of the circle around it (a quick no-overlap test)."""
+        return math.hypot(self.hx, self.hy)
+
+    @functools.cached_property
+    def corners_cached(self) -> list[tuple[float, float]]:
+        return self.corners()
 
     def corners(self) -> list[tuple[float, float]]:
         c, s = math.cos(self.yaw), math.sin(self.yaw)
@@ -69,7 +86,9 @@ class Rect:
 
 def rects_overlap(a: Rect, b: Rect) -> bool:
     """Separating-axis test of two oriented rectangles."""
-    ca, cb = a.corners(), b.corners()
+    if math.hypot(a.cx - b.cx, a.cy - b.cy) > a.radius + b.radius:
+        return False
+    ca, cb = a.corners_cached, b.corners_cached
     for ax, ay in [*a.axes(), *b.axes()]:
         pa = [ax * x + ay * y for x, y in ca]
         pb = [ax * x + ay * y for x, y in cb]
@@ -91,6 +110,7 @@ class FloorPlan:
         room = composed.scene.room
         self.bounds = (room.x_min_m, room.x_max_m, room.y_min_m, room.y_max_m)
         self.obstacles: dict[str, Rect] = {}
+        self._disk_cache: dict[tuple[tuple[int, int], float], bool] = {}
         opens = drawer_open_m or {}
         drawers_of = {
             p.spec.parent: p.id for p in composed.furniture.values() if p.spec.template == "drawer"
@@ -171,7 +191,10 @@ class FloorPlan:
                 near = min(
                     math.hypot(x - start[0], y - start[1]), math.hypot(x - goal[0], y - goal[1])
                 )
-                v = self.disk_free(x, y, radius_near if near < 0.5 else radius_far)
+                radius = radius_near if near < 0.5 else radius_far
+                v = self._disk_cache.get((c, radius))
+                if v is None:
+                    v = self._disk_cache[(c, radius)] = self.disk_free(x, y, radius)
                 free_cache[c] = v
             return v
 
@@ -244,7 +267,91 @@ class FloorPlan:
             smoothed = self._shortcut(poses, start)
             if smoothed is not None:
                 return smoothed
+        lattice = self.lattice_path(start, goal)
+        return None if lattice is None else self._greedy_shortcut(lattice, start)
+
+    def lattice_path(self, start: Pose, goal: Pose) -> list[Pose] | None:
+        """A* over poses (x, y on the grid, yaw in `LATTICE_YAW_BINS` steps) with the exact
+        footprint: the holonomic base slides in eight directions or turns in place one step.
+        The fallback where the disk grid's path cannot be followed with the real rectangle
+        (backing out of a corner before sliding along a table, turning where it fits)."""
+        x0, _, y0, _ = self.bounds
+        step_yaw = 2 * math.pi / LATTICE_YAW_BINS
+
+        def key(p: Pose) -> tuple[int, int, int]:
+            return (
+                round((p[0] - x0) / GRID_M),
+                round((p[1] - y0) / GRID_M),
+                round(p[2] / step_yaw) % LATTICE_YAW_BINS,
+            )
+
+        def pose(k: tuple[int, int, int]) -> Pose:
+            return (x0 + k[0] * GRID_M, y0 + k[1] * GRID_M, _wrap(k[2] * step_yaw))
+
+        valid: dict[tuple[int, int, int], bool] = {}
+
+        def ok(k: tuple[int, int, int]) -> bool:
+            v = valid.get(k)
+            if v is None:
+                p = pose(k)
+                near_start = math.hypot(p[0] - start[0], p[1] - start[1]) < 0.3
+                v = self.pose_free(p, margin_m=0.005 if near_start else CLEARANCE_M)
+                valid[k] = v
+            return v
+
+        s_key, g_key = key(start), key(goal)
+        if not (ok(s_key) and self.segment_free(start, pose(s_key), start)):
+            return None
+        if not (ok(g_key) and self.segment_free(pose(g_key), goal, start)):
+            return None
+        gx, gy = g_key[0], g_key[1]
+
+        def h(k: tuple[int, int, int]) -> float:
+            dyaw = min((k[2] - g_key[2]) % LATTICE_YAW_BINS, (g_key[2] - k[2]) % LATTICE_YAW_BINS)
+            return math.hypot(gx - k[0], gy - k[1]) + dyaw * step_yaw * TURN_COST_CELLS_PER_RAD
+
+        moves = [(dx, dy, 0) for dx in (-1, 0, 1) for dy in (-1, 0, 1) if dx or dy]
+        moves += [(0, 0, 1), (0, 0, -1)]
+        cost = {s_key: 0.0}
+        came: dict[tuple[int, int, int], tuple[int, int, int]] = {}
+        heap: list[tuple[float, tuple[int, int, int]]] = [(h(s_key), s_key)]
+        while heap:
+            _, cur = heapq.heappop(heap)
+            if cur == g_key:
+                keys = [cur]
+                while cur in came:
+                    cur = came[cur]
+                    keys.append(cur)
+                keys.reverse()
+                return [start, *(pose(k) for k in keys), goal]
+            if len(cost) > LATTICE_MAX_STATES:
+                return None
+            for dx, dy, dyaw in moves:
+                nxt = (cur[0] + dx, cur[1] + dy, (cur[2] + dyaw) % LATTICE_YAW_BINS)
+                if not ok(nxt):
+                    continue
+                if dyaw and not self.segment_free(pose(cur), pose(nxt), start):
+                    continue  # the corners sweep while turning
+                c = cost[cur] + (step_yaw * TURN_COST_CELLS_PER_RAD if dyaw else math.hypot(dx, dy))
+                if c < cost.get(nxt, math.inf):
+                    cost[nxt] = c
+                    came[nxt] = cur
+                    heapq.heappush(heap, (c + h(nxt), nxt))
         return None
+
+    def _greedy_shortcut(self, poses: list[Pose], start: Pose) -> list[Pose] | None:
+        """The fewest straight segments through `poses`, each checked exactly."""
+        out = [poses[0]]
+        i = 0
+        while i < len(poses) - 1:
+            j = len(poses) - 1
+            while j > i + 1 and not self.segment_free(poses[i], poses[j], start):
+                j -= 1
+            if not self.segment_free(poses[i], poses[j], start):
+                return None
+            out.append(poses[j])
+            i = j
+        return out
 
     def _escape(self, start: Pose) -> Pose | None:
         """The nearest pose (backwards first, then sideways, then forwards, at most 25 cm) with

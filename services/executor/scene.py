@@ -130,6 +130,15 @@ class TemplateSpec(msgspec.Struct, forbid_unknown_fields=True):
     rgba: tuple[float, float, float, float] = (0.5, 0.5, 0.5, 1.0)
     rgba_lid: tuple[float, float, float, float] | None = None
     rgba_drawer: tuple[float, float, float, float] | None = None
+    travel_m: float = 0.0
+    """How far a drawer slides out when fully open (its joint's range)."""
+    footprint_radius_m: float = 0.0
+    """Of the circle around an object's footprint where it is not round (a banana's length);
+    0: its `radius_m`."""
+
+    def footprint_m(self) -> float:
+        """Radius of the circle around the object's footprint on its support."""
+        return self.footprint_radius_m or self.radius_m
 
 
 class Catalog(msgspec.Struct, forbid_unknown_fields=True):
@@ -309,6 +318,7 @@ def compose(scene: SceneFile, seed: int | None, catalog: Catalog | None = None) 
             "rgba_drawer": _fmt(template.rgba_drawer or rgba),
             "rgba_drawer_dark": _darker(template.rgba_drawer or rgba, 0.8),
             "drawer_id": drawers_of.get(spec.id, f"{spec.id}_drawer"),
+            "drawer_travel": f"{catalog.templates['drawer'].travel_m:.4f}",
             "radius": f"{template.radius_m:.4f}",
             "half_height": f"{template.half_height_m:.4f}",
             "cap_radius": f"{template.radius_m * 0.6:.4f}",

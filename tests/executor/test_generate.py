@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from services.executor.generate import write_rooms
+from services.executor.generate import WALL_GAP_M, write_rooms
 from services.executor.layout import check_layout
 from services.executor.scene import compose, load_scene
 from tests.utils import artprof_cli
@@ -17,7 +17,7 @@ def test_generated_rooms_load_lay_out_and_match_their_index(tmp_path: Path) -> N
     kinds = set()
     for room in index:
         scene = load_scene(tmp_path / room["file"])
-        for seed in (None, 0, 1):
+        for seed in (None, *range(30)):  # any seed: the generator checked none of these
             check_layout(compose(scene, seed))
         ids = {e.id: e for e in [*scene.furniture, *scene.objects]}
         assert ids["apple_1"].parent == room["parent"]
@@ -54,7 +54,7 @@ def test_furniture_stands_against_the_walls_facing_the_room(tmp_path: Path) -> N
                 r.y_max_m - placed.y_m,
             ]
             # its back is at the nearest wall: the half depth plus the wall gap from it
-            assert min(gaps) < max(placed.half_size_m[0], placed.half_size_m[1]) + 0.06
+            assert min(gaps) < max(placed.half_size_m[0], placed.half_size_m[1]) + WALL_GAP_M + 0.01
             # its front (local -x) points into the room, away from that wall
             fx, fy = placed.to_world_xy(-1.0, 0.0)
             assert r.x_min_m - 1 < fx < r.x_max_m + 1 and r.y_min_m - 1 < fy < r.y_max_m + 1

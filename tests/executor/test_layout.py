@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import itertools
+import math
 from pathlib import Path
 
 import pytest
 
 from services.executor.errors import SceneError
-from services.executor.layout import check_layout, check_reachable
-from services.executor.scene import compose, load_scene
+from services.executor.layout import check_layout, check_reachable, drawer_openings_m
+from services.executor.navigation import EDGE_STANDOFF_M, FloorPlan
+from services.executor.scene import ComposedScene, compose, load_scene
 from tests.utils import REPO, artprof_cli
 
 SCENES = sorted((REPO / "services" / "executor" / "scenes").glob("*.toml"))
@@ -120,3 +123,80 @@ def test_an_apple_in_the_middle_of_a_wide_table_is_not_workable(tmp_path: Path) 
     with pytest.raises(SceneError) as info:
         check_reachable(composed)  # but the arm reaches the apple from no side
     assert "no stand-off for apple_1 can be driven to" in str(info.value)
+
+
+def with_extra(tmp_path: Path, extra: str, **changes: str) -> Path:
+    path = scene(tmp_path, **changes)
+    path.write_text(path.read_text() + extra)
+    return path
+
+
+def test_objects_pressed_into_each_other_are_refused(tmp_path: Path) -> None:
+    cup = '[[objects]]\nid = "cup_1"\nclass = "Cup"\ntemplate = "cup"\nparent = "table_1"\n'
+    near = with_extra(tmp_path, cup + "x_m = -0.03\ny_m = 0.02\n")
+    assert "apple_1 and cup_1 overlap" in refusal(near)
+    apart = with_extra(tmp_path, cup + "x_m = -0.1\ny_m = 0.2\n")
+    check_layout(compose(load_scene(apart), seed=None))
+
+
+def test_an_object_on_the_rim_of_a_plate_is_refused(tmp_path: Path) -> None:
+    plate = '[[furniture]]\nid = "plate_1"\nclass = "Plate"\ntemplate = "plate"\n'
+    plate += 'parent = "table_1"\nx_m = -0.1\n'
+    on_rim = with_extra(tmp_path, plate + "y_m = 0.12\n")
+    assert "apple_1 lies on the rim of plate_1" in refusal(on_rim)
+    check_layout(compose(load_scene(with_extra(tmp_path, plate + "y_m = 0.25\n")), seed=None))
+
+
+CABINET = """
+[[furniture]]
+id = "cabinet_1"
+class = "Cabinet"
+template = "cabinet"
+x_m = CAB_X
+y_m = 0.0
+yaw_deg = 180.0
+[[furniture]]
+id = "drawer_1"
+class = "Drawer"
+template = "drawer"
+parent = "cabinet_1"
+open_fraction = OPEN
+"""
+
+
+def test_an_open_drawer_in_the_way_counts_as_an_obstacle(tmp_path: Path) -> None:
+    # a cabinet east of the table, its front (-x) to the table: closed, the robot fits at the
+    # table's east side; with the drawer out (its travel from the catalog) it does not
+    def room(open_fraction: str) -> ComposedScene:
+        extra = CABINET.replace("CAB_X", "2.0").replace("OPEN", open_fraction)
+        extra = extra.replace("yaw_deg = 180.0", "yaw_deg = 0.0")
+        return compose(load_scene(with_extra(tmp_path, extra)), None)
+
+    closed, opened = room("0.0"), room("1.0")
+    assert drawer_openings_m(closed) == {"drawer_1": pytest.approx(0.02)}
+    assert drawer_openings_m(opened) == {"drawer_1": pytest.approx(0.30)}
+    assert drawer_openings_m(closed, 1.0) == drawer_openings_m(opened)
+    east_side = (0.62 + 0.3 + EDGE_STANDOFF_M, 0.0, math.pi)
+    assert FloorPlan(closed, drawer_openings_m(closed)).pose_free(east_side)
+    assert not FloorPlan(opened, drawer_openings_m(opened)).pose_free(east_side)
+    assert FloorPlan(opened, drawer_openings_m(opened)).colliding(east_side) == ["cabinet_1"]
+
+
+def test_the_pose_lattice_finds_a_path_the_exact_footprint_can_follow(tmp_path: Path) -> None:
+    # the robot stands square to the table's west side, its front 3 cm from the edge, and must
+    # end at the north side facing south: a straight slide cuts the table, the lattice (the
+    # planner's fallback) backs off, slides and turns with every segment checked exactly
+    composed = compose(load_scene(scene(tmp_path)), None)
+    plan = FloorPlan(composed)
+    table = plan.obstacles["table_1"]
+    start = (table.cx - table.hx - 0.31, 0.0, 0.0)
+    goal = (table.cx, table.cy + table.hy + 0.45, -math.pi / 2)
+    assert plan.pose_free(goal)
+    assert not plan.segment_free(start, goal, start)  # the straight slide cuts the table
+    path = plan.lattice_path(start, goal)
+    assert path is not None and path[0] == start and path[-1] == goal
+    for a, b in itertools.pairwise(path):
+        assert plan.segment_free(a, b, start)
+    assert plan.plan(start, goal) is not None
+    boxed_in = (table.cx, table.cy, 0.0)  # inside the table: nothing to plan
+    assert plan.lattice_path(boxed_in, goal) is None

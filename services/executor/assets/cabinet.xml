@@ -9,7 +9,7 @@
   <geom name="${id}_shelf" type="box" size="0.19 0.23 0.01" pos="0 0 0.27" rgba="${rgba_dark}" contype="1" conaffinity="3"/>
   <geom name="${id}_lower_front" type="box" size="0.01 0.23 0.13" pos="-0.19 0 0.13" rgba="${rgba_dark}" contype="1" conaffinity="3"/>
   <body name="${drawer_id}" pos="0 0 0.28">
-    <joint name="${drawer_id}_slide" type="slide" axis="-1 0 0" range="0 0.28" damping="3" frictionloss="0.3"/>
+    <joint name="${drawer_id}_slide" type="slide" axis="-1 0 0" range="0 ${drawer_travel}" damping="3" frictionloss="0.3"/>
     <geom name="${drawer_id}_bottom" type="box" size="0.17 0.215 0.006" pos="0 0 0.012" rgba="${rgba_drawer}" mass="0.6" contype="1" conaffinity="3" friction="1.0 0.05 0.01"/>
     <geom name="${drawer_id}_front" type="box" size="0.01 0.228 0.047" pos="-0.18 0 0.053" rgba="${rgba_drawer}" mass="0.3" contype="1" conaffinity="3"/>
     <geom name="${drawer_id}_back" type="box" size="0.006 0.215 0.036" pos="0.164 0 0.054" rgba="${rgba_drawer_dark}" mass="0.1" contype="1" conaffinity="3"/>
