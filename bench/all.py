@@ -89,6 +89,16 @@ def benches(quick: bool, tmp: Path) -> list[tuple[str, list[str]]]:
             ],
         ),
         (
+            "range",
+            [
+                "bench/perception/range.py",
+                "--rooms",
+                "1" if quick else "20",
+                "--out",
+                str(tmp / "range.json"),
+            ],
+        ),
+        (
             "planner",
             [
                 "bench/planner/run.py",

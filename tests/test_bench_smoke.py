@@ -37,6 +37,7 @@ def test_bench_all_quick_reports_every_benchmark(tmp_path: Path) -> None:
         "pyrobosim",
         "generalization",
         "containers",
+        "range",
         "planner",
     }
     knowledge = results["knowledge"]["data"]
@@ -50,6 +51,9 @@ def test_bench_all_quick_reports_every_benchmark(tmp_path: Path) -> None:
     assert all(r["success"] or r["reason"] for r in rooms["runs"])  # a failure says why
     cells = results["containers"]["data"]["cells"]  # recall in opened containers per wall
     assert len(cells) == 8 and all(c["of"] == 1 for c in cells.values())
+    bins = results["range"]["data"]["bins"]  # recall on table tops by camera distance
+    assert results["range"]["data"]["rooms"] == 1 and bins
+    assert all(0 <= b["found"] <= b["in_frame"] for b in bins.values())
     pyrobosim = results["pyrobosim"]["data"]
     assert all(t["success"] == t["feasible"] for t in pyrobosim["tasks"]), pyrobosim["tasks"]
     assert all(t["ratio"] >= 1.0 for t in pyrobosim["tasks"] if t["success"])

@@ -106,6 +106,56 @@ def test_an_object_no_longer_seen_is_marked_not_deleted(world: KB) -> None:
     assert ids(world("instances", {"class": "Apple"})) == ["apple_1"]
 
 
+def _camera_looking_down(x: float, y: float, z: float) -> dict[str, Any]:
+    # camera x = world -y, camera y = world -x, camera z (forward) = world -z
+    return {
+        "world_T_camera": [0, -1, 0, x, -1, 0, 0, y, 0, 0, -1, z, 0, 0, 0, 1],
+        "intrinsics": [200.0, 200.0, 160.0, 120.0],
+        "width_px": 320,
+        "height_px": 240,
+    }
+
+
+def observed(world: KB, place: str) -> bool:
+    goal = f"rdf(ap:{place}, ap:observedAtS, _)"
+    return bool(world("ask", {"goal": goal})["solutions"])
+
+
+def test_a_table_counts_as_observed_only_once_its_whole_top_was_in_view(world: KB) -> None:
+    # table_1: top 0.8 x 0.6 m at z 0.6 around (1.0, 0.0). One metre above the top the frame
+    # spans 1.2 m along x: from x = 0.6 it covers the top's near two thirds, centre included
+    world("ingest", batch(**_camera_looking_down(0.6, 0.0, 1.6)))
+    assert not observed(world, "table_1")
+    alts = world(
+        "alternatives",
+        {"action": world("task", {"task": "TakeAnAppleToPlate"})["actions"][0]["id"]},
+    )
+    assert [("LookingAt", "table_1")] in [seq_names(s) for s in alts["sequences"]]
+    # a second frame covers the far third: every cell was covered, so the table was observed
+    world("ingest", batch(stamp=3.0, **_camera_looking_down(1.4, 0.0, 1.6)))
+    assert observed(world, "table_1")
+    assert not observed(world, "table_2")
+
+
+def test_a_table_farther_than_the_cameras_detection_range_is_not_observed(world: KB) -> None:
+    goal = "rdf(ap:youBotCamera, ap:detectionRangeM, L), literal_value(L, R)"
+    range_m = world("ask", {"goal": goal})["solutions"][0]["R"]
+    assert range_m == pytest.approx(1.5)  # the camera's detectionRangeM in the ontology
+    # straight above table_1, the whole top in the frame, the corners 2.0 m away
+    far = _camera_looking_down(1.0, 0.0, 2.6)
+    far["intrinsics"] = [100.0, 100.0, 160.0, 120.0]
+    world("ingest", batch(**far))
+    assert not observed(world, "table_1")
+    world("ingest", batch(stamp=3.0, **_camera_looking_down(1.0, 0.0, 1.6)))
+    assert observed(world, "table_1")
+    # an open box's inside: its centre in view counts, within the range only
+    world("state", state(box_1=1.0))
+    world("ingest", batch(stamp=4.0, **_camera_looking_down(2.5, 2.0, 2.1)))
+    assert not observed(world, "box_1")  # 1.6 m above its centre
+    world("ingest", batch(stamp=5.0, **_camera_looking_down(2.5, 2.0, 1.9)))
+    assert observed(world, "box_1")
+
+
 def test_an_object_outside_the_view_is_not_marked_unseen(world: KB) -> None:
     cam = _camera_looking_down_x()
     world("ingest", batch(detection("Apple", (-1.5, 0.0, 0.9)), **cam))  # behind the camera

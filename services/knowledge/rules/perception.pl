@@ -223,14 +223,18 @@ miss(Stamp, I, Acc, Out) :-
     ).
 
 %   Whether a world point projects inside the frame, in front of the camera (<= 4 m).
-in_view(B, X-Y-Z) :-
+in_view(B, Pos) :- in_view_within(B, Pos, 4.0).
+
+%!  in_view_within(+Batch, +Point, +Range) is semidet.
+%   Point projects into the frame's image, in front of the camera and at most Range away.
+in_view_within(B, X-Y-Z, Range) :-
     B.world_T_camera = [R00, R01, R02, TX, R10, R11, R12, TY, R20, R21, R22, TZ | _],
     B.intrinsics = [FX, FY, CX, CY],
     DX is X - TX, DY is Y - TY, DZ is Z - TZ,
     CXc is R00*DX + R10*DY + R20*DZ,
     CYc is R01*DX + R11*DY + R21*DZ,
     CZc is R02*DX + R12*DY + R22*DZ,
-    CZc > 0.05, CZc =< 4.0,
+    CZc > 0.05, sqrt(DX*DX + DY*DY + DZ*DZ) =< Range,
     U is FX * CXc / CZc + CX,
     V is FY * CYc / CZc + CY,
     U >= 0, U < B.width_px, V >= 0, V < B.height_px.

@@ -182,19 +182,81 @@ observed_places_text(Text) :-
 
 %!  mark_observed(+Batch:dict) is det.
 %   The places this reading covered: those the sensor names (observed_places) and, for a camera
-%   frame with its pose, every map place whose centre is in view and whose inside is not hidden
-%   by a closed lid or drawer front.
+%   frame with its pose, every map place it covers (observe_in_frame/3).
 mark_observed(B) :-
     Stamp = B.stamp_s,
     forall(( member(PN, B.get(observed_places, [])), name_iri(PN, P), is_individual(P) ),
            observed_at(P, Stamp)),
     (   is_list(B.get(world_T_camera, null)), is_list(B.get(intrinsics, null))
-    ->  forall(( map_place(P), \+ ( hides_contents(P),
-                                    rdf(P, ap:containerState, ap:'ClosedState') ),
-                 position_of(P, Pos), in_view(B, Pos) ),
-               observed_at(P, Stamp))
+    ->  forall(map_place(P), observe_in_frame(B, P, Stamp))
     ;   true
     ).
+
+%!  observe_in_frame(+Batch, +Place, +Stamp) is det.
+%   A container whose inside is not hidden by a closed lid or front is covered when its centre
+%   is in view within the camera's detection range. A surface (a table, a plate: a place with a size that is no container) is
+%   covered cell by cell: its top, less surface_inset_m at the edges, is split into cells of at
+%   most surface_cell_m a side; a frame covers a cell when its four corners are in view and
+%   within the camera's detection range (a flat convex cell whose corners are in the image lies
+%   wholly in it). The cells covered so far are kept (coveredCellsMask); the surface counts as
+%   observed, at this frame's stamp, once every cell was covered and this frame covered one.
+observe_in_frame(B, P, Stamp) :-
+    (   hides_contents(P), rdf(P, ap:containerState, ap:'ClosedState')
+    ->  true
+    ;   surface_cells(P, Cells)
+    ->  length(Cells, N), Full is (1 << N) - 1,
+        camera_range_m(Range),
+        foldl(cell_in_frame(B, Range), Cells, 0-0, _-Now),
+        ( number_of(P, ap:coveredCellsMask, M0) -> Before is integer(M0) ; Before = 0 ),
+        Mask is Before \/ Now,
+        ( Mask =\= Before -> set_number(P, ap:coveredCellsMask, Mask, perception) ; true ),
+        ( Now =\= 0, Mask =:= Full -> observed_at(P, Stamp) ; true )
+    ;   position_of(P, Pos), camera_range_m(Range), in_view_within(B, Pos, Range)
+    ->  observed_at(P, Stamp)
+    ;   true
+    ).
+
+surface_cell_m(0.3).
+surface_inset_m(0.03).
+
+cell_in_frame(B, Range, Corners, K-M0, K1-M) :-
+    K1 is K + 1,
+    (   forall(member(C, Corners), in_view_within(B, C, Range))
+    ->  M is M0 \/ (1 << K)
+    ;   M = M0
+    ).
+
+%!  surface_cells(+Place, -Cells) is semidet.
+%   The cells of a surface's top, each as its four corners X-Y-Z (world frame).
+surface_cells(P, Cells) :-
+    \+ instance_of(P, ap:'Container'),
+    size_of(P, L, W, H), L > 0, W > 0,
+    position_of(P, X-Y-Z),
+    ( number_of(P, ap:yawRad, Yaw) -> true ; Yaw = 0.0 ),
+    surface_inset_m(In), surface_cell_m(Cell),
+    HX is max(L / 2 - In, 0.01), HY is max(W / 2 - In, 0.01),
+    NX is max(1, ceiling(2 * HX / Cell)), NY is max(1, ceiling(2 * HY / Cell)),
+    Top is Z + H / 2, Co is cos(Yaw), Si is sin(Yaw),
+    findall([A, Bc, Cc, Dc],
+            ( between(1, NX, I), between(1, NY, J),
+              X0 is -HX + 2 * HX * (I - 1) / NX, X1 is -HX + 2 * HX * I / NX,
+              Y0 is -HY + 2 * HY * (J - 1) / NY, Y1 is -HY + 2 * HY * J / NY,
+              maplist(local_to_world(X-Y-Top, Co, Si), [X0-Y0, X1-Y0, X1-Y1, X0-Y1],
+                      [A, Bc, Cc, Dc]) ),
+            Cells).
+
+size_of(P, L, W, H) :- size_of(P, L-W-H).
+
+local_to_world(X-Y-Z, Co, Si, LX-LY, WX-WY-Z) :-
+    WX is X + Co * LX - Si * LY,
+    WY is Y + Si * LX + Co * LY.
+
+%!  camera_range_m(-Range) is det.
+%   How far the robot's camera sees things of the size it detects (its detectionRangeM).
+camera_range_m(R) :-
+    robot_class(C), class_feature(C, ap:hasComponent, Cam),
+    number_of(Cam, ap:detectionRangeM, R), !.
+camera_range_m(4.0).
 
 %   Covering a place covers what stands on it (the plate on the table).
 observed_at(P, Stamp) :-
