@@ -27,8 +27,9 @@ class DetectRequest(msgspec.Struct, forbid_unknown_fields=True):
 
     class_filter: str | None = None
     """Keep only labels that are this ontology class (the detector's label space)."""
-    camera: str = "robot"
-    """Which camera's newest frame to use."""
+    camera: str = "robot_cam"
+    """Which camera's newest frame to use (an executor camera name; `robot` is accepted for
+    `robot_cam`)."""
     fresh: bool = False
     """Wait for a frame newer than the request instead of using the newest one held."""
 

@@ -214,9 +214,7 @@ class Executor:
             parent = p.spec.parent
             part_of = parent if p.spec.template == "drawer" else None
             on = parent if parent is not None and p.spec.template != "drawer" else None
-            z0 = p.z_m
-            if p.spec.template == "drawer":
-                z0 = p.z_m  # drawer origin: its bottom inside the cabinet
+            z0 = p.z_m  # the origin: the floor, a support's top, a drawer's bottom
             entities.append(
                 MapEntity(
                     id=fid,

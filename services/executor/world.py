@@ -437,12 +437,12 @@ class World:
             raise UnknownNameError("camera", camera, list(self.ids.cameras))
         return cam
 
-    def _renderer(self, width: int, height: int, depth: bool) -> mujoco.Renderer:
-        key = (width, height, depth)
+    def _renderer(self, width: int, height: int, segmentation: bool) -> mujoco.Renderer:
+        key = (width, height, segmentation)
         r = self._renderers.get(key)
         if r is None:
             r = mujoco.Renderer(self.model, height, width)
-            if depth:
+            if segmentation:
                 r.enable_segmentation_rendering()
             self._renderers[key] = r
         return r
@@ -456,7 +456,7 @@ class World:
         scene entity a pixel shows (`table_1`, `box_1`, `drawer_1`, `apple_1`, ...).
         """
         cam = self._camera_id(camera)
-        r = self._renderer(width, height, True)
+        r = self._renderer(width, height, segmentation=True)
         r.update_scene(self.data, camera=cam)
         seg = r.render()
         names = ["background", "floor", "robot"]
@@ -477,7 +477,7 @@ class World:
     def render(self, camera: str, width: int = 320, height: int = 240, depth: bool = True) -> Frame:
         """Render one RGB(-D) frame with its intrinsics and camera pose."""
         cam = self._camera_id(camera)
-        r = self._renderer(width, height, False)
+        r = self._renderer(width, height, segmentation=False)
         r.update_scene(self.data, camera=cam)
         if depth:
             rgb, dep = _render_rgbd(r, self.model)

@@ -159,7 +159,7 @@ class PerceptionService(ServiceBase):
             self._frames_changed.notify_all()
 
     def resolve_camera(self, name: str) -> str:
-        """An executor camera name; `robot` is accepted for `robot_cam` (the schema default)."""
+        """An executor camera name; `robot` is accepted for `robot_cam`."""
         if name in self.config.cameras:
             return name
         if f"{name}_cam" in self.config.cameras:

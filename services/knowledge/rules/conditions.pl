@@ -440,6 +440,12 @@ effect_assertion(at, R, Obj, Place) :- Obj \== none, Place \== none,
     rdf_assert(Obj, ap:standsOn, Place, state),
     believe_at(Obj, Place).
 
+effect_assertion(open, _, Obj, _) :- Obj \== none,
+    set_value(Obj, ap:containerState, ap:'OpenState', state).
+effect_assertion(closed, _, Obj, _) :- Obj \== none,
+    set_value(Obj, ap:containerState, ap:'ClosedState', state).
+effect_assertion(withinReach, _, _, _).
+
 %   Put down at a place, the object is believed there (at the place's centre, resting on it)
 %   until perception says exactly where: the next detection of it anchors to this instance.
 believe_at(Obj, Place) :-
@@ -453,9 +459,3 @@ believe_at(Obj, Place) :-
         clear_released(Obj)
     ;   true
     ).
-
-effect_assertion(open, _, Obj, _) :- Obj \== none,
-    set_value(Obj, ap:containerState, ap:'OpenState', state).
-effect_assertion(closed, _, Obj, _) :- Obj \== none,
-    set_value(Obj, ap:containerState, ap:'ClosedState', state).
-effect_assertion(withinReach, _, _, _).

@@ -51,7 +51,7 @@
     set_number(r, r, +, +),
     set_string(r, r, +, +),
     set_bool(r, r, +, +),
-    num(r, r, +),
+    assert_number(r, r, +),
     instance_of(r, r),
     subclass_of(r, r),
     robot_class(r),

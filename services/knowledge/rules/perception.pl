@@ -164,18 +164,18 @@ record_detection(I, Stamp, Camera, D, X-Y-Z, Source) :-
     rdf_global_id(ap:PL, P),
     rdf_retractall(P, _, _, perception),
     rdf_assert(P, rdf:type, ap:'PerceptionInstance', perception),
-    num(P, ap:detectionNumber, N),
+    assert_number(P, ap:detectionNumber, N),
     rdf_assert(P, ap:perceptionOf, I, perception),
-    num(P, ap:stampS, Stamp),
-    num(P, ap:positionXM, X), num(P, ap:positionYM, Y), num(P, ap:positionZM, Z),
-    num(P, ap:confidence, D.score),
+    assert_number(P, ap:stampS, Stamp),
+    assert_number(P, ap:positionXM, X), assert_number(P, ap:positionYM, Y), assert_number(P, ap:positionZM, Z),
+    assert_number(P, ap:confidence, D.score),
     atom_string(CamA, Camera), rdf_assert(P, ap:cameraName, literal(CamA), perception),
     set_value(I, ap:latestDetection, P, perception),
     set_number(I, ap:detectionCount, N, perception),
     % the detection keeps what was measured; only a perception instance takes it as its own
     % (a map entity's pose and size stay the map's)
     (   D.size_m = [L, W, H]
-    ->  num(P, ap:lengthM, L), num(P, ap:widthM, W), num(P, ap:heightM, H),
+    ->  assert_number(P, ap:lengthM, L), assert_number(P, ap:widthM, W), assert_number(P, ap:heightM, H),
         (   Source == perception
         ->  set_number(I, ap:lengthM, L, perception),
             set_number(I, ap:widthM, W, perception),
@@ -195,7 +195,7 @@ record_detection(I, Stamp, Camera, D, X-Y-Z, Source) :-
     rdf_retractall(I, ap:missCount, _, perception),
     rdf_retractall(I, ap:notSeenSinceS, _, perception).
 
-num(S, P, V) :- F is float(V), rdf_assert(S, P, literal(type(xsd:double, F)), perception).
+assert_number(S, P, V) :- F is float(V), rdf_assert(S, P, literal(type(xsd:double, F)), perception).
 
 %   Visible instances the camera looked at but did not see are marked, not deleted.
 mark_unseen(B, Matched, Unseen) :-
