@@ -299,11 +299,25 @@ class FloorPlan:
                 valid[k] = v
             return v
 
-        s_key, g_key = key(start), key(goal)
-        if not (ok(s_key) and self.segment_free(start, pose(s_key), start)):
+        def attach(p: Pose, to_lattice: bool) -> tuple[int, int, int] | None:
+            """The nearest free lattice state (within 10 cm, the nearest yaw step) joined to the
+            exact pose by a free straight move: a stand-off at the clearance's edge snaps to a
+            cell a little inside it."""
+            k0 = key(p)
+            near = sorted(
+                ((k0[0] + dx, k0[1] + dy, k0[2]) for dx in range(-2, 3) for dy in range(-2, 3)),
+                key=lambda k: math.hypot(pose(k)[0] - p[0], pose(k)[1] - p[1]),
+            )
+            for k in near:
+                a, b = (p, pose(k)) if to_lattice else (pose(k), p)
+                if ok(k) and self.segment_free(a, b, start):
+                    return k
             return None
-        if not (ok(g_key) and self.segment_free(pose(g_key), goal, start)):
+
+        s_attached, g_attached = attach(start, True), attach(goal, False)
+        if s_attached is None or g_attached is None:
             return None
+        s_key, g_key = s_attached, g_attached
         gx, gy = g_key[0], g_key[1]
 
         def h(k: tuple[int, int, int]) -> float:

@@ -200,3 +200,19 @@ def test_the_pose_lattice_finds_a_path_the_exact_footprint_can_follow(tmp_path: 
     assert plan.plan(start, goal) is not None
     boxed_in = (table.cx, table.cy, 0.0)  # inside the table: nothing to plan
     assert plan.lattice_path(boxed_in, goal) is None
+
+
+def test_a_stand_off_at_the_clearances_edge_joins_the_pose_lattice(tmp_path: Path) -> None:
+    # the stand-off at the table's west side keeps exactly the clearance; the lattice cell it
+    # rounds to lies 2.5 cm nearer the table, inside the clearance, so the lattice joins the
+    # goal from a free cell beside it instead
+    composed = compose(load_scene(scene(tmp_path)), None)
+    plan = FloorPlan(composed)
+    table = plan.obstacles["table_1"]
+    goal = (table.cx - table.hx - EDGE_STANDOFF_M, 0.013, 0.0)
+    assert plan.pose_free(goal)
+    assert not plan.pose_free((0.0, 0.0, 0.0))  # where the goal rounds to on the 5 cm grid
+    start = (-1.5, -1.0, math.pi / 2)
+    path = plan.lattice_path(start, goal)
+    assert path is not None and path[-1] == goal
+    assert all(plan.segment_free(a, b, start) for a, b in itertools.pairwise(path))
