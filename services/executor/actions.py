@@ -265,13 +265,19 @@ class Executor:
         plan = navigation.FloorPlan(w.composed, self._drawer_open_m())
         start = w.base_pose()
         tried = []
+        free = []
         for cand in cands:
-            if not plan.pose_free(cand.pose):
+            if plan.pose_free(cand.pose):
+                free.append(cand)
+            else:
                 tried.append(f"{cand.note}: pose blocked by {plan.colliding(cand.pose) or 'walls'}")
-                continue
-            path = plan.plan(start, cand.pose)
+        # every free stand-off by the quick planner first, then by the pose lattice
+        attempts = [(c, False) for c in free] + [(c, True) for c in free]
+        for cand, lattice in attempts:
+            path = plan.plan(start, cand.pose, lattice=lattice)
             if path is None:
-                tried.append(f"{cand.note}: no collision-free path")
+                if lattice:
+                    tried.append(f"{cand.note}: no collision-free path")
                 continue
             # carry pose first, so the arm stays inside the footprint while driving
             if not r.go_carry():

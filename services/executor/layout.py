@@ -205,7 +205,10 @@ def _check_reachable(composed: ComposedScene, plan: FloorPlan) -> None:
             point = (obj.x_m, obj.y_m, obj.z_m)
             targets.append((oid, standoffs_for_point(composed, point, support=parent)))
     for what, standoffs in targets:
-        if not any(plan.pose_free(s.pose) and plan.plan(start, s.pose) for s in standoffs):
+        free = [s for s in standoffs if plan.pose_free(s.pose)]
+        if not any(plan.plan(start, s.pose, lattice=False) for s in free) and not any(
+            plan.plan(start, s.pose) for s in free
+        ):
             problems.append(f"no stand-off for {what} can be driven to from the robot's start")
     if problems:
         raise SceneError(f"{composed.scene.name}: not workable: " + "; ".join(problems))

@@ -38,7 +38,7 @@ LATTICE_YAW_BINS = 16
 """Yaw steps (22.5 deg) of the fallback planner over poses."""
 TURN_COST_CELLS_PER_RAD = 4.0
 """Cost of turning in place, in grid cells per radian (20 cm of driving per radian)."""
-LATTICE_MAX_STATES = 150_000
+LATTICE_MAX_STATES = 60_000
 CHECK_STEP_M = 0.04
 YAW_CHECK_STEP_RAD = 0.1
 
@@ -166,13 +166,18 @@ class FloorPlan:
                 return False
         return True
 
-    def grid_path(self, start: Pose, goal: Pose) -> list[tuple[float, float]] | None:
+    def grid_path(
+        self, start: Pose, goal: Pose, radius_m: float | None = None
+    ) -> list[tuple[float, float]] | None:
         """A* over the grid with the robot as a disk that it fits in whatever its yaw (a disk of
-        its half width only near start and goal, where it may stand close to furniture)."""
+        its half width only near start and goal, where it may stand close to furniture), or as
+        a disk of `radius_m` all the way."""
         radius_far = (
             math.hypot(ROBOT_HALF_LENGTH_M + CLEARANCE_M, ROBOT_HALF_WIDTH_M + CLEARANCE_M) + 0.01
         )
         radius_near = ROBOT_HALF_WIDTH_M + CLEARANCE_M / 2
+        if radius_m is not None:
+            radius_far = radius_near = radius_m
         x0, _, y0, _ = self.bounds
 
         def cell(x: float, y: float) -> tuple[int, int]:
@@ -228,16 +233,17 @@ class FloorPlan:
                 break
         return None
 
-    def plan(self, start: Pose, goal: Pose) -> list[Pose] | None:
+    def plan(self, start: Pose, goal: Pose, lattice: bool = True) -> list[Pose] | None:
         """Poses from start to goal, each straight segment checked with the exact footprint.
 
         A start closer to furniture than the clearance (standing at a table) first backs off
-        (or sidesteps) until it is clear."""
+        (or sidesteps) until it is clear. Without `lattice`, only the disk grid's path is tried
+        (callers with several goals try them all so first: the lattice is slow to give up)."""
         if not self.pose_free(start):
             escaped = self._escape(start)
             if escaped is None:
-                return None
-            rest = self.plan(escaped, goal)
+                return None if not lattice else self._lattice_plan(start, goal)
+            rest = self.plan(escaped, goal, lattice)
             return None if rest is None else [start, *rest]
         pts = self.grid_path(start, goal)
         if pts is None:
@@ -267,14 +273,20 @@ class FloorPlan:
             smoothed = self._shortcut(poses, start)
             if smoothed is not None:
                 return smoothed
-        lattice = self.lattice_path(start, goal)
-        return None if lattice is None else self._greedy_shortcut(lattice, start)
+        return self._lattice_plan(start, goal) if lattice else None
+
+    def _lattice_plan(self, start: Pose, goal: Pose) -> list[Pose] | None:
+        poses = self.lattice_path(start, goal)
+        return None if poses is None else self._greedy_shortcut(poses, start)
 
     def lattice_path(self, start: Pose, goal: Pose) -> list[Pose] | None:
         """A* over poses (x, y on the grid, yaw in `LATTICE_YAW_BINS` steps) with the exact
         footprint: the holonomic base slides in eight directions or turns in place one step.
         The fallback where the disk grid's path cannot be followed with the real rectangle
         (backing out of a corner before sliding along a table, turning where it fits)."""
+        # the rectangle holds a disk of its half width: where that disk cannot pass, nothing can
+        if self.grid_path(start, goal, radius_m=ROBOT_HALF_WIDTH_M + 0.005) is None:
+            return None
         x0, _, y0, _ = self.bounds
         step_yaw = 2 * math.pi / LATTICE_YAW_BINS
 
@@ -314,6 +326,12 @@ class FloorPlan:
                     return k
             return None
 
+        def ok_between(a: tuple[int, int, int], b: tuple[int, int, int]) -> bool:
+            pa, pb = pose(a), pose(b)
+            mid = ((pa[0] + pb[0]) / 2, (pa[1] + pb[1]) / 2, pa[2])
+            near_start = math.hypot(mid[0] - start[0], mid[1] - start[1]) < 0.3
+            return self.pose_free(mid, margin_m=0.005 if near_start else CLEARANCE_M)
+
         s_attached, g_attached = attach(start, True), attach(goal, False)
         if s_attached is None or g_attached is None:
             return None
@@ -346,6 +364,8 @@ class FloorPlan:
                     continue
                 if dyaw and not self.segment_free(pose(cur), pose(nxt), start):
                     continue  # the corners sweep while turning
+                if not dyaw and dx and dy and not ok_between(cur, nxt):
+                    continue  # a diagonal slide between two free poses can clip a corner
                 c = cost[cur] + (step_yaw * TURN_COST_CELLS_PER_RAD if dyaw else math.hypot(dx, dy))
                 if c < cost.get(nxt, math.inf):
                     cost[nxt] = c
