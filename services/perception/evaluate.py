@@ -25,20 +25,20 @@ from services.perception.geometry import box_iou
 from services.perception.labels import OBJECT_CLASSES
 from services.perception.pipeline import RGBD, Perceiver
 
-EVAL_SEED = 1000
-"""Evaluation renders start at this seed; training draws from generators seeded "seed:chunk"."""
+EVAL_SEED = 11000
+"""Evaluation renders start at this seed; training draws from generators seeded "seed:chunk".
+Drawn on 2026-12-15, after the detector was built: the sets from seed 1000 to 4000 were looked at
+while it was developed, so they are not held out any more."""
 SET_SEED_STEP = 1000
 """`--sets N` measures seeds EVAL_SEED, EVAL_SEED + 1000, ..."""
 
 Box = tuple[float, float, float, float]
-CLEAR_MIN_PX = 150
-"""Instances with fewer visible pixels (or cut by the image border) are `hard`."""
-
-
-def _clear(box: Box, visible_px: int, width: int, height: int) -> bool:
-    x0, y0, x1, y1 = box
-    inside = x0 > 0 and y0 > 0 and x1 < width and y1 < height
-    return inside and visible_px >= CLEAR_MIN_PX
+VOC_IOU = 0.5
+"""A detection is right when its IoU with a ground truth is above this (VOC: strictly)."""
+MIN_VISIBLE_PX = 150
+"""The headline AP counts every instance with at least this many visible pixels (about 12 x 12,
+an apple 1.1 m away); smaller ones are `difficult` (a detection of one is neither right nor
+wrong). The border does not matter: an object cut by it counts when enough of it shows."""
 
 
 def average_precision(scored: list[tuple[float, bool]], n_gt: int) -> float:
@@ -58,24 +58,35 @@ def average_precision(scored: list[tuple[float, bool]], n_gt: int) -> float:
     return float(np.sum((recall[steps + 1] - recall[steps]) * precision[steps + 1]))
 
 
-def _match(
-    dets: list[tuple[str, float, Box]], gts: list[tuple[str, Box]]
-) -> list[tuple[int, int | None]]:
-    """Greedy by score: each detection's matched ground-truth index (IoU >= 0.5, same label)."""
-    used: set[int] = set()
-    out: list[tuple[int, int | None]] = []
+def voc_match(
+    dets: list[tuple[str, float, Box]], gts: list[tuple[str, Box]], difficult: list[bool]
+) -> list[tuple[int, int | None, str]]:
+    """The PASCAL VOC devkit's matching in one image: detections in order of score, each
+    compared with its best-IoU ground truth of the same label only. IoU > 0.5 with that ground
+    truth: `tp` if it is not taken yet (it is taken now), `fp` if it is (a duplicate), `ignored`
+    if it is difficult (neither right nor wrong). Otherwise `fp`. Returns (detection index,
+    ground-truth index or None, outcome) in score order. Boxes are continuous pixel coordinates,
+    so IoU has none of the devkit's +1 for pixel-inclusive corners."""
+    taken: set[int] = set()
+    out: list[tuple[int, int | None, str]] = []
     for di in sorted(range(len(dets)), key=lambda i: -dets[i][1]):
         label, _, box = dets[di]
-        best, best_iou = None, 0.5
+        best, best_iou = None, -1.0
         for gi, (gl, gb) in enumerate(gts):
-            if gi in used or gl != label:
+            if gl != label:
                 continue
             v = box_iou(box, gb)
-            if v >= best_iou:
+            if v > best_iou:
                 best, best_iou = gi, v
-        if best is not None:
-            used.add(best)
-        out.append((di, best))
+        if best is None or best_iou <= VOC_IOU:
+            out.append((di, None, "fp"))
+        elif difficult[best]:
+            out.append((di, best, "ignored"))
+        elif best in taken:
+            out.append((di, None, "fp"))
+        else:
+            taken.add(best)
+            out.append((di, best, "tp"))
     return out
 
 
@@ -87,7 +98,7 @@ class Report:
     ap: dict[str, float]
     map50: float
     clear_ap: dict[str, float] = field(default_factory=dict)
-    """AP where instances cut by the border or under CLEAR_MIN_PX visible pixels are ignored."""
+    """AP where instances under MIN_VISIBLE_PX visible pixels are difficult (the headline)."""
     clear_map50: float = float("nan")
     instances: dict[str, int] = field(default_factory=dict)
     clear_instances: dict[str, int] = field(default_factory=dict)
@@ -139,11 +150,12 @@ def evaluate(
         t1 = time.perf_counter()
         dets = [(b.label, b.score, b.box_px) for b in boxes]
         h, w = s.depth_m.shape
-        clear = [_clear(i.box_px, i.visible_px, w, h) for i in s.instances]
-        for di, gi in _match(dets, gts):
-            scored.setdefault(dets[di][0], []).append((dets[di][1], gi is not None))
-            if gi is None or clear[gi]:  # a hit on a hard instance is neither right nor wrong
-                clear_scored.setdefault(dets[di][0], []).append((dets[di][1], gi is not None))
+        clear = [i.visible_px >= MIN_VISIBLE_PX for i in s.instances]
+        for di, _, outcome in voc_match(dets, gts, [False] * len(gts)):
+            scored.setdefault(dets[di][0], []).append((dets[di][1], outcome == "tp"))
+        for di, _, outcome in voc_match(dets, gts, [not c for c in clear]):
+            if outcome != "ignored":
+                clear_scored.setdefault(dets[di][0], []).append((dets[di][1], outcome == "tp"))
         for (label, _), c in zip(gts, clear, strict=True):
             clear_gt[label] = clear_gt.get(label, 0) + int(c)
         frame = RGBD("robot_cam", 0.0, s.rgb, s.depth_m, s.intrinsics, s.world_T_camera)
@@ -152,7 +164,7 @@ def evaluate(
         geom_ms.append(perceiver.last.geometry_s * 1000)
         total_ms.append(infer_ms[-1] + geom_ms[-1])
         sdets = [(d.label, d.score, d.box_px) for d in batch.detections]
-        for di, gi in _match(sdets, gts):
+        for di, gi, _ in voc_match(sdets, gts, [False] * len(gts)):
             d = batch.detections[di]
             if gi is None or d.size_m is None or d.position_m is None:
                 continue
@@ -216,9 +228,10 @@ def print_report(report: Report, n_gt_note: str = "") -> None:
         )
     print(f"{'mAP@0.5':<12} {'':5} {report.map50:7.3f} {'':8} {report.clear_map50:8.3f}")
     print(
-        f"(clear: instances cut by the image border or under {CLEAR_MIN_PX} visible pixels are "
-        "'difficult' and ignored, as VOC does: a detection of one is neither right nor wrong; "
-        "the 0.95 target is on this column)"
+        f"(clear: instances under {MIN_VISIBLE_PX} visible pixels are 'difficult' and ignored, "
+        "as VOC does: a detection of one is neither right nor wrong; the 0.95 target is on "
+        "this column; matching and AP as the VOC devkit: best-IoU ground truth only, IoU > 0.5, "
+        "all-point interpolation)"
     )
     obj = "/".join(f"{v:.2f}" for v in report.object_size_error_cm)
     print(
