@@ -15,6 +15,7 @@ import heapq
 import itertools
 import math
 from dataclasses import dataclass
+from typing import TypeVar
 
 from services.executor import arm, workspace
 from services.executor.scene import ComposedScene, Placed
@@ -43,6 +44,7 @@ CHECK_STEP_M = 0.04
 YAW_CHECK_STEP_RAD = 0.1
 
 Pose = tuple[float, float, float]
+_K = TypeVar("_K")
 
 
 @dataclass(frozen=True)
@@ -210,12 +212,7 @@ class FloorPlan:
         while open_heap:
             _, cur = heapq.heappop(open_heap)
             if cur == g:
-                cells = [cur]
-                while cur in came:
-                    cur = came[cur]
-                    cells.append(cur)
-                cells.reverse()
-                pts = [center(c) for c in cells]
+                pts = [center(c) for c in _trace(came, cur)]
                 pts[0] = (start[0], start[1])
                 pts[-1] = (goal[0], goal[1])
                 return pts
@@ -350,12 +347,7 @@ class FloorPlan:
         while heap:
             _, cur = heapq.heappop(heap)
             if cur == g_key:
-                keys = [cur]
-                while cur in came:
-                    cur = came[cur]
-                    keys.append(cur)
-                keys.reverse()
-                return [start, *(pose(k) for k in keys), goal]
+                return [start, *(pose(k) for k in _trace(came, cur)), goal]
             if len(cost) > LATTICE_MAX_STATES:
                 return None
             for dx, dy, dyaw in moves:
@@ -519,6 +511,15 @@ def standoffs_for_point(
             scored.append((abs(shift), r_m, Standoff(pose, r_m, note)))
     scored.sort(key=lambda t: (t[0], t[1]))
     return [st for _, _, st in scored]
+
+
+def _trace(came: dict[_K, _K], end: _K) -> list[_K]:
+    """An A* search's nodes from its start to `end`, by the `came` links."""
+    out = [end]
+    while out[-1] in came:
+        out.append(came[out[-1]])
+    out.reverse()
+    return out
 
 
 def _wrap(angle: float) -> float:
