@@ -393,18 +393,11 @@ class FloorPlan:
         return None
 
     def _shortcut(self, poses: list[Pose], start: Pose) -> list[Pose] | None:
+        """`_greedy_shortcut` of a path whose every step is free, else None."""
         for a, b in itertools.pairwise(poses):
             if not self.segment_free(a, b, start):
                 return None
-        out = [poses[0]]
-        i = 0
-        while i < len(poses) - 1:
-            j = len(poses) - 1
-            while j > i + 1 and not self.segment_free(poses[i], poses[j], start):
-                j -= 1
-            out.append(poses[j])
-            i = j
-        return out
+        return self._greedy_shortcut(poses, start)
 
 
 # ---------------------------------------------------------------------- stand-off poses
