@@ -28,6 +28,8 @@ ABOVE_SUPPORT_M = 0.004
 HORIZONTAL_NZ = 0.9
 """|normal z| above this is a horizontal surface (a support candidate)."""
 MIN_POINTS = 12
+SUPPORT_LAYER_M = 0.0075
+"""Points this close to the support's height belong to its layer (1.5 of its 5 mm bins)."""
 RANSAC_ITERATIONS = 40
 
 
@@ -148,7 +150,12 @@ def measure(
     horiz = np.hypot(world[..., 0] - seed[0], world[..., 1] - seed[1])
     near = valid & (horiz <= gate_m)
 
-    support = _support_z(world[..., 2][near & (nz > HORIZONTAL_NZ)], float(seed[2]))
+    flat = near & (nz > HORIZONTAL_NZ)
+    support = _support_z(world[..., 2][flat], float(seed[2]))
+    if support is not None and not _seen_around(world[..., 2], flat & ~in_box, support):
+        # a layer only inside the box is the object's own top (an apple's cap over a box's
+        # wall); what it stands on is the layer seen around it, if any
+        support = _support_z(world[..., 2][flat & ~in_box], float(seed[2]))
     obj = near & in_box
     if support is not None:
         obj &= world[..., 2] > support + ABOVE_SUPPORT_M
@@ -307,6 +314,11 @@ def _primitive_box(
     return np.array([u.min(), v.min(), u.max(), v.max()])
 
 
+def _seen_around(z: FloatArray, around: npt.NDArray[np.bool_], support_z: float) -> bool:
+    """Whether the support layer shows outside the object's box too."""
+    return int((around & (np.abs(z - support_z) <= SUPPORT_LAYER_M)).sum()) >= MIN_POINTS // 2
+
+
 def _support_z(zs: FloatArray, seed_z: float) -> float | None:
     """The lowest horizontal layer with enough points, not above the object's centre region."""
     zs = zs[zs <= seed_z + 0.01]
@@ -320,7 +332,7 @@ def _support_z(zs: FloatArray, seed_z: float) -> float | None:
         window = hist[max(i - 1, 0) : i + 2].sum()
         if count > 0 and window >= need:
             centre = lo + (i + 0.5) * bin_m
-            layer = zs[np.abs(zs - centre) <= 1.5 * bin_m]
+            layer = zs[np.abs(zs - centre) <= SUPPORT_LAYER_M]
             return float(np.median(layer))
     return None
 
