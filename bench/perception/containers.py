@@ -1,15 +1,18 @@
 """Recall of an apple inside an opened box or drawer, seen from the stand-off pose, per wall.
 
-    .venv/bin/python bench/perception/containers.py [--per-cell 6] [--seed 7] [--out FILE]
+    .venv/bin/python bench/perception/containers.py [--per-cell 6] [--seed 7] [--arm stowed]
+        [--out FILE]
 
 For each container kind (box, drawer) and each wall it stands against (front to the room: the
 container faces +x, -x, +y or -y), `--per-cell` rooms are drawn: the container at a random place
 along that wall, opened, an apple at a random spot inside it, a table and a distractor elsewhere,
 and the robot at the executor's own stand-off pose for that container (where `navigate_to` puts
-it before a pick). The robot camera's frame goes through the service's perceiver (the shipped
-detector and the depth geometry). A sample counts as found when an `Apple` detection lies within
-`FOUND_WITHIN_M` of the apple's true centre (ground truth is read for scoring only). It prints
-recall per kind and wall; nothing here asserts a rate.
+it before a pick), its arm where `navigate_to` leaves it empty (`--arm stowed`, folded out of
+view over the deck; `--arm carry` for the carry pose it drives in). The robot camera's frame
+goes through the service's perceiver (the shipped detector and the depth geometry). A sample
+counts as found when an `Apple` detection lies within `FOUND_WITHIN_M` of the apple's true
+centre (ground truth is read for scoring only). It prints recall per kind and wall; nothing here
+asserts a rate.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ import services.executor  # noqa: E402,F401  (sets MUJOCO_GL before mujoco is im
 from bench.common import write_results  # noqa: E402
 from services.executor.generate import WALL_GAP_M  # noqa: E402
 from services.executor.navigation import standoffs_for_entity  # noqa: E402
+from services.executor.robot import Robot  # noqa: E402
 from services.executor.scene import (  # noqa: E402
     EntitySpec,
     Jitter,
@@ -112,6 +116,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--per-cell", type=int, default=6, help="rooms per kind and wall")
     parser.add_argument("--seed", type=int, default=7)
+    parser.add_argument(
+        "--arm", choices=("stowed", "carry"), default="stowed", help="the arm's pose when looking"
+    )
     parser.add_argument("--out", type=Path, default=None)
     ns = parser.parse_args(argv)
     rng = random.Random(ns.seed)
@@ -124,6 +131,8 @@ def main(argv: list[str] | None = None) -> int:
             for i in range(ns.per_cell):
                 w = World(_room(rng, kind, wall), seed=None)
                 try:
+                    if ns.arm == "stowed" and not Robot(w).go_stow():
+                        raise RuntimeError("the empty arm could not stow")
                     f = w.render("robot_cam")
                     frame = RGBD(
                         f.camera,
@@ -152,7 +161,7 @@ def main(argv: list[str] | None = None) -> int:
     total = sum(c["found"] for c in cells.values())
     n = sum(c["of"] for c in cells.values())
     print(f"overall recall {total}/{n} ({100 * total / n:.0f} %)")
-    write_results(ns.out, {"seed": ns.seed, "per_cell": ns.per_cell, "cells": cells})
+    write_results(ns.out, {"seed": ns.seed, "per_cell": ns.per_cell, "arm": ns.arm, "cells": cells})
     return 0
 
 

@@ -147,10 +147,18 @@ class Executor:
 
         def guarded() -> tuple[str, dict[str, Any]]:
             try:
-                return body()
+                if self.robot.stowed:  # every action starts from the carry pose
+                    self.robot.go_carry()
+                message, details = body()
             except MotionTimeoutError as exc:  # a motion that did not converge: blocked
                 self._recover()
+                self._stow()
                 raise ActionFailed("timeout", str(exc)) from exc
+            except ActionFailed:
+                self._stow()
+                raise
+            details["arm_stowed"] = self._stow()
+            return message, details
 
         with self._exclusive(name):
             return backend.run_action(name, guarded, self._faults, lambda: self.world.time_s)
@@ -160,6 +168,17 @@ class Executor:
         whatever is held."""
         with contextlib.suppress(MotionTimeoutError):
             self.robot.go_carry()
+
+    def _stow(self) -> bool:
+        """After every action, fold the empty arm out of the camera's view, so what the robot
+        looks at next is not hidden behind its own arm; the carry pose stays while it holds
+        something. A stow that does not converge goes back to carry (the action's own result
+        stands)."""
+        try:
+            return self.robot.go_stow()
+        except MotionTimeoutError:
+            self._recover()
+            return False
 
     def inject_fault(self, action: str = "any", reason: str = "injected fault") -> dict[str, str]:
         """Make the next call of `action` (or of any action) fail once with `reason`."""

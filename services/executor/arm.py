@@ -108,3 +108,23 @@ def carry_q() -> tuple[float, float, float, float, float]:
     sol = solve(CARRY_POINT_BASE_M, PITCH_DOWN)
     assert sol is not None, "carry pose must be reachable"
     return sol.q
+
+
+STOW_Q: tuple[float, float, float, float, float] = (0.0, -1.5, 2.55, math.pi + 1.5 - 2.55, 0.0)
+"""Where the empty arm rests while the robot stands and looks: the upper arm lies back along
+the base deck towards the mast, the forearm folds forward over it, the gripper points down
+above the deck (grasp point about 15 cm above the plate, behind the yaw axis). Everything stays
+below the rays of the mast camera's lower half: the arm covers 2 % of the image's upper two
+thirds instead of the carry pose's 10 %, and nothing above its centre row (the carry pose
+reaches up to row 63 of 240), so table tops and opened boxes and drawers at their stand-offs
+are seen whole."""
+STOW_VIA_Q: tuple[float, float, float, float, float] = (
+    0.9,
+    -0.6,
+    2.55,
+    math.pi + 0.5 + 0.6 - 2.55,
+    0.0,
+)
+"""The pose passed between the carry pose and `STOW_Q`, both ways. Straight joint paths through
+it keep every arm geom within 1.6 cm of the base's footprint (the carry pose itself is 1.5 cm
+out at its elbow); the direct path swung the elbow 7 cm out to the right."""

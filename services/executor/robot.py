@@ -9,7 +9,7 @@ touch the thing, and it lets go when the fingers open or lose contact.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TypeVar
 
@@ -26,6 +26,8 @@ JOINT_SPEED_RAD_S = 1.2
 """Fastest joint's speed on transit moves."""
 FINGER_OPEN_EACH_M = 0.06
 """Each finger's travel when fully opened (12 cm between pads)."""
+STOW_TOL_RAD = 0.05
+"""The arm counts as stowed while every joint's setpoint is this close to `arm.STOW_Q`."""
 LOST_CONTACT_RELEASE_S = 0.15
 """A grasp constraint lets go after both pads lost contact this long."""
 
@@ -169,8 +171,13 @@ class Robot:
         sol = self.solve_world(target)
         if sol is None:
             return None
-        q0 = np.array(start_q if start_q is not None else self.arm_target())
-        q1 = np.array(sol.q)
+        return self._joint_path(start_q if start_q is not None else self.arm_target(), sol.q)
+
+    def _joint_path(
+        self, start_q: Sequence[float] | FloatArray, goal_q: Sequence[float] | FloatArray
+    ) -> list[tuple[float, ...]]:
+        """Setpoints, one per tick, straight in joint space with a smooth start and stop."""
+        q0, q1 = np.array(start_q, dtype=float), np.array(goal_q, dtype=float)
         duration = max(float(np.max(np.abs(q1 - q0))) / JOINT_SPEED_RAD_S, 2 * self.tick_s)
         n = max(1, math.ceil(duration / self.tick_s))
         out = []
@@ -232,12 +239,41 @@ class Robot:
         return True
 
     def go_carry(self) -> bool:
+        """To the carry pose; from the stowed pose by the way it came (`arm.STOW_VIA_Q`)."""
+        if self.stowed:
+            self._follow_joints([arm.STOW_VIA_Q, arm.carry_q()], "its carry pose")
         path = self.plan_joint(self.carry_waypoint())
         if path is None:
             return False
         if not self.follow(path):
             raise MotionTimeoutError("arm did not reach its carry pose")
         return True
+
+    @property
+    def stowed(self) -> bool:
+        """Whether the arm is set to rest at (or on its way to) `arm.STOW_Q`."""
+        return float(np.max(np.abs(self.arm_target() - np.array(arm.STOW_Q)))) < STOW_TOL_RAD
+
+    def go_stow(self) -> bool:
+        """Fold the empty arm out of the camera's view (`arm.STOW_Q`) through the carry pose;
+        False, without moving, while the gripper holds something (a held object would hit the
+        deck)."""
+        if self.world.held_eq() is not None:
+            return False
+        if self.stowed:
+            return True
+        if not self.go_carry():
+            return False
+        self._follow_joints([arm.STOW_VIA_Q, arm.STOW_Q], "its stowed pose")
+        return True
+
+    def _follow_joints(self, poses: list[tuple[float, ...]], what: str) -> None:
+        """Straight joint-space moves through `poses` from the current setpoint."""
+        q0: Sequence[float] | FloatArray = self.arm_target()
+        for q1 in poses:
+            if not self.follow(self._joint_path(q0, q1)):
+                raise MotionTimeoutError(f"arm did not reach {what}")
+            q0 = q1
 
     # ----------------------------------------------------------------- gripper
 
