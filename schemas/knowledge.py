@@ -287,6 +287,9 @@ class MapEntity(msgspec.Struct, forbid_unknown_fields=True):
     """The entity it stands on (a plate on a table)."""
     state: str | None = None
     """`open` or `closed` for containers and doors."""
+    open_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Where the part's centre is, relative to `position_m`, when it is open (a drawer slides
+    this far out of its cabinet, world frame); zero for what does not move when opened."""
     room: str | None = None
     """Map id of the room it is in (worlds with rooms)."""
     connects: list[str] | None = None

@@ -227,9 +227,15 @@ class Executor:
         for fid, p in w.composed.furniture.items():
             hx, hy, h = p.half_size_m
             state = None
-            if fid in w.ids.articulations:
+            offset = (0.0, 0.0, 0.0)
+            art = w.ids.articulations.get(fid)
+            if art is not None:
                 frac = w.articulation_fraction(fid)
                 state = "open" if frac >= OPEN_SUCCESS_FRACTION else "closed"
+                if art.kind == "drawer":  # the furniture's own slide, not an object's pose
+                    axis = w.data.xaxis[int(w.model.dof_jntid[art.dof_adr])]
+                    travel = art.range_max - art.range_min
+                    offset = (float(axis[0] * travel), float(axis[1] * travel), 0.0)
             parent = p.spec.parent
             part_of = parent if p.spec.template == "drawer" else None
             on = parent if parent is not None and p.spec.template != "drawer" else None
@@ -244,6 +250,7 @@ class Executor:
                     part_of=part_of,
                     on=on,
                     state=state,
+                    open_offset_m=offset,
                 )
             )
         return SemanticMap(scene=w.scene.name, entities=entities)

@@ -259,6 +259,13 @@ def test_snapshot_and_semantic_map(scene1: Executor) -> None:
     assert "apple_1" not in by_id, "objects enter the knowledge base through perception only"
     assert by_id["plate_1"].on == "table_2" and by_id["drawer_1"].part_of == "cabinet_1"
     assert by_id["box_1"].state == "closed" and by_id["table_1"].state is None
+    # the drawer's inside slides its catalog travel out of the cabinet's front (-x) when open
+    drawer, yaw = scene1.world.composed.furniture["drawer_1"], by_id["cabinet_1"].yaw_rad
+    dx, dy, dz = by_id["drawer_1"].open_offset_m
+    out = -(dx * math.cos(yaw) + dy * math.sin(yaw))
+    assert out == pytest.approx(drawer.template.travel_m, abs=1e-3)
+    assert math.hypot(dx, dy) == pytest.approx(out, abs=1e-3) and dz == 0.0
+    assert by_id["box_1"].open_offset_m == (0.0, 0.0, 0.0), "a lid moves nothing inside"
 
 
 def test_reset_restores_the_scene(scene1: Executor) -> None:

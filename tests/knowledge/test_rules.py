@@ -156,6 +156,22 @@ def test_a_table_farther_than_the_cameras_detection_range_is_not_observed(world:
     assert observed(world, "box_1")
 
 
+def test_an_open_drawer_is_observed_where_it_slid_to_not_where_it_was(kb: KB) -> None:
+    # drawer_1 slides 0.3 m towards -x when open (its open_offset_m in the map)
+    entities = [
+        {**e, "state": "open", "open_offset_m": [-0.3, 0.0, 0.0]} if e["id"] == "drawer_1" else e
+        for e in SCENE_MAP["entities"]
+    ]
+    kb("map", {**SCENE_MAP, "entities": entities})
+    kb("state", state(drawer_1=1.0))
+    # 0.4 m above the closed drawer the frame spans x 1.96-2.44: the slid-out inside at 1.9 is
+    # not in it
+    kb("ingest", batch(**_camera_looking_down(2.2, -2.0, 0.9)))
+    assert not observed(kb, "drawer_1")
+    kb("ingest", batch(stamp=3.0, **_camera_looking_down(1.9, -2.0, 0.9)))
+    assert observed(kb, "drawer_1")
+
+
 def test_an_object_outside_the_view_is_not_marked_unseen(world: KB) -> None:
     cam = _camera_looking_down_x()
     world("ingest", batch(detection("Apple", (-1.5, 0.0, 0.9)), **cam))  # behind the camera

@@ -324,6 +324,11 @@ load_entity(E) :-
     set_number(I, ap:positionYM, Y, map),
     set_number(I, ap:positionZM, Z, map),
     set_number(I, ap:yawRad, E.get(yaw_rad, 0.0), map),
+    (   E.get(open_offset_m, null) = [OX, OY, OZ], abs(OX) + abs(OY) + abs(OZ) > 0
+    ->  set_number(I, ap:openOffsetXM, OX, map), set_number(I, ap:openOffsetYM, OY, map),
+        set_number(I, ap:openOffsetZM, OZ, map)
+    ;   true
+    ),
     (   E.get(size_m, null) = [L, W, H]
     ->  set_number(I, ap:lengthM, L, map), set_number(I, ap:widthM, W, map),
         set_number(I, ap:heightM, H, map)

@@ -211,9 +211,21 @@ observe_in_frame(B, P, Stamp) :-
         Mask is Before \/ Now,
         ( Mask =\= Before -> set_number(P, ap:coveredCellsMask, Mask, perception) ; true ),
         ( Now =\= 0, Mask =:= Full -> observed_at(P, Stamp) ; true )
-    ;   position_of(P, Pos), camera_range_m(Range), in_view_within(B, Pos, Range)
+    ;   inside_position(P, Pos), camera_range_m(Range), in_view_within(B, Pos, Range)
     ->  observed_at(P, Stamp)
     ;   true
+    ).
+
+%!  inside_position(+Place, -Pos) is semidet.
+%   Where a place's inside is now: its map position, moved by its open offset (a drawer's
+%   slide out of its cabinet) while it is open.
+inside_position(P, X-Y-Z) :-
+    position_of(P, X0-Y0-Z0),
+    (   rdf(P, ap:containerState, ap:'OpenState'),
+        number_of(P, ap:openOffsetXM, DX), number_of(P, ap:openOffsetYM, DY),
+        number_of(P, ap:openOffsetZM, DZ)
+    ->  X is X0 + DX, Y is Y0 + DY, Z is Z0 + DZ
+    ;   X = X0, Y = Y0, Z = Z0
     ).
 
 surface_cell_m(0.3).
