@@ -1,0 +1,276 @@
+"""`Executor`: the one object that runs the primitive actions on a `World`, one at a time.
+
+It owns what every action shares: the busy guard (a second request while one runs raises
+`BusyError`), armed and scene faults, the stow after an action, the queries (snapshot, ground
+truth, semantic map) and the lookup of map ids (`UnknownNameError` lists the known ones). Each
+action's motion lives in its own module of this package.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import threading
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from schemas.executor import (
+    ActionResult,
+    GraspParams,
+    GroundTruth,
+    ObjectTruth,
+    WorldState,
+)
+from schemas.knowledge import MapEntity, SemanticMap
+from services import backend
+from services.backend import ArmedFaults
+from services.executor.actions import navigate, open_container, pick, put_down
+from services.executor.actions.common import OPEN_SUCCESS_FRACTION, ActionFailed
+from services.executor.errors import BusyError, ExecutorError, UnknownNameError
+from services.executor.robot import MotionTimeoutError, Robot
+from services.executor.scene import Placed
+from services.executor.world import World
+
+
+@dataclass
+class SceneFault:
+    action: str
+    kind: str
+    object: str | None
+    remaining: int
+
+
+class Executor:
+    """The primitive actions on one `World`."""
+
+    def __init__(self, world: World) -> None:
+        self.world = world
+        self.robot = Robot(world)
+        self._lock = threading.Lock()
+        self._busy_action = ""
+        self._faults = ArmedFaults(UnknownNameError)
+        self._scene_faults: list[SceneFault] = []
+        self._load_scene_faults()
+
+    # ----------------------------------------------------------------- bookkeeping
+
+    def _load_scene_faults(self) -> None:
+        self._scene_faults = [
+            SceneFault(f.action, f.kind, f.object, f.count) for f in self.world.scene.faults
+        ]
+
+    @property
+    def busy(self) -> bool:
+        return self._lock.locked()
+
+    @property
+    def current_action(self) -> str:
+        return self._busy_action
+
+    def reset(self, seed: int | None = None) -> None:
+        """Rebuild the scene for `seed` (faults re-armed from the scene file, injected ones
+        cleared)."""
+        with self._exclusive("reset"):
+            self.world.reset(seed if seed is not None else self.world.seed)
+            self.robot = Robot(self.world)
+            self._faults.clear()
+            self._load_scene_faults()
+
+    class _Guard:
+        def __init__(self, ex: Executor, name: str) -> None:
+            self.ex, self.name = ex, name
+
+        def __enter__(self) -> None:
+            if not self.ex._lock.acquire(blocking=False):
+                raise BusyError(
+                    f"cannot start {self.name}: {self.ex._busy_action or 'an action'} is running; "
+                    "actions run one at a time"
+                )
+            self.ex._busy_action = self.name
+
+        def __exit__(self, *exc: object) -> None:
+            self.ex._busy_action = ""
+            self.ex._lock.release()
+
+    def _exclusive(self, name: str) -> Executor._Guard:
+        return Executor._Guard(self, name)
+
+    def _run(self, name: str, body: Callable[[], tuple[str, dict[str, Any]]]) -> ActionResult:
+        """Run one action exclusively, timing it and turning failures into results."""
+
+        def guarded() -> tuple[str, dict[str, Any]]:
+            try:
+                if self.robot.stowed:  # every action starts from the carry pose
+                    self.robot.go_carry()
+                message, details = body()
+            except MotionTimeoutError as exc:  # a motion that did not converge: blocked
+                self._recover()
+                self._stow()
+                raise ActionFailed("timeout", str(exc)) from exc
+            except ActionFailed:
+                self._stow()
+                raise
+            details["arm_stowed"] = self._stow()
+            return message, details
+
+        with self._exclusive(name):
+            return backend.run_action(name, guarded, self._faults, lambda: self.world.time_s)
+
+    def _recover(self) -> None:
+        """After a motion that did not converge (blocked): back to the carry pose, keeping
+        whatever is held."""
+        with contextlib.suppress(MotionTimeoutError):
+            self.robot.go_carry()
+
+    def _stow(self) -> bool:
+        """After every action, fold the empty arm out of the camera's view, so what the robot
+        looks at next is not hidden behind its own arm; the carry pose stays while it holds
+        something. A stow that does not converge goes back to carry (the action's own result
+        stands)."""
+        try:
+            return self.robot.go_stow()
+        except MotionTimeoutError:
+            self._recover()
+            return False
+
+    def inject_fault(self, action: str = "any", reason: str = "injected fault") -> dict[str, str]:
+        """Make the next call of `action` (or of any action) fail once with `reason`."""
+        return self._faults.arm(action, reason)
+
+    # ----------------------------------------------------------------- queries
+
+    def snapshot(self) -> WorldState:
+        """The robot's and the articulated furniture's state now."""
+        w = self.world
+        x, y, yaw = w.base_pose()
+        return WorldState(
+            stamp_s=w.time_s,
+            base_x_m=x,
+            base_y_m=y,
+            base_yaw_rad=yaw,
+            gripper_opening_m=w.gripper_opening_m(),
+            gripper_holding=w.gripper_holding(),
+            articulations={k: min(max(v, 0.0), 1.0) for k, v in w.articulation_fractions().items()},
+            scene=w.scene.name,
+            busy=self.busy,
+            current_action=self._busy_action,
+        )
+
+    def ground_truth(self) -> GroundTruth:
+        """Where every object really is (for tests and evaluation, never for the planner)."""
+        w = self.world
+        held = w.held_object()
+        objects = {}
+        for oid, body in w.ids.object_body.items():
+            p = w.object_position_m(oid)
+            touching = sorted({e for e in map(w.entity_of_body, w.contacts_of_body(body)) if e})
+            objects[oid] = ObjectTruth(
+                position_m=(float(p[0]), float(p[1]), float(p[2])),
+                held=held == oid,
+                touching=[t for t in touching if t != oid],
+            )
+        raw = {c: float(w.data.qpos[a.qpos_adr]) for c, a in w.ids.articulations.items()}
+        ranges = {c: (a.range_min, a.range_max) for c, a in w.ids.articulations.items()}
+        return GroundTruth(w.time_s, objects, raw, ranges)
+
+    def semantic_map(self) -> SemanticMap:
+        """The scene's furniture, containers and plate (prior knowledge; objects excluded)."""
+        w = self.world
+        entities = []
+        for fid, p in w.composed.furniture.items():
+            hx, hy, h = p.half_size_m
+            state = None
+            offset = (0.0, 0.0, 0.0)
+            art = w.ids.articulations.get(fid)
+            if art is not None:
+                frac = w.articulation_fraction(fid)
+                state = "open" if frac >= OPEN_SUCCESS_FRACTION else "closed"
+                if art.kind == "drawer":  # the furniture's own slide, not an object's pose
+                    axis = w.data.xaxis[int(w.model.dof_jntid[art.dof_adr])]
+                    travel = art.range_max - art.range_min
+                    offset = (float(axis[0] * travel), float(axis[1] * travel), 0.0)
+            parent = p.spec.parent
+            part_of = parent if p.spec.template == "drawer" else None
+            on = parent if parent is not None and p.spec.template != "drawer" else None
+            z0 = p.z_m  # the origin: the floor, a support's top, a drawer's bottom
+            entities.append(
+                MapEntity(
+                    id=fid,
+                    cls=p.spec.cls,
+                    position_m=(p.x_m, p.y_m, z0 + h / 2),
+                    size_m=(2 * hx, 2 * hy, h),
+                    yaw_rad=p.yaw_rad,
+                    part_of=part_of,
+                    on=on,
+                    state=state,
+                    open_offset_m=offset,
+                )
+            )
+        return SemanticMap(scene=w.scene.name, entities=entities)
+
+    def furniture(self, entity_id: str, templates: tuple[str, ...] | None = None) -> Placed:
+        furn = self.world.composed.furniture
+        candidates = {
+            k: v for k, v in furn.items() if templates is None or v.spec.template in templates
+        }
+        if entity_id not in candidates:
+            kind = "/".join(templates) if templates else "map entity"
+            raise UnknownNameError(kind, entity_id, list(candidates))
+        return candidates[entity_id]
+
+    # ----------------------------------------------------------------- navigate_to
+
+    def navigate_to(
+        self, target: str | None = None, position_m: tuple[float, float, float] | None = None
+    ) -> ActionResult:
+        """Drive to a stand-off pose near `target` (map id) or `position_m`."""
+        if (target is None) == (position_m is None):
+            raise ExecutorError("navigate_to needs exactly one of target or position_m")
+        if target is not None:
+            self.furniture(target)
+        return self._run("navigate_to", lambda: navigate.navigate(self, target, position_m))
+
+    # ----------------------------------------------------------------- pick_up
+
+    def pick_up(
+        self, position_m: tuple[float, float, float], grasp: GraspParams | None = None
+    ) -> ActionResult:
+        """Grasp whatever is at `position_m` (perception's estimate) from above and lift it."""
+        params = grasp or GraspParams()
+        return self._run("pick_up", lambda: pick.pick_up(self, position_m, params))
+
+    def take_scene_fault(self, action: str, obj: str) -> SceneFault | None:
+        for f in self._scene_faults:
+            if f.action == action and f.remaining > 0 and f.object in (None, obj):
+                f.remaining -= 1
+                return f
+        return None
+
+    # ----------------------------------------------------------------- put_down
+
+    def put_down(
+        self, target: str | None = None, position_m: tuple[float, float, float] | None = None
+    ) -> ActionResult:
+        """Set the held object down on/in `target` or at the surface point `position_m`."""
+        if (target is None) == (position_m is None):
+            raise ExecutorError("put_down needs exactly one of target or position_m")
+        if target is not None:
+            self.furniture(target)
+        return self._run("put_down", lambda: put_down.put_down(self, target, position_m))
+
+    # ----------------------------------------------------------------- open box / drawer
+
+    def open_box(self, box_id: str) -> ActionResult:
+        """Lift the lid of `box_id` by its handle along the hinge arc, past vertical."""
+        self.furniture(box_id, ("box",))
+        return self._run("open_box", lambda: open_container.open_container(self, box_id))
+
+    def open_drawer(self, drawer_id: str) -> ActionResult:
+        """Pull `drawer_id` out by its handle along its slide."""
+        self.furniture(drawer_id, ("drawer",))
+        return self._run("open_drawer", lambda: open_container.open_container(self, drawer_id))
+
+    def open(self, place_id: str) -> ActionResult:
+        """Open the box or drawer `place_id`: the backend-neutral `executor/action/open`."""
+        self.furniture(place_id, ("box", "drawer"))
+        return self._run("open", lambda: open_container.open_container(self, place_id))

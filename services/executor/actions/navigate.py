@@ -1,0 +1,88 @@
+"""`navigate_to`: pick a free stand-off pose for a map entity or a point, plan a path on the
+floor plan and drive there with the arm in its carry pose."""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+from services.executor import navigation
+from services.executor.actions.common import (
+    NAV_GOAL_TOL_M,
+    NAV_GOAL_TOL_RAD,
+    NAV_SPEED_M_S,
+    ActionFailed,
+)
+from services.executor.world import World
+
+if TYPE_CHECKING:
+    from services.executor.actions.executor import Executor
+
+
+def navigate(
+    ex: Executor, target: str | None, position_m: tuple[float, float, float] | None
+) -> tuple[str, dict[str, Any]]:
+    w, r = ex.world, ex.robot
+    if target is not None:
+        cands = navigation.standoffs_for_entity(w.composed, target)
+        what = target
+    else:
+        assert position_m is not None
+        cands = navigation.standoffs_for_point(w.composed, position_m)
+        what = f"point ({position_m[0]:.2f}, {position_m[1]:.2f})"
+    plan = navigation.FloorPlan(w.composed, drawer_open_m(ex.world))
+    start = w.base_pose()
+    tried = []
+    free = []
+    for cand in cands:
+        if plan.pose_free(cand.pose):
+            free.append(cand)
+        else:
+            tried.append(f"{cand.note}: pose blocked by {plan.colliding(cand.pose) or 'walls'}")
+    # every free stand-off by the quick planner first, then by the pose lattice
+    attempts = [(c, False) for c in free] + [(c, True) for c in free]
+    for cand, lattice in attempts:
+        path = plan.plan(start, cand.pose, lattice=lattice)
+        if path is None:
+            if lattice:
+                tried.append(f"{cand.note}: no collision-free path")
+            continue
+        # carry pose first, so the arm stays inside the footprint while driving
+        if not r.go_carry():
+            raise ActionFailed("timeout", "arm cannot reach its carry pose")
+        held = w.held_object()
+        r.drive(path[1:], speed_m_s=NAV_SPEED_M_S)
+        r.wait(0.6)
+        x, y, yaw = w.base_pose()
+        err = math.hypot(x - cand.pose[0], y - cand.pose[1])
+        yaw_err = abs(navigation._wrap(yaw - cand.pose[2]))
+        details: dict[str, Any] = {
+            "goal": list(cand.pose),
+            "base_pose": [x, y, yaw],
+            "path": [list(p) for p in path],
+            "position_error_m": err,
+            "yaw_error_rad": yaw_err,
+            "reach_m": cand.reach_m,
+        }
+        if held is not None and w.held_object() != held:
+            raise ActionFailed("slipped", f"dropped {held} while driving", **details)
+        if err > NAV_GOAL_TOL_M or yaw_err > NAV_GOAL_TOL_RAD:
+            hits = plan.colliding((x, y, yaw))
+            raise ActionFailed(
+                "blocked",
+                f"base stopped {err:.2f} m / {math.degrees(yaw_err):.1f} deg from its goal "
+                f"{cand.note}" + (f" (touching {', '.join(hits)})" if hits else ""),
+                **details,
+            )
+        return f"at {what} ({cand.note})", details
+    raise ActionFailed(
+        "no_path", f"no reachable collision-free stand-off pose for {what}", tried=tried
+    )
+
+
+def drawer_open_m(world: World) -> dict[str, float]:
+    out = {}
+    for cid, art in world.ids.articulations.items():
+        if art.kind == "drawer":
+            out[cid] = float(world.data.qpos[art.qpos_adr]) + 0.02
+    return out

@@ -1,0 +1,235 @@
+"""`pick_up`: grasp what lies at perception's estimate from above, correcting by touch when a
+fingertip lands on it, and lift it only when both pads pinch a free object."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from schemas.executor import GraspParams
+from services.executor import arm, workspace
+from services.executor.actions.common import (
+    DESCENT_BLOCKED_M,
+    FINGER_MAX_EACH_M,
+    FINGERTIP_ZONE_M,
+    GRASP_CORRECTION_M,
+    LIFT_SUCCESS_M,
+    MAX_GRASP_CORRECTIONS,
+    SLIP_AT_LIFT_FRACTION,
+    ActionFailed,
+    clear_height_m,
+)
+from services.executor.robot import MotionTimeoutError, Waypoint
+
+if TYPE_CHECKING:
+    from services.executor.actions.executor import Executor
+
+
+@dataclass(frozen=True)
+class _Touch:
+    surface: bool
+    direction: np.ndarray
+
+
+@dataclass(frozen=True)
+class _PickPlan:
+    pre: Waypoint
+    transit: list[tuple[float, ...]]
+    down: list[tuple[float, ...]]
+    lift: list[tuple[float, ...]]
+    back: list[tuple[float, ...]]
+
+
+def pick_up(
+    ex: Executor, position_m: tuple[float, float, float], params: GraspParams
+) -> tuple[str, dict[str, Any]]:
+    w, r = ex.world, ex.robot
+    if w.held_eq() is not None:
+        raise ActionFailed("hands_full", f"already holding {w.held_object() or 'a handle'}")
+    px, py, pz = position_m
+    requested = [px, py, pz]
+    gz = pz + params.grasp_height_offset_m
+    base_xy = np.array(w.base_pose()[:2])
+    horiz = float(np.linalg.norm(np.array([px, py]) - base_xy))
+    # the workspace is the one model of reach (the knowledge base's withinReach is the same
+    # table); the IK of the whole path below is the backstop
+    inside = workspace.reaches_world((px, py, gz), w.base_pose())
+    plan = plan_pick(ex, px, py, gz, params) if inside else None
+    if plan is None:
+        raise ActionFailed(
+            "not_reachable",
+            f"({px:.2f}, {py:.2f}, {pz:.2f}) is out of the arm's reach from here "
+            f"({horiz:.2f} m from the base centre)",
+            distance_from_base_m=horiz,
+        )
+    opening_each = min(max(params.opening_m / 2, 0.01), FINGER_MAX_EACH_M)
+    r.open_gripper(opening_each)
+    corrections: list[list[float]] = []
+    if not r.arrive(plan.pre):
+        raise MotionTimeoutError("arm did not reach the pre-grasp pose")
+    plan = plan_pick(ex, px, py, gz, params) or plan  # from where the base stands now
+    while True:
+        touch = r.follow_until(plan.down, lambda: fingertip_touch(ex, gz))
+        if touch is None or touch.surface:
+            break  # reached the grasp point, or both tips rest on the support: grasp here
+        # a fingertip landed on something: the object lies under that finger, not between
+        # the fingers; back up and shift the grasp towards that finger (tactile correction)
+        if len(corrections) >= MAX_GRASP_CORRECTIONS:
+            r.follow(r.plan_path([plan.pre]) or [])
+            r.go_carry()
+            raise ActionFailed(
+                "nothing_grasped",
+                "a fingertip kept landing on the object: the position estimate is off by more "
+                "than the gripper can correct",
+                requested_position_m=requested,
+                corrections_m=corrections,
+            )
+        shift = touch.direction * GRASP_CORRECTION_M
+        corrections.append([float(v) for v in shift])
+        r.follow(r.plan_path([plan.pre]) or [])
+        px, py = px + float(shift[0]), py + float(shift[1])
+        new_plan = plan_pick(ex, px, py, gz, params)
+        if new_plan is None:
+            r.go_carry()
+            raise ActionFailed(
+                "not_reachable",
+                "the corrected grasp point is out of reach",
+                position_m=[px, py, gz],
+            )
+        plan = new_plan
+        if not r.follow(r.plan_path([plan.pre]) or []):
+            raise MotionTimeoutError("arm did not reach the corrected pre-grasp pose")
+    lift, back = plan.lift, plan.back
+    r.close_gripper()
+    left, right = w.finger_contacts()
+    robot_bodies = w.ids.robot_bodies
+    object_bodies = set(w.ids.object_body.values())
+    bodies_l = {int(w.model.geom_bodyid[g]) for g in left} - robot_bodies
+    bodies_r = {int(w.model.geom_bodyid[g]) for g in right} - robot_bodies
+    pinched = (bodies_l & bodies_r) & object_bodies
+    if not pinched:
+        r.open_gripper()
+        r.go_carry()
+        touched = sorted({w.entity_of_body(b) or w.body_name(b) for b in bodies_l | bodies_r})
+        raise ActionFailed(
+            "nothing_grasped",
+            f"the fingers closed on nothing graspable at ({px:.3f}, {py:.3f}, {pz:.3f})",
+            touched=touched,
+            gripper_opening_m=w.gripper_opening_m(),
+            requested_position_m=requested,
+            grasp_point_m=[px, py, gz],
+            corrections_m=corrections,
+        )
+    body = min(pinched)
+    obj = w.entity_of_body(body) or w.body_name(body)
+    z_rest = float(w.xpos_z(body))
+    if not r.engage(w.ids.object_eq[obj], w.geoms_of_body(body)):
+        r.open_gripper()
+        r.go_carry()
+        raise ActionFailed("nothing_grasped", f"lost contact with {obj} while closing")
+    fault = ex.take_scene_fault("pick_up", obj)
+    struck = {"done": False}
+
+    def during(i: int, n: int) -> None:
+        if fault is not None and not struck["done"] and i >= SLIP_AT_LIFT_FRACTION * n:
+            struck["done"] = True
+            r.release()  # injected slip: the grasp lets go and the pads part a little
+            r.set_fingers(w.gripper_opening_m() / 2 + 0.015)
+
+    r.follow(lift, during)
+    r.wait(0.3)
+    z_now = float(w.xpos_z(body))
+    held = w.held_object() == obj and all(r.touching(w.geoms_of_body(body)))
+    details: dict[str, Any] = {
+        "object": obj,
+        "requested_position_m": requested,
+        "grasp_point_m": [px, py, gz],
+        "corrections_m": corrections,
+        "lifted_m": z_now - z_rest,
+        "gripper_opening_m": w.gripper_opening_m(),
+    }
+    if not held or z_now - z_rest < LIFT_SUCCESS_M:
+        r.open_gripper()
+        r.go_carry()
+        r.wait(0.5)
+        pos = w.object_position_m(obj)
+        details["object_position_m"] = [float(v) for v in pos]
+        details["injected"] = fault is not None
+        raise ActionFailed(
+            "slipped",
+            f"{obj} slipped out of the gripper during the lift",
+            **details,
+        )
+    r.follow(back)
+    if w.held_object() != obj:
+        raise ActionFailed("slipped", f"{obj} slipped out while moving to carry", **details)
+    details["lifted_m"] = float(w.xpos_z(body)) - z_rest
+    return f"holding {obj}, {details['lifted_m']:.2f} m above where it lay", details
+
+
+def plan_pick(
+    ex: Executor, px: float, py: float, gz: float, params: GraspParams
+) -> _PickPlan | None:
+    """The whole pick-up path for a grasp point, or None when any of it is out of reach."""
+    r = ex.robot
+    rim = clear_height_m(ex.world, px, py)
+    # fingertips (3 cm below the grasp point) clear a container's rim on the way in; the
+    # object's bottom (assumed within 5 cm of the grasp point) clears it on the way out
+    pre_z = max(gz + params.approach_height_m, rim + 0.05)
+    lift_z = max(gz + params.lift_height_m, rim + 0.07)
+    grasp_wp = Waypoint((px, py, gz), arm.PITCH_DOWN)
+    pre_wp = Waypoint((px, py, pre_z), arm.PITCH_DOWN)
+    lift_wp = Waypoint((px, py, lift_z), arm.PITCH_DOWN)
+    transit = r.plan_joint(pre_wp)
+    down = r.plan_path([grasp_wp], start=pre_wp)
+    lift = r.plan_path([lift_wp], start=grasp_wp)
+    back = r.plan_joint(r.carry_waypoint(), start_q=lift[-1]) if lift else None
+    if transit is None or down is None or lift is None or back is None:
+        return None
+    return _PickPlan(pre_wp, transit, down, lift, back)
+
+
+def fingertip_touch(ex: Executor, object_z_m: float) -> _Touch | None:
+    """What the fingertips rest on when a descent is held up, from contacts alone (the
+    robot's touch).
+
+    Both tips down: a surface (stop and grasp here). One tip on something no higher than the
+    object's estimated top: the object lies under that finger (shift towards it). One tip on
+    something higher: a rim or a wall (shift away). Contacts on the pads' inner faces (an
+    object between the fingers) do not count."""
+    w = ex.world
+    commanded_z = arm.forward(tuple(ex.robot.arm_target()))[2]
+    if w.grasp_site_m()[2] - commanded_z < DESCENT_BLOCKED_M:
+        return None  # still following: a tip sliding down a flank centres the object itself
+    rot = w.data.xmat[w.ids.gripper_body].reshape(3, 3)
+    origin = w.data.xpos[w.ids.gripper_body]
+    robot = w.ids.robot_bodies
+    gb = w.model.geom_bodyid
+    fl, fr = w.ids.finger_geoms
+    tips: dict[float, float] = {}
+    for k in range(w.data.ncon):
+        c = w.data.contact[k]
+        g1, g2 = int(c.geom1), int(c.geom2)
+        for finger, sign in ((fl, 1.0), (fr, -1.0)):
+            if finger not in (g1, g2):
+                continue
+            other = g2 if g1 == finger else g1
+            if int(gb[other]) in robot:
+                continue
+            local = rot.T @ (np.array(c.pos) - origin)
+            if local[2] > FINGERTIP_ZONE_M:
+                tips[sign] = max(tips.get(sign, -1.0), float(c.pos[2]))
+    if not tips:
+        return None
+    if len(tips) == 2:
+        return _Touch(surface=True, direction=np.zeros(3))
+    sign, z = next(iter(tips.items()))
+    y = rot[:, 1] * sign
+    y[2] = 0.0
+    n = float(np.linalg.norm(y))
+    if n < 1e-6:
+        return None
+    toward = y / n
+    return _Touch(surface=False, direction=toward if z <= object_z_m + 0.07 else -toward)

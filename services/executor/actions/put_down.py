@@ -1,0 +1,128 @@
+"""`put_down`: set the held object down on a map entity (a table's nearest free spot, a
+drawer's tray, a plate) or at a surface point, and check it came to rest there."""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from services.executor import arm, navigation, workspace
+from services.executor.actions.common import ActionFailed, clear_height_m, concat
+from services.executor.errors import ExecutorError
+from services.executor.robot import MotionTimeoutError, Waypoint
+from services.executor.scene import Placed
+from services.executor.world import World
+
+if TYPE_CHECKING:
+    from services.executor.actions.executor import Executor
+
+
+def place_point(ex: Executor, target: str) -> tuple[tuple[float, float, float], Placed]:
+    """Surface point to set an object down on/in a map entity."""
+    p = ex.furniture(target)
+    if p.spec.template in ("cabinet",):
+        raise ExecutorError(f"cannot put things on {target}; use its drawer")
+    if p.spec.template == "table":
+        # the point of the table top nearest the arm, 10 cm in from the edge
+        bx, by, _ = ex.world.base_pose()
+        c, s = math.cos(p.yaw_rad), math.sin(p.yaw_rad)
+        lx = c * (bx - p.x_m) + s * (by - p.y_m)
+        ly = -s * (bx - p.x_m) + c * (by - p.y_m)
+        hx, hy, _ = p.half_size_m
+        lx = min(max(lx, -hx + 0.1), hx - 0.1)
+        ly = min(max(ly, -hy + 0.1), hy - 0.1)
+        x, y = p.to_world_xy(lx, ly)
+        return (x, y, p.support_z_m), p
+    if p.spec.template == "drawer":
+        art = ex.world.ids.articulations[target]
+        out = float(ex.world.data.qpos[art.qpos_adr])
+        x, y = p.to_world_xy(-out - 0.08, 0.0)
+        return (x, y, p.support_z_m), p
+    return (p.x_m, p.y_m, p.support_z_m), p
+
+
+def put_down(
+    ex: Executor, target: str | None, position_m: tuple[float, float, float] | None
+) -> tuple[str, dict[str, Any]]:
+    w, r = ex.world, ex.robot
+    obj = w.held_object()
+    if obj is None:
+        raise ActionFailed("not_holding", "the gripper holds nothing to put down")
+    place: Placed | None = None
+    if target is not None:
+        surface, place = place_point(ex, target)
+    else:
+        assert position_m is not None
+        surface = position_m
+    body = w.ids.object_body[obj]
+    obj_pos = w.object_position_m(obj)
+    site = w.grasp_site_m()
+    offset = obj_pos - site  # where the weld holds the object relative to the grasp point
+    half_h = w.composed.objects[obj].half_size_m[2] / 2
+    release_center = np.array([surface[0], surface[1], surface[2] + half_h + 0.012])
+    release_site = release_center - offset
+    rim = clear_height_m(ex.world, surface[0], surface[1])
+    above_z = max(float(release_site[2]) + 0.12, rim + 0.06 + half_h + 0.06)
+    above = Waypoint((float(release_site[0]), float(release_site[1]), above_z), arm.PITCH_DOWN)
+    down = Waypoint(tuple(float(v) for v in release_site), arm.PITCH_DOWN)  # type: ignore[arg-type]
+    approach = concat(r.plan_joint(above), lambda: r.plan_path([down], start=above))
+    up = r.plan_path([above], start=down)
+    retreat = concat(up, lambda: r.plan_joint(r.carry_waypoint(), start_q=up[-1]) if up else None)
+    base_xy = np.array(w.base_pose()[:2])
+    horiz = float(np.linalg.norm(np.array(surface[:2]) - base_xy))
+    where = target or f"({surface[0]:.2f}, {surface[1]:.2f}, {surface[2]:.2f})"
+    judged_at = (surface[0], surface[1], surface[2] + workspace.PLACE_HALF_HEIGHT_M)
+    if not workspace.reaches_world(judged_at, w.base_pose()):
+        approach = None
+    if approach is None or retreat is None:
+        raise ActionFailed(
+            "not_reachable",
+            f"{where} is out of the arm's reach from here ({horiz:.2f} m from the base "
+            "centre); nothing was moved",
+            distance_from_base_m=horiz,
+        )
+    if not r.arrive(above) or not r.follow(r.plan_path([down], start=above) or []):
+        raise MotionTimeoutError("arm did not reach the release pose")
+    r.open_gripper()
+    r.wait(0.4)
+    r.follow(retreat)
+    r.wait(0.5)
+    pos = w.object_position_m(obj)
+    touching = {w.entity_of_body(b) for b in w.contacts_of_body(body)}
+    details: dict[str, Any] = {
+        "object": obj,
+        "object_position_m": [float(v) for v in pos],
+        "touching": sorted(t for t in touching if t),
+    }
+    if w.held_object() is not None or w.gripper_holding():
+        raise ActionFailed("timeout", f"{obj} is still in the gripper", **details)
+    if place is not None:
+        ok = rests_on(ex.world, obj, place)
+    else:
+        ok = (
+            math.hypot(pos[0] - surface[0], pos[1] - surface[1]) < 0.05
+            and abs(pos[2] - (surface[2] + half_h)) < 0.03
+        )
+    if not ok or w.object_speed_m_s(obj) > 0.05:
+        raise ActionFailed("not_placed", f"{obj} did not come to rest on {where}", **details)
+    return f"{obj} rests on {where}", details
+
+
+def rests_on(world: World, obj: str, place: Placed) -> bool:
+    """The object touches the place (or what the place is part of) and lies inside its
+    footprint."""
+    w = world
+    pos = w.object_position_m(obj)
+    touching = {w.entity_of_body(b) for b in w.contacts_of_body(w.ids.object_body[obj])}
+    if place.id not in touching:
+        return False
+    hx, hy, _ = place.half_size_m
+    rect = navigation.Rect(place.x_m, place.y_m, hx, hy, place.yaw_rad)
+    if place.spec.template == "drawer":
+        art = w.ids.articulations[place.id]
+        out = float(w.data.qpos[art.qpos_adr])
+        cx, cy = place.to_world_xy(-out, 0.0)
+        rect = navigation.Rect(cx, cy, hx, hy, place.yaw_rad)
+    return rect.distance_to_point(float(pos[0]), float(pos[1])) == 0.0
