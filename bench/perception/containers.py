@@ -30,7 +30,6 @@ sys.path.insert(0, str(ROOT))
 import services.executor  # noqa: E402,F401  (sets MUJOCO_GL before mujoco is imported)
 from bench.common import write_results  # noqa: E402
 from services.executor.generate import WALL_GAP_M  # noqa: E402
-from services.executor.navigation import standoffs_for_entity  # noqa: E402
 from services.executor.robot import Robot  # noqa: E402
 from services.executor.scene import (  # noqa: E402
     EntitySpec,
@@ -41,6 +40,7 @@ from services.executor.scene import (  # noqa: E402
     compose,
     load_catalog,
 )
+from services.executor.standoffs import standoffs_for_entity  # noqa: E402
 from services.executor.world import World  # noqa: E402
 from services.perception.detector import build_detector  # noqa: E402
 from services.perception.pipeline import RGBD, Perceiver  # noqa: E402

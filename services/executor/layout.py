@@ -17,13 +17,11 @@ from services.executor.navigation import (
     FloorPlan,
     Pose,
     Rect,
-    Standoff,
     rects_overlap,
     robot_rect,
-    standoffs_for_entity,
-    standoffs_for_point,
 )
 from services.executor.scene import ComposedScene
+from services.executor.standoffs import Standoff, standoffs_for_entity, standoffs_for_point
 
 ON_TOP_MARGIN_M = 0.005
 """How far an object's centre may lie past its support's top edge, less its own radius."""

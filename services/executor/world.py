@@ -1,4 +1,5 @@
-"""The simulated world: load a scene, reset it for a seed, step physics, render RGB-D, read state.
+"""The simulated world: load a scene, reset it for a seed, step physics, read state; its ids
+(`ids.py`) and cameras (`camera.py`) are resolved on every reset.
 
 Reset is the only place that sets object poses (it recompiles the scene for the seed). Everything
 after that moves through physics. Ground-truth readers (`object_position_m`, ...) are for the
@@ -7,10 +8,8 @@ actions' own checks of the world and for evaluation; they never move anything.
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import mujoco
@@ -18,158 +17,16 @@ import numpy as np
 import numpy.typing as npt
 
 from services.executor import arm, names
+from services.executor.camera import Cameras, Frame, Intrinsics
 from services.executor.errors import UnknownNameError
+from services.executor.ids import resolve_ids
 from services.executor.layout import check_layout
-from services.executor.scene import ComposedScene, SceneFile, compose, load_scene
+from services.executor.scene import SceneFile, compose, load_scene
 
 FloatArray = npt.NDArray[np.float64]
 
 CONTROL_STEPS = 5
 """Physics steps per control tick (2 ms steps: 100 Hz control)."""
-
-
-@dataclass(frozen=True)
-class Articulation:
-    """A box lid hinge or a drawer slide, resolved to ids."""
-
-    container_id: str
-    kind: str
-    """`lid` or `drawer`."""
-    qpos_adr: int
-    dof_adr: int
-    range_min: float
-    range_max: float
-    moving_body: int
-    handle_geom: int
-    handle_site: int
-    eq_id: int
-
-
-@dataclass
-class Ids:
-    """MuJoCo ids of everything the executor touches, resolved once per load."""
-
-    base_qpos: list[int]
-    base_dof: list[int]
-    base_act: list[int]
-    base_body: int
-    arm_qpos: list[int]
-    arm_dof: list[int]
-    arm_act: list[int]
-    finger_qpos: list[int]
-    finger_act: list[int]
-    finger_geoms: list[int]
-    gripper_body: int
-    grasp_site: int
-    chassis_geom: int
-    cameras: dict[str, int]
-    object_body: dict[str, int]
-    object_qpos: dict[str, int]
-    object_eq: dict[str, int]
-    articulations: dict[str, Articulation]
-    robot_bodies: set[int] = field(default_factory=set)
-
-
-def _id(model: mujoco.MjModel, obj: mujoco.mjtObj, name: str) -> int:
-    i = int(mujoco.mj_name2id(model, obj, name))
-    if i < 0:
-        raise KeyError(f"MuJoCo model has no {obj.name} named {name!r}")
-    return i
-
-
-def resolve_ids(model: mujoco.MjModel, composed: ComposedScene) -> Ids:
-    """Resolve every name of names.py and of the scene to ids."""
-    j = mujoco.mjtObj.mjOBJ_JOINT
-    a = mujoco.mjtObj.mjOBJ_ACTUATOR
-    g = mujoco.mjtObj.mjOBJ_GEOM
-    b = mujoco.mjtObj.mjOBJ_BODY
-    s = mujoco.mjtObj.mjOBJ_SITE
-    e = mujoco.mjtObj.mjOBJ_EQUALITY
-
-    def qadr(name: str) -> int:
-        return int(model.jnt_qposadr[_id(model, j, name)])
-
-    def dadr(name: str) -> int:
-        return int(model.jnt_dofadr[_id(model, j, name)])
-
-    arts: dict[str, Articulation] = {}
-    for ent_id, placed in composed.furniture.items():
-        if placed.spec.template == "box":
-            jid = _id(model, j, names.lid_hinge(ent_id))
-            moving = _id(model, b, names.lid_body(ent_id))
-            kind = "lid"
-        elif placed.spec.template == "drawer":
-            jid = _id(model, j, names.drawer_slide(ent_id))
-            moving = _id(model, b, ent_id)
-            kind = "drawer"
-        else:
-            continue
-        arts[ent_id] = Articulation(
-            container_id=ent_id,
-            kind=kind,
-            qpos_adr=int(model.jnt_qposadr[jid]),
-            dof_adr=int(model.jnt_dofadr[jid]),
-            range_min=float(model.jnt_range[jid][0]),
-            range_max=float(model.jnt_range[jid][1]),
-            moving_body=moving,
-            handle_geom=_id(model, g, names.handle_geom(ent_id)),
-            handle_site=_id(model, s, names.handle_site(ent_id)),
-            eq_id=_id(model, e, names.grasp_eq(ent_id)),
-        )
-    base_body = _id(model, b, names.BASE_BODY)
-    robot_bodies = {
-        i
-        for i in range(model.nbody)
-        if int(model.body_rootid[i]) == int(model.body_rootid[base_body])
-    }
-    return Ids(
-        base_qpos=[qadr(n) for n in names.BASE_JOINTS],
-        base_dof=[dadr(n) for n in names.BASE_JOINTS],
-        base_act=[_id(model, a, n) for n in names.BASE_ACTUATORS],
-        base_body=base_body,
-        arm_qpos=[qadr(n) for n in names.ARM_JOINTS],
-        arm_dof=[dadr(n) for n in names.ARM_JOINTS],
-        arm_act=[_id(model, a, n) for n in names.ARM_ACTUATORS],
-        finger_qpos=[qadr(n) for n in names.FINGER_JOINTS],
-        finger_act=[_id(model, a, n) for n in names.FINGER_ACTUATORS],
-        finger_geoms=[_id(model, g, n) for n in names.FINGER_GEOMS],
-        gripper_body=_id(model, b, names.GRIPPER_BODY),
-        grasp_site=_id(model, s, names.GRASP_SITE),
-        chassis_geom=_id(model, g, names.BASE_CHASSIS_GEOM),
-        cameras={c: _id(model, mujoco.mjtObj.mjOBJ_CAMERA, c) for c in names.CAMERAS},
-        object_body={o: _id(model, b, o) for o in composed.objects},
-        object_qpos={o: qadr(names.free_joint(o)) for o in composed.objects},
-        object_eq={o: _id(model, e, names.grasp_eq(o)) for o in composed.objects},
-        articulations=arts,
-        robot_bodies=robot_bodies,
-    )
-
-
-@dataclass(frozen=True)
-class Intrinsics:
-    """Pinhole intrinsics of a rendered image, pixels (square pixels, centred principal point)."""
-
-    fx: float
-    fy: float
-    cx: float
-    cy: float
-    width: int
-    height: int
-
-
-@dataclass(frozen=True)
-class Frame:
-    """One RGB-D frame of a camera."""
-
-    camera: str
-    stamp_s: float
-    rgb: npt.NDArray[np.uint8]
-    """H x W x 3."""
-    depth_m: npt.NDArray[np.float32]
-    """H x W, metres along the optical axis."""
-    intrinsics: Intrinsics
-    world_T_camera: FloatArray
-    """4 x 4, OpenCV optical frame (x right, y down, z forward) in the world."""
 
 
 Observer = Callable[["World"], None]
@@ -183,7 +40,7 @@ class World:
         self.realtime = realtime
         """Pace stepping so sim time follows the wall clock (default: as fast as it goes)."""
         self._observers: list[tuple[float, list[float], Observer]] = []
-        self._renderers: dict[tuple[int, int, bool], mujoco.Renderer] = {}
+        self._cameras: Cameras | None = None
         self._pace_origin: tuple[float, float] | None = None
         self.reset(seed)
 
@@ -198,6 +55,7 @@ class World:
         self.data = mujoco.MjData(self.model)
         self.ids = resolve_ids(self.model, self.composed)
         self.close_renderers()
+        self._cameras = Cameras(self.model, self.data, self.ids.cameras, self.owner_of_body)
         x, y, yaw = self.composed.robot_start
         qb = self.ids.base_qpos
         self.data.qpos[qb[0]], self.data.qpos[qb[1]], self.data.qpos[qb[2]] = x, y, yaw
@@ -237,9 +95,14 @@ class World:
         self.step(int(0.3 / self.model.opt.timestep))
 
     def close_renderers(self) -> None:
-        for r in self._renderers.values():
-            r.close()
-        self._renderers.clear()
+        if self._cameras is not None:
+            self._cameras.close()
+
+    @property
+    def cameras(self) -> Cameras:
+        """The loaded scene's cameras (camera.py)."""
+        assert self._cameras is not None, "reset() loads the cameras"
+        return self._cameras
 
     def close(self) -> None:
         self.close_renderers()
@@ -414,113 +277,21 @@ class World:
             body = int(self.model.body_parentid[body])
         return None
 
-    # ----------------------------------------------------------------- cameras
+    # ----------------------------------------------------------------- cameras (camera.py)
 
     def intrinsics(self, camera: str, width: int, height: int) -> Intrinsics:
-        cam = self._camera_id(camera)
-        fovy = math.radians(float(self.model.cam_fovy[cam]))
-        fy = (height / 2.0) / math.tan(fovy / 2.0)
-        return Intrinsics(fx=fy, fy=fy, cx=width / 2.0, cy=height / 2.0, width=width, height=height)
+        return self.cameras.intrinsics(camera, width, height)
 
     def world_T_camera(self, camera: str) -> FloatArray:  # noqa: N802
         """Pose of the camera's OpenCV optical frame in the world."""
-        cam = self._camera_id(camera)
-        rot = np.array(self.data.cam_xmat[cam]).reshape(3, 3) @ np.diag([1.0, -1.0, -1.0])
-        out = np.eye(4)
-        out[:3, :3] = rot
-        out[:3, 3] = self.data.cam_xpos[cam]
-        return out
-
-    def _camera_id(self, camera: str) -> int:
-        cam = self.ids.cameras.get(camera)
-        if cam is None:
-            raise UnknownNameError("camera", camera, list(self.ids.cameras))
-        return cam
-
-    def _renderer(self, width: int, height: int, segmentation: bool) -> mujoco.Renderer:
-        key = (width, height, segmentation)
-        r = self._renderers.get(key)
-        if r is None:
-            r = mujoco.Renderer(self.model, height, width)
-            if segmentation:
-                r.enable_segmentation_rendering()
-            self._renderers[key] = r
-        return r
+        return self.cameras.world_T_camera(camera)
 
     def render_segmentation(
         self, camera: str, width: int = 320, height: int = 240
     ) -> tuple[npt.NDArray[np.int32], list[str]]:
-        """Per-pixel labels for training data and evaluation (ground truth: never for detection).
-
-        Returns (labels H x W, names): `names[label]` is `background`, `floor`, `robot`, or the
-        scene entity a pixel shows (`table_1`, `box_1`, `drawer_1`, `apple_1`, ...).
-        """
-        cam = self._camera_id(camera)
-        r = self._renderer(width, height, segmentation=True)
-        r.update_scene(self.data, camera=cam)
-        seg = r.render()
-        names = ["background", "floor", "robot"]
-        index = {n: i for i, n in enumerate(names)}
-        geom_label = np.zeros(self.model.ngeom + 1, dtype=np.int32)
-        for g in range(self.model.ngeom):
-            body = int(self.model.geom_bodyid[g])
-            name = "floor" if body == 0 else self.owner_of_body(body) or "background"
-            if name not in index:
-                index[name] = len(names)
-                names.append(name)
-            geom_label[g] = index[name]
-        objid, objtype = seg[:, :, 0], seg[:, :, 1]
-        is_geom = objtype == int(mujoco.mjtObj.mjOBJ_GEOM)
-        labels = np.where(is_geom, geom_label[np.clip(objid, 0, self.model.ngeom)], 0)
-        return labels.astype(np.int32), names
+        """Per-pixel entity labels (ground truth: never for detection); see `Cameras`."""
+        return self.cameras.render_segmentation(camera, width, height)
 
     def render(self, camera: str, width: int = 320, height: int = 240, depth: bool = True) -> Frame:
         """Render one RGB(-D) frame with its intrinsics and camera pose."""
-        cam = self._camera_id(camera)
-        r = self._renderer(width, height, segmentation=False)
-        r.update_scene(self.data, camera=cam)
-        if depth:
-            rgb, dep = _render_rgbd(r, self.model)
-        else:
-            rgb = np.array(r.render(), dtype=np.uint8)
-            dep = np.zeros((height, width), dtype=np.float32)
-        return Frame(
-            camera=camera,
-            stamp_s=self.time_s,
-            rgb=rgb,
-            depth_m=dep,
-            intrinsics=self.intrinsics(camera, width, height),
-            world_T_camera=self.world_T_camera(camera),
-        )
-
-
-def _render_rgbd(
-    renderer: mujoco.Renderer, model: mujoco.MjModel
-) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.float32]]:
-    """RGB and metric depth from ONE render pass (mujoco.Renderer renders twice for both).
-
-    Reads the colour and depth buffers of the same `mjr_render` and undoes the reversed-Z
-    perspective projection exactly as `mujoco.Renderer.render` does for depth; halves the cost of
-    every streamed frame. Uses the renderer's GL context and scene (private attributes of
-    mujoco's classic Renderer).
-    """
-    height, width = renderer.height, renderer.width
-    rgb = np.empty((height, width, 3), dtype=np.uint8)
-    raw = np.empty((height, width), dtype=np.float32)
-    gl = renderer._gl_context
-    if gl:
-        gl.make_current()
-    mujoco.mjr_render(renderer._rect, renderer._scene, renderer._mjr_context)
-    mujoco.mjr_readPixels(rgb, raw, renderer._rect, renderer._mjr_context)
-    extent = model.stat.extent
-    znear = np.float32(model.vis.map.znear * extent)
-    zfar = np.float32(model.vis.map.zfar * extent)
-    c_coef = -(zfar + znear) / (zfar - znear)
-    d_coef = -(np.float32(2) * zfar * znear) / (zfar - znear)
-    c_coef = np.float32(-0.5) * c_coef - np.float32(0.5)
-    d_coef = np.float32(-0.5) * d_coef
-    depth = (d_coef / (raw.astype(np.float64) + c_coef)).astype(np.float32)
-    if gl:
-        rgb = np.flipud(rgb)
-        depth = np.flipud(depth)
-    return np.ascontiguousarray(rgb), np.ascontiguousarray(depth)
+        return self.cameras.render(camera, width, height, depth)

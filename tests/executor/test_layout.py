@@ -10,8 +10,9 @@ import pytest
 
 from services.executor.errors import SceneError
 from services.executor.layout import check_layout, check_reachable, drawer_openings_m
-from services.executor.navigation import EDGE_STANDOFF_M, FloorPlan
+from services.executor.navigation import FloorPlan
 from services.executor.scene import ComposedScene, compose, load_scene
+from services.executor.standoffs import EDGE_STANDOFF_M
 from tests.utils import REPO, artprof_cli
 
 SCENES = sorted((REPO / "services" / "executor" / "scenes").glob("*.toml"))

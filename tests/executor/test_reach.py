@@ -18,8 +18,8 @@ import pytest
 
 from services.executor import arm, workspace
 from services.executor.actions import Executor
-from services.executor.navigation import EDGE_STANDOFF_M
 from services.executor.scene import EntitySpec, Jitter, RobotStart, SceneFile
+from services.executor.standoffs import EDGE_STANDOFF_M
 from services.executor.world import World
 from tests.conftest import KB
 

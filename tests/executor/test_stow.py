@@ -9,7 +9,7 @@ import math
 import mujoco
 import numpy as np
 
-from services.executor import arm, navigation
+from services.executor import arm, navigation, standoffs
 from services.executor.actions import Executor
 from services.executor.world import World
 
@@ -94,4 +94,4 @@ def test_the_swing_to_the_stowed_pose_stays_over_the_base(scene1: Executor) -> N
     assert worst[0] <= navigation.ROBOT_HALF_LENGTH_M + 0.02, worst
     assert worst[1] <= navigation.ROBOT_HALF_WIDTH_M + 0.02, worst
     assert worst[2] >= 0.13, worst
-    assert worst[3] < navigation.EDGE_STANDOFF_M, "never over a table the robot stands at"
+    assert worst[3] < standoffs.EDGE_STANDOFF_M, "never over a table the robot stands at"

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any
 
-from services.executor import navigation
+from services.executor import navigation, standoffs
 from services.executor.actions.common import (
     NAV_GOAL_TOL_M,
     NAV_GOAL_TOL_RAD,
@@ -24,11 +24,11 @@ def navigate(
 ) -> tuple[str, dict[str, Any]]:
     w, r = ex.world, ex.robot
     if target is not None:
-        cands = navigation.standoffs_for_entity(w.composed, target)
+        cands = standoffs.standoffs_for_entity(w.composed, target)
         what = target
     else:
         assert position_m is not None
-        cands = navigation.standoffs_for_point(w.composed, position_m)
+        cands = standoffs.standoffs_for_point(w.composed, position_m)
         what = f"point ({position_m[0]:.2f}, {position_m[1]:.2f})"
     plan = navigation.FloorPlan(w.composed, drawer_open_m(ex.world))
     start = w.base_pose()
