@@ -10,7 +10,6 @@
 - `Job`: a decoded request queued for the thread that owns the simulator.
 - `WorldThread`: the one thread that owns the simulator; it builds the world and `start()`
   returns once it did, or raises what went wrong.
-- `add_ground_truth_flag`: the `--no-ground-truth` flag both services' command lines take.
 - `WorldCache`: what the world last showed (state, semantic map, ground truth, viewer geometry),
   so snapshot-like queries are answered from Zenoh threads without touching the simulator.
 """
@@ -285,12 +284,3 @@ class WorldThread:
             return
         self._ready.set()
         self._serve()
-
-
-def add_ground_truth_flag(parser: Any) -> None:
-    """`--no-ground-truth` on an `argparse` parser (the config's `ground_truth` is its negation)."""
-    parser.add_argument(
-        "--no-ground-truth",
-        action="store_true",
-        help="do not serve executor/eval/ground_truth (tests and evaluation use it)",
-    )

@@ -1,83 +1,92 @@
-"""`python -m services.executor`: run the executor service until SIGINT/SIGTERM."""
+"""`python -m services.executor`: run the executor service until SIGINT/SIGTERM.
+
+Its flags are `ExecutorConfig`'s fields (`artprof/service_cli.py`); two are mapped by hand: the
+scene (`--scene N` or `--scene-file PATH`, one of them) and `--frame-size WIDTHxHEIGHT` for
+`frame_width` and `frame_height`.
+"""
 
 from __future__ import annotations
 
 import argparse
 import logging
 import sys
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
+
+import msgspec
 
 from artprof import zenoh_helper as zh
-from services import backend
+from artprof.service_cli import ServiceCli
 from services.executor.errors import ExecutorError
 from services.executor.scene import scene_path
 from services.executor.service import ExecutorConfig, ExecutorService
 
 log = logging.getLogger("services.executor")
 
+DEFAULT_SCENE = 1
+"""The built-in scene loaded when neither `--scene` nor `--scene-file` is given."""
 
-def parse_args(argv: list[str] | None = None) -> ExecutorConfig:
-    """Flags (the shared Zenoh ones plus the executor's) into an `ExecutorConfig`."""
-    parser = argparse.ArgumentParser(
-        prog="python -m services.executor", description="MuJoCo executor service."
-    )
-    zh.add_zenoh_arguments(parser)
+
+def default_frame_size() -> str:
+    """`WIDTHxHEIGHT` of `ExecutorConfig`'s default `frame_width` and `frame_height`."""
+    defaults = {f.name: f.default for f in msgspec.structs.fields(ExecutorConfig)}
+    return f"{defaults['frame_width']}x{defaults['frame_height']}"
+
+
+def add_scene_and_frame_size(parser: argparse.ArgumentParser) -> None:
+    """`--scene N | --scene-file PATH` (`scene_file`) and `--frame-size` (width and height)."""
+    # Defaults None: argparse lets `--scene 1 --scene-file F` pass when 1 is the default.
     which = parser.add_mutually_exclusive_group()
-    which.add_argument("--scene", type=int, default=1, help="built-in scene 1..4 (default 1)")
+    which.add_argument(
+        "--scene", type=int, default=None, help=f"built-in scene 1..4 (default {DEFAULT_SCENE})"
+    )
     which.add_argument("--scene-file", type=Path, default=None, help="a scene TOML file")
-    parser.add_argument("--seed", type=int, default=0, help="pose jitter seed (default 0)")
     parser.add_argument(
-        "--frame-rate-hz", type=float, default=10.0, help="RGB-D frames per sim second (0: none)"
+        "--frame-size",
+        default=None,
+        metavar="WIDTHxHEIGHT",
+        help=f"size of streamed frames, pixels (default: {default_frame_size()})",
     )
-    parser.add_argument(
-        "--state-rate-hz", type=float, default=20.0, help="WorldState per sim second"
-    )
-    parser.add_argument(
-        "--state-max-wall-hz",
-        type=float,
-        default=50.0,
-        help="cap on WorldState messages per wall-clock second (0: none)",
-    )
-    parser.add_argument(
-        "--viz-rate-hz", type=float, default=10.0, help="viewer BodyPoses per sim second (0: none)"
-    )
-    parser.add_argument(
-        "--viz-max-wall-hz",
-        type=float,
-        default=10.0,
-        help="cap on viewer BodyPoses per wall-clock second (0: none)",
-    )
-    parser.add_argument("--frame-size", default="320x240", help="WIDTHxHEIGHT of streamed frames")
-    parser.add_argument("--realtime", action="store_true", help="run actions at wall-clock pace")
-    backend.add_ground_truth_flag(parser)
-    parser.add_argument("--log-level", default="INFO")
-    ns = parser.parse_args(argv)
-    zh.configure_logging(ns.log_level)
+
+
+def scene_and_frame_size(ns: argparse.Namespace, parser: argparse.ArgumentParser) -> dict[str, Any]:
+    """`scene_file`, and `frame_width`/`frame_height` when `--frame-size` was given."""
+    values: dict[str, Any] = {}
+    if ns.frame_size is not None:
+        try:
+            values["frame_width"], values["frame_height"] = (
+                int(v) for v in ns.frame_size.lower().split("x")
+            )
+        except ValueError:
+            parser.error(f"--frame-size must be WIDTHxHEIGHT, got {ns.frame_size!r}")
     try:
-        width, height = (int(v) for v in ns.frame_size.lower().split("x"))
-    except ValueError:
-        parser.error(f"--frame-size must be WIDTHxHEIGHT, got {ns.frame_size!r}")
-    try:
-        scene = ns.scene_file if ns.scene_file is not None else scene_path(ns.scene)
+        if ns.scene_file is not None:
+            scene = ns.scene_file
+        else:
+            scene = scene_path(DEFAULT_SCENE if ns.scene is None else ns.scene)
     except ExecutorError as exc:
         parser.error(str(exc))
-    return ExecutorConfig(
-        scene_file=str(scene),
-        zenoh=zh.options_from_args(ns),
-        seed=ns.seed,
-        frame_rate_hz=ns.frame_rate_hz,
-        state_rate_hz=ns.state_rate_hz,
-        state_max_wall_hz=ns.state_max_wall_hz,
-        viz_rate_hz=ns.viz_rate_hz,
-        viz_max_wall_hz=ns.viz_max_wall_hz,
-        frame_width=width,
-        frame_height=height,
-        realtime=ns.realtime,
-        ground_truth=not ns.no_ground_truth,
-    )
+    values["scene_file"] = str(scene)
+    return values
 
 
-def main(argv: list[str] | None = None) -> int:
+CLI = ServiceCli(
+    ExecutorConfig,
+    prog="python -m services.executor",
+    description="MuJoCo executor service.",
+    by_hand=["scene_file", "frame_width", "frame_height"],
+    add_arguments=add_scene_and_frame_size,
+    finish=scene_and_frame_size,
+)
+
+
+def parse_args(argv: Sequence[str] | None = None) -> ExecutorConfig:
+    """Flags (the shared Zenoh ones plus the executor's) into an `ExecutorConfig`."""
+    return CLI.parse(argv)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
     config = parse_args(argv)
     try:
         service = ExecutorService(config)

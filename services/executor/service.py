@@ -94,7 +94,7 @@ class ExecutorConfig(msgspec.Struct, forbid_unknown_fields=True):
     cameras: list[str] = msgspec.field(default_factory=lambda: list(CAMERA_NAMES))
     """Which cameras stream frames."""
     realtime: bool = False
-    """Run actions at wall-clock pace (default: as fast as the CPU allows)."""
+    """Run actions at wall-clock pace (False: as fast as the CPU allows)."""
     idle_realtime: bool = True
     """Between actions keep stepping at wall-clock pace (False: the world pauses)."""
     ground_truth: bool = True

@@ -1,53 +1,69 @@
-"""`python -m services.knowledge`: run the knowledge service until interrupted."""
+"""`python -m services.knowledge`: run the knowledge service until interrupted.
+
+Its flags are `KnowledgeConfig`'s fields (`artprof/service_cli.py`); the journal path is mapped
+by hand, since its default is computed from the Zenoh prefix.
+"""
 
 from __future__ import annotations
 
 import argparse
 import os
 import sys
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
-from artprof import zenoh_helper as zh
+from artprof.service_cli import ServiceCli, run_service
 from services.knowledge.service import KnowledgeConfig, KnowledgeService
 
 
 def default_journal_path(prefix: str) -> Path:
-    """Where the ABox journal lives unless `--journal` says otherwise."""
+    """Where the ABox journal lives unless `--journal-path` says otherwise."""
     base = Path(os.environ.get("XDG_STATE_HOME", Path.home() / ".local" / "state"))
     return base / "artprof" / prefix.replace("/", "_") / "abox.jsonl"
 
 
-def parse_args(argv: list[str] | None = None) -> KnowledgeConfig:
-    parser = argparse.ArgumentParser(prog="python -m services.knowledge", description=__doc__)
-    zh.add_zenoh_arguments(parser)
+def add_journal_arguments(parser: argparse.ArgumentParser) -> None:
+    """`--journal-path PATH` (old name `--journal`) and `--no-journal`: the `journal_path` field."""
     parser.add_argument(
-        "--ontology", action="append", default=[], help="extra OWL file to load (repeatable)"
-    )
-    parser.add_argument(
-        "--journal", default=None, help="ABox journal file (default: XDG state dir)"
+        "--journal-path",
+        "--journal",
+        dest="journal_path",
+        default=None,
+        metavar="PATH",
+        help="ABox journal file (default: $XDG_STATE_HOME/artprof/<prefix>/abox.jsonl)",
     )
     parser.add_argument("--no-journal", action="store_true", help="keep the ABox in memory only")
-    parser.add_argument("--fsync", action="store_true", help="fsync every journal line")
-    parser.add_argument(
-        "--no-subscribe", action="store_true", help="ignore detection/state streams"
-    )
-    parser.add_argument("--log-level", default="INFO")
-    ns = parser.parse_args(argv)
-    zh.configure_logging(ns.log_level)
-    options = zh.options_from_args(ns)
-    journal = None if ns.no_journal else (ns.journal or str(default_journal_path(options.prefix)))
-    return KnowledgeConfig(
-        zenoh=options,
-        ontology_paths=list(ns.ontology),
-        journal_path=journal,
-        journal_fsync=ns.fsync,
-        subscribe=not ns.no_subscribe,
-    )
 
 
-def main(argv: list[str] | None = None) -> int:
-    config = parse_args(argv)
-    return zh.serve_until_signalled(KnowledgeService(config), "knowledge service")
+def journal_value(ns: argparse.Namespace, _parser: argparse.ArgumentParser) -> dict[str, Any]:
+    """`journal_path`: None with `--no-journal`, else the flag's path or the prefix's default."""
+    if ns.no_journal:
+        return {"journal_path": None}
+    return {"journal_path": ns.journal_path or str(default_journal_path(ns.prefix))}
+
+
+CLI = ServiceCli(
+    KnowledgeConfig,
+    prog="python -m services.knowledge",
+    description=__doc__,
+    aliases={
+        "ontology_paths": ["--ontology"],
+        "journal_fsync": ["--fsync"],
+    },
+    by_hand=["journal_path"],
+    add_arguments=add_journal_arguments,
+    finish=journal_value,
+)
+
+
+def parse_args(argv: Sequence[str] | None = None) -> KnowledgeConfig:
+    """Flags (the shared Zenoh ones plus `KnowledgeConfig`'s) into a `KnowledgeConfig`."""
+    return CLI.parse(argv)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    return run_service(CLI, KnowledgeService, argv, name="knowledge service")
 
 
 if __name__ == "__main__":

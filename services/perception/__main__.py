@@ -1,51 +1,62 @@
-"""`python -m services.perception`: run the perception service until interrupted."""
+"""`python -m services.perception`: run the perception service until interrupted.
+
+Its flags are `PerceptionConfig`'s fields (`artprof/service_cli.py`); `--labels` is mapped by
+hand, as one comma-separated list.
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Sequence
+from typing import Any
 
-from artprof import zenoh_helper as zh
+from artprof.service_cli import ServiceCli, run_service
 from services.perception.service import PerceptionConfig, PerceptionService
 
+BACKENDS = ("torch", "onnx")
+"""Values of `--backend`."""
 
-def parse_args(argv: list[str] | None = None) -> PerceptionConfig:
-    d = PerceptionConfig()
-    parser = argparse.ArgumentParser(prog="python -m services.perception", description=__doc__)
-    zh.add_zenoh_arguments(parser)
-    parser.add_argument("--backend", default=d.backend, choices=["torch", "onnx"])
-    parser.add_argument("--model", default=None, help="weights .pt or .onnx (default: committed)")
-    parser.add_argument("--label-map", default=None, help="JSON label map of an ONNX model")
-    parser.add_argument("--threads", type=int, default=d.threads, help="detector CPU threads")
-    parser.add_argument("--score-threshold", type=float, default=d.score_threshold)
+
+def add_labels_argument(parser: argparse.ArgumentParser) -> None:
+    """`--labels A,B`: the `labels` field, one comma-separated flag."""
     parser.add_argument(
-        "--labels", default=None, help="comma-separated labels to report (default: all)"
-    )
-    parser.add_argument(
-        "--stream-rate", type=float, default=d.stream_rate_hz, help="detections/s; 0: off"
-    )
-    parser.add_argument("--stream-camera", default=d.stream_camera)
-    parser.add_argument("--fresh-timeout", type=float, default=d.fresh_timeout_s)
-    parser.add_argument("--log-level", default="INFO")
-    ns = parser.parse_args(argv)
-    zh.configure_logging(ns.log_level)
-    return PerceptionConfig(
-        zenoh=zh.options_from_args(ns),
-        backend=ns.backend,
-        model_path=ns.model,
-        label_map_path=ns.label_map,
-        threads=ns.threads,
-        score_threshold=ns.score_threshold,
-        labels=ns.labels.split(",") if ns.labels else None,
-        stream_camera=ns.stream_camera,
-        stream_rate_hz=ns.stream_rate,
-        fresh_timeout_s=ns.fresh_timeout,
+        "--labels",
+        default=None,
+        metavar="A,B",
+        help="comma-separated labels to report, e.g. only the objects (default: all)",
     )
 
 
-def main(argv: list[str] | None = None) -> int:
-    config = parse_args(argv)
-    return zh.serve_until_signalled(PerceptionService(config), "perception service")
+def labels_value(ns: argparse.Namespace, _parser: argparse.ArgumentParser) -> dict[str, Any]:
+    """`labels`: the comma-separated names, or None for every label."""
+    return {"labels": ns.labels.split(",") if ns.labels else None}
+
+
+CLI = ServiceCli(
+    PerceptionConfig,
+    prog="python -m services.perception",
+    description=__doc__,
+    aliases={
+        "model_path": ["--model"],
+        "label_map_path": ["--label-map"],
+        "stream_rate_hz": ["--stream-rate"],
+        "fresh_timeout_s": ["--fresh-timeout"],
+    },
+    choices={"backend": BACKENDS},
+    by_hand=["labels"],
+    add_arguments=add_labels_argument,
+    finish=labels_value,
+)
+
+
+def parse_args(argv: Sequence[str] | None = None) -> PerceptionConfig:
+    """Flags (the shared Zenoh ones plus `PerceptionConfig`'s) into a `PerceptionConfig`."""
+    return CLI.parse(argv)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    return run_service(CLI, PerceptionService, argv, name="perception service")
 
 
 if __name__ == "__main__":

@@ -55,12 +55,14 @@ class PyRoboSimConfig(msgspec.Struct, forbid_unknown_fields=True):
     """Everything the service needs; built once by `main()`."""
 
     world_file: str
-    """PyRoboSim world YAML."""
+    """PyRoboSim world YAML; the flag also takes the name of a world shipped with PyRoboSim
+    (`test_world.yaml`, `pddlstream_simple_world.yaml`)."""
     mapping_file: str = str(DEFAULT_MAPPING)
     """Category-to-class mapping TOML."""
     seed: int = 0
     """numpy seed at load and reset (RRT paths, grasps, placements)."""
     zenoh: zh.ZenohOptions = msgspec.field(default_factory=zh.ZenohOptions)
+    """How to join the Zenoh network, and the key prefix."""
     state_rate_hz: float = 10.0
     """`WorldState` messages per wall-clock second while idle (0: only after each action)."""
     ground_truth: bool = True
