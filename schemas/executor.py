@@ -71,6 +71,9 @@ class PickUpRequest(msgspec.Struct, forbid_unknown_fields=True):
     position_m: tuple[float, float, float]
     """Object centre estimate, world frame, metres."""
     grasp: GraspParams = msgspec.field(default_factory=GraspParams)
+    object_size_m: tuple[float, float, float] | None = None
+    """What perception measured of the object (length, width, height): the executor sets it down
+    by this height later. None: it uses the gap its fingers closed to."""
     object_id: str | None = None
     """What the caller believes it is (echoed in the result; the executor does not use it)."""
     operator: str | None = None

@@ -7,6 +7,7 @@ are filled by name from the action's roles, the same way for every action and sc
 - `position_m`: where the action's object is (or, with no object and no map target, its place);
 - `<something>_id` (`box_id`, `drawer_id`): the individual the action acts on;
 - `grasp`: the operator's parameters (`opening_m`, ...) that the grasp type has;
+- `object_size_m`: the object's size as the knowledge base knows it (perception's measurement);
 - `object_id`, `operator`: for the record.
 """
 
@@ -54,6 +55,8 @@ def build_request(resolved: kn.ResolveReply) -> dict[str, Any]:
     for name in fields:
         if name.endswith("_id") and name != "object_id" and obj is not None and obj.entity:
             request[name] = obj.entity
+    if "object_size_m" in fields and obj is not None and obj.size_m is not None:
+        request["object_size_m"] = list(obj.size_m)
     if "object_id" in fields and obj is not None and obj.entity:
         request["object_id"] = obj.entity
     if "operator" in fields:

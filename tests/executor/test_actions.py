@@ -277,3 +277,35 @@ def test_reset_restores_the_scene(scene1: Executor) -> None:
     assert np.allclose(apple_at(w), start, atol=1e-4)
     scene1.reset(seed=9)
     assert not np.allclose(apple_at(w), start, atol=1e-3)
+
+
+def test_put_down_plans_with_what_the_robot_knows_not_the_simulator(scene1: Executor) -> None:
+    """The held object's height comes from the pick-up (perception's size, else the fingers'
+    gap); nothing reads the object's true pose until the gripper has opened to check it."""
+    w = scene1.world
+    pick = scene1.pick_up(apple_at(w), object_size_m=(0.08, 0.08, 0.08))
+    assert_ok(pick)
+    assert pick.details["held_belief"] == {
+        "centre_above_grasp_m": 0.0,
+        "height_m": 0.08,
+        "source": "perception",
+    }
+    assert_ok(scene1.navigate_to("plate_1"))
+    true_position = w.object_position_m
+
+    def only_after_release(object_id: str) -> np.ndarray:
+        assert scene1.held is None, "put_down read the object's true pose while planning"
+        return true_position(object_id)
+
+    w.object_position_m = only_after_release  # type: ignore[method-assign]
+    assert_ok(scene1.put_down("plate_1"))
+    w.object_position_m = true_position  # type: ignore[method-assign]
+    assert_on_plate(scene1)
+
+
+def test_without_a_size_the_fingers_gap_is_the_held_objects_height(scene1: Executor) -> None:
+    pick = scene1.pick_up(apple_at(scene1.world))
+    assert_ok(pick)
+    belief = pick.details["held_belief"]
+    assert belief["source"] == "fingers"
+    assert belief["height_m"] == pytest.approx(0.08, abs=0.01)  # the apple's 8 cm

@@ -48,3 +48,26 @@ def test_a_pick_up_without_a_located_object_is_not_sent() -> None:
         assert "no known position for Apple" in str(exc)
     else:
         raise AssertionError("a pick-up with no position was built")
+
+
+def test_a_pick_up_carries_the_objects_size_the_knowledge_base_has() -> None:
+    resolved = kn.ResolveReply(
+        action="PickingUpAnObject_001",
+        cls="PickingUpAnObject",
+        roles={
+            "objectActedOn": kn.Binding(
+                value="Apple",
+                entity="apple_1",
+                position_m=(1.0, 0.0, 0.45),
+                size_m=(0.08, 0.08, 0.081),
+                source="perception",
+            )
+        },
+        operator=kn.OperatorInfo(
+            operator="pickingUpApple", service_name=ex.PICK_UP_KEY, service_req="PickUpRequest"
+        ),
+    )
+    request = msgspec.convert(build_request(resolved), ex.PickUpRequest)
+    assert request.position_m == (1.0, 0.0, 0.45)
+    assert request.object_size_m == (0.08, 0.08, 0.081)
+    assert request.object_id == "apple_1"

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 
 from services import backend
 from services.executor import navigation
@@ -36,6 +37,20 @@ end at 0.19 m)."""
 NAV_GOAL_TOL_M = 0.03
 NAV_GOAL_TOL_RAD = math.radians(3.0)
 NAV_SPEED_M_S = 0.5
+
+
+@dataclass(frozen=True)
+class HeldBelief:
+    """What the robot knows of the object in its hand, from the pick-up that took it (the
+    request and its own fingers), never from the simulator: put_down plans with this."""
+
+    centre_above_grasp_m: float
+    """The object's centre relative to the grasp point, up positive (minus the grasp's
+    `grasp_height_offset_m`)."""
+    height_m: float
+    """Perception's height of the object, or the gap the fingers closed to."""
+    source: str
+    """`perception` or `fingers`."""
 
 
 class ActionFailed(ExecutorError, backend.ActionFailed):  # noqa: N818 (a result, not a bug)

@@ -25,7 +25,7 @@ from schemas.knowledge import MapEntity, SemanticMap
 from services import backend
 from services.backend import ArmedFaults
 from services.executor.actions import navigate, open_container, pick, put_down
-from services.executor.actions.common import OPEN_SUCCESS_FRACTION, ActionFailed
+from services.executor.actions.common import OPEN_SUCCESS_FRACTION, ActionFailed, HeldBelief
 from services.executor.errors import BusyError, ExecutorError, UnknownNameError
 from services.executor.robot import MotionTimeoutError, Robot
 from services.executor.scene import Placed
@@ -50,6 +50,9 @@ class Executor:
         self._busy_action = ""
         self._faults = ArmedFaults(UnknownNameError)
         self._scene_faults: list[SceneFault] = []
+        self.held: HeldBelief | None = None
+        """What the robot knows of the object in its hand (set by a pick-up, cleared when the
+        gripper opens to set it down)."""
         self._load_scene_faults()
 
     # ----------------------------------------------------------------- bookkeeping
@@ -73,6 +76,7 @@ class Executor:
         with self._exclusive("reset"):
             self.world.reset(seed if seed is not None else self.world.seed)
             self.robot = Robot(self.world)
+            self.held = None
             self._faults.clear()
             self._load_scene_faults()
 
@@ -233,11 +237,15 @@ class Executor:
     # ----------------------------------------------------------------- pick_up
 
     def pick_up(
-        self, position_m: tuple[float, float, float], grasp: GraspParams | None = None
+        self,
+        position_m: tuple[float, float, float],
+        grasp: GraspParams | None = None,
+        object_size_m: tuple[float, float, float] | None = None,
     ) -> ActionResult:
-        """Grasp whatever is at `position_m` (perception's estimate) from above and lift it."""
+        """Grasp whatever is at `position_m` (perception's estimate) from above and lift it;
+        `object_size_m` (perception's) is remembered for setting it down."""
         params = grasp or GraspParams()
-        return self._run("pick_up", lambda: pick.pick_up(self, position_m, params))
+        return self._run("pick_up", lambda: pick.pick_up(self, position_m, params, object_size_m))
 
     def take_scene_fault(self, action: str, obj: str) -> SceneFault | None:
         for f in self._scene_faults:

@@ -3,6 +3,7 @@ fingertip lands on it, and lift it only when both pads pinch a free object."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -19,6 +20,7 @@ from services.executor.actions.common import (
     MAX_GRASP_CORRECTIONS,
     SLIP_AT_LIFT_FRACTION,
     ActionFailed,
+    HeldBelief,
     clear_height_m,
 )
 from services.executor.robot import MotionTimeoutError, Waypoint
@@ -43,7 +45,10 @@ class _PickPlan:
 
 
 def pick_up(
-    ex: Executor, position_m: tuple[float, float, float], params: GraspParams
+    ex: Executor,
+    position_m: tuple[float, float, float],
+    params: GraspParams,
+    object_size_m: tuple[float, float, float] | None = None,
 ) -> tuple[str, dict[str, Any]]:
     w, r = ex.world, ex.robot
     if w.held_eq() is not None:
@@ -166,6 +171,11 @@ def pick_up(
     if w.held_object() != obj:
         raise ActionFailed("slipped", f"{obj} slipped out while moving to carry", **details)
     details["lifted_m"] = float(w.xpos_z(body)) - z_rest
+    if object_size_m is not None:
+        ex.held = HeldBelief(-params.grasp_height_offset_m, float(object_size_m[2]), "perception")
+    else:  # the fingers' gap is the object's width; take it for its height too
+        ex.held = HeldBelief(-params.grasp_height_offset_m, w.gripper_opening_m(), "fingers")
+    details["held_belief"] = dataclasses.asdict(ex.held)
     return f"holding {obj}, {details['lifted_m']:.2f} m above where it lay", details
 
 

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from services.executor import arm, navigation, workspace
-from services.executor.actions.common import ActionFailed, clear_height_m, concat
+from services.executor.actions.common import ActionFailed, HeldBelief, clear_height_m, concat
 from services.executor.errors import ExecutorError
 from services.executor.robot import MotionTimeoutError, Waypoint
 from services.executor.scene import Placed
@@ -57,10 +57,11 @@ def put_down(
         assert position_m is not None
         surface = position_m
     body = w.ids.object_body[obj]
-    obj_pos = w.object_position_m(obj)
-    site = w.grasp_site_m()
-    offset = obj_pos - site  # where the weld holds the object relative to the grasp point
-    half_h = w.composed.objects[obj].half_size_m[2] / 2
+    # what the robot knows of what it holds (the pick-up's request and its fingers), not the
+    # simulator's pose and size of it
+    belief = ex.held or HeldBelief(0.0, w.gripper_opening_m(), "fingers")
+    offset = np.array([0.0, 0.0, belief.centre_above_grasp_m])  # object centre from grasp point
+    half_h = belief.height_m / 2
     release_center = np.array([surface[0], surface[1], surface[2] + half_h + 0.012])
     release_site = release_center - offset
     rim = clear_height_m(ex.world, surface[0], surface[1])
@@ -86,6 +87,7 @@ def put_down(
     if not r.arrive(above) or not r.follow(r.plan_path([down], start=above) or []):
         raise MotionTimeoutError("arm did not reach the release pose")
     r.open_gripper()
+    ex.held = None
     r.wait(0.4)
     r.follow(retreat)
     r.wait(0.5)
