@@ -195,7 +195,7 @@ def test_an_unexpected_error_is_one_line_unless_debug(monkeypatch: pytest.Monkey
         raise ValueError("boom\nsecond line")
 
     monkeypatch.delenv("ARTPROF_DEBUG", raising=False)
-    monkeypatch.setattr(cli, "_session", lambda *_args: _NoSession())
+    monkeypatch.setattr(zh, "open_session", lambda *_args: _NoSession())
     monkeypatch.setattr(zh, "call", broken)
     result = CliRunner().invoke(cli.app, ["kb", "ask", "true"])
     assert result.exit_code == 1

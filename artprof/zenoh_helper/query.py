@@ -1,143 +1,36 @@
-"""The one Zenoh helper every service and the CLI share.
+"""Typed messages over Zenoh: request decoding, queryables that always answer, client calls.
 
-Flags, session opening, the embeddable router, typed queryables that answer bad requests with an
-`Error`, typed client calls, and readiness by liveliness tokens (never by sleeping).
+Owns one request's way through a service (`decode_request` from a JSON payload or the selector's
+parameters, `answer` with a reply or an `Error`, `Served` answering a queryable's queries in
+order), the client side (`call`, `call_raw`, and the errors they raise: `RemoteError`,
+`NoReplyError`), and typed publications (`publish_json`, `decode_sample`). A handler refuses a
+request by raising `RequestError`; a bad or oversized request is refused before it reaches one.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import logging
-import os
 import queue
-import signal
-import socket
 import threading
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager, suppress
+from collections.abc import Callable, Sequence
+from contextlib import suppress
 from functools import partial
-from typing import Any, Protocol, TypeVar
+from typing import Any, TypeVar
 
 import msgspec
 import zenoh
 
-from schemas.common import ALIVE_KEY, DEFAULT_PREFIX, Error, full_key, to_json
+from schemas.common import Error, to_json
 
-log = logging.getLogger(__name__)
+log = logging.getLogger("artprof.zenoh_helper")
+"""One logger for the whole helper, named as before it was split into modules."""
 
-DEFAULT_ROUTER_PORT = 7447
-DEFAULT_ROUTER_ENDPOINT = f"tcp/127.0.0.1:{DEFAULT_ROUTER_PORT}"
 MAX_REQUEST_BYTES = 1 << 20
 """Requests above this size are refused with an Error before decoding (1 MiB)."""
 
 Req = TypeVar("Req", bound=msgspec.Struct)
 Rep = TypeVar("Rep")
-
-
-class ZenohOptions(msgspec.Struct, forbid_unknown_fields=True):
-    """How a process joins the Zenoh network."""
-
-    mode: str = "client"
-    """`client` (connect to a router, the default), `peer`, or `router`."""
-    connect: list[str] = msgspec.field(default_factory=lambda: [DEFAULT_ROUTER_ENDPOINT])
-    """Endpoints to connect to, e.g. `tcp/127.0.0.1:7447`."""
-    listen: list[str] = msgspec.field(default_factory=list)
-    """Endpoints to listen on; keep them on 127.0.0.1 unless you deploy across machines."""
-    config_path: str | None = None
-    """A zenoh JSON5 config file applied first; the flags above override it."""
-    prefix: str = DEFAULT_PREFIX
-    """Key prefix of this robot's channels."""
-
-
-def add_zenoh_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the flags every artprof program takes (`--mode/--connect/--listen/--config/--prefix`)."""
-    group = parser.add_argument_group("zenoh")
-    group.add_argument("--mode", default="client", choices=["client", "peer", "router"])
-    group.add_argument(
-        "--connect",
-        action="append",
-        default=None,
-        help=f"endpoint to connect to (repeatable; default {DEFAULT_ROUTER_ENDPOINT})",
-    )
-    group.add_argument("--listen", action="append", default=None, help="endpoint to listen on")
-    group.add_argument("--config", default=None, help="zenoh JSON5 config file")
-    group.add_argument(
-        "--prefix", default=DEFAULT_PREFIX, help=f"key prefix (default {DEFAULT_PREFIX})"
-    )
-
-
-def options_from_args(ns: argparse.Namespace) -> ZenohOptions:
-    """Build `ZenohOptions` from parsed `add_zenoh_arguments` flags."""
-    return ZenohOptions(
-        mode=ns.mode,
-        connect=ns.connect if ns.connect is not None else [DEFAULT_ROUTER_ENDPOINT],
-        listen=ns.listen or [],
-        config_path=ns.config,
-        prefix=ns.prefix,
-    )
-
-
-def make_config(options: ZenohOptions) -> zenoh.Config:
-    """Zenoh config for the options: explicit endpoints, multicast scouting off."""
-    config = zenoh.Config.from_file(options.config_path) if options.config_path else zenoh.Config()
-    config.insert_json5("mode", json.dumps(options.mode))
-    if options.connect:
-        config.insert_json5("connect/endpoints", json.dumps(options.connect))
-    if options.listen:
-        config.insert_json5("listen/endpoints", json.dumps(options.listen))
-    config.insert_json5("scouting/multicast/enabled", "false")
-    if options.mode == "peer":
-        config.insert_json5("scouting/gossip/enabled", "true")
-    return config
-
-
-def open_session(options: ZenohOptions) -> zenoh.Session:
-    """Open one Zenoh session for these options.
-
-    A client that reaches no router at any of its endpoints raises `NotConnectedError` (a
-    `zenoh.ZError`), so that callers can say "nothing is running there" instead of a traceback.
-    """
-    config = make_config(options)
-    if options.mode != "client":
-        return zenoh.open(config)
-    try:
-        return zenoh.open(config)
-    except zenoh.ZError as exc:
-        raise NotConnectedError(options.connect, str(exc), options.config_path) from exc
-
-
-def router_options(
-    port: int, host: str = "127.0.0.1", config_path: str | None = None
-) -> ZenohOptions:
-    """Options of the embeddable router: listens on `host:port` only.
-
-    With `config_path` (e.g. `deploy/zenoh/router.json5`) the file's authentication and access
-    control apply; its listen endpoints are replaced by `host:port` and its `connect` endpoints
-    (router-to-router links) are kept.
-    """
-    return ZenohOptions(
-        mode="router", connect=[], listen=[f"tcp/{host}:{port}"], config_path=config_path
-    )
-
-
-def client_options(
-    port: int,
-    prefix: str = DEFAULT_PREFIX,
-    host: str = "127.0.0.1",
-    config_path: str | None = None,
-) -> ZenohOptions:
-    """Options of a client of the router at `host:port` (credentials from `config_path`)."""
-    return ZenohOptions(
-        mode="client", connect=[f"tcp/{host}:{port}"], prefix=prefix, config_path=config_path
-    )
-
-
-def free_port() -> int:
-    """A TCP port that is free on 127.0.0.1 right now."""
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
-        sock.bind(("127.0.0.1", 0))
-        return int(sock.getsockname()[1])
 
 
 # --------------------------------------------------------------------------- errors
@@ -173,21 +66,6 @@ class NoReplyError(Exception):
         super().__init__(message)
         self.key = key
         self.services = list(services)
-
-
-class NotConnectedError(zenoh.ZError):  # type: ignore[misc]  # final in the stubs only
-    """A client session reached no router at any of its endpoints (or was refused by it).
-
-    A `zenoh.ZError`, as `zenoh.open` raised before; `reason` is zenoh's own message.
-    """
-
-    def __init__(
-        self, endpoints: Sequence[str], reason: str = "", config_path: str | None = None
-    ) -> None:
-        super().__init__(f"no router at {', '.join(endpoints)}" + (f": {reason}" if reason else ""))
-        self.endpoints = list(endpoints)
-        self.reason = reason
-        self.config_path = config_path
 
 
 # --------------------------------------------------------------------------- decoding
@@ -393,84 +271,7 @@ def call_raw(
     )
 
 
-# --------------------------------------------------------------------------- readiness
-
-
-def alive_key(prefix: str, service: str) -> str:
-    """The liveliness key of one service under a prefix."""
-    return full_key(prefix, ALIVE_KEY.format(service=service))
-
-
-def declare_alive(session: zenoh.Session, prefix: str, service: str) -> zenoh.LivelinessToken:
-    """Declare that `service` is ready; the token vanishes when the session closes or dies."""
-    return session.liveliness().declare_token(alive_key(prefix, service))
-
-
-def alive_services(session: zenoh.Session, prefix: str, timeout_s: float = 1.0) -> set[str]:
-    """The services whose liveliness tokens are visible now."""
-    names: set[str] = set()
-    base = alive_key(prefix, "*")[:-1]
-    for reply in session.liveliness().get(alive_key(prefix, "*"), timeout=timeout_s):
-        if reply.ok is not None:
-            names.add(str(reply.ok.key_expr)[len(base) :])
-    return names
-
-
-def wait_alive(
-    session: zenoh.Session, prefix: str, services: list[str], timeout_s: float = 30.0
-) -> None:
-    """Block until every named service has declared its liveliness token (or raise NoReplyError)."""
-    wanted = set(services)
-    seen: set[str] = set()
-    done = threading.Event()
-    base = alive_key(prefix, "*")[:-1]
-    lock = threading.Lock()
-
-    def on_sample(sample: zenoh.Sample) -> None:
-        if sample.kind != zenoh.SampleKind.PUT:
-            return
-        with lock:
-            seen.add(str(sample.key_expr)[len(base) :])
-            if wanted <= seen:
-                done.set()
-
-    subscriber = session.liveliness().declare_subscriber(
-        alive_key(prefix, "*"), on_sample, history=True
-    )
-    try:
-        if not done.wait(timeout_s):
-            with lock:
-                missing = sorted(wanted - seen)
-            raise NoReplyError(
-                f"services not ready after {timeout_s:.0f} s: {', '.join(missing)}",
-                services=missing,
-            )
-    finally:
-        subscriber.undeclare()
-
-
-@contextmanager
-def embedded_router(
-    port: int, host: str = "127.0.0.1", config_path: str | None = None
-) -> Iterator[zenoh.Session]:
-    """Run a Zenoh router inside this process for as long as the context lasts.
-
-    `config_path` applies a router config file (authentication, access control); see
-    `router_options`. A zenohd plugin section in it (REST) is ignored here: plugins need zenohd.
-    """
-    session = open_session(router_options(port, host, config_path))
-    try:
-        yield session
-    finally:
-        session.close()
-
-
-def configure_logging(level: str | None = None) -> None:
-    """Plain timestamped logging to stderr, level from the flag or INFO."""
-    logging.basicConfig(
-        level=(level or "INFO").upper(),
-        format="%(asctime)s %(levelname)s %(name)s: %(message)s",
-    )
+# --------------------------------------------------------------------------- publications
 
 
 def decode_sample(sample: zenoh.Sample, message_type: type[Rep]) -> Rep:
@@ -484,37 +285,3 @@ def decode_sample(sample: zenoh.Sample, message_type: type[Rep]) -> Rep:
 def publish_json(publisher: zenoh.Publisher, message: Any) -> None:
     """Publish a message as JSON."""
     publisher.put(to_json(message), encoding=zenoh.Encoding.APPLICATION_JSON)
-
-
-class Service(Protocol):
-    """What every artprof service offers its `main()`."""
-
-    def start(self) -> None: ...
-    def close(self) -> None: ...
-
-
-def serve_until_signalled(service: Service, name: str) -> int:
-    """Start `service`, run until SIGINT/SIGTERM (a second one forces), close it; exit code.
-
-    A service that cannot start is closed and reported; the code is 2, as for bad flags.
-    """
-    stop = threading.Event()
-
-    def on_signal(_signum: int, _frame: object) -> None:
-        if stop.is_set():
-            os._exit(130)
-        stop.set()
-
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
-    try:
-        service.start()
-    except Exception as exc:
-        log.error("%s could not start: %s", name, exc)
-        service.close()
-        return 2
-    try:
-        stop.wait()
-    finally:
-        service.close()
-    return 0

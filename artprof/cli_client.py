@@ -1,0 +1,84 @@
+"""How an `artprof` command talks to a running system: one client session, one typed request.
+
+Owns the options every querying command shares (`--connect`, `--prefix`, `--json`, `--timeout`,
+the `--config` zenoh client file) and `Client`, the small context object that carries that
+config file from where it is given (`artprof kb --config`, `artprof detect --config`) to the
+request, instead of module-level state. `print_reply` prints a reply as text or as JSON.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any
+
+import msgspec
+import typer
+import zenoh
+
+from artprof import zenoh_helper as zh
+from schemas.common import full_key
+
+ConnectOpt = Annotated[
+    list[str] | None,
+    typer.Option("--connect", help=f"router endpoint (default {zh.DEFAULT_ROUTER_ENDPOINT})"),
+]
+PrefixOpt = Annotated[str, typer.Option("--prefix", help="key prefix")]
+JsonOpt = Annotated[bool, typer.Option("--json", help="print the reply as JSON")]
+TimeoutOpt = Annotated[float, typer.Option("--timeout", help="seconds to wait for the reply")]
+ClientConfigOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--config", exists=True, dir_okay=False, help="zenoh JSON5 client config (logins, TLS)"
+    ),
+]
+
+
+@dataclass(frozen=True)
+class Client:
+    """What a command needs to reach the services besides its own flags: the zenoh client
+    config file (logins, TLS), if one was given."""
+
+    config_path: Path | None = None
+
+    @staticmethod
+    def of(ctx: typer.Context) -> Client:
+        """The `Client` a group callback put on the context (`ctx.obj`), else a plain one."""
+        return ctx.find_object(Client) or Client()
+
+    def session(self, connect: list[str] | None, prefix: str) -> zenoh.Session:
+        """A client session to `connect` (default the local router); raises
+        `zh.NotConnectedError` when no router is there."""
+        options = zh.ZenohOptions(
+            mode="client",
+            connect=connect or [zh.DEFAULT_ROUTER_ENDPOINT],
+            prefix=prefix,
+            config_path=str(self.config_path) if self.config_path is not None else None,
+        )
+        return zh.open_session(options)
+
+    def request(
+        self,
+        suffix: str,
+        request: Any,
+        reply_type: type[Any],
+        connect: list[str] | None,
+        prefix: str,
+        timeout_s: float,
+    ) -> Any:
+        """Send one request to `prefix/suffix` in a session of its own; the typed reply."""
+        session = self.session(connect, prefix)  # no router: NotConnectedError, see error_lines
+        try:
+            key = full_key(prefix, suffix)
+            return zh.call(session, key, request, reply_type, timeout_s=timeout_s)
+        finally:
+            session.close()
+
+
+def print_reply(reply: Any, as_json: bool, text: str) -> None:
+    """Print `text`, or the reply itself as indented JSON with `--json`."""
+    if as_json:
+        typer.echo(json.dumps(msgspec.to_builtins(reply), indent=2))
+    else:
+        typer.echo(text)
