@@ -223,6 +223,10 @@ def test_executor_defaults_and_old_flags(tmp_path: Path) -> None:
     own = tmp_path / "room.toml"
     assert executor_main.parse_args(["--scene-file", str(own)]).scene_file == str(own)
 
+    # the simulator's truth is served only when asked for (tests and evaluation)
+    assert executor_main.parse_args([]).ground_truth is False
+    assert executor_main.parse_args(["--ground-truth"]).ground_truth is True
+
 
 @pytest.mark.parametrize(
     "argv",

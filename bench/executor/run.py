@@ -148,6 +148,7 @@ def bench_service(frame_rate_hz: float) -> dict[str, float]:
             zenoh=zh.client_options(port),
             frame_rate_hz=frame_rate_hz,
             idle_realtime=False,
+            ground_truth=True,
         )
         with ExecutorService(config) as svc:
             wall = sim = 0.0

@@ -97,8 +97,9 @@ class ExecutorConfig(msgspec.Struct, forbid_unknown_fields=True):
     """Run actions at wall-clock pace (False: as fast as the CPU allows)."""
     idle_realtime: bool = True
     """Between actions keep stepping at wall-clock pace (False: the world pauses)."""
-    ground_truth: bool = True
-    """Serve `executor/eval/ground_truth` (for tests and evaluation only)."""
+    ground_truth: bool = False
+    """Serve `executor/eval/ground_truth`: the simulator's truth, for tests and evaluation only
+    (off unless asked for; the deployment never asks)."""
     viz_rate_hz: float = 10.0
     """`BodyPoses` for viewers per simulated second; 0 publishes none (the scene geometry is
     still served)."""

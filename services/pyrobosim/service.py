@@ -65,8 +65,9 @@ class PyRoboSimConfig(msgspec.Struct, forbid_unknown_fields=True):
     """How to join the Zenoh network, and the key prefix."""
     state_rate_hz: float = 10.0
     """`WorldState` messages per wall-clock second while idle (0: only after each action)."""
-    ground_truth: bool = True
-    """Serve `executor/eval/ground_truth` (for tests and evaluation only)."""
+    ground_truth: bool = False
+    """Serve `executor/eval/ground_truth`: the simulator's truth, for tests and evaluation only
+    (off unless asked for)."""
 
 
 class PyRoboSimService(ServiceBase):

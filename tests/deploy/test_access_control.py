@@ -24,6 +24,7 @@ from artprof import zenoh_helper as zh
 from artprof.launcher import LaunchConfig, Launcher
 from schemas.common import full_key
 from schemas.executor import (
+    GROUND_TRUTH_KEY,
     INJECT_FAULT_KEY,
     NAVIGATE_TO_KEY,
     SNAPSHOT_KEY,
@@ -31,6 +32,8 @@ from schemas.executor import (
     VIZ_POSES_KEY,
     ActionResult,
     CameraFrame,
+    GroundTruth,
+    GroundTruthRequest,
     InjectFaultReply,
     InjectFaultRequest,
     NavigateToRequest,
@@ -64,7 +67,12 @@ def secured(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Launcher]:
         port=zh.free_port(),
         prefix=PREFIX,
         services=["executor"],
-        extra_args={"executor": ["--scene", "1", "--frame-size", "80x60", "--frame-rate-hz", "5"]},
+        extra_args={
+            "executor": [
+                *("--scene", "1", "--frame-size", "80x60", "--frame-rate-hz", "5"),
+                "--ground-truth",  # served here only to show the router keeps it from services
+            ]
+        },
         log_dir=tmp_path_factory.mktemp("acl") / "logs",
         router_config=ZENOH_CONFIGS / "router.json5",
         client_config=client_config_path("operator"),
@@ -129,6 +137,16 @@ def test_reset_and_fault_injection_are_the_operators(secured: Launcher) -> None:
     assert secured.session is not None  # logged in as the operator
     reply = zh.call(secured.session, key, request, InjectFaultReply, 10)
     assert reply.armed.get("open_drawer") == "acl test"
+
+
+def test_the_ground_truth_is_refused_to_every_service_login(secured: Launcher) -> None:
+    key = full_key(PREFIX, GROUND_TRUTH_KEY)
+    for user in ("knowledge", "perception", "planner", "executor"):
+        with open_client(secured.config.port, user) as session, pytest.raises(zh.NoReplyError):
+            zh.call(session, key, GroundTruthRequest(), GroundTruth, REFUSED_TIMEOUT_S)
+    assert secured.session is not None  # the operator (evaluation) may read it
+    truth = zh.call(secured.session, key, GroundTruthRequest(), GroundTruth, 10)
+    assert "apple_1" in truth.objects
 
 
 def test_the_viewer_geometry_is_the_operators_not_a_services(secured: Launcher) -> None:

@@ -79,7 +79,7 @@ def system(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Launcher]:
         ["knowledge", "executor"],
         {
             "knowledge": ["--no-journal"],
-            "executor": ["--scene", "1", "--frame-rate-hz", "0"],
+            "executor": ["--scene", "1", "--frame-rate-hz", "0", "--ground-truth"],
         },
     ) as launcher:
         launcher.load_semantic_map()

@@ -88,7 +88,9 @@ def executor_for(tmp_path: Path) -> Iterator[Any]:
 
     def start(scene: int, *extra: str) -> Client:
         ctx = running(
-            tmp_path, ["executor"], {"executor": ["--scene", str(scene), "--seed", "3", *extra]}
+            tmp_path,
+            ["executor"],
+            {"executor": ["--scene", str(scene), "--seed", "3", "--ground-truth", *extra]},
         )
         launcher = ctx.__enter__()
         stack.append(ctx)

@@ -78,7 +78,7 @@ def sequence(reply: RunReply) -> list[tuple[str, str, str]]:
 @pytest.fixture()
 def scene4(tmp_path: Path) -> Iterator[Launcher]:
     extra = {
-        "executor": ["--scene", "4"],
+        "executor": ["--scene", "4", "--ground-truth"],
         "knowledge": ["--journal", str(tmp_path / "abox.jsonl")],
         "planner": ["--service-wait-s", "30"],
     }

@@ -105,6 +105,7 @@ def run_scene(
         log_dir=tmp_path / "logs",
         echo=None,
         before_stop=read_world,
+        extra_args={"executor": ["--ground-truth"]},
     )
     summary = run_task(options)
     if not summary["success"] or not truth:
@@ -187,6 +188,7 @@ def test_an_apple_on_a_table_out_of_view_is_found_by_looking(tmp_path: Path) -> 
             log_dir=tmp_path / "logs",
             echo=None,
             before_stop=read_world,
+            extra_args={"executor": ["--ground-truth"]},
         )
     )
     if not summary["success"]:

@@ -75,7 +75,7 @@ def truth(launcher: Launcher) -> GroundTruth:
 
 def system(tmp: Path, scene: str, stream_rate_hz: float) -> Iterator[Launcher]:
     args = {
-        "executor": ["--scene-file", str(SCENES / scene), "--frame-rate-hz", "5"],
+        "executor": ["--scene-file", str(SCENES / scene), "--frame-rate-hz", "5", "--ground-truth"],
         "perception": ["--stream-rate", str(stream_rate_hz)],
         "knowledge": ["--journal", str(tmp / "abox.jsonl")],
     }

@@ -74,6 +74,7 @@ def session(tmp_path_factory: pytest.TempPathFactory) -> Iterator[zenoh.Session]
                 PREFIX,
                 "--log-level",
                 "WARNING",
+                "--ground-truth",
             ],
             stdout=log,
             stderr=subprocess.STDOUT,

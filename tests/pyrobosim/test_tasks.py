@@ -42,6 +42,7 @@ def run_world(
             log_dir=tmp_path / "logs",
             echo=None,
             before_stop=read_world,
+            extra_args={"executor": ["--ground-truth"]},
         )
     )
     if not summary["success"] or not truth:
