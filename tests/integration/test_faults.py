@@ -150,7 +150,7 @@ def test_a_router_restart_mid_run_the_sessions_reconnect_and_the_run_goes_on(
     tmp_path: Path,
 ) -> None:
     extra = {
-        "executor": ["--scene", "1"],
+        "executor": ["--scene", "1", "--ground-truth"],
         "planner": ["--service-wait-s", "60", "--query-timeout-s", "5"],
     }
     with running(tmp_path, ALL, extra) as launcher:
@@ -171,7 +171,7 @@ def test_an_executor_killed_and_restarted_mid_run_the_planner_waits_and_complete
     """A restarted simulator starts its scene afresh (robot at the start, containers closed):
     the planner waits for it with back-off, the knowledge base follows the new world through the
     state stream, and the task still ends with the apple on the plate, by a longer way."""
-    extra = {"executor": ["--scene", "1"], "planner": ["--service-wait-s", "60"]}
+    extra = {"executor": ["--scene", "1", "--ground-truth"], "planner": ["--service-wait-s", "60"]}
     with running(tmp_path, ALL, extra) as launcher:
         launcher.load_semantic_map()
         run = Run(launcher)
