@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -75,6 +76,60 @@ def test_unsafe_goals_are_refused_and_touch_nothing(kb: KB, tmp_path: Path, temp
     assert not marker.exists()
     # still serving, rules intact
     assert kb("ask", {"goal": "subclass_of(ap:'Apple', ap:'Fruit')"})["solutions"] == [{}]
+
+
+@pytest.mark.parametrize(
+    ("goal", "solutions"),
+    [
+        ("X = flag", [{"X": "flag"}]),
+        ("X = dynamic", [{"X": "dynamic"}]),
+        ("member(X, [flag, dynamic, assert])", [{"X": "flag"}, {"X": "dynamic"}, {"X": "assert"}]),
+        ("T = flag(a, b, c), functor(T, N, A)", [{"T": "flag(a,b,c)", "N": "flag", "A": 3}]),
+        ("rdf(S, P, literal(dynamic))", []),
+        ("findall(X, member(X, [retract, assertz]), L)", [{"X": "_", "L": ["retract", "assertz"]}]),
+        ("lists:append([flag], [dynamic], L)", [{"L": ["flag", "dynamic"]}]),
+    ],
+)
+def test_atoms_that_are_data_are_not_refused(kb: KB, goal: str, solutions: list[Any]) -> None:
+    """The check refuses what a goal does, not a goal that merely mentions `flag` or `dynamic`."""
+    assert kb("ask", {"goal": goal})["solutions"] == solutions
+
+
+@pytest.mark.parametrize(
+    ("goal", "message"),
+    [
+        ("assert(foo)", "refused: assert(foo) would change the knowledge base"),
+        ("call(G)", "refused: call(G) calls a goal that is a variable"),
+        (
+            "findall(X, (member(X, [1]), retractall(y)), _)",
+            "refused: retractall(y) would change the knowledge base",
+        ),
+        ("flag(counter, N, N + 1)", "refused: flag(counter, N, N+1) would change the knowledge"),
+        ("dynamic(foo/1)", "would change the knowledge base"),
+        ("forall(member(X, [a]), G)", "refused: forall(member(X, [a]), G) calls a goal that is a"),
+        ("maplist(assertz, [a])", "refused: maplist(assertz, [a]) calls assertz/1, which would"),
+        ("maplist([X]>>retract(X), [a])", "refused: retract(X) would change the knowledge base"),
+        ("format(atom(A), '~@', [retractall(y)])", "calls goals through ~@"),
+        ("set_prolog_flag(occurs_check, true)", "would change the Prolog engine"),
+        ("M:instance_of(X, ap:'Fruit')", "names its module only when it runs"),
+        ("kb_names:fresh_individual(x, 0, I)", "which goals in module kb do not see"),
+        ('kb_api(stats, "{}", R)', "is an endpoint's work"),
+    ],
+)
+def test_what_a_goal_would_do_is_refused_with_the_reason(kb: KB, goal: str, message: str) -> None:
+    with pytest.raises(KnowledgeError) as err:
+        kb("ask", {"goal": goal})
+    assert err.value.code == "unsafe_goal"
+    assert message in err.value.message
+
+
+def test_a_refused_change_inside_a_goal_changes_nothing(kb: KB) -> None:
+    kb("map", SCENE_MAP)
+    before = kb("stats", {})["triples"]
+    goal = "findall(X, (member(X, [1]), rdf_retractall(_, _, _)), _)"
+    with pytest.raises(KnowledgeError, match="rdf_retractall"):
+        kb("ask", {"goal": goal})
+    assert kb("stats", {})["triples"] == before
 
 
 @pytest.mark.parametrize(

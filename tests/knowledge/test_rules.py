@@ -544,6 +544,46 @@ def test_a_user_ontology_adds_classes_without_python(kb: KB, tmp_path: Any) -> N
     assert ids(kb("instances", {"class": "Fruit"})) == ["pear_1"]
 
 
+QUINCE_TTL = """\
+@prefix ap: <http://artprof.org/ontology#> .
+@prefix owl: <http://www.w3.org/2002/07/owl#> .
+@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+ap:Quince a owl:Class ; rdfs:subClassOf ap:Fruit ,
+  [ a owl:Restriction ; owl:onProperty ap:shapeOfObject ; owl:hasValue ap:Sphere ] .
+"""
+
+QUINCE_SIZE_TTL = """\
+@prefix ap: <http://artprof.org/ontology#> .
+@prefix owl: <http://www.w3.org/2002/07/owl#> .
+@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+@prefix xsd: <http://www.w3.org/2001/XMLSchema#> .
+ap:Quince rdfs:subClassOf
+  [ a owl:Restriction ; owl:onProperty ap:typicalLengthCm ; owl:hasValue "20.0"^^xsd:double ] ,
+  [ a owl:Restriction ; owl:onProperty ap:typicalWidthCm ; owl:hasValue "20.0"^^xsd:double ] ,
+  [ a owl:Restriction ; owl:onProperty ap:typicalHeightCm ; owl:hasValue "20.0"^^xsd:double ] .
+"""
+
+
+def test_loading_an_ontology_forgets_what_was_tabled_about_the_tbox(kb: KB, tmp_path: Any) -> None:
+    """Class restrictions and class operator choices are tabled; an ontology load abolishes them."""
+    shape = {"goal": "class_feature(ap:'Quince', ap:shapeOfObject, S), iri_name(S, N)"}
+    assert kb("ask", shape)["solutions"] == []  # tabled for Quince: no restrictions yet
+    (tmp_path / "quince.ttl").write_text(QUINCE_TTL)
+    kb("load_ontology", {"path": str(tmp_path / "quince.ttl")})
+    assert [s["N"] for s in kb("ask", shape)["solutions"]] == ["Sphere"]
+    pick = {"action": "PickingUpAnObject", "object": "Quince"}
+    unsized = kb("operator", pick)  # tabled: no typical size
+    (tmp_path / "quince_size.ttl").write_text(QUINCE_SIZE_TTL)
+    kb("load_ontology", {"path": str(tmp_path / "quince_size.ttl")})
+    sized = kb("operator", pick)
+    fresh = {
+        c["object_class"]: kb("similarity", {"a": "Quince", "b": c["object_class"]})["similarity"]
+        for c in sized["candidates"]
+    }
+    assert {c["object_class"]: c["similarity"] for c in sized["candidates"]} == fresh
+    assert sized["candidates"] != unsized["candidates"]
+
+
 def test_malformed_ontology_is_refused(kb: KB, tmp_path: Any) -> None:
     bad = tmp_path / "broken.ttl"
     bad.write_text("@prefix ap: <http://artprof.org/ontology#> .\nap:Thing a a a ;;; .\n")

@@ -1,9 +1,47 @@
-/*  kb_api(+Name, +RequestJson, -ReplyJson): the one entry point Python calls.
+:- module(kb_api, [
+    kb_api/3,
+    kb_load_ontology/2
+]).
 
-    Requests and replies are JSON text; any error becomes {"error": {...}} so the caller can
-    answer the query with a typed Error and go on serving.
+/** <module> The endpoints: kb_api/3, the one entry point Python calls
+
+Requests and replies are JSON text; any error becomes {"error": {...}} so the caller can answer
+the query with a typed Error and go on serving. One api/3 clause per endpoint (ask, instances,
+operator, similarity, task, preconditions, alternatives, resolve, outcome, tell, map, ingest,
+state, stats, load_ontology), and the checks of what `tell` may assert.
 */
 
+:- use_module(library(semweb/rdf_db)).
+:- use_module(library(semweb/rdfs)).
+:- use_module(library(semweb/turtle)).           % rdf_load/2 of Turtle files
+:- use_module(library(http/json)).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(apply_macros)).       % maplist/N, forall/2, once/1, phrase/2,3 inline
+:- use_module(library(yall)).               % lambdas compiled; globals declared {X}/
+:- use_module(library(pairs)).
+:- use_module(names, [
+    action_role/1, class_or_individual/3, clear_tbox_caches/0, instance_of/2, iri_name/2,
+    is_class/1, kb_error/3, kb_error/4, known_class/2, most_specific_type/2, name_iri/2,
+    position_of/2, role_property/2, size_of/2, value_of/3, visible/1
+]).
+:- use_module(similarity, [similarity/4]).
+:- use_module(operators, [action_operator/3, choose_operator/4, operator_json/2]).
+:- use_module(tasks, [action_json/2, choose_action_operator/2, instantiate_task/5]).
+:- use_module(conditions, [
+    action_conditions/2, apply_outcome/3, effects_hold/1, learn_unreachable/1,
+    pre_action_sequences/2, role_subject/4, status_json/2
+]).
+:- use_module(perception, [ingest_batch/2, ingest_state/1, instance_json/2, load_map/1]).
+:- use_module(ask, [ask/4, error_text/2]).
+
+:- rdf_meta
+    tell_object(+, r, o).
+
+%!  kb_api(+Name, +RequestJson, -ReplyJson) is det.
+%   Answer the endpoint Name: RequestJson is the request as JSON text (a string), ReplyJson the
+%   reply as a JSON string; a refused request's reply is {"error": {"code": Code, "message":
+%   Message, "hint": Hint}} and nothing else.
 kb_api(Name, In, Out) :-
     catch(( atom_json_dict(In, Req, [value_string_as(string)]),
             (   api(Name, Req, Reply0) -> Reply = Reply0
@@ -168,7 +206,8 @@ tell_object(T, P, O) :-
     ).
 
 %!  kb_load_ontology(+Path, -Triples) is det.
-%   Load an OWL file (Turtle, RDF/XML) into its own graph; malformed files are refused.
+%   Load an OWL file (Turtle, RDF/XML) into its own graph (tbox for artprof*.ttl, else
+%   tbox_<file>); malformed or empty files are refused. What was tabled about the TBox goes.
 kb_load_ontology(Path0, N) :-
     atom_string(Path, Path0),
     (   exists_file(Path) -> true ; kb_error(bad_ontology, "no such ontology file: ~w", [Path]) ),

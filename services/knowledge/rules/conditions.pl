@@ -1,24 +1,64 @@
-/*  Preconditions, effects and the pre-action sequences that could make preconditions hold.
+:- module(kb_conditions, [
+    precondition/2,
+    effect/2,
+    condition_holds/4,
+    resolve_role_entity/2,
+    role_subject/4,
+    action_conditions/2,
+    effects_hold/1,
+    status_json/2,
+    pre_action_sequences/2,
+    learn_unreachable/1,
+    apply_outcome/3
+]).
 
-    An action class names its conditions (hasPrecondition / hasEffect value C); a condition names
-    its predicate and the action role it is about. The predicates are evaluated here against the
-    ABox: perceived, withinReach, gripperEmpty, holding, closed, open, at.
+/** <module> Preconditions, effects and the pre-action sequences that could make preconditions hold
 
-    Regression (getPreActionsList of Algorithm 1): an unmet condition is achieved by an action
-    class with an operator whose effect has the same predicate, bound to the same subject; that
-    action's own unmet preconditions are regressed first (bounded depth). `perceived` of an object
-    nobody sees is achieved by a search (places.pl): opening a closed container that hides its
-    contents, or looking at a place not yet covered, where by a storage or placement habit things
-    of the object's class are kept or left; most likely habit first, nearest next. `accessible`
-    (a place that takes objects) is achieved by opening it, `routeOpen` by opening a door, and an
-    empty gripper by setting the held object down at the nearest place that takes it.
+An action class names its conditions (hasPrecondition / hasEffect value C); a condition names
+its predicate and the action role it is about. The predicates are evaluated here against the
+ABox: perceived, withinReach, gripperEmpty, holding, closed, open, at.
+
+Regression (getPreActionsList of Algorithm 1): an unmet condition is achieved by an action
+class with an operator whose effect has the same predicate, bound to the same subject; that
+action's own unmet preconditions are regressed first (bounded depth). `perceived` of an object
+nobody sees is achieved by a search (places.pl): opening a closed container that hides its
+contents, or looking at a place not yet covered, where by a storage or placement habit things
+of the object's class are kept or left; most likely habit first, nearest next. `accessible`
+(a place that takes objects) is achieved by opening it, `routeOpen` by opening a door, and an
+empty gripper by setting the held object down at the nearest place that takes it.
 */
 
-regression_depth(3).
-open_fraction(0.8).
-unseen_misses(2).
+:- use_module(library(semweb/rdf_db)).
+:- use_module(library(semweb/rdfs)).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(apply_macros)).       % maplist/N, forall/2, once/1, phrase/2,3 inline
+:- use_module(library(yall)).               % lambdas compiled; globals declared {X}/
+:- use_module(library(pairs)).
+:- use_module(library(aggregate)).
+:- use_module(names, [
+    class_feature/3, distance_to_robot/2, fresh_individual/3, instance_of/2, iri_name/2,
+    is_class/1, most_specific_some/3, most_specific_type/2, number_of/3, position_of/2,
+    robot/1, robot_class/1, robot_xy/2, role_property/2, set_number/4, set_string/4,
+    set_value/4, size_of/2, value_of/3, visible/1
+]).
+:- use_module(operators, [has_operator/1]).
+:- use_module(reach, [workspace_holds/3]).
+:- use_module(places, [
+    doors_to_open/2, habit_place/3, map_place/1, observed/1, observed_places_text/1,
+    place_of/2, place_reach/3, place_reach_robot/0, robot_place/1, routeopen_holds/2,
+    search_places/2
+]).
+:- use_module(perception, [clear_released/1, move_to_cell_of/2]).
 
+regression_depth(3).
+
+%!  precondition(?ActionClass, ?Condition) is nondet.
+%   A hasPrecondition value of ActionClass or a superclass.
 precondition(ActionClass, C) :- class_feature(ActionClass, ap:hasPrecondition, C).
+
+%!  effect(?ActionClass, ?Condition) is nondet.
+%   A hasEffect value of ActionClass or a superclass.
 effect(ActionClass, C) :- class_feature(ActionClass, ap:hasEffect, C).
 
 condition_spec(C, Pred, Role, Role2) :-
@@ -28,20 +68,11 @@ condition_spec(C, Pred, Role, Role2) :-
 
 % ---------------------------------------------------------------------------- the robot
 
-robot(R) :- rdf(R, ap:knowledgeSource, literal(robot)), !.
-robot(R) :- rdf_global_id(ap:robot_1, R).
-
-robot_class(C) :- robot(R), rdf(R, rdf:type, C), \+ rdf_equal(C, owl:'NamedIndividual'), !.
-robot_class(ap:'YouBot').
-
 reach_m(Reach) :-
     robot_class(C),
     class_feature(C, ap:hasComponent, Arm),
     number_of(Arm, ap:reachRadiusM, Reach), !.
 reach_m(0.75).
-
-robot_xy(X, Y) :-
-    robot(R), number_of(R, ap:positionXM, X), number_of(R, ap:positionYM, Y).
 
 % ---------------------------------------------------------------------------- entities
 
@@ -65,15 +96,17 @@ resolve_role_entity(C, Avoid, E) :-
                    visible(I), ( number_of(I, ap:stampS, S0) -> S = S0 ; S = 0 ) ), Seen),
     Seen \== [],
     (   Avoid \== none,
-        exclude([_-I]>>place_of(I, Avoid), Seen, Elsewhere), Elsewhere \== []
+        exclude({Avoid}/[_-I]>>place_of(I, Avoid), Seen, Elsewhere), Elsewhere \== []
     ->  max_member(_-E, Elsewhere)
     ;   max_member(_-E, Seen)
     ), !.
 resolve_role_entity(C, _, E) :-
     instance_of(E, C), rdf(E, ap:knowledgeSource, literal(map)), !.
 
-visible(I) :- \+ rdf(I, ap:visible, literal(type(_, false))).
-
+%!  role_subject(+Action, +Role, -Value, -Subject) is det.
+%   Value is what Action's Role names (for performedBy, the robot; none when unbound), Subject
+%   the individual it resolves to now (or none). An object the action's task takes somewhere
+%   resolves to an instance not at that place yet, when there is one.
 role_subject(Action, Role, Value, Subject) :-
     role_property(Role, P),
     (   rdf(Action, P, Value) -> true
@@ -179,10 +212,6 @@ condition_holds2(at, _, Subject, _, Place, R) :- !,
     ;   R = false("the object is not at the place")
     ).
 
-distance_to_robot(E, D) :-
-    position_of(E, X-Y-_), robot_xy(RX, RY),
-    D is sqrt((X - RX)**2 + (Y - RY)**2).
-
 %!  action_conditions(+Action, -Statuses) is det.
 %   Status = st(Cond, Pred, Role, Subject, Holds, Reason), preconditions in ontology order.
 action_conditions(Action, Statuses) :-
@@ -208,6 +237,8 @@ effects_hold(Action) :-
     Cs \== [],
     forall(member(C, Cs), condition_status(Action, C, st(_, _, _, _, true, _))).
 
+%!  status_json(+Status, -Json:dict) is det.
+%   A condition status of action_conditions/2 as the endpoints answer it.
 status_json(st(C, Pred, Role, Subject, Holds, Reason), J) :-
     iri_name(C, CN),
     ( Subject == none -> SN = null ; iri_name(Subject, SN) ),
@@ -386,6 +417,7 @@ instantiate_step(For, step(AC, Binding), Action) :-
 
 % ---------------------------------------------------------------------------- outcomes
 
+%!  learn_unreachable(+Action) is det.
 %   The reach radius is a model; the executor knows better. When it reports `not_reachable`,
 %   the subject is out of reach from this base pose (within 5 cm) until the robot moves.
 learn_unreachable(Action) :-

@@ -1,4 +1,28 @@
-/*  Manipulation operators (paper 4.2) and their choice by similarity (4.3).  */
+:- module(kb_operators, [
+    get_operator/3,
+    action_operator/3,
+    has_operator/1,
+    choose_operator/4,
+    operator_json/2
+]).
+
+/** <module> Manipulation operators (paper 4.2) and their choice by similarity (4.3)
+
+An operator is an Algorithm individual naming the action it performs (operatorAction), the
+object class it is for (objectActedOn), the executor's Zenoh key and request type (serviceName,
+serviceReq) and its grasp parameters. get_operator/3 is the paper's lookup; choose_operator/4
+falls back to a superclass's operator and then to the most similar object's.
+*/
+
+:- use_module(library(semweb/rdf_db)).
+:- use_module(library(semweb/rdfs)).
+:- use_module(library(lists)).
+:- use_module(library(pairs)).
+:- use_module(names, [iri_name/2, is_class/1, most_specific_type/2, number_of/3, value_of/3]).
+:- use_module(similarity, [similarity/4]).
+
+:- rdf_meta
+    get_operator(r, r, r).
 
 %!  get_operator(?Action, ?Object, ?Operator) is nondet.
 %   As in the paper: an Algorithm individual naming the action and the object class.
@@ -7,11 +31,15 @@ get_operator(Action, Object, Operator) :-
     rdf(Operator, ap:operatorAction, Action),
     rdf(Operator, ap:objectActedOn, Object).
 
-%   Operators whose action is Action or one of its superclasses.
+%!  action_operator(?Action, -Operator, -OpObject) is nondet.
+%   Operators whose action is Action or one of its superclasses, with the object class each is
+%   for.
 action_operator(Action, Operator, OpObject) :-
     rdfs_subclass_of(Action, A),
     get_operator(A, OpObject, Operator).
 
+%!  has_operator(+Action) is semidet.
+%   Some operator performs Action or one of its superclasses.
 has_operator(Action) :- action_operator(Action, _, _), !.
 
 %!  choose_operator(+Action, +Object, -Choice, -Candidates) is semidet.
@@ -20,18 +48,20 @@ has_operator(Action) :- action_operator(Action, _, _), !.
 %   2. an operator for a superclass of it (the most specific one: puttingDownObject for Object);
 %   3. otherwise the operator whose object is most similar (paper 4.3).
 %   Candidates lists every operator of the action with its similarity, best first.
-%   For classes the choice depends on the TBox only: cached, cleared when an ontology loads.
-:- dynamic operator_cache/4.
-
+%   For classes the choice depends on the TBox only: tabled (class_operator_choice/4), the
+%   tables abolished when an ontology loads (clear_tbox_caches/0). For an individual it
+%   depends on its measured size, so it is computed each time.
 choose_operator(Action, Object, Choice, Candidates) :-
     is_class(Object), !,
-    (   operator_cache(Action, Object, Choice0, Candidates0)
-    ->  Choice = Choice0, Candidates = Candidates0
-    ;   choose_operator_(Action, Object, Choice, Candidates),
-        assertz(operator_cache(Action, Object, Choice, Candidates))
-    ).
+    class_operator_choice(Action, Object, Choice0, Candidates0),   % one table per action, class
+    Choice = Choice0, Candidates = Candidates0.
 choose_operator(Action, Object, Choice, Candidates) :-
     choose_operator_(Action, Object, Choice, Candidates).
+
+:- table class_operator_choice/4.
+
+class_operator_choice(Action, Class, Choice, Candidates) :-
+    choose_operator_(Action, Class, Choice, Candidates).
 
 choose_operator_(Action, Object, Choice, Candidates) :-
     (   is_class(Object) -> Class = Object ; most_specific_type(Object, Class) ),
@@ -54,6 +84,9 @@ choose_operator_(Action, Object, Choice, Candidates) :-
         Choice = op(Op, OpObj, Sim, false)
     ), !.
 
+%!  operator_json(+Operator, -Json:dict) is det.
+%   The operator as the endpoints answer it: its name, the executor service and request type
+%   it is run through, and its parameters (opening_m, grasp_force_n).
 operator_json(Op, Json) :-
     iri_name(Op, Name),
     ( value_of(Op, ap:serviceName, SN) -> true ; SN = '' ),

@@ -1,18 +1,48 @@
-/*  The ABox from perception, the robot's state and the prior semantic map (paper 3, Figure 7).
+:- module(kb_perception, [
+    ingest_batch/2,
+    ingest_state/1,
+    load_map/1,
+    instance_json/2,
+    move_to_cell_of/2,
+    clear_released/1
+]).
 
-    A detection of a known class becomes (or updates) an object instance with ID, class, size and
-    material (from its class), linked to a timestamped perception instance with its pose;
-    latestDetection points at the newest. Instances are tracked across frames by class and
-    distance, so the same apple stays one instance; an object not seen where the camera looked
-    is marked visible=false, never deleted. Each object keeps its newest ten detections, in ten
-    perception-instance slots reused in turn (`apple_1_det_1` .. `apple_1_det_10`, each with its
-    own stamp and `detectionNumber`): fresh names per detection would grow the triple store's
-    resource table without bound.
+/** <module> The ABox from perception, the robot's state and the prior map (paper 3, Fig. 7)
+
+A detection of a known class becomes (or updates) an object instance with ID, class, size and
+material (from its class), linked to a timestamped perception instance with its pose;
+latestDetection points at the newest. Instances are tracked across frames by class and
+distance, so the same apple stays one instance; an object not seen where the camera looked
+is marked visible=false, never deleted. Each object keeps its newest ten detections, in ten
+perception-instance slots reused in turn (`apple_1_det_1` .. `apple_1_det_10`, each with its
+own stamp and `detectionNumber`): fresh names per detection would grow the triple store's
+resource table without bound.
 */
+
+:- use_module(library(semweb/rdf_db)).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(apply_macros)).       % maplist/N, forall/2, once/1, phrase/2,3 inline
+:- use_module(library(yall)).               % lambdas compiled; globals declared {X}/
+:- use_module(library(pairs)).
+:- use_module(names, [
+    class_feature/3, fresh_individual/3, held/1, iri_name/2, is_class/1, is_individual/1,
+    kb_error/3, known_class/2, most_specific_type/2, name_iri/2, number_of/3, position_of/2,
+    released/1, reset_name_counters/0, robot/1, set_bool/4, set_number/4, set_value/4,
+    size_of/2, value_of/3, visible/1
+]).
+:- use_module(places, [
+    in_view_within/3, mark_observed/1, mark_unseen_at_places/3, track_at_place/5
+]).
+
+:- rdf_meta
+    assert_number(r, r, +).
 
 track_radius_m(0.20).
 hidden_track_radius_m(0.60).
 kept_detections(10).
+open_fraction(0.8).
+unseen_misses(2).
 
 % ---------------------------------------------------------------------------- detections
 
@@ -64,7 +94,7 @@ record_perceived(I, B, D, Class, P) :-
 track(first, _, Class, P, C0, U0, I) :-
     nearby(Class, P, C0, U0, Near),
     track_radius_m(R),
-    include([Dd-J]>>(Dd =< R, visible(J)), Near, Close),
+    include({R}/[Dd-J]>>(Dd =< R, visible(J)), Near, Close),
     Close \== [], !,
     min_member(_-I, Close).
 track(first, _, Class, _, C0, U0, I) :-
@@ -87,7 +117,7 @@ track(second, _, Class, X-Y-_, C0, U0, I) :-
 track(second, B, Class, P, C0, U0, I) :-
     nearby(Class, P, C0, U0, Near),
     hidden_track_radius_m(R),
-    include([Dd-J]>>(Dd =< R, \+ held(J), ( \+ visible(J) ; believed_in_view(B, J) )),
+    include({R, B}/[Dd-J]>>(Dd =< R, \+ held(J), ( \+ visible(J) ; believed_in_view(B, J) )),
             Near, Close),
     Close \== [],
     min_member(_-I, Close).
@@ -96,7 +126,10 @@ believed_in_view(B, J) :-
     is_list(B.get(world_T_camera, null)), is_list(B.get(intrinsics, null)),
     position_of(J, Pos), in_view(B, Pos).
 
-:- dynamic object_cell/4.      % object_cell(Class, CellX, CellY, Instance)
+%   The tracking grid: object_cell(Class, CellX, CellY, Instance). An index kept in step with
+%   the instances' positions where they change (move_to_cell/3), not a table: it is updated as
+%   objects move, and a table over position_of/2 would need invalidating at every detection.
+:- dynamic object_cell/4.
 
 cell_size_m(0.6).
 
@@ -116,6 +149,9 @@ move_to_cell(Class, I, P) :-
     cell_of(P, CX, CY),
     assertz(object_cell(Class, CX, CY, I)).
 
+%!  move_to_cell_of(+Instance, +Point) is det.
+%   Keep the tracking grid in step with an instance that was moved (believed put down at a
+%   place).
 move_to_cell_of(I, P) :-
     (   most_specific_type(I, Class) -> move_to_cell(Class, I, P) ; true ).
 
@@ -207,8 +243,6 @@ mark_unseen(B, Matched, Unseen) :-
     ;   Unseen = []
     ).
 
-held(I) :- robot(R), rdf(R, ap:holdsObject, I).
-
 miss(Stamp, I, Acc, Out) :-
     (   number_of(I, ap:missCount, M0) -> true ; M0 = 0 ),
     M is truncate(M0) + 1,
@@ -225,23 +259,11 @@ miss(Stamp, I, Acc, Out) :-
 %   Whether a world point projects inside the frame, in front of the camera (<= 4 m).
 in_view(B, Pos) :- in_view_within(B, Pos, 4.0).
 
-%!  in_view_within(+Batch, +Point, +Range) is semidet.
-%   Point projects into the frame's image, in front of the camera and at most Range away.
-in_view_within(B, X-Y-Z, Range) :-
-    B.world_T_camera = [R00, R01, R02, TX, R10, R11, R12, TY, R20, R21, R22, TZ | _],
-    B.intrinsics = [FX, FY, CX, CY],
-    DX is X - TX, DY is Y - TY, DZ is Z - TZ,
-    CXc is R00*DX + R10*DY + R20*DZ,
-    CYc is R01*DX + R11*DY + R21*DZ,
-    CZc is R02*DX + R12*DY + R22*DZ,
-    CZc > 0.05, sqrt(DX*DX + DY*DY + DZ*DZ) =< Range,
-    U is FX * CXc / CZc + CX,
-    V is FY * CYc / CZc + CY,
-    U >= 0, U < B.width_px, V >= 0, V < B.height_px.
-
 % ---------------------------------------------------------------------------- robot state
 
 %!  ingest_state(+State:dict) is det.
+%   The robot's state (executor/state): base pose, gripper sensing, place and room, container
+%   articulations (open from open_fraction/1 of the joint range).
 ingest_state(S) :-
     robot(R),
     set_number(R, ap:positionXM, S.base_x_m, state),
@@ -284,8 +306,8 @@ release_held(R, S) :-
            )),
     rdf_retractall(R, ap:holdsObject, _).
 
-released(I) :- number_of(I, ap:releasedAtS, _).
-
+%!  clear_released(+Instance) is det.
+%   Instance is no longer "just let go of" (perception or a put-down placed it).
 clear_released(I) :-
     rdf_retractall(I, ap:releasedAtS, _, perception),
     rdf_retractall(I, ap:releasedXM, _, perception),
@@ -300,7 +322,7 @@ release_radius_m(1.2).
 load_map(M) :-
     forall(member(G, [map, perception, state, tasks]), rdf_unload_graph(G)),
     retractall(object_cell(_, _, _, _)),
-    retractall(name_counter(_, _)),
+    reset_name_counters,
     name_iri(M.get(robot, robot_1), R),
     name_iri(M.get(robot_class, 'YouBot'), RC),
     (   is_class(RC) -> true ; kb_error(unknown_name, "robot class ~w is unknown", [RC]) ),
@@ -348,6 +370,9 @@ load_entity(E) :-
 
 % ---------------------------------------------------------------------------- instance json
 
+%!  instance_json(+Instance, -Json:dict) is det.
+%   An instance as the instances endpoint answers it: id, class, source, pose, size, shape and
+%   material, visibility, latest detection, container state and what it is part of.
 instance_json(I, J) :-
     iri_name(I, Id),
     most_specific_type(I, C), iri_name(C, CN),

@@ -1,21 +1,52 @@
-/*  Places, rooms and doors, and the search for what nobody has seen.
+:- module(kb_places, [
+    place_reach_robot/0,
+    robot_place/1,
+    map_place/1,
+    place_of/2,
+    place_reach/3,
+    routeopen_holds/2,
+    doors_to_open/2,
+    search_places/2,
+    habit_place/3,
+    observed/1,
+    observed_places_text/1,
+    mark_observed/1,
+    in_view_within/3,
+    mark_unseen_at_places/3,
+    track_at_place/5
+]).
 
-    Worlds of named places (PyRoboSim) tell the knowledge base where the robot stands (atPlace)
-    and which room it is in (inRoom); the map gives each place its room and each door the two
-    rooms it joins. A robot whose arm reaches from its place only (reachesFromPlaceOnly) can act
-    on a thing exactly when the thing is at the place where it stands.
+/** <module> Places, rooms and doors, and the search for what nobody has seen
 
-    routeOpen(Target): a route of rooms joined by doors not known to be closed leads from the
-    robot's room to the target's; it holds wherever rooms are unknown (the MuJoCo rooms). When no
-    route is open, the way to make it hold is to open a closed door that one can get to now, the
-    doors that complete a route first, nearest next.
+Worlds of named places (PyRoboSim) tell the knowledge base where the robot stands (atPlace)
+and which room it is in (inRoom); the map gives each place its room and each door the two
+rooms it joins. A robot whose arm reaches from its place only (reachesFromPlaceOnly) can act
+on a thing exactly when the thing is at the place where it stands.
 
-    Search (perceived of an object nobody sees): the places where, by a storage or placement
-    habit, things of its class are kept or left. A closed container that hides its contents is
-    opened; a surface or an open container that the sensors have not covered yet (observedAtS)
-    is looked at. Most likely habit first, nearest next; a place already covered is not looked at
-    again, so a search ends once every such place was covered.
+routeOpen(Target): a route of rooms joined by doors not known to be closed leads from the
+robot's room to the target's; it holds wherever rooms are unknown (the MuJoCo rooms). When no
+route is open, the way to make it hold is to open a closed door that one can get to now, the
+doors that complete a route first, nearest next.
+
+Search (perceived of an object nobody sees): the places where, by a storage or placement
+habit, things of its class are kept or left. A closed container that hides its contents is
+opened; a surface or an open container that the sensors have not covered yet (observedAtS)
+is looked at. Most likely habit first, nearest next; a place already covered is not looked at
+again, so a search ends once every such place was covered.
 */
+
+:- use_module(library(semweb/rdf_db)).
+:- use_module(library(semweb/rdfs)).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(apply_macros)).       % maplist/N, forall/2, once/1, phrase/2,3 inline
+:- use_module(library(pairs)).
+:- use_module(names, [
+    class_feature/3, distance_to_robot/2, held/1, instance_of/2, iri_name/2, is_class/1,
+    is_individual/1, most_specific_type/2, name_iri/2, number_of/3, position_of/2, released/1,
+    robot/1, robot_class/1, set_bool/4, set_number/4, size_of/2, truthy/1, value_of/3,
+    visible/1
+]).
 
 place_margin_m(0.10).
 
@@ -28,9 +59,12 @@ place_reach_robot :-
     class_feature(C, ap:hasComponent, Arm),
     value_of(Arm, ap:reachesFromPlaceOnly, V), truthy(V), !.
 
+%!  robot_place(-Place) is semidet.
+%   The place where the robot stands (atPlace, from its state).
 robot_place(P) :- robot(R), rdf(R, ap:atPlace, P), !.
 robot_room(Room) :- robot(R), rdf(R, ap:inRoom, Room), !.
 
+%!  map_place(?Place) is nondet.
 %   A place of the map things can be at: no room, no door.
 map_place(P) :-
     rdf(P, ap:knowledgeSource, literal(map)),
@@ -101,6 +135,8 @@ route_open(Target, Opened) :-
     ;   true   % no rooms known: nothing stands in the way
     ).
 
+%!  routeopen_holds(+Subject, -Result) is det.
+%   routeOpen of Subject: true, or false(Reason) naming the robot's room and the closed doors.
 routeopen_holds(Subject, R) :-
     (   Subject == none
     ->  R = true     % decided once it is located
@@ -149,7 +185,10 @@ search_places(Value, Items) :-
     pairs_values(Pairs, Items0),
     first_item_per_place(Items0, [], Items).
 
-%   A storage habit (habitContainerClass) or a placement habit (habitPlaceClass) for OC.
+%!  habit_place(+ObjectClass, -PlaceClass, -Likelihood) is nondet.
+%   A storage habit (habitContainerClass) or a placement habit (habitPlaceClass) for
+%   ObjectClass: things of it are kept or left at places of PlaceClass (likelihood 0.5 when the
+%   habit gives none).
 habit_place(OC, PC, L) :-
     (   rdf(H, rdf:type, ap:'StorageHabit'), rdf(H, ap:habitContainerClass, PC)
     ;   rdf(H, rdf:type, ap:'PlacementHabit'), rdf(H, ap:habitPlaceClass, PC)
@@ -166,6 +205,8 @@ on_other_place(K) :- rdf(K, ap:standsOn, P), map_place(P), !.
 hides_contents(K) :-
     most_specific_type(K, KT), class_feature(KT, ap:hidesContentsWhenClosed, true).
 
+%!  observed(+Place) is semidet.
+%   A reading has covered Place (observedAtS).
 observed(P) :- number_of(P, ap:observedAtS, _).
 
 first_item_per_place([], _, []).
@@ -174,7 +215,9 @@ first_item_per_place([I|Is], Seen, Out) :-
     (   memberchk(K, Seen) -> Out = Out1 ; Out = [I|Out1] ),
     first_item_per_place(Is, [K|Seen], Out1).
 
-%   Places covered so far, in the order they were covered (for a search's failure message).
+%!  observed_places_text(-Text) is det.
+%   Places covered so far, in the order they were covered (for a search's failure message);
+%   "none" when there are none.
 observed_places_text(Text) :-
     findall(S-PN, ( map_place(P), number_of(P, ap:observedAtS, S), iri_name(P, PN) ), Ps0),
     keysort(Ps0, Ps), pairs_values(Ps, Names),
@@ -215,6 +258,20 @@ observe_in_frame(B, P, Stamp) :-
     ->  observed_at(P, Stamp)
     ;   true
     ).
+
+%!  in_view_within(+Batch, +Point, +Range) is semidet.
+%   Point projects into the frame's image, in front of the camera and at most Range away.
+in_view_within(B, X-Y-Z, Range) :-
+    B.world_T_camera = [R00, R01, R02, TX, R10, R11, R12, TY, R20, R21, R22, TZ | _],
+    B.intrinsics = [FX, FY, CX, CY],
+    DX is X - TX, DY is Y - TY, DZ is Z - TZ,
+    CXc is R00*DX + R10*DY + R20*DZ,
+    CYc is R01*DX + R11*DY + R21*DZ,
+    CZc is R02*DX + R12*DY + R22*DZ,
+    CZc > 0.05, sqrt(DX*DX + DY*DY + DZ*DZ) =< Range,
+    U is FX * CXc / CZc + CX,
+    V is FY * CYc / CZc + CY,
+    U >= 0, U < B.width_px, V >= 0, V < B.height_px.
 
 %!  inside_position(+Place, -Pos) is semidet.
 %   Where a place's inside is now: its map position, moved by its open offset (a drawer's
@@ -276,8 +333,9 @@ observed_at(P, Stamp) :-
     forall(( rdf(Q, ap:standsOn, P), map_place(Q) ),
            set_number(Q, ap:observedAtS, Stamp, perception)).
 
+%!  mark_unseen_at_places(+Batch:dict, +Matched, -Unseen) is det.
 %   A place-level sensor covers everything at the places it names: a perceived instance
-%   believed there and not seen in this reading is not visible any more.
+%   believed there and not seen in this reading (not in Matched) is not visible any more.
 mark_unseen_at_places(B, Matched, Unseen) :-
     findall(I, ( member(PN, B.get(observed_places, [])), name_iri(PN, P),
                  rdf(I, ap:knowledgeSource, literal(perception), perception), visible(I),
@@ -289,8 +347,10 @@ mark_unseen_at_places(B, Matched, Unseen) :-
                set_number(I, ap:notSeenSinceS, B.stamp_s, perception)
            )).
 
+%!  track_at_place(+Class, +Point, +Created, +Updated, -Instance) is semidet.
 %   A detection from a place-level sensor is of the instance of its class believed at the
-%   same place (the robot put it down there, or saw it there before), if one is not matched yet.
+%   same place (the robot put it down there, or saw it there before), if one is not matched
+%   yet (in Created or Updated).
 track_at_place(Class, X-Y-Z, C0, U0, I) :-
     place_of_point(X-Y-Z, P),
     rdf(I, rdf:type, Class), rdf(I, ap:knowledgeSource, literal(perception)),

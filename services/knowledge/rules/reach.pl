@@ -1,19 +1,32 @@
-/*  The arm's workspace: the one model of reach the knowledge base and the executor share.
+:- module(kb_reach, [
+    workspace_holds/3
+]).
 
-    An arm may carry a workspace table for top-down grasps (ontology/youbot_workspace.ttl,
-    generated from the arm's kinematics by `python -m services.executor.workspace --write`):
-    WorkspaceSection individuals (sectionOf the arm), each a height (heightM) and the interval of
-    horizontal distances from the arm's yaw axis (minReachM..maxReachM) at which a grasp or a
-    put-down at that height is reachable; yawAxisForwardM places that axis on the base's forward
-    axis and maxBearingRad bounds the bearing. Between two sections the narrower interval holds,
-    as in services/executor/workspace.py, so withinReach holds exactly when the executor accepts
-    the pick-up or the put-down.
+/** <module> The arm's workspace: the one model of reach the knowledge base and the executor share
 
-    The point judged: an object's perceived centre; for a place the robot puts things on, the
-    point of its surface the executor sets down at (a table: the point of its top nearest the
-    base, 10 cm in from the edges; a plate: its centre), placeHalfHeightM above the surface.
-    Containers (boxes, drawers) and arms without a table keep the reach radius (reachRadiusM).
+An arm may carry a workspace table for top-down grasps (ontology/youbot_workspace.ttl,
+generated from the arm's kinematics by `python -m services.executor.workspace --write`):
+WorkspaceSection individuals (sectionOf the arm), each a height (heightM) and the interval of
+horizontal distances from the arm's yaw axis (minReachM..maxReachM) at which a grasp or a
+put-down at that height is reachable; yawAxisForwardM places that axis on the base's forward
+axis and maxBearingRad bounds the bearing. Between two sections the narrower interval holds,
+as in services/executor/workspace.py, so withinReach holds exactly when the executor accepts
+the pick-up or the put-down.
+
+The point judged: an object's perceived centre; for a place the robot puts things on, the
+point of its surface the executor sets down at (a table: the point of its top nearest the
+base, 10 cm in from the edges; a plate: its centre), placeHalfHeightM above the surface.
+Containers (boxes, drawers) and arms without a table keep the reach radius (reachRadiusM).
 */
+
+:- use_module(library(semweb/rdf_db)).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(yall)).               % lambdas compiled; globals declared {X}/
+:- use_module(names, [
+    class_feature/3, instance_of/2, iri_name/2, number_of/3, position_of/2, robot/1,
+    robot_class/1, robot_xy/2, size_of/2
+]).
 
 %!  robot_arm_workspace(-Arm) is semidet.
 %   The robot's arm, when it carries a workspace table.
@@ -36,8 +49,8 @@ workspace_sections(Arm, Sections) :-
 workspace_interval(Arm, Z, Lo, Hi) :-
     workspace_sections(Arm, Sections),
     number_of(Arm, ap:workspaceStepM, Step),
-    include([Z0-_-_]>>(Z0 =< Z), Sections, Below), last(Below, ZB-LoB-HiB),
-    include([Z1-_-_]>>(Z1 >= Z), Sections, [ZA-LoA-HiA|_]),
+    include({Z}/[Z0-_-_]>>(Z0 =< Z), Sections, Below), last(Below, ZB-LoB-HiB),
+    include({Z}/[Z1-_-_]>>(Z1 >= Z), Sections, [ZA-LoA-HiA|_]),
     ZA - ZB =< Step + 1.0e-9,
     Lo is max(LoB, LoA), Hi is min(HiB, HiA),
     Hi >= Lo.

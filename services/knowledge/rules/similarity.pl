@@ -1,9 +1,19 @@
-/*  Operation similarity (paper 4.3, Tables 1 and 2): SIM = sigmoid(k * sum of feature scores).
+:- module(kb_similarity, [
+    similarity/4
+]).
 
-    Features of a class come from the ontology (shape, material, typical size); features of a
-    perceived instance take the class's shape and material and the instance's measured size.
-    Sizes are compared in centimetres; the volume is L x W x H in cm^3.
+/** <module> Operation similarity (paper 4.3, Tables 1 and 2)
+
+SIM = sigmoid(k * sum of feature scores). Features of a class come from the ontology (shape,
+material, typical size); features of a perceived instance take the class's shape and material
+and the instance's measured size. Sizes are compared in centimetres; the volume is L x W x H in
+cm^3.
 */
+
+:- use_module(library(semweb/rdf_db)).
+:- use_module(library(lists)).
+:- use_module(library(pairs)).
+:- use_module(names, [class_feature/3, is_class/1, most_specific_type/2, size_of/2]).
 
 sigmoid_slope(0.3).
 

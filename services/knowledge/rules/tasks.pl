@@ -1,18 +1,32 @@
-/*  Task knowledge (paper 5.1, 5.2): instantiate a task class into task and action instances.
+:- module(kb_tasks, [
+    instantiate_task/5,
+    task_actions/2,
+    action_json/2,
+    choose_action_operator/2
+]).
 
-    A task class names its sub-action classes (subAction some C) and constrains its roles
-    (objectActedOn some Apple, toLocation some Plate). Instantiation creates
-    TakeAnAppleToPlate_001 with PickingUpAnObject_001 and PuttingDownAnObject_001, each given the
-    task's value for every role its own class restricts. Sub-actions are ordered by causal links:
-    an action whose effect is another's precondition comes first.
+/** <module> Task knowledge (paper 5.1, 5.2): task classes into task and action instances
+
+A task class names its sub-action classes (subAction some C) and constrains its roles
+(objectActedOn some Apple, toLocation some Plate). Instantiation creates TakeAnAppleToPlate_001
+with PickingUpAnObject_001 and PuttingDownAnObject_001, each given the task's value for every
+role its own class restricts. Sub-actions are ordered by causal links: an action whose effect is
+another's precondition comes first. Also the JSON of an action instance and the operator it is
+carried out by.
 */
 
-action_role(objectActedOn).
-action_role(toLocation).
-action_role(fromLocation).
-action_role(performedBy).
-
-role_property(Role, P) :- rdf_global_id(ap:Role, P).
+:- use_module(library(semweb/rdf_db)).
+:- use_module(library(semweb/rdfs)).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(apply_macros)).       % maplist/N, forall/2, once/1, phrase/2,3 inline
+:- use_module(names, [
+    action_role/1, class_feature/3, class_some/3, fresh_individual/3, instance_of/2, iri_name/2,
+    is_class/1, kb_error/3, kb_error/4, most_specific_some/3, most_specific_type/2,
+    role_property/2
+]).
+:- use_module(operators, [choose_operator/4, operator_json/2]).
+:- use_module(conditions, [resolve_role_entity/2]).
 
 %!  instantiate_task(+TaskClass, +Object, +Place, -Task, -Actions) is det.
 %   Object and Place are IRIs or `none` (then the task class's own restriction is used).
@@ -108,9 +122,13 @@ topo_sort(Nodes, Edges, [N|Rest]) :-
     topo_sort(Others, Edges, Rest).
 
 %!  task_actions(+Task, -Actions) is det.
+%   The sub-action instances of a task instance.
 task_actions(Task, Actions) :-
     findall(A, rdf(Task, ap:subAction, A), Actions).
 
+%!  action_json(+Action, -Json:dict) is det.
+%   An action instance as the endpoints answer it: id, class, its roles' values, and the
+%   operator (and executor service) it is carried out by, or null.
 action_json(A, Json) :-
     most_specific_type(A, C),
     iri_name(A, Id), iri_name(C, CN),
@@ -128,7 +146,9 @@ role_json(A, Role, Name) :-
     role_property(Role, P),
     (   rdf(A, P, V) -> iri_name(V, Name) ; Name = null ).
 
-%   The operator for an action instance: by its class and the object it acts on.
+%!  choose_action_operator(+Action, -Operator) is semidet.
+%   The operator for an action instance: by its class and the object it acts on (a class
+%   resolves to its best instance first, resolve_role_entity/2).
 choose_action_operator(A, Op) :-
     most_specific_type(A, AC),
     (   rdf(A, ap:objectActedOn, O) -> true
