@@ -464,13 +464,11 @@ class SceneRenderer:
         yaw = math.atan2(t.y_m - y, t.x_m - x) + rng.uniform(-0.35, 0.35)
         for adr, v in zip(self.base_qpos, (x, y, yaw), strict=True):
             d.qpos[adr] = v
-        # the arm as the robot holds it when it looks: stowed while its hand is empty, in the
-        # carry pose while it holds something; now and then anywhere
-        rest = arm.STOW_Q if rng.random() < 0.45 else arm.carry_q()
-        spread = 0.15 if rng.random() < 0.75 else 0.8
+        carry = arm.carry_q()
+        spread = 0.15 if rng.random() < 0.7 else 0.8
         for i, adr in enumerate(self.arm_qpos):
             lo, hi = arm.JOINT_LIMITS_RAD[i]
-            d.qpos[adr] = float(np.clip(rest[i] + rng.gauss(0.0, spread), lo, hi))
+            d.qpos[adr] = float(np.clip(carry[i] + rng.gauss(0.0, spread), lo, hi))
         mujoco.mj_forward(self.model, d)
 
     def render(self, with_depth: bool = True) -> Sample:
