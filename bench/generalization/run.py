@@ -35,13 +35,18 @@ from artprof.runner import RunOptions, run_task  # noqa: E402
 from bench.common import write_results  # noqa: E402
 from schemas.executor import ActionResult  # noqa: E402
 from services.executor.actions import Executor  # noqa: E402
+from services.executor.errors import SceneError  # noqa: E402
 from services.executor.generate import write_rooms  # noqa: E402
 from services.executor.world import World  # noqa: E402
 
 
 def oracle(path: Path, seed: int, where: dict[str, Any]) -> tuple[bool, int, str]:
-    """(feasible, actions, why not) of the scripted full-knowledge run."""
-    ex = Executor(World(path, seed=seed))
+    """(feasible, actions, why not) of the scripted full-knowledge run; a room that does not
+    load for this seed is infeasible (the generator promised it would)."""
+    try:
+        ex = Executor(World(path, seed=seed))
+    except SceneError as exc:
+        return False, 0, f"the scene does not load: {exc}"
     done: list[ActionResult] = []
 
     def act(result: ActionResult) -> bool:
@@ -102,7 +107,11 @@ def main(argv: list[str] | None = None) -> int:
             path = Path(tmp) / room["file"]
             for seed in ns.seeds:
                 possible, oracle_n, why = oracle(path, seed, room)
-                ran = run_task(RunOptions(scene_file=path, seed=seed, echo=None))
+                if why.startswith("the scene does not load"):  # no system to start either
+                    ran: dict[str, Any] = {"success": False, "actions": [], "reason": why}
+                    ran["run_s"] = 0.0
+                else:
+                    ran = run_task(RunOptions(scene_file=path, seed=seed, echo=None))
                 row = {
                     "room": room["scene"],
                     "seed": seed,

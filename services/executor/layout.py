@@ -14,6 +14,8 @@ import math
 from services.executor.errors import SceneError
 from services.executor.navigation import (
     CLEARANCE_M,
+    ROBOT_HALF_LENGTH_M,
+    ROBOT_HALF_WIDTH_M,
     FloorPlan,
     Pose,
     Rect,
@@ -150,19 +152,40 @@ def _no_standoff(composed: ComposedScene, any_jitter: bool) -> list[str]:
             continue  # a plate is reached from its table's sides
         own = fid if placed.spec.parent is None else placed.spec.parent
         rect = exact.obstacles[own]
-        slack = jitter_slack_m(composed, rect.hx, rect.hy, False) if any_jitter else 0.0
         standoffs = standoffs_for_entity(composed, fid)  # as navigate_to would try them
 
-        if not any(_standoff_free(exact, grown, own, slack, s.pose) for s in standoffs):
+        slack = [
+            _standoff_slack_m(composed, rect, s.pose) if any_jitter else 0.0 for s in standoffs
+        ]
+        if not any(
+            _standoff_free(exact, grown, own, k, s.pose)
+            for s, k in zip(standoffs, slack, strict=True)
+        ):
             out.append(f"there is no room to stand in front of {fid}")
     return out
+
+
+def _standoff_slack_m(composed: ComposedScene, piece: Rect, pose: Pose) -> float:
+    """How far the scene's jitter can move an edge of the robot standing at `pose`, a pose that
+    moves with its piece: the piece's position jitter, and its yaw jitter swinging the pose
+    about the piece's centre (a box's stand-off is 0.8 m out) and the robot's corners about the
+    pose."""
+    j = composed.scene.jitter
+    lever_m = math.hypot(pose[0] - piece.cx, pose[1] - piece.cy) + math.hypot(
+        ROBOT_HALF_LENGTH_M + CLEARANCE_M, ROBOT_HALF_WIDTH_M + CLEARANCE_M
+    )
+    return math.sqrt(2.0) * j.furniture_position_m + lever_m * math.radians(j.furniture_yaw_deg)
 
 
 def _standoff_free(
     exact: FloorPlan, grown: dict[str, Rect], own: str, slack_m: float, pose: Pose
 ) -> bool:
     if not exact.pose_free(pose, ignore=frozenset(exact.obstacles) - {own}):
-        return False  # the walls, or its own footprint
+        return False  # the walls, or its own footprint (the pose moves with it)
+    if slack_m and not exact.pose_free(
+        pose, ignore=frozenset(exact.obstacles), margin_m=CLEARANCE_M + slack_m
+    ):
+        return False  # the walls, once the jitter has moved the pose
     body = robot_rect(pose, CLEARANCE_M + slack_m)
     return not any(rects_overlap(body, r) for k, r in grown.items() if k != own)
 
