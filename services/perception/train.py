@@ -146,10 +146,11 @@ def _world_digest() -> str:
     """A digest of what the renders depend on (the renderer, the executor's scene composer and
     its assets), so a cached dataset of an older world is never reused."""
     from services.executor import arm, names, scene
-    from services.perception import synth
+    from services.perception import synth, synth_labels, synth_layout
 
     digest = hashlib.sha256()
-    for module in (synth, scene, arm, names):  # the renderer and the composer it builds on
+    # the renderer, its layouts and labels, and the composer it builds on
+    for module in (synth, synth_layout, synth_labels, scene, arm, names):
         digest.update(Path(module.__file__ or "").read_bytes())
     for path in sorted(scene.ASSETS_DIR.iterdir()):
         digest.update(path.name.encode() + path.read_bytes())

@@ -1,0 +1,288 @@
+"""Random scenes for the training and evaluation renders: which furniture and objects, where,
+in what colours, and the distractor primitives (the layout half of `synth`; no rendering)."""
+
+from __future__ import annotations
+
+import colorsys
+import math
+import random
+
+from services.executor.scene import (
+    Catalog,
+    EntitySpec,
+    Jitter,
+    RobotStart,
+    SceneFile,
+    load_catalog,
+)
+
+OBJECT_TEMPLATES: dict[str, str] = {
+    "apple": "Apple",
+    "orange": "Orange",
+    "banana": "Banana",
+    "cup": "Cup",
+    "football": "Football",
+    "water_bottle": "WaterBottle",
+    "watermelon": "Watermelon",
+    "milk_bottle": "MilkBottle",
+}
+SMALL_TEMPLATES = ("apple", "orange", "banana", "cup")
+"""Objects that fit into the box, the drawer and onto the plate."""
+
+
+def training_catalog() -> Catalog:
+    """The executor's template catalog: perception learns exactly the objects the world has."""
+    return load_catalog()
+
+
+def _footprint_radius(catalog: Catalog, spec: EntitySpec) -> float:
+    if spec.size_m is not None:
+        return math.hypot(spec.size_m[0], spec.size_m[1]) / 2
+    t = catalog.templates[spec.template]
+    if t.half_size_m is not None:
+        return math.hypot(t.half_size_m[0], t.half_size_m[1])
+    if spec.template == "banana":
+        return 0.1
+    return t.radius_m
+
+
+def random_scene(rng: random.Random, catalog: Catalog) -> SceneFile:
+    """A random arrangement of furniture and objects (no pose jitter: the layout is random)."""
+    furniture: list[EntitySpec] = []
+    taken: list[tuple[float, float, float]] = [(0.0, 0.0, 0.0)]
+
+    def free_spot(radius: float, r_min: float, r_max: float) -> tuple[float, float] | None:
+        for _ in range(40):
+            d = rng.uniform(r_min, r_max)
+            a = rng.uniform(-math.pi, math.pi)
+            x, y = d * math.cos(a), d * math.sin(a)
+            if all(math.hypot(x - tx, y - ty) > radius + tr + 0.25 for tx, ty, tr in taken):
+                return x, y
+        return None
+
+    def add(spec: EntitySpec, radius: float) -> None:
+        furniture.append(spec)
+        taken.append((spec.x_m, spec.y_m, radius))
+
+    size = (rng.uniform(0.5, 1.0), rng.uniform(0.45, 0.9), rng.uniform(0.32, 0.75))
+    taken.clear()
+    add(
+        EntitySpec(
+            id="table_1",
+            cls="Table",
+            template="table",
+            size_m=size,
+            yaw_deg=rng.uniform(-20, 20),
+            rgba=random_rgba(rng),
+        ),
+        math.hypot(size[0], size[1]) / 2,
+    )
+    tables = ["table_1"]
+    if rng.random() < 0.5:
+        size2 = (rng.uniform(0.5, 1.0), rng.uniform(0.45, 0.9), rng.uniform(0.32, 0.75))
+        r2 = math.hypot(size2[0], size2[1]) / 2
+        spot = free_spot(r2, 1.2, 2.2)
+        if spot:
+            add(
+                EntitySpec(
+                    id="table_2",
+                    cls="Table",
+                    template="table",
+                    x_m=spot[0],
+                    y_m=spot[1],
+                    size_m=size2,
+                    yaw_deg=rng.uniform(-90, 90),
+                    rgba=random_rgba(rng),
+                ),
+                r2,
+            )
+            tables.append("table_2")
+    box_open = -1.0
+    if rng.random() < 0.75:
+        spot = free_spot(0.18, 0.7, 1.8)
+        if spot:
+            box_open = rng.choice([0.0, 0.0, 1.0, 1.0, rng.uniform(0.2, 1.0)])
+            add(
+                EntitySpec(
+                    id="box_1",
+                    cls="Box",
+                    template="box",
+                    x_m=spot[0],
+                    y_m=spot[1],
+                    yaw_deg=rng.uniform(-180, 180),
+                    rgba=_jitter_rgba(rng, (0.76, 0.6, 0.42, 1.0), hue=0.5, sat=0.4, val=0.35),
+                    open_fraction=box_open,
+                ),
+                0.18,
+            )
+    drawer_open = -1.0
+    if rng.random() < 0.75:
+        spot = free_spot(0.33, 0.8, 2.0)
+        if spot:
+            drawer_open = rng.choice([0.0, 1.0, 1.0, rng.uniform(0.3, 1.0)])
+            add(
+                EntitySpec(
+                    id="cabinet_1",
+                    cls="Cabinet",
+                    template="cabinet",
+                    x_m=spot[0],
+                    y_m=spot[1],
+                    yaw_deg=rng.uniform(-180, 180),
+                    rgba=random_rgba(rng),
+                ),
+                0.33,
+            )
+            furniture.append(
+                EntitySpec(
+                    id="drawer_1",
+                    cls="Drawer",
+                    template="drawer",
+                    parent="cabinet_1",
+                    open_fraction=drawer_open,
+                )
+            )
+    plate_on: str | None = None
+    if rng.random() < 0.6:
+        plate_on = rng.choice(tables)
+        furniture.append(
+            EntitySpec(
+                id="plate_1",
+                cls="Plate",
+                template="plate",
+                parent=plate_on,
+                x_m=rng.uniform(-0.1, 0.1),
+                y_m=rng.uniform(-0.1, 0.1),
+                rgba=_jitter_rgba(rng, (0.95, 0.95, 0.92, 1.0), hue=0.5, sat=0.15, val=0.1),
+            )
+        )
+    by_id = {f.id: f for f in furniture}
+
+    objects: list[EntitySpec] = []
+    placed: dict[str | None, list[tuple[float, float, float]]] = {}
+    if plate_on is not None:
+        p = by_id["plate_1"]
+        placed.setdefault(plate_on, []).append((p.x_m, p.y_m, 0.12))
+    n_objects = rng.randint(2, 8)
+    counts: dict[str, int] = {}
+    for _ in range(n_objects):
+        template = rng.choice(list(OBJECT_TEMPLATES))
+        parents: list[tuple[str | None, float]] = [(t, 3.0) for t in tables] + [(None, 1.0)]
+        if template in SMALL_TEMPLATES:
+            if box_open > 0.6:
+                parents.append(("box_1", 1.5))
+            if drawer_open > 0.5:
+                parents.append(("drawer_1", 1.5))
+            if plate_on is not None:
+                parents.append(("plate_1", 1.0))
+        parent = rng.choices([p for p, _ in parents], weights=[w for _, w in parents])[0]
+        spec = EntitySpec(id="tmp", cls="", template=template)
+        radius = _footprint_radius(catalog, spec)
+        if parent is None:
+            xy = free_spot(radius, 0.5, 1.8)
+            if xy is None:
+                continue
+            taken.append((xy[0], xy[1], radius))
+        else:
+            xy = _spot_on(rng, catalog, by_id[parent], radius, placed.setdefault(parent, []))
+            if xy is None:
+                continue
+        counts[template] = counts.get(template, 0) + 1
+        base = catalog.templates[template]
+        objects.append(
+            EntitySpec(
+                id=f"{template}_{counts[template]}",
+                cls=OBJECT_TEMPLATES[template],
+                template=template,
+                parent=parent,
+                x_m=xy[0],
+                y_m=xy[1],
+                yaw_deg=rng.uniform(-180, 180),
+                rgba=_jitter_rgba(rng, base.rgba, hue=0.025, sat=0.15, val=0.15),
+            )
+        )
+    return SceneFile(
+        name="synth",
+        robot=RobotStart(),
+        jitter=Jitter(0.0, 0.0, 0.0, 0.0, 0.0),
+        furniture=furniture,
+        objects=objects,
+    )
+
+
+def _spot_on(
+    rng: random.Random,
+    catalog: Catalog,
+    parent: EntitySpec,
+    radius: float,
+    others: list[tuple[float, float, float]],
+) -> tuple[float, float] | None:
+    if parent.size_m is not None:
+        hx, hy = parent.size_m[0] / 2, parent.size_m[1] / 2
+    else:
+        half = catalog.templates[parent.template].half_size_m
+        assert half is not None
+        hx, hy = half[0], half[1]
+    if parent.template == "plate":
+        hx = hy = 0.04
+    mx, my = max(hx - radius - 0.02, 0.0), max(hy - radius - 0.02, 0.0)
+    for _ in range(30):
+        x, y = rng.uniform(-mx, mx), rng.uniform(-my, my)
+        if all(math.hypot(x - ox, y - oy) > radius + r + 0.01 for ox, oy, r in others):
+            others.append((x, y, radius))
+            return x, y
+    return None
+
+
+def random_rgba(rng: random.Random) -> tuple[float, float, float, float]:
+    r, g, b = colorsys.hsv_to_rgb(rng.random(), rng.uniform(0.0, 0.8), rng.uniform(0.2, 0.95))
+    return (r, g, b, 1.0)
+
+
+def _jitter_rgba(
+    rng: random.Random,
+    rgba: tuple[float, float, float, float],
+    hue: float,
+    sat: float,
+    val: float,
+) -> tuple[float, float, float, float]:
+    h, s, v = colorsys.rgb_to_hsv(*rgba[:3])
+    h = (h + rng.uniform(-hue, hue)) % 1.0
+    s = min(max(s + rng.uniform(-sat, sat), 0.0), 1.0)
+    v = min(max(v + rng.uniform(-val, val), 0.05), 1.0)
+    r, g, b = colorsys.hsv_to_rgb(h, s, v)
+    return (r, g, b, rgba[3])
+
+
+def distractors_xml(rng: random.Random, scene: SceneFile) -> str:
+    """Static primitives (boxes, flat ellipsoids, rods) on the floor and tables, random colours."""
+    geoms = []
+    supports = [(0.0, 0.0, 2.0, 0.0)]
+    for f in scene.furniture:
+        if f.template == "table" and f.size_m is not None:
+            supports.append((f.x_m, f.y_m, min(f.size_m[0], f.size_m[1]) / 2 - 0.05, f.size_m[2]))
+    for i in range(rng.randint(0, 5)):
+        sx, sy, reach, z0 = rng.choice(supports)
+        x, y = sx + rng.uniform(-reach, reach), sy + rng.uniform(-reach, reach)
+        kind = rng.choice(["box", "box", "ellipsoid", "capsule"])
+        r, g, b, _ = random_rgba(rng)
+        yaw = rng.uniform(0, math.pi)
+        if kind == "box":
+            hx, hy, hz = (rng.uniform(0.015, 0.07) for _ in range(3))
+            size, z = f"{hx:.3f} {hy:.3f} {hz:.3f}", z0 + hz
+        elif kind == "ellipsoid":
+            a, c = rng.uniform(0.04, 0.09), rng.uniform(0.01, 0.025)
+            size, z = f"{a:.3f} {a * rng.uniform(0.3, 0.6):.3f} {c:.3f}", z0 + c
+        else:
+            rad = rng.uniform(0.006, 0.015)
+            size, z = f"{rad:.3f} {rng.uniform(0.04, 0.12):.3f}", z0 + rad
+        quat = (
+            f"{math.cos(yaw / 2):.4f} 0 0 {math.sin(yaw / 2):.4f}"
+            if kind != "capsule"
+            else f"{math.cos(yaw / 2) * 0.7071:.4f} {math.sin(yaw / 2) * 0.7071:.4f} "
+            f"{math.cos(yaw / 2) * 0.7071:.4f} {math.sin(yaw / 2) * 0.7071:.4f}"
+        )
+        geoms.append(
+            f'<geom name="distractor_{i}" type="{kind}" size="{size}" pos="{x:.3f} {y:.3f} '
+            f'{z:.3f}" quat="{quat}" rgba="{r:.3f} {g:.3f} {b:.3f} 1" contype="0" conaffinity="0"/>'
+        )
+    return "\n".join(geoms)
