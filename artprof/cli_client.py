@@ -4,21 +4,28 @@ Owns the options every querying command shares (`--connect`, `--prefix`, `--json
 the `--config` zenoh client file) and `Client`, the small context object that carries that
 config file from where it is given (`artprof kb --config`, `artprof detect --config`) to the
 request, instead of module-level state. `print_reply` prints a reply as text or as JSON.
+`query_command` declares a command of a group with the four shared options after its own and
+hands it a `Query`: those options with the group's `Client`, to send its request and print the
+reply.
 """
 
 from __future__ import annotations
 
+import inspect
 import json
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, TypeVar
 
 import msgspec
 import typer
 import zenoh
 
 from artprof import zenoh_helper as zh
-from schemas.common import full_key
+from schemas.common import DEFAULT_PREFIX, full_key
+
+R = TypeVar("R")
 
 ConnectOpt = Annotated[
     list[str] | None,
@@ -82,3 +89,64 @@ def print_reply(reply: Any, as_json: bool, text: str) -> None:
         typer.echo(json.dumps(msgspec.to_builtins(reply), indent=2))
     else:
         typer.echo(text)
+
+
+@dataclass(frozen=True)
+class Query:
+    """What a `query_command` gets besides its own flags: the group's `Client` and the shared
+    `--connect`, `--prefix`, `--json` and `--timeout`."""
+
+    client: Client
+    connect: list[str] | None
+    prefix: str
+    as_json: bool
+    timeout_s: float
+
+    def request(self, suffix: str, request: Any, reply_type: type[R]) -> R:
+        """`Client.request` with the shared flags: the typed reply from `prefix/suffix`."""
+        reply: R = self.client.request(
+            suffix, request, reply_type, self.connect, self.prefix, self.timeout_s
+        )
+        return reply
+
+    def print(self, reply: Any, text: str) -> None:
+        """`print_reply` with `--json`."""
+        print_reply(reply, self.as_json, text)
+
+
+_QUERY_OPTIONS = [
+    inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=default, annotation=option)
+    for name, option, default in (
+        ("connect", ConnectOpt, None),
+        ("prefix", PrefixOpt, DEFAULT_PREFIX),
+        ("as_json", JsonOpt, False),
+        ("timeout", TimeoutOpt, 15.0),
+    )
+]
+"""The shared options, in the order `Query` takes them, as parameters typer reads."""
+
+_CONTEXT = inspect.Parameter(
+    "ctx", inspect.Parameter.POSITIONAL_OR_KEYWORD, annotation=typer.Context
+)
+
+
+def query_command(
+    app: typer.Typer, name: str
+) -> Callable[[Callable[..., None]], Callable[..., None]]:
+    """Declare `command(query, <its own arguments and options>)` as `app`'s command `name`: the
+    command line takes its own parameters, then `--connect --prefix --json --timeout`, and the
+    command gets those four with the `Client` of the context as a `Query`."""
+
+    def declare(command: Callable[..., None]) -> Callable[..., None]:
+        own = list(inspect.signature(command, eval_str=True).parameters.values())[1:]
+
+        def run(ctx: typer.Context, **flags: Any) -> None:
+            shared = [flags.pop(option.name) for option in _QUERY_OPTIONS]
+            command(Query(Client.of(ctx), *shared), **flags)
+
+        run.__signature__ = inspect.Signature([_CONTEXT, *own, *_QUERY_OPTIONS])  # type: ignore[attr-defined]
+        run.__doc__ = command.__doc__
+        app.command(name)(run)
+        return command
+
+    return declare

@@ -2,7 +2,8 @@
 
 Owns `kb_app` and its commands (ask, instances, operator, similarity, task, preconditions,
 alternatives, tell, map). No module-level state: the group's `--config` becomes a `Client` on
-the typer context (`ctx.obj`), and each command takes it from there.
+the typer context (`ctx.obj`), and each command gets it, with the shared `--connect --prefix
+--json --timeout`, as the `Query` of `artprof.cli_client.query_command`.
 """
 
 from __future__ import annotations
@@ -14,17 +15,8 @@ from typing import Annotated
 import msgspec
 import typer
 
-from artprof.cli_client import (
-    Client,
-    ClientConfigOpt,
-    ConnectOpt,
-    JsonOpt,
-    PrefixOpt,
-    TimeoutOpt,
-    print_reply,
-)
+from artprof.cli_client import Client, ClientConfigOpt, Query, query_command
 from schemas import knowledge as kn
-from schemas.common import DEFAULT_PREFIX
 
 kb_app = typer.Typer(help="Ask the knowledge base.", no_args_is_help=True)
 
@@ -35,42 +27,32 @@ def _kb_options(ctx: typer.Context, config: ClientConfigOpt = None) -> None:
     ctx.obj = Client(config_path=config)
 
 
-@kb_app.command("ask")
+@query_command(kb_app, "ask")
 def kb_ask(
-    ctx: typer.Context,
+    query: Query,
     goal: Annotated[str, typer.Argument(help="Prolog goal, e.g. \"instance_of(X, ap:'Fruit')\"")],
     limit: Annotated[int, typer.Option(help="most solutions")] = 100,
     goal_timeout: Annotated[float, typer.Option(help="goal time limit, s")] = 2.0,
-    connect: ConnectOpt = None,
-    prefix: PrefixOpt = DEFAULT_PREFIX,
-    as_json: JsonOpt = False,
-    timeout: TimeoutOpt = 15.0,
 ) -> None:
     """Run a Prolog goal in the sandbox (json_prolog)."""
     req = kn.AskRequest(goal=goal, limit=limit, timeout_s=goal_timeout)
-    reply = Client.of(ctx).request(kn.ASK_KEY, req, kn.AskReply, connect, prefix, timeout)
+    reply = query.request(kn.ASK_KEY, req, kn.AskReply)
     lines = [json.dumps(s) for s in reply.solutions] or ["false."]
     if reply.truncated:
         lines.append(f"... (first {limit} solutions)")
-    print_reply(reply, as_json, "\n".join(lines))
+    query.print(reply, "\n".join(lines))
 
 
-@kb_app.command("instances")
+@query_command(kb_app, "instances")
 def kb_instances(
-    ctx: typer.Context,
+    query: Query,
     cls: Annotated[str, typer.Argument(metavar="CLASS", help="ontology class, e.g. Fruit")],
     detect: Annotated[bool, typer.Option(help="run perception's detect first")] = False,
     include_hidden: Annotated[bool, typer.Option(help="include objects no longer seen")] = False,
-    connect: ConnectOpt = None,
-    prefix: PrefixOpt = DEFAULT_PREFIX,
-    as_json: JsonOpt = False,
-    timeout: TimeoutOpt = 15.0,
 ) -> None:
     """Instances of a class or its subclasses."""
     req = kn.InstancesRequest(cls=cls, detect=detect, include_hidden=include_hidden)
-    reply = Client.of(ctx).request(
-        kn.INSTANCES_KEY, req, kn.InstancesReply, connect, prefix, timeout
-    )
+    reply = query.request(kn.INSTANCES_KEY, req, kn.InstancesReply)
     lines = []
     for inst in reply.instances:
         pos = (
@@ -81,119 +63,89 @@ def kb_instances(
         lines.append(
             f"{inst.id}\t{inst.cls}\t{inst.source}{pos}{'' if inst.visible else ' (not seen)'}"
         )
-    print_reply(reply, as_json, "\n".join(lines) or f"no instances of {cls}")
+    query.print(reply, "\n".join(lines) or f"no instances of {cls}")
 
 
-@kb_app.command("operator")
+@query_command(kb_app, "operator")
 def kb_operator(
-    ctx: typer.Context,
+    query: Query,
     action: Annotated[str, typer.Argument(help="action class, e.g. PickingUpAnObject")],
     obj: Annotated[str, typer.Argument(metavar="OBJECT", help="object class or instance id")],
-    connect: ConnectOpt = None,
-    prefix: PrefixOpt = DEFAULT_PREFIX,
-    as_json: JsonOpt = False,
-    timeout: TimeoutOpt = 15.0,
 ) -> None:
     """The manipulation operator for an action on an object (by similarity when novel)."""
     req = kn.OperatorRequest(action=action, object=obj)
-    reply = Client.of(ctx).request(kn.OPERATOR_KEY, req, kn.OperatorReply, connect, prefix, timeout)
+    reply = query.request(kn.OPERATOR_KEY, req, kn.OperatorReply)
     how = "exact" if reply.exact else f"by similarity {reply.similarity:.2f}"
-    print_reply(reply, as_json, f"{reply.operator} ({how}) -> {reply.service_name}")
+    query.print(reply, f"{reply.operator} ({how}) -> {reply.service_name}")
 
 
-@kb_app.command("similarity")
+@query_command(kb_app, "similarity")
 def kb_similarity(
-    ctx: typer.Context,
+    query: Query,
     a: Annotated[str, typer.Argument(help="class or instance")],
     b: Annotated[str, typer.Argument(help="class or instance")],
-    connect: ConnectOpt = None,
-    prefix: PrefixOpt = DEFAULT_PREFIX,
-    as_json: JsonOpt = False,
-    timeout: TimeoutOpt = 15.0,
 ) -> None:
     """Operation similarity of two objects (paper eq. 1)."""
     req = kn.SimilarityRequest(a=a, b=b)
-    reply = Client.of(ctx).request(
-        kn.SIMILARITY_KEY, req, kn.SimilarityReply, connect, prefix, timeout
-    )
+    reply = query.request(kn.SIMILARITY_KEY, req, kn.SimilarityReply)
     scores = ", ".join(f"{k} {v:+g}" for k, v in reply.scores.items())
-    print_reply(reply, as_json, f"SIM({reply.a}, {reply.b}) = {reply.similarity:.2f}  [{scores}]")
+    query.print(reply, f"SIM({reply.a}, {reply.b}) = {reply.similarity:.2f}  [{scores}]")
 
 
-@kb_app.command("task")
+@query_command(kb_app, "task")
 def kb_task(
-    ctx: typer.Context,
+    query: Query,
     task: Annotated[str, typer.Argument(help="task class")] = "PuttingSomethingSomewhere",
     obj: Annotated[str | None, typer.Option("--object", help="object class or instance")] = None,
     place: Annotated[str | None, typer.Option("--place", help="place class or instance")] = None,
-    connect: ConnectOpt = None,
-    prefix: PrefixOpt = DEFAULT_PREFIX,
-    as_json: JsonOpt = False,
-    timeout: TimeoutOpt = 15.0,
 ) -> None:
     """Instantiate a task and print its action sequence."""
     req = kn.TaskRequest(task=task, object=obj, place=place)
-    reply = Client.of(ctx).request(kn.TASK_KEY, req, kn.TaskReply, connect, prefix, timeout)
+    reply = query.request(kn.TASK_KEY, req, kn.TaskReply)
     lines = [f"{reply.task}: {reply.object_acted_on} -> {reply.to_location}"]
     lines += [f"  {a.id}  {a.cls}  via {a.operator} ({a.service_name})" for a in reply.actions]
-    print_reply(reply, as_json, "\n".join(lines))
+    query.print(reply, "\n".join(lines))
 
 
-@kb_app.command("preconditions")
+@query_command(kb_app, "preconditions")
 def kb_preconditions(
-    ctx: typer.Context,
+    query: Query,
     action: Annotated[str, typer.Argument(help="action instance id")],
     detect: Annotated[bool, typer.Option(help="run perception's detect first")] = True,
-    connect: ConnectOpt = None,
-    prefix: PrefixOpt = DEFAULT_PREFIX,
-    as_json: JsonOpt = False,
-    timeout: TimeoutOpt = 15.0,
 ) -> None:
     """Whether an action instance's preconditions hold now, and why not."""
     req = kn.ConditionRequest(action=action, detect=detect)
-    reply = Client.of(ctx).request(
-        kn.PRECONDITIONS_KEY, req, kn.PreconditionsReply, connect, prefix, timeout
-    )
+    reply = query.request(kn.PRECONDITIONS_KEY, req, kn.PreconditionsReply)
     lines = [f"{reply.action}: {'can execute' if reply.holds else 'cannot execute'}"]
     lines += [
         f"  {'ok ' if c.holds else 'NO '} {c.condition}({c.subject}) {c.reason}"
         for c in reply.conditions
     ]
-    print_reply(reply, as_json, "\n".join(lines))
+    query.print(reply, "\n".join(lines))
 
 
-@kb_app.command("alternatives")
+@query_command(kb_app, "alternatives")
 def kb_alternatives(
-    ctx: typer.Context,
+    query: Query,
     action: Annotated[str, typer.Argument(help="action instance id")],
-    connect: ConnectOpt = None,
-    prefix: PrefixOpt = DEFAULT_PREFIX,
-    as_json: JsonOpt = False,
-    timeout: TimeoutOpt = 15.0,
 ) -> None:
     """Pre-action sequences that could make an action's preconditions hold."""
     req = kn.ConditionRequest(action=action, detect=False)
-    reply = Client.of(ctx).request(
-        kn.ALTERNATIVES_KEY, req, kn.AlternativesReply, connect, prefix, timeout
-    )
+    reply = query.request(kn.ALTERNATIVES_KEY, req, kn.AlternativesReply)
     lines = [
         " -> ".join(f"{a.cls}({a.object_acted_on or a.to_location})" for a in seq)
         for seq in reply.sequences
     ]
-    print_reply(reply, as_json, "\n".join(lines) or reply.explanation)
+    query.print(reply, "\n".join(lines) or reply.explanation)
 
 
-@kb_app.command("tell")
+@query_command(kb_app, "tell")
 def kb_tell(
-    ctx: typer.Context,
+    query: Query,
     subject: Annotated[str, typer.Argument(help="subject IRI or ap:Name")],
     predicate: Annotated[str, typer.Argument(help="property IRI or ap:name")],
     obj: Annotated[str, typer.Argument(metavar="OBJECT", help="IRI, name or literal")],
     literal: Annotated[bool, typer.Option(help="the object is a literal string")] = False,
-    connect: ConnectOpt = None,
-    prefix: PrefixOpt = DEFAULT_PREFIX,
-    as_json: JsonOpt = False,
-    timeout: TimeoutOpt = 15.0,
 ) -> None:
     """Assert one fact into the ABox (validated against the ontology's vocabulary)."""
     value: str | float = obj
@@ -203,18 +155,14 @@ def kb_tell(
         except ValueError:
             value = obj
     req = kn.TellRequest(triples=[kn.Triple(s=subject, p=predicate, o=value, literal=literal)])
-    reply = Client.of(ctx).request(kn.TELL_KEY, req, kn.TellReply, connect, prefix, timeout)
-    print_reply(reply, as_json, f"asserted {reply.asserted} fact(s)")
+    reply = query.request(kn.TELL_KEY, req, kn.TellReply)
+    query.print(reply, f"asserted {reply.asserted} fact(s)")
 
 
-@kb_app.command("map")
+@query_command(kb_app, "map")
 def kb_map(
-    ctx: typer.Context,
+    query: Query,
     path: Annotated[Path, typer.Argument(help="semantic map JSON (schemas.knowledge.SemanticMap)")],
-    connect: ConnectOpt = None,
-    prefix: PrefixOpt = DEFAULT_PREFIX,
-    as_json: JsonOpt = False,
-    timeout: TimeoutOpt = 15.0,
 ) -> None:
     """Load a scene's prior semantic map (starts a new world in the ABox)."""
     try:
@@ -222,5 +170,5 @@ def kb_map(
     except (OSError, msgspec.MsgspecError) as exc:
         typer.echo(f"error: {path}: {exc}", err=True)
         raise typer.Exit(1) from exc
-    reply = Client.of(ctx).request(kn.MAP_KEY, semantic_map, kn.MapReply, connect, prefix, timeout)
-    print_reply(reply, as_json, f"loaded {reply.entities} entities of {reply.scene}")
+    reply = query.request(kn.MAP_KEY, semantic_map, kn.MapReply)
+    query.print(reply, f"loaded {reply.entities} entities of {reply.scene}")

@@ -132,15 +132,10 @@ class ServiceBase(Lifecycle):
 
     def close(self) -> None:
         """Undo everything `start` declared, in the order of the module docstring."""
-        for token in self._tokens:
-            token.undeclare()
-        self._tokens.clear()
-        for q in self._queryables:
-            q.undeclare()
-        self._queryables.clear()
-        for sub in self._subscribers:
-            sub.undeclare()
-        self._subscribers.clear()
+        for declared in (self._tokens, self._queryables, self._subscribers):
+            for declaration in declared:
+                declaration.undeclare()
+            declared.clear()
         for served in self._served:
             served.close()
         self._served.clear()

@@ -15,6 +15,8 @@ service (`run_service`). What it owns:
   aliases, choices, and the fields a service maps by hand (tuples, nested structs, a computed
   default, one flag for two fields) through its `add_arguments` and `finish` hooks.
 - `run_service`: parse, build the service, `zenoh_helper.serve_until_signalled`; the exit code.
+  `ServiceCli.main` makes it a service's `main(argv=None)`, and `ServiceCli.parse` is its
+  `parse_args(argv=None)`.
 
 The `zenoh: ZenohOptions` field takes the shared flags of `zenoh_helper.add_zenoh_arguments`
 (`--mode --connect --listen --config --prefix`), and every service takes `--log-level`.
@@ -250,6 +252,24 @@ class ServiceCli(Generic[C]):
         if self.finish is not None:
             values.update(self.finish(ns, parser))
         return self.config_type(**values)
+
+    def main(self, service_factory: Callable[[C], zh.Service], *, name: str) -> ServiceMain[C]:
+        """The `main(argv=None)` of a service's `__main__`: `run_service` with this command
+        line, the service built by `service_factory`."""
+        return ServiceMain(self, service_factory, name)
+
+
+@dataclass(frozen=True)
+class ServiceMain(Generic[C]):
+    """`main(argv=None) -> int` of a service (`ServiceCli.main`): see `run_service`."""
+
+    cli: ServiceCli[C]
+    service_factory: Callable[[C], zh.Service]
+    name: str
+    """The service's name in the log."""
+
+    def __call__(self, argv: Sequence[str] | None = None) -> int:
+        return run_service(self.cli, self.service_factory, argv, name=self.name)
 
 
 def run_service(

@@ -24,10 +24,11 @@ sys.path.insert(0, str(ROOT))
 
 from artprof import zenoh_helper as zh  # noqa: E402
 from bench.common import PREFIX, SCENE, knowledge_alone, percentiles_ms, write_results  # noqa: E402
+from bench.stream import detections_publisher, publish_batch, wait_oranges_counted  # noqa: E402
 from schemas import knowledge as kn  # noqa: E402
 from schemas.common import full_key  # noqa: E402
 from schemas.executor import STATE_KEY, WorldState  # noqa: E402
-from schemas.perception import DETECTIONS_KEY, Detection, DetectionBatch  # noqa: E402
+from schemas.perception import Detection, DetectionBatch  # noqa: E402
 
 
 def timed(fn: Callable[[], object], n: int, warmup: int = 20) -> dict[str, float]:
@@ -76,11 +77,16 @@ def publish_detection(
     batch = DetectionBatch(
         stamp_s=0.0, camera="bench", detections=[Detection(label, 0.9, (0, 0, 1, 1), position_m)]
     )
-    session.put(
-        full_key(PREFIX, DETECTIONS_KEY),
-        msgspec.json.encode(batch),
-        encoding=zenoh.Encoding.APPLICATION_JSON,
-        congestion_control=zenoh.CongestionControl.BLOCK,
+    publish_batch(session, batch)
+
+
+def moved_apple(k: int) -> DetectionBatch:
+    """Detection `k` of the apple the update benchmarks move: stamp `k`, a millimetre further
+    along x each time (50 places in turn)."""
+    return DetectionBatch(
+        stamp_s=float(k),
+        camera="robot",
+        detections=[Detection("Apple", 0.9, (0, 0, 1, 1), (0.5 + 0.001 * (k % 50), 0.0, 0.45))],
     )
 
 
@@ -112,17 +118,7 @@ def update_and_requery(client: Client, n: int) -> dict[str, float]:
 
     def once() -> None:
         k = next(counter)
-        batch = DetectionBatch(
-            stamp_s=float(k),
-            camera="robot",
-            detections=[Detection("Apple", 0.9, (0, 0, 1, 1), (0.5 + 0.001 * (k % 50), 0.0, 0.45))],
-        )
-        client.session.put(
-            full_key(PREFIX, DETECTIONS_KEY),
-            msgspec.json.encode(batch),
-            encoding=zenoh.Encoding.APPLICATION_JSON,
-            congestion_control=zenoh.CongestionControl.BLOCK,
-        )
+        publish_batch(client.session, moved_apple(k))
         while True:
             reply = client.call(
                 kn.INSTANCES_KEY, kn.InstancesRequest(cls="Apple"), kn.InstancesReply
@@ -149,14 +145,7 @@ def update_and_requery_in_process(n: int) -> dict[str, float]:
 
         def once() -> None:
             k = next(counter)
-            batch = DetectionBatch(
-                stamp_s=float(k),
-                camera="robot",
-                detections=[
-                    Detection("Apple", 0.9, (0, 0, 1, 1), (0.5 + 0.001 * (k % 50), 0.0, 0.45))
-                ],
-            )
-            worker.call("ingest", batch)
+            worker.call("ingest", moved_apple(k))
             reply = worker.call("instances", {"class": "Fruit"})
             assert reply["instances"][0]["stamp_s"] == float(k)
 
@@ -197,9 +186,7 @@ def ingest_rate(client: Client, total: int, per_batch: int = 10) -> dict[str, fl
     """Publish `total` detections as fast as the stream takes them; count what the ABox holds."""
     objects = 100
     frames = total // per_batch
-    publisher = client.session.declare_publisher(
-        full_key(PREFIX, DETECTIONS_KEY), congestion_control=zenoh.CongestionControl.BLOCK
-    )
+    publisher = detections_publisher(client.session)
     encoder = msgspec.json.Encoder()
     t0 = time.perf_counter()
     for f in range(frames):
@@ -209,18 +196,9 @@ def ingest_rate(client: Client, total: int, per_batch: int = 10) -> dict[str, fl
             dets.append(Detection("Orange", 0.9, (0, 0, 1, 1), (10.0 + obj, 10.0, 0.4)))
         batch = DetectionBatch(stamp_s=1000.0 + f, camera="bench", detections=dets)
         publisher.put(encoder.encode(batch), encoding=zenoh.Encoding.APPLICATION_JSON)
-    goal = (
-        "aggregate_all(sum(N), (instance_of(I, ap:'Orange'), "
-        "rdf(I, ap:detectionCount, L), literal_value(L, N)), S)"
+    count = wait_oranges_counted(
+        client.session, frames * per_batch, timeout_s=300, poll_s=0.05, goal_timeout_s=10
     )
-    deadline = time.monotonic() + 300
-    count = 0
-    while time.monotonic() < deadline:
-        reply = client.call(kn.ASK_KEY, kn.AskRequest(goal=goal, timeout_s=10), kn.AskReply)
-        count = int(reply.solutions[0]["S"])
-        if count >= frames * per_batch:
-            break
-        time.sleep(0.05)
     elapsed = time.perf_counter() - t0
     publisher.undeclare()
     return {

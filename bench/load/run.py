@@ -28,9 +28,10 @@ sys.path.insert(0, str(ROOT))
 from artprof import zenoh_helper as zh  # noqa: E402
 from artprof.launcher import Launcher  # noqa: E402
 from bench.common import PREFIX, knowledge_alone, percentiles_ms, write_results  # noqa: E402
+from bench.stream import detections_publisher, wait_oranges_counted  # noqa: E402
 from schemas import knowledge as kn  # noqa: E402
 from schemas.common import full_key  # noqa: E402
-from schemas.perception import DETECTIONS_KEY, Detection, DetectionBatch  # noqa: E402
+from schemas.perception import Detection, DetectionBatch  # noqa: E402
 
 QUERIES: list[tuple[str, Any, type[Any]]] = [
     (kn.INSTANCES_KEY, kn.InstancesRequest(cls="Fruit"), kn.InstancesReply),
@@ -103,9 +104,7 @@ def rss_mb(pid: int) -> float:
 def soak(launcher: Launcher, rate_hz: float, seconds: float, objects: int = 5) -> dict[str, Any]:
     assert launcher.session is not None
     pid = launcher.children["knowledge"].pid
-    publisher = launcher.session.declare_publisher(
-        full_key(PREFIX, DETECTIONS_KEY), congestion_control=zenoh.CongestionControl.BLOCK
-    )
+    publisher = detections_publisher(launcher.session)
     encoder = msgspec.json.Encoder()
     samples: list[tuple[float, float]] = []
     period = 1.0 / rate_hz
@@ -125,20 +124,9 @@ def soak(launcher: Launcher, rate_hz: float, seconds: float, objects: int = 5) -
             next_sample = now + max(1.0, seconds / 60)
         time.sleep(max(0.0, started + (published / objects) * period - time.monotonic()))
     publisher.undeclare()
-    goal = (
-        "aggregate_all(sum(N), (instance_of(I, ap:'Orange'), "
-        "rdf(I, ap:detectionCount, L), literal_value(L, N)), S)"
+    ingested = wait_oranges_counted(
+        launcher.session, published, timeout_s=120, poll_s=0.2, goal_timeout_s=2.0
     )
-    deadline = time.monotonic() + 120
-    ingested = 0
-    while time.monotonic() < deadline:
-        reply = zh.call(
-            launcher.session, full_key(PREFIX, kn.ASK_KEY), kn.AskRequest(goal), kn.AskReply, 30
-        )
-        ingested = int(reply.solutions[0]["S"])
-        if ingested >= published:
-            break
-        time.sleep(0.2)
     samples.append((time.monotonic() - started, rss_mb(pid)))
     warm = [m for t, m in samples if t >= min(30.0, seconds / 4)] or [m for _, m in samples]
     result = {

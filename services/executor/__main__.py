@@ -81,9 +81,8 @@ CLI = ServiceCli(
 )
 
 
-def parse_args(argv: Sequence[str] | None = None) -> ExecutorConfig:
-    """Flags (the shared Zenoh ones plus the executor's) into an `ExecutorConfig`."""
-    return CLI.parse(argv)
+parse_args = CLI.parse
+"""Flags (the shared Zenoh ones plus the executor's) into an `ExecutorConfig`."""
 
 
 def main(argv: Sequence[str] | None = None) -> int:

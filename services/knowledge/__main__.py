@@ -9,11 +9,10 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from artprof.service_cli import ServiceCli, run_service
+from artprof.service_cli import ServiceCli
 from services.knowledge.service import KnowledgeConfig, KnowledgeService
 
 
@@ -56,14 +55,9 @@ CLI = ServiceCli(
     finish=journal_value,
 )
 
-
-def parse_args(argv: Sequence[str] | None = None) -> KnowledgeConfig:
-    """Flags (the shared Zenoh ones plus `KnowledgeConfig`'s) into a `KnowledgeConfig`."""
-    return CLI.parse(argv)
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    return run_service(CLI, KnowledgeService, argv, name="knowledge service")
+parse_args = CLI.parse
+"""Flags (the shared Zenoh ones plus `KnowledgeConfig`'s) into a `KnowledgeConfig`."""
+main = CLI.main(KnowledgeService, name="knowledge service")
 
 
 if __name__ == "__main__":

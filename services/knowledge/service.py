@@ -6,6 +6,7 @@ import logging
 import os
 import threading
 import time
+from collections.abc import Callable
 from functools import partial
 from pathlib import Path
 from typing import Any, TypeVar
@@ -159,23 +160,15 @@ class KnowledgeService(ServiceBase):
 
     # ------------------------------------------------------------------ handlers
 
-    def on_ask(self, req: kn.AskRequest) -> kn.AskReply:
-        return self.typed("ask", req, kn.AskReply)
+    def _relay(self, api: str, reply_type: type[Rep]) -> Callable[[Any], Rep]:
+        """The handler of an endpoint that Prolog answers alone: `typed(api, request)`."""
+        return lambda req: self.typed(api, req, reply_type)
 
     def on_instances(self, req: kn.InstancesRequest) -> kn.InstancesReply:
         status = self.detect() if req.detect else "not_requested"
         reply = self.typed("instances", req, kn.InstancesReply)
         reply.detect = status
         return reply
-
-    def on_operator(self, req: kn.OperatorRequest) -> kn.OperatorReply:
-        return self.typed("operator", req, kn.OperatorReply)
-
-    def on_similarity(self, req: kn.SimilarityRequest) -> kn.SimilarityReply:
-        return self.typed("similarity", req, kn.SimilarityReply)
-
-    def on_task(self, req: kn.TaskRequest) -> kn.TaskReply:
-        return self.typed("task", req, kn.TaskReply)
 
     def on_preconditions(self, req: kn.ConditionRequest) -> kn.PreconditionsReply:
         t0 = time.perf_counter()
@@ -191,18 +184,6 @@ class KnowledgeService(ServiceBase):
             self.detect()
         return self.typed("alternatives", req, kn.AlternativesReply)
 
-    def on_resolve(self, req: kn.ResolveRequest) -> kn.ResolveReply:
-        return self.typed("resolve", req, kn.ResolveReply)
-
-    def on_outcome(self, req: kn.OutcomeRequest) -> kn.OutcomeReply:
-        return self.typed("outcome", req, kn.OutcomeReply)
-
-    def on_tell(self, req: kn.TellRequest) -> kn.TellReply:
-        return self.typed("tell", req, kn.TellReply)
-
-    def on_map(self, req: kn.SemanticMap) -> kn.MapReply:
-        return self.typed("map", req, kn.MapReply)
-
     def on_ping(self, _req: Any) -> Pong:
         return Pong(
             service=SERVICE_NAME, pid=os.getpid(), uptime_s=time.monotonic() - self._started_s
@@ -210,17 +191,21 @@ class KnowledgeService(ServiceBase):
 
     def _serve_all(self) -> None:
         routes: list[tuple[str, type[Any], Any]] = [
-            (kn.ASK_KEY, kn.AskRequest, self.on_ask),
+            (kn.ASK_KEY, kn.AskRequest, self._relay("ask", kn.AskReply)),
             (kn.INSTANCES_KEY, kn.InstancesRequest, self.on_instances),
-            (kn.OPERATOR_KEY, kn.OperatorRequest, self.on_operator),
-            (kn.SIMILARITY_KEY, kn.SimilarityRequest, self.on_similarity),
-            (kn.TASK_KEY, kn.TaskRequest, self.on_task),
+            (kn.OPERATOR_KEY, kn.OperatorRequest, self._relay("operator", kn.OperatorReply)),
+            (
+                kn.SIMILARITY_KEY,
+                kn.SimilarityRequest,
+                self._relay("similarity", kn.SimilarityReply),
+            ),
+            (kn.TASK_KEY, kn.TaskRequest, self._relay("task", kn.TaskReply)),
             (kn.PRECONDITIONS_KEY, kn.ConditionRequest, self.on_preconditions),
             (kn.ALTERNATIVES_KEY, kn.ConditionRequest, self.on_alternatives),
-            (kn.RESOLVE_KEY, kn.ResolveRequest, self.on_resolve),
-            (kn.OUTCOME_KEY, kn.OutcomeRequest, self.on_outcome),
-            (kn.TELL_KEY, kn.TellRequest, self.on_tell),
-            (kn.MAP_KEY, kn.SemanticMap, self.on_map),
+            (kn.RESOLVE_KEY, kn.ResolveRequest, self._relay("resolve", kn.ResolveReply)),
+            (kn.OUTCOME_KEY, kn.OutcomeRequest, self._relay("outcome", kn.OutcomeReply)),
+            (kn.TELL_KEY, kn.TellRequest, self._relay("tell", kn.TellReply)),
+            (kn.MAP_KEY, kn.SemanticMap, self._relay("map", kn.MapReply)),
             (kn.PING_KEY, Ping, self.on_ping),
         ]
         # Requests that may wait on perception get threads of their own; the rest are answered

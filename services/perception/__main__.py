@@ -8,10 +8,9 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
 from typing import Any
 
-from artprof.service_cli import ServiceCli, run_service
+from artprof.service_cli import ServiceCli
 from services.perception.service import PerceptionConfig, PerceptionService
 
 BACKENDS = ("torch", "onnx")
@@ -49,14 +48,9 @@ CLI = ServiceCli(
     finish=labels_value,
 )
 
-
-def parse_args(argv: Sequence[str] | None = None) -> PerceptionConfig:
-    """Flags (the shared Zenoh ones plus `PerceptionConfig`'s) into a `PerceptionConfig`."""
-    return CLI.parse(argv)
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    return run_service(CLI, PerceptionService, argv, name="perception service")
+parse_args = CLI.parse
+"""Flags (the shared Zenoh ones plus `PerceptionConfig`'s) into a `PerceptionConfig`."""
+main = CLI.main(PerceptionService, name="perception service")
 
 
 if __name__ == "__main__":

@@ -339,21 +339,23 @@ def _support_z(zs: FloatArray, seed_z: float) -> float | None:
 
 def fit_sphere(pts: FloatArray) -> tuple[FloatArray, float]:
     """Least-squares sphere through points: centre, radius."""
-    a = np.concatenate([2 * pts, np.ones((len(pts), 1))], axis=1)
-    b = (pts**2).sum(axis=1)
-    sol, *_ = np.linalg.lstsq(a, b, rcond=None)
-    centre = sol[:3]
-    radius = math.sqrt(max(float(sol[3] + centre @ centre), 0.0))
-    return centre, radius
+    return _fit_hypersphere(pts)
 
 
 def fit_circle(xy: FloatArray) -> tuple[FloatArray, float]:
     """Least-squares circle through 2D points: centre, radius."""
-    a = np.concatenate([2 * xy, np.ones((len(xy), 1))], axis=1)
-    b = (xy**2).sum(axis=1)
+    return _fit_hypersphere(xy)
+
+
+def _fit_hypersphere(pts: FloatArray) -> tuple[FloatArray, float]:
+    """Least-squares sphere in as many dimensions as `pts` has columns: |p|^2 = 2 p.c + k,
+    linear in the centre c and k = r^2 - |c|^2."""
+    dims = pts.shape[1]
+    a = np.concatenate([2 * pts, np.ones((len(pts), 1))], axis=1)
+    b = (pts**2).sum(axis=1)
     sol, *_ = np.linalg.lstsq(a, b, rcond=None)
-    centre = sol[:2]
-    radius = math.sqrt(max(float(sol[2] + centre @ centre), 0.0))
+    centre = sol[:dims]
+    radius = math.sqrt(max(float(sol[dims] + centre @ centre), 0.0))
     return centre, radius
 
 

@@ -6,21 +6,15 @@ Its flags are `PlannerConfig`'s fields (`artprof/service_cli.py`).
 from __future__ import annotations
 
 import sys
-from collections.abc import Sequence
 
-from artprof.service_cli import ServiceCli, run_service
+from artprof.service_cli import ServiceCli
 from services.planner.service import PlannerConfig, PlannerService
 
 CLI = ServiceCli(PlannerConfig, prog="python -m services.planner", description=__doc__)
 
-
-def parse_args(argv: Sequence[str] | None = None) -> PlannerConfig:
-    """Flags (the shared Zenoh ones plus `PlannerConfig`'s) into a `PlannerConfig`."""
-    return CLI.parse(argv)
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    return run_service(CLI, PlannerService, argv, name="planner service")
+parse_args = CLI.parse
+"""Flags (the shared Zenoh ones plus `PlannerConfig`'s) into a `PlannerConfig`."""
+main = CLI.main(PlannerService, name="planner service")
 
 
 if __name__ == "__main__":

@@ -167,13 +167,7 @@ class DynamicPlanner:
             return True
         if pre.holds:
             return self._execute(run, action, depth, pre)
-        self._event(
-            "precondition_unmet",
-            run,
-            action,
-            message=_unmet(pre),
-            details={"depth": depth, "conditions": _checked(pre)},
-        )
+        self._unmet_event(run, action, pre, depth)
         if depth >= self._request.max_depth:
             run.failure = (
                 f"{action.cls} {action.id} cannot execute ({_unmet(pre)}) and the pre-action "
@@ -224,17 +218,7 @@ class DynamicPlanner:
                 pre = self.knowledge.preconditions(action.id)
                 if pre.holds:
                     return self._execute(run, action, depth, pre)
-                self._event(
-                    "precondition_unmet",
-                    run,
-                    action,
-                    message=_unmet(pre),
-                    details={
-                        "after_alternative": number,
-                        "depth": depth,
-                        "conditions": _checked(pre),
-                    },
-                )
+                self._unmet_event(run, action, pre, depth, after_alternative=number)
             if _unmet_set(pre) == unmet_before:
                 break
         run.failure = (
@@ -300,6 +284,24 @@ class DynamicPlanner:
             if not pre.holds:
                 # the failure changed the world: plan for the preconditions again
                 return self._achieve(run, action, depth)
+
+    def _unmet_event(
+        self,
+        run: _Run,
+        action: kn.ActionInstance,
+        pre: kn.PreconditionsReply,
+        depth: int,
+        **context: Any,
+    ) -> None:
+        """`precondition_unmet`: what fails of `action`'s preconditions at `depth` (`context`,
+        such as the alternative just tried, first in the details)."""
+        self._event(
+            "precondition_unmet",
+            run,
+            action,
+            message=_unmet(pre),
+            details={**context, "depth": depth, "conditions": _checked(pre)},
+        )
 
     def _event(
         self,

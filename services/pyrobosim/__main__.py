@@ -11,11 +11,10 @@ from __future__ import annotations
 import argparse
 import logging
 import sys
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from artprof.service_cli import ServiceCli, run_service
+from artprof.service_cli import ServiceCli
 from services.pyrobosim.errors import PyRoboSimError
 from services.pyrobosim.mapping import world_path
 from services.pyrobosim.service import PyRoboSimConfig, PyRoboSimService
@@ -42,14 +41,9 @@ CLI = ServiceCli(
     finish=resolved_files,
 )
 
-
-def parse_args(argv: Sequence[str] | None = None) -> PyRoboSimConfig:
-    """Flags (the shared Zenoh ones plus the backend's) into a `PyRoboSimConfig`."""
-    return CLI.parse(argv)
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    return run_service(CLI, PyRoboSimService, argv, name="pyrobosim")
+parse_args = CLI.parse
+"""Flags (the shared Zenoh ones plus the backend's) into a `PyRoboSimConfig`."""
+main = CLI.main(PyRoboSimService, name="pyrobosim")
 
 
 if __name__ == "__main__":

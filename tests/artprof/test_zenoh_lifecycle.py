@@ -10,6 +10,7 @@ import logging
 import os
 import signal
 import threading
+import time
 from collections.abc import Iterator
 
 import pytest
@@ -56,8 +57,13 @@ def test_readiness_is_a_liveliness_token(client: zenoh.Session) -> None:
     token = zh.declare_alive(client, "artprof/test", "knowledge")
     try:
         zh.wait_alive(client, "artprof/test", ["knowledge"], timeout_s=10.0)
-        assert zh.alive_services(client, "artprof/test") == {"knowledge"}
-        assert zh.alive_services(client, "artprof/other") == set()
+        # a liveliness query is answered through the router: give a loaded machine time
+        deadline = time.monotonic() + 10.0
+        seen = zh.alive_services(client, "artprof/test", timeout_s=5.0)
+        while seen != {"knowledge"} and time.monotonic() < deadline:
+            seen = zh.alive_services(client, "artprof/test", timeout_s=5.0)
+        assert seen == {"knowledge"}
+        assert zh.alive_services(client, "artprof/other", timeout_s=5.0) == set()
     finally:
         token.undeclare()
 

@@ -13,6 +13,7 @@ from services.executor.layout import check_layout, check_reachable, drawer_openi
 from services.executor.navigation import FloorPlan
 from services.executor.scene import ComposedScene, compose, load_scene
 from services.executor.standoffs import EDGE_STANDOFF_M
+from tests.helpers.scenes import cabinet_with_drawer
 from tests.utils import REPO, artprof_cli
 
 SCENES = sorted((REPO / "services" / "executor" / "scenes").glob("*.toml"))
@@ -148,32 +149,14 @@ def test_an_object_on_the_rim_of_a_plate_is_refused(tmp_path: Path) -> None:
     check_layout(compose(load_scene(with_extra(tmp_path, plate + "y_m = 0.25\n")), seed=None))
 
 
-CABINET = """
-[[furniture]]
-id = "cabinet_1"
-class = "Cabinet"
-template = "cabinet"
-x_m = CAB_X
-y_m = 0.0
-yaw_deg = 180.0
-[[furniture]]
-id = "drawer_1"
-class = "Drawer"
-template = "drawer"
-parent = "cabinet_1"
-open_fraction = OPEN
-"""
-
-
 def test_an_open_drawer_in_the_way_counts_as_an_obstacle(tmp_path: Path) -> None:
     # a cabinet east of the table, its front (-x) to the table: closed, the robot fits at the
     # table's east side; with the drawer out (its travel from the catalog) it does not
-    def room(open_fraction: str) -> ComposedScene:
-        extra = CABINET.replace("CAB_X", "2.0").replace("OPEN", open_fraction)
-        extra = extra.replace("yaw_deg = 180.0", "yaw_deg = 0.0")
+    def room(open_fraction: float) -> ComposedScene:
+        extra = cabinet_with_drawer(2.0, 0.0, 0.0, open_fraction)
         return compose(load_scene(with_extra(tmp_path, extra)), None)
 
-    closed, opened = room("0.0"), room("1.0")
+    closed, opened = room(0.0), room(1.0)
     assert drawer_openings_m(closed) == {"drawer_1": pytest.approx(0.02)}
     assert drawer_openings_m(opened) == {"drawer_1": pytest.approx(0.30)}
     assert drawer_openings_m(closed, 1.0) == drawer_openings_m(opened)

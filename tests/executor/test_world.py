@@ -14,6 +14,7 @@ from services.executor import arm
 from services.executor.actions import Executor
 from services.executor.errors import UnknownNameError
 from services.executor.world import World
+from tests.helpers.scenes import cabinet_with_drawer
 
 
 @pytest.mark.parametrize(
@@ -113,25 +114,12 @@ def test_segmentation_labels_the_apple_and_furniture(scene1: Executor) -> None:
 
 
 def test_an_object_in_a_drawer_the_scene_opens_starts_inside_it(tmp_path: Path) -> None:
-    scene = """
-name = "drawer_open"
+    robot = """name = "drawer_open"
 [robot]
 x_m = 0.0
 y_m = 0.0
-[[furniture]]
-id = "cabinet_1"
-class = "Cabinet"
-template = "cabinet"
-x_m = 1.2
-y_m = 0.4
-yaw_deg = 150.0
-[[furniture]]
-id = "drawer_1"
-class = "Drawer"
-template = "drawer"
-parent = "cabinet_1"
-open_fraction = OPEN
-[[objects]]
+"""
+    in_drawer = """[[objects]]
 id = "apple_1"
 class = "Apple"
 template = "apple"
@@ -142,7 +130,7 @@ y_m = -0.05
     offsets = []
     for fraction in (0.0, 1.0):
         path = tmp_path / f"open_{fraction}.toml"
-        path.write_text(scene.replace("OPEN", str(fraction)))
+        path.write_text(robot + cabinet_with_drawer(1.2, 0.4, 150.0, fraction) + in_drawer)
         world = World(path, seed=0)
         world.step(int(1.0 / world.model.opt.timestep))  # a second: nothing falls anywhere
         apple = world.data.xpos[world.ids.object_body["apple_1"]]

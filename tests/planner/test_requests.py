@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import msgspec
+import pytest
 
 from schemas import executor as ex
 from schemas import knowledge as kn
@@ -24,49 +25,38 @@ def test_operators_name_real_executor_keys_and_requests(kb: KB) -> None:
         assert issubclass(request_type(row["R"]), msgspec.Struct)
 
 
+def resolved_pick_up(apple: kn.Binding, operator: str) -> kn.ResolveReply:
+    """`PickingUpAnObject_001` resolved: `apple` the object it acts on, by `operator`."""
+    return kn.ResolveReply(
+        action="PickingUpAnObject_001",
+        cls="PickingUpAnObject",
+        roles={"objectActedOn": apple},
+        operator=kn.OperatorInfo(
+            operator=operator, service_name=ex.PICK_UP_KEY, service_req="PickUpRequest"
+        ),
+    )
+
+
 def test_unknown_request_type_lists_the_known_ones() -> None:
-    try:
+    with pytest.raises(RequestBuildError, match="PickUpRequest"):
         request_type("TeleportRequest")
-    except RequestBuildError as exc:
-        assert "PickUpRequest" in str(exc)
-    else:
-        raise AssertionError("TeleportRequest was accepted")
 
 
 def test_a_pick_up_without_a_located_object_is_not_sent() -> None:
-    resolved = kn.ResolveReply(
-        action="PickingUpAnObject_001",
-        cls="PickingUpAnObject",
-        roles={"objectActedOn": kn.Binding(value="Apple", entity=None)},
-        operator=kn.OperatorInfo(
-            operator="pickingUpOrange", service_name=ex.PICK_UP_KEY, service_req="PickUpRequest"
-        ),
-    )
-    try:
+    resolved = resolved_pick_up(kn.Binding(value="Apple", entity=None), "pickingUpOrange")
+    with pytest.raises(RequestBuildError, match="no known position for Apple"):
         build_request(resolved)
-    except RequestBuildError as exc:
-        assert "no known position for Apple" in str(exc)
-    else:
-        raise AssertionError("a pick-up with no position was built")
 
 
 def test_a_pick_up_carries_the_objects_size_the_knowledge_base_has() -> None:
-    resolved = kn.ResolveReply(
-        action="PickingUpAnObject_001",
-        cls="PickingUpAnObject",
-        roles={
-            "objectActedOn": kn.Binding(
-                value="Apple",
-                entity="apple_1",
-                position_m=(1.0, 0.0, 0.45),
-                size_m=(0.08, 0.08, 0.081),
-                source="perception",
-            )
-        },
-        operator=kn.OperatorInfo(
-            operator="pickingUpApple", service_name=ex.PICK_UP_KEY, service_req="PickUpRequest"
-        ),
+    apple = kn.Binding(
+        value="Apple",
+        entity="apple_1",
+        position_m=(1.0, 0.0, 0.45),
+        size_m=(0.08, 0.08, 0.081),
+        source="perception",
     )
+    resolved = resolved_pick_up(apple, "pickingUpApple")
     request = msgspec.convert(build_request(resolved), ex.PickUpRequest)
     assert request.position_m == (1.0, 0.0, 0.45)
     assert request.object_size_m == (0.08, 0.08, 0.081)

@@ -222,16 +222,22 @@ class Executor:
             raise UnknownNameError(kind, entity_id, list(candidates))
         return candidates[entity_id]
 
+    def _check_destination(
+        self, action: str, target: str | None, position_m: tuple[float, float, float] | None
+    ) -> None:
+        """Exactly one of a map entity `target` (which must exist) or a `position_m`."""
+        if (target is None) == (position_m is None):
+            raise ExecutorError(f"{action} needs exactly one of target or position_m")
+        if target is not None:
+            self.furniture(target)
+
     # ----------------------------------------------------------------- navigate_to
 
     def navigate_to(
         self, target: str | None = None, position_m: tuple[float, float, float] | None = None
     ) -> ActionResult:
         """Drive to a stand-off pose near `target` (map id) or `position_m`."""
-        if (target is None) == (position_m is None):
-            raise ExecutorError("navigate_to needs exactly one of target or position_m")
-        if target is not None:
-            self.furniture(target)
+        self._check_destination("navigate_to", target, position_m)
         return self._run("navigate_to", lambda: navigate.navigate(self, target, position_m))
 
     # ----------------------------------------------------------------- pick_up
@@ -260,10 +266,7 @@ class Executor:
         self, target: str | None = None, position_m: tuple[float, float, float] | None = None
     ) -> ActionResult:
         """Set the held object down on/in `target` or at the surface point `position_m`."""
-        if (target is None) == (position_m is None):
-            raise ExecutorError("put_down needs exactly one of target or position_m")
-        if target is not None:
-            self.furniture(target)
+        self._check_destination("put_down", target, position_m)
         return self._run("put_down", lambda: put_down.put_down(self, target, position_m))
 
     # ----------------------------------------------------------------- open box / drawer

@@ -284,8 +284,9 @@ dcg_refusal(NT, Parent, C, R) :-
 %   (kb), the Prolog engine (engine) or the world outside it (world). An unbound Arity stands
 %   for every arity. (Kind endpoint: the API predicates whose work is an endpoint's.)
 refused_call(Name, Arity, Kind) :-
-    refused(Name, A, Kind),
-    ( var(A) -> true ; A == Arity ), !.
+    refused_calls(Kind, Calls),
+    member(Call, Calls),
+    (   Call = Name/A -> A == Arity ; Name = Call ), !.
 
 refusal_reason(kb,
                "would change the knowledge base; use the tell endpoint").
@@ -298,134 +299,45 @@ refusal_reason(world,
                "would reach outside the knowledge base (programs, files, streams, the \c
                 environment)").
 
-% the knowledge base: the Prolog database, global variables, the triple store; the endpoints
-refused(assert, _, kb).
-refused(asserta, _, kb).
-refused(assertz, _, kb).
-refused(retract, _, kb).
-refused(retractall, _, kb).
-refused(abolish, _, kb).
-refused(erase, _, kb).
-refused(recorda, _, kb).
-refused(recordz, _, kb).
-refused(flag, 3, kb).
-refused(nb_setval, _, kb).
-refused(b_setval, _, kb).
-refused(nb_linkval, _, kb).
-refused(dynamic, _, kb).
-refused(multifile, _, kb).
-refused(discontiguous, _, kb).
-refused(thread_local, _, kb).
-refused(volatile, _, kb).
-refused(public, _, kb).
-refused(compile_predicates, _, kb).
-refused(redefine_system_predicate, _, kb).
-refused(rdf_assert, _, kb).
-refused(rdf_retractall, _, kb).
-refused(rdf_update, _, kb).
-refused(rdf_unload, _, kb).
-refused(rdf_unload_graph, _, kb).
-refused(rdf_reset_db, _, kb).
-refused(rdf_set_graph, _, kb).
-refused(rdf_create_graph, _, kb).
-refused(rdf_register_prefix, _, kb).
-refused(rdf_register_ns, _, kb).
-refused(rdf_unregister_prefix, _, kb).
-refused(rdf_set_predicate, _, kb).
-refused(rdf_monitor, _, kb).
-refused(rdf_gc, _, kb).
-refused(kb_api, 3, endpoint).
-refused(kb_load_ontology, 2, endpoint).
-refused(pre_action_sequences, 2, endpoint).
-% the engine: its flags, syntax, streams, debugger, threads and tables, and stopping it
-refused(table, _, engine).
-refused(untable, _, engine).
-refused(abolish_all_tables, _, engine).
-refused(abolish_table_subgoals, _, engine).
-refused(abolish_module_tables, _, engine).
-refused(abolish_private_tables, _, engine).
-refused(abolish_shared_tables, _, engine).
-refused(abolish_nonincremental_tables, _, engine).
-refused(set_prolog_flag, _, engine).
-refused(create_prolog_flag, _, engine).
-refused(set_prolog_stack, _, engine).
-refused(op, 3, engine).
-refused(char_conversion, 2, engine).
-refused(style_check, 1, engine).
-refused(format_predicate, 2, engine).
-refused(set_stream, 2, engine).
-refused(set_input, 1, engine).
-refused(set_output, 1, engine).
-refused(setlocale, 3, engine).
-refused(set_locale, 1, engine).
-refused(debug, 1, engine).
-refused(nodebug, _, engine).
-refused(trace, _, engine).
-refused(spy, 1, engine).
-refused(nospy, 1, engine).
-refused(leash, 1, engine).
-refused(prolog, 0, engine).
-refused(break, 0, engine).
-refused(abort, 0, engine).
-refused(halt, _, engine).
-refused(at_halt, 1, engine).
-refused(initialization, _, engine).
-refused(prolog_listen, _, engine).
-refused(thread_create, _, engine).
-refused(thread_create_in_pool, _, engine).
-refused(thread_signal, _, engine).
-refused(thread_exit, _, engine).
-refused(first_solution, 3, engine).
-refused(concurrent, 3, engine).
-refused(concurrent_forall, _, engine).
-refused(concurrent_maplist, _, engine).
-refused(concurrent_and, _, engine).
-refused(call_in_thread, _, engine).
-refused(thread_send_message, _, engine).
-refused(thread_get_message, _, engine).
-refused(message_queue_create, _, engine).
-refused(message_queue_destroy, _, engine).
-refused(load_foreign_library, _, engine).
-% the world: programs, files, streams, the environment
-refused(shell, _, world).
-refused(process_create, _, world).
-refused(process_kill, _, world).
-refused(open, _, world).
-refused(close, _, world).
-refused(see, 1, world).
-refused(seen, 0, world).
-refused(tell, 1, world).
-refused(told, 0, world).
-refused(append, 1, world).
-refused(consult, 1, world).
-refused('[|]', 2, world).                   % [File] as a goal consults it
-refused(ensure_loaded, 1, world).
-refused(load_files, _, world).
-refused(use_module, _, world).
-refused(reexport, _, world).
-refused(make, 0, world).
-refused(delete_file, 1, world).
-refused(rename_file, 2, world).
-refused(copy_file, 2, world).
-refused(make_directory, 1, world).
-refused(make_directory_path, 1, world).
-refused(delete_directory, 1, world).
-refused(chdir, 1, world).
-refused(working_directory, 2, world).
-refused(getenv, 2, world).
-refused(setenv, 2, world).
-refused(unsetenv, 1, world).
-refused(tmp_file, 2, world).
-refused(tmp_file_stream, 3, world).
-refused(qsave_program, _, world).
-refused(rdf_load, _, world).
-refused(rdf_save, _, world).
-refused(rdf_save_turtle, _, world).
-refused(rdf_save_db, _, world).
-refused(rdf_load_db, _, world).
-refused(rdf_attach_db, _, world).
-refused(rdf_detach_db, _, world).
-refused(rdf_persistency, _, world).
+%   refused_calls(?Kind, -Calls): the calls of each kind, Name/Arity, or Name for every arity.
+refused_calls(kb, [                         % the Prolog database, global variables
+    assert, asserta, assertz, retract, retractall, abolish, erase, recorda, recordz, flag/3,
+    nb_setval, b_setval, nb_linkval,
+    dynamic, multifile, discontiguous, thread_local, volatile, public, compile_predicates,
+    redefine_system_predicate,
+    % the triple store
+    rdf_assert, rdf_retractall, rdf_update, rdf_unload, rdf_unload_graph, rdf_reset_db,
+    rdf_set_graph, rdf_create_graph, rdf_register_prefix, rdf_register_ns,
+    rdf_unregister_prefix, rdf_set_predicate, rdf_monitor, rdf_gc
+]).
+refused_calls(endpoint, [kb_api/3, kb_load_ontology/2, pre_action_sequences/2]).
+refused_calls(engine, [                     % tables
+    table, untable, abolish_all_tables, abolish_table_subgoals, abolish_module_tables,
+    abolish_private_tables, abolish_shared_tables, abolish_nonincremental_tables,
+    % flags, syntax, streams
+    set_prolog_flag, create_prolog_flag, set_prolog_stack, op/3, char_conversion/2,
+    style_check/1, format_predicate/2, set_stream/2, set_input/1, set_output/1, setlocale/3,
+    set_locale/1,
+    % the debugger, the toplevel, stopping it
+    debug/1, nodebug, trace, spy/1, nospy/1, leash/1, prolog/0, break/0, abort/0, halt,
+    at_halt/1, initialization, prolog_listen,
+    % threads, foreign code
+    thread_create, thread_create_in_pool, thread_signal, thread_exit, first_solution/3,
+    concurrent/3, concurrent_forall, concurrent_maplist, concurrent_and, call_in_thread,
+    thread_send_message, thread_get_message, message_queue_create, message_queue_destroy,
+    load_foreign_library
+]).
+refused_calls(world, [                      % programs, files, streams, the environment
+    shell, process_create, process_kill, open, close, see/1, seen/0, tell/1, told/0, append/1,
+    consult/1, '[|]'/2,                     % [File] as a goal consults it
+    ensure_loaded/1, load_files, use_module, reexport, make/0,
+    delete_file/1, rename_file/2, copy_file/2, make_directory/1, make_directory_path/1,
+    delete_directory/1, chdir/1, working_directory/2, getenv/2, setenv/2, unsetenv/1,
+    tmp_file/2, tmp_file_stream/3, qsave_program,
+    % the triple store's files
+    rdf_load, rdf_save, rdf_save_turtle, rdf_save_db, rdf_load_db, rdf_attach_db,
+    rdf_detach_db, rdf_persistency
+]).
 
 % ---------------------------------------------------------------------------- running it
 

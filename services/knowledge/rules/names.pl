@@ -49,6 +49,8 @@ roles, and the kb_error/3,4 exceptions every endpoint turns into an `{"error": .
 :- use_module(library(semweb/rdf_db)).
 :- use_module(library(semweb/rdfs)).
 :- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(apply_macros)).       % maplist/N, forall/2, once/1, phrase/2,3 inline
 
 :- rdf_register_prefix(ap, 'http://artprof.org/ontology#').
 
@@ -60,6 +62,7 @@ roles, and the kb_error/3,4 exceptions every endpoint turns into an `{"error": .
     most_specific_some(r, r, r),
     value_of(r, r, -),
     number_of(r, r, -),
+    numbers_of(r, t, -),
     set_value(r, r, o, +),
     set_number(r, r, +, +),
     set_string(r, r, +, +),
@@ -302,16 +305,16 @@ reset_name_counters :-
 %!  position_of(+Entity, -Position) is semidet.
 %   Position = X-Y-Z in metres (positionXM, positionYM, positionZM).
 position_of(I, X-Y-Z) :-
-    number_of(I, ap:positionXM, X),
-    number_of(I, ap:positionYM, Y),
-    number_of(I, ap:positionZM, Z).
+    numbers_of(I, [ap:positionXM, ap:positionYM, ap:positionZM], [X, Y, Z]).
 
 %!  size_of(+Entity, -Size) is semidet.
 %   Size = L-W-H in metres (lengthM, widthM, heightM).
 size_of(I, L-W-H) :-
-    number_of(I, ap:lengthM, L),
-    number_of(I, ap:widthM, W),
-    number_of(I, ap:heightM, H).
+    numbers_of(I, [ap:lengthM, ap:widthM, ap:heightM], [L, W, H]).
+
+%   numbers_of(+Subject, +Properties, -Numbers): number_of/3 of each property.
+numbers_of(I, Properties, Numbers) :-
+    maplist(number_of(I), Properties, Numbers).
 
 % ---------------------------------------------------------------------------- the robot
 
