@@ -339,3 +339,36 @@ def test_an_object_the_arm_cannot_reach_makes_the_robot_drive_closer(worker: Pro
         ("NavigatingTo", "plate_1", True),
         ("PuttingDownAnObject", "plate_1", True),
     ]
+
+
+def test_a_box_opening_blocked_from_where_the_robot_stands_drives_to_its_front_first(
+    worker: PrologWorker,
+) -> None:
+    """Near enough for the knowledge base's reach radius, but the arm's motion is blocked from
+    there (the executor answers `timeout`): a retry from the same spot would meet the same
+    obstacle, so the robot drives to the box's front and opens it from there."""
+
+    start = (1.8, 2.3)  # 0.76 m from box_1, inside ContainerWithinReach's 1.05 m
+
+    class Blocked(SymbolicRobot):
+        def perform(self, service_name: str, request: dict[str, Any]) -> ActionResult:
+            if service_name.endswith("open_box") and self.world.robot_xy == start:
+                return ActionResult(
+                    action="open_box",
+                    success=False,
+                    code="timeout",
+                    reason="arm did not reach its setpoint",
+                )
+            return super().perform(service_name, request)
+
+    world = SymbolicWorld(apple_in="box_1", robot_xy=start)
+    worker.call("map", SCENE_MAP)
+    knowledge = SymbolicKnowledge(worker, world)
+    knowledge.sense()
+    reply = DynamicPlanner(knowledge, Blocked(world)).run(RunRequest())
+    assert reply.success, reply.reason
+    assert sequence(reply)[:3] == [
+        ("OpeningABox", "box_1", False),
+        ("NavigatingTo", "box_1", True),
+        ("OpeningABox", "box_1", True),
+    ]

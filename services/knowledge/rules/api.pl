@@ -29,7 +29,7 @@ state, stats, load_ontology), and the checks of what `tell` may assert.
 :- use_module(operators, [action_operator/3, choose_operator/4, operator_json/2]).
 :- use_module(tasks, [action_json/2, choose_action_operator/2, instantiate_task/5]).
 :- use_module(conditions, [
-    action_conditions/2, apply_outcome/3, effects_hold/1, learn_unreachable/1,
+    action_conditions/2, apply_outcome/3, effects_hold/1, failed_from_here/2, learn_unreachable/1,
     pre_action_sequences/2, role_subject/4, status_json/2
 ]).
 :- use_module(perception, [ingest_batch/2, ingest_state/1, instance_json/2, load_map/1]).
@@ -127,7 +127,7 @@ api(outcome, R, _{action: AN, asserted: As}) :-
     known_action_instance(R.action, A), iri_name(A, AN),
     (   R.success == true -> S = true ; S = false ),
     apply_outcome(A, S, As),
-    (   S == false, R.get(code, "") == "not_reachable" -> learn_unreachable(A) ; true ).
+    (   S == false, failed_from_here(A, R.get(code, "")) -> learn_unreachable(A) ; true ).
 
 api(tell, R, _{asserted: N}) :-
     maplist(tell_triple_check, R.triples, Ts),

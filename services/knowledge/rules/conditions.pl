@@ -9,6 +9,7 @@
     status_json/2,
     pre_action_sequences/2,
     learn_unreachable/1,
+    failed_from_here/2,
     apply_outcome/3
 ]).
 
@@ -428,6 +429,14 @@ learn_unreachable(Action) :-
                set_number(S, ap:unreachableFromYM, Y, state)
            )), !.
 learn_unreachable(_).
+
+%!  failed_from_here(+Action, +Code) is semidet.
+%   Whether a failure with the executor's `Code` says the action cannot be done from where the
+%   robot stands: `not_reachable` always; `timeout` (a motion blocked on the way) for opening a
+%   container, which the robot does from the container's front: a retry from the same spot
+%   meets the same obstacle, a drive to the front first does not.
+failed_from_here(_, "not_reachable") :- !.
+failed_from_here(Action, "timeout") :- instance_of(Action, ap:'OpeningAContainer').
 
 unreachable_from_here(S) :-
     number_of(S, ap:unreachableFromXM, UX), number_of(S, ap:unreachableFromYM, UY),
