@@ -312,25 +312,31 @@ def test_a_repeatedly_failing_action_stops_after_max_attempts(worker: PrologWork
     assert "failed 3 times" in reply.reason
 
 
+class FailsFromThere(SymbolicRobot):
+    """A robot whose `action` fails with `code` while it stands at `at_xy`, as the real
+    executor does when the arm cannot do it from there."""
+
+    def __init__(
+        self, world: SymbolicWorld, action: str, at_xy: tuple[float, float], code: str
+    ) -> None:
+        super().__init__(world)
+        self.action, self.at_xy, self.code = action, at_xy, code
+
+    def perform(self, service_name: str, request: dict[str, Any]) -> ActionResult:
+        if service_name.endswith(self.action) and self.world.robot_xy == self.at_xy:
+            reason = f"{self.action} failed ({self.code}) from {self.at_xy}"
+            return ActionResult(action=self.action, success=False, code=self.code, reason=reason)
+        return super().perform(service_name, request)
+
+
 def test_an_object_the_arm_cannot_reach_makes_the_robot_drive_closer(worker: PrologWorker) -> None:
-    class ShortArm(SymbolicRobot):
-        """The first pick-up is out of the real arm's reach from the start pose."""
-
-        def perform(self, service_name: str, request: dict[str, Any]) -> ActionResult:
-            if service_name.endswith("pick_up") and self.world.robot_xy == (0.6, 0.0):
-                return ActionResult(
-                    action="pick_up",
-                    success=False,
-                    code="not_reachable",
-                    reason="out of the arm's reach from here",
-                )
-            return super().perform(service_name, request)
-
+    """The first pick-up is out of the real arm's reach from the start pose."""
     world = SymbolicWorld(apple_in="table_1", robot_xy=(0.6, 0.0))
     worker.call("map", SCENE_MAP)
     knowledge = SymbolicKnowledge(worker, world)
     knowledge.sense()
-    reply = DynamicPlanner(knowledge, ShortArm(world)).run(RunRequest())
+    robot = FailsFromThere(world, "pick_up", (0.6, 0.0), "not_reachable")
+    reply = DynamicPlanner(knowledge, robot).run(RunRequest())
     assert reply.success, reply.reason
     assert sequence(reply) == [
         ("PickingUpAnObject", "apple_1", False),
@@ -350,22 +356,12 @@ def test_a_box_opening_blocked_from_where_the_robot_stands_drives_to_its_front_f
 
     start = (1.8, 2.3)  # 0.76 m from box_1, inside ContainerWithinReach's 1.05 m
 
-    class Blocked(SymbolicRobot):
-        def perform(self, service_name: str, request: dict[str, Any]) -> ActionResult:
-            if service_name.endswith("open_box") and self.world.robot_xy == start:
-                return ActionResult(
-                    action="open_box",
-                    success=False,
-                    code="timeout",
-                    reason="arm did not reach its setpoint",
-                )
-            return super().perform(service_name, request)
-
     world = SymbolicWorld(apple_in="box_1", robot_xy=start)
     worker.call("map", SCENE_MAP)
     knowledge = SymbolicKnowledge(worker, world)
     knowledge.sense()
-    reply = DynamicPlanner(knowledge, Blocked(world)).run(RunRequest())
+    robot = FailsFromThere(world, "open_box", start, "timeout")
+    reply = DynamicPlanner(knowledge, robot).run(RunRequest())
     assert reply.success, reply.reason
     assert sequence(reply)[:3] == [
         ("OpeningABox", "box_1", False),
