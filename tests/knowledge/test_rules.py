@@ -252,6 +252,27 @@ def test_an_apple_let_go_of_and_seen_before_the_outcome_is_still_itself(world: K
 # ---------------------------------------------------------------------------- tasks
 
 
+def test_an_apple_seen_being_lifted_before_the_picks_outcome_is_still_itself(world: KB) -> None:
+    world("ingest", batch(detection("Apple", (0.9, 0.0, 0.45))))
+    # the fingers close on it and the arm swings it up to the carry pose, 0.6 m from where it
+    # lay, before the pick's outcome arrives (scene 3 under load): the lifted apple, not a new one
+    world("state", state(x=0.6, y=0.0, holding=True))
+    world("ingest", batch(detection("Apple", (0.5, 0.3, 0.8)), stamp=3.0))
+    apples = world("instances", {"class": "Apple", "include_hidden": True})["instances"]
+    assert [a["id"] for a in apples] == ["apple_1"]
+    assert apples[0]["position_m"] == pytest.approx([0.5, 0.3, 0.8])
+
+
+def test_with_empty_fingers_an_apple_far_from_the_known_one_is_another(world: KB) -> None:
+    world("ingest", batch(detection("Apple", (0.9, 0.0, 0.45))))
+    world("state", state(x=0.6, y=0.0, holding=False))
+    world("ingest", batch(detection("Apple", (0.5, 0.3, 0.8)), stamp=3.0))
+    assert ids(world("instances", {"class": "Apple", "include_hidden": True})) == [
+        "apple_1",
+        "apple_2",
+    ]
+
+
 def test_take_an_apple_to_plate_is_instantiated_in_causal_order(world: KB) -> None:
     task = world("task", {"task": "TakeAnAppleToPlate"})
     assert task["task"].startswith("TakeAnAppleToPlate_")

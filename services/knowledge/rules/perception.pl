@@ -28,7 +28,7 @@ resource table without bound.
 :- use_module(names, [
     class_feature/3, fresh_individual/3, held/1, iri_name/2, is_class/1, is_individual/1,
     kb_error/3, known_class/2, most_specific_type/2, name_iri/2, number_of/3, position_of/2,
-    released/1, reset_name_counters/0, robot/1, set_bool/4, set_number/4, set_value/4,
+    released/1, reset_name_counters/0, robot/1, robot_xy/2, set_bool/4, set_number/4, set_value/4,
     size_of/2, value_of/3, visible/1
 ]).
 :- use_module(places, [
@@ -103,6 +103,22 @@ track(first, _, Class, _, C0, U0, I) :-
 track(first, B, Class, P, C0, U0, I) :-
     B.get(observed_places, []) \== [],
     track_at_place(Class, P, C0, U0, I), !.
+%   Second pass: what the robot is lifting. Its fingers sense an object the knowledge base has
+%   not been told it holds (a pick still running: its outcome comes when the arm is back in the
+%   carry pose), so a detection near the robot is the instance of the class that lay near the
+%   robot, not a new object: the lift moves it farther between frames than tracking follows.
+track(second, _, Class, X-Y-Z, C0, U0, I) :-
+    lifting_unknown,
+    robot_xy(RX, RY),
+    release_radius_m(R),
+    sqrt((X - RX)**2 + (Y - RY)**2) =< R,
+    findall(D-J, ( rdf(J, rdf:type, Class), rdf(J, ap:knowledgeSource, literal(perception)),
+                   \+ memberchk(J, C0), \+ memberchk(J, U0), \+ released(J),
+                   position_of(J, JX-JY-JZ),
+                   sqrt((JX - RX)**2 + (JY - RY)**2) =< R,
+                   dist3(X-Y-Z, JX-JY-JZ, D) ), Lifted),
+    Lifted \== [], !,
+    min_member(_-I, Lifted).
 %   Second pass: what the robot just let go of, if the detection is near where it let go.
 track(second, _, Class, X-Y-_, C0, U0, I) :-
     release_radius_m(R),
@@ -121,6 +137,12 @@ track(second, B, Class, P, C0, U0, I) :-
             Near, Close),
     Close \== [],
     min_member(_-I, Close).
+
+%   The gripper senses an object between its fingers and the knowledge base knows of none held.
+lifting_unknown :-
+    robot(Rb),
+    rdf(Rb, ap:gripperHolding, literal(type(_, true))),
+    \+ rdf(Rb, ap:holdsObject, _).
 
 believed_in_view(B, J) :-
     is_list(B.get(world_T_camera, null)), is_list(B.get(intrinsics, null)),
