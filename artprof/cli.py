@@ -86,9 +86,10 @@ def _check_scene(
         _check_world(world)
         return
     try:
-        from services.executor.errors import SceneError
         from services.executor.layout import check_layout
-        from services.executor.scene import compose, load_scene, scene_path
+        from simulator.compose import compose
+        from simulator.errors import SceneError
+        from simulator.scene import load_scene, scene_path
     except ImportError:  # no executor in this checkout: nothing to check against
         return
     try:

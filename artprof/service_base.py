@@ -2,7 +2,8 @@
 
 A service subclasses `ServiceBase` and, while it starts, declares what it offers through these
 helpers: `publisher`, `queryable` (a raw callback), `serve` (decoded requests answered in order
-by `zenoh_helper.Served`) and `subscribe`; it declares readiness last with `declare_alive`.
+by `zenoh_helper.Served`: every service's queryables, the executors' actions with their busy
+check included) and `subscribe`; it declares readiness last with `declare_alive`.
 `close()` undoes everything in the one safe order:
 
 1. the liveliness tokens (nobody starts to rely on the service any more),
@@ -111,9 +112,25 @@ class ServiceBase(Lifecycle):
         request_type: type[Req],
         handler: Callable[[Req], Any],
         dispatch: zh.Dispatch | None = None,
+        *,
+        admit: zh.Admit | None = None,
+        finish: Callable[[], None] | None = None,
+        errors: zh.ErrorMapper | None = None,
     ) -> zh.Served:
-        """Answer decoded `request_type` queries on `suffix` one at a time, in arrival order."""
-        served = zh.Served(self.session, self.key(suffix), request_type, handler, dispatch)
+        """Answer decoded `request_type` queries on `suffix` one at a time, in arrival order,
+        on a thread of their own or through `dispatch`; `admit` may refuse one at once (busy),
+        `finish` runs after the handler and before the reply, `errors` maps what it raised to
+        its `Error` (see `zh.Served`)."""
+        served = zh.Served(
+            self.session,
+            self.key(suffix),
+            request_type,
+            handler,
+            dispatch,
+            admit=admit,
+            finish=finish,
+            errors=errors,
+        )
         self._served.append(served)
         return served
 

@@ -7,4 +7,10 @@ export MUJOCO_GL="${MUJOCO_GL:-egl}"
 .venv/bin/ruff check .
 .venv/bin/ruff format --check .
 .venv/bin/mypy
-.venv/bin/python -m pytest "$@"
+if [ "$#" -gt 0 ]; then
+    exec .venv/bin/python -m pytest "$@"
+fi
+# the fast lane first (unit tests, about a minute): a broken unit fails here, before the
+# end-to-end runs start; then everything slow or spawning processes, which CI never skips
+.venv/bin/python -m pytest -m "not slow and not integration"
+.venv/bin/python -m pytest -m "slow or integration"

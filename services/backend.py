@@ -1,13 +1,14 @@
 """What every executor backend shares (the MuJoCo executor, the PyRoboSim world).
 
-- `UnknownNameError`: a request named an id the world does not have; the reply lists the known.
+- `BackendError`, `UnknownNameError`, `BusyError`: what a backend raises for a request it
+  refuses on purpose (each backend's own errors derive from them); `ERROR_CODES` is the one
+  table from those to the `Error` codes of the replies, `error_reply` applies it.
 - `ActionFailed` and `run_action`: an action timed, its armed fault applied, a failure raised
   inside it turned into a failed `ActionResult` with its code.
 - `ArmedFaults`: `executor/inject_fault`'s one-shot faults, the same rules for every backend.
-- `BusyGuard`: one action at a time; a second one is answered `busy` at once.
-- `action_callback`: decode in the Zenoh callback (a malformed request never marks busy), guard,
-  then hand the work to the thread that owns the simulator.
-- `Job`: a decoded request queued for the thread that owns the simulator.
+- `BusyGuard`: one action at a time; a second one is answered `busy` at once (`admit`, the
+  `zh.Served` hook of an action's queryable: checked in the Zenoh callback once the request is
+  decoded, so a malformed request never marks busy).
 - `WorldThread`: the one thread that owns the simulator; it builds the world and `start()`
   returns once it did, or raises what went wrong.
 - `WorldCache`: what the world last showed (state, semantic map, ground truth, viewer geometry),
@@ -16,17 +17,17 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import threading
 import time
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import msgspec
-import zenoh
 
 from artprof import zenoh_helper as zh
+from artprof.errors import BackendError, BusyError, UnknownNameError
 from schemas.common import Error, Pong
 from schemas.executor import (
     ACTION_NAMES,
@@ -41,20 +42,32 @@ from schemas.executor import (
 )
 from schemas.knowledge import SemanticMap
 
+ERROR_CODES: dict[type[Exception], str] = {
+    UnknownNameError: "unknown_name",
+    BusyError: "busy",
+    BackendError: "bad_request",
+}
+"""The `Error` code a backend's refusal is answered with; the first row the exception is an
+instance of wins (an executor's `UnknownNameError` is an `ExecutorError` too). Anything else a
+handler raises is `internal`; a `zh.RequestError` is its own reply."""
 
-class UnknownNameError(Exception):
-    """A request named an id that is not in the world; the message lists the known ids."""
 
-    def __init__(self, kind: str, name: str, known: list[str]) -> None:
-        super().__init__(f"unknown {kind} {name!r}; known: {', '.join(sorted(known)) or '(none)'}")
-        self.kind = kind
-        self.name = name
-        self.known = sorted(known)
+def error_reply(exc: Exception) -> Error | None:
+    """The `Error` reply for `exc` by `ERROR_CODES` (the message is the exception's; an unknown
+    name's hint lists the known ids), None when no row matches: the `zh.ErrorMapper` of every
+    backend's queryables."""
+    for kind, code in ERROR_CODES.items():
+        if isinstance(exc, kind):
+            hint = f"known: {', '.join(exc.known)}" if isinstance(exc, UnknownNameError) else ""
+            return Error(code=code, message=str(exc), hint=hint)
+    return None
 
 
 def unknown_name_reply(exc: UnknownNameError) -> zh.RequestError:
     """The `unknown_name` error reply for `exc`, the known ids as its hint."""
-    return zh.RequestError("unknown_name", str(exc), hint=f"known: {', '.join(exc.known)}")
+    error = error_reply(exc)
+    assert error is not None
+    return zh.RequestError(error.code, error.message, hint=error.hint)
 
 
 class ActionFailed(Exception):  # noqa: N818 (it is a result, not a bug)
@@ -162,6 +175,30 @@ class BusyGuard:
         with self._lock:
             return self._name
 
+    @contextlib.contextmanager
+    def hold(self, name: str, refusal: type[BusyError] = BusyError) -> Iterator[None]:
+        """Run action `name` exclusively (the library's side of the guard). Goes ahead when the
+        claim holds, and when `name` is the action this guard's queryable admitted (its `finish`
+        releases); raises `refusal` naming the running action otherwise."""
+        running = self.claim(name)
+        if running and running != name:
+            raise refusal(busy_error(name, running).message)
+        try:
+            yield
+        finally:
+            if not running:
+                self.release()
+
+    def admit(self, name: str) -> zh.Admit:
+        """The `zh.Served` admit of action `name`'s queryable: claims, or refuses with `busy`
+        naming the running action. Whoever runs the action `release`s before replying."""
+
+        def claim(_request: Any) -> Error | None:
+            running = self.claim(name)
+            return busy_error(name, running) if running else None
+
+        return claim
+
 
 def busy_error(name: str, running: str) -> Error:
     return Error(
@@ -169,34 +206,6 @@ def busy_error(name: str, running: str) -> Error:
         message=f"cannot start {name}: {running} is running; actions run one at a time",
         hint="wait for the running action's reply, then ask again",
     )
-
-
-def action_callback(
-    name: str,
-    request_type: type[Any],
-    guard: BusyGuard | None,
-    enqueue: Callable[[zenoh.Query, Any], None],
-) -> Callable[[zenoh.Query], None]:
-    """A queryable callback: decode (a malformed request is answered at once and never marks
-    busy), claim `guard` when given (a second action is answered `busy`), then `enqueue`."""
-
-    def on_query(query: zenoh.Query) -> None:
-        try:
-            payload = query.payload.to_bytes() if query.payload is not None else b""
-            request = zh.decode_request(request_type, payload, zh.query_parameters(query))
-        except zh.RequestError as exc:
-            zh.reply_error(query, exc.error)
-            query.drop()
-            return
-        if guard is not None:
-            running = guard.claim(name)
-            if running:
-                zh.reply_error(query, busy_error(name, running))
-                query.drop()
-                return
-        enqueue(query, request)
-
-    return on_query
 
 
 class WorldCache:
@@ -236,18 +245,6 @@ class WorldCache:
 def pong(service: str, started_s: float) -> Pong:
     """The ping reply of a service that started at monotonic time `started_s`."""
     return Pong(service=service, pid=os.getpid(), uptime_s=time.monotonic() - started_s)
-
-
-@dataclass
-class Job:
-    """A decoded request queued for the simulator's thread, with the query to answer."""
-
-    name: str
-    query: zenoh.Query
-    request: Any
-    handler: Callable[[Any], Any]
-    action: bool = True
-    """An action (holds busy until it ends); otherwise a queued query such as detect."""
 
 
 class WorldThread:

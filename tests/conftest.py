@@ -3,22 +3,12 @@
 from __future__ import annotations
 
 from collections.abc import Iterator
-from typing import Any
 
 import pytest
 
 from services.knowledge.prolog import PrologWorker
 from services.knowledge.service import BASE_ONTOLOGIES
-
-
-class KB:
-    """Calls kb_api through the worker, as the service does, without a network."""
-
-    def __init__(self, worker: PrologWorker) -> None:
-        self.worker = worker
-
-    def __call__(self, api: str, request: Any) -> dict[str, Any]:
-        return self.worker.call(api, request)
+from tests.helpers.kb import KB
 
 
 @pytest.fixture(scope="session")

@@ -336,6 +336,7 @@ def test_view_web_serves_prints_the_url_and_stops(tmp_path: Path, stop: signal.S
 # ------------------------------------------------------------------------------ scenes, start-up
 
 
+@pytest.mark.slow  # runs the artprof command in a fresh process: seconds of imports
 @pytest.mark.parametrize(
     ("args", "says"),
     [
@@ -355,6 +356,7 @@ def test_a_scene_that_cannot_load_is_refused_before_anything_starts(
     assert time.monotonic() - started < 30  # refused up front: no service was started
 
 
+@pytest.mark.slow  # runs the artprof command in a fresh process: seconds of imports
 def test_a_scene_file_with_a_typo_names_the_field(tmp_path: Path) -> None:
     scene = tmp_path / "typo.toml"
     scene.write_text('name = "typo"\nfurnitre = []\n')
@@ -368,7 +370,7 @@ def test_a_scene_file_with_a_typo_names_the_field(tmp_path: Path) -> None:
 def test_a_service_that_fails_to_start_is_three_lines_with_its_logs_kept(tmp_path: Path) -> None:
     # a scene the command line's own check accepts (known templates, a layout that fits) but
     # MuJoCo refuses to compile: only the executor finds out, while starting
-    scene1 = (REPO / "services/executor/scenes/scene1.toml").read_text()
+    scene1 = (REPO / "simulator/scenes/scene1.toml").read_text()
     assert "size_m = [0.6, 0.8, 0.38]" in scene1
     scene = tmp_path / "negative.toml"
     scene.write_text(scene1.replace("size_m = [0.6, 0.8, 0.38]", "size_m = [0.6, 0.8, -0.38]"))
@@ -384,10 +386,11 @@ def test_a_service_that_fails_to_start_is_three_lines_with_its_logs_kept(tmp_pat
     assert "must be positive" in logs.read_text()
 
 
+@pytest.mark.slow  # runs the artprof command in a fresh process: seconds of imports
 def test_a_scene_with_an_unknown_template_is_refused_before_anything_starts(
     tmp_path: Path,
 ) -> None:
-    scene1 = (REPO / "services/executor/scenes/scene1.toml").read_text()
+    scene1 = (REPO / "simulator/scenes/scene1.toml").read_text()
     scene = tmp_path / "unicorn.toml"
     scene.write_text(scene1.replace('template = "apple"', 'template = "unicorn"'))
     proc = artprof("run", "--scene-file", str(scene), timeout=60)
@@ -411,6 +414,7 @@ def test_startup_error_lines_keep_what_failed_and_where_the_logs_are() -> None:
     ]
 
 
+@pytest.mark.slow  # runs the artprof command in a fresh process: seconds of imports
 def test_up_on_a_port_in_use_says_so_in_one_line() -> None:
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
         sock.bind(("127.0.0.1", 0))

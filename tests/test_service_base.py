@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import msgspec
 import pytest
 
 from artprof import zenoh_helper as zh
 from artprof.service_base import Lifecycle, ServiceBase
+from schemas.common import Error, to_json
 
 
 class _Half(Lifecycle):
@@ -68,3 +74,125 @@ def test_a_start_that_fails_after_declaring_closes_without_a_second_error() -> N
         assert not service._publishers
     finally:
         session.close()
+
+
+class _Act(msgspec.Struct, forbid_unknown_fields=True):
+    target: str
+
+
+class _Done(msgspec.Struct):
+    reached: str
+
+
+@dataclass
+class _Payload:
+    data: bytes
+
+    def to_bytes(self) -> bytes:
+        return self.data
+
+
+@dataclass
+class _Query:
+    """What `zh.Served` uses of a `zenoh.Query`; records replies in one shared event log."""
+
+    events: list[str]
+    data: bytes
+    parameters: str = ""
+    key_expr: str = "artprof/test/act"
+    dropped: bool = False
+    replies: list[tuple[str, bytes]] = field(default_factory=list)
+
+    @property
+    def payload(self) -> _Payload:
+        return _Payload(self.data)
+
+    def reply(self, _key: str, data: bytes, encoding: Any = None) -> None:
+        self.events.append("reply")
+        self.replies.append(("ok", data))
+
+    def reply_err(self, data: bytes, encoding: Any = None) -> None:
+        self.events.append("reply")
+        self.replies.append(("err", data))
+
+    def drop(self) -> None:
+        self.dropped = True
+
+    def error(self) -> Error:
+        ((kind, data),) = self.replies
+        assert kind == "err"
+        return msgspec.json.decode(data, type=Error)
+
+
+class _Session:
+    def __init__(self) -> None:
+        self.callbacks: dict[str, Callable[[Any], None]] = {}
+
+    def declare_queryable(self, key: str, callback: Callable[[Any], None]) -> Any:
+        self.callbacks[key] = callback
+        return type("Q", (), {"undeclare": lambda _self: None})()
+
+
+class _RefusedError(Exception):
+    pass
+
+
+def test_an_action_is_admitted_in_the_callback_and_finished_before_its_reply() -> None:
+    """The executors' action path: decode and admit in the Zenoh callback (a bad request and a
+    refused one are answered at once, nothing queued), the handler and `finish` on the thread
+    `dispatch` hands the work to, then the reply; `errors` maps what the handler raised."""
+    events: list[str] = []
+    queued: list[Callable[[], None]] = []
+    running: list[str] = []
+
+    def admit(req: _Act) -> Error | None:
+        if running:
+            return Error(code="busy", message=f"{running[0]} is running")
+        running.append(req.target)
+        return None
+
+    def act(req: _Act) -> _Done:
+        events.append("handler")
+        if req.target == "wall":
+            raise _RefusedError("a wall is no target")
+        return _Done(reached=req.target)
+
+    def finish() -> None:
+        events.append("finish")
+        running.clear()
+
+    def errors(exc: Exception) -> Error | None:
+        return (
+            Error(code="bad_request", message=str(exc)) if isinstance(exc, _RefusedError) else None
+        )
+
+    session = _Session()
+    service = _Service()
+    service._session = session  # type: ignore[assignment]
+    service.serve("act", _Act, act, queued.append, admit=admit, finish=finish, errors=errors)
+    on_query = session.callbacks["artprof/test/act"]
+
+    bad = _Query(events, b'{"where": "kitchen"}')
+    on_query(bad)
+    assert bad.error().code == "bad_request" and bad.dropped and not running and not queued
+
+    first = _Query(events, b'{"target": "kitchen"}')
+    on_query(first)
+    assert first.replies == [] and running == ["kitchen"] and len(queued) == 1
+    second = _Query(events, b'{"target": "table"}')
+    on_query(second)
+    assert second.error() == Error(code="busy", message="kitchen is running")
+    assert second.dropped and len(queued) == 1  # refused at once, never queued
+
+    events.clear()
+    queued.pop()()
+    assert events == ["handler", "finish", "reply"]
+    assert first.replies == [("ok", to_json(_Done(reached="kitchen")))] and first.dropped
+    assert not running
+
+    wall = _Query(events, b'{"target": "wall"}')
+    on_query(wall)
+    queued.pop()()
+    assert wall.error() == Error(code="bad_request", message="a wall is no target")
+    assert not running  # finish ran after the failure too
+    service._session = None

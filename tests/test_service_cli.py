@@ -14,7 +14,6 @@ from artprof import zenoh_helper as zh
 from artprof.service_cli import ServiceCli, add_config_arguments, field_docs, flag_name
 from schemas.common import DEFAULT_PREFIX
 from services.executor import __main__ as executor_main
-from services.executor.scene import scene_path
 from services.executor.service import ExecutorConfig
 from services.knowledge import __main__ as knowledge_main
 from services.knowledge.service import KnowledgeConfig
@@ -22,6 +21,7 @@ from services.perception import __main__ as perception_main
 from services.perception.service import PerceptionConfig
 from services.planner import __main__ as planner_main
 from services.planner.service import PlannerConfig
+from simulator.scene import scene_path
 
 
 class Sample(msgspec.Struct, forbid_unknown_fields=True):

@@ -4,8 +4,9 @@ This package re-exports its three modules, one concept each, so that callers use
 
 - `options`: how a process joins the network (`ZenohOptions`, the shared flags, the zenoh
   config, router and client options, `free_port`, `configure_logging`);
-- `query`: typed requests and replies (`decode_request`, `answer`, `Served`, `call`,
-  `call_raw`, `RequestError`, `RemoteError`, `NoReplyError`, `publish_json`, `decode_sample`);
+- `query`: typed requests and replies (`decode_request`, `answer`, `Served` with its `Dispatch`,
+  `inline`, `Admit` and `ErrorMapper`, `call`, `call_raw`, `RequestError`, `RemoteError`,
+  `NoReplyError`, `publish_json`, `decode_sample`);
 - `lifecycle`: sessions and readiness (`open_session`, `NotConnectedError`, `embedded_router`,
   liveliness tokens, `wait_alive`, `serve_until_signalled`).
 
@@ -41,7 +42,9 @@ from artprof.zenoh_helper.options import (
 )
 from artprof.zenoh_helper.query import (
     MAX_REQUEST_BYTES,
+    Admit,
     Dispatch,
+    ErrorMapper,
     Handler,
     NoReplyError,
     RemoteError,
@@ -54,6 +57,7 @@ from artprof.zenoh_helper.query import (
     call_raw,
     decode_request,
     decode_sample,
+    inline,
     publish_json,
     query_parameters,
     reply_error,
@@ -64,7 +68,9 @@ __all__ = [
     "DEFAULT_ROUTER_ENDPOINT",
     "DEFAULT_ROUTER_PORT",
     "MAX_REQUEST_BYTES",
+    "Admit",
     "Dispatch",
+    "ErrorMapper",
     "Handler",
     "NoReplyError",
     "NotConnectedError",
@@ -88,6 +94,7 @@ __all__ = [
     "decode_sample",
     "embedded_router",
     "free_port",
+    "inline",
     "make_config",
     "open_session",
     "options_from_args",

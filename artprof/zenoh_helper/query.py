@@ -2,7 +2,8 @@
 
 Owns one request's way through a service (`decode_request` from a JSON payload or the selector's
 parameters, `answer` with a reply or an `Error`, `Served` answering a queryable's queries in
-order), the client side (`call`, `call_raw`, and the errors they raise: `RemoteError`,
+order, where its service wants them answered, with an optional refusal at once such as an
+executor's `busy`), the client side (`call`, `call_raw`, and the errors they raise: `RemoteError`,
 `NoReplyError`), and typed publications (`publish_json`, `decode_sample`). A handler refuses a
 request by raising `RequestError`; a bad or oversized request is refused before it reaches one.
 """
@@ -156,29 +157,89 @@ def reply_ok(query: zenoh.Query, message: Any) -> None:
     query.reply(query.key_expr, to_json(message), encoding=zenoh.Encoding.APPLICATION_JSON)
 
 
+Admit = Callable[[Any], Error | None]
+"""Asked in the Zenoh callback once a request is decoded: an `Error` refuses it at once (an
+executor's `busy`), None lets it through to the handler. Must not block."""
+
+ErrorMapper = Callable[[Exception], Error | None]
+"""Turns what a handler raised into its `Error` reply (an executor's table of its errors); None
+leaves it to the default: a `RequestError` is its own reply, anything else is `internal`."""
+
+
+def _decode_query(query: zenoh.Query, request_type: type[Req]) -> Req:
+    """The request a query carries; raises `RequestError` when it is bad or too large."""
+    payload = query.payload.to_bytes() if query.payload is not None else b""
+    return decode_request(request_type, payload, query_parameters(query))
+
+
+def _error_of(key: object, exc: Exception, errors: ErrorMapper | None) -> Error:
+    """The `Error` reply for what a handler raised; called inside the `except` that caught it."""
+    if isinstance(exc, RequestError):
+        return exc.error
+    if errors is not None and (error := errors(exc)) is not None:
+        return error
+    log.exception("handler for %s failed", key)
+    return Error(code="internal", message=f"{type(exc).__name__}: {exc}")
+
+
+def _respond(
+    query: zenoh.Query,
+    request: Any,
+    handler: Callable[[Any], Any],
+    errors: ErrorMapper | None = None,
+    finish: Callable[[], None] | None = None,
+) -> None:
+    """Handle a decoded request, run `finish`, then reply: the result as JSON or an `Error`."""
+    payload = b""
+    error: Error | None = None
+    try:
+        payload = to_json(handler(request))
+    except Exception as exc:  # a handler bug must still answer and keep the service running
+        error = _error_of(query.key_expr, exc, errors)
+    if finish is not None:
+        try:
+            finish()
+        except Exception as exc:
+            log.exception("finishing %s failed", query.key_expr)
+            if error is None:
+                error = Error(code="internal", message=f"{type(exc).__name__}: {exc}")
+    if error is not None:
+        reply_error(query, error)
+    else:
+        query.reply(query.key_expr, payload, encoding=zenoh.Encoding.APPLICATION_JSON)
+
+
 def answer(query: zenoh.Query, request_type: type[Req], handler: Callable[[Req], Any]) -> None:
     """Decode, handle and reply to one query; every failure becomes an `Error` reply."""
     try:
-        payload = query.payload.to_bytes() if query.payload is not None else b""
-        request = decode_request(request_type, payload, query_parameters(query))
-        reply_ok(query, handler(request))
+        request = _decode_query(query, request_type)
     except RequestError as exc:
         reply_error(query, exc.error)
-    except Exception as exc:  # a handler bug must still answer and keep the service running
-        log.exception("handler for %s failed", query.key_expr)
-        reply_error(query, Error(code="internal", message=f"{type(exc).__name__}: {exc}"))
+        return
+    _respond(query, request, handler)
 
 
 Dispatch = Callable[[Callable[[], None]], None]
 """Runs a unit of work somewhere else (e.g. on the one Prolog thread); must not block."""
 
 
+def inline(work: Callable[[], None]) -> None:
+    """A `Dispatch` that does the work at once, in the Zenoh callback: only for handlers that
+    read memory (a cache) and never wait."""
+    work()
+
+
 class Served:
     """A queryable whose queries are answered one at a time, in arrival order.
 
-    The Zenoh callback only enqueues; answering happens on a worker thread of this queryable's
-    own or, with `dispatch`, wherever that puts it (the knowledge service answers on its Prolog
-    thread, saving a thread hop). Nothing received is dropped: the queue is unbounded.
+    The Zenoh callback decodes (a bad request is answered at once and reaches nothing), asks
+    `admit` when given (an `Error` it returns is the reply, at once), and enqueues; answering
+    happens on a worker thread of this queryable's own or, with `dispatch`, wherever that puts
+    it (the knowledge service answers on its Prolog thread, saving a thread hop; an executor on
+    its simulation thread). There `handler` runs, then `finish` (whatever the handler did: an
+    executor publishes the action's end state and clears busy), then the reply leaves; `errors`
+    maps what the handler raised to its `Error`. Nothing received is dropped: the queue is
+    unbounded, and every query is dropped (its reply stream finalised) once answered.
     """
 
     def __init__(
@@ -188,10 +249,17 @@ class Served:
         request_type: type[Req],
         handler: Callable[[Req], Any],
         dispatch: Dispatch | None = None,
+        *,
+        admit: Admit | None = None,
+        finish: Callable[[], None] | None = None,
+        errors: ErrorMapper | None = None,
     ) -> None:
         self.key = key
         self._request_type = request_type
         self._handler = handler
+        self._admit = admit
+        self._finish = finish
+        self._errors = errors
         self._thread: threading.Thread | None = None
         if dispatch is None:
             self._work: queue.SimpleQueue[Callable[[], None] | None] = queue.SimpleQueue()
@@ -202,7 +270,24 @@ class Served:
         self._queryable = session.declare_queryable(key, self._on_query)
 
     def _on_query(self, query: zenoh.Query) -> None:
-        self._dispatch(partial(_answer_and_drop, query, self._request_type, self._handler))
+        try:
+            request = _decode_query(query, self._request_type)
+            refusal = self._admit(request) if self._admit is not None else None
+        except Exception as exc:  # a bad request; or an admit bug, which must still answer
+            refusal = _error_of(query.key_expr, exc, self._errors)
+        if refusal is not None:
+            try:
+                reply_error(query, refusal)
+            finally:
+                query.drop()
+            return
+        self._dispatch(partial(self._answer, query, request))
+
+    def _answer(self, query: zenoh.Query, request: Any) -> None:
+        try:
+            _respond(query, request, self._handler, self._errors, self._finish)
+        finally:
+            query.drop()  # finalises the reply stream at once, not at garbage collection
 
     def _run(self) -> None:
         while (work := self._work.get()) is not None:
@@ -215,15 +300,6 @@ class Served:
         if self._thread is not None:
             self._work.put(None)
             self._thread.join(timeout=5.0)
-
-
-def _answer_and_drop(
-    query: zenoh.Query, request_type: type[Req], handler: Callable[[Req], Any]
-) -> None:
-    try:
-        answer(query, request_type, handler)
-    finally:
-        query.drop()  # finalises the reply stream at once, not at garbage collection
 
 
 # --------------------------------------------------------------------------- calling

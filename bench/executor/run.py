@@ -36,9 +36,9 @@ from schemas.executor import (
     frame_key,
 )
 from services.executor.actions import Executor  # first executor import sets MUJOCO_GL
-from services.executor.scene import scene_path
 from services.executor.service import ExecutorConfig, ExecutorService
-from services.executor.world import World
+from simulator.scene import scene_path
+from simulator.world import World
 
 SCENE4 = [
     ("navigate_to", "box_1"),

@@ -35,9 +35,9 @@ from artprof.runner import RunOptions, run_task  # noqa: E402
 from bench.common import write_results  # noqa: E402
 from schemas.executor import ActionResult  # noqa: E402
 from services.executor.actions import Executor  # noqa: E402
-from services.executor.errors import SceneError  # noqa: E402
 from services.executor.generate import write_rooms  # noqa: E402
-from services.executor.world import World  # noqa: E402
+from simulator.errors import SceneError  # noqa: E402
+from simulator.world import World  # noqa: E402
 
 
 def oracle(path: Path, seed: int, where: dict[str, Any]) -> tuple[bool, int, str]:

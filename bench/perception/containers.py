@@ -27,23 +27,17 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-import services.executor  # noqa: E402,F401  (sets MUJOCO_GL before mujoco is imported)
+import simulator  # noqa: E402,F401  (sets MUJOCO_GL before mujoco is imported)
 from bench.common import write_results  # noqa: E402
 from services.executor.generate import WALL_GAP_M  # noqa: E402
 from services.executor.robot import Robot  # noqa: E402
-from services.executor.scene import (  # noqa: E402
-    EntitySpec,
-    Jitter,
-    RobotStart,
-    Room,
-    SceneFile,
-    compose,
-    load_catalog,
-)
 from services.executor.standoffs import standoffs_for_entity  # noqa: E402
-from services.executor.world import World  # noqa: E402
 from services.perception.detector import build_detector  # noqa: E402
 from services.perception.pipeline import RGBD, Perceiver  # noqa: E402
+from simulator.catalog import load_catalog  # noqa: E402
+from simulator.compose import compose  # noqa: E402
+from simulator.scene import EntitySpec, Jitter, RobotStart, Room, SceneFile  # noqa: E402
+from simulator.world import World  # noqa: E402
 
 FOUND_WITHIN_M = 0.08
 WALLS = {"west": 180.0, "east": 0.0, "south": -90.0, "north": 90.0}

@@ -27,13 +27,13 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-import services.executor  # noqa: E402,F401  (sets MUJOCO_GL before mujoco is imported)
+import simulator  # noqa: E402,F401  (sets MUJOCO_GL before mujoco is imported)
 from bench.common import write_results  # noqa: E402
 from services.executor.actions import Executor  # noqa: E402
 from services.executor.generate import generate_room, to_toml  # noqa: E402
-from services.executor.world import World  # noqa: E402
 from services.perception.detector import build_detector  # noqa: E402
 from services.perception.pipeline import RGBD, Perceiver  # noqa: E402
+from simulator.world import World  # noqa: E402
 
 FOUND_WITHIN_M = 0.08
 STEP_M = 0.2

@@ -46,8 +46,8 @@ BUDGET_MS = 30.0
 
 def render_frames(count: int) -> list[bytes]:
     """msgpack `CameraFrame`s of the robot camera in scene 1 and the Table 4 scene."""
-    from services.executor.scene import scene_path
-    from services.executor.world import World
+    from simulator.scene import scene_path
+    from simulator.world import World
 
     scenes = [scene_path(1), ROOT / "services" / "perception" / "scenes" / "table4.toml"]
     out = []

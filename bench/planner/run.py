@@ -26,7 +26,7 @@ sys.path.insert(0, str(ROOT))
 
 from bench.common import write_results  # noqa: E402
 
-SCENES = ROOT / "services" / "executor" / "scenes"
+SCENES = ROOT / "simulator" / "scenes"
 REACH_M = 0.75
 
 DOMAIN = """

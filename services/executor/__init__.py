@@ -1,8 +1,4 @@
-"""The executor: a MuJoCo mobile manipulator, its world and its primitive actions."""
+"""The executor: the controller of the simulator's mobile manipulator (`simulator/`), its
+navigation, reach and primitive actions, and the Zenoh service that runs them."""
 
-import os
-
-# Headless rendering by default (EGL; `MUJOCO_GL=osmesa` also works). MuJoCo reads this when it
-# is first imported, so it is set here, before any executor module imports mujoco; a value the
-# user exported wins.
-os.environ.setdefault("MUJOCO_GL", "egl")
+import simulator  # noqa: F401  (sets MUJOCO_GL before any executor module imports mujoco)

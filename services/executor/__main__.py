@@ -19,8 +19,9 @@ import msgspec
 from artprof import zenoh_helper as zh
 from artprof.service_cli import ServiceCli
 from services.executor.errors import ExecutorError
-from services.executor.scene import scene_path
 from services.executor.service import ExecutorConfig, ExecutorService
+from simulator.errors import SimulatorError
+from simulator.scene import scene_path
 
 log = logging.getLogger("services.executor")
 
@@ -65,7 +66,7 @@ def scene_and_frame_size(ns: argparse.Namespace, parser: argparse.ArgumentParser
             scene = ns.scene_file
         else:
             scene = scene_path(DEFAULT_SCENE if ns.scene is None else ns.scene)
-    except ExecutorError as exc:
+    except SimulatorError as exc:
         parser.error(str(exc))
     values["scene_file"] = str(scene)
     return values
@@ -89,7 +90,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     config = parse_args(argv)
     try:
         service = ExecutorService(config)
-    except ExecutorError as exc:
+    except (ExecutorError, SimulatorError) as exc:
         log.error("cannot start: %s", exc)
         return 2
     return zh.serve_until_signalled(service, "executor")

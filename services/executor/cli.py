@@ -99,19 +99,20 @@ def sim(
     import cv2
     import numpy as np
 
-    from services.executor import names
     from services.executor.actions import Executor
     from services.executor.errors import ExecutorError
-    from services.executor.scene import scene_path
-    from services.executor.world import World
+    from simulator import names
+    from simulator.errors import SimulatorError
+    from simulator.scene import scene_path
+    from simulator.world import World
 
     try:
         steps = parse_actions(actions)
         world = World(scene_file or scene_path(scene), seed=seed)
-    except (ValueError, ExecutorError) as exc:
+        executor = Executor(world)
+    except (ValueError, ExecutorError, SimulatorError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from exc
-    executor = Executor(world)
     out.mkdir(parents=True, exist_ok=True)
     rec = _Recorder(out)
 
@@ -134,7 +135,7 @@ def sim(
         rec.count = 0
         try:
             result = run_step(executor, step)
-        except ExecutorError as exc:
+        except (ExecutorError, SimulatorError) as exc:
             typer.echo(f"{step.verb} {step.arg}: error: {exc}")
             failures += 1
             continue

@@ -1,21 +1,14 @@
-"""The executor's one exception base and its kinds."""
+"""The executor's one exception base and its kinds (a scene file's errors and unknown names are
+the simulator's: `simulator/errors.py`)."""
 
 from __future__ import annotations
 
-from services import backend
+from artprof import errors
 
 
-class ExecutorError(Exception):
-    """Base of every error the executor raises on purpose."""
+class ExecutorError(errors.BackendError):
+    """Base of every error the executor raises on purpose (`bad_request` over Zenoh)."""
 
 
-class SceneError(ExecutorError):
-    """A scene file or the catalog is invalid; the message names what exists instead."""
-
-
-class UnknownNameError(ExecutorError, backend.UnknownNameError):
-    """A request named an id that is not in the world; the message lists the known ids."""
-
-
-class BusyError(ExecutorError):
+class BusyError(ExecutorError, errors.BusyError):
     """An action was requested while another one runs."""

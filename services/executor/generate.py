@@ -25,16 +25,11 @@ import random
 from pathlib import Path
 from typing import Any
 
-from services.executor.errors import SceneError
 from services.executor.layout import check_layout, check_reachable
-from services.executor.scene import (
-    EntitySpec,
-    RobotStart,
-    Room,
-    SceneFile,
-    compose,
-    load_catalog,
-)
+from simulator.catalog import load_catalog
+from simulator.compose import compose
+from simulator.errors import SceneError
+from simulator.scene import EntitySpec, RobotStart, Room, SceneFile
 
 WALL_GAP_M = 0.09
 """Furniture stands this far from its wall (more than its jitter can move a corner: 3 cm on each

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 
-from services.executor.errors import SceneError
 from services.executor.navigation import (
     CLEARANCE_M,
     ROBOT_HALF_LENGTH_M,
@@ -22,8 +21,9 @@ from services.executor.navigation import (
     rects_overlap,
     robot_rect,
 )
-from services.executor.scene import ComposedScene
 from services.executor.standoffs import Standoff, standoffs_for_entity, standoffs_for_point
+from simulator.compose import ComposedScene
+from simulator.errors import SceneError
 
 ON_TOP_MARGIN_M = 0.005
 """How far an object's centre may lie past its support's top edge, less its own radius."""
@@ -123,7 +123,7 @@ def _objects_touching(composed: ComposedScene) -> list[str]:
     `OBJECT_GAP_M`."""
     out = []
     objs = sorted(composed.objects.values(), key=lambda o: o.spec.id)
-    plates = [p for p in composed.furniture.values() if p.spec.template == "plate"]
+    plates = [p for p in composed.furniture.values() if p.template.dish]
     for i, a in enumerate(objs):
         ra = a.template.footprint_m()
         for b in objs[i + 1 :]:
@@ -148,7 +148,7 @@ def _no_standoff(composed: ComposedScene, any_jitter: bool) -> list[str]:
     grown = _footprints(composed, any_jitter)
     out = []
     for fid, placed in composed.furniture.items():
-        if placed.spec.parent is not None and placed.spec.template != "drawer":
+        if placed.spec.parent is not None and not placed.template.is_drawer:
             continue  # a plate is reached from its table's sides
         own = fid if placed.spec.parent is None else placed.spec.parent
         rect = exact.obstacles[own]
@@ -195,7 +195,7 @@ def drawer_openings_m(composed: ComposedScene, fraction: float | None = None) ->
     of its travel (the keys and the 2 cm of the executor's floor plan)."""
     out = {}
     for did, p in composed.furniture.items():
-        if p.spec.template == "drawer":
+        if p.template.is_drawer:
             frac = composed.open_fractions.get(did, 0.0) if fraction is None else fraction
             out[did] = frac * p.template.travel_m + 0.02
     return out
@@ -218,11 +218,11 @@ def _check_reachable(composed: ComposedScene, plan: FloorPlan) -> None:
     targets: list[tuple[str, list[Standoff]]] = [
         (fid, standoffs_for_entity(composed, fid))
         for fid, p in composed.furniture.items()
-        if p.spec.template != "drawer"
+        if not p.template.is_drawer
     ]
     for oid, obj in composed.objects.items():
         parent = composed.furniture.get(obj.spec.parent or "")
-        if parent is not None and parent.spec.template == "table":
+        if parent is not None and parent.template.support_surface:
             point = (obj.x_m, obj.y_m, obj.z_m)
             targets.append((oid, standoffs_for_point(composed, point, support=parent)))
     for what, standoffs in targets:

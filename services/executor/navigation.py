@@ -17,7 +17,7 @@ import math
 from dataclasses import dataclass
 from typing import TypeVar
 
-from services.executor.scene import ComposedScene
+from simulator.compose import ComposedScene
 
 ROBOT_HALF_LENGTH_M = 0.30
 """Base half length (x) with bumper margin; the arm's carry pose stays inside it."""
@@ -106,7 +106,7 @@ class FloorPlan:
         self._disk_cache: dict[tuple[tuple[int, int], float], bool] = {}
         opens = drawer_open_m or {}
         drawers_of = {
-            p.spec.parent: p.id for p in composed.furniture.values() if p.spec.template == "drawer"
+            p.spec.parent: p.id for p in composed.furniture.values() if p.template.is_drawer
         }
         for p in composed.furniture.values():
             if p.spec.parent is not None:

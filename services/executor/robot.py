@@ -16,8 +16,8 @@ from typing import TypeVar
 import mujoco
 import numpy as np
 
-from services.executor import arm
-from services.executor.world import CONTROL_STEPS, FloatArray, World
+from simulator import arm
+from simulator.world import CONTROL_STEPS, FloatArray, World
 
 ARM_SPEED_M_S = 0.25
 """Cartesian speed of the grasp point."""

@@ -1,9 +1,10 @@
 """The executor service: the sim core behind Zenoh queryables, with RGB-D and state streams.
 
-One simulation thread owns MuJoCo (and the GL context); the Zenoh callbacks only validate,
-refuse a second action while one runs, and hand work to that thread. Between actions the world
-keeps living at wall-clock pace, so frames and state keep flowing; during an action it runs as
-fast as it can (or at wall-clock pace with `realtime`).
+One simulation thread owns MuJoCo (and the GL context); every queryable is a `serve`d one:
+its Zenoh callback only decodes, refuses a second action while one runs (`busy`, at once) and
+hands the action to that thread; the quick queries are answered from caches at once. Between
+actions the world keeps living at wall-clock pace, so frames and state keep flowing; during an
+action it runs as fast as it can (or at wall-clock pace with `realtime`).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import zenoh
 
 from artprof import zenoh_helper as zh
 from artprof.service_base import ServiceBase
-from schemas.common import Error, Ping, Pong
+from schemas.common import Ping, Pong
 from schemas.executor import (
     CAMERA_NAMES,
     GROUND_TRUTH_KEY,
@@ -60,9 +61,8 @@ from schemas.executor import (
 )
 from services import backend
 from services.executor.actions import Executor
-from services.executor.errors import BusyError, ExecutorError, UnknownNameError
 from services.executor.viz import body_poses, moving_bodies, scene_geometry
-from services.executor.world import World
+from simulator.world import World
 
 log = logging.getLogger(__name__)
 
@@ -74,7 +74,7 @@ class ExecutorConfig(msgspec.Struct, forbid_unknown_fields=True):
     """Everything the executor service needs; built once by `main()`."""
 
     scene_file: str
-    """Scene TOML to load (`services/executor/scenes/scene1.toml`, or a user's own)."""
+    """Scene TOML to load (`simulator/scenes/scene1.toml`, or a user's own)."""
     zenoh: zh.ZenohOptions = msgspec.field(default_factory=zh.ZenohOptions)
     """How to join the Zenoh network, and the key prefix."""
     seed: int = 0
@@ -114,7 +114,8 @@ class ExecutorService(ServiceBase):
     def __init__(self, config: ExecutorConfig, session: zenoh.Session | None = None) -> None:
         super().__init__(config.zenoh, session)
         self.config = config
-        self._jobs: queue.Queue[backend.Job | None] = queue.Queue()
+        self._jobs: queue.Queue[Callable[[], None] | None] = queue.Queue()
+        """Work for the sim thread: an action's `zh.Served` unit (handle, finish, reply)."""
         self._busy = backend.BusyGuard()
         self._stop = threading.Event()
         self._worker = backend.WorldThread("executor-sim", self._load_world, self._sim_loop)
@@ -147,9 +148,14 @@ class ExecutorService(ServiceBase):
             ("reset", RESET_KEY, ResetRequest, self._reset),
         ]
         for name, suffix, rtype, handler in actions:
-            self.queryable(
+            self.serve(
                 suffix,
-                backend.action_callback(name, rtype, self._busy, self._enqueue(name, handler)),
+                rtype,
+                handler,
+                self._jobs.put,
+                admit=self._busy.admit(name),
+                finish=self._end_action,
+                errors=backend.error_reply,
             )
         quick: list[tuple[str, type[Any], Callable[[Any], Any]]] = [
             (SNAPSHOT_KEY, SnapshotRequest, self._cache.snapshot),
@@ -160,8 +166,8 @@ class ExecutorService(ServiceBase):
         ]
         if self.config.ground_truth:
             quick.append((GROUND_TRUTH_KEY, GroundTruthRequest, self._cache.ground_truth))
-        for suffix, rtype, handler in quick:
-            self.queryable(suffix, self._quick_callback(rtype, handler))
+        for suffix, rtype, handler in quick:  # from caches, in the Zenoh callback
+            self.serve(suffix, rtype, handler, zh.inline, errors=backend.error_reply)
         self.declare_alive(SERVICE_NAME)
         log.info(
             "executor ready: scene %s, prefix %s", self.config.scene_file, self.config.zenoh.prefix
@@ -173,32 +179,11 @@ class ExecutorService(ServiceBase):
         self._jobs.put(None)
         self._worker.join()
 
-    # ----------------------------------------------------------------- zenoh side
-
-    def _enqueue(
-        self, name: str, handler: Callable[[Any], Any]
-    ) -> Callable[[zenoh.Query, Any], None]:
-        def put(query: zenoh.Query, request: Any) -> None:
-            self._jobs.put(backend.Job(name, query, request, handler))
-
-        return put
-
-    def _quick_callback(
-        self, request_type: type[Any], handler: Callable[[Any], Any]
-    ) -> Callable[[zenoh.Query], None]:
-        def on_query(query: zenoh.Query) -> None:
-            try:
-                zh.answer(query, request_type, handler)
-            finally:
-                query.drop()
-
-        return on_query
-
     # ----------------------------------------------------------------- sim thread
 
     def _load_world(self) -> None:
         world = World(Path(self.config.scene_file), seed=self.config.seed)
-        self._executor = Executor(world)
+        self._executor = Executor(world, self._busy)
         self._install_observers(world)
         self._refresh()
 
@@ -208,58 +193,32 @@ class ExecutorService(ServiceBase):
         ex.world.set_realtime(True)
         while not self._stop.is_set():
             try:
-                job = self._jobs.get(timeout=0.0 if self.config.idle_realtime else 0.1)
+                work = self._jobs.get(timeout=0.0 if self.config.idle_realtime else 0.1)
             except queue.Empty:
-                job = None
-            if job is None:
+                work = None
+            if work is None:
                 if self.config.idle_realtime and not self._stop.is_set():
                     ex.robot.tick()  # the world lives on at wall-clock pace between actions
                 continue
             ex.world.set_realtime(self.config.realtime)
             try:
-                self._run_job(job)
+                work()  # the action, `_end_action`, then its reply
             finally:
-                job.query.drop()
                 ex = self._ex()  # a reset may have rebuilt it
                 ex.world.set_realtime(True)
         ex.world.close()
 
-    def _run_job(self, job: backend.Job) -> None:
-        """Run one action; refresh the caches and clear busy before the reply leaves."""
-        reply: Any = None
-        error: Error | None = None
+    def _end_action(self) -> None:
+        """After an action, whatever it did, before its reply: refresh the caches, clear busy,
+        publish the end state (subscribers see it before the reply) and the poses."""
         try:
-            reply = self._guarded(job.handler)(job.request)
-        except zh.RequestError as exc:
-            error = exc.error
-        except Exception as exc:  # a bug must still answer and keep the service running
-            log.exception("%s failed", job.name)
-            error = Error(code="internal", message=f"{type(exc).__name__}: {exc}")
-        self._refresh()
-        self._busy.release()
+            self._refresh()
+        finally:
+            self._busy.release()
         final = self._cache.get("state")
-        if final is not None:  # subscribers see the action's end state before its reply
+        if final is not None:
             zh.publish_json(self._publishers[STATE_KEY], final)
         self._publish_poses(self._ex().world, final=True)
-        if error is not None:
-            zh.reply_error(job.query, error)
-        else:
-            zh.reply_ok(job.query, reply)
-
-    def _guarded(self, handler: Callable[[Any], Any]) -> Callable[[Any], Any]:
-        """Turn the sim core's request errors into `Error` replies."""
-
-        def run(request: Any) -> Any:
-            try:
-                return handler(request)
-            except UnknownNameError as exc:
-                raise backend.unknown_name_reply(exc) from exc
-            except BusyError as exc:
-                raise zh.RequestError("busy", str(exc)) from exc
-            except ExecutorError as exc:
-                raise zh.RequestError("bad_request", str(exc)) from exc
-
-        return run
 
     def _install_observers(self, world: World) -> None:
         """Stream frames, state and viewer poses of a (re)loaded world; publish its geometry."""

@@ -7,9 +7,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from services.executor import arm, workspace
+from services.executor import workspace
 from services.executor.navigation import Pose, Rect
-from services.executor.scene import ComposedScene, Placed
+from simulator import arm
+from simulator.compose import ComposedScene, Placed
 
 EDGE_STANDOFF_M = 0.345
 """Base centre to a table edge when standing at it (chassis front 5.5 cm from the edge)."""
@@ -32,13 +33,13 @@ class Standoff:
 def standoffs_for_entity(composed: ComposedScene, entity_id: str) -> list[Standoff]:
     """Candidate poses to stand at a piece of furniture, best first."""
     placed = composed.furniture[entity_id]
-    if placed.spec.template == "drawer":
+    if placed.template.is_drawer:
         assert placed.spec.parent is not None
         cabinet = composed.furniture[placed.spec.parent]
         return [_front_standoff(cabinet, placed.template.standoff_m or cabinet.template.standoff_m)]
     if placed.template.approach == "front":
         return [_front_standoff(placed, placed.template.standoff_m)]
-    if placed.spec.template == "table":  # any side will do: nothing in particular to reach
+    if placed.template.support_surface:  # any side will do: nothing in particular to reach
         return standoffs_for_point(
             composed, (placed.x_m, placed.y_m, placed.support_z_m), support=placed, reach=False
         )
@@ -71,13 +72,13 @@ def standoffs_for_point(
     if support is None:
         # a point in a box or a drawer: stand where that container is opened from
         for p in composed.furniture.values():
-            if p.template.approach != "front" or p.spec.template == "drawer":
+            if p.template.approach != "front" or p.template.is_drawer:
                 continue
             rect = Rect(p.x_m, p.y_m, p.half_size_m[0] + 0.3, p.half_size_m[1], p.yaw_rad)
             if rect.distance_to_point(px, py) == 0.0:
                 return standoffs_for_entity(composed, p.id)
         for p in composed.furniture.values():
-            if p.spec.parent is None and p.spec.template == "table":
+            if p.spec.parent is None and p.template.support_surface:
                 rect = Rect(p.x_m, p.y_m, p.half_size_m[0], p.half_size_m[1], p.yaw_rad)
                 if rect.distance_to_point(px, py) == 0.0:
                     support = p

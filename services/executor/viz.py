@@ -7,7 +7,7 @@ import mujoco
 import numpy as np
 
 from schemas.executor import BodyPoses, SceneGeometry, VizBody, VizGeom
-from services.executor.world import World
+from simulator.world import World
 
 _SHAPES = {
     int(mujoco.mjtGeom.mjGEOM_PLANE): "plane",

@@ -1,13 +1,14 @@
-"""Domain-randomised training and evaluation renders of the executor's MuJoCo world.
+"""Domain-randomised training and evaluation renders of the simulator's MuJoCo world.
 
-Each sample is a random scene composed with the executor's own templates (tables, plate, box with
-lid, cabinet with drawer, the Table 4 objects and the milk bottle), seen from the robot's mast
-camera with the robot placed near a random piece of furniture. Object colours (small hue jitter
-around the class colour), furniture and floor colours (anything), lights, the camera pose and
-static distractor primitives are randomised. Labels come from MuJoCo's segmentation rendering;
-ground-truth position and size come from the geoms. Ground truth is for training and evaluation
-only: the service never imports this module. This module renders (`SceneRenderer`, `generate`);
-the random layouts are `synth_layout.py`'s, the labels `synth_labels.py`'s.
+Each sample is a random scene composed with the simulator's own templates (tables, plate, box
+with lid, cabinet with drawer, the Table 4 objects and the milk bottle), seen from the robot's
+mast camera with the robot placed near a random piece of furniture. Object colours (small hue
+jitter around the class colour), furniture and floor colours (anything), lights, the camera pose
+and static distractor primitives are randomised. Labels come from MuJoCo's segmentation
+rendering; ground-truth position and size come from the geoms. Ground truth is for training and
+evaluation only: the service never imports this module. This module draws the randomisation and
+renders (`SceneRenderer`, `generate`); the simulator's `StillScene` writes it into the world; the
+random layouts are `synth_layout.py`'s, the labels `synth_labels.py`'s.
 """
 
 from __future__ import annotations
@@ -15,12 +16,8 @@ from __future__ import annotations
 import math
 import random
 
-import mujoco
 import numpy as np
 
-from schemas.executor import CAMERA_NAMES
-from services.executor import arm, names
-from services.executor.scene import Catalog, compose
 from services.perception.synth_labels import Instance, Sample, ground_truth, instances
 from services.perception.synth_layout import (
     distractors_xml,
@@ -28,12 +25,16 @@ from services.perception.synth_layout import (
     random_scene,
     training_catalog,
 )
+from simulator import arm, names
+from simulator.catalog import Catalog
+from simulator.compose import compose
+from simulator.still import StillScene
 
 __all__ = ["Instance", "Sample", "SceneRenderer", "generate", "random_scene", "training_catalog"]
 
 WIDTH_PX = 320
 HEIGHT_PX = 240
-ROBOT_CAMERA = CAMERA_NAMES[0]
+ROBOT_CAMERA = names.ROBOT_CAMERA
 
 
 # --------------------------------------------------------------------------- rendering
@@ -45,96 +46,51 @@ class SceneRenderer:
     def __init__(self, rng: random.Random, catalog: Catalog) -> None:
         self.rng = rng
         self.scene = random_scene(rng, catalog)
-        composed = compose(self.scene, seed=None, catalog=catalog)
-        xml = composed.xml.replace(
-            "  </worldbody>", distractors_xml(rng, self.scene) + "\n  </worldbody>", 1
-        )
+        extra = distractors_xml(rng, self.scene, catalog)
+        composed = compose(self.scene, seed=None, catalog=catalog, extra_worldbody=extra)
         self.composed = composed
-        self.model = mujoco.MjModel.from_xml_string(xml)
-        self.data = mujoco.MjData(self.model)
-        m = self.model
-        self.camera = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, ROBOT_CAMERA))
-        self.cam_pos0 = m.cam_pos[self.camera].copy()
-        self.cam_quat0 = m.cam_quat[self.camera].copy()
-        self.rgba0 = m.geom_rgba.copy()
+        self.still = StillScene(composed, ROBOT_CAMERA, WIDTH_PX, HEIGHT_PX)
+        self.model, self.data = self.still.model, self.still.data
         self.entity_of_geom = self._entities()
-        self.base_qpos = [
-            int(m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)])
-            for j in names.BASE_JOINTS
-        ]
-        self.arm_qpos = [
-            int(m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)])
-            for j in names.ARM_JOINTS
-        ]
-        for cid, frac in composed.open_fractions.items():
-            jname = names.lid_hinge(cid) if cid.startswith("box") else names.drawer_slide(cid)
-            jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, jname)
-            lo, hi = m.jnt_range[jid]
-            self.data.qpos[m.jnt_qposadr[jid]] = lo + frac * (hi - lo)
-        self.renderer = mujoco.Renderer(m, HEIGHT_PX, WIDTH_PX)
 
     def close(self) -> None:
-        self.renderer.close()
+        self.still.close()
 
     def _entities(self) -> dict[int, tuple[str, str]]:
-        """geom id -> (entity id, class) for every labelled entity."""
-        m = self.model
+        """geom id -> (entity id, class) for every labelled entity (tables are not labelled)."""
         labelled = {
             **{k: p.spec.cls for k, p in self.composed.objects.items()},
             **{k: p.spec.cls for k, p in self.composed.furniture.items() if p.spec.cls != "Table"},
         }
-        out: dict[int, tuple[str, str]] = {}
-        for g in range(m.ngeom):
-            body = int(m.geom_bodyid[g])
-            while body > 0:
-                name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, body) or ""
-                if name.endswith("_lid"):
-                    name = name[:-4]
-                if name in labelled:
-                    out[g] = (name, labelled[name])
-                    break
-                if name in self.composed.furniture:  # a table: not labelled
-                    break
-                body = int(m.body_parentid[body])
-        return out
+        return {
+            g: (e, labelled[e]) for g, e in self.still.entity_of_geom().items() if e in labelled
+        }
 
     def randomise(self) -> None:
         """New lights, colours, camera pose and robot pose; the layout stays."""
-        rng, m = self.rng, self.model
-        m.geom_rgba[:] = self.rgba0
-        for g in range(m.ngeom):
+        rng, still = self.rng, self.still
+        still.restore_colours()
+        for g in range(self.model.ngeom):
             if g in self.entity_of_geom:
                 label = self.entity_of_geom[g][1]
                 if label in ("Cabinet", "Drawer", "Box"):
-                    m.geom_rgba[g, :3] = np.clip(m.geom_rgba[g, :3] * rng.uniform(0.8, 1.2), 0, 1)
+                    still.scale_geom_rgb(g, rng.uniform(0.8, 1.2))
                 continue
-        for mat in range(m.nmat):
-            m.mat_rgba[mat, :3] = random_rgba(rng)[:3] if rng.random() < 0.7 else (1, 1, 1)
-        m.vis.headlight.ambient[:] = rng.uniform(0.2, 0.6)
-        m.vis.headlight.diffuse[:] = rng.uniform(0.2, 0.7)
-        for li in range(m.nlight):
-            m.light_diffuse[li] = rng.uniform(0.2, 0.8)
-            d = np.array([rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6), -1.0])
-            m.light_dir[li] = d / np.linalg.norm(d)
+        for mat in range(still.material_count):
+            still.set_material_rgb(mat, random_rgba(rng)[:3] if rng.random() < 0.7 else (1, 1, 1))
+        still.set_headlight(rng.uniform(0.2, 0.6), rng.uniform(0.2, 0.7))
+        for li in range(still.light_count):
+            diffuse = rng.uniform(0.2, 0.8)
+            still.set_light(li, diffuse, (rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6), -1.0))
         # camera pose jitter around the mast camera
-        m.cam_pos[self.camera] = self.cam_pos0 + np.array(
-            [rng.uniform(-0.04, 0.04), rng.uniform(-0.04, 0.04), rng.uniform(-0.12, 0.1)]
-        )
-        jitter = np.zeros(4)
-        axis = np.array(
-            [rng.uniform(-0.14, 0.14), rng.uniform(-0.14, 0.14), rng.uniform(-0.05, 0.05)]
-        )
-        mujoco.mju_axisAngle2Quat(
-            jitter, axis / (np.linalg.norm(axis) + 1e-9), np.linalg.norm(axis)
-        )
-        q = np.zeros(4)
-        mujoco.mju_mulQuat(q, self.cam_quat0, jitter)
-        m.cam_quat[self.camera] = q
+        shift = (rng.uniform(-0.04, 0.04), rng.uniform(-0.04, 0.04), rng.uniform(-0.12, 0.1))
+        turn = (rng.uniform(-0.14, 0.14), rng.uniform(-0.14, 0.14), rng.uniform(-0.05, 0.05))
+        still.offset_camera(shift, turn)
         self._place_robot()
 
     def _place_robot(self) -> None:
-        rng, d = self.rng, self.data
-        targets = [p for p in self.composed.furniture.values() if p.spec.template != "drawer"]
+        rng = self.rng
+        targets = [p for p in self.composed.furniture.values() if not p.template.is_drawer]
         targets += list(self.composed.objects.values())
         foot = [
             (p.x_m, p.y_m, math.hypot(p.half_size_m[0], p.half_size_m[1]))
@@ -158,38 +114,21 @@ class SceneRenderer:
                 break
         # the camera sits right of the base centre: aim the base a little left of the target
         yaw = math.atan2(t.y_m - y, t.x_m - x) + rng.uniform(-0.35, 0.35)
-        for adr, v in zip(self.base_qpos, (x, y, yaw), strict=True):
-            d.qpos[adr] = v
         carry = arm.carry_q()
         spread = 0.15 if rng.random() < 0.7 else 0.8
-        for i, adr in enumerate(self.arm_qpos):
-            lo, hi = arm.JOINT_LIMITS_RAD[i]
-            d.qpos[adr] = float(np.clip(carry[i] + rng.gauss(0.0, spread), lo, hi))
-        mujoco.mj_forward(self.model, d)
+        arm_q = [
+            float(np.clip(q + rng.gauss(0.0, spread), lo, hi))
+            for q, (lo, hi) in zip(carry, arm.JOINT_LIMITS_RAD, strict=True)
+        ]
+        self.still.pose_robot((x, y, yaw), arm_q)
 
     def render(self, with_depth: bool = True) -> Sample:
         """Render RGB (and depth) with labels from a segmentation pass."""
-        r, m, d = self.renderer, self.model, self.data
-        r.update_scene(d, camera=self.camera)
-        rgb = np.array(r.render(), dtype=np.uint8)
-        depth = np.zeros((HEIGHT_PX, WIDTH_PX), dtype=np.float32)
-        if with_depth:
-            r.enable_depth_rendering()
-            r.update_scene(d, camera=self.camera)
-            depth = np.array(r.render(), dtype=np.float32)
-            r.disable_depth_rendering()
-        r.enable_segmentation_rendering()
-        r.update_scene(d, camera=self.camera)
-        seg = np.array(r.render())
-        r.disable_segmentation_rendering()
-        fovy = math.radians(float(m.cam_fovy[self.camera]))
-        f = (HEIGHT_PX / 2) / math.tan(fovy / 2)
-        rot = np.array(d.cam_xmat[self.camera]).reshape(3, 3) @ np.diag([1.0, -1.0, -1.0])
-        pose = np.eye(4)
-        pose[:3, :3] = rot
-        pose[:3, 3] = d.cam_xpos[self.camera]
-        sample = Sample(rgb, depth, (f, f, WIDTH_PX / 2, HEIGHT_PX / 2), pose)
-        sample.instances = instances(self.model, self.data, self.entity_of_geom, seg)
+        still = self.still.render(with_depth)
+        k = self.still.intrinsics()
+        pose = self.still.world_T_camera()
+        sample = Sample(still.rgb, still.depth_m, (k.fx, k.fy, k.cx, k.cy), pose)
+        sample.instances = instances(self.model, self.data, self.entity_of_geom, still.segmentation)
         return sample
 
     def ground_truth(

@@ -7,14 +7,8 @@ import colorsys
 import math
 import random
 
-from services.executor.scene import (
-    Catalog,
-    EntitySpec,
-    Jitter,
-    RobotStart,
-    SceneFile,
-    load_catalog,
-)
+from simulator.catalog import Catalog, load_catalog
+from simulator.scene import EntitySpec, Jitter, RobotStart, SceneFile
 
 OBJECT_TEMPLATES: dict[str, str] = {
     "apple": "Apple",
@@ -26,12 +20,10 @@ OBJECT_TEMPLATES: dict[str, str] = {
     "watermelon": "Watermelon",
     "milk_bottle": "MilkBottle",
 }
-SMALL_TEMPLATES = ("apple", "orange", "banana", "cup")
-"""Objects that fit into the box, the drawer and onto the plate."""
 
 
 def training_catalog() -> Catalog:
-    """The executor's template catalog: perception learns exactly the objects the world has."""
+    """The simulator's template catalog: perception learns exactly the objects the world has."""
     return load_catalog()
 
 
@@ -41,9 +33,7 @@ def _footprint_radius(catalog: Catalog, spec: EntitySpec) -> float:
     t = catalog.templates[spec.template]
     if t.half_size_m is not None:
         return math.hypot(t.half_size_m[0], t.half_size_m[1])
-    if spec.template == "banana":
-        return 0.1
-    return t.radius_m
+    return t.footprint_m()
 
 
 def random_scene(rng: random.Random, catalog: Catalog) -> SceneFile:
@@ -167,7 +157,7 @@ def random_scene(rng: random.Random, catalog: Catalog) -> SceneFile:
     for _ in range(n_objects):
         template = rng.choice(list(OBJECT_TEMPLATES))
         parents: list[tuple[str | None, float]] = [(t, 3.0) for t in tables] + [(None, 1.0)]
-        if template in SMALL_TEMPLATES:
+        if catalog.templates[template].fits_containers:
             if box_open > 0.6:
                 parents.append(("box_1", 1.5))
             if drawer_open > 0.5:
@@ -222,7 +212,7 @@ def _spot_on(
         half = catalog.templates[parent.template].half_size_m
         assert half is not None
         hx, hy = half[0], half[1]
-    if parent.template == "plate":
+    if catalog.templates[parent.template].dish:  # things lie on its flat centre, off its rim
         hx = hy = 0.04
     mx, my = max(hx - radius - 0.02, 0.0), max(hy - radius - 0.02, 0.0)
     for _ in range(30):
@@ -253,12 +243,12 @@ def _jitter_rgba(
     return (r, g, b, rgba[3])
 
 
-def distractors_xml(rng: random.Random, scene: SceneFile) -> str:
+def distractors_xml(rng: random.Random, scene: SceneFile, catalog: Catalog) -> str:
     """Static primitives (boxes, flat ellipsoids, rods) on the floor and tables, random colours."""
     geoms = []
     supports = [(0.0, 0.0, 2.0, 0.0)]
     for f in scene.furniture:
-        if f.template == "table" and f.size_m is not None:
+        if catalog.templates[f.template].support_surface and f.size_m is not None:
             supports.append((f.x_m, f.y_m, min(f.size_m[0], f.size_m[1]) / 2 - 0.05, f.size_m[2]))
     for i in range(rng.randint(0, 5)):
         sx, sy, reach, z0 = rng.choice(supports)

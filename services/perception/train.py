@@ -143,16 +143,17 @@ def _chunks(seed: int, images: int) -> Iterator[tuple[int, int, int]]:
 
 
 def _world_digest() -> str:
-    """A digest of what the renders depend on (the renderer, the executor's scene composer and
+    """A digest of what the renders depend on (the renderer, the simulator's scene composer and
     its assets), so a cached dataset of an older world is never reused."""
-    from services.executor import arm, names, scene
     from services.perception import synth, synth_labels, synth_layout
+    from simulator import arm, camera, catalog, compose, ids, names, scene, still
 
     digest = hashlib.sha256()
-    # the renderer, its layouts and labels, and the composer it builds on
-    for module in (synth, synth_layout, synth_labels, scene, arm, names):
+    # the renderer, its layouts and labels, and the simulator modules it builds on
+    modules = (synth, synth_layout, synth_labels, catalog, scene, compose, ids, still, camera)
+    for module in (*modules, arm, names):
         digest.update(Path(module.__file__ or "").read_bytes())
-    for path in sorted(scene.ASSETS_DIR.iterdir()):
+    for path in sorted(catalog.ASSETS_DIR.iterdir()):
         digest.update(path.name.encode() + path.read_bytes())
     return digest.hexdigest()[:12]
 

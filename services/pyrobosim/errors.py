@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-from services import backend
+from artprof import errors
 
 
-class PyRoboSimError(Exception):
+class PyRoboSimError(errors.BackendError):
     """Base of every error the backend raises on purpose; the service answers `bad_request`."""
 
 
-class UnknownNameError(PyRoboSimError, backend.UnknownNameError):
+class UnknownNameError(PyRoboSimError, errors.UnknownNameError):
     """A request named an id that is not in the world; the message lists the known ids."""
 
 

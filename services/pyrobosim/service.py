@@ -1,7 +1,8 @@
 """The PyRoboSim backend service: the executor's keys and perception's detect over one world.
 
-One worker thread owns the PyRoboSim world (PyRoboSim is not thread-safe). The Zenoh callbacks
-only decode, refuse a second action while one runs (`busy`) and queue work for that thread;
+One worker thread owns the PyRoboSim world (PyRoboSim is not thread-safe). Every queryable is a
+`serve`d one: its Zenoh callback only decodes, refuses a second action while one runs (`busy`)
+and queues actions and detect for that thread;
 snapshot, semantic map and ground truth are answered from caches the worker refreshes after every
 action. This one process stands in for both the executor and perception: it declares both
 liveliness tokens.
@@ -23,7 +24,7 @@ from artprof import zenoh_helper as zh
 from artprof.service_base import ServiceBase
 from schemas import executor as ex
 from schemas import perception as pc
-from schemas.common import Error, Ping
+from schemas.common import Ping
 from schemas.executor import (
     GroundTruthRequest,
     InjectFaultReply,
@@ -39,7 +40,6 @@ from schemas.executor import (
 )
 from schemas.perception import DetectionBatch, DetectRequest
 from services import backend
-from services.pyrobosim.errors import PyRoboSimError, UnknownNameError
 from services.pyrobosim.mapping import DEFAULT_MAPPING
 from services.pyrobosim.world import CAMERA, PyRoboSimWorld
 
@@ -77,7 +77,8 @@ class PyRoboSimService(ServiceBase):
     def __init__(self, config: PyRoboSimConfig, session: zenoh.Session | None = None) -> None:
         super().__init__(config.zenoh, session)
         self.config = config
-        self._jobs: queue.Queue[backend.Job | None] = queue.Queue()
+        self._jobs: queue.Queue[Callable[[], None] | None] = queue.Queue()
+        """Work for the world's thread: an action's or detect's `zh.Served` unit."""
         self._busy = backend.BusyGuard()
         self._worker = backend.WorldThread("pyrobosim-world", self._load_world, self._loop)
         self._world: PyRoboSimWorld | None = None
@@ -100,9 +101,18 @@ class PyRoboSimService(ServiceBase):
             ("reset", ex.RESET_KEY, ResetRequest, self._reset),
         ]
         for name, suffix, rtype, handler in actions:
-            self.queryable(suffix, self._queue_callback(name, rtype, handler, action=True))
-        self.queryable(
-            pc.DETECT_KEY, self._queue_callback("detect", DetectRequest, self._detect, action=False)
+            self.serve(
+                suffix,
+                rtype,
+                handler,
+                self._jobs.put,
+                admit=self._busy.admit(name),
+                finish=self._end_action,
+                errors=backend.error_reply,
+            )
+        # detect waits its turn on the world's thread; it is no action, so never busy
+        self.serve(
+            pc.DETECT_KEY, DetectRequest, self._detect, self._jobs.put, errors=backend.error_reply
         )
         quick: list[tuple[str, type[Any], Callable[[Any], Any]]] = [
             (ex.SNAPSHOT_KEY, SnapshotRequest, self._cache.snapshot),
@@ -114,7 +124,7 @@ class PyRoboSimService(ServiceBase):
         if self.config.ground_truth:
             quick.append((ex.GROUND_TRUTH_KEY, GroundTruthRequest, self._cache.ground_truth))
         for suffix, rtype, handler in quick:
-            self.serve(suffix, rtype, handler)
+            self.serve(suffix, rtype, handler, errors=backend.error_reply)
         self.declare_alive(EXECUTOR, PERCEPTION)
         log.info("pyrobosim ready: world %s, prefix %s", self.config.world_file, self.prefix)
 
@@ -122,18 +132,6 @@ class PyRoboSimService(ServiceBase):
         """Answer what was queued, then stop the world's thread."""
         self._jobs.put(None)
         self._worker.join()
-
-    # ----------------------------------------------------------------- zenoh side
-
-    def _queue_callback(
-        self, name: str, request_type: type[Any], handler: Callable[[Any], Any], action: bool
-    ) -> Callable[[zenoh.Query], None]:
-        """Decode, guard an action (not a detect, which waits its turn), hand to the worker."""
-
-        def put(query: zenoh.Query, request: Any) -> None:
-            self._jobs.put(backend.Job(name, query, request, handler, action))
-
-        return backend.action_callback(name, request_type, self._busy if action else None, put)
 
     # ----------------------------------------------------------------- worker thread
 
@@ -150,7 +148,7 @@ class PyRoboSimService(ServiceBase):
         while True:
             timeout = None if period is None else max(0.0, next_s - time.monotonic())
             try:
-                job = self._jobs.get(timeout=timeout)
+                work = self._jobs.get(timeout=timeout)
             except queue.Empty:
                 assert period is not None
                 next_s = time.monotonic() + period
@@ -159,42 +157,23 @@ class PyRoboSimService(ServiceBase):
                 except Exception:  # keep the worker alive; the next tick tries again
                     log.exception("publishing the state failed")
                 continue
-            if job is None:
+            if work is None:
                 self._w().close()
                 return
-            try:
-                self._run_job(job)
-            finally:
-                job.query.drop()
+            work()  # the request's handler, for an action `_end_action`, then its reply
 
-    def _run_job(self, job: backend.Job) -> None:
-        """Run one job; for an action refresh the caches, clear busy and publish the state
-        before the reply leaves."""
-        reply: Any = None
-        error: Error | None = None
+    def _end_action(self) -> None:
+        """After an action, whatever it did, before its reply: refresh the caches, clear busy,
+        publish the route driven and the end state (subscribers see it before the reply)."""
         try:
-            reply = job.handler(job.request)
-        except zh.RequestError as exc:
-            error = exc.error
-        except UnknownNameError as exc:
-            error = backend.unknown_name_reply(exc).error
-        except PyRoboSimError as exc:
-            error = Error(code="bad_request", message=str(exc))
-        except Exception as exc:  # a bug must still answer and keep the service running
-            log.exception("%s failed", job.name)
-            error = Error(code="internal", message=f"{type(exc).__name__}: {exc}")
-        if job.action:
             self._refresh()
+        finally:
             self._busy.release()
-            final = self._cache.get("state")
-            for along in self._w().take_trail():  # the route driven, then the end state
-                zh.publish_json(self._publishers[ex.STATE_KEY], along)
-            if final is not None:  # subscribers see the action's end state before its reply
-                zh.publish_json(self._publishers[ex.STATE_KEY], final)
-        if error is not None:
-            zh.reply_error(job.query, error)
-        else:
-            zh.reply_ok(job.query, reply)
+        final = self._cache.get("state")
+        for along in self._w().take_trail():  # the route driven, then the end state
+            zh.publish_json(self._publishers[ex.STATE_KEY], along)
+        if final is not None:
+            zh.publish_json(self._publishers[ex.STATE_KEY], final)
 
     def _w(self) -> PyRoboSimWorld:
         assert self._world is not None

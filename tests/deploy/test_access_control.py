@@ -43,7 +43,7 @@ from schemas.executor import (
     WorldState,
     frame_key,
 )
-from tests.deploy.conftest import (
+from tests.helpers.deploy import (
     REPO,
     ZENOH_CONFIGS,
     client_config_path,
@@ -51,7 +51,7 @@ from tests.deploy.conftest import (
     run_zenoh_cli,
     zenoh_cli,
 )
-from tests.utils import launched, wait_until
+from tests.helpers.processes import launched, wait_until
 
 pytestmark = pytest.mark.integration
 

@@ -18,7 +18,7 @@ from typing import Any
 import pytest
 import zenoh
 
-from tests.deploy.conftest import DEPLOY, REPO, USERS, ZENOH_CONFIGS
+from tests.helpers.deploy import DEPLOY, REPO, USERS, ZENOH_CONFIGS
 
 SERVICES = ("knowledge", "perception", "executor", "planner")
 

@@ -23,7 +23,7 @@ from schemas.executor import (
     SnapshotRequest,
     WorldState,
 )
-from tests.utils import launched
+from tests.helpers.processes import launched
 
 pytestmark = pytest.mark.integration
 

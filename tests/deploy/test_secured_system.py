@@ -28,8 +28,8 @@ from schemas.executor import (
     OpenBoxRequest,
 )
 from schemas.planner import EVENTS_KEY, RUN_KEY, RunReply, RunRequest
-from tests.deploy.conftest import REPO, ZENOH_CONFIGS, client_config_path, open_client
-from tests.utils import launched
+from tests.helpers.deploy import REPO, ZENOH_CONFIGS, client_config_path, open_client
+from tests.helpers.processes import launched
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 

@@ -23,8 +23,8 @@ from artprof.launcher import Launcher
 from schemas import executor as ex
 from schemas import knowledge as kn
 from schemas.common import Error, Pong, full_key
-from tests.deploy.conftest import REPO, run_zenoh_cli, zenoh_cli
-from tests.utils import running
+from tests.helpers.deploy import REPO, run_zenoh_cli, zenoh_cli
+from tests.helpers.processes import running
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 

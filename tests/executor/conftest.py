@@ -7,12 +7,7 @@ from collections.abc import Iterator
 import pytest
 
 from services.executor.actions import Executor
-from services.executor.scene import scene_path
-from services.executor.world import World
-
-
-def make_executor(scene: int, seed: int = 0) -> Executor:
-    return Executor(World(scene_path(scene), seed=seed))
+from tests.helpers.executors import make_executor
 
 
 @pytest.fixture

@@ -13,10 +13,10 @@ import pytest
 
 from schemas.executor import ActionResult, GraspParams
 from services.executor.actions import Executor
-from services.executor.errors import BusyError, ExecutorError, UnknownNameError
-from services.executor.world import World
-
-from .conftest import make_executor
+from services.executor.errors import BusyError, ExecutorError
+from simulator.errors import UnknownNameError
+from simulator.world import World
+from tests.helpers.executors import make_executor
 
 PLATE_RADIUS_M = 0.11
 

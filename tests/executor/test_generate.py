@@ -5,12 +5,16 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
+
 from services.executor.generate import WALL_GAP_M, write_rooms
 from services.executor.layout import check_layout
-from services.executor.scene import compose, load_scene
-from tests.utils import artprof_cli
+from simulator.compose import compose
+from simulator.scene import load_scene
+from tests.helpers.processes import artprof_cli
 
 
+@pytest.mark.slow  # writes and checks several rooms: seconds each
 def test_generated_rooms_load_lay_out_and_match_their_index(tmp_path: Path) -> None:
     index = write_rooms(12, 5, tmp_path)
     assert json.loads((tmp_path / "index.json").read_text())["rooms"] == index
@@ -28,6 +32,7 @@ def test_generated_rooms_load_lay_out_and_match_their_index(tmp_path: Path) -> N
     assert kinds == {"table", "box", "drawer"}  # twelve rooms draw every kind of place
 
 
+@pytest.mark.slow  # writes and checks several rooms: seconds each
 def test_the_same_seed_gives_the_same_rooms(tmp_path: Path) -> None:
     a = write_rooms(3, 9, tmp_path / "a")
     b = write_rooms(3, 9, tmp_path / "b")
@@ -39,6 +44,7 @@ def test_the_same_seed_gives_the_same_rooms(tmp_path: Path) -> None:
     assert write_rooms(3, 10, tmp_path / "c") != a
 
 
+@pytest.mark.slow  # writes and checks several rooms: seconds each
 def test_furniture_stands_against_the_walls_facing_the_room(tmp_path: Path) -> None:
     for room in write_rooms(6, 3, tmp_path):
         scene = load_scene(tmp_path / room["file"])
@@ -66,6 +72,7 @@ def test_furniture_stands_against_the_walls_facing_the_room(tmp_path: Path) -> N
             assert inward[0] * centre[0] + inward[1] * centre[1] > 0
 
 
+@pytest.mark.slow  # writes and checks several rooms: seconds each
 def test_the_cli_writes_rooms_and_says_what_it_wrote(tmp_path: Path) -> None:
     proc = artprof_cli(
         "scenes", "generate", "--count", "2", "--seed", "4", "--out", str(tmp_path), timeout_s=60

@@ -1,4 +1,6 @@
-"""Objects move only through physics: no executor module but the scene reset writes poses."""
+"""Objects move only through physics: no executor or simulator module but the scene reset writes
+poses into a world that steps (the simulator's still scenes, never stepped, are posed by hand for
+training renders)."""
 
 from __future__ import annotations
 
@@ -6,9 +8,10 @@ import ast
 from pathlib import Path
 
 import services.executor
+import simulator
 
 POSE_FIELDS = {"qpos", "qvel", "xpos", "xquat", "body_pos", "body_quat", "mocap_pos", "mocap_quat"}
-PACKAGE = Path(services.executor.__file__).parent
+PACKAGES = (Path(services.executor.__file__).parent, Path(simulator.__file__).parent)
 
 
 def _pose_writes(tree: ast.AST) -> list[tuple[str, int]]:
@@ -36,9 +39,12 @@ def _pose_writes(tree: ast.AST) -> list[tuple[str, int]]:
 
 def test_only_the_scene_reset_sets_poses() -> None:
     writes = {}
-    for path in sorted(PACKAGE.glob("*.py")):
-        found = _pose_writes(ast.parse(path.read_text()))
-        if found:
-            writes[path.name] = found
-    assert set(writes) == {"world.py"}, writes
-    assert {func for func, _ in writes["world.py"]} == {"reset"}, writes
+    for package in PACKAGES:
+        for path in sorted(package.glob("*.py")):
+            found = _pose_writes(ast.parse(path.read_text()))
+            if found:
+                writes[f"{package.name}/{path.name}"] = found
+    assert set(writes) == {"simulator/world.py", "simulator/still.py"}, writes
+    assert {func for func, _ in writes["simulator/world.py"]} == {"reset"}, writes
+    still = {func for func, _ in writes["simulator/still.py"]}
+    assert still == {"set_open_fraction", "pose_robot"}, writes

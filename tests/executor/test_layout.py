@@ -8,15 +8,16 @@ from pathlib import Path
 
 import pytest
 
-from services.executor.errors import SceneError
 from services.executor.layout import check_layout, check_reachable, drawer_openings_m
 from services.executor.navigation import FloorPlan
-from services.executor.scene import ComposedScene, compose, load_scene
 from services.executor.standoffs import EDGE_STANDOFF_M
+from simulator.compose import ComposedScene, compose
+from simulator.errors import SceneError
+from simulator.scene import load_scene
+from tests.helpers.processes import REPO, artprof_cli
 from tests.helpers.scenes import cabinet_with_drawer
-from tests.utils import REPO, artprof_cli
 
-SCENES = sorted((REPO / "services" / "executor" / "scenes").glob("*.toml"))
+SCENES = sorted((REPO / "simulator" / "scenes").glob("*.toml"))
 
 BASE = """
 name = "layout"
@@ -102,6 +103,7 @@ def test_a_box_facing_a_wall_has_no_room_in_front(tmp_path: Path) -> None:
     assert "no room to stand in front of box_1" in message
 
 
+@pytest.mark.slow  # runs the artprof command in a fresh process: seconds of imports
 def test_the_cli_refuses_it_in_one_line_before_anything_starts(tmp_path: Path) -> None:
     proc = artprof_cli("run", "--scene-file", str(scene(tmp_path, ROBOT_X="0.5")), timeout_s=60)
     assert proc.returncode == 2

@@ -16,12 +16,13 @@ from typing import Any
 import msgspec
 import pytest
 
-from services.executor import arm, workspace
+from services.executor import workspace
 from services.executor.actions import Executor
-from services.executor.scene import EntitySpec, Jitter, RobotStart, SceneFile
 from services.executor.standoffs import EDGE_STANDOFF_M
-from services.executor.world import World
-from tests.conftest import KB
+from simulator import arm
+from simulator.scene import EntitySpec, Jitter, RobotStart, SceneFile
+from simulator.world import World
+from tests.helpers.kb import KB
 
 TABLE_X_M, TABLE_HALF_X_M, TABLE_HALF_Y_M = 1.0, 0.40, 0.50
 

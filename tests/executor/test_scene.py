@@ -8,10 +8,11 @@ from pathlib import Path
 import mujoco
 import pytest
 
-from services.executor import names
-from services.executor.errors import SceneError
-from services.executor.scene import compose, load_scene, scene_path
-from services.executor.world import resolve_ids
+from simulator import names
+from simulator.compose import compose
+from simulator.errors import SceneError
+from simulator.ids import resolve_ids
+from simulator.scene import load_scene, scene_path
 
 MAP_CLASSES = {
     "table_1": "Table",

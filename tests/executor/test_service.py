@@ -49,7 +49,7 @@ from schemas.executor import (
     frame_key,
 )
 from schemas.knowledge import SemanticMap
-from tests.utils import running
+from tests.helpers.processes import running
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 

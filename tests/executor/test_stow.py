@@ -9,9 +9,10 @@ import math
 import mujoco
 import numpy as np
 
-from services.executor import arm, navigation, standoffs
+from services.executor import navigation, standoffs
 from services.executor.actions import Executor
-from services.executor.world import World
+from simulator import arm
+from simulator.world import World
 
 UPPER_ROWS = 110
 """Rows of the 240-row image above the middle: where table tops, opened boxes and drawers at

@@ -10,10 +10,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from services.executor import arm
 from services.executor.actions import Executor
-from services.executor.errors import UnknownNameError
-from services.executor.world import World
+from simulator import arm
+from simulator.errors import UnknownNameError
+from simulator.world import World
 from tests.helpers.scenes import cabinet_with_drawer
 
 

@@ -18,8 +18,8 @@ from artprof.launcher import Launcher
 from schemas.common import full_key
 from schemas.executor import GROUND_TRUTH_KEY, GroundTruth, GroundTruthRequest
 from schemas.planner import EVENTS_KEY, RUN_KEY, PlanEvent, RunReply, RunRequest
-from tests.integration.test_scenes import EXPECTED, subject_of
-from tests.utils import running
+from tests.helpers.processes import running
+from tests.helpers.sequences import EXPECTED, subject_of
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 

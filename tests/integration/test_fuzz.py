@@ -25,7 +25,7 @@ from schemas import knowledge as kn
 from schemas import perception as pc
 from schemas import planner as pl
 from schemas.common import Error, full_key
-from tests.utils import running
+from tests.helpers.processes import running
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 

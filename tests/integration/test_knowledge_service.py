@@ -21,14 +21,17 @@ from schemas import knowledge as kn
 from schemas.common import Error, full_key
 from schemas.executor import STATE_KEY, WorldState
 from schemas.perception import DETECTIONS_KEY, Detection, DetectionBatch
-from tests.knowledge.world import SCENE_MAP
-from tests.utils import running, wait_until
+from tests.helpers.kb_world import SCENE_MAP
+from tests.helpers.processes import running, wait_until
 
 pytestmark = pytest.mark.integration
 
 
-@pytest.fixture()
-def system(tmp_path: Path) -> Iterator[Launcher]:
+@pytest.fixture(scope="module")
+def system(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Launcher]:
+    """One knowledge service for the module: each test loads its map, which starts a new world
+    (the restart test leaves it restarted and serving)."""
+    tmp_path = tmp_path_factory.mktemp("knowledge")
     journal = tmp_path / "abox.jsonl"
     with running(tmp_path, ["knowledge"], {"knowledge": ["--journal", str(journal)]}) as launcher:
         yield launcher

@@ -13,7 +13,7 @@ from bench.common import SCENE
 from bench.load.run import load, soak
 from schemas import knowledge as kn
 from schemas.common import full_key
-from tests.utils import running
+from tests.helpers.processes import running
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 

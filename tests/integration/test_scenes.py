@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import math
-import re
 import subprocess
 import sys
 from pathlib import Path
@@ -23,52 +22,12 @@ from artprof.runner import RunOptions, run_task
 from schemas import knowledge as kn
 from schemas.common import full_key
 from schemas.executor import GroundTruth
-from tests.utils import dump_logs, ground_truth, recording_rows
+from tests.helpers.processes import dump_logs, ground_truth, recording_rows
+from tests.helpers.sequences import EXPECTED, subject_of
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
 DATA = Path(__file__).resolve().parents[1] / "data"
-
-EXPECTED: dict[int, list[tuple[str, str, str]]] = {
-    1: [
-        ("PickingUpAnObject", "apple", "succeeded"),
-        ("NavigatingTo", "plate_1", "succeeded"),
-        ("PuttingDownAnObject", "plate_1", "succeeded"),
-    ],
-    2: [
-        ("PickingUpAnObject", "apple", "failed"),
-        ("PickingUpAnObject", "apple", "succeeded"),
-        ("NavigatingTo", "plate_1", "succeeded"),
-        ("PuttingDownAnObject", "plate_1", "succeeded"),
-    ],
-    3: [
-        ("NavigatingTo", "box_1", "succeeded"),
-        ("OpeningABox", "box_1", "succeeded"),
-        ("PickingUpAnObject", "apple", "succeeded"),
-        ("NavigatingTo", "plate_1", "succeeded"),
-        ("PuttingDownAnObject", "plate_1", "succeeded"),
-    ],
-    4: [
-        ("NavigatingTo", "box_1", "succeeded"),
-        ("OpeningABox", "box_1", "succeeded"),
-        ("NavigatingTo", "drawer_1", "succeeded"),
-        ("OpeningADrawer", "drawer_1", "succeeded"),
-        ("PickingUpAnObject", "apple", "succeeded"),
-        ("NavigatingTo", "plate_1", "succeeded"),
-        ("PuttingDownAnObject", "plate_1", "succeeded"),
-    ],
-}
-
-
-def subject_of(cls: str, obj: str | None, target: str | None) -> str:
-    """What an action was about: map ids as they are; a perceived object by its kind (`apple`),
-    since the knowledge base numbers what it perceives (`apple_2` when a stray red blob was seen
-    first and became `apple_1`)."""
-    if cls in {"NavigatingTo", "PuttingDownAnObject"}:
-        return target or ""
-    if obj in {"box_1", "drawer_1"}:
-        return obj
-    return re.sub(r"_\d+$", "", obj or "")
 
 
 def executed(summary: dict[str, Any]) -> list[tuple[str, str, str]]:

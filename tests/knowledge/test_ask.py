@@ -8,8 +8,8 @@ from typing import Any
 import pytest
 
 from services.knowledge.prolog import KnowledgeError
-from tests.conftest import KB
-from tests.knowledge.world import SCENE_MAP, state
+from tests.helpers.kb import KB
+from tests.helpers.kb_world import SCENE_MAP, state
 
 AP = "http://artprof.org/ontology#"
 

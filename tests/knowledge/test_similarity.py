@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from tests.conftest import KB
-from tests.knowledge.world import SCENE_MAP, batch, detection, state
+from tests.helpers.kb import KB
+from tests.helpers.kb_world import SCENE_MAP, batch, detection, state
 
 TABLE_3 = {
     ("Apple", "Apple"): 1.0,

@@ -28,7 +28,7 @@ def torch_detector() -> TorchDetector:
 
 
 def render(scene: Path) -> RGBD:
-    from services.executor.world import World
+    from simulator.world import World
 
     world = World(scene, seed=0)
     f = world.render("robot_cam", 320, 240)
@@ -46,7 +46,7 @@ def test_committed_weights_carry_their_label_map_and_seed() -> None:
 
 
 def test_scene1_apple_is_found_and_measured(torch_detector: TorchDetector) -> None:
-    from services.executor.scene import scene_path
+    from simulator.scene import scene_path
 
     frame = render(scene_path(1))
     batch = Perceiver(torch_detector).perceive(frame)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from services.perception import geometry
-from tests.perception import raycast as rc
+from tests.helpers import raycast as rc
 
 TABLE_Z = 0.40
 EYE = (-0.25, -0.1, 1.05)

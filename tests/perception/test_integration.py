@@ -25,7 +25,7 @@ from schemas.executor import (
     frame_key,
 )
 from schemas.perception import DETECT_KEY, DetectionBatch, DetectRequest
-from tests.utils import running
+from tests.helpers.processes import running
 
 pytestmark = pytest.mark.integration
 

@@ -11,7 +11,7 @@ from schemas.perception import DetectRequest
 from services.perception.detector import Box2D
 from services.perception.pipeline import RGBD, Perceiver
 from services.perception.service import PerceptionConfig, PerceptionService
-from tests.perception import raycast as rc
+from tests.helpers import raycast as rc
 
 
 class FakeDetector:

@@ -8,8 +8,8 @@ import random
 import numpy as np
 
 from bench.perception import containers
-from services.executor.world import World
 from services.perception import geometry
+from simulator.world import World
 
 APPLE_BOX_PX = (146.0, 74.6, 155.4, 82.7)
 """The shipped detector's box around the apple in this frame (its cap over the front wall,

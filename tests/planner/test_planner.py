@@ -19,7 +19,7 @@ from schemas.executor import ActionResult
 from schemas.planner import PlanEvent, RunRequest
 from services.knowledge.prolog import KnowledgeError, PrologWorker
 from services.planner.planner import DynamicPlanner, PlanningError
-from tests.knowledge.world import SCENE_MAP
+from tests.helpers.kb_world import SCENE_MAP
 
 POSITIONS = {e["id"]: tuple(e["position_m"]) for e in SCENE_MAP["entities"]}
 VIEW_RANGE_M = 1.2

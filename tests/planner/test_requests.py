@@ -8,7 +8,7 @@ import pytest
 from schemas import executor as ex
 from schemas import knowledge as kn
 from services.planner.requests import RequestBuildError, build_request, request_type
-from tests.conftest import KB
+from tests.helpers.kb import KB
 
 EXECUTOR_KEYS = {getattr(ex, n) for n in dir(ex) if n.endswith("_KEY")}
 

@@ -15,7 +15,7 @@ from artprof import zenoh_helper as zh
 from schemas import knowledge as kn
 from schemas.common import full_key
 from schemas.executor import SNAPSHOT_KEY, SnapshotRequest, WorldState
-from tests.utils import REPO, artprof_cli
+from tests.helpers.processes import REPO, artprof_cli
 
 pytestmark = [pytest.mark.integration]
 

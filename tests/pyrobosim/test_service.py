@@ -39,7 +39,7 @@ from schemas.executor import (
 )
 from schemas.knowledge import SemanticMap
 from schemas.perception import DetectionBatch, DetectRequest
-from tests.utils import wait_until
+from tests.helpers.processes import wait_until
 
 pytestmark = [pytest.mark.integration]
 

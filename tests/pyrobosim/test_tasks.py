@@ -18,7 +18,7 @@ import zenoh
 from artprof.runner import RunOptions, run_task
 from schemas.executor import GroundTruth
 from services.pyrobosim.variants import shipped, variant
-from tests.utils import dump_logs, ground_truth, recording_rows
+from tests.helpers.processes import dump_logs, ground_truth, recording_rows
 
 pytestmark = [pytest.mark.integration]
 

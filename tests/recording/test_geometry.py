@@ -12,9 +12,9 @@ import pytest
 from artprof import rr_geometry
 from schemas.executor import VizBody, VizGeom
 from services.executor.actions import Executor
-from services.executor.scene import scene_path
 from services.executor.viz import body_poses, moving_bodies, scene_geometry
-from services.executor.world import World
+from simulator.scene import scene_path
+from simulator.world import World
 
 
 @pytest.fixture(scope="module")

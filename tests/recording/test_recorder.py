@@ -23,7 +23,7 @@ from schemas.executor import (
     VizGeom,
 )
 from schemas.planner import EVENTS_KEY, PlanEvent
-from tests.utils import wait_until
+from tests.helpers.processes import wait_until
 
 PREFIX = "artprof"
 

@@ -10,13 +10,13 @@ import pytest
 
 from artprof import pixels, screenshot
 from artprof.runner import RunOptions, run_task
-from tests.utils import dump_logs
+from tests.helpers.processes import dump_logs
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
 WIDTH, HEIGHT = 1600, 1000
 ROBOT_ARM_RGB = (242, 140, 26)
-"""The arm links' colour in `services/executor/assets/robot.xml` (0.95 0.55 0.1): the one
+"""The arm links' colour in `simulator/assets/robot.xml` (0.95 0.55 0.1): the one
 saturated orange of scene 1 (the tables and the box are paler, hue alike)."""
 EXPECTED_VIEWS = {
     ("3D", "world"),

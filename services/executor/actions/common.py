@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from services import backend
 from services.executor import navigation
 from services.executor.errors import ExecutorError
-from services.executor.world import World
+from simulator.world import World
 
 OPEN_SUCCESS_FRACTION = 0.9
 """A lid or drawer counts as open past this fraction of its joint range."""
@@ -63,7 +63,7 @@ def clear_height_m(world: World, x: float, y: float) -> float:
     for p in world.composed.furniture.values():
         hx, hy, h = p.half_size_m
         rect = navigation.Rect(p.x_m, p.y_m, hx + 0.05, hy + 0.05, p.yaw_rad)
-        if rect.distance_to_point(x, y) == 0.0 and p.spec.template in ("box", "drawer"):
+        if rect.distance_to_point(x, y) == 0.0 and p.template.opens:
             top = max(top, p.z_m + h)
     return top
 

@@ -1,15 +1,15 @@
 """`Executor`: the one object that runs the primitive actions on a `World`, one at a time.
 
-It owns what every action shares: the busy guard (a second request while one runs raises
-`BusyError`), armed and scene faults, the stow after an action, the queries (snapshot, ground
-truth, semantic map) and the lookup of map ids (`UnknownNameError` lists the known ones). Each
-action's motion lives in its own module of this package.
+It owns what every action shares: its world's layout check (`layout.check_layout`: a room the
+robot cannot work in is refused at load and at every reset), the busy guard (a second request
+while one runs raises `BusyError`), armed and scene faults, the stow after an action, the
+queries (snapshot, ground truth, semantic map) and the lookup of map ids (`UnknownNameError`
+lists the known ones). Each action's motion lives in its own module of this package.
 """
 
 from __future__ import annotations
 
 import contextlib
-import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -26,10 +26,13 @@ from services import backend
 from services.backend import ArmedFaults
 from services.executor.actions import navigate, open_container, pick, put_down
 from services.executor.actions.common import OPEN_SUCCESS_FRACTION, ActionFailed, HeldBelief
-from services.executor.errors import BusyError, ExecutorError, UnknownNameError
+from services.executor.errors import BusyError, ExecutorError
+from services.executor.layout import check_layout
 from services.executor.robot import MotionTimeoutError, Robot
-from services.executor.scene import Placed
-from services.executor.world import World
+from simulator.catalog import TemplateSpec
+from simulator.compose import Placed
+from simulator.errors import UnknownNameError
+from simulator.world import World
 
 
 @dataclass
@@ -43,11 +46,13 @@ class SceneFault:
 class Executor:
     """The primitive actions on one `World`."""
 
-    def __init__(self, world: World) -> None:
+    def __init__(self, world: World, busy: backend.BusyGuard | None = None) -> None:
+        """`busy`: the guard of the service that admits this executor's actions (one guard for
+        the queryables and the library); a fresh one when the executor is used on its own."""
+        world.set_check(check_layout)  # a room the robot cannot work in is refused, every reset
         self.world = world
         self.robot = Robot(world)
-        self._lock = threading.Lock()
-        self._busy_action = ""
+        self._busy = busy if busy is not None else backend.BusyGuard()
         self._faults = ArmedFaults(UnknownNameError)
         self._scene_faults: list[SceneFault] = []
         self.held: HeldBelief | None = None
@@ -64,40 +69,21 @@ class Executor:
 
     @property
     def busy(self) -> bool:
-        return self._lock.locked()
+        return self._busy.current != ""
 
     @property
     def current_action(self) -> str:
-        return self._busy_action
+        return self._busy.current
 
     def reset(self, seed: int | None = None) -> None:
         """Rebuild the scene for `seed` (faults re-armed from the scene file, injected ones
         cleared)."""
-        with self._exclusive("reset"):
+        with self._busy.hold("reset", BusyError):
             self.world.reset(seed if seed is not None else self.world.seed)
             self.robot = Robot(self.world)
             self.held = None
             self._faults.clear()
             self._load_scene_faults()
-
-    class _Guard:
-        def __init__(self, ex: Executor, name: str) -> None:
-            self.ex, self.name = ex, name
-
-        def __enter__(self) -> None:
-            if not self.ex._lock.acquire(blocking=False):
-                raise BusyError(
-                    f"cannot start {self.name}: {self.ex._busy_action or 'an action'} is running; "
-                    "actions run one at a time"
-                )
-            self.ex._busy_action = self.name
-
-        def __exit__(self, *exc: object) -> None:
-            self.ex._busy_action = ""
-            self.ex._lock.release()
-
-    def _exclusive(self, name: str) -> Executor._Guard:
-        return Executor._Guard(self, name)
 
     def _run(self, name: str, body: Callable[[], tuple[str, dict[str, Any]]]) -> ActionResult:
         """Run one action exclusively, timing it and turning failures into results."""
@@ -117,7 +103,7 @@ class Executor:
             details["arm_stowed"] = self._stow()
             return message, details
 
-        with self._exclusive(name):
+        with self._busy.hold(name, BusyError):
             return backend.run_action(name, guarded, self._faults, lambda: self.world.time_s)
 
     def _recover(self) -> None:
@@ -157,7 +143,7 @@ class Executor:
             articulations={k: min(max(v, 0.0), 1.0) for k, v in w.articulation_fractions().items()},
             scene=w.scene.name,
             busy=self.busy,
-            current_action=self._busy_action,
+            current_action=self._busy.current,
         )
 
     def ground_truth(self) -> GroundTruth:
@@ -194,8 +180,8 @@ class Executor:
                     travel = art.range_max - art.range_min
                     offset = (float(axis[0] * travel), float(axis[1] * travel), 0.0)
             parent = p.spec.parent
-            part_of = parent if p.spec.template == "drawer" else None
-            on = parent if parent is not None and p.spec.template != "drawer" else None
+            part_of = parent if p.template.is_drawer else None
+            on = parent if parent is not None and not p.template.is_drawer else None
             z0 = p.z_m  # the origin: the floor, a support's top, a drawer's bottom
             entities.append(
                 MapEntity(
@@ -212,13 +198,17 @@ class Executor:
             )
         return SemanticMap(scene=w.scene.name, entities=entities)
 
-    def furniture(self, entity_id: str, templates: tuple[str, ...] | None = None) -> Placed:
+    def furniture(
+        self,
+        entity_id: str,
+        kind: str = "map entity",
+        role: Callable[[TemplateSpec], bool] | None = None,
+    ) -> Placed:
+        """The piece of furniture `entity_id`, one whose template has `role` when given (an
+        unknown one names the `kind` asked for and lists those there are)."""
         furn = self.world.composed.furniture
-        candidates = {
-            k: v for k, v in furn.items() if templates is None or v.spec.template in templates
-        }
+        candidates = {k: v for k, v in furn.items() if role is None or role(v.template)}
         if entity_id not in candidates:
-            kind = "/".join(templates) if templates else "map entity"
             raise UnknownNameError(kind, entity_id, list(candidates))
         return candidates[entity_id]
 
@@ -273,15 +263,15 @@ class Executor:
 
     def open_box(self, box_id: str) -> ActionResult:
         """Lift the lid of `box_id` by its handle along the hinge arc, past vertical."""
-        self.furniture(box_id, ("box",))
+        self.furniture(box_id, "box", lambda t: t.has_lid)
         return self._run("open_box", lambda: open_container.open_container(self, box_id))
 
     def open_drawer(self, drawer_id: str) -> ActionResult:
         """Pull `drawer_id` out by its handle along its slide."""
-        self.furniture(drawer_id, ("drawer",))
+        self.furniture(drawer_id, "drawer", lambda t: t.is_drawer)
         return self._run("open_drawer", lambda: open_container.open_container(self, drawer_id))
 
     def open(self, place_id: str) -> ActionResult:
         """Open the box or drawer `place_id`: the backend-neutral `executor/action/open`."""
-        self.furniture(place_id, ("box", "drawer"))
+        self.furniture(place_id, "box/drawer", lambda t: t.opens)
         return self._run("open", lambda: open_container.open_container(self, place_id))

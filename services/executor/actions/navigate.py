@@ -13,7 +13,7 @@ from services.executor.actions.common import (
     NAV_SPEED_M_S,
     ActionFailed,
 )
-from services.executor.world import World
+from simulator.world import World
 
 if TYPE_CHECKING:
     from services.executor.actions.executor import Executor

@@ -8,7 +8,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from services.executor import arm
 from services.executor.actions.common import (
     DRAWER_TARGET_FRACTION,
     HANDLE_PRE_M,
@@ -18,6 +17,7 @@ from services.executor.actions.common import (
     concat,
 )
 from services.executor.robot import MotionTimeoutError, Waypoint
+from simulator import arm
 
 if TYPE_CHECKING:
     from services.executor.actions.executor import Executor
@@ -40,7 +40,7 @@ def open_container(ex: Executor, cid: str) -> tuple[str, dict[str, Any]]:
     # the gripper comes horizontally from the robot's side, along the container's +x
     placed = w.composed.furniture[cid]
     yaw = placed.yaw_rad
-    if placed.spec.template == "drawer" and placed.spec.parent is not None:
+    if placed.template.is_drawer and placed.spec.parent is not None:
         yaw = w.composed.furniture[placed.spec.parent].yaw_rad
     u = np.array([math.cos(yaw), math.sin(yaw), 0.0])
     pre = Waypoint(tuple(float(v) for v in handle - HANDLE_PRE_M * u), arm.PITCH_FORWARD)  # type: ignore[arg-type]

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from schemas.executor import GraspParams
-from services.executor import arm, workspace
+from services.executor import workspace
 from services.executor.actions.common import (
     DESCENT_BLOCKED_M,
     FINGER_MAX_EACH_M,
@@ -24,6 +24,7 @@ from services.executor.actions.common import (
     clear_height_m,
 )
 from services.executor.robot import MotionTimeoutError, Waypoint
+from simulator import arm
 
 if TYPE_CHECKING:
     from services.executor.actions.executor import Executor

@@ -8,12 +8,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from services.executor import arm, navigation, workspace
+from services.executor import navigation, workspace
 from services.executor.actions.common import ActionFailed, HeldBelief, clear_height_m, concat
 from services.executor.errors import ExecutorError
 from services.executor.robot import MotionTimeoutError, Waypoint
-from services.executor.scene import Placed
-from services.executor.world import World
+from simulator import arm
+from simulator.compose import Placed
+from simulator.world import World
 
 if TYPE_CHECKING:
     from services.executor.actions.executor import Executor
@@ -22,9 +23,9 @@ if TYPE_CHECKING:
 def place_point(ex: Executor, target: str) -> tuple[tuple[float, float, float], Placed]:
     """Surface point to set an object down on/in a map entity."""
     p = ex.furniture(target)
-    if p.spec.template in ("cabinet",):
+    if p.template.holds_drawer:
         raise ExecutorError(f"cannot put things on {target}; use its drawer")
-    if p.spec.template == "table":
+    if p.template.support_surface:
         # the point of the table top nearest the arm, 10 cm in from the edge
         bx, by, _ = ex.world.base_pose()
         c, s = math.cos(p.yaw_rad), math.sin(p.yaw_rad)
@@ -35,7 +36,7 @@ def place_point(ex: Executor, target: str) -> tuple[tuple[float, float, float], 
         ly = min(max(ly, -hy + 0.1), hy - 0.1)
         x, y = p.to_world_xy(lx, ly)
         return (x, y, p.support_z_m), p
-    if p.spec.template == "drawer":
+    if p.template.is_drawer:
         art = ex.world.ids.articulations[target]
         out = float(ex.world.data.qpos[art.qpos_adr])
         x, y = p.to_world_xy(-out - 0.08, 0.0)
@@ -122,7 +123,7 @@ def rests_on(world: World, obj: str, place: Placed) -> bool:
         return False
     hx, hy, _ = place.half_size_m
     rect = navigation.Rect(place.x_m, place.y_m, hx, hy, place.yaw_rad)
-    if place.spec.template == "drawer":
+    if place.template.is_drawer:
         art = w.ids.articulations[place.id]
         out = float(w.data.qpos[art.qpos_adr])
         cx, cy = place.to_world_xy(-out, 0.0)

@@ -1,7 +1,8 @@
-<!-- The world around the robot; dollar-brace fields are filled by services/executor/scene.py from a
+<!-- The world around the robot; dollar-brace fields are filled by simulator/compose.py from a
      scene file (robot.xml, the furniture and object templates, one grasp constraint per graspable
-     body). Physics: 2 ms steps, implicitfast. No shadows and no multisampling: each costs several
-     times the frame rate in software rendering, and without multisampling depth is exact. -->
+     body, static extras such as training distractors). Physics: 2 ms steps, implicitfast. No
+     shadows and no multisampling: each costs several times the frame rate in software
+     rendering, and without multisampling depth is exact. -->
 <mujoco model="artprof_${scene}">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.002" integrator="implicitfast"/>
@@ -24,6 +25,7 @@
     <camera name="overview_cam" pos="${overview_pos}" xyaxes="${overview_xyaxes}" fovy="${overview_fovy}"/>
 ${robot}
 ${bodies}
+${extra_worldbody}
   </worldbody>
   <equality>
 ${equalities}

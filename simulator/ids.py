@@ -1,6 +1,7 @@
-"""MuJoCo ids of everything the executor touches, resolved from names.py and the scene once
-per load (`resolve_ids`): the robot's joints, actuators and bodies, the cameras, the objects'
-bodies and grasp constraints, and each lid's or drawer's joint (`Articulation`)."""
+"""MuJoCo ids of everything the simulator and the executor touch, resolved from names.py and the
+scene once per load (`resolve_ids`): the robot's joints, actuators and bodies, the cameras, the
+objects' bodies and grasp constraints, and each lid's or drawer's joint (`Articulation`), with
+the walk from a body to the scene entity it belongs to (`entity_of_body`)."""
 
 from __future__ import annotations
 
@@ -8,8 +9,8 @@ from dataclasses import dataclass, field
 
 import mujoco
 
-from services.executor import names
-from services.executor.scene import ComposedScene
+from simulator import names
+from simulator.compose import ComposedScene
 
 
 @dataclass(frozen=True)
@@ -27,6 +28,10 @@ class Articulation:
     handle_geom: int
     handle_site: int
     eq_id: int
+
+    def qpos_at(self, fraction: float) -> float:
+        """The joint position `fraction` of the way open (0 closed, 1 fully open)."""
+        return self.range_min + fraction * (self.range_max - self.range_min)
 
 
 @dataclass
@@ -78,11 +83,11 @@ def resolve_ids(model: mujoco.MjModel, composed: ComposedScene) -> Ids:
 
     arts: dict[str, Articulation] = {}
     for ent_id, placed in composed.furniture.items():
-        if placed.spec.template == "box":
+        if placed.template.has_lid:
             jid = _id(model, j, names.lid_hinge(ent_id))
             moving = _id(model, b, names.lid_body(ent_id))
             kind = "lid"
-        elif placed.spec.template == "drawer":
+        elif placed.template.is_drawer:
             jid = _id(model, j, names.drawer_slide(ent_id))
             moving = _id(model, b, ent_id)
             kind = "drawer"
@@ -127,3 +132,18 @@ def resolve_ids(model: mujoco.MjModel, composed: ComposedScene) -> Ids:
         articulations=arts,
         robot_bodies=robot_bodies,
     )
+
+
+def entity_of_body(model: mujoco.MjModel, composed: ComposedScene, body: int) -> str | None:
+    """The scene entity (furniture or object id) a body belongs to: the body or its nearest
+    ancestor named by an entity (a lid counts as its box's); None for the world body, the robot
+    and strays."""
+    lids = {names.lid_body(cid): cid for cid in composed.furniture}
+    while body > 0:
+        name = str(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body))
+        if name in composed.furniture or name in composed.objects:
+            return name
+        if name in lids:
+            return lids[name]
+        body = int(model.body_parentid[body])
+    return None

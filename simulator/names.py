@@ -1,4 +1,5 @@
-"""Every MuJoCo name the executor uses, in one place; world.py resolves them to ids at load.
+"""Every MuJoCo name of the robot, the cameras and the scene entities, in one place (the
+composer writes them, `ids.py` resolves them to ids at load, the executor moves by them).
 
 Scene entities use their map id as body name (`table_1`, `box_1`, `drawer_1`, `apple_1`); the
 functions below derive the names of their parts.

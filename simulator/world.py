@@ -3,7 +3,9 @@
 
 Reset is the only place that sets object poses (it recompiles the scene for the seed). Everything
 after that moves through physics. Ground-truth readers (`object_position_m`, ...) are for the
-actions' own checks of the world and for evaluation; they never move anything.
+actions' own checks of the world and for evaluation; they never move anything. Whether a robot
+can work in the composed room is not the world's to judge: a `check` given to the world (the
+executor's layout check) runs on every composition, before it is loaded.
 """
 
 from __future__ import annotations
@@ -16,12 +18,12 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from services.executor import arm, names
-from services.executor.camera import Cameras, Frame, Intrinsics
-from services.executor.errors import UnknownNameError
-from services.executor.ids import resolve_ids
-from services.executor.layout import check_layout
-from services.executor.scene import SceneFile, compose, load_scene
+from simulator import arm
+from simulator.camera import Cameras, Frame, Intrinsics
+from simulator.compose import ComposedScene, compose
+from simulator.errors import UnknownNameError
+from simulator.ids import entity_of_body, resolve_ids
+from simulator.scene import SceneFile, load_scene
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -30,15 +32,24 @@ CONTROL_STEPS = 5
 
 
 Observer = Callable[["World"], None]
+SceneCheck = Callable[[ComposedScene], None]
+"""Raises (a `SceneError`) for a composition the world must not load."""
 
 
 class World:
     """A scene in MuJoCo: reset, step, render, read."""
 
-    def __init__(self, scene: SceneFile | Path | str, seed: int | None = 0, realtime: bool = False):
+    def __init__(
+        self,
+        scene: SceneFile | Path | str,
+        seed: int | None = 0,
+        realtime: bool = False,
+        check: SceneCheck | None = None,
+    ):
         self.scene = scene if isinstance(scene, SceneFile) else load_scene(Path(scene))
         self.realtime = realtime
         """Pace stepping so sim time follows the wall clock (default: as fast as it goes)."""
+        self._check = check
         self._observers: list[tuple[float, list[float], Observer]] = []
         self._cameras: Cameras | None = None
         self._pace_origin: tuple[float, float] | None = None
@@ -50,7 +61,8 @@ class World:
         """Rebuild the scene for `seed`: the one place that sets object and furniture poses."""
         self.seed = seed
         self.composed = compose(self.scene, seed)
-        check_layout(self.composed)
+        if self._check is not None:
+            self._check(self.composed)
         self.model = mujoco.MjModel.from_xml_string(self.composed.xml)
         self.data = mujoco.MjData(self.model)
         self.ids = resolve_ids(self.model, self.composed)
@@ -74,14 +86,14 @@ class World:
         }
         for cid, frac in self.composed.open_fractions.items():
             art = self.ids.articulations[cid]
-            self.data.qpos[art.qpos_adr] = art.range_min + frac * (art.range_max - art.range_min)
+            self.data.qpos[art.qpos_adr] = art.qpos_at(frac)
         mujoco.mj_forward(self.model, self.data)
         # an object whose scene parent is a drawer the scene opens starts inside the opened
         # drawer: it moves with the drawer's displacement (a box's lid moves nothing inside)
         for oid, placed in self.composed.objects.items():
             parent = placed.spec.parent
             holder = self.composed.furniture.get(parent) if parent is not None else None
-            if parent is None or holder is None or holder.spec.template != "drawer":
+            if parent is None or holder is None or not holder.template.is_drawer:
                 continue
             moved = self.data.xpos[self.ids.articulations[parent].moving_body] - closed[parent]
             q = self.ids.object_qpos[oid]
@@ -93,6 +105,11 @@ class World:
         self._pace_origin = None
         # let objects settle onto their supports before anybody looks
         self.step(int(0.3 / self.model.opt.timestep))
+
+    def set_check(self, check: SceneCheck) -> None:
+        """Check every composition from now on with `check`, the current one at once."""
+        self._check = check
+        check(self.composed)
 
     def close_renderers(self) -> None:
         if self._cameras is not None:
@@ -266,16 +283,8 @@ class World:
         return self.entity_of_body(body) if body > 0 else None
 
     def entity_of_body(self, body: int) -> str | None:
-        """The scene entity (furniture or object id) a body belongs to."""
-        lids = {names.lid_body(cid): cid for cid in self.composed.furniture}
-        while body > 0:
-            name = self.body_name(body)
-            if name in self.composed.furniture or name in self.composed.objects:
-                return name
-            if name in lids:
-                return lids[name]
-            body = int(self.model.body_parentid[body])
-        return None
+        """The scene entity (furniture or object id) a body belongs to (`ids.entity_of_body`)."""
+        return entity_of_body(self.model, self.composed, body)
 
     # ----------------------------------------------------------------- cameras (camera.py)
 

@@ -12,7 +12,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from services.executor.errors import UnknownNameError
+from simulator.errors import UnknownNameError
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -1,4 +1,5 @@
-"""Deploy test helpers: the real files under `deploy/`, launchers that dump logs on failure."""
+"""Deploy test helpers: the real files under `deploy/`, Zenoh clients logged in as a deployment
+user, the zenoh CLI."""
 
 from __future__ import annotations
 

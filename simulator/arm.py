@@ -1,8 +1,10 @@
-"""Analytic inverse kinematics of the 5-joint arm (yaw, shoulder, elbow, wrist pitch, roll).
+"""The robot model's 5-joint arm (yaw, shoulder, elbow, wrist pitch, roll): its dimensions and
+joint limits, its analytic kinematics and its named poses (carry, stow).
 
 The arm is planar once its yaw is set, so a grasp point and the gripper's pitch in that plane
 give a closed-form, elbow-up solution. Lengths match assets/robot.xml; a unit test checks them
-against MuJoCo's forward kinematics.
+against MuJoCo's forward kinematics. The world resets the arm to the carry pose; the executor's
+controller moves it by these kinematics; perception's training renders pose it around them.
 """
 
 from __future__ import annotations

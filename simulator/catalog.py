@@ -1,0 +1,78 @@
+"""The template catalog (`assets/catalog.toml`): for each template a scene may use, its MJCF
+file, the geometry the composer places it by, its default colours and its roles (a lid, a
+drawer, a cabinet holding one, a support surface, a dish). Code asks a template for a role,
+never for its name."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import msgspec
+
+from simulator.errors import SceneError
+
+ASSETS_DIR = Path(__file__).parent / "assets"
+CATALOG_PATH = ASSETS_DIR / "catalog.toml"
+
+
+class TemplateSpec(msgspec.Struct, forbid_unknown_fields=True):
+    """One catalog entry (see assets/catalog.toml)."""
+
+    file: str
+    kind: str
+    approach: str = "any"
+    standoff_m: float = 0.0
+    support_z_m: float = 0.0
+    half_size_m: tuple[float, float, float] | None = None
+    origin_in_parent_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    radius_m: float = 0.0
+    half_height_m: float = 0.0
+    mass_kg: float = 0.1
+    rgba: tuple[float, float, float, float] = (0.5, 0.5, 0.5, 1.0)
+    rgba_lid: tuple[float, float, float, float] | None = None
+    rgba_drawer: tuple[float, float, float, float] | None = None
+    travel_m: float = 0.0
+    """How far a drawer slides out when fully open (its joint's range)."""
+    footprint_radius_m: float = 0.0
+    """Of the circle around an object's footprint where it is not round (a banana's length);
+    0: its `radius_m`."""
+    has_lid: bool = False
+    """A container with a hinged lid (`names.lid_body`, `names.lid_hinge`), opened by the lid's
+    handle; the grasp constraint holds the lid."""
+    is_drawer: bool = False
+    """A drawer: it slides out of its parent (a `holds_drawer` template, whose XML holds its
+    body), at `origin_in_parent_m`; it has no XML of its own."""
+    holds_drawer: bool = False
+    """A cabinet: exactly one drawer entry has it as parent; things go into the drawer, not on
+    the cabinet."""
+    support_surface: bool = False
+    """A free-standing top (a table): things are set down and found on it, and it is worked at
+    from any of its sides."""
+    sized_by_scene: bool = False
+    """Its footprint and height come from the scene entry's `size_m`, not from the catalog."""
+    dish: bool = False
+    """A dish standing on a support (a plate): what lies beside it on that support must clear
+    its rim."""
+    fits_containers: bool = False
+    """An object small enough to go into a box, a drawer and onto a plate."""
+
+    def footprint_m(self) -> float:
+        """Radius of the circle around the object's footprint on its support."""
+        return self.footprint_radius_m or self.radius_m
+
+    @property
+    def opens(self) -> bool:
+        """A container that opens: a lid on a hinge or a drawer on its slide."""
+        return self.has_lid or self.is_drawer
+
+
+class Catalog(msgspec.Struct, forbid_unknown_fields=True):
+    templates: dict[str, TemplateSpec]
+
+
+def load_catalog(path: Path = CATALOG_PATH) -> Catalog:
+    """Decode the template catalog."""
+    try:
+        return msgspec.toml.decode(path.read_bytes(), type=Catalog)
+    except msgspec.ValidationError as exc:
+        raise SceneError(f"{path}: {exc}") from exc
