@@ -209,6 +209,8 @@ def _run_in(options: RunOptions, run_dir: Path, started: float) -> dict[str, Any
         "knowledge_s": round(reply.knowledge_s, 3),
         "executor_s": round(reply.executor_s, 3),
         "perception_s": round(reply.perception_s, 3),
+        "decision_s": round(reply.decision_s, 3),
+        "decision_per_action_s": round(reply.decision_s / max(1, len(reply.actions)), 3),
         "recording": str(options.record) if options.record else None,
         "logs": str(log_dir) if log_dir is not None and not reply.success else None,
     }

@@ -51,11 +51,17 @@ class RunReply(msgspec.Struct):
     """Why it failed: which action and why."""
     actions: list[ExecutedAction] = []
     knowledge_s: float = 0.0
-    """Wall time spent waiting on the knowledge base (planning and queries)."""
+    """Wall time spent waiting on the knowledge base: planning, queries, and the synchronous
+    detects its precondition checks triggered (`perception_s` is that part of it)."""
     executor_s: float = 0.0
     """Wall time spent waiting on executed actions (simulation)."""
     perception_s: float = 0.0
-    """Wall time of the synchronous detects the precondition checks triggered."""
+    """Wall time of the synchronous detects the precondition checks triggered (inside
+    `knowledge_s`)."""
+    decision_s: float = 0.0
+    """Wall time of the run not spent executing actions: the planner's own work, every wait on
+    the knowledge base (detects included) and the messages between them (`wall_s -
+    executor_s`); divided by the actions executed, the decision time per action."""
     wall_s: float = 0.0
 
 

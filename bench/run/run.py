@@ -2,10 +2,11 @@
 
     .venv/bin/python bench/run/run.py [--scenes 1 2 3 4] [--repeats 1] [--out results.json]
 
-For each scene: wall time including start-up, and the shares spent in planning and knowledge
-queries, in executed actions (simulation) and in the detects that precondition checks trigger
-(perception). Then scene 4 with and without a Rerun recording, to show the recording's overhead
-as a ratio. Nothing here asserts an absolute time.
+For each scene: wall time including start-up, and the shares of the run (start-up excluded) spent
+deciding (everything but executing actions: the planner's work and every wait on the knowledge
+base), within it in knowledge queries (the detects they trigger included) and in those detects
+alone, and the decision time per executed action. Then scene 4 with and without a Rerun
+recording, to show the recording's overhead as a ratio. Nothing here asserts an absolute time.
 """
 
 from __future__ import annotations
@@ -36,6 +37,8 @@ def one_run(scene: int, seed: int, record: Path | None) -> dict[str, Any]:
             "knowledge_s",
             "executor_s",
             "perception_s",
+            "decision_s",
+            "decision_per_action_s",
         )
     } | {"actions": len(summary["actions"])}
 
@@ -55,12 +58,15 @@ def main(argv: list[str] | None = None) -> int:
         runs = [one_run(scene, ns.seed, None) for _ in range(ns.repeats)]
         results["scenes"][str(scene)] = runs
         r = runs[-1]
-        planning = r["knowledge_s"] / r["wall_s"] if r["wall_s"] else 0.0
+        run_s = r["run_s"] or 1.0
         print(
             f"scene {scene}: {'ok' if r['success'] else 'FAILED'}  wall {r['wall_s']:.1f} s "
             f"(start-up {r['startup_s']:.1f} s, run {r['run_s']:.1f} s)  "
-            f"planning+knowledge {r['knowledge_s']:.2f} s = {100 * planning:.1f} %  "
-            f"actions {r['executor_s']:.1f} s  detects {r['perception_s']:.1f} s  "
+            f"deciding {r['decision_s']:.2f} s = {100 * r['decision_s'] / run_s:.1f} % of the run "
+            f"({r['decision_per_action_s']:.3f} s per action), of which knowledge "
+            f"{r['knowledge_s']:.2f} s = {100 * r['knowledge_s'] / run_s:.1f} % "
+            f"(detects it triggered {r['perception_s']:.2f} s = "
+            f"{100 * r['perception_s'] / run_s:.1f} %)  actions {r['executor_s']:.1f} s  "
             f"[{r['actions']} actions]"
         )
     if not ns.no_recording_check:

@@ -144,15 +144,17 @@ class DynamicPlanner:
         else:
             self._event("task_failed", run, message=run.failure)
         timing = self.knowledge.timing
+        wall_s = time.monotonic() - started
         return RunReply(
             task=task.task,
             success=success,
             reason="" if success else run.failure,
             actions=run.executed,
-            knowledge_s=timing.knowledge_s - timing.perception_s,
+            knowledge_s=timing.knowledge_s,
             executor_s=timing.executor_s,
             perception_s=timing.perception_s,
-            wall_s=time.monotonic() - started,
+            decision_s=max(0.0, wall_s - timing.executor_s),
+            wall_s=wall_s,
         )
 
     # ------------------------------------------------------------------ Algorithm 1
@@ -325,7 +327,8 @@ class DynamicPlanner:
 
 
 class _TimedKnowledge:
-    """Counts the wall time spent in knowledge queries and in executed actions."""
+    """Counts the wall time spent in knowledge queries (the detects they trigger included, and
+    also counted apart) and in executed actions."""
 
     def __init__(self, inner: Knowledge) -> None:
         self.inner = inner

@@ -8,6 +8,7 @@ its pose, its containers' joints, and the detections of what is in view.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -233,6 +234,34 @@ def test_scene_4_apple_in_the_drawer(worker: PrologWorker) -> None:
         ("PuttingDownAnObject", "plate_1", True),
     ]
     assert reply.knowledge_s > 0
+
+
+class SlowDetectKnowledge(SymbolicKnowledge):
+    """A precondition check that waits on a detect, as the knowledge service does (detect=True)."""
+
+    DETECT_S = 0.02
+
+    def preconditions(self, action: str) -> kn.PreconditionsReply:
+        t0 = time.perf_counter()
+        time.sleep(self.DETECT_S)
+        reply = super().preconditions(action)
+        reply.detect_s = time.perf_counter() - t0
+        return reply
+
+
+def test_the_time_in_knowledge_counts_the_detects_it_waited_for(worker: PrologWorker) -> None:
+    worker.call("map", SCENE_MAP)
+    world = SymbolicWorld(apple_in="drawer_1")
+    knowledge = SlowDetectKnowledge(worker, world)
+    knowledge.sense()
+    reply = DynamicPlanner(knowledge, SymbolicRobot(world), lambda _e: None).run(RunRequest())
+    assert reply.success, reply.reason
+    # at least one precondition check, with its detect, before each executed action
+    assert reply.perception_s >= len(reply.actions) * SlowDetectKnowledge.DETECT_S
+    # the detects are inside the time in knowledge, and that inside the time spent deciding
+    assert reply.knowledge_s >= reply.perception_s
+    assert reply.decision_s >= reply.knowledge_s
+    assert reply.decision_s == pytest.approx(reply.wall_s - reply.executor_s, abs=1e-6)
 
 
 def test_the_events_carry_the_reasoning_a_recording_shows(worker: PrologWorker) -> None:
