@@ -43,6 +43,9 @@ def test_bench_all_quick_reports_every_benchmark(tmp_path: Path) -> None:
     knowledge = results["knowledge"]["data"]
     assert knowledge["ingest"]["lost"] == 0
     assert knowledge["hermit_update"] is not None
+    for baseline in ("rdflib_paths", "rdflib_owlrl"):  # the store a Python user would pick
+        assert knowledge[baseline] is not None, baseline
+        assert knowledge[baseline]["update_requery"]["n"] >= 3
     assert results["load"]["data"]["errors"] == 0
     assert results["soak"]["data"]["lost"] == 0
     assert "recording" in "\n".join(results["run"]["lines"])

@@ -1,5 +1,7 @@
 """Knowledge-service benchmark: query latency over Zenoh against the round-trip floor, ABox update
-against owlready2 + HermiT re-reasoning, detection ingest rate, and latency as the ABox grows.
+against two baselines (owlready2 + HermiT, a cold Java reasoner classifying the whole ontology per
+update; and the in-process store a Python user would pick, rdflib with SPARQL property paths or
+with owlrl's RDFS closure), detection ingest rate, and latency as the ABox grows.
 
     .venv/bin/python bench/knowledge/run.py [--quick] [--out results.json]
 
@@ -182,6 +184,74 @@ def hermit_update(runs: int) -> dict[str, float] | None:
         return percentiles_ms(samples)
 
 
+AP = "http://artprof.org/ontology#"
+POSITION = "OPTIONAL { ?i ap:positionXM ?x ; ap:positionYM ?y ; ap:positionZM ?z }"
+FRUIT_BY_PATH = f"SELECT ?i ?x ?y ?z WHERE {{ ?i rdf:type/rdfs:subClassOf* ap:Fruit . {POSITION} }}"
+FRUIT_BY_CLOSURE = f"SELECT ?i ?x ?y ?z WHERE {{ ?i rdf:type ap:Fruit . {POSITION} }}"
+OPERATOR_QUERY = """SELECT ?op WHERE {
+    ?op rdf:type ap:Algorithm ; ap:operatorAction ?a ; ap:objectActedOn ?o .
+    ap:PickingUpAnObject rdfs:subClassOf* ?a . ap:Orange rdfs:subClassOf* ?o }"""
+
+
+def rdflib_baseline(n: int, closure: bool) -> dict[str, dict[str, float]] | None:
+    """The in-process store a Python user would pick: rdflib over the same ontology and ABox
+    (the bench map's entities and one apple), timing an update (the apple's new position, as a
+    detection moves it) with the instances-of-Fruit query that must see it, and the two queries
+    alone (the instances with their positions, as artprof's instances reply carries them, though
+    artprof's also carries size, visibility and more). With `closure`, owlrl's RDFS closure is
+    recomputed after every update and the query reads the inferred types; without, a SPARQL
+    property path walks `subClassOf*` at query time.
+
+    The operator query asks for picking up an Orange, which has an operator of its own: the
+    baseline finds an action's and object's operator directly or through superclasses, and has no
+    counterpart of artprof's similarity fallback (the Apple that artprof's operator query asks
+    for has no operator of its own), so the baseline does less work than artprof here.
+    """
+    try:
+        import owlrl
+        import rdflib
+        from rdflib.plugins.sparql import prepareQuery
+    except ImportError:
+        return None
+    ap = rdflib.Namespace(AP)
+    graph = rdflib.Graph().parse(ROOT / "ontology" / "artprof.ttl", format="turtle")
+    for entity in SCENE.entities:
+        graph.add((ap[entity.id], rdflib.RDF.type, ap[entity.cls]))
+    apple = ap["apple_1"]
+    graph.add((apple, rdflib.RDF.type, ap.Apple))
+    for prop, value in (("positionYM", 0.0), ("positionZM", 0.45)):
+        graph.add((apple, ap[prop], rdflib.Literal(value, datatype=rdflib.XSD.double)))
+    ns = {"ap": ap, "rdf": rdflib.RDF, "rdfs": rdflib.RDFS}
+    fruit = prepareQuery(FRUIT_BY_CLOSURE if closure else FRUIT_BY_PATH, initNs=ns)
+    operator = prepareQuery(OPERATOR_QUERY, initNs=ns)
+    reason = owlrl.DeductiveClosure(owlrl.RDFS_Semantics)
+    if closure:
+        reason.expand(graph)
+    counter = iter(range(10**9))
+
+    def update() -> None:
+        x = rdflib.Literal(float(next(counter)), datatype=rdflib.XSD.double)
+        graph.set((apple, ap.positionXM, x))
+        if closure:
+            reason.expand(graph)
+        found = {row[0] for row in graph.query(fruit) if isinstance(row, tuple)}
+        assert apple in found and graph.value(apple, ap.positionXM) == x
+
+    def fruits() -> None:
+        assert any(isinstance(row, tuple) and row[0] == apple for row in graph.query(fruit))
+
+    def op() -> None:
+        assert len(graph.query(operator)) >= 1
+
+    runs = max(3, n // 20) if closure else n
+    return {
+        "update_requery": timed(update, runs, warmup=2),
+        "instances": timed(fruits, n, warmup=5),
+        "operator": timed(op, n, warmup=5),
+        "triples": {"n": float(len(graph))},
+    }
+
+
 def ingest_rate(client: Client, total: int, per_batch: int = 10) -> dict[str, float]:
     """Publish `total` detections as fast as the stream takes them; count what the ABox holds."""
     objects = 100
@@ -264,6 +334,8 @@ def main(argv: list[str] | None = None) -> int:
             50 if ns.quick else 300
         )
         results["hermit_update"] = hermit_update(2 if ns.quick else 5)
+        results["rdflib_paths"] = rdflib_baseline(20 if ns.quick else 200, closure=False)
+        results["rdflib_owlrl"] = rdflib_baseline(20 if ns.quick else 200, closure=True)
         results["ingest"] = ingest_rate(client, 2000 if ns.quick else 20000)
         # a fresh world with one apple, then the ABox grows with unrelated objects
         client.call(kn.MAP_KEY, SCENE, kn.MapReply)
@@ -304,8 +376,26 @@ def report(r: dict[str, Any]) -> None:
     if r["hermit_update"] is not None:
         h = r["hermit_update"]["p50_ms"]
         print(
-            f"owlready2 + HermiT re-reasoning per update  p50 {h:.1f} ms  -> artprof "
+            f"owlready2 + HermiT (a cold Java reasoner classifying the whole ontology per "
+            f"update) p50 {h:.1f} ms  -> artprof "
             f"{h / local['p50_ms']:.0f}x faster in process, {h / upd['p50_ms']:.0f}x over Zenoh"
+        )
+    for key, name in (
+        ("rdflib_paths", "rdflib, SPARQL subClassOf* paths"),
+        ("rdflib_owlrl", "rdflib + owlrl RDFS closure per update"),
+    ):
+        b = r.get(key)
+        if b is None:
+            continue
+        bu, bi, bo = (b[k]["p50_ms"] for k in ("update_requery", "instances", "operator"))
+        print(
+            f"{name} ({b['triples']['n']:.0f} triples; ratios are its time / artprof's, > 1: "
+            f"artprof faster)  update + re-query p50 {bu:.2f} ms: {bu / local['p50_ms']:.2f}x "
+            f"artprof in process, {bu / upd['p50_ms']:.2f}x artprof over Zenoh; instances p50 "
+            f"{bi:.2f} ms: {bi / r['queries']['instances']['p50_ms']:.2f}x artprof over Zenoh, "
+            f"{bi / floor:.2f}x the Zenoh floor; operator p50 {bo:.2f} ms: "
+            f"{bo / r['queries']['operator']['p50_ms']:.2f}x artprof over Zenoh, "
+            f"{bo / floor:.2f}x the floor"
         )
     ing = r["ingest"]
     print(

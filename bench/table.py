@@ -1,0 +1,216 @@
+"""README benchmark rows written from the results files the benchmarks wrote, never by hand.
+
+    .venv/bin/python bench/table.py            # print the rows
+    .venv/bin/python bench/table.py --write    # replace them in README.md
+
+Each row function reads one results file and returns the table row; `--write` replaces the
+README row whose first cell is the same, and `tests/test_readme_figures.py` fails when the README
+and the files disagree. Rows of the table not listed here are still written by hand from the
+results file they name (the issue 13 note says which).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+KNOWLEDGE = ROOT / "bench" / "knowledge" / "results.json"
+RUN = ROOT / "bench" / "run" / "results.json"
+
+
+X = "\N{MULTIPLICATION SIGN}"
+DASH = "\N{EN DASH}"
+
+
+def _load(path: Path) -> dict[str, Any]:
+    data: dict[str, Any] = json.loads(path.read_text())
+    return data
+
+
+def _ms(value: float) -> str:
+    return f"{value:.2f}" if value < 10 else f"{value:,.0f}"
+
+
+def _x(value: float) -> str:
+    return (
+        f"{value:,.0f}{X}"
+        if value >= 100
+        else f"{value:.1f}{X}"
+        if value >= 10
+        else f"{value:.2f}{X}"
+    )
+
+
+def _source(path: Path, command: str) -> str:
+    return f"`{path.relative_to(ROOT)}` of `{command}`"
+
+
+KNOWLEDGE_CMD = "bench/knowledge/run.py --out bench/knowledge/results.json"
+
+
+def knowledge_rows() -> list[str]:
+    r = _load(KNOWLEDGE)
+    q = r["queries"]
+    floor = r["zenoh_floor"]["p50_ms"]
+    names = ("instances", "operator", "ask")
+    p50 = [q[n]["p50_ms"] for n in names]
+    p99 = [q[n]["p99_ms"] for n in names]
+    upd, local = r["update_requery"]["p50_ms"], r["update_requery_in_process"]["p50_ms"]
+    rows = [
+        f"| knowledge query over Zenoh, p50 (instances / operator / ask; "
+        f"{_source(KNOWLEDGE, KNOWLEDGE_CMD)}) | {' / '.join(_ms(v) for v in p50)} ms | "
+        f"Zenoh round-trip floor {_ms(floor)} ms ({min(p50) / floor:.1f}{DASH}"
+        f"{max(p50) / floor:.1f}{X}); target p50 ≤ 1 ms |",
+        f"| knowledge query over Zenoh, p99 | {' / '.join(_ms(v) for v in p99)} ms | "
+        f"target ≤ 3 ms |",
+    ]
+    hermit = r.get("hermit_update")
+    hermit_text = (
+        f"owlready2 + HermiT (a cold Java reasoner classifying the whole ontology per update): "
+        f"{_ms(hermit['p50_ms'])} ms → {_x(hermit['p50_ms'] / local)} / "
+        f"{_x(hermit['p50_ms'] / upd)} faster"
+        if hermit
+        else "owlready2 + HermiT: not installed"
+    )
+    rows.append(
+        f"| one ABox update + re-query | {_ms(local)} ms in process, {_ms(upd)} ms over Zenoh | "
+        f"{hermit_text} |"
+    )
+    for key, name in (
+        ("rdflib_paths", "rdflib, SPARQL `subClassOf*` paths at query time"),
+        ("rdflib_owlrl", "rdflib + owlrl's RDFS closure recomputed per update"),
+    ):
+        b = r.get(key)
+        if b is None:
+            continue
+        bu = b["update_requery"]["p50_ms"]
+        bi, bo = b["instances"]["p50_ms"], b["operator"]["p50_ms"]
+        rows.append(
+            f"| in-process baseline: {name} (same ontology and map, "
+            f"{b['triples']['n']:,.0f} triples) | update + re-query {_ms(bu)} ms; instances "
+            f"{_ms(bi)} ms; operator (direct or superclass only, no similarity) {_ms(bo)} ms | "
+            f"its time over artprof's (> 1: artprof faster): update + re-query {_x(bu / local)} "
+            f"in process, {_x(bu / upd)} over Zenoh; instances {_x(bi / p50[0])} and operator "
+            f"{_x(bo / p50[1])} of artprof over Zenoh (floor {_ms(floor)} ms) |"
+        )
+    ing = r["ingest"]
+    rows.append(
+        f"| detection ingest | {ing['detections_per_s']:,.0f} detections/s, {ing['lost']} of "
+        f"{ing['published']:,} lost | target ≥ 2,000/s |"
+    )
+    sizes = list(r["scaling"])
+    base, big = r["scaling"][sizes[0]], r["scaling"][sizes[-1]]
+    ratios = [big[n]["p50_ms"] / base[n]["p50_ms"] for n in names]
+    rows.append(
+        f"| query latency at {int(sizes[-1]) // 1000}k vs {int(sizes[0]) // 1000}k ABox triples "
+        f"| {min(ratios):.2f}{DASH}{max(ratios):.2f}{X} | target ≤ 2{X} |"
+    )
+    return rows
+
+
+RUN_CMD = "bench/run/run.py --repeats 3 --out bench/run/results.json"
+
+
+def run_rows() -> list[str]:
+    r = _load(RUN)
+    scenes = r["scenes"]
+    last = {s: runs[-1] for s, runs in scenes.items()}
+    walls = " / ".join(f"{last[s]['wall_s']:.1f}" for s in sorted(last))
+    decide = [run["decision_s"] / run["run_s"] for run in last.values()]
+    know = [run["knowledge_s"] / run["run_s"] for run in last.values()]
+    det = [run["perception_s"] / run["run_s"] for run in last.values()]
+    per_action = [run["decision_per_action_s"] for run in last.values()]
+    s4 = last.get("4")
+    s4_text = (
+        f" (scene 4: {s4['decision_s']:.2f} s of a {s4['run_s']:.1f} s run, "
+        f"{s4['perception_s']:.2f} s of it in detects)"
+        if s4
+        else ""
+    )
+
+    def pct(values: list[float]) -> str:
+        return f"{100 * min(values):.1f}{DASH}{100 * max(values):.1f} %"
+
+    rows = [
+        f"| scene {' / '.join(sorted(last))}, wall time including start-up "
+        f"({_source(RUN, RUN_CMD)}) | {walls} s | target scene 4 < 90 s |",
+        f"| share of the run spent deciding (all but executing actions), of which knowledge "
+        f"queries with the detects they trigger, of which those detects | {pct(decide)}, "
+        f"{pct(know)}, {pct(det)}{s4_text}; {min(per_action):.2f}{DASH}{max(per_action):.2f} s "
+        f"decision time per action | target < 5 %: "
+        f"{'met' if max(decide) < 0.05 else '**not met**'} |",
+    ]
+    rec = r.get("recording")
+    if rec:
+        rows.append(
+            f"| Rerun recording of scene 4 (3D geometry, point cloud, plan pages, layout) | "
+            f"{rec['ratio']:.2f}{X} the run time without it ({rec['rrd_mb']:.1f} MB) | "
+            f"target ≤ 1.10{X}: {'met' if rec['ratio'] <= 1.10 else '**not met**'} |"
+        )
+    return rows
+
+
+ROWS: list[Callable[[], list[str]]] = [knowledge_rows, run_rows]
+
+
+def first_cell(row: str) -> str:
+    """The row's name: its first cell up to any parenthesis (sources change, names do not)."""
+    return row.split("|")[1].split("(", maxsplit=1)[0].strip()
+
+
+def rendered() -> list[str]:
+    return [row for rows in ROWS for row in rows()]
+
+
+def write(readme: Path = README) -> int:
+    """Replace each rendered row in the README (by its name), or insert it after the last
+    rendered row of its group. Returns how many rows changed."""
+    lines = readme.read_text().splitlines()
+    changed = 0
+    for group in ROWS:
+        anchor = None
+        for row in group():
+            name = first_cell(row)
+            at = next(
+                (
+                    i
+                    for i, line in enumerate(lines)
+                    if line.startswith("|") and first_cell(line) == name
+                ),
+                None,
+            )
+            if at is None:
+                if anchor is None:
+                    raise SystemExit(f"no README row to place {name!r} after")
+                at = anchor + 1
+                lines.insert(at, row)
+                changed += 1
+            elif lines[at] != row:
+                lines[at] = row
+                changed += 1
+            anchor = at
+    readme.write_text("\n".join(lines) + "\n")
+    return changed
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawTextHelpFormatter
+    )
+    parser.add_argument("--write", action="store_true", help="replace the rows in README.md")
+    ns = parser.parse_args(argv)
+    if ns.write:
+        print(f"{write()} README rows written")
+    else:
+        print("\n".join(rendered()))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
