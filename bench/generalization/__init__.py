@@ -1,0 +1,3 @@
+"""Random rooms: the system from pixels against a full-knowledge oracle on rooms of `artprof scenes
+generate`.
+"""

@@ -1,0 +1,1 @@
+"""Executed actions against a full-knowledge optimum (pyperplan) on the four scenes."""

@@ -1,0 +1,1 @@
+"""The PyRoboSim executor: tasks on three worlds against a breadth-first full-knowledge oracle."""

@@ -1,0 +1,1 @@
+"""Unit tests of `artprof/`: the Zenoh helper, the command line's pieces, the recorder's helpers."""

@@ -1,0 +1,1 @@
+"""The deployment: compose file, Zenoh router logins and access control, several robots."""

@@ -1,0 +1,1 @@
+"""The MuJoCo executor: actions, layout, reach, stow, generated rooms, the service."""

@@ -1,0 +1,1 @@
+"""Perception: the detector, the geometry from depth, training and its renders, the service."""

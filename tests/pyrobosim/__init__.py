@@ -1,0 +1,1 @@
+"""The PyRoboSim executor: the world, the category mapping, the service, tasks."""

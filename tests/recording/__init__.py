@@ -1,0 +1,1 @@
+"""The Rerun recording and the viewer: geometry, plan pages, the web viewer."""

@@ -1,0 +1,1 @@
+"""The simulator package: the catalog's template roles and the still scenes of training renders."""
