@@ -19,6 +19,10 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from bench.knowledge.run import baselines  # noqa: E402
+
 README = ROOT / "README.md"
 KNOWLEDGE = ROOT / "bench" / "knowledge" / "results.json"
 RUN = ROOT / "bench" / "run" / "results.json"
@@ -82,18 +86,10 @@ def knowledge_rows() -> list[str]:
         f"| one ABox update + re-query | {_ms(local)} ms in process, {_ms(upd)} ms over Zenoh | "
         f"{hermit_text} |"
     )
-    for key, name in (
-        ("rdflib_paths", "rdflib, SPARQL `subClassOf*` paths at query time"),
-        ("rdflib_owlrl", "rdflib + owlrl's RDFS closure recomputed per update"),
-    ):
-        b = r.get(key)
-        if b is None:
-            continue
-        bu = b["update_requery"]["p50_ms"]
-        bi, bo = b["instances"]["p50_ms"], b["operator"]["p50_ms"]
+    for name, triples, (bu, bi, bo) in baselines(r):
         rows.append(
             f"| in-process baseline: {name} (same ontology and map, "
-            f"{b['triples']['n']:,.0f} triples) | update + re-query {_ms(bu)} ms; instances "
+            f"{triples:,.0f} triples) | update + re-query {_ms(bu)} ms; instances "
             f"{_ms(bi)} ms; operator (direct or superclass only, no similarity) {_ms(bo)} ms | "
             f"its time over artprof's (> 1: artprof faster): update + re-query {_x(bu / local)} "
             f"in process, {_x(bu / upd)} over Zenoh; instances {_x(bi / p50[0])} and operator "

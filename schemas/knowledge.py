@@ -105,14 +105,12 @@ class OperatorChoice(msgspec.Struct):
     similarity: float
 
 
-class OperatorReply(msgspec.Struct):
-    action: str
-    object: str
+class OperatorInfo(msgspec.Struct):
+    """An operator as the rules answer it (`operator_json`): the executor service and request
+    type it runs through, and its parameters."""
+
     operator: str
-    """The chosen `Algorithm` individual, e.g. `pickingUpOrange`."""
-    exact: bool
-    """True when an operator names the object's class itself (`get_operator/3`)."""
-    similarity: float
+    """The `Algorithm` individual, e.g. `pickingUpOrange`."""
     service_name: str
     """Executor key suffix that performs it, e.g. `executor/action/pick_up`."""
     service_req: str = ""
@@ -120,6 +118,16 @@ class OperatorReply(msgspec.Struct):
     service_srv: str = ""
     parameters: dict[str, Any] = {}
     """Operator parameters for the executor (e.g. `opening_m`, the grasp opening)."""
+
+
+class OperatorReply(OperatorInfo, kw_only=True):
+    """The operator chosen for `action` on `object`, and how it was chosen."""
+
+    action: str
+    object: str
+    exact: bool
+    """True when an operator names the object's class itself (`get_operator/3`)."""
+    similarity: float
     candidates: list[OperatorChoice] = []
     """Every operator of the action with its object's similarity, best first."""
 
@@ -328,15 +336,6 @@ class Binding(msgspec.Struct):
     size_m: tuple[float, float, float] | None = None
     source: str | None = None
     """`map` or `perception`."""
-
-
-class OperatorInfo(msgspec.Struct):
-    operator: str
-    service_name: str
-    service_req: str = ""
-    service_res: str = ""
-    service_srv: str = ""
-    parameters: dict[str, Any] = {}
 
 
 class ResolveRequest(msgspec.Struct, forbid_unknown_fields=True):

@@ -13,6 +13,8 @@
   returns once it did, or raises what went wrong.
 - `WorldCache`: what the world last showed (state, semantic map, ground truth, viewer geometry),
   so snapshot-like queries are answered from Zenoh threads without touching the simulator.
+- `serve_actions`, `serve_queries`: a backend's queryables from its table of routes, actions
+  behind its `BusyGuard`, every refusal answered through `error_reply`.
 """
 
 from __future__ import annotations
@@ -21,13 +23,14 @@ import contextlib
 import os
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 import msgspec
 
 from artprof import zenoh_helper as zh
 from artprof.errors import BackendError, BusyError, UnknownNameError
+from artprof.service_base import ServiceBase
 from schemas.common import Error, Pong
 from schemas.executor import (
     ACTION_NAMES,
@@ -281,3 +284,38 @@ class WorldThread:
             return
         self._ready.set()
         self._serve()
+
+
+ActionRoute = tuple[str, str, type[Any], Callable[[Any], Any]]
+"""An action's queryable: the action's name, its key suffix, request type and handler."""
+QueryRoute = tuple[str, type[Any], Callable[[Any], Any]]
+"""A query's queryable: key suffix, request type and handler."""
+
+
+def serve_actions(
+    service: ServiceBase,
+    actions: Sequence[ActionRoute],
+    busy: BusyGuard,
+    dispatch: zh.Dispatch,
+    finish: Callable[[], None],
+) -> None:
+    """Serve each action: admitted by `busy` (a second one is answered `busy` at once), run
+    through `dispatch` (onto the world's thread), `finish` after it and before its reply."""
+    for name, suffix, rtype, handler in actions:
+        service.serve(
+            suffix,
+            rtype,
+            handler,
+            dispatch,
+            admit=busy.admit(name),
+            finish=finish,
+            errors=error_reply,
+        )
+
+
+def serve_queries(
+    service: ServiceBase, queries: Sequence[QueryRoute], dispatch: zh.Dispatch | None = None
+) -> None:
+    """Serve each query through `dispatch` (None: a thread of its own, see `zh.Served`)."""
+    for suffix, rtype, handler in queries:
+        service.serve(suffix, rtype, handler, dispatch, errors=error_reply)

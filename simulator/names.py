@@ -2,11 +2,12 @@
 composer writes them, `ids.py` resolves them to ids at load, the executor moves by them).
 
 Scene entities use their map id as body name (`table_1`, `box_1`, `drawer_1`, `apple_1`); the
-functions below derive the names of their parts.
+`PartName`s below derive the names of their parts.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Final
 
 BASE_BODY: Final = "base"
@@ -34,31 +35,29 @@ CAMERAS: Final = (ROBOT_CAMERA, OVERVIEW_CAMERA)
 FLOOR_GEOM: Final = "floor"
 
 
-def grasp_eq(entity_id: str) -> str:
-    """The (inactive at load) grasp constraint between the gripper and an object or handle."""
-    return f"grasp_{entity_id}"
+@dataclass(frozen=True)
+class PartName:
+    """How the MuJoCo name of one part of a scene entity derives from the entity's id: the id
+    between a prefix and a suffix (`lid_body("box_1")` is `box_1_lid`)."""
+
+    suffix: str = ""
+    prefix: str = ""
+
+    def __call__(self, entity_id: str) -> str:
+        return f"{self.prefix}{entity_id}{self.suffix}"
 
 
-def lid_body(box_id: str) -> str:
-    return f"{box_id}_lid"
-
-
-def lid_hinge(box_id: str) -> str:
-    return f"{box_id}_hinge"
-
-
-def drawer_slide(drawer_id: str) -> str:
-    return f"{drawer_id}_slide"
-
-
-def handle_geom(container_id: str) -> str:
-    """The handle of a box lid or a drawer (same scheme for both)."""
-    return f"{container_id}_handle"
-
-
-def handle_site(container_id: str) -> str:
-    return f"{container_id}_handle_site"
-
-
-def free_joint(object_id: str) -> str:
-    return f"{object_id}_free"
+grasp_eq: Final = PartName(prefix="grasp_")
+"""The (inactive at load) grasp constraint between the gripper and an object or handle."""
+lid_body: Final = PartName("_lid")
+"""A box's lid."""
+lid_hinge: Final = PartName("_hinge")
+"""The hinge of a box's lid."""
+drawer_slide: Final = PartName("_slide")
+"""A drawer's slide joint."""
+handle_geom: Final = PartName("_handle")
+"""The handle of a box lid or a drawer (same scheme for both)."""
+handle_site: Final = PartName("_handle_site")
+"""The site on a box lid's or a drawer's handle."""
+free_joint: Final = PartName("_free")
+"""An object's free joint."""

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from typing import Any
 
 import msgspec
 import pytest
@@ -12,6 +10,7 @@ import pytest
 from artprof import zenoh_helper as zh
 from artprof.service_base import Lifecycle, ServiceBase
 from schemas.common import Error, to_json
+from tests.helpers.zenoh_fakes import FakeQuery, FakeServingSession
 
 
 class _Half(Lifecycle):
@@ -84,55 +83,6 @@ class _Done(msgspec.Struct):
     reached: str
 
 
-@dataclass
-class _Payload:
-    data: bytes
-
-    def to_bytes(self) -> bytes:
-        return self.data
-
-
-@dataclass
-class _Query:
-    """What `zh.Served` uses of a `zenoh.Query`; records replies in one shared event log."""
-
-    events: list[str]
-    data: bytes
-    parameters: str = ""
-    key_expr: str = "artprof/test/act"
-    dropped: bool = False
-    replies: list[tuple[str, bytes]] = field(default_factory=list)
-
-    @property
-    def payload(self) -> _Payload:
-        return _Payload(self.data)
-
-    def reply(self, _key: str, data: bytes, encoding: Any = None) -> None:
-        self.events.append("reply")
-        self.replies.append(("ok", data))
-
-    def reply_err(self, data: bytes, encoding: Any = None) -> None:
-        self.events.append("reply")
-        self.replies.append(("err", data))
-
-    def drop(self) -> None:
-        self.dropped = True
-
-    def error(self) -> Error:
-        ((kind, data),) = self.replies
-        assert kind == "err"
-        return msgspec.json.decode(data, type=Error)
-
-
-class _Session:
-    def __init__(self) -> None:
-        self.callbacks: dict[str, Callable[[Any], None]] = {}
-
-    def declare_queryable(self, key: str, callback: Callable[[Any], None]) -> Any:
-        self.callbacks[key] = callback
-        return type("Q", (), {"undeclare": lambda _self: None})()
-
-
 class _RefusedError(Exception):
     pass
 
@@ -166,20 +116,20 @@ def test_an_action_is_admitted_in_the_callback_and_finished_before_its_reply() -
             Error(code="bad_request", message=str(exc)) if isinstance(exc, _RefusedError) else None
         )
 
-    session = _Session()
+    session = FakeServingSession()
     service = _Service()
     service._session = session  # type: ignore[assignment]
     service.serve("act", _Act, act, queued.append, admit=admit, finish=finish, errors=errors)
     on_query = session.callbacks["artprof/test/act"]
 
-    bad = _Query(events, b'{"where": "kitchen"}')
+    bad = FakeQuery(b'{"where": "kitchen"}', events=events)
     on_query(bad)
     assert bad.error().code == "bad_request" and bad.dropped and not running and not queued
 
-    first = _Query(events, b'{"target": "kitchen"}')
+    first = FakeQuery(b'{"target": "kitchen"}', events=events)
     on_query(first)
     assert first.replies == [] and running == ["kitchen"] and len(queued) == 1
-    second = _Query(events, b'{"target": "table"}')
+    second = FakeQuery(b'{"target": "table"}', events=events)
     on_query(second)
     assert second.error() == Error(code="busy", message="kitchen is running")
     assert second.dropped and len(queued) == 1  # refused at once, never queued
@@ -190,7 +140,7 @@ def test_an_action_is_admitted_in_the_callback_and_finished_before_its_reply() -
     assert first.replies == [("ok", to_json(_Done(reached="kitchen")))] and first.dropped
     assert not running
 
-    wall = _Query(events, b'{"target": "wall"}')
+    wall = FakeQuery(b'{"target": "wall"}', events=events)
     on_query(wall)
     queued.pop()()
     assert wall.error() == Error(code="bad_request", message="a wall is no target")

@@ -353,6 +353,26 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+BASELINES = {
+    "rdflib_paths": "rdflib, SPARQL `subClassOf*` paths at query time",
+    "rdflib_owlrl": "rdflib + owlrl's RDFS closure recomputed per update",
+}
+"""The in-process baselines' result keys and names."""
+
+
+def baselines(r: dict[str, Any]) -> list[tuple[str, float, tuple[float, float, float]]]:
+    """(name, triples, p50 ms of update + re-query, instances, operator) of each baseline run."""
+    return [
+        (
+            name,
+            r[key]["triples"]["n"],
+            tuple(r[key][k]["p50_ms"] for k in ("update_requery", "instances", "operator")),
+        )
+        for key, name in BASELINES.items()
+        if r.get(key) is not None
+    ]
+
+
 def report(r: dict[str, Any]) -> None:
     floor = r["zenoh_floor"]["p50_ms"]
     print(
@@ -380,16 +400,9 @@ def report(r: dict[str, Any]) -> None:
             f"update) p50 {h:.1f} ms  -> artprof "
             f"{h / local['p50_ms']:.0f}x faster in process, {h / upd['p50_ms']:.0f}x over Zenoh"
         )
-    for key, name in (
-        ("rdflib_paths", "rdflib, SPARQL subClassOf* paths"),
-        ("rdflib_owlrl", "rdflib + owlrl RDFS closure per update"),
-    ):
-        b = r.get(key)
-        if b is None:
-            continue
-        bu, bi, bo = (b[k]["p50_ms"] for k in ("update_requery", "instances", "operator"))
+    for name, triples, (bu, bi, bo) in baselines(r):
         print(
-            f"{name} ({b['triples']['n']:.0f} triples; ratios are its time / artprof's, > 1: "
+            f"{name} ({triples:.0f} triples; ratios are its time / artprof's, > 1: "
             f"artprof faster)  update + re-query p50 {bu:.2f} ms: {bu / local['p50_ms']:.2f}x "
             f"artprof in process, {bu / upd['p50_ms']:.2f}x artprof over Zenoh; instances p50 "
             f"{bi:.2f} ms: {bi / r['queries']['instances']['p50_ms']:.2f}x artprof over Zenoh, "

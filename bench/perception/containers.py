@@ -34,9 +34,10 @@ from services.executor.robot import Robot  # noqa: E402
 from services.executor.standoffs import standoffs_for_entity  # noqa: E402
 from services.perception.detector import build_detector  # noqa: E402
 from services.perception.pipeline import RGBD, Perceiver  # noqa: E402
+from services.perception.synth_layout import entity  # noqa: E402
 from simulator.catalog import load_catalog  # noqa: E402
 from simulator.compose import compose  # noqa: E402
-from simulator.scene import EntitySpec, Jitter, RobotStart, Room, SceneFile  # noqa: E402
+from simulator.scene import Jitter, RobotStart, Room, SceneFile  # noqa: E402
 from simulator.world import World  # noqa: E402
 
 FOUND_WITHIN_M = 0.08
@@ -60,10 +61,8 @@ def _room(rng: random.Random, kind: str, wall: str) -> SceneFile:
         x = rng.uniform(room.x_min_m + 1.0, room.x_max_m - 1.0)
         y = room.y_min_m + off if wall == "south" else room.y_max_m - off
     furniture = [
-        EntitySpec(
-            id=f"{template}_1",
-            cls=template.capitalize(),
-            template=template,
+        entity(
+            template,
             x_m=x,
             y_m=y,
             yaw_deg=WALLS[wall],
@@ -72,32 +71,17 @@ def _room(rng: random.Random, kind: str, wall: str) -> SceneFile:
     ]
     parent = "box_1"
     if kind == "drawer":
-        furniture.append(
-            EntitySpec(
-                id="drawer_1",
-                cls="Drawer",
-                template="drawer",
-                parent="cabinet_1",
-                open_fraction=1.0,
-            )
-        )
+        furniture.append(entity("drawer", parent="cabinet_1", open_fraction=1.0))
         parent = "drawer_1"
-    objects = [
-        EntitySpec(
-            id="apple_1",
-            cls="Apple",
-            template="apple",
-            parent=parent,
-            x_m=rng.uniform(-0.05, 0.05),
-            y_m=rng.uniform(-0.07, 0.07),
-        )
-    ]
+    apple = entity(
+        "apple", parent=parent, x_m=rng.uniform(-0.05, 0.05), y_m=rng.uniform(-0.07, 0.07)
+    )
     scene = SceneFile(
         name=f"containers_{kind}_{wall}",
         jitter=Jitter(0.0, 0.0, 0.0, 0.0, 0.0),
         room=room,
         furniture=furniture,
-        objects=objects,
+        objects=[apple],
     )
     stand = standoffs_for_entity(compose(scene, None), parent)[0].pose
     scene.robot = RobotStart(x_m=stand[0], y_m=stand[1], yaw_deg=math.degrees(stand[2]))

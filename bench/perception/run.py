@@ -31,6 +31,7 @@ from artprof import zenoh_helper as zh
 from schemas.common import full_key
 from schemas.executor import CameraFrame, frame_key
 from schemas.perception import DETECTIONS_KEY
+from services.executor.service import camera_frame
 from services.perception.detector import (
     Detector,
     OnnxDetector,
@@ -53,21 +54,7 @@ def render_frames(count: int) -> list[bytes]:
     out = []
     for i in range(count):
         world = World(scenes[i % len(scenes)], seed=i)
-        f = world.render("robot_cam", 320, 240)
-        k = f.intrinsics
-        msg = CameraFrame(
-            camera="robot_cam",
-            stamp_s=f.stamp_s,
-            width=320,
-            height=240,
-            fx=k.fx,
-            fy=k.fy,
-            cx=k.cx,
-            cy=k.cy,
-            world_T_camera=[float(v) for v in f.world_T_camera.reshape(-1)],
-            rgb=f.rgb.tobytes(),
-            depth_m=f.depth_m.astype("<f4").tobytes(),
-        )
+        msg = camera_frame(world.render("robot_cam", 320, 240))
         out.append(msgspec.msgpack.encode(msg))
         world.close()
     return out

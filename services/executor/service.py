@@ -15,7 +15,6 @@ import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import msgspec
 import zenoh
@@ -62,6 +61,7 @@ from schemas.executor import (
 from services import backend
 from services.executor.actions import Executor
 from services.executor.viz import body_poses, moving_bodies, scene_geometry
+from simulator.camera import Frame
 from simulator.world import World
 
 log = logging.getLogger(__name__)
@@ -108,6 +108,24 @@ class ExecutorConfig(msgspec.Struct, forbid_unknown_fields=True):
     every action are always published."""
 
 
+def camera_frame(frame: Frame) -> CameraFrame:
+    """The message of a rendered frame: intrinsics, pose and raw image bytes."""
+    k = frame.intrinsics
+    return CameraFrame(
+        camera=frame.camera,
+        stamp_s=frame.stamp_s,
+        width=k.width,
+        height=k.height,
+        fx=k.fx,
+        fy=k.fy,
+        cx=k.cx,
+        cy=k.cy,
+        world_T_camera=[float(v) for v in frame.world_T_camera.flatten()],
+        rgb=frame.rgb.tobytes(),
+        depth_m=frame.depth_m.astype("<f4").tobytes(),
+    )
+
+
 class ExecutorService(ServiceBase):
     """Serves the executor's queryables and streams; `start()`/`close()` or a context manager."""
 
@@ -138,7 +156,7 @@ class ExecutorService(ServiceBase):
         for suffix in (STATE_KEY, VIZ_GEOMETRY_KEY, VIZ_POSES_KEY):
             self.publisher(suffix, encoding=zenoh.Encoding.APPLICATION_JSON)
         self._worker.start()
-        actions: list[tuple[str, str, type[Any], Callable[[Any], Any]]] = [
+        actions: list[backend.ActionRoute] = [
             ("navigate_to", NAVIGATE_TO_KEY, NavigateToRequest, self._navigate_to),
             ("pick_up", PICK_UP_KEY, PickUpRequest, self._pick_up),
             ("put_down", PUT_DOWN_KEY, PutDownRequest, self._put_down),
@@ -147,17 +165,8 @@ class ExecutorService(ServiceBase):
             ("open", OPEN_KEY, OpenRequest, self._open),
             ("reset", RESET_KEY, ResetRequest, self._reset),
         ]
-        for name, suffix, rtype, handler in actions:
-            self.serve(
-                suffix,
-                rtype,
-                handler,
-                self._jobs.put,
-                admit=self._busy.admit(name),
-                finish=self._end_action,
-                errors=backend.error_reply,
-            )
-        quick: list[tuple[str, type[Any], Callable[[Any], Any]]] = [
+        backend.serve_actions(self, actions, self._busy, self._jobs.put, self._end_action)
+        quick: list[backend.QueryRoute] = [
             (SNAPSHOT_KEY, SnapshotRequest, self._cache.snapshot),
             (SEMANTIC_MAP_KEY, SemanticMapRequest, self._cache.semantic_map),
             (INJECT_FAULT_KEY, InjectFaultRequest, self._inject_fault),
@@ -166,8 +175,7 @@ class ExecutorService(ServiceBase):
         ]
         if self.config.ground_truth:
             quick.append((GROUND_TRUTH_KEY, GroundTruthRequest, self._cache.ground_truth))
-        for suffix, rtype, handler in quick:  # from caches, in the Zenoh callback
-            self.serve(suffix, rtype, handler, zh.inline, errors=backend.error_reply)
+        backend.serve_queries(self, quick, zh.inline)  # from caches, in the Zenoh callback
         self.declare_alive(SERVICE_NAME)
         log.info(
             "executor ready: scene %s, prefix %s", self.config.scene_file, self.config.zenoh.prefix
@@ -248,21 +256,7 @@ class ExecutorService(ServiceBase):
 
     def _publish_frames(self, world: World) -> None:
         for cam in self.config.cameras:
-            frame = world.render(cam, self.config.frame_width, self.config.frame_height)
-            k = frame.intrinsics
-            msg = CameraFrame(
-                camera=cam,
-                stamp_s=frame.stamp_s,
-                width=k.width,
-                height=k.height,
-                fx=k.fx,
-                fy=k.fy,
-                cx=k.cx,
-                cy=k.cy,
-                world_T_camera=[float(v) for v in frame.world_T_camera.flatten()],
-                rgb=frame.rgb.tobytes(),
-                depth_m=frame.depth_m.astype("<f4").tobytes(),
-            )
+            msg = camera_frame(world.render(cam, self.config.frame_width, self.config.frame_height))
             self._publishers[frame_key(cam)].put(msgspec.msgpack.encode(msg), encoding=MSGPACK)
             self.frames_published += 1
 

@@ -6,6 +6,8 @@ from __future__ import annotations
 import colorsys
 import math
 import random
+from collections.abc import Callable
+from typing import Any
 
 from simulator.catalog import Catalog, load_catalog
 from simulator.scene import EntitySpec, Jitter, RobotStart, SceneFile
@@ -20,6 +22,28 @@ OBJECT_TEMPLATES: dict[str, str] = {
     "watermelon": "Watermelon",
     "milk_bottle": "MilkBottle",
 }
+
+
+CLASSES_OF_TEMPLATES: dict[str, str] = {
+    "table": "Table",
+    "box": "Box",
+    "cabinet": "Cabinet",
+    "drawer": "Drawer",
+    "plate": "Plate",
+    **OBJECT_TEMPLATES,
+}
+"""The ontology class of each catalog template these layouts place."""
+
+RGBA = tuple[float, float, float, float]
+Colour = Callable[[random.Random], RGBA]
+"""Draws a colour."""
+
+
+def entity(template: str, number: int = 1, **fields: Any) -> EntitySpec:
+    """Entity `<template>_<number>` of a catalog template, of its class (`CLASSES_OF_TEMPLATES`)."""
+    return EntitySpec(
+        id=f"{template}_{number}", cls=CLASSES_OF_TEMPLATES[template], template=template, **fields
+    )
 
 
 def training_catalog() -> Catalog:
@@ -50,95 +74,62 @@ def random_scene(rng: random.Random, catalog: Catalog) -> SceneFile:
                 return x, y
         return None
 
-    def add(spec: EntitySpec, radius: float) -> None:
-        furniture.append(spec)
-        taken.append((spec.x_m, spec.y_m, radius))
+    def add_at(
+        spot: tuple[float, float],
+        radius: float,
+        template: str,
+        number: int,
+        yaw_max_deg: float,
+        colour: Colour,
+        **fields: Any,
+    ) -> None:
+        """Furniture `<template>_<number>` at `spot`, its footprint `radius` taken: its yaw
+        drawn within +-`yaw_max_deg`, then its colour (in that order: the same seed, the same
+        scene)."""
+        yaw_deg = rng.uniform(-yaw_max_deg, yaw_max_deg)
+        furniture.append(
+            entity(
+                template,
+                number,
+                x_m=spot[0],
+                y_m=spot[1],
+                yaw_deg=yaw_deg,
+                rgba=colour(rng),
+                **fields,
+            )
+        )
+        taken.append((spot[0], spot[1], radius))
 
     size = (rng.uniform(0.5, 1.0), rng.uniform(0.45, 0.9), rng.uniform(0.32, 0.75))
     taken.clear()
-    add(
-        EntitySpec(
-            id="table_1",
-            cls="Table",
-            template="table",
-            size_m=size,
-            yaw_deg=rng.uniform(-20, 20),
-            rgba=random_rgba(rng),
-        ),
-        math.hypot(size[0], size[1]) / 2,
-    )
+    add_at((0.0, 0.0), math.hypot(size[0], size[1]) / 2, "table", 1, 20, random_rgba, size_m=size)
     tables = ["table_1"]
     if rng.random() < 0.5:
         size2 = (rng.uniform(0.5, 1.0), rng.uniform(0.45, 0.9), rng.uniform(0.32, 0.75))
         r2 = math.hypot(size2[0], size2[1]) / 2
         spot = free_spot(r2, 1.2, 2.2)
         if spot:
-            add(
-                EntitySpec(
-                    id="table_2",
-                    cls="Table",
-                    template="table",
-                    x_m=spot[0],
-                    y_m=spot[1],
-                    size_m=size2,
-                    yaw_deg=rng.uniform(-90, 90),
-                    rgba=random_rgba(rng),
-                ),
-                r2,
-            )
+            add_at(spot, r2, "table", 2, 90, random_rgba, size_m=size2)
             tables.append("table_2")
     box_open = -1.0
     if rng.random() < 0.75:
         spot = free_spot(0.18, 0.7, 1.8)
         if spot:
             box_open = rng.choice([0.0, 0.0, 1.0, 1.0, rng.uniform(0.2, 1.0)])
-            add(
-                EntitySpec(
-                    id="box_1",
-                    cls="Box",
-                    template="box",
-                    x_m=spot[0],
-                    y_m=spot[1],
-                    yaw_deg=rng.uniform(-180, 180),
-                    rgba=_jitter_rgba(rng, (0.76, 0.6, 0.42, 1.0), hue=0.5, sat=0.4, val=0.35),
-                    open_fraction=box_open,
-                ),
-                0.18,
-            )
+            add_at(spot, 0.18, "box", 1, 180, _box_rgba, open_fraction=box_open)
     drawer_open = -1.0
     if rng.random() < 0.75:
         spot = free_spot(0.33, 0.8, 2.0)
         if spot:
             drawer_open = rng.choice([0.0, 1.0, 1.0, rng.uniform(0.3, 1.0)])
-            add(
-                EntitySpec(
-                    id="cabinet_1",
-                    cls="Cabinet",
-                    template="cabinet",
-                    x_m=spot[0],
-                    y_m=spot[1],
-                    yaw_deg=rng.uniform(-180, 180),
-                    rgba=random_rgba(rng),
-                ),
-                0.33,
-            )
-            furniture.append(
-                EntitySpec(
-                    id="drawer_1",
-                    cls="Drawer",
-                    template="drawer",
-                    parent="cabinet_1",
-                    open_fraction=drawer_open,
-                )
-            )
+            add_at(spot, 0.33, "cabinet", 1, 180, random_rgba)
+            furniture.append(entity("drawer", parent="cabinet_1", open_fraction=drawer_open))
     plate_on: str | None = None
     if rng.random() < 0.6:
         plate_on = rng.choice(tables)
         furniture.append(
-            EntitySpec(
-                id="plate_1",
-                cls="Plate",
-                template="plate",
+            entity(
+                "plate",
                 parent=plate_on,
                 x_m=rng.uniform(-0.1, 0.1),
                 y_m=rng.uniform(-0.1, 0.1),
@@ -179,10 +170,9 @@ def random_scene(rng: random.Random, catalog: Catalog) -> SceneFile:
         counts[template] = counts.get(template, 0) + 1
         base = catalog.templates[template]
         objects.append(
-            EntitySpec(
-                id=f"{template}_{counts[template]}",
-                cls=OBJECT_TEMPLATES[template],
-                template=template,
+            entity(
+                template,
+                counts[template],
                 parent=parent,
                 x_m=xy[0],
                 y_m=xy[1],
@@ -221,6 +211,11 @@ def _spot_on(
             others.append((x, y, radius))
             return x, y
     return None
+
+
+def _box_rgba(rng: random.Random) -> RGBA:
+    """Cardboard, hue, saturation and value jittered."""
+    return _jitter_rgba(rng, (0.76, 0.6, 0.42, 1.0), hue=0.5, sat=0.4, val=0.35)
 
 
 def random_rgba(rng: random.Random) -> tuple[float, float, float, float]:

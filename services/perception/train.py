@@ -18,15 +18,16 @@ import random
 import sys
 import time
 from collections.abc import Iterator
-from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import cv2
+import msgspec
 import numpy as np
 import numpy.typing as npt
 import torch
 from tqdm import tqdm
 
+from artprof import service_cli
 from services.perception import model as cn
 from services.perception.labels import CLASSES
 
@@ -40,8 +41,7 @@ CHUNK_IMAGES = 64
 dataset is the same whatever the number of workers (and never meets the evaluation's seeds)."""
 
 
-@dataclass
-class TrainConfig:
+class TrainConfig(msgspec.Struct, forbid_unknown_fields=True):
     """What `train` does; written into the weights' JSON."""
 
     seed: int = 1
@@ -50,8 +50,11 @@ class TrainConfig:
     images: int = 6000
     """Training renders."""
     epochs: int = 30
+    """Passes over the training renders."""
     batch: int = 16
+    """Crops per optimiser step."""
     lr: float = 3e-3
+    """Peak learning rate of the one-cycle schedule."""
     threads: int = 2
     """torch CPU threads (and render worker processes)."""
     width_px: int = 320
@@ -68,8 +71,9 @@ class TrainConfig:
     scale_max: float = 1.4
     """Random zoom of the frame before cropping."""
     widths: tuple[int, ...] = cn.WIDTHS
-    head_width: int = cn.HEAD_WIDTH
     """The backbone's stage widths (the JSON keeps them: the detector builds the same net)."""
+    head_width: int = cn.HEAD_WIDTH
+    """The detection head's width (kept in the JSON like `widths`)."""
     init_from: str | None = None
     """Start from these weights (a fine-tuning stage) instead of from scratch; their JSON's
     training record is kept under `earlier_stages`."""
@@ -288,7 +292,7 @@ def _save(
         "stride": cn.STRIDE,
         "widths": list(config.widths),
         "head_width": config.head_width,
-        "train": asdict(config),
+        "train": msgspec.structs.asdict(config),
         "rebuild": rebuild_command(config),
         "epochs_done": len(history),
         "render_s": round(render_s, 1),
@@ -303,7 +307,12 @@ def _save(
 
 
 CLI_FIELDS = ("seed", "images", "epochs", "batch", "lr", "object_crop_p", "head_width", "init_from")
-"""The TrainConfig fields `main` takes as flags (`--object-crop-p` for object_crop_p)."""
+"""The TrainConfig fields the rebuild command states (`--object-crop-p` for object_crop_p)."""
+NO_FLAG_FIELDS = tuple(
+    name for name in TrainConfig.__struct_fields__ if name not in (*CLI_FIELDS, "threads")
+)
+"""The TrainConfig fields `main` takes no flag for: `main`'s flags are CLI_FIELDS and
+`--threads` (which changes the speed, not the weights), derived by `artprof.service_cli`."""
 
 
 def rebuild_command(config: TrainConfig) -> str:
@@ -311,7 +320,7 @@ def rebuild_command(config: TrainConfig) -> str:
     flags where they differ from the defaults."""
     default = TrainConfig()
     flags = [
-        f"--{name.replace('_', '-')} {getattr(config, name)}"
+        f"{service_cli.flag_name(name)} {getattr(config, name)}"
         for name in CLI_FIELDS
         if name in ("seed", "images", "epochs") or getattr(config, name) != getattr(default, name)
     ]
@@ -322,17 +331,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m services.perception.train", description=__doc__
     )
-    d = TrainConfig()
-    parser.add_argument("--seed", type=int, default=d.seed)
-    parser.add_argument("--images", type=int, default=d.images)
-    parser.add_argument("--epochs", type=int, default=d.epochs)
-    parser.add_argument("--batch", type=int, default=d.batch)
-    parser.add_argument("--lr", type=float, default=d.lr)
-    parser.add_argument("--threads", type=int, default=d.threads)
-    parser.add_argument("--object-crop-p", type=float, default=d.object_crop_p)
-    parser.add_argument("--head-width", type=int, default=d.head_width)
+    service_cli.add_config_arguments(parser, TrainConfig, by_hand=NO_FLAG_FIELDS)
     parser.add_argument("--out", type=Path, default=DEFAULT_WEIGHTS)
-    parser.add_argument("--init-from", default=None, help="weights to fine-tune instead")
     parser.add_argument(
         "--cache",
         type=Path,
@@ -340,17 +340,7 @@ def main(argv: list[str] | None = None) -> int:
         help="where rendered training sets are kept between runs",
     )
     ns = parser.parse_args(argv)
-    config = TrainConfig(
-        seed=ns.seed,
-        images=ns.images,
-        epochs=ns.epochs,
-        batch=ns.batch,
-        lr=ns.lr,
-        threads=ns.threads,
-        object_crop_p=ns.object_crop_p,
-        head_width=ns.head_width,
-        init_from=ns.init_from,
-    )
+    config = TrainConfig(**service_cli.config_values(TrainConfig, ns, NO_FLAG_FIELDS))
     meta = train(config, ns.out, ns.cache)
     print(
         f"wrote {ns.out} ({meta['parameters']} parameters, render {meta['render_s']} s, "

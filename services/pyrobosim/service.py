@@ -15,7 +15,6 @@ import queue
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import msgspec
 import zenoh
@@ -93,28 +92,18 @@ class PyRoboSimService(ServiceBase):
         for suffix in (ex.STATE_KEY, pc.DETECTIONS_KEY):
             self.publisher(suffix, encoding=zenoh.Encoding.APPLICATION_JSON)
         self._worker.start()
-        actions: list[tuple[str, str, type[Any], Callable[[Any], Any]]] = [
+        actions: list[backend.ActionRoute] = [
             ("navigate_to", ex.NAVIGATE_TO_KEY, NavigateToRequest, self._w().navigate_to),
             ("pick_up", ex.PICK_UP_KEY, PickUpRequest, self._w().pick_up),
             ("put_down", ex.PUT_DOWN_KEY, PutDownRequest, self._w().put_down),
             ("open", ex.OPEN_KEY, OpenRequest, self._w().open),
             ("reset", ex.RESET_KEY, ResetRequest, self._reset),
         ]
-        for name, suffix, rtype, handler in actions:
-            self.serve(
-                suffix,
-                rtype,
-                handler,
-                self._jobs.put,
-                admit=self._busy.admit(name),
-                finish=self._end_action,
-                errors=backend.error_reply,
-            )
+        backend.serve_actions(self, actions, self._busy, self._jobs.put, self._end_action)
         # detect waits its turn on the world's thread; it is no action, so never busy
-        self.serve(
-            pc.DETECT_KEY, DetectRequest, self._detect, self._jobs.put, errors=backend.error_reply
-        )
-        quick: list[tuple[str, type[Any], Callable[[Any], Any]]] = [
+        detect: list[backend.QueryRoute] = [(pc.DETECT_KEY, DetectRequest, self._detect)]
+        backend.serve_queries(self, detect, self._jobs.put)
+        quick: list[backend.QueryRoute] = [
             (ex.SNAPSHOT_KEY, SnapshotRequest, self._cache.snapshot),
             (ex.SEMANTIC_MAP_KEY, SemanticMapRequest, self._cache.semantic_map),
             (ex.INJECT_FAULT_KEY, InjectFaultRequest, self._inject_fault),
@@ -123,8 +112,7 @@ class PyRoboSimService(ServiceBase):
         ]
         if self.config.ground_truth:
             quick.append((ex.GROUND_TRUTH_KEY, GroundTruthRequest, self._cache.ground_truth))
-        for suffix, rtype, handler in quick:
-            self.serve(suffix, rtype, handler, errors=backend.error_reply)
+        backend.serve_queries(self, quick)
         self.declare_alive(EXECUTOR, PERCEPTION)
         log.info("pyrobosim ready: world %s, prefix %s", self.config.world_file, self.prefix)
 

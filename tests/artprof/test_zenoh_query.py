@@ -4,7 +4,7 @@ with stand-ins for zenoh's query, reply, sample and session (no network)."""
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import msgspec
@@ -13,6 +13,7 @@ import zenoh
 
 from artprof import zenoh_helper as zh
 from schemas.common import Error, to_json
+from tests.helpers.zenoh_fakes import FakePayload, FakeQuery, FakeServingSession, as_any
 
 
 class Req(msgspec.Struct, forbid_unknown_fields=True):
@@ -89,72 +90,27 @@ def test_request_error_carries_an_error_reply() -> None:
 # --------------------------------------------------------------------------- serving
 
 
-class FakePayload:
-    def __init__(self, data: bytes) -> None:
-        self.data = data
-
-    def to_bytes(self) -> bytes:
-        return self.data
-
-
-@dataclass
-class FakeQuery:
-    """What `answer` and `Served` use of a `zenoh.Query`; records the replies."""
-
-    payload_bytes: bytes | None = None
-    parameters: str = ""
-    key_expr: str = "artprof/test/thing"
-    replies: list[tuple[str, bytes]] = field(default_factory=list)
-    dropped: bool = False
-
-    @property
-    def payload(self) -> FakePayload | None:
-        return None if self.payload_bytes is None else FakePayload(self.payload_bytes)
-
-    def reply(self, key: str, data: bytes, encoding: Any = None) -> None:
-        assert key == self.key_expr
-        assert encoding == zenoh.Encoding.APPLICATION_JSON
-        self.replies.append(("ok", data))
-
-    def reply_err(self, data: bytes, encoding: Any = None) -> None:
-        assert encoding == zenoh.Encoding.APPLICATION_JSON
-        self.replies.append(("err", data))
-
-    def drop(self) -> None:
-        self.dropped = True
-
-    def error(self) -> Error:
-        ((kind, data),) = self.replies
-        assert kind == "err"
-        return msgspec.json.decode(data, type=Error)
-
-
-def as_query(fake: FakeQuery) -> Any:
-    """A stand-in where the helper expects a `zenoh.Query`."""
-    return fake
-
-
 def test_query_parameters_split_on_semicolons() -> None:
     query = FakeQuery(parameters="class=Fruit;detect=true;;flag;eq=a=b")
-    assert zh.query_parameters(as_query(query)) == {
+    assert zh.query_parameters(as_any(query)) == {
         "class": "Fruit",
         "detect": "true",
         "flag": "",
         "eq": "a=b",
     }
-    assert zh.query_parameters(as_query(FakeQuery())) == {}
+    assert zh.query_parameters(as_any(FakeQuery())) == {}
 
 
 def test_answer_replies_with_the_handler_result_as_json() -> None:
     query = FakeQuery(parameters="name=apple;count=2")
-    zh.answer(as_query(query), Req, lambda r: Rep(text=f"{r.name} x{r.count}"))
+    zh.answer(as_any(query), Req, lambda r: Rep(text=f"{r.name} x{r.count}"))
     assert query.replies == [("ok", to_json(Rep(text="apple x2")))]
 
 
 def test_a_bad_request_gets_an_error_reply_and_never_reaches_the_handler() -> None:
     seen: list[Req] = []
     query = FakeQuery(payload_bytes=b'{"name": 1}')
-    zh.answer(as_query(query), Req, seen.append)
+    zh.answer(as_any(query), Req, seen.append)
     error = query.error()
     assert error.code == "bad_request"
     assert error.hint == "fields: name, count, tags, flag"
@@ -166,7 +122,7 @@ def test_a_handler_refusal_and_a_handler_bug_both_answer() -> None:
         raise zh.RequestError("busy", "already running a task", running="t1")
 
     query = FakeQuery(payload_bytes=b'{"name": "x"}')
-    zh.answer(as_query(query), Req, refuse)
+    zh.answer(as_any(query), Req, refuse)
     assert query.error() == Error(
         code="busy", message="already running a task", details={"running": "t1"}
     )
@@ -175,31 +131,8 @@ def test_a_handler_refusal_and_a_handler_bug_both_answer() -> None:
         raise KeyError("oops")
 
     query = FakeQuery(payload_bytes=b'{"name": "x"}')
-    zh.answer(as_query(query), Req, bug)
+    zh.answer(as_any(query), Req, bug)
     assert query.error() == Error(code="internal", message="KeyError: 'oops'")
-
-
-class FakeQueryable:
-    def __init__(self) -> None:
-        self.undeclared = False
-
-    def undeclare(self) -> None:
-        self.undeclared = True
-
-
-def as_any(fake: object) -> Any:
-    """A stand-in where the helper expects a zenoh object."""
-    return fake
-
-
-class FakeServingSession:
-    def __init__(self) -> None:
-        self.callbacks: dict[str, Callable[[Any], None]] = {}
-        self.queryable = FakeQueryable()
-
-    def declare_queryable(self, key: str, callback: Callable[[Any], None]) -> FakeQueryable:
-        self.callbacks[key] = callback
-        return self.queryable
 
 
 def test_served_answers_through_dispatch_in_order_and_drops_each_query() -> None:

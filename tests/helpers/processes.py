@@ -3,6 +3,7 @@ run the command line as a user types it; read the simulator's truth after a run.
 
 from __future__ import annotations
 
+import dataclasses
 import subprocess
 import sys
 import time
@@ -10,15 +11,19 @@ from collections import Counter
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any, TypeVar
 
 import zenoh
 
 from artprof import zenoh_helper as zh
 from artprof.launcher import LaunchConfig, Launcher
+from artprof.runner import RunOptions, run_task
 from schemas.common import full_key
 from schemas.executor import GROUND_TRUTH_KEY, GroundTruth, GroundTruthRequest
 
 REPO = Path(__file__).resolve().parents[2]
+
+T = TypeVar("T")
 
 
 @contextmanager
@@ -65,14 +70,20 @@ def dump_logs(log_dir: Path) -> None:
         )
 
 
+def wait_for(predicate: Callable[[], T], timeout_s: float = 10.0, poll_s: float = 0.05) -> T:
+    """Poll `predicate` every `poll_s` until its value is true or `timeout_s` passes; its last
+    value (what the services stream arrives asynchronously by design)."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        value = predicate()
+        if value or time.monotonic() > deadline:
+            return value
+        time.sleep(poll_s)
+
+
 def wait_until(predicate: Callable[[], bool], timeout_s: float = 10.0) -> bool:
     """Poll `predicate` until it holds (True) or `timeout_s` passes (False)."""
-    deadline = time.monotonic() + timeout_s
-    while not predicate():
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(0.02)
-    return True
+    return bool(wait_for(predicate, timeout_s, poll_s=0.02))
 
 
 def artprof_cli(*args: str, timeout_s: float = 180.0) -> subprocess.CompletedProcess[str]:
@@ -92,6 +103,35 @@ def ground_truth(session: zenoh.Session, prefix: str = "artprof") -> GroundTruth
     """The executor's ground truth (measurement only: what really happened in a run)."""
     key = full_key(prefix, GROUND_TRUTH_KEY)
     return zh.call(session, key, GroundTruthRequest(), GroundTruth, timeout_s=30)
+
+
+def run_and_read_back(
+    tmp_path: Path,
+    options: RunOptions,
+    read_more: Callable[[zenoh.Session], None] | None = None,
+) -> tuple[dict[str, Any], GroundTruth]:
+    """`run_task(options)` quietly, its logs under `tmp_path/logs` (printed when the run fails),
+    the executor serving its ground truth: the run's summary and the world as it ended, read
+    (with `read_more`, when given) before the system stops."""
+    truth: list[GroundTruth] = []
+
+    def read_world(session: zenoh.Session) -> None:
+        truth.append(ground_truth(session))
+        if read_more is not None:
+            read_more(session)
+
+    summary = run_task(
+        dataclasses.replace(
+            options,
+            log_dir=tmp_path / "logs",
+            echo=None,
+            before_stop=read_world,
+            extra_args={"executor": ["--ground-truth"]},
+        )
+    )
+    if not summary["success"] or not truth:
+        dump_logs(tmp_path / "logs")
+    return summary, truth[0]
 
 
 def recording_rows(path: Path) -> Counter[str]:

@@ -19,7 +19,7 @@ from schemas.common import full_key
 from schemas.executor import GROUND_TRUTH_KEY, GroundTruth, GroundTruthRequest
 from schemas.planner import EVENTS_KEY, RUN_KEY, PlanEvent, RunReply, RunRequest
 from tests.helpers.processes import running
-from tests.helpers.sequences import EXPECTED, subject_of
+from tests.helpers.sequences import EXPECTED, executed_steps
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
@@ -68,13 +68,6 @@ class Run:
         return self.reply
 
 
-def sequence(reply: RunReply) -> list[tuple[str, str, str]]:
-    return [
-        (a.cls, subject_of(a.cls, a.object, a.target), "succeeded" if a.success else "failed")
-        for a in reply.actions
-    ]
-
-
 @pytest.fixture()
 def scene4(tmp_path: Path) -> Iterator[Launcher]:
     extra = {
@@ -100,31 +93,21 @@ def apple_on_plate(launcher: Launcher) -> bool:
     return not apple.held and "plate_1" in apple.touching
 
 
-def test_knowledge_killed_mid_run_restores_its_abox_and_the_task_completes(
-    scene4: Launcher,
+@pytest.mark.parametrize("service", ["knowledge", "perception"])
+def test_a_service_killed_and_restarted_mid_run_the_task_completes(
+    scene4: Launcher, service: str
 ) -> None:
+    """The knowledge service restores its ABox from its journal; while perception is away the
+    planner waits for it; either way the task completes as if nothing happened."""
     run = Run(scene4)
     run.wait_for("action_result")  # the first action is done: the ABox holds facts
-    scene4.kill("knowledge")
-    scene4.spawn("knowledge")
-    scene4.wait_ready(["knowledge"])
+    scene4.kill(service)
+    scene4.spawn(service)
+    scene4.wait_ready([service])
     reply = run.result()
     assert reply.success, reply.reason
-    assert sequence(reply) == EXPECTED[4]
+    assert executed_steps(reply) == EXPECTED[4]
     assert apple_on_plate(scene4)
-
-
-def test_perception_killed_and_restarted_mid_run_the_planner_waits_and_completes(
-    scene4: Launcher,
-) -> None:
-    run = Run(scene4)
-    run.wait_for("action_result")
-    scene4.kill("perception")
-    scene4.spawn("perception")
-    scene4.wait_ready(["perception"])
-    reply = run.result()
-    assert reply.success, reply.reason
-    assert sequence(reply) == EXPECTED[4]
 
 
 def test_an_executor_that_never_comes_back_fails_the_run_with_that_reason(tmp_path: Path) -> None:

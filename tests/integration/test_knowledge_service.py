@@ -6,7 +6,6 @@ import json
 import shutil
 import subprocess
 import sys
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -22,7 +21,7 @@ from schemas.common import Error, full_key
 from schemas.executor import STATE_KEY, WorldState
 from schemas.perception import DETECTIONS_KEY, Detection, DetectionBatch
 from tests.helpers.kb_world import SCENE_MAP
-from tests.helpers.processes import running, wait_until
+from tests.helpers.processes import running, wait_for, wait_until
 
 pytestmark = pytest.mark.integration
 
@@ -67,16 +66,6 @@ def publish_apple(launcher: Launcher, x_m: float) -> None:
         detections=[Detection("Apple", 0.9, (1, 1, 5, 5), (x_m, 0.0, 0.45), (0.08, 0.08, 0.08))],
     )
     zh.publish_json(launcher.session.declare_publisher(key(DETECTIONS_KEY)), batch)
-
-
-def wait_for(predicate: Any, timeout_s: float = 10.0) -> Any:
-    """Poll a query until it says yes (bounded); the stream is asynchronous by design."""
-    deadline = time.monotonic() + timeout_s
-    while True:
-        value = predicate()
-        if value or time.monotonic() > deadline:
-            return value
-        time.sleep(0.05)
 
 
 def test_every_endpoint_answers(system: Launcher) -> None:

@@ -18,11 +18,11 @@ import pytest
 import zenoh
 
 from artprof import zenoh_helper as zh
-from artprof.runner import RunOptions, run_task
+from artprof.runner import RunOptions
 from schemas import knowledge as kn
 from schemas.common import full_key
 from schemas.executor import GroundTruth
-from tests.helpers.processes import dump_logs, ground_truth, recording_rows
+from tests.helpers.processes import recording_rows, run_and_read_back
 from tests.helpers.sequences import EXPECTED, subject_of
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
@@ -44,10 +44,7 @@ BELIEVED_APPLES: dict[tuple[int, int], list[kn.Instance]] = {}
 def run_scene(
     tmp_path: Path, scene: int, seed: int, record: bool
 ) -> tuple[dict[str, Any], GroundTruth]:
-    truth: list[GroundTruth] = []
-
-    def read_world(session: zenoh.Session) -> None:
-        truth.append(ground_truth(session))
+    def read_apples(session: zenoh.Session) -> None:
         apples = zh.call(
             session,
             full_key("artprof", kn.INSTANCES_KEY),
@@ -57,19 +54,9 @@ def run_scene(
         )
         BELIEVED_APPLES[(scene, seed)] = apples.instances
 
-    options = RunOptions(
-        scene=scene,
-        seed=seed,
-        record=tmp_path / "run.rrd" if record else None,
-        log_dir=tmp_path / "logs",
-        echo=None,
-        before_stop=read_world,
-        extra_args={"executor": ["--ground-truth"]},
-    )
-    summary = run_task(options)
-    if not summary["success"] or not truth:
-        dump_logs(tmp_path / "logs")
-    return summary, truth[0]
+    record_to = tmp_path / "run.rrd" if record else None
+    options = RunOptions(scene=scene, seed=seed, record=record_to)
+    return run_and_read_back(tmp_path, options, read_apples)
 
 
 def assert_apple_on_plate(truth: GroundTruth) -> None:
@@ -136,22 +123,8 @@ def test_other_seeds_give_the_same_sequence(tmp_path: Path, scene: int) -> None:
 
 
 def test_an_apple_on_a_table_out_of_view_is_found_by_looking(tmp_path: Path) -> None:
-    truth: list[GroundTruth] = []
-
-    def read_world(session: zenoh.Session) -> None:
-        truth.append(ground_truth(session))
-
-    summary = run_task(
-        RunOptions(
-            scene_file=DATA / "scene_apple_elsewhere.toml",
-            log_dir=tmp_path / "logs",
-            echo=None,
-            before_stop=read_world,
-            extra_args={"executor": ["--ground-truth"]},
-        )
-    )
-    if not summary["success"]:
-        dump_logs(tmp_path / "logs")
+    options = RunOptions(scene_file=DATA / "scene_apple_elsewhere.toml")
+    summary, truth = run_and_read_back(tmp_path, options)
     assert summary["success"] is True, summary["reason"]
     done = executed(summary)
     # where apples are kept first (the box, the drawer: empty), then the tables not yet seen
@@ -165,7 +138,7 @@ def test_an_apple_on_a_table_out_of_view_is_found_by_looking(tmp_path: Path) -> 
     looked = [a["target"] for a in summary["actions"][4:pick] if a["class"] == "LookingAt"]
     assert looked and looked[-1] == "table_3", summary["actions"]
     assert len(set(looked)) == len(looked)
-    assert_apple_on_plate(truth[0])
+    assert_apple_on_plate(truth)
 
 
 def artprof(*args: str, timeout_s: float = 600) -> subprocess.CompletedProcess[str]:

@@ -4,8 +4,7 @@ reproduced from rendered pixels and depth, in both communication modes, plus bad
 from __future__ import annotations
 
 import json
-import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -25,7 +24,7 @@ from schemas.executor import (
     frame_key,
 )
 from schemas.perception import DETECT_KEY, DetectionBatch, DetectRequest
-from tests.helpers.processes import running
+from tests.helpers.processes import running, wait_for
 
 pytestmark = pytest.mark.integration
 
@@ -57,16 +56,6 @@ def instances(launcher: Launcher, cls: str, detect: bool = False) -> kn.Instance
     return call(
         launcher, kn.INSTANCES_KEY, kn.InstancesRequest(cls=cls, detect=detect), kn.InstancesReply
     )
-
-
-def wait_for(predicate: Callable[[], T], timeout_s: float = 30.0) -> T:
-    """Poll until the predicate holds (bounded): the stream mode is asynchronous by design."""
-    deadline = time.monotonic() + timeout_s
-    while True:
-        value = predicate()
-        if value or time.monotonic() > deadline:
-            return value
-        time.sleep(0.2)
 
 
 def truth(launcher: Launcher) -> GroundTruth:
@@ -164,7 +153,7 @@ def test_bad_frames_on_the_stream_are_dropped_and_perception_keeps_serving(
     batch = call(figure8, DETECT_KEY, DetectRequest(fresh=True), DetectionBatch)
     assert {d.label for d in batch.detections} >= {"Apple", "Banana", "Box"}
     log = (figure8.config.log_dir or tmp_path) / "perception.log"
-    assert wait_for(lambda: "dropped frame" in log.read_text(), 5.0)
+    assert wait_for(lambda: "dropped frame" in log.read_text(), 5.0, poll_s=0.2)
 
 
 # ----------------------------------------------------------------------------- Experiment 1
@@ -178,7 +167,7 @@ def test_experiment1_operators_of_table4_objects_from_perceived_sizes(table4: La
         found = [i for c in set(wanted) for i in instances(table4, c).instances]
         return found if sorted(i.cls for i in found) == wanted else []
 
-    found = wait_for(perceived, 40.0)
+    found = wait_for(perceived, 40.0, poll_s=0.2)
     assert sorted(i.cls for i in found) == wanted, "the stream did not bring all six objects"
     gt = truth(table4).objects
     by_class = {i.cls: i for i in found}

@@ -48,3 +48,24 @@ def test_a_short_training_run_writes_weights_the_detector_loads(tmp_path: Path) 
     # the second call reads the cached renders instead of rendering again
     again = train.render_dataset(5, 8, tmp_path / "cache")
     assert len(again) == 8
+
+
+def test_the_command_line_takes_the_rebuild_flags_and_threads(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    seen: list[train.TrainConfig] = []
+
+    def fake_train(
+        config: train.TrainConfig, out: Path, cache_dir: Path | None = None
+    ) -> dict[str, object]:
+        seen.append(config)
+        return {"parameters": 0, "render_s": 0.0, "train_s": 0.0}
+
+    monkeypatch.setattr(train, "train", fake_train)
+    argv = ["--seed", "5", "--images", "8", "--lr", "0.01", "--threads", "1"]
+    assert train.main([*argv, "--init-from", "a.pt", "--out", str(tmp_path / "w.pt")]) == 0
+    assert seen == [train.TrainConfig(seed=5, images=8, lr=0.01, threads=1, init_from="a.pt")]
+    rebuild = train.rebuild_command(seen[0])
+    assert rebuild.endswith("--seed 5 --images 8 --epochs 30 --lr 0.01 --init-from a.pt")
+    with pytest.raises(SystemExit):
+        train.main(["--widths", "8"])  # the net's shape is no flag

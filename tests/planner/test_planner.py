@@ -21,6 +21,7 @@ from schemas.planner import PlanEvent, RunRequest
 from services.knowledge.prolog import KnowledgeError, PrologWorker
 from services.planner.planner import DynamicPlanner, PlanningError
 from tests.helpers.kb_world import SCENE_MAP
+from tests.helpers.sequences import EXPECTED, executed_steps
 
 POSITIONS = {e["id"]: tuple(e["position_m"]) for e in SCENE_MAP["entities"]}
 VIEW_RANGE_M = 1.2
@@ -176,16 +177,33 @@ def sequence(reply: Any) -> list[tuple[str, str | None, bool]]:
     ]
 
 
-def test_scene_1(worker: PrologWorker) -> None:
-    world = SymbolicWorld(apple_in="table_1", robot_xy=(0.6, 0.0))
-    reply, events = run_scene(worker, world)
+@pytest.mark.parametrize(
+    ("scene", "world_args"),
+    [
+        pytest.param(1, {"apple_in": "table_1", "robot_xy": (0.6, 0.0)}, id="1"),
+        pytest.param(
+            2,
+            {"apple_in": "table_1", "robot_xy": (0.6, 0.0), "slip_first_grasp": True},
+            id="2_a_slipped_grasp_is_repeated",
+        ),
+        pytest.param(3, {"apple_in": "box_1"}, id="3_apple_in_the_box"),
+        pytest.param(4, {"apple_in": "drawer_1"}, id="4_apple_in_the_drawer"),
+    ],
+)
+def test_scene(worker: PrologWorker, scene: int, world_args: dict[str, Any]) -> None:
+    """The paper's sequence of each scene, the one the end-to-end runs are held to."""
+    world = SymbolicWorld(**world_args)
+    reply, _ = run_scene(worker, world)
     assert reply.success, reply.reason
-    assert sequence(reply) == [
-        ("PickingUpAnObject", "apple_1", True),
-        ("NavigatingTo", "plate_1", True),
-        ("PuttingDownAnObject", "plate_1", True),
-    ]
+    assert executed_steps(reply) == EXPECTED[scene]
+    assert {a.object for a in reply.actions if a.cls == "PickingUpAnObject"} == {"apple_1"}
     assert world.apple_in == "plate_1"
+    assert reply.knowledge_s > 0
+
+
+def test_scene_1_events_and_requests(worker: PrologWorker) -> None:
+    world = SymbolicWorld(apple_in="table_1", robot_xy=(0.6, 0.0))
+    _, events = run_scene(worker, world)
     kinds = [e.kind for e in events]
     assert kinds[0] == "task_started" and kinds[-1] == "task_done"
     assert "precondition_unmet" in kinds and "alternative_chosen" in kinds
@@ -193,47 +211,6 @@ def test_scene_1(worker: PrologWorker) -> None:
     assert pick_request["position_m"] == pytest.approx([0.9, 0.0, 0.45])
     assert pick_request["grasp"]["opening_m"] == pytest.approx(0.10)
     assert world.calls[2][1]["target"] == "plate_1"
-
-
-def test_scene_2_a_slipped_grasp_is_repeated(worker: PrologWorker) -> None:
-    world = SymbolicWorld(apple_in="table_1", robot_xy=(0.6, 0.0), slip_first_grasp=True)
-    reply, _ = run_scene(worker, world)
-    assert reply.success, reply.reason
-    assert sequence(reply) == [
-        ("PickingUpAnObject", "apple_1", False),
-        ("PickingUpAnObject", "apple_1", True),
-        ("NavigatingTo", "plate_1", True),
-        ("PuttingDownAnObject", "plate_1", True),
-    ]
-
-
-def test_scene_3_apple_in_the_box(worker: PrologWorker) -> None:
-    world = SymbolicWorld(apple_in="box_1")
-    reply, _ = run_scene(worker, world)
-    assert reply.success, reply.reason
-    assert sequence(reply) == [
-        ("NavigatingTo", "box_1", True),
-        ("OpeningABox", "box_1", True),
-        ("PickingUpAnObject", "apple_1", True),
-        ("NavigatingTo", "plate_1", True),
-        ("PuttingDownAnObject", "plate_1", True),
-    ]
-
-
-def test_scene_4_apple_in_the_drawer(worker: PrologWorker) -> None:
-    world = SymbolicWorld(apple_in="drawer_1")
-    reply, _ = run_scene(worker, world)
-    assert reply.success, reply.reason
-    assert sequence(reply) == [
-        ("NavigatingTo", "box_1", True),
-        ("OpeningABox", "box_1", True),
-        ("NavigatingTo", "drawer_1", True),
-        ("OpeningADrawer", "drawer_1", True),
-        ("PickingUpAnObject", "apple_1", True),
-        ("NavigatingTo", "plate_1", True),
-        ("PuttingDownAnObject", "plate_1", True),
-    ]
-    assert reply.knowledge_s > 0
 
 
 class SlowDetectKnowledge(SymbolicKnowledge):

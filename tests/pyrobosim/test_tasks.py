@@ -13,12 +13,11 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-import zenoh
 
-from artprof.runner import RunOptions, run_task
+from artprof.runner import RunOptions
 from schemas.executor import GroundTruth
 from services.pyrobosim.variants import shipped, variant
-from tests.helpers.processes import dump_logs, ground_truth, recording_rows
+from tests.helpers.processes import recording_rows, run_and_read_back
 
 pytestmark = [pytest.mark.integration]
 
@@ -27,33 +26,21 @@ def run_world(
     tmp_path: Path, world: Path, obj: str, place: str
 ) -> tuple[dict[str, Any], GroundTruth]:
     """Run the task with a recording; check the recording holds the run; read the world back."""
-    truth: list[GroundTruth] = []
-
-    def read_world(session: zenoh.Session) -> None:
-        truth.append(ground_truth(session))
-
-    summary = run_task(
-        RunOptions(
-            world=str(world),
-            task="PuttingSomethingSomewhere",
-            object=obj,
-            place=place,
-            record=tmp_path / "run.rrd",
-            log_dir=tmp_path / "logs",
-            echo=None,
-            before_stop=read_world,
-            extra_args={"executor": ["--ground-truth"]},
-        )
+    options = RunOptions(
+        world=str(world),
+        task="PuttingSomethingSomewhere",
+        object=obj,
+        place=place,
+        record=tmp_path / "run.rrd",
     )
-    if not summary["success"] or not truth:
-        dump_logs(tmp_path / "logs")
+    summary, truth = run_and_read_back(tmp_path, options)
     rows = recording_rows(tmp_path / "run.rrd")
     assert rows["/plan/action_results|TextLog"] == len(summary["actions"])
     assert rows["/knowledge/changes|TextLog"] > 0
     assert rows["/world/map|Boxes3D"] == 1
     if any(a["class"] in {"NavigatingTo", "LookingAt"} for a in summary["actions"]):
         assert rows["/world/robot_path|LineStrips3D"] >= 2  # the path grows as the robot drives
-    return summary, truth[0]
+    return summary, truth
 
 
 def classes(summary: dict[str, Any]) -> list[str]:

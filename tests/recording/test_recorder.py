@@ -28,28 +28,23 @@ from tests.helpers.processes import wait_until
 PREFIX = "artprof"
 
 
+def _unrotated(x_m: float, z_m: float) -> list[float]:
+    """A pose at (x, 0, z) with no rotation: x, y, z, then the quaternion w, x, y, z."""
+    return [x_m, 0.0, z_m, 1.0, 0.0, 0.0, 0.0]
+
+
 def _geometry(generation: int) -> SceneGeometry:
     link = VizGeom(
-        name="link_geom",
-        shape="capsule",
-        size_m=[0.03, 0.1, 0.0],
-        body_T_geom=[0.0, 0.0, 0.1, 1.0, 0.0, 0.0, 0.0],
-        rgba=[1.0, 0.5, 0.0, 1.0],
+        "link_geom", "capsule", [0.03, 0.1, 0.0], _unrotated(0.0, 0.1), [1.0, 0.5, 0.0, 1.0]
     )
-    top = VizGeom(
-        name="top",
-        shape="box",
-        size_m=[0.5, 0.4, 0.02],
-        body_T_geom=[0.0, 0.0, 0.4, 1.0, 0.0, 0.0, 0.0],
-        rgba=[0.6, 0.4, 0.2, 1.0],
-    )
+    top = VizGeom("top", "box", [0.5, 0.4, 0.02], _unrotated(0.0, 0.4), [0.6, 0.4, 0.2, 1.0])
     return SceneGeometry(
         scene="test",
         generation=generation,
         stamp_s=0.0,
         bodies=[
-            VizBody("arm_link1", "robot", True, [0.0, 0.0, 0.3, 1.0, 0.0, 0.0, 0.0], [link]),
-            VizBody("table_1", "table_1", False, [2.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], [top]),
+            VizBody("arm_link1", "robot", True, _unrotated(0.0, 0.3), [link]),
+            VizBody("table_1", "table_1", False, _unrotated(2.0, 0.0), [top]),
         ],
     )
 
