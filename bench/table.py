@@ -30,6 +30,7 @@ RUN = ROOT / "bench" / "run" / "results.json"
 
 X = "\N{MULTIPLICATION SIGN}"
 DASH = "\N{EN DASH}"
+ARROW = "\N{RIGHTWARDS ARROW}"
 
 
 def _load(path: Path) -> dict[str, Any]:
@@ -152,7 +153,32 @@ def run_rows() -> list[str]:
     return rows
 
 
-ROWS: list[Callable[[], list[str]]] = [knowledge_rows, run_rows]
+SOAK = ROOT / "bench" / "load" / "soak_30min.json"
+SOAK_CMD = "bench/load/run.py --out bench/load/soak_30min.json soak --minutes 30"
+
+
+def soak_rows() -> list[str]:
+    r = _load(SOAK)
+    minutes = r["seconds"] / 60
+    flat = ", ".join(
+        f"{k.lower()} {v:+,.0f}/h" for k, v in sorted(r["prolog_slopes_per_hour"].items())
+    )
+    return [
+        f"| detection stream at {r['rate_hz']:.0f} Hz for {minutes:.0f} min "
+        f"({_source(SOAK, SOAK_CMD)}) | {r['published']:,} published, {r['ingested']:,} "
+        f"ingested; knowledge RSS {r['rss_mb_first']:.0f} {ARROW} {r['rss_mb_max']:.0f} MB, "
+        f"slope {r['rss_slope_mb_per_hour']:.0f} MB/h after warm-up; inside Prolog {flat} | "
+        f"no growth wanted: **not met**, a per-call leak on the Python-to-Prolog path, open "
+        f"(`docs/knowledge.md`) |"
+        if r["rss_slope_mb_per_hour"] > 10
+        else f"| detection stream at {r['rate_hz']:.0f} Hz for {minutes:.0f} min "
+        f"({_source(SOAK, SOAK_CMD)}) | {r['published']:,} published, {r['ingested']:,} "
+        f"ingested; knowledge RSS slope {r['rss_slope_mb_per_hour']:.0f} MB/h after warm-up | "
+        f"no growth wanted: met |"
+    ]
+
+
+ROWS: list[Callable[[], list[str]]] = [knowledge_rows, soak_rows, run_rows]
 
 
 def first_cell(row: str) -> str:

@@ -101,12 +101,41 @@ def rss_mb(pid: int) -> float:
     return float("nan")
 
 
+PROLOG_PROBE = (
+    "statistics(atoms, Atoms), aggregate_all(count, rdf(_, _, _), Triples), "
+    "statistics(table_space_used, TableBytes), statistics(codes, Codes)"
+)
+"""What the soak samples inside the knowledge service beside its RSS: the atom table, the
+triples, the tables' memory and the compiled clauses (a leak in any shows as a slope)."""
+
+
+def slope_per_hour(samples: list[tuple[float, float]]) -> float:
+    """Least-squares slope of (seconds, value) samples, per hour."""
+    if len(samples) < 2:
+        return 0.0
+    n = len(samples)
+    mt = sum(t for t, _ in samples) / n
+    mv = sum(v for _, v in samples) / n
+    var = sum((t - mt) ** 2 for t, _ in samples)
+    if var == 0:
+        return 0.0
+    return 3600.0 * sum((t - mt) * (v - mv) for t, v in samples) / var
+
+
+def prolog_probe(session: zenoh.Session) -> dict[str, float]:
+    reply = zh.call(
+        session, full_key(PREFIX, kn.ASK_KEY), kn.AskRequest(PROLOG_PROBE), kn.AskReply, 30
+    )
+    return {k: float(v) for k, v in reply.solutions[0].items()}
+
+
 def soak(launcher: Launcher, rate_hz: float, seconds: float, objects: int = 5) -> dict[str, Any]:
     assert launcher.session is not None
     pid = launcher.children["knowledge"].pid
     publisher = detections_publisher(launcher.session)
     encoder = msgspec.json.Encoder()
     samples: list[tuple[float, float]] = []
+    probes: list[tuple[float, dict[str, float]]] = []
     period = 1.0 / rate_hz
     started = time.monotonic()
     published = 0
@@ -121,6 +150,7 @@ def soak(launcher: Launcher, rate_hz: float, seconds: float, objects: int = 5) -
         published += len(dets)
         if now >= next_sample:
             samples.append((now - started, rss_mb(pid)))
+            probes.append((now - started, prolog_probe(launcher.session)))
             next_sample = now + max(1.0, seconds / 60)
         time.sleep(max(0.0, started + (published / objects) * period - time.monotonic()))
     publisher.undeclare()
@@ -128,7 +158,14 @@ def soak(launcher: Launcher, rate_hz: float, seconds: float, objects: int = 5) -
         launcher.session, published, timeout_s=120, poll_s=0.2, goal_timeout_s=2.0
     )
     samples.append((time.monotonic() - started, rss_mb(pid)))
-    warm = [m for t, m in samples if t >= min(30.0, seconds / 4)] or [m for _, m in samples]
+    warm_from_s = min(30.0, seconds / 4)
+    warm = [m for t, m in samples if t >= warm_from_s] or [m for _, m in samples]
+    warm_samples = [(t, m) for t, m in samples if t >= warm_from_s] or samples
+    warm_probes = [(t, p) for t, p in probes if t >= warm_from_s] or probes
+    probe_slopes = {
+        k: slope_per_hour([(t, p[k]) for t, p in warm_probes])
+        for k in (warm_probes[0][1] if warm_probes else {})
+    }
     result = {
         "rate_hz": rate_hz,
         "seconds": seconds,
@@ -139,14 +176,19 @@ def soak(launcher: Launcher, rate_hz: float, seconds: float, objects: int = 5) -
         "rss_mb_warm_min": min(warm),
         "rss_mb_max": max(m for _, m in samples),
         "rss_growth_after_warmup_mb": max(warm) - min(warm),
+        "rss_slope_mb_per_hour": slope_per_hour(warm_samples),
+        "prolog_slopes_per_hour": probe_slopes,
         "samples": samples,
+        "prolog_samples": probes,
     }
     print(
         f"soak: {rate_hz:.0f} Hz x {seconds:.0f} s: {published} detections published, "
         f"{ingested} ingested, {result['lost']} lost; "
         f"knowledge RSS {result['rss_mb_first']:.0f} MB -> max {result['rss_mb_max']:.0f} MB "
         "(growth after warm-up "
-        f"{result['rss_growth_after_warmup_mb']:.1f} MB)"
+        f"{result['rss_growth_after_warmup_mb']:.1f} MB, slope "
+        f"{result['rss_slope_mb_per_hour']:.1f} MB/h after {warm_from_s:.0f} s); per hour: "
+        + ", ".join(f"{k} {v:+.0f}" for k, v in probe_slopes.items())
     )
     return result
 
