@@ -253,6 +253,11 @@ class OutcomeRequest(msgspec.Struct, forbid_unknown_fields=True):
     code: str = ""
     """The executor's failure code; `not_reachable` teaches the knowledge base that the action's
     subject is out of reach from where the robot stands."""
+    roles: dict[str, str] = {}
+    """Role -> entity id the action was performed on (`objectActedOn`, `toLocation`), as
+    `knowledge/resolve` named them before it ran. A role left out is resolved again when the
+    outcome arrives, which can name another instance: the object a closing hand hides from the
+    camera is no longer a visible instance of its class by then."""
 
 
 class OutcomeReply(msgspec.Struct):

@@ -28,7 +28,9 @@ class Knowledge(Protocol):
     def preconditions(self, action: str) -> kn.PreconditionsReply: ...
     def alternatives(self, action: str) -> kn.AlternativesReply: ...
     def resolve(self, action: str) -> kn.ResolveReply: ...
-    def outcome(self, action: str, success: bool, reason: str, code: str) -> kn.OutcomeReply: ...
+    def outcome(
+        self, action: str, success: bool, reason: str, code: str, roles: dict[str, str]
+    ) -> kn.OutcomeReply: ...
 
 
 class Robot(Protocol):
@@ -258,7 +260,9 @@ class DynamicPlanner:
                 details={"request": request, "attempt": attempt, "conditions": _checked(pre)},
             )
             result = self.knowledge.perform(self.robot, resolved.operator.service_name, request)
-            self.knowledge.outcome(action.id, result.success, result.reason, result.code)
+            # the outcome is about what was acted on, not what the roles resolve to afterwards
+            acted_on = {role: b.entity for role, b in resolved.roles.items() if b.entity}
+            self.knowledge.outcome(action.id, result.success, result.reason, result.code, acted_on)
             executed.success = result.success
             executed.reason = result.reason
             executed.duration_s = result.duration_s
@@ -355,8 +359,10 @@ class _TimedKnowledge:
     def resolve(self, action: str) -> kn.ResolveReply:
         return self._timed(self.inner.resolve, action)  # type: ignore[no-any-return]
 
-    def outcome(self, action: str, success: bool, reason: str, code: str) -> kn.OutcomeReply:
-        return self._timed(self.inner.outcome, action, success, reason, code)  # type: ignore[no-any-return]
+    def outcome(
+        self, action: str, success: bool, reason: str, code: str, roles: dict[str, str]
+    ) -> kn.OutcomeReply:
+        return self._timed(self.inner.outcome, action, success, reason, code, roles)  # type: ignore[no-any-return]
 
     def perform(self, robot: Robot, service_name: str, request: dict[str, Any]) -> ActionResult:
         t0 = time.perf_counter()

@@ -111,8 +111,10 @@ class ZenohKnowledge:
     def resolve(self, action: str) -> kn.ResolveReply:
         return self._q(kn.RESOLVE_KEY, kn.ResolveRequest(action), kn.ResolveReply)
 
-    def outcome(self, action: str, success: bool, reason: str, code: str) -> kn.OutcomeReply:
-        request = kn.OutcomeRequest(action, success, reason, code)
+    def outcome(
+        self, action: str, success: bool, reason: str, code: str, roles: dict[str, str]
+    ) -> kn.OutcomeReply:
+        request = kn.OutcomeRequest(action, success, reason, code, roles)
         return self._q(kn.OUTCOME_KEY, request, kn.OutcomeReply)
 
 

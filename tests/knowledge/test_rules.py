@@ -263,6 +263,42 @@ def test_an_apple_seen_being_lifted_before_the_picks_outcome_is_still_itself(wor
     assert apples[0]["position_m"] == pytest.approx([0.5, 0.3, 0.8])
 
 
+def test_a_pick_reports_about_the_apple_it_was_sent_for_though_the_hand_hid_it(world: KB) -> None:
+    cam = _camera_looking_down_x()
+    world("ingest", batch(detection("Apple", (1.5, 0.0, 0.9)), **cam))
+    pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    acted_on = world("resolve", {"action": pick["id"]})["roles"]["objectActedOn"]["entity"]
+    assert acted_on == "apple_1"
+    # the closing fingers hide it from the camera: two frames in view without it
+    world("ingest", batch(stamp=3.0, **cam))
+    world("ingest", batch(stamp=4.0, **cam))
+    assert ids(world("instances", {"class": "Apple"})) == []  # not a visible apple now
+    world("state", state(x=1.2, y=0.0, holding=True))
+    reply = world(
+        "outcome", {"action": pick["id"], "success": True, "roles": {"objectActedOn": acted_on}}
+    )
+    assert reply["asserted"] == ["ObjectInGripper"]
+    held = world("ask", {"goal": "rdf(R, ap:holdsObject, O)"})["solutions"]
+    assert [s["O"] for s in held] == ["http://artprof.org/ontology#apple_1"]
+    put_pre = world("preconditions", {"action": put["id"]})["conditions"]
+    assert {c["condition"]: c["holds"] for c in put_pre}["ObjectInGripper"]
+
+
+def test_an_outcome_naming_an_unknown_role_or_entity_is_refused(world: KB) -> None:
+    world("ingest", batch(detection("Apple", (0.9, 0.0, 0.45))))
+    pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    with pytest.raises(KnowledgeError) as err:
+        world("outcome", {"action": pick["id"], "success": True, "roles": {"grip": "apple_1"}})
+    assert err.value.code == "bad_request" and "objectActedOn" in err.value.hint
+    with pytest.raises(KnowledgeError) as err:
+        world(
+            "outcome", {"action": pick["id"], "success": True, "roles": {"objectActedOn": "pear_9"}}
+        )
+    assert err.value.code == "unknown_name"
+    # nothing of either entered the ABox
+    assert world("ask", {"goal": "rdf(R, ap:holdsObject, O)"})["solutions"] == []
+
+
 def test_with_empty_fingers_an_apple_far_from_the_known_one_is_another(world: KB) -> None:
     world("ingest", batch(detection("Apple", (0.9, 0.0, 0.45))))
     world("state", state(x=0.6, y=0.0, holding=False))

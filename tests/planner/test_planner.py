@@ -120,10 +120,11 @@ class SymbolicKnowledge:
     def resolve(self, action: str) -> kn.ResolveReply:
         return msgspec.convert(self.worker.call("resolve", {"action": action}), kn.ResolveReply)
 
-    def outcome(self, action: str, success: bool, reason: str, code: str) -> kn.OutcomeReply:
-        reply = self.worker.call(
-            "outcome", {"action": action, "success": success, "reason": reason, "code": code}
-        )
+    def outcome(
+        self, action: str, success: bool, reason: str, code: str, roles: dict[str, str]
+    ) -> kn.OutcomeReply:
+        request = kn.OutcomeRequest(action, success, reason, code, roles)
+        reply = self.worker.call("outcome", msgspec.to_builtins(request))
         return msgspec.convert(reply, kn.OutcomeReply)
 
 

@@ -22,14 +22,14 @@ state, stats, load_ontology), and the checks of what `tell` may assert.
 :- use_module(library(pairs)).
 :- use_module(names, [
     action_role/1, class_or_individual/3, clear_tbox_caches/0, instance_of/2, iri_name/2,
-    is_class/1, kb_error/3, kb_error/4, known_class/2, most_specific_type/2, name_iri/2,
-    position_of/2, role_property/2, size_of/2, value_of/3, visible/1
+    is_class/1, is_individual/1, kb_error/3, kb_error/4, known_class/2, most_specific_type/2,
+    name_iri/2, position_of/2, role_property/2, size_of/2, value_of/3, visible/1
 ]).
 :- use_module(similarity, [similarity/4]).
 :- use_module(operators, [action_operator/3, choose_operator/4, operator_json/2]).
 :- use_module(tasks, [action_json/2, choose_action_operator/2, instantiate_task/5]).
 :- use_module(conditions, [
-    action_conditions/2, apply_outcome/3, effects_hold/1, failed_from_here/2, learn_unreachable/1,
+    action_conditions/2, apply_outcome/4, effects_hold/1, failed_from_here/2, learn_unreachable/2,
     pre_action_sequences/2, role_subject/4, status_json/2
 ]).
 :- use_module(perception, [ingest_batch/2, ingest_state/1, instance_json/2, load_map/1]).
@@ -126,8 +126,24 @@ api(resolve, R, _{action: AN, class: CN, roles: Roles, operator: Op}) :-
 api(outcome, R, _{action: AN, asserted: As}) :-
     known_action_instance(R.action, A), iri_name(A, AN),
     (   R.success == true -> S = true ; S = false ),
-    apply_outcome(A, S, As),
-    (   S == false, failed_from_here(A, R.get(code, "")) -> learn_unreachable(A) ; true ).
+    dict_pairs(R.get(roles, _{}), _, Named),
+    maplist(outcome_role_entity(A), Named, Given),
+    apply_outcome(A, S, Given, As),
+    (   S == false, failed_from_here(A, R.get(code, "")) -> learn_unreachable(A, Given) ; true ).
+
+%   A role the outcome names: one the action has, filled with an individual the ABox knows.
+outcome_role_entity(A, Role-Name, Role-E) :-
+    (   action_role(Role), Role \== performedBy -> true
+    ;   findall(R0, ( action_role(R0), R0 \== performedBy ), Rs),
+        atomic_list_concat(Rs, ', ', RsA),
+        kb_error(bad_request, "~w is not a role an outcome can name", [Role],
+                 "roles: ~w"-[RsA])
+    ),
+    name_iri(Name, E),
+    (   is_individual(E) -> true
+    ;   iri_name(A, AN),
+        kb_error(unknown_name, "~w (the ~w of ~w) is not a known individual", [Name, Role, AN])
+    ).
 
 api(tell, R, _{asserted: N}) :-
     maplist(tell_triple_check, R.triples, Ts),

@@ -8,9 +8,9 @@
     effects_hold/1,
     status_json/2,
     pre_action_sequences/2,
-    learn_unreachable/1,
+    learn_unreachable/2,
     failed_from_here/2,
-    apply_outcome/3
+    apply_outcome/4
 ]).
 
 /** <module> Preconditions, effects and the pre-action sequences that could make preconditions hold
@@ -421,14 +421,14 @@ instantiate_step(For, step(AC, Binding), Action) :-
 %!  learn_unreachable(+Action) is det.
 %   The reach radius is a model; the executor knows better. When it reports `not_reachable`,
 %   the subject is out of reach from this base pose (within 5 cm) until the robot moves.
-learn_unreachable(Action) :-
+learn_unreachable(Action, Given) :-
     robot_xy(X, Y),
     forall(( member(Role, [objectActedOn, toLocation]),
-             role_subject(Action, Role, _, S), S \== none ),
+             outcome_subject(Action, Given, Role, S), S \== none ),
            (   set_number(S, ap:unreachableFromXM, X, state),
                set_number(S, ap:unreachableFromYM, Y, state)
            )), !.
-learn_unreachable(_).
+learn_unreachable(_, _).
 
 %!  failed_from_here(+Action, +Code) is semidet.
 %   Whether a failure with the executor's `Code` says the action cannot be done from where the
@@ -443,14 +443,17 @@ unreachable_from_here(S) :-
     robot_xy(X, Y),
     sqrt((X - UX)**2 + (Y - UY)**2) =< 0.05.
 
-%!  apply_outcome(+Action, +Success, -Asserted) is det.
+%!  apply_outcome(+Action, +Success, +Given, -Asserted) is det.
 %   A succeeded action's effects enter the ABox (what the robot holds, where things stand,
-%   container states); a failed one changes nothing but its status.
-apply_outcome(Action, Success, Asserted) :-
+%   container states); a failed one changes nothing but its status. Given is a list of
+%   Role-Entity: what the action was performed on, as its caller resolved it before performing
+%   it. A role left out is resolved now, which may differ: an object the closing hand hides
+%   from the camera is no longer a visible instance of its class by the time the pick reports.
+apply_outcome(Action, Success, Given, Asserted) :-
     (   Success == true
     ->  most_specific_type(Action, AC),
         findall(C, effect(AC, C), Cs0), sort(Cs0, Cs),
-        bind_outcome_subjects(Action, Binding),
+        bind_outcome_subjects(Action, Given, Binding),
         foldl(assert_effect(Binding), Cs, [], Asserted0),
         reverse(Asserted0, Asserted),
         set_string(Action, ap:actionStatus, "succeeded", tasks)
@@ -458,9 +461,14 @@ apply_outcome(Action, Success, Asserted) :-
         set_string(Action, ap:actionStatus, "failed", tasks)
     ).
 
-bind_outcome_subjects(Action, b(Obj, Place)) :-
-    (   role_subject(Action, objectActedOn, _, O), O \== none -> Obj = O ; Obj = none ),
-    (   role_subject(Action, toLocation, _, P), P \== none -> Place = P ; Place = none ).
+bind_outcome_subjects(Action, Given, b(Obj, Place)) :-
+    outcome_subject(Action, Given, objectActedOn, Obj),
+    outcome_subject(Action, Given, toLocation, Place).
+
+%   The entity an outcome is about in Role: the one the caller names, else the role's subject now.
+outcome_subject(_, Given, Role, E) :- memberchk(Role-E, Given), !.
+outcome_subject(Action, _, Role, E) :-
+    (   role_subject(Action, Role, _, S), S \== none -> E = S ; E = none ).
 
 assert_effect(b(Obj, Place), C, Acc, [CN|Acc]) :-
     condition_spec(C, Pred, _, _),
