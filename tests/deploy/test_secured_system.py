@@ -23,9 +23,12 @@ from schemas.common import full_key
 from schemas.executor import (
     NAVIGATE_TO_KEY,
     OPEN_BOX_KEY,
+    RESET_KEY,
     ActionResult,
     NavigateToRequest,
     OpenBoxRequest,
+    ResetRequest,
+    WorldState,
 )
 from schemas.planner import EVENTS_KEY, RUN_KEY, RunReply, RunRequest
 from tests.helpers.deploy import REPO, ZENOH_CONFIGS, client_config_path, open_client
@@ -100,6 +103,12 @@ def test_the_planner_runs_a_task_through_knowledge_and_the_executor(
 def test_the_executors_state_stream_reaches_the_knowledge_base(secured_system: Launcher) -> None:
     """The planner's login opens the box; the knowledge base learns it from executor/state."""
     port = secured_system.config.port
+    assert secured_system.session is not None
+    # the task run before may have ended anywhere, the apple in hand: the operator resets
+    reset = zh.call(
+        secured_system.session, full_key("artprof", RESET_KEY), ResetRequest(), WorldState, 60
+    )
+    assert not reset.gripper_holding
     with open_client(port, "planner") as planner:
         for key, request in (
             (NAVIGATE_TO_KEY, NavigateToRequest(target="box_1")),

@@ -33,12 +33,19 @@ def running(
     extra_args: dict[str, list[str]] | None = None,
     prefix: str = "artprof",
 ) -> Iterator[Launcher]:
-    """Start router + services on a free port; on failure print each service's log."""
+    """Start router + services on a free port; on failure print each service's log. The
+    knowledge service journals into `tmp_path` unless told otherwise: its default journal lives
+    in the user's state directory, and a test must not replay what another one left there."""
+    extra = {name: list(args) for name, args in (extra_args or {}).items()}
+    if "knowledge" in services:
+        flags = extra.setdefault("knowledge", [])
+        if not {"--journal", "--journal-path", "--no-journal"} & set(flags):
+            flags += ["--journal-path", str(tmp_path / "abox.jsonl")]
     config = LaunchConfig(
         port=zh.free_port(),
         prefix=prefix,
         services=services,
-        extra_args=extra_args or {},
+        extra_args=extra,
         log_dir=tmp_path / "logs",
     )
     with launched(config) as launcher:

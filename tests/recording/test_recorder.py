@@ -21,6 +21,7 @@ from schemas.executor import (
     SceneGeometry,
     VizBody,
     VizGeom,
+    VizGeometryRequest,
 )
 from schemas.planner import EVENTS_KEY, PlanEvent
 from tests.helpers.processes import wait_until
@@ -148,6 +149,15 @@ def _rows(path: Path) -> tuple[Counter[str], int]:
 
 
 @pytest.mark.integration
+def _served(session: zenoh.Session) -> bool:
+    """Whether the viewer geometry is answered on `session` now."""
+    try:
+        zh.call(session, full_key(PREFIX, VIZ_GEOMETRY_KEY), VizGeometryRequest(), SceneGeometry, 1)
+    except zh.NoReplyError:
+        return False
+    return True
+
+
 def test_the_recorder_draws_the_served_world_moves_it_and_writes_the_plan(tmp_path: Path) -> None:
     port = zh.free_port()
     with (
@@ -166,6 +176,8 @@ def test_the_recorder_draws_the_served_world_moves_it_and_writes_the_plan(tmp_pa
         events_pub = executor.declare_publisher(full_key(PREFIX, EVENTS_KEY))
         path = tmp_path / "run.rrd"
         geometry_pub = executor.declare_publisher(full_key(PREFIX, VIZ_GEOMETRY_KEY))
+        # the queryable's declaration has reached the router before the recorder asks it once
+        assert wait_until(lambda: _served(viewer_side))
         with Recorder(viewer_side, PREFIX, path) as recorder:
             # the recorder's subscriptions have reached the router: nothing put is lost
             for publisher in (poses_pub, events_pub, geometry_pub):
