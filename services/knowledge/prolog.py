@@ -139,7 +139,10 @@ class _KbApi:
     pyswip turns every Python string into a Prolog atom, and atoms made that way are never
     collected: one per request would grow the atom table for as long as the service runs. Here
     the request travels as a Prolog string and each call's terms live in a foreign frame that is
-    discarded afterwards, so a call leaves nothing behind. Constants from SWI-Prolog.h (9.x).
+    discarded afterwards. The reply's text is read inside a string-buffer mark
+    (`PL_STRINGS_MARK`, as SWI-Prolog's foreign interface asks of code that is not itself called
+    from Prolog): without it every `PL_get_nchars` kept its buffer, about 1 KB a call, the
+    service's whole growth under a long stream. Constants from SWI-Prolog.h (9.x).
     """
 
     PL_ATOM = 2
@@ -186,10 +189,17 @@ class _KbApi:
         self._call.restype = ctypes.c_int
         self._call.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_void_p, term_t]
         self._predicate = predicate(b"kb_api", 3, b"user")
+        from pyswip.core import PL_STRINGS_MARK
+
+        self._strings_mark = PL_STRINGS_MARK
 
     def call(self, api: str, payload: bytes) -> bytes:
         """One call; returns the reply JSON as bytes."""
         ct = self._ct
+        with self._strings_mark():
+            return self._call_in_mark(ct, api, payload)
+
+    def _call_in_mark(self, ct: Any, api: str, payload: bytes) -> bytes:
         frame = self._open()
         try:
             args = self._refs(3)
