@@ -163,18 +163,18 @@ def soak_rows() -> list[str]:
     flat = ", ".join(
         f"{k.lower()} {v:+,.0f}/h" for k, v in sorted(r["prolog_slopes_per_hour"].items())
     )
+    slope = r["rss_slope_mb_per_hour"]
+    verdict = (
+        "no growth wanted: **not met** (`docs/knowledge.md`)"
+        if slope > 10
+        else "no growth wanted (≤ 10 MB/h): met; a per-call leak fixed 2026-12-20 "
+        "(`docs/knowledge.md`)"
+    )
     return [
         f"| detection stream at {r['rate_hz']:.0f} Hz for {minutes:.0f} min "
         f"({_source(SOAK, SOAK_CMD)}) | {r['published']:,} published, {r['ingested']:,} "
         f"ingested; knowledge RSS {r['rss_mb_first']:.0f} {ARROW} {r['rss_mb_max']:.0f} MB, "
-        f"slope {r['rss_slope_mb_per_hour']:.0f} MB/h after warm-up; inside Prolog {flat} | "
-        f"no growth wanted: **not met**, a per-call leak on the Python-to-Prolog path, open "
-        f"(`docs/knowledge.md`) |"
-        if r["rss_slope_mb_per_hour"] > 10
-        else f"| detection stream at {r['rate_hz']:.0f} Hz for {minutes:.0f} min "
-        f"({_source(SOAK, SOAK_CMD)}) | {r['published']:,} published, {r['ingested']:,} "
-        f"ingested; knowledge RSS slope {r['rss_slope_mb_per_hour']:.0f} MB/h after warm-up | "
-        f"no growth wanted: met |"
+        f"slope {slope:.1f} MB/h after warm-up; inside Prolog {flat} | {verdict} |"
     ]
 
 
