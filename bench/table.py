@@ -178,7 +178,65 @@ def soak_rows() -> list[str]:
     ]
 
 
-ROWS: list[Callable[[], list[str]]] = [knowledge_rows, soak_rows, run_rows]
+GENERALIZATION = ROOT / "bench" / "generalization"
+GEN_TARGETS = {"feasible": 0.97, "done": 0.98, "ratio": 1.5}
+"""Issue 11's targets: feasible share, done share of the feasible runs, executed actions over
+the oracle's."""
+
+
+def _pct(value: float) -> str:
+    return f"{100 * value:.{2 if 0.97 < value < 0.99 else 1}f} %"
+
+
+def _draw(path: Path) -> str:
+    r = _load(path)
+    s = r["summary"]
+    kind = " (development)" if "dev" in path.name else ""
+    return (
+        f"room seed {r['room_seed']}{kind} (`{path.name}`) {s['feasible']}/{s['runs']} feasible, "
+        f"{s['done_of_feasible']}/{s['feasible']} done ({_pct(s['success_rate'])}), "
+        f"{s['mean_ratio']:.2f}{X}"
+    )
+
+
+def generalization_rows() -> list[str]:
+    path = GENERALIZATION / "results.json"
+    r = _load(path)
+    s = r["summary"]
+    seeds = r["seeds"]
+    rooms = s["runs"] // len(seeds)
+    command = (
+        f"bench/generalization/run.py --rooms {rooms} --room-seed {r['room_seed']} --seeds "
+        f"{' '.join(str(x) for x in seeds)} --out bench/generalization/results.json"
+    )
+    failures = "; ".join(f'{n}{X} "{why}"' for why, n in s["failures_by_reason"].items())
+    infeasible = "; ".join(f'{n}{X} "{why}"' for why, n in s["infeasible_by_reason"].items())
+    feasible, done, ratio = s["feasible_share"], s["success_rate"], s["mean_ratio"]
+
+    def verdict(ok: bool) -> str:
+        return "met" if ok else "**not met**"
+
+    earlier = "; ".join(
+        _draw(p)
+        for p in sorted(GENERALIZATION.glob("results_*.json"))
+        if _load(p)["room_seed"] != r["room_seed"]
+    )
+    return [
+        f"| random rooms from `artprof scenes generate` ({rooms} rooms of room seed "
+        f"{r['room_seed']} {X} jitter seeds {' and '.join(str(x) for x in seeds)}"
+        f"{', commit ' + r['commit'] if r.get('commit') else ''}; "
+        f"{_source(path, command)}) | {s['feasible']} of {s['runs']} runs feasible for a "
+        f"full-knowledge oracle ({_pct(feasible)}); {s['done_of_feasible']} of {s['feasible']} "
+        f"feasible runs done from pixels ({_pct(done)}); executed actions {ratio:.2f}{X} the "
+        f"oracle's on average. System failures: {failures or 'none'}. Oracle infeasible: "
+        f"{infeasible or 'none'} | issue 11 targets (≥ 97 % feasible, ≥ 98 % done, ≤ 1.5{X} "
+        f"the oracle's actions): feasible {verdict(feasible >= GEN_TARGETS['feasible'])}, done "
+        f"{verdict(done >= GEN_TARGETS['done'])}, actions "
+        f"{verdict(ratio <= GEN_TARGETS['ratio'])}. Earlier draws: {earlier or 'none'} |"
+    ]
+
+
+ROWS: list[Callable[[], list[str]]] = [knowledge_rows, soak_rows, run_rows, generalization_rows]
 
 
 def first_cell(row: str) -> str:

@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import re
 import statistics
+import subprocess
 import sys
 import tempfile
 from collections import Counter
@@ -154,8 +155,22 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  system failed {n}x: {reason}")
     for reason, n in infeasible.most_common():
         print(f"  oracle failed {n}x: {reason}")
+    commit = subprocess.run(
+        ["git", "rev-parse", "--short", "HEAD"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=False,
+    ).stdout.strip()
     write_results(
-        ns.out, {"room_seed": ns.room_seed, "seeds": ns.seeds, "summary": summary, "runs": rows}
+        ns.out,
+        {
+            "room_seed": ns.room_seed,
+            "seeds": ns.seeds,
+            "commit": commit or None,
+            "summary": summary,
+            "runs": rows,
+        },
     )
     return 0
 
