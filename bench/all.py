@@ -47,12 +47,14 @@ def benches(quick: bool, tmp: Path) -> list[tuple[str, list[str]]]:
                 "0.25" if quick else "10",
             ],
         ),
-        ("executor", ["bench/executor/run.py", *q]),
+        ("executor", ["bench/executor/run.py", *q, "--out", str(tmp / "executor.json")]),
         (
             "perception",
             [
                 "bench/perception/run.py",
                 *(["--frames", "10", "--stream-seconds", "3"] if quick else []),
+                "--out",
+                str(tmp / "perception.json"),
             ],
         ),
         (
@@ -104,6 +106,8 @@ def benches(quick: bool, tmp: Path) -> list[tuple[str, list[str]]]:
                 "bench/planner/run.py",
                 "--executed",
                 str(run_json),
+                "--out",
+                str(tmp / "planner.json"),
                 *(["--scenes", "1", "4"] if quick else []),
             ],
         ),

@@ -5,8 +5,9 @@
 
 Each row function reads one results file and returns the table row; `--write` replaces the
 README row whose first cell is the same, and `tests/test_readme_figures.py` fails when the README
-and the files disagree. Rows of the table not listed here are still written by hand from the
-results file they name (the issue 13 note says which).
+and the files disagree. Every row is written here: most from `bench/results.json` of one run of
+`bench/all.py`, the long soak and the random rooms from their own files, perception's accuracy
+and training from the weights' JSON.
 """
 
 from __future__ import annotations
@@ -24,8 +25,12 @@ sys.path.insert(0, str(ROOT))
 from bench.knowledge.run import baselines  # noqa: E402
 
 README = ROOT / "README.md"
-KNOWLEDGE = ROOT / "bench" / "knowledge" / "results.json"
-RUN = ROOT / "bench" / "run" / "results.json"
+SUITE = ROOT / "bench" / "results.json"
+SUITE_BENCHES = ("knowledge", "load", "executor", "perception", "run", "planner", "pyrobosim")
+"""What `bench/all.py` runs for the table (the soak and the random rooms run longer on their own,
+each into its own file)."""
+SUITE_CMD = "bench/all.py --only " + " ".join(SUITE_BENCHES)
+WEIGHTS = ROOT / "services" / "perception" / "weights" / "centernet.json"
 
 
 X = "\N{MULTIPLICATION SIGN}"
@@ -56,11 +61,21 @@ def _source(path: Path, command: str) -> str:
     return f"`{path.relative_to(ROOT)}` of `{command}`"
 
 
-KNOWLEDGE_CMD = "bench/knowledge/run.py --out bench/knowledge/results.json"
+def _suite(name: str) -> dict[str, Any]:
+    """The figures benchmark `name` wrote in the one run of `bench/all.py` the table is of."""
+    entry = _load(SUITE)["results"].get(name)
+    if entry is None or not entry.get("ok") or "data" not in entry:
+        raise SystemExit(f"{SUITE.relative_to(ROOT)} has no figures of {name!r}: run {SUITE_CMD}")
+    data: dict[str, Any] = entry["data"]
+    return data
+
+
+def _suite_source() -> str:
+    return _source(SUITE, SUITE_CMD)
 
 
 def knowledge_rows() -> list[str]:
-    r = _load(KNOWLEDGE)
+    r = _suite("knowledge")
     q = r["queries"]
     floor = r["zenoh_floor"]["p50_ms"]
     names = ("instances", "operator", "ask")
@@ -69,7 +84,7 @@ def knowledge_rows() -> list[str]:
     upd, local = r["update_requery"]["p50_ms"], r["update_requery_in_process"]["p50_ms"]
     rows = [
         f"| knowledge query over Zenoh, p50 (instances / operator / ask; "
-        f"{_source(KNOWLEDGE, KNOWLEDGE_CMD)}) | {' / '.join(_ms(v) for v in p50)} ms | "
+        f"{_suite_source()}) | {' / '.join(_ms(v) for v in p50)} ms | "
         f"Zenoh round-trip floor {_ms(floor)} ms ({min(p50) / floor:.1f}{DASH}"
         f"{max(p50) / floor:.1f}{X}); target p50 ≤ 1 ms |",
         f"| knowledge query over Zenoh, p99 | {' / '.join(_ms(v) for v in p99)} ms | "
@@ -111,11 +126,136 @@ def knowledge_rows() -> list[str]:
     return rows
 
 
-RUN_CMD = "bench/run/run.py --repeats 3 --out bench/run/results.json"
+def load_rows() -> list[str]:
+    r = _suite("load")
+    single = r["single_client"]
+    loaded = r["loaded"]
+    return [
+        f"| {r['clients']} clients {X} {r['queries_per_client']:,} queries at once | "
+        f"{r['errors']} errors, {r['queries_per_s']:,.0f} queries/s, p50 "
+        f"{loaded['p50_ms']:.1f} ms, p99 {loaded['p99_ms']:.1f} ms | single client p50 "
+        f"{single['p50_ms']:.2f} ms |"
+    ]
+
+
+def executor_rows() -> list[str]:
+    r = _suite("executor")
+    svc = r["service"]
+    fps = r["frames_per_s"]["rgbd_robot_cam"]
+    ratio = r["service_x_real_time"]
+    return [
+        f"| executor, scene 4, two cameras at 10 Hz (frames through the camera model) | "
+        f"{ratio:.1f}{X} real time ({svc['published']:.0f} frames published, "
+        f"{svc['received']:.0f} received); {fps:.0f} RGB-D renders/s at 320{X}240 | target "
+        f"≥ 5{X}: {'met' if ratio >= 5 else '**not met**'}; the two-pass renderer "
+        f"{r['one_pass_over_two_pass']:.1f}{X} slower |"
+    ]
+
+
+def perception_rows() -> list[str]:
+    r = _suite("perception")
+    t, o = r["latency_ms"]["torch"], r["latency_ms"]["onnx"]
+    budget = r["budget_ms"]
+    return [
+        f"| perception per 320{X}240 frame, p50 ({r['frames']} frames, {r['threads']} threads) "
+        f"| torch {t['total']:.1f} ms ({t['inference']:.1f} inference + {t['geometry']:.1f} "
+        f"geometry + {t['decode']:.1f} decode), ONNX {o['total']:.1f} ms | budget "
+        f"{budget:.0f} ms: {'met' if t['total'] <= budget else '**not met**'} |"
+    ]
+
+
+def _sets(sets: list[dict[str, Any]], key: str) -> str:
+    return " / ".join(f"{s[key]:.3f}" for s in sets)
+
+
+def accuracy_rows() -> list[str]:
+    meta = _load(WEIGHTS)
+    sets = meta["eval_sets"]
+    seeds = [s["seed"] for s in sets]
+    frames = sets[0]["frames"]
+    clear = [s["clear_map50"] for s in sets]
+    size = [max(s["object_size_error_cm"]) for s in sets]
+    pos = [s["object_position_error_cm"] for s in sets]
+    cam = [s["object_position_error_camera_cm"] for s in sets]
+    mean_clear = sum(clear) / len(clear)
+    exact = meta.get("eval_sets_exact_camera")
+    exact_text = ""
+    if exact:
+        exact_size = max(max(s["object_size_error_cm"]) for s in exact)
+        exact_pos = max(s["object_position_error_cm"] for s in exact)
+        exact_text = (
+            f"; on exact renders and the true pose: size {exact_size * 10:.1f} mm, position "
+            f"{exact_pos * 10:.1f} mm"
+        )
+    command = f"python -m services.perception.evaluate --sets {len(sets)} --write"
+    return [
+        f"| perception accuracy under the D435i-class camera model and the pose the robot "
+        f"believes ({len(sets)} held-out sets of {frames} renders, seeds "
+        f"{seeds[0]}{DASH}{seeds[-1]} drawn 2026-12-15 after development; "
+        f"{_source(WEIGHTS, command)}) | mAP@0.5 {_sets(sets, 'clear_map50')}, mean "
+        f"{mean_clear:.3f} (the VOC devkit's protocol: best-IoU match only, IoU > 0.5; "
+        f"instances under 150 visible pixels difficult, border-cut ones counted); "
+        f"{_sets(sets, 'map50')} over every instance; object size error (median, worst axis) "
+        f"{' / '.join(f'{v:.2f}' for v in size)} cm; position "
+        f"{' / '.join(f'{v:.2f}' for v in pos)} cm in the world "
+        f"({' / '.join(f'{v:.2f}' for v in cam)} cm through the true camera pose)"
+        f"{exact_text} | target mAP ≥ 0.95: {'met' if min(clear) >= 0.95 else '**not met**'}; "
+        f"size ≤ 1 cm {'met' if max(size) <= 1.0 else '**not met**'}, position ≤ 2 cm "
+        f"{'met' if max(pos) <= 2.0 else '**not met**'} |"
+    ]
+
+
+def training_rows() -> list[str]:
+    meta = _load(WEIGHTS)
+    stages = [*meta.get("earlier_stages", []), {**meta["train"], **meta}]
+    parts = []
+    for i, st in enumerate(stages):
+        how = "from scratch" if st.get("init_from") is None else "fine-tuned"
+        cam = "through the camera model" if st.get("sensor") else "exact renders"
+        took = (
+            f"{(st['render_s'] + st['train_s']) / 60:.0f} min ({st['render_s'] / 60:.1f} min "
+            f"renders + {st['train_s'] / 60:.0f} min training)"
+            if "train_s" in st
+            else "time not recorded"
+        )
+        parts.append(
+            f"stage {i + 1} {how}, {st['images']:,} renders {cam} {X} {st['epochs']} epochs: {took}"
+        )
+    return [
+        f"| perception training, 2 cores ({_source(WEIGHTS, meta['rebuild'])}) | "
+        f"{'; '.join(parts)} | first weights: 50 min |"
+    ]
+
+
+def planner_rows() -> list[str]:
+    r = _suite("planner")
+    cells = ", ".join(f"scene {k} {v['ratio']:.2f}{X}" for k, v in sorted(r.items()))
+    return [
+        f"| executed actions vs a full-knowledge optimum (pyperplan) | {cells} | the optimum "
+        f"knows where the apple is |"
+    ]
+
+
+def pyrobosim_rows() -> list[str]:
+    r = _suite("pyrobosim")
+    s = r["summary"]
+    missed = [t for t in r["tasks"] if t["feasible"] and not t["success"]]
+    miss = "; ".join(f"{t['task']}, seed {t['seed']}: {t['reason']}" for t in missed)
+    return [
+        f"| PyRoboSim worlds: {s['tasks']} runs on three worlds {X} seeds "
+        f"{' and '.join(str(x) for x in r['seeds'])} (`bench/pyrobosim/run.py`, per task: "
+        f"`docs/pyrobosim.md`) | {s['done_of_feasible']} of {s['feasible']} feasible runs "
+        f"done{' (missed: ' + miss + ')' if miss else ''}; {s['infeasible_refused']} of "
+        f"{s['tasks'] - s['feasible']} infeasible ones end with a failure listing every place "
+        f"looked at; executed actions {s['mean_ratio']:.2f}{X} the oracle's on average over the "
+        f"runs done, at most {s['max_ratio']:.2f}{X}; median run {s['median_run_s']:.1f} s | "
+        f"oracle: shortest full-knowledge plan by breadth-first search over the same world "
+        f"(`bench/pyrobosim/oracle.py`) |"
+    ]
 
 
 def run_rows() -> list[str]:
-    r = _load(RUN)
+    r = _suite("run")
     scenes = r["scenes"]
     last = {s: runs[-1] for s, runs in scenes.items()}
     walls = " / ".join(f"{last[s]['wall_s']:.1f}" for s in sorted(last))
@@ -136,7 +276,7 @@ def run_rows() -> list[str]:
 
     rows = [
         f"| scene {' / '.join(sorted(last))}, wall time including start-up "
-        f"({_source(RUN, RUN_CMD)}) | {walls} s | target scene 4 < 90 s |",
+        f"({_suite_source()}) | {walls} s | target scene 4 < 90 s |",
         f"| share of the run spent deciding (all but executing actions), of which knowledge "
         f"queries with the detects they trigger, of which those detects | {pct(decide)}, "
         f"{pct(know)}, {pct(det)}{s4_text}; {min(per_action):.2f}{DASH}{max(per_action):.2f} s "
@@ -236,7 +376,19 @@ def generalization_rows() -> list[str]:
     ]
 
 
-ROWS: list[Callable[[], list[str]]] = [knowledge_rows, soak_rows, run_rows, generalization_rows]
+ROWS: list[Callable[[], list[str]]] = [
+    knowledge_rows,
+    load_rows,
+    soak_rows,
+    executor_rows,
+    perception_rows,
+    accuracy_rows,
+    training_rows,
+    run_rows,
+    planner_rows,
+    generalization_rows,
+    pyrobosim_rows,
+]
 
 
 def first_cell(row: str) -> str:

@@ -14,6 +14,7 @@ import msgspec
 
 from simulator.catalog import Catalog
 from simulator.errors import SceneError
+from simulator.sensor import PoseModel, SensorModel
 
 SCENES_DIR = Path(__file__).parent / "scenes"
 
@@ -54,6 +55,15 @@ class OverviewCamera(msgspec.Struct, forbid_unknown_fields=True):
     pos_m: tuple[float, float, float] = (0.3, -2.0, 3.4)
     look_at_m: tuple[float, float, float] = (0.3, 1.1, 0.0)
     fovy_deg: float = 65.0
+
+
+class SensorSpec(msgspec.Struct, forbid_unknown_fields=True):
+    """How the robot senses (`simulator/sensor.py`): its RGB-D camera's model (`[sensor.camera]`)
+    and how well it knows where the camera is (`[sensor.pose]`). Both are on by default;
+    `enabled = false` in either gives the exact render or the simulator's pose."""
+
+    camera: SensorModel = msgspec.field(default_factory=SensorModel)
+    pose: PoseModel = msgspec.field(default_factory=PoseModel)
 
 
 class EntitySpec(msgspec.Struct, forbid_unknown_fields=True):
@@ -101,6 +111,7 @@ class SceneFile(msgspec.Struct, forbid_unknown_fields=True):
     jitter: Jitter = msgspec.field(default_factory=Jitter)
     room: Room = msgspec.field(default_factory=Room)
     overview_camera: OverviewCamera = msgspec.field(default_factory=OverviewCamera)
+    sensor: SensorSpec = msgspec.field(default_factory=SensorSpec)
     furniture: list[EntitySpec] = msgspec.field(default_factory=list)
     objects: list[EntitySpec] = msgspec.field(default_factory=list)
     faults: list[FaultSpec] = msgspec.field(default_factory=list)

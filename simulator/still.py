@@ -114,6 +114,13 @@ class StillScene:
     # ----------------------------------------------------------------- appearance
 
     @property
+    def robot_base_pose(self) -> tuple[float, float, float]:
+        """x_m, y_m, yaw_rad of the robot base as posed."""
+        b = self.ids.base_qpos
+        q = self.data.qpos
+        return float(q[b[0]]), float(q[b[1]]), float(q[b[2]])
+
+    @property
     def material_count(self) -> int:
         return int(self.model.nmat)
 

@@ -10,10 +10,12 @@ Never gates anything on an absolute time.
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import threading
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from artprof import zenoh_helper as zh
@@ -192,6 +194,7 @@ def bench_service(frame_rate_hz: float) -> dict[str, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats")
+    parser.add_argument("--out", type=Path, default=None, help="write the figures as JSON")
     ns = parser.parse_args()
     repeat = 20 if ns.quick else 60
 
@@ -221,6 +224,23 @@ def main() -> None:
         f"frames published {svc['published']:.0f}, received {svc['received']:.0f}"
     )
     print(f"target met: {ratio >= 5.0}")
+    if ns.out is not None:
+        ns.out.write_text(
+            json.dumps(
+                {
+                    "quick": ns.quick,
+                    "physics_steps_per_s": sps,
+                    "frames_per_s": fr,
+                    "one_pass_over_two_pass": fr["rgbd_robot_cam"]
+                    / fr["baseline_two_pass_robot_cam"],
+                    "actions": {k: {"wall_s": w, "sim_s": s} for k, (w, s) in acts.items()},
+                    "service": svc,
+                    "service_x_real_time": ratio,
+                },
+                indent=2,
+            )
+            + "\n"
+        )
 
 
 if __name__ == "__main__":

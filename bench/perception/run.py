@@ -13,6 +13,7 @@ Prints figures and ratios (ONNX vs torch, p50 vs the 30 ms budget); asserts noth
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import statistics
 import sys
@@ -46,7 +47,9 @@ BUDGET_MS = 30.0
 
 
 def render_frames(count: int) -> list[bytes]:
-    """msgpack `CameraFrame`s of the robot camera in scene 1 and the Table 4 scene."""
+    """msgpack `CameraFrame`s of the robot camera in scene 1 and the Table 4 scene, as the
+    executor streams them (through the scene's camera model)."""
+    from services.executor.actions import Executor
     from simulator.scene import scene_path
     from simulator.world import World
 
@@ -54,7 +57,7 @@ def render_frames(count: int) -> list[bytes]:
     out = []
     for i in range(count):
         world = World(scenes[i % len(scenes)], seed=i)
-        msg = camera_frame(world.render("robot_cam", 320, 240))
+        msg = camera_frame(Executor(world).sense("robot_cam", 320, 240))
         out.append(msgspec.msgpack.encode(msg))
         world.close()
     return out
@@ -127,6 +130,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--frames", type=int, default=40)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--stream-seconds", type=float, default=8.0)
+    parser.add_argument("--out", type=Path, default=None, help="write the figures as JSON")
     ns = parser.parse_args(argv)
     print(f"rendering {ns.frames} frames (320 x 240) ...", flush=True)
     frames = render_frames(ns.frames)
@@ -155,6 +159,20 @@ def main(argv: list[str] | None = None) -> int:
         f"(camera offered {sent:.0f} frames/s; {got / sent:.2f} of them processed, the rest "
         f"superseded by newer frames)"
     )
+    if ns.out is not None:
+        ns.out.write_text(
+            json.dumps(
+                {
+                    "frames": ns.frames,
+                    "threads": ns.threads,
+                    "latency_ms": results,
+                    "budget_ms": BUDGET_MS,
+                    "stream": {"offered_per_s": sent, "batches_per_s": got},
+                },
+                indent=2,
+            )
+            + "\n"
+        )
     return 0
 
 

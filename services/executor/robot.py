@@ -17,6 +17,7 @@ import mujoco
 import numpy as np
 
 from simulator import arm
+from simulator.sensor import PoseEstimate
 from simulator.world import CONTROL_STEPS, FloatArray, World
 
 ARM_SPEED_M_S = 0.25
@@ -48,10 +49,22 @@ class Waypoint:
 
 
 class Robot:
-    """Setpoint-level control of base, arm and gripper on one `World`."""
+    """Setpoint-level control of base, arm and gripper on one `World`.
+
+    The robot plans in the frame it believes in: `base_pose()` is its odometry's estimate
+    (`simulator.sensor.PoseEstimate`, the scene's `[sensor.pose]`), world points it is given
+    (perception's positions, the map's) are taken in that frame, and base setpoints are turned
+    into where they truly drive only at the actuators. With the pose model off the two frames
+    are the same."""
 
     def __init__(self, world: World) -> None:
         self.world = world
+        self.pose = PoseEstimate(world.scene.sensor.pose, world.seed)
+        self.pose.reset(world.base_pose(), world.seed)
+        self.sensor_noise = np.random.default_rng(
+            None if world.seed is None else [world.seed, 4111]
+        )
+        """Draws the camera's noise (`sense`)."""
         self._lost_contact_s = 0.0
         self._grasp_geoms: set[int] = set()
         self.on_tick: list[Callable[[], None]] = []
@@ -70,6 +83,7 @@ class Robot:
     def tick(self) -> None:
         """One control tick of physics, with the grasp monitor."""
         self.world.step(CONTROL_STEPS)
+        self.pose.update(self.world.base_pose())
         self._monitor_grasp()
         for hook in list(self.on_tick):
             hook()
@@ -94,16 +108,35 @@ class Robot:
         for act in self.world.ids.finger_act:
             self.data.ctrl[act] = each_m
 
+    def base_pose(self) -> tuple[float, float, float]:
+        """x_m, y_m, yaw_rad of the base as the robot believes (its odometry)."""
+        return self.pose.base_pose()
+
+    def localise(self) -> None:
+        """A localisation fix against the map (the base has arrived): the estimate's drift
+        since the last fix is replaced by the fix's residual error (`PoseModel`)."""
+        self.pose.localise(self.world.base_pose())
+
+    def to_believed(self, point_m: Sequence[float] | FloatArray) -> FloatArray:
+        """A point of the simulator's world (the robot's own grasp site, read from its joints
+        through the true base pose) in the frame the robot believes in."""
+        return self.pose.point_to_believed(point_m)
+
     def set_base(self, x_m: float, y_m: float, yaw_rad: float) -> None:
+        """Base setpoint in the believed frame."""
+        tx, ty, tyaw = self.pose.to_true((x_m, y_m, yaw_rad))
         act = self.world.ids.base_act
-        self.data.ctrl[act[0]], self.data.ctrl[act[1]], self.data.ctrl[act[2]] = x_m, y_m, yaw_rad
+        self.data.ctrl[act[0]], self.data.ctrl[act[1]], self.data.ctrl[act[2]] = tx, ty, tyaw
 
     def base_target(self) -> tuple[float, float, float]:
+        """The base setpoint in the believed frame."""
         act = self.world.ids.base_act
-        return (
-            float(self.data.ctrl[act[0]]),
-            float(self.data.ctrl[act[1]]),
-            float(self.data.ctrl[act[2]]),
+        return self.pose.to_believed(
+            (
+                float(self.data.ctrl[act[0]]),
+                float(self.data.ctrl[act[1]]),
+                float(self.data.ctrl[act[2]]),
+            )
         )
 
     def settle_arm(self, tol_rad: float = 0.02, timeout_s: float = 1.5) -> bool:
@@ -122,18 +155,18 @@ class Robot:
         return float(q[1] + q[2] + q[3])
 
     def current_waypoint(self) -> Waypoint:
-        p = self.world.grasp_site_m()
+        p = self.to_believed(self.world.grasp_site_m())
         return Waypoint((float(p[0]), float(p[1]), float(p[2])), self.current_pitch_rad())
 
     def carry_waypoint(self) -> Waypoint:
         """The carry pose's grasp point in the world for the current base pose."""
-        bx, by, yaw = self.world.base_pose()
+        bx, by, yaw = self.base_pose()
         cx, cy, cz = arm.CARRY_POINT_BASE_M
         c, s = math.cos(yaw), math.sin(yaw)
         return Waypoint((bx + c * cx - s * cy, by + s * cx + c * cy, cz), arm.PITCH_DOWN)
 
     def solve_world(self, wp: Waypoint) -> arm.ArmSolution | None:
-        p = arm.world_to_base(wp.point_m, self.world.base_pose())
+        p = arm.world_to_base(wp.point_m, self.base_pose())
         return arm.solve(p, wp.pitch_rad)
 
     def plan_path(

@@ -256,7 +256,9 @@ class ExecutorService(ServiceBase):
 
     def _publish_frames(self, world: World) -> None:
         for cam in self.config.cameras:
-            msg = camera_frame(world.render(cam, self.config.frame_width, self.config.frame_height))
+            assert self._executor is not None
+            frame = self._executor.sense(cam, self.config.frame_width, self.config.frame_height)
+            msg = camera_frame(frame)
             self._publishers[frame_key(cam)].put(msgspec.msgpack.encode(msg), encoding=MSGPACK)
             self.frames_published += 1
 

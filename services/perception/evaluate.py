@@ -24,6 +24,7 @@ from services.perception.detector import DEFAULT_WEIGHTS, Detector, TorchDetecto
 from services.perception.geometry import box_iou
 from services.perception.labels import OBJECT_CLASSES
 from services.perception.pipeline import RGBD, Perceiver
+from simulator.sensor import PoseModel, SensorModel
 
 EVAL_SEED = 11000
 """Evaluation renders start at this seed; training draws from generators seeded "seed:chunk".
@@ -106,7 +107,14 @@ class Report:
     position_error_cm: dict[str, float] = field(default_factory=dict)
     object_size_error_cm: list[float] = field(default_factory=list)
     object_position_error_cm: float = float("nan")
+    """Against the truth in the world, through the camera pose the robot believes."""
+    object_position_error_camera_cm: float = float("nan")
+    """The sensor's and the geometry's share: the same positions through the true camera pose."""
     matched_objects: int = 0
+    sensor_model: dict[str, object] | None = None
+    """The camera model the renders were seen through (None: exact renders)."""
+    pose_model: dict[str, object] | None = None
+    """How the camera's pose was believed (None: the simulator's)."""
     latency_ms: dict[str, float] = field(default_factory=dict)
 
     def as_json(self) -> dict[str, Any]:
@@ -123,12 +131,19 @@ class Report:
 
 
 def evaluate(
-    detector: Detector, seed: int = EVAL_SEED, frames: int = 1000, score_threshold: float = 0.3
+    detector: Detector,
+    seed: int = EVAL_SEED,
+    frames: int = 1000,
+    score_threshold: float = 0.3,
+    sensor: SensorModel | None = None,
+    pose_model: PoseModel | None = None,
 ) -> Report:
-    """Render `frames` held-out views from `seed` and measure the detector and the geometry."""
+    """Render `frames` held-out views from `seed` through the camera model `sensor` with the
+    camera pose believed as `pose_model` says (both as the executor's robot senses by default;
+    None: exact) and measure the detector and the geometry."""
     from services.perception import synth
 
-    samples = synth.generate(seed, frames)
+    samples = synth.generate(seed, frames, sensor=sensor, pose_model=pose_model)
     perceiver = Perceiver(detector, score_threshold)
     labels = list(detector.labels)
     scored: dict[str, list[tuple[float, bool]]] = {c: [] for c in labels}
@@ -137,6 +152,7 @@ def evaluate(
     clear_gt = dict.fromkeys(labels, 0)
     size_err: dict[str, list[np.ndarray]] = {}
     pos_err: dict[str, list[float]] = {}
+    cam_err: list[float] = []
     total_ms: list[float] = []
     infer_ms: list[float] = []
     geom_ms: list[float] = []
@@ -178,6 +194,12 @@ def evaluate(
             pos_err.setdefault(d.label, []).append(
                 float(np.linalg.norm(np.array(d.position_m) - np.array(inst.position_m))) * 100
             )
+            if d.label in OBJECT_CLASSES:
+                true_t = s.true_world_T_camera
+                p = np.append(np.array(d.position_m), 1.0)
+                if true_t is not None:
+                    p = true_t @ np.linalg.inv(s.world_T_camera) @ p
+                cam_err.append(float(np.linalg.norm(p[:3] - np.array(inst.position_m))) * 100)
     ap = {c: average_precision(scored[c], n_gt[c]) for c in labels if n_gt[c] > 0}
     clear_ap = {
         c: average_precision(clear_scored[c], clear_gt[c]) for c in labels if clear_gt[c] > 0
@@ -199,7 +221,10 @@ def evaluate(
     if obj_size:
         report.object_size_error_cm = [float(v) for v in np.median(np.stack(obj_size), axis=0)]
         report.object_position_error_cm = statistics.median(obj_pos)
+        report.object_position_error_camera_cm = statistics.median(cam_err)
         report.matched_objects = len(obj_size)
+    report.sensor_model = sensor.as_json() if sensor is not None else None
+    report.pose_model = pose_model.as_json() if pose_model is not None else None
     report.latency_ms = {
         "p50_total": float(np.percentile(total_ms, 50)),
         "p90_total": float(np.percentile(total_ms, 90)),
@@ -236,7 +261,14 @@ def print_report(report: Report, n_gt_note: str = "") -> None:
     obj = "/".join(f"{v:.2f}" for v in report.object_size_error_cm)
     print(
         f"objects ({report.matched_objects} matched, not cut by the border): median size error "
-        f"L/W/H {obj} cm, median position error {report.object_position_error_cm:.2f} cm"
+        f"L/W/H {obj} cm, median position error {report.object_position_error_cm:.2f} cm "
+        f"({report.object_position_error_camera_cm:.2f} cm through the true camera pose)"
+    )
+    print(
+        "camera: "
+        + ("exact renders" if report.sensor_model is None else "D435i-class model")
+        + ", pose: "
+        + ("the simulator's" if report.pose_model is None else "as the robot believes it")
     )
     lat = report.latency_ms
     print(
@@ -259,13 +291,21 @@ def main(argv: list[str] | None = None) -> int:
         help="held-out sets to measure: seeds SEED, SEED + 1000, ... (one AP is noisy)",
     )
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument(
+        "--exact-camera",
+        action="store_true",
+        help="exact renders and the simulator's camera pose (default: as the robot senses)",
+    )
     parser.add_argument("--write", action="store_true", help="store the figures in the JSON")
     ns = parser.parse_args(argv)
     detector = TorchDetector(ns.weights, ns.threads)
     reports: list[tuple[int, Report]] = []
     for k in range(ns.sets):
         seed = ns.seed + SET_SEED_STEP * k
-        report = evaluate(detector, seed, ns.frames)
+        if ns.exact_camera:
+            report = evaluate(detector, seed, ns.frames)
+        else:
+            report = evaluate(detector, seed, ns.frames, 0.3, SensorModel(), PoseModel())
         print_report(report, f"(seed {seed})")
         reports.append((seed, report))
     if len(reports) > 1:
@@ -276,9 +316,18 @@ def main(argv: list[str] | None = None) -> int:
         meta_path = ns.weights.with_suffix(".json")
         meta = json.loads(meta_path.read_text())
         seed, first = reports[0]
-        meta["eval"] = {"seed": seed, **first.as_json()}
-        meta["eval_sets"] = [
-            {"seed": s, "frames": r.frames, "map50": r.map50, "clear_map50": r.clear_map50}
+        suffix = "_exact_camera" if ns.exact_camera else ""
+        meta["eval" + suffix] = {"seed": seed, **first.as_json()}
+        meta["eval_sets" + suffix] = [
+            {
+                "seed": s,
+                "frames": r.frames,
+                "map50": r.map50,
+                "clear_map50": r.clear_map50,
+                "object_size_error_cm": r.object_size_error_cm,
+                "object_position_error_cm": r.object_position_error_cm,
+                "object_position_error_camera_cm": r.object_position_error_camera_cm,
+            }
             for s, r in reports
         ]
         meta_path.write_text(json.dumps(meta, indent=2) + "\n")

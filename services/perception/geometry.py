@@ -24,6 +24,8 @@ FloatArray = npt.NDArray[np.float64]
 MAX_DEPTH_M = 8.0
 """Depth beyond this (the far plane, the sky) is no measurement."""
 ABOVE_SUPPORT_M = 0.004
+SEEN_THROUGH_SHARE = 0.08
+"""Fewer object points than this share of the box's depth pixels: depth saw through it."""
 """Points this far above the support belong to the object."""
 HORIZONTAL_NZ = 0.9
 """|normal z| above this is a horizontal surface (a support candidate)."""
@@ -158,22 +160,31 @@ def measure(
         support = _support_z(world[..., 2][flat & ~in_box], float(seed[2]))
     obj = near & in_box
     if support is not None:
-        obj &= world[..., 2] > support + ABOVE_SUPPORT_M
+        # above the support by more than its own depth noise (the scatter of the support's
+        # points about it): noisy points of the table top are not an object
+        around = near & ~in_box
+        obj &= world[..., 2] > support + max(
+            ABOVE_SUPPORT_M, 2.5 * _scatter(world, around, support)
+        )
     for ex0, ey0, ex1, ey1 in exclude_px or []:
         obj[
             max(int(ey0) - y0, 0) : max(math.ceil(ey1) - y0, 0),
             max(int(ex0) - x0, 0) : max(math.ceil(ex1) - x0, 0),
         ] = False
     pts = world[obj]
-    if len(pts) < MIN_POINTS // 2:
-        # nothing above the support where the detector sees an object: depth looked through it
-        # (a transparent bottle writes no depth); stand its box on the support instead
+    seen = int((valid & in_box).sum())
+    if len(pts) < max(MIN_POINTS // 2, SEEN_THROUGH_SHARE * seen):
+        # nothing above the support where the detector sees an object, or no more than noise
+        # puts there: depth looked through it (a transparent bottle writes no depth); stand its
+        # box on the support instead
         if support is None:
             return None
         outline = refine_box(rgb, box_px) if rgb is not None else box_px
         return on_support(camera, outline, support, shape)
     if shape == "sphere":
-        result = _sphere(pts, support)
+        near_pts = world[obj & centre]
+        outline_fit = _sphere_from_outline(camera, box_px, near_pts if len(near_pts) else pts)
+        result = _sphere(pts, support, outline_fit)
     elif shape == "cylinder":
         result = _cylinder(pts, nz[obj], support)
     else:
@@ -181,6 +192,16 @@ def measure(
         pixel_m = float(np.median(depth_m[y0:y1, x0:x1][obj])) / camera.fx
         result = _extent(pts, support, pixel_m)
     return result
+
+
+def _scatter(world: FloatArray, around: npt.NDArray[np.bool_], support: float) -> float:
+    """The depth noise on the support, measured: the robust standard deviation (1.48 MAD) of
+    the heights of the points around the box within 3 cm of it (0 on exact depth)."""
+    z = world[..., 2][around]
+    z = z[np.abs(z - support) < 0.03]
+    if len(z) < MIN_POINTS:
+        return 0.0
+    return 1.4826 * float(np.median(np.abs(z - np.median(z))))
 
 
 def _ray(camera: Camera, u: float, v: float) -> FloatArray:
@@ -328,10 +349,18 @@ def _support_z(zs: FloatArray, seed_z: float) -> float | None:
     lo = float(zs.min())
     hist = np.bincount(((zs - lo) / bin_m).astype(int))
     need = max(8, int(0.05 * len(zs)))
+
+    def window(i: int) -> int:
+        return int(hist[max(i - 1, 0) : i + 2].sum())
+
     for i, count in enumerate(hist):
-        window = hist[max(i - 1, 0) : i + 2].sum()
-        if count > 0 and window >= need:
-            centre = lo + (i + 0.5) * bin_m
+        if count > 0 and window(i) >= need:
+            # climb to the layer's peak: under depth noise the lowest bins that pass are the
+            # layer's lower tail, a centimetre under the surface
+            peak = i
+            while peak + 1 < len(hist) and window(peak + 1) > window(peak):
+                peak += 1
+            centre = lo + (peak + 0.5) * bin_m
             layer = zs[np.abs(zs - centre) <= SUPPORT_LAYER_M]
             return float(np.median(layer))
     return None
@@ -397,8 +426,53 @@ def _robust(fit: str, pts: FloatArray) -> tuple[FloatArray, float]:
     return centre, radius
 
 
-def _sphere(pts: FloatArray, support: float | None) -> Measurement | None:
+OUTLINE_RESIDUAL_M = 0.0015
+"""A sphere fit whose points scatter more than this about it (median absolute distance: a wall
+in the box does not count) is of a noisy cap ..."""
+OUTLINE_AGREES = 0.15
+"""... and when its radius is further than this share from the outline's, the outline's sphere
+is taken instead."""
+
+
+def _sphere_from_outline(
+    camera: Camera, box_px: tuple[float, float, float, float], front: FloatArray
+) -> tuple[FloatArray, float] | None:
+    """A sphere from its outline and the depth of its front: the box's larger side is the
+    sphere's angular diameter (a wall or a neighbour may cut one side, never widen it), the
+    median range of `front` (points of the box's central region) is the distance to its near
+    surface. r = d sin(a) / (1 - sin(a)) for near-surface range d and angular radius a; the
+    centre lies r behind the surface on the ray through the box centre. Depth noise averages out
+    in the median where a least-squares fit of a small cap bends with it."""
+    if len(front) == 0:
+        return None
+    bx0, by0, bx1, by1 = box_px
+    uc, vc = (bx0 + bx1) / 2, (by0 + by1) / 2
+
+    def angle(a: FloatArray, b: FloatArray) -> float:
+        c = float(a @ b) / float(np.linalg.norm(a) * np.linalg.norm(b))
+        return math.acos(min(1.0, max(-1.0, c)))
+
+    across = angle(_ray(camera, bx0, vc), _ray(camera, bx1, vc))
+    down = angle(_ray(camera, uc, by0), _ray(camera, uc, by1))
+    sin_a = math.sin(max(across, down) / 2)
+    origin = camera.world_T_camera[:3, 3]
+    ray = _ray(camera, (bx0 + bx1) / 2, (by0 + by1) / 2)
+    ray = ray / np.linalg.norm(ray)
+    near = float(np.median(np.linalg.norm(front - origin, axis=1)))
+    radius = near * sin_a / (1 - sin_a)
+    return origin + ray * (near + radius), radius
+
+
+def _sphere(
+    pts: FloatArray,
+    support: float | None,
+    outline: tuple[FloatArray, float] | None = None,
+) -> Measurement | None:
     centre, radius = _robust("sphere", pts)
+    if outline is not None and outline[1] > 0.005:
+        resid = float(np.median(np.abs(np.linalg.norm(pts - centre, axis=1) - radius)))
+        if resid > OUTLINE_RESIDUAL_M and abs(radius - outline[1]) > OUTLINE_AGREES * outline[1]:
+            centre, radius = outline
     if not 0.005 < radius < 0.6:
         return None
     if support is not None and abs(centre[2] - radius - support) > max(0.3 * radius, 0.015):

@@ -17,6 +17,7 @@ import math
 import random
 
 import numpy as np
+import numpy.typing as npt
 
 from services.perception.synth_labels import Instance, Sample, ground_truth, instances
 from services.perception.synth_layout import (
@@ -28,6 +29,7 @@ from services.perception.synth_layout import (
 from simulator import arm, names
 from simulator.catalog import Catalog
 from simulator.compose import compose
+from simulator.sensor import PoseModel, SensorModel, se2
 from simulator.still import StillScene
 
 __all__ = ["Instance", "Sample", "SceneRenderer", "generate", "random_scene", "training_catalog"]
@@ -122,12 +124,31 @@ class SceneRenderer:
         ]
         self.still.pose_robot((x, y, yaw), arm_q)
 
-    def render(self, with_depth: bool = True) -> Sample:
-        """Render RGB (and depth) with labels from a segmentation pass."""
+    def render(
+        self,
+        with_depth: bool = True,
+        sensor: SensorModel | None = None,
+        pose_model: PoseModel | None = None,
+        noise: np.random.Generator | None = None,
+    ) -> Sample:
+        """Render RGB (and depth) with labels from a segmentation pass.
+
+        With a `sensor`, the images are what that camera delivers (`simulator.sensor`); with a
+        `pose_model`, the sample's camera pose is what the robot would believe
+        (`believed_camera_pose`), while the labels and `true_world_T_camera` stay the truth.
+        `noise` draws both (seeded by the caller)."""
         still = self.still.render(with_depth)
         k = self.still.intrinsics()
-        pose = self.still.world_T_camera()
-        sample = Sample(still.rgb, still.depth_m, (k.fx, k.fy, k.cx, k.cy), pose)
+        pose = true_pose = self.still.world_T_camera()
+        rgb, depth = still.rgb, still.depth_m
+        rng = noise if noise is not None else np.random.default_rng()
+        if sensor is not None:
+            if with_depth:
+                depth = sensor.apply_depth(depth, rgb, rng)
+            rgb = sensor.apply_rgb(rgb, rng)
+        if pose_model is not None and pose_model.enabled:
+            pose = believed_camera_pose(pose, self.still.robot_base_pose, pose_model, rng)
+        sample = Sample(rgb, depth, (k.fx, k.fy, k.cx, k.cy), pose, true_world_T_camera=true_pose)
         sample.instances = instances(self.model, self.data, self.entity_of_geom, still.segmentation)
         return sample
 
@@ -138,11 +159,38 @@ class SceneRenderer:
         return ground_truth(self.model, self.data, self.entity_of_geom, entity)
 
 
+def believed_camera_pose(
+    world_T_camera: npt.NDArray[np.float64],
+    base_pose: tuple[float, float, float],
+    model: PoseModel,
+    rng: np.random.Generator,
+) -> npt.NDArray[np.float64]:
+    """The camera pose a robot at `base_pose` would believe as it looks around at a stand-off
+    pose: its last localisation fix's residual error and its mount's calibration error (the
+    executor's `PoseEstimate`, where a fix follows every drive)."""
+    exy = rng.normal(0.0, model.localisation_xy_m, 2)
+    eyaw = float(rng.normal(0.0, model.localisation_yaw_rad))
+    x, y, yaw = base_pose
+    c, s = math.cos(yaw), math.sin(yaw)
+    believed = se2(x + c * exy[0] - s * exy[1], y + s * exy[0] + c * exy[1], yaw + eyaw)
+    out: npt.NDArray[np.float64] = (
+        believed @ np.linalg.inv(se2(x, y, yaw)) @ world_T_camera @ model.extrinsic_error()
+    )
+    return out
+
+
 def generate(
-    seed: int, count: int, views_per_scene: int = 4, with_depth: bool = True
+    seed: int,
+    count: int,
+    views_per_scene: int = 4,
+    with_depth: bool = True,
+    sensor: SensorModel | None = None,
+    pose_model: PoseModel | None = None,
 ) -> list[Sample]:
-    """`count` samples from seed `seed` (the same seed gives the same renders)."""
+    """`count` samples from seed `seed` (the same seed gives the same renders), seen through
+    `sensor` and `pose_model` when given (see `SceneRenderer.render`)."""
     rng = random.Random(seed)
+    noise = np.random.default_rng([seed, 5501])
     catalog = training_catalog()
     samples: list[Sample] = []
     while len(samples) < count:
@@ -150,7 +198,7 @@ def generate(
         try:
             for _ in range(min(views_per_scene, count - len(samples))):
                 scene.randomise()
-                samples.append(scene.render(with_depth))
+                samples.append(scene.render(with_depth, sensor, pose_model, noise))
         finally:
             scene.close()
     return samples

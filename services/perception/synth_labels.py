@@ -37,7 +37,10 @@ class Sample:
     depth_m: npt.NDArray[np.float32]
     intrinsics: tuple[float, float, float, float]
     world_T_camera: npt.NDArray[np.float64]
+    """The camera pose the robot believes (the truth when rendered without a pose model)."""
     instances: list[Instance] = field(default_factory=list)
+    true_world_T_camera: npt.NDArray[np.float64] | None = None
+    """The camera's true pose (for measuring the sensor's share of a position error)."""
 
 
 def instances(

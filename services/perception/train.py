@@ -19,6 +19,7 @@ import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import cv2
 import msgspec
@@ -30,6 +31,7 @@ from tqdm import tqdm
 from artprof import service_cli
 from services.perception import model as cn
 from services.perception.labels import CLASSES
+from simulator.sensor import SensorModel
 
 WEIGHTS_DIR = Path(__file__).parent / "weights"
 DEFAULT_WEIGHTS = WEIGHTS_DIR / "centernet.pt"
@@ -77,6 +79,9 @@ class TrainConfig(msgspec.Struct, forbid_unknown_fields=True):
     init_from: str | None = None
     """Start from these weights (a fine-tuning stage) instead of from scratch; their JSON's
     training record is kept under `earlier_stages`."""
+    sensor: SensorModel = msgspec.field(default_factory=SensorModel)
+    """The camera model the training renders are seen through (`simulator.sensor`: exposure
+    and pixel noise on RGB; the detector sees no depth). The JSON records it."""
 
 
 Boxes = list[tuple[int, tuple[float, float, float, float]]]
@@ -121,12 +126,15 @@ def _augment(
     return out, cropped
 
 
-def _render_chunk(job: tuple[int, int, int]) -> Dataset:
-    """Renders `count` training samples of chunk `k` of `seed` (runs in a worker process)."""
+def _render_chunk(job: tuple[int, int, int, dict[str, Any]]) -> Dataset:
+    """Renders `count` training samples of chunk `k` of `seed` through the camera model
+    `sensor` (runs in a worker process)."""
     from services.perception import synth
 
-    seed, k, count = job
+    seed, k, count, sensor_fields = job
+    sensor = msgspec.convert(sensor_fields, SensorModel)
     rng = random.Random(f"{seed}:{k}")
+    noise = np.random.default_rng([seed, k, 3301])
     catalog = synth.training_catalog()
     out: Dataset = []
     while len(out) < count:
@@ -134,27 +142,40 @@ def _render_chunk(job: tuple[int, int, int]) -> Dataset:
         try:
             for _ in range(min(4, count - len(out))):
                 scene.randomise()
-                s = scene.render(with_depth=False)
+                s = scene.render(with_depth=False, sensor=sensor, noise=noise)
                 out.append((s.rgb, [(CLASSES.index(i.label), i.box_px) for i in s.instances]))
         finally:
             scene.close()
     return out
 
 
-def _chunks(seed: int, images: int) -> Iterator[tuple[int, int, int]]:
+def _chunks(
+    seed: int, images: int, sensor: SensorModel
+) -> Iterator[tuple[int, int, int, dict[str, Any]]]:
     for k, start in enumerate(range(0, images, CHUNK_IMAGES)):
-        yield seed, k, min(CHUNK_IMAGES, images - start)
+        yield seed, k, min(CHUNK_IMAGES, images - start), sensor.as_json()
 
 
 def _world_digest() -> str:
     """A digest of what the renders depend on (the renderer, the simulator's scene composer and
     its assets), so a cached dataset of an older world is never reused."""
     from services.perception import synth, synth_labels, synth_layout
-    from simulator import arm, camera, catalog, compose, ids, names, scene, still
+    from simulator import arm, camera, catalog, compose, ids, names, scene, sensor, still
 
     digest = hashlib.sha256()
     # the renderer, its layouts and labels, and the simulator modules it builds on
-    modules = (synth, synth_layout, synth_labels, catalog, scene, compose, ids, still, camera)
+    modules = (
+        synth,
+        synth_layout,
+        synth_labels,
+        catalog,
+        scene,
+        compose,
+        ids,
+        still,
+        camera,
+        sensor,
+    )
     for module in (*modules, arm, names):
         digest.update(Path(module.__file__ or "").read_bytes())
     for path in sorted(catalog.ASSETS_DIR.iterdir()):
@@ -163,10 +184,17 @@ def _world_digest() -> str:
 
 
 def render_dataset(
-    seed: int, images: int, cache_dir: Path | None = None, workers: int = 2
+    seed: int,
+    images: int,
+    cache_dir: Path | None = None,
+    workers: int = 2,
+    sensor: SensorModel | None = None,
 ) -> Dataset:
     """The training renders of `seed` (from the cache when an earlier run left them there)."""
-    cache = cache_dir / f"train_{_world_digest()}_seed{seed}_n{images}.npz" if cache_dir else None
+    sensor = sensor if sensor is not None else SensorModel()
+    tag = hashlib.sha256(msgspec.json.encode(sensor)).hexdigest()[:8]
+    name = f"train_{_world_digest()}_{tag}_seed{seed}_n{images}.npz"
+    cache = cache_dir / name if cache_dir else None
     if cache is not None and cache.exists():
         data = np.load(cache, allow_pickle=False)
         rgb, labels = data["rgb"], data["labels"]
@@ -176,7 +204,7 @@ def render_dataset(
         return [(rgb[i], per_image[i]) for i in range(len(rgb))]
     samples: Dataset = []
     bar = tqdm(total=images, desc="render", unit="img")
-    jobs = list(_chunks(seed, images))
+    jobs = list(_chunks(seed, images, sensor))
     if workers > 1:
         # spawned, not forked: each worker opens its own EGL context
         with multiprocessing.get_context("spawn").Pool(workers) as pool:
@@ -205,7 +233,7 @@ def train(config: TrainConfig, out: Path, cache_dir: Path | None = None) -> dict
     torch.set_num_threads(config.threads)
     torch.manual_seed(config.seed)
     started = time.monotonic()
-    samples = render_dataset(config.seed, config.images, cache_dir, config.threads)
+    samples = render_dataset(config.seed, config.images, cache_dir, config.threads, config.sensor)
     render_s = time.monotonic() - started
 
     net = cn.CenterNet(len(CLASSES), config.widths, config.head_width)
@@ -214,7 +242,11 @@ def train(config: TrainConfig, out: Path, cache_dir: Path | None = None) -> dict
         init = Path(config.init_from)
         net.load_state_dict(torch.load(init, map_location="cpu", weights_only=True))
         before = json.loads(init.with_suffix(".json").read_text())
-        earlier = [*before.get("earlier_stages", []), before["train"]]
+        stage = {
+            **before["train"],
+            **{k: before[k] for k in ("render_s", "train_s", "epochs_done") if k in before},
+        }
+        earlier = [*before.get("earlier_stages", []), stage]
     # channels-last runs oneDNN's faster convolution kernels on CPU (about 10 % a step)
     net = net.to(memory_format=torch.channels_last)  # type: ignore[call-overload]  # torch's stubs lack it
     opt = torch.optim.AdamW(net.parameters(), lr=config.lr, weight_decay=1e-4)
@@ -292,7 +324,8 @@ def _save(
         "stride": cn.STRIDE,
         "widths": list(config.widths),
         "head_width": config.head_width,
-        "train": msgspec.structs.asdict(config),
+        "train": msgspec.to_builtins(config),
+        "sensor_model": config.sensor.as_json(),
         "rebuild": rebuild_command(config),
         "epochs_done": len(history),
         "render_s": round(render_s, 1),

@@ -67,7 +67,8 @@ def test_the_same_apple_stays_one_instance_with_timestamped_perceptions(world: K
     )
     assert latest["solutions"][0]["N"] == 12
     assert apples[0]["stamp_s"] == 13.0
-    assert apples[0]["position_m"][0] == pytest.approx(1.11)
+    # a resting object is where the median of its last five detections puts it (1.07..1.11)
+    assert apples[0]["position_m"][0] == pytest.approx(1.09)
     kept = world(
         "ask", {"goal": "findall(P, rdf(P, ap:perceptionOf, ap:apple_1), Ps), length(Ps, N)"}
     )
@@ -205,7 +206,23 @@ def test_a_second_apple_in_view_is_not_taken_for_the_first(world: KB) -> None:
     )
     assert ids(world("instances", {"class": "Apple"})) == ["apple_1", "apple_2"]
     first = world("instances", {"class": "Apple"})["instances"][0]
-    assert first["position_m"][0] == pytest.approx(1.51)
+    assert first["position_m"][0] == pytest.approx(1.505)  # the median of 1.5 and 1.51
+
+
+def test_one_frame_that_puts_a_resting_apple_centimetres_off_does_not_move_it(world: KB) -> None:
+    """A stereo camera's noisy frame (a cap fitted to the wrong sphere) is outvoted by the
+    frames around it; an apple that really moved is followed a frame or two late."""
+    for k in range(4):
+        world("ingest", batch(detection("Apple", (1.0, 0.0, 0.45)), stamp=2.0 + k))
+    world("ingest", batch(detection("Apple", (0.93, 0.01, 0.52)), stamp=6.0))
+    apple = world("instances", {"class": "Apple"})["instances"][0]
+    assert apple["position_m"] == pytest.approx([1.0, 0.0, 0.45])
+    # pushed 15 cm along the table: followed once most of the last five frames show it there
+    for k in range(3):
+        world("ingest", batch(detection("Apple", (1.15, 0.0, 0.45)), stamp=7.0 + k))
+    pushed = world("instances", {"class": "Apple"})["instances"]
+    assert [a["id"] for a in pushed] == ["apple_1"]
+    assert pushed[0]["position_m"] == pytest.approx([1.15, 0.0, 0.45])
 
 
 def test_an_apple_out_of_view_is_not_re_anchored_to_one_in_view(world: KB) -> None:

@@ -10,6 +10,7 @@ lists the known ones). Each action's motion lives in its own module of this pack
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -29,6 +30,8 @@ from services.executor.actions.common import OPEN_SUCCESS_FRACTION, ActionFailed
 from services.executor.errors import BusyError, ExecutorError
 from services.executor.layout import check_layout
 from services.executor.robot import MotionTimeoutError, Robot
+from simulator import names
+from simulator.camera import Frame
 from simulator.catalog import TemplateSpec
 from simulator.compose import Placed
 from simulator.errors import UnknownNameError
@@ -132,7 +135,7 @@ class Executor:
     def snapshot(self) -> WorldState:
         """The robot's and the articulated furniture's state now."""
         w = self.world
-        x, y, yaw = w.base_pose()
+        x, y, yaw = self.robot.base_pose()
         return WorldState(
             stamp_s=w.time_s,
             base_x_m=x,
@@ -145,6 +148,21 @@ class Executor:
             busy=self.busy,
             current_action=self._busy.current,
         )
+
+    def sense(self, camera: str, width: int = 320, height: int = 240) -> Frame:
+        """A frame as the robot's sensors deliver it: the scene's camera model on the render
+        (`[sensor.camera]`) and, for the robot's own camera, the pose the robot believes it at
+        (its odometry's base pose and its calibrated mount, `[sensor.pose]`). The overview
+        camera is fixed in the room and surveyed: only its images are noisy."""
+        frame = self.world.render(camera, width, height)
+        spec = self.world.scene.sensor
+        noise = self.robot.sensor_noise
+        depth = spec.camera.apply_depth(frame.depth_m, frame.rgb, noise)
+        rgb = spec.camera.apply_rgb(frame.rgb, noise)
+        pose = frame.world_T_camera
+        if camera == names.ROBOT_CAMERA and spec.pose.enabled:
+            pose = self.robot.pose.believed_T_true() @ pose @ spec.pose.extrinsic_error()
+        return dataclasses.replace(frame, rgb=rgb, depth_m=depth, world_T_camera=pose)
 
     def ground_truth(self) -> GroundTruth:
         """Where every object really is (for tests and evaluation, never for the planner)."""

@@ -17,6 +17,7 @@ from simulator.world import World
 
 if TYPE_CHECKING:
     from services.executor.actions.executor import Executor
+    from services.executor.robot import Robot
 
 
 def navigate(
@@ -31,7 +32,7 @@ def navigate(
         cands = standoffs.standoffs_for_point(w.composed, position_m)
         what = f"point ({position_m[0]:.2f}, {position_m[1]:.2f})"
     plan = navigation.FloorPlan(w.composed, drawer_open_m(ex.world))
-    start = w.base_pose()
+    start = ex.robot.base_pose()
     tried = []
     free = []
     for cand in cands:
@@ -53,7 +54,8 @@ def navigate(
         held = w.held_object()
         r.drive(path[1:], speed_m_s=NAV_SPEED_M_S)
         r.wait(0.6)
-        x, y, yaw = w.base_pose()
+        settle_on_goal(r, cand.pose)
+        x, y, yaw = ex.robot.base_pose()
         err = math.hypot(x - cand.pose[0], y - cand.pose[1])
         yaw_err = abs(navigation._wrap(yaw - cand.pose[2]))
         details: dict[str, Any] = {
@@ -86,3 +88,25 @@ def drawer_open_m(world: World) -> dict[str, float]:
         if art.kind == "drawer":
             out[cid] = float(world.data.qpos[art.qpos_adr]) + 0.02
     return out
+
+
+SETTLE_TOL_M = 0.01
+SETTLE_TOL_RAD = math.radians(1.0)
+SETTLE_TRIES = 3
+
+
+def settle_on_goal(r: Robot, goal: tuple[float, float, float]) -> None:
+    """Localise on arrival and, while the fix puts the base off `goal` by more than
+    SETTLE_TOL_M / SETTLE_TOL_RAD (the odometry drifted on the way), drive the short
+    correction and localise again, as a navigation stack's goal check does."""
+    for _ in range(SETTLE_TRIES):
+        r.localise()
+        x, y, yaw = r.base_pose()
+        if (
+            math.hypot(x - goal[0], y - goal[1]) <= SETTLE_TOL_M
+            and abs(navigation._wrap(yaw - goal[2])) <= SETTLE_TOL_RAD
+        ):
+            return
+        r.drive([goal], speed_m_s=NAV_SPEED_M_S)
+        r.wait(0.3)
+    r.localise()

@@ -71,7 +71,7 @@ def open_container(ex: Executor, cid: str) -> tuple[str, dict[str, Any]]:
             pitches = schedule
             end = wps[-1]
             break
-    dist = float(np.linalg.norm(handle[:2] - np.array(w.base_pose()[:2])))
+    dist = float(np.linalg.norm(handle[:2] - np.array(ex.robot.base_pose()[:2])))
     if approach is None or moving is None:
         raise ActionFailed(
             "not_reachable",

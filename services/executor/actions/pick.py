@@ -57,11 +57,11 @@ def pick_up(
     px, py, pz = position_m
     requested = [px, py, pz]
     gz = pz + params.grasp_height_offset_m
-    base_xy = np.array(w.base_pose()[:2])
+    base_xy = np.array(ex.robot.base_pose()[:2])
     horiz = float(np.linalg.norm(np.array([px, py]) - base_xy))
     # the workspace is the one model of reach (the knowledge base's withinReach is the same
     # table); the IK of the whole path below is the backstop
-    inside = workspace.reaches_world((px, py, gz), w.base_pose())
+    inside = workspace.reaches_world((px, py, gz), ex.robot.base_pose())
     plan = plan_pick(ex, px, py, gz, params) if inside else None
     if plan is None:
         raise ActionFailed(

@@ -27,7 +27,7 @@ def place_point(ex: Executor, target: str) -> tuple[tuple[float, float, float], 
         raise ExecutorError(f"cannot put things on {target}; use its drawer")
     if p.template.support_surface:
         # the point of the table top nearest the arm, 10 cm in from the edge
-        bx, by, _ = ex.world.base_pose()
+        bx, by, _ = ex.robot.base_pose()
         c, s = math.cos(p.yaw_rad), math.sin(p.yaw_rad)
         lx = c * (bx - p.x_m) + s * (by - p.y_m)
         ly = -s * (bx - p.x_m) + c * (by - p.y_m)
@@ -72,11 +72,11 @@ def put_down(
     approach = concat(r.plan_joint(above), lambda: r.plan_path([down], start=above))
     up = r.plan_path([above], start=down)
     retreat = concat(up, lambda: r.plan_joint(r.carry_waypoint(), start_q=up[-1]) if up else None)
-    base_xy = np.array(w.base_pose()[:2])
+    base_xy = np.array(ex.robot.base_pose()[:2])
     horiz = float(np.linalg.norm(np.array(surface[:2]) - base_xy))
     where = target or f"({surface[0]:.2f}, {surface[1]:.2f}, {surface[2]:.2f})"
     judged_at = (surface[0], surface[1], surface[2] + workspace.PLACE_HALF_HEIGHT_M)
-    if not workspace.reaches_world(judged_at, w.base_pose()):
+    if not workspace.reaches_world(judged_at, ex.robot.base_pose()):
         approach = None
     if approach is None or retreat is None:
         raise ActionFailed(

@@ -232,21 +232,29 @@ record_detection(I, Stamp, Camera, D, X-Y-Z, Source) :-
     set_number(I, ap:detectionCount, N, perception),
     % the detection keeps what was measured; only a perception instance takes it as its own
     % (a map entity's pose and size stay the map's)
+    (   Source == perception, \+ fuses(I, X-Y-Z)
+    ->  set_number(I, ap:fusedSince, N, perception)
+    ;   true
+    ),
+    Size = [ap:lengthM, ap:widthM, ap:heightM],
     (   D.size_m = [L, W, H]
     ->  assert_number(P, ap:lengthM, L), assert_number(P, ap:widthM, W), assert_number(P, ap:heightM, H),
         (   Source == perception
-        ->  set_number(I, ap:lengthM, L, perception),
-            set_number(I, ap:widthM, W, perception),
-            set_number(I, ap:heightM, H, perception)
+        ->  recent_median(I, IN, N, Size, [L, W, H], [ML, MW, MH]),
+            set_number(I, ap:lengthM, ML, perception),
+            set_number(I, ap:widthM, MW, perception),
+            set_number(I, ap:heightM, MH, perception)
         ;   true
         )
     ;   true
     ),
     (   Source == perception
     ->  set_number(I, ap:stampS, Stamp, perception),
-        set_number(I, ap:positionXM, X, perception),
-        set_number(I, ap:positionYM, Y, perception),
-        set_number(I, ap:positionZM, Z, perception)
+        recent_median(I, IN, N, [ap:positionXM, ap:positionYM, ap:positionZM], [X, Y, Z],
+                      [MX, MY, MZ]),
+        set_number(I, ap:positionXM, MX, perception),
+        set_number(I, ap:positionYM, MY, perception),
+        set_number(I, ap:positionZM, MZ, perception)
     ;   true
     ),
     rdf_retractall(I, ap:visible, _, perception),
@@ -254,6 +262,53 @@ record_detection(I, Stamp, Camera, D, X-Y-Z, Source) :-
     rdf_retractall(I, ap:notSeenSinceS, _, perception).
 
 assert_number(S, P, V) :- F is float(V), rdf_assert(S, P, literal(type(xsd:double, F)), perception).
+
+%   recent_median(+Instance, +InstanceName, +N, +Properties, +Latest, -Medians): per property,
+%   the median over detections N-4..N of the instance (those still kept, since its fusedSince,
+%   that have the properties), Latest being detection N's values; for its position and size. A stereo camera's depth now and then puts one frame's object
+%   centimetres off (a noisy cap fitted to the wrong sphere); the median of five takes no single
+%   frame's word for where a resting object is, and follows one pushed along two frames late
+%   (0.2 s at 10 Hz). What moves otherwise (lifted, held, let go, re-anchored, or a jump beyond
+%   the track radius) takes the latest detection at once and starts the window again (fuses/2).
+fuses(I, X-Y-Z) :-
+    visible(I), \+ held(I), \+ released(I), \+ lifting_unknown,
+    position_of(I, PX-PY-PZ),
+    track_radius_m(R),
+    dist3(X-Y-Z, PX-PY-PZ, D), D =< R.
+
+recent_median(I, IN, N, Props, Latest, Medians) :-
+    kept_detections(K),
+    recent_detections(R),
+    (   number_of(I, ap:fusedSince, S0) -> Since is truncate(S0) ; Since = 1 ),
+    First is max(Since, N - min(K, R) + 1),
+    findall(Vs,
+            ( between(First, N, J),
+              (   J =:= N
+              ->  Vs = Latest
+              ;   Slot is (J - 1) mod K + 1,
+                  format(atom(PL), "~w_det_~d", [IN, Slot]),
+                  rdf_global_id(ap:PL, P),
+                  number_of(P, ap:detectionNumber, J0), J0 =:= J,
+                  maplist(number_of(P), Props, Vs)
+              ) ),
+            Rows),
+    columns_median(Props, 1, Rows, Medians).
+
+columns_median([], _, _, []).
+columns_median([_|Ps], C, Rows, [M|Ms]) :-
+    findall(V, ( member(Row, Rows), nth1(C, Row, V) ), Vs),
+    median(Vs, M),
+    C1 is C + 1,
+    columns_median(Ps, C1, Rows, Ms).
+
+recent_detections(5).
+
+median(Vs, M) :-
+    msort(Vs, S), length(S, L),
+    (   L mod 2 =:= 1
+    ->  Mid is L // 2, nth0(Mid, S, M)
+    ;   Hi is L // 2, Lo is Hi - 1, nth0(Lo, S, A), nth0(Hi, S, B), M is (A + B) / 2
+    ).
 
 %   Visible instances the camera looked at but did not see are marked, not deleted.
 mark_unseen(B, Matched, Unseen) :-
