@@ -332,6 +332,8 @@ def _draw(path: Path) -> str:
     r = _load(path)
     s = r["summary"]
     kind = " (development)" if "dev" in path.name else ""
+    if r.get("commit"):
+        kind += f" (commit {r['commit']})"
     return (
         f"room seed {r['room_seed']}{kind} (`{path.name}`) {s['feasible']}/{s['runs']} feasible, "
         f"{s['done_of_feasible']}/{s['feasible']} done ({_pct(s['success_rate'])}), "

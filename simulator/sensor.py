@@ -30,7 +30,6 @@ Pose: see `PoseEstimate`.
 
 from __future__ import annotations
 
-import functools
 import math
 
 import msgspec
@@ -43,58 +42,22 @@ CORRELATION_PX = 4
 """Spacing of the grid the correlated part of the depth noise is interpolated from."""
 
 
-POOL_PX = 1024
-"""Side of the pre-drawn noise fields each frame crops its noise from (`_pool`)."""
-
-
-@functools.lru_cache(maxsize=1)
-def _pool() -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.float32]]:
-    """Pre-drawn noise (white Gaussian, smooth Gaussian, uniform), POOL_PX square, float32: a
-    frame's noise is a crop of each at offsets its generator draws, as a GPU sensor simulator
-    samples a noise texture. Drawing 300,000 Gaussians a frame cost 5 of the 12 ms the camera
-    model took; a crop costs a copy. Crops of a 1024-pixel field at random offsets repeat no
-    pattern a detector or a geometry fit could lock on to."""
-    rng = np.random.default_rng(20261220)
-    white = rng.standard_normal((POOL_PX, POOL_PX), dtype=np.float32)
-    smooth = smooth_noise(POOL_PX, POOL_PX, rng)
-    uniform = rng.random((POOL_PX, POOL_PX), dtype=np.float32)
-    return white, smooth, uniform
-
-
-def _crop(
-    field: npt.NDArray[np.float32], h: int, w: int, rng: np.random.Generator
-) -> npt.NDArray[np.float32]:
-    """An h x w window of a pool field at a random offset (a fresh draw when it is too big)."""
-    if h > POOL_PX or w > POOL_PX:
-        return rng.standard_normal((h, w), dtype=np.float32)
-    y = int(rng.integers(0, POOL_PX - h + 1))
-    x = int(rng.integers(0, POOL_PX - w + 1))
-    return field[y : y + h, x : x + w]
-
-
-@functools.lru_cache(maxsize=8)
-def _bilinear(h: int, w: int) -> tuple[npt.NDArray[np.intp], ...]:
-    """Grid indices, weights and the rescaling of `smooth_noise` for an image size."""
-    ys = np.arange(h, dtype=np.float32) / CORRELATION_PX
-    xs = np.arange(w, dtype=np.float32) / CORRELATION_PX
-    y0, x0 = ys.astype(np.intp), xs.astype(np.intp)
-    fy, fx = (ys - y0)[:, None], (xs - x0)[None, :]
-    # bilinear interpolation of unit noise has a variance between 4/9 and 1: rescale to one
-    inv_std = 1 / np.sqrt(((1 - fy) ** 2 + fy**2) * ((1 - fx) ** 2 + fx**2))
-    return y0, x0, fy, fx, inv_std.astype(np.float32)  # type: ignore[return-value]
-
-
-def smooth_noise(h: int, w: int, rng: np.random.Generator) -> npt.NDArray[np.float32]:
+def smooth_noise(h: int, w: int, rng: np.random.Generator) -> FloatArray:
     """Unit-variance noise correlated over about CORRELATION_PX pixels and continuous (bilinear
     between the nodes of a coarse grid, rescaled to unit variance): block matching makes a
     stereo camera's error a smooth undulation over its matching window, not steps."""
     gh, gw = -(-h // CORRELATION_PX) + 1, -(-w // CORRELATION_PX) + 1
-    grid = rng.standard_normal((gh, gw), dtype=np.float32)
-    y0, x0, fy, fx, inv_std = _bilinear(h, w)
-    rows0, rows1 = grid[y0], grid[y0 + 1]
-    top = rows0[:, x0] * (1 - fx) + rows0[:, x0 + 1] * fx
-    bottom = rows1[:, x0] * (1 - fx) + rows1[:, x0 + 1] * fx
-    out: npt.NDArray[np.float32] = ((top * (1 - fy) + bottom * fy) * inv_std).astype(np.float32)
+    grid = rng.standard_normal((gh, gw))
+    ys = np.arange(h) / CORRELATION_PX
+    xs = np.arange(w) / CORRELATION_PX
+    y0, x0 = ys.astype(int), xs.astype(int)
+    fy, fx = (ys - y0)[:, None], (xs - x0)[None, :]
+    top = grid[y0][:, x0] * (1 - fx) + grid[y0][:, x0 + 1] * fx
+    bottom = grid[y0 + 1][:, x0] * (1 - fx) + grid[y0 + 1][:, x0 + 1] * fx
+    out: FloatArray = top * (1 - fy) + bottom * fy
+    # bilinear interpolation of unit noise has a variance between 4/9 and 1: rescale to one
+    var = ((1 - fy) ** 2 + fy**2) * ((1 - fx) ** 2 + fx**2)
+    out /= np.sqrt(var)
     return out
 
 
@@ -137,17 +100,12 @@ class SensorModel(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
         if not self.enabled:
             return rgb
         gain = math.exp(rng.normal(0.0, self.exposure_sigma)) if self.exposure_sigma > 0 else 1.0
-        out = rgb.astype(np.float32)
-        out *= np.float32(gain)
+        out = rgb.astype(np.float32) * np.float32(gain)
         if self.rgb_noise_sigma > 0:
-            white = _pool()[0]
-            h, w = out.shape[:2]
-            sigma = np.float32(self.rgb_noise_sigma)
-            for ch in range(out.shape[2]):
-                out[..., ch] += _crop(white, h, w, rng) * sigma
-        np.rint(out, out=out)
-        np.clip(out, 0, 255, out=out)
-        noisy: npt.NDArray[np.uint8] = out.astype(np.uint8)
+            out += rng.standard_normal(out.shape, dtype=np.float32) * np.float32(
+                self.rgb_noise_sigma
+            )
+        noisy: npt.NDArray[np.uint8] = np.clip(np.rint(out), 0, 255).astype(np.uint8)
         return noisy
 
     def apply_depth(
@@ -161,28 +119,24 @@ class SensorModel(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
         if not self.enabled:
             return depth_m
         h, w = depth_m.shape
-        f32 = np.float32
-        z = depth_m.astype(f32)
-        # axial noise ~ z^2, part per pixel and part a smooth undulation
+        z = depth_m.astype(np.float64)
+        # axial noise ~ z^2, part per pixel and part per 4 x 4 block
+        sigma = self.depth_sigma_at_1m_m * z * z
+        white = rng.standard_normal((h, w))
         share = self.depth_correlated_share
-        white, smooth, uniform = _pool()
-        noise = _crop(white, h, w, rng) * f32(math.sqrt(1 - share))
-        noise += f32(math.sqrt(share)) * _crop(smooth, h, w, rng)
-        noise *= f32(self.depth_sigma_at_1m_m) * z * z
-        noisy = z + noise
+        noisy = z + sigma * (
+            math.sqrt(1 - share) * white + math.sqrt(share) * smooth_noise(h, w, rng)
+        )
         # disparity quantisation of the native imager, then the z16 stream's unit
-        fb = f32(self.focal_native_px * self.baseline_m)
-        step = f32(self.subpixel_px)
-        np.maximum(noisy, f32(1e-6), out=noisy)
-        disparity = fb / noisy
-        np.rint(disparity / step, out=disparity)
-        np.maximum(disparity, f32(1.0), out=disparity)
-        noisy = fb / (disparity * step)
-        unit = f32(self.depth_unit_m)
-        noisy = np.rint(noisy / unit) * unit
+        fb = self.focal_native_px * self.baseline_m
+        with np.errstate(divide="ignore", invalid="ignore"):
+            disparity = fb / np.maximum(noisy, 1e-6)
+            disparity = np.maximum(np.rint(disparity / self.subpixel_px), 1.0) * self.subpixel_px
+            noisy = fb / disparity
+        noisy = np.rint(noisy / self.depth_unit_m) * self.depth_unit_m
         # dropouts
         drop = (z < self.min_range_m) | (z > self.max_range_m)
-        drop |= _crop(uniform, h, w, rng) < self.random_dropout_p
+        drop |= rng.random((h, w)) < self.random_dropout_p
         jump = np.zeros((h, w), dtype=bool)
         dx = np.abs(np.diff(z, axis=1)) > self.edge_jump_m
         dy = np.abs(np.diff(z, axis=0)) > self.edge_jump_m
@@ -190,17 +144,12 @@ class SensorModel(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
         jump[:, :-1] |= dx
         jump[1:, :] |= dy
         jump[:-1, :] |= dy
-        drop |= jump & (_crop(uniform, h, w, rng) < self.edge_dropout_p)
-        # luminance in 1/255 steps from integer weights (0.299, 0.587, 0.114 in 1/256ths)
-        c = rgb.astype(np.uint16)
-        lum = (77 * c[..., 0] + 150 * c[..., 1] + 29 * c[..., 2]) >> 8
-        dark = lum < round(255 * self.dark_luminance)
-        bright = lum > round(255 * self.bright_luminance)
-        drop |= dark & (_crop(uniform, h, w, rng) < self.dark_dropout_p)
-        drop |= bright & (_crop(uniform, h, w, rng) < self.bright_dropout_p)
+        drop |= jump & (rng.random((h, w)) < self.edge_dropout_p)
+        lum = (rgb.astype(np.float32) @ np.array([0.299, 0.587, 0.114], dtype=np.float32)) / 255
+        drop |= (lum < self.dark_luminance) & (rng.random((h, w)) < self.dark_dropout_p)
+        drop |= (lum > self.bright_luminance) & (rng.random((h, w)) < self.bright_dropout_p)
         noisy[drop] = 0.0
-        out: npt.NDArray[np.float32] = noisy.astype(f32, copy=False)
-        return out
+        return noisy.astype(np.float32)
 
 
 class PoseModel(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
