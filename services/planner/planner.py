@@ -8,6 +8,7 @@ what really happened comes from the executor.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -19,6 +20,12 @@ from schemas import knowledge as kn
 from schemas.executor import ActionResult
 from schemas.planner import ExecutedAction, PlanEvent, RunReply, RunRequest
 from services.planner.requests import build_request
+
+SETTLED_M = 0.015
+"""A perceived object whose believed position moves less than this between two looks is settled."""
+SETTLE_MIN_LOOKS = 3
+SETTLE_MAX_LOOKS = 5
+"""Extra looks before an action on an object perception placed (`_resolve_settled`)."""
 
 
 class Knowledge(Protocol):
@@ -231,6 +238,29 @@ class DynamicPlanner:
         )
         return False
 
+    def _resolve_settled(self, action_id: str) -> kn.ResolveReply:
+        """What the action acts on, once perception has settled where it is. For an object
+        perception placed, look again (a precondition check triggers a fresh detect) at least
+        SETTLE_MIN_LOOKS times and until two resolves agree within SETTLED_M, at most
+        SETTLE_MAX_LOOKS: the knowledge base keeps a resting object at the median of its last
+        five detections, and those may be frames the stream brought while the arm was still
+        moving in front of it (a drawer just opened)."""
+        resolved = self.knowledge.resolve(action_id)
+        for look in range(SETTLE_MAX_LOOKS):
+            b = resolved.roles.get("objectActedOn")
+            if b is None or b.source != "perception" or b.position_m is None or b.entity is None:
+                break
+            self.knowledge.preconditions(action_id)
+            again = self.knowledge.resolve(action_id)
+            b2 = again.roles.get("objectActedOn")
+            if b2 is None or b2.entity != b.entity or b2.position_m is None:
+                return again
+            moved = math.dist(b.position_m, b2.position_m)
+            resolved = again
+            if look + 1 >= SETTLE_MIN_LOOKS and moved <= SETTLED_M:
+                break
+        return resolved
+
     def _execute(
         self, run: _Run, action: kn.ActionInstance, depth: int, pre: kn.PreconditionsReply
     ) -> bool:
@@ -238,7 +268,7 @@ class DynamicPlanner:
         while True:
             attempt = run.attempts.get(action.id, 0) + 1
             run.attempts[action.id] = attempt
-            resolved = self.knowledge.resolve(action.id)
+            resolved = self._resolve_settled(action.id)
             if resolved.operator is None:
                 run.failure = f"no manipulation operator performs {action.cls} {action.id}"
                 return False

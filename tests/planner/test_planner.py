@@ -375,3 +375,41 @@ def test_a_box_opening_blocked_from_where_the_robot_stands_drives_to_its_front_f
         ("NavigatingTo", "box_1", True),
         ("OpeningABox", "box_1", True),
     ]
+
+
+class _SettlingKnowledge:
+    """Resolves an apple perception placed: far off for the first looks, then where it is."""
+
+    def __init__(self, positions: list[tuple[float, float, float]]) -> None:
+        self.positions = positions
+        self.resolves = 0
+        self.looks = 0
+
+    def resolve(self, action: str) -> kn.ResolveReply:
+        p = self.positions[min(self.resolves, len(self.positions) - 1)]
+        self.resolves += 1
+        binding = kn.Binding("Apple", "apple_1", position_m=p, source="perception")
+        return kn.ResolveReply(action, "PickingUpAnObject", {"objectActedOn": binding})
+
+    def preconditions(self, action: str) -> kn.PreconditionsReply:
+        self.looks += 1
+        return kn.PreconditionsReply(action=action, holds=True, conditions=[])
+
+
+def test_an_action_on_a_perceived_object_waits_until_its_position_settles() -> None:
+    """Frames taken while the arm still moved in front of an apple put it 10 cm off; the planner
+    looks again until two resolves agree, and acts on where the apple settled."""
+    off, there = (1.45, 1.25, 0.40), (1.55, 1.25, 0.34)
+    knowledge = _SettlingKnowledge([off, off, off, there, there])
+    planner = DynamicPlanner(knowledge, SymbolicRobot(SymbolicWorld("table_1")))  # type: ignore[arg-type]
+    resolved = planner._resolve_settled("PickingUpAnObject_001")
+    assert resolved.roles["objectActedOn"].position_m == there
+    assert knowledge.looks == 4
+    # a map entity is taken as it is, with no look
+    steady = _SettlingKnowledge([off])
+    steady_binding = kn.Binding("Plate", "plate_1", position_m=off, source="map")
+    steady.resolve = lambda action: kn.ResolveReply(  # type: ignore[method-assign]
+        action, "PuttingDownAnObject", {"objectActedOn": steady_binding}
+    )
+    DynamicPlanner(steady, SymbolicRobot(SymbolicWorld("table_1")))._resolve_settled("x")  # type: ignore[arg-type]
+    assert steady.looks == 0
