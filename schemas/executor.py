@@ -231,6 +231,10 @@ class CameraFrame(msgspec.Struct):
     """height x width x 3 uint8, row-major."""
     depth_m: bytes
     """height x width float32 little-endian, metres along the optical axis."""
+    self_mask: bytes = b""
+    """Where the camera sees the robot's own body, from the robot's self-filter (its model drawn
+    at its joint states): height x width bits, row-major, packed 8 to a byte most significant
+    bit first (numpy `packbits`); empty when the sender has no self-filter."""
 
 
 def frame_key(camera: str) -> str:

@@ -67,6 +67,10 @@ class DetectionBatch(msgspec.Struct, forbid_unknown_fields=True):
     """Time the detector took on this frame (0 when unknown)."""
     geometry_ms: float = 0.0
     """Time the depth geometry took for all detections of this frame."""
+    occluded_px: list[tuple[float, float, float, float]] = []
+    """Image boxes (x0, y0, x1, y1 px) where the robot's own body hid the view (from the
+    sender's self-filter): what projects there was not seen, so it is neither missed nor
+    observed. Empty when the sender has no self-filter."""
     observed_places: list[str] = []
     """Map ids of the places whose surface or inside this sensor reading covered, when the
     sensor itself knows (a place-level sensor such as PyRoboSim's detect). For camera frames the

@@ -42,6 +42,9 @@ class Frame:
     intrinsics: Intrinsics
     world_T_camera: FloatArray
     """4 x 4, OpenCV optical frame (x right, y down, z forward) in the world."""
+    self_mask: npt.NDArray[np.bool_] | None = None
+    """H x W, True where the robot sees its own body (see `Cameras.render_self_mask`); None
+    when not computed."""
 
 
 class Cameras:
@@ -58,6 +61,7 @@ class Cameras:
         self._cameras = cameras
         self._owner_of_body = owner_of_body
         self._renderers: dict[tuple[int, int, bool], mujoco.Renderer] = {}
+        self._robot_geom: npt.NDArray[np.bool_] | None = None
 
     def close(self) -> None:
         for r in self._renderers.values():
@@ -121,6 +125,34 @@ class Cameras:
         is_geom = objtype == int(mujoco.mjtObj.mjOBJ_GEOM)
         labels = np.where(is_geom, geom_label[np.clip(objid, 0, self._model.ngeom)], 0)
         return labels.astype(np.int32), names
+
+    def render_self_mask(
+        self, camera: str, width: int = 320, height: int = 240, pad_px: int = 1
+    ) -> npt.NDArray[np.bool_]:
+        """Where the robot's own links are in the image, grown by `pad_px`: what a robot's
+        self-filter computes by drawing its model at its joint states into its camera (the
+        robot's knowledge of its own body, not of the world; nothing else is labelled)."""
+        cam = self.camera_id(camera)
+        if self._robot_geom is None:
+            robot = np.zeros(self._model.ngeom + 1, dtype=bool)
+            for g in range(self._model.ngeom):
+                robot[g] = self._owner_of_body(int(self._model.geom_bodyid[g])) == "robot"
+            self._robot_geom = robot
+        r = self._renderer(width, height, segmentation=True)
+        r.update_scene(self._data, camera=cam)
+        seg = r.render()
+        objid, objtype = seg[:, :, 0], seg[:, :, 1]
+        mask = (objtype == int(mujoco.mjtObj.mjOBJ_GEOM)) & self._robot_geom[
+            np.clip(objid, 0, self._model.ngeom)
+        ]
+        for _ in range(pad_px):
+            grown = mask.copy()
+            grown[1:] |= mask[:-1]
+            grown[:-1] |= mask[1:]
+            grown[:, 1:] |= mask[:, :-1]
+            grown[:, :-1] |= mask[:, 1:]
+            mask = grown
+        return np.asarray(mask, dtype=bool)
 
     def render(self, camera: str, width: int = 320, height: int = 240, depth: bool = True) -> Frame:
         """Render one RGB(-D) frame with its intrinsics and camera pose."""

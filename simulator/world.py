@@ -301,6 +301,12 @@ class World:
         """Per-pixel entity labels (ground truth: never for detection); see `Cameras`."""
         return self.cameras.render_segmentation(camera, width, height)
 
+    def render_self_mask(
+        self, camera: str, width: int = 320, height: int = 240
+    ) -> npt.NDArray[np.bool_]:
+        """Where `camera` sees the robot's own body (`Cameras.render_self_mask`)."""
+        return self.cameras.render_self_mask(camera, width, height)
+
     def render(self, camera: str, width: int = 320, height: int = 240, depth: bool = True) -> Frame:
         """Render one RGB(-D) frame with its intrinsics and camera pose."""
         return self.cameras.render(camera, width, height, depth)

@@ -17,6 +17,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import msgspec
+import numpy as np
 import zenoh
 
 from artprof import zenoh_helper as zh
@@ -123,6 +124,7 @@ def camera_frame(frame: Frame) -> CameraFrame:
         world_T_camera=[float(v) for v in frame.world_T_camera.flatten()],
         rgb=frame.rgb.tobytes(),
         depth_m=frame.depth_m.astype("<f4").tobytes(),
+        self_mask=b"" if frame.self_mask is None else np.packbits(frame.self_mask).tobytes(),
     )
 
 

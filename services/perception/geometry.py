@@ -24,15 +24,20 @@ FloatArray = npt.NDArray[np.float64]
 MAX_DEPTH_M = 8.0
 """Depth beyond this (the far plane, the sky) is no measurement."""
 ABOVE_SUPPORT_M = 0.004
+"""Points this far above the support belong to the object."""
 SEEN_THROUGH_SHARE = 0.08
 """Fewer object points than this share of the box's depth pixels: depth saw through it."""
-"""Points this far above the support belong to the object."""
 HORIZONTAL_NZ = 0.9
 """|normal z| above this is a horizontal surface (a support candidate)."""
 MIN_POINTS = 12
 SUPPORT_LAYER_M = 0.0075
 """Points this close to the support's height belong to its layer (1.5 of its 5 mm bins)."""
 RANSAC_ITERATIONS = 40
+OUTLINE_OVER_PLANE = 2.0
+"""Depth in a sphere's box lies on the outline's sphere (its median distance from it) at most
+this many times as far as from a plane through it: the sphere is seen (an apple in an open
+drawer, its top level with the front's edge), not looked through. Domes under the camera
+model's noise measured 0.4-1.3, a table seen through a glass ball 2.8 and more."""
 
 
 @dataclass(frozen=True)
@@ -114,12 +119,14 @@ def measure(
     shape: Shape,
     exclude_px: list[tuple[float, float, float, float]] | None = None,
     rgb: npt.NDArray[np.uint8] | None = None,
+    self_px: npt.NDArray[np.bool_] | None = None,
 ) -> Measurement | None:
     """Position and size of the object in `box_px`; None when depth does not support one.
 
     `exclude_px` are boxes of other objects in front of or on this one (an apple on the plate):
     their pixels are left out of the object, not of the support. `rgb` (the frame) lets an
-    object that depth does not see be outlined by colour instead.
+    object that depth does not see be outlined by colour instead. `self_px` (H x W, the
+    robot's self-filter) marks pixels of the robot's own body: they count as no depth.
     """
     height, width = depth_m.shape
     bx0, by0, bx1, by1 = box_px
@@ -132,6 +139,8 @@ def measure(
     if x1 - x0 < 3 or y1 - y0 < 3:
         return None
     world, valid = backproject(depth_m[y0:y1, x0:x1], camera, x0, y0)
+    if self_px is not None:
+        valid &= ~self_px[y0:y1, x0:x1]
     nz = normals_z(world, valid)
     # the box itself inside the window, and its centre region
     ix0, iy0 = max(int(bx0) - x0, 0), max(int(by0) - y0, 0)
@@ -159,10 +168,10 @@ def measure(
         # wall); what it stands on is the layer seen around it, if any
         support = _support_z(world[..., 2][flat & ~in_box], float(seed[2]))
     obj = near & in_box
+    around = near & ~in_box
     if support is not None:
         # above the support by more than its own depth noise (the scatter of the support's
         # points about it): noisy points of the table top are not an object
-        around = near & ~in_box
         obj &= world[..., 2] > support + max(
             ABOVE_SUPPORT_M, 2.5 * _scatter(world, around, support)
         )
@@ -176,7 +185,18 @@ def measure(
     if len(pts) < max(MIN_POINTS // 2, SEEN_THROUGH_SHARE * seen):
         # nothing above the support where the detector sees an object, or no more than noise
         # puts there: depth looked through it (a transparent bottle writes no depth); stand its
-        # box on the support instead
+        # box on the support instead. Unless the "support" is a wall's edge level with a
+        # sphere's top and depth in the box is that sphere
+        if shape == "sphere":
+            boxed = near & in_box
+            for ex0, ey0, ex1, ey1 in exclude_px or []:
+                boxed[
+                    max(int(ey0) - y0, 0) : max(math.ceil(ey1) - y0, 0),
+                    max(int(ex0) - x0, 0) : max(math.ceil(ex1) - x0, 0),
+                ] = False
+            sphere = _seen_sphere(camera, box_px, world[boxed], world[boxed & centre])
+            if sphere is not None:
+                return sphere
         if support is None:
             return None
         outline = refine_box(rgb, box_px) if rgb is not None else box_px
@@ -463,12 +483,50 @@ def _sphere_from_outline(
     return origin + ray * (near + radius), radius
 
 
+def _seen_sphere(
+    camera: Camera,
+    box_px: tuple[float, float, float, float],
+    pts: FloatArray,
+    front: FloatArray,
+) -> Measurement | None:
+    """The sphere the box's depth shows, when its points lie on the outline's sphere nearly as
+    well as on a plane (`OUTLINE_OVER_PLANE`); None when they are a plane behind it (a table
+    seen through a transparent object)."""
+    if len(pts) < MIN_POINTS:
+        return None
+    outline = _sphere_from_outline(camera, box_px, front if len(front) else pts)
+    if outline is None or outline[1] <= 0.005:
+        return None
+    centre, radius = outline
+    on_outline = float(np.median(np.abs(np.linalg.norm(pts - centre, axis=1) - radius)))
+    if on_outline > OUTLINE_OVER_PLANE * _plane_residual(pts):
+        return None
+    return _sphere(pts, None, outline)
+
+
+def _plane_residual(pts: FloatArray) -> float:
+    """Median distance of the points from their plane (total least squares, refitted twice on
+    the points within 2.5 median distances)."""
+    inliers = pts
+    dist = np.zeros(len(pts))
+    for _ in range(3):
+        c = inliers.mean(axis=0)
+        normal = np.linalg.svd(inliers - c, full_matrices=False)[2][2]
+        dist = np.abs((pts - c) @ normal)
+        inliers = pts[dist <= 2.5 * float(np.median(dist)) + 1e-6]
+        if len(inliers) < 3:
+            break
+    return float(np.median(dist))
+
+
 def _sphere(
     pts: FloatArray,
     support: float | None,
     outline: tuple[FloatArray, float] | None = None,
 ) -> Measurement | None:
     centre, radius = _robust("sphere", pts)
+    if support is not None:
+        centre, radius = _sphere_on_support(pts, support, centre, radius, outline)
     if outline is not None and outline[1] > 0.005:
         resid = float(np.median(np.abs(np.linalg.norm(pts - centre, axis=1) - radius)))
         if resid > OUTLINE_RESIDUAL_M and abs(radius - outline[1]) > OUTLINE_AGREES * outline[1]:
@@ -481,6 +539,42 @@ def _sphere(
         centre = np.array([centre[0], centre[1], support + radius])
     d = 2 * radius
     return Measurement(_t3(centre), (d, d, d), support, len(pts))
+
+
+def _sphere_on_support(
+    pts: FloatArray,
+    support: float,
+    centre: FloatArray,
+    radius: float,
+    outline: tuple[FloatArray, float] | None,
+) -> tuple[FloatArray, float]:
+    """The sphere resting on the support through `pts`: three unknowns (x, y, r; the centre is
+    r above the support) fitted by iteratively reweighted least squares (Tukey's biweight at 4.685
+    robust sigmas of the residuals, so a wall's or a neighbour's points weigh nothing).
+
+    Under a real camera's depth noise (a centimetre at a metre) an unconstrained fit of the
+    visible cap comes out several millimetres small: the cap is a thin shell the noise is as
+    thick as. Resting on the support, the sphere's bottom is known and only its top and sides
+    are measured, which the noise cannot bend. Starts from the free fit, or from the outline's
+    sphere where the free fit is out of range."""
+    if not 0.005 < radius < 0.6 and outline is not None:
+        centre, radius = outline
+    x = np.array([centre[0], centre[1], float(np.clip(radius, 0.005, 0.6))])
+    for _ in range(20):
+        c = np.array([x[0], x[1], support + x[2]])
+        d = pts - c
+        n = np.linalg.norm(d, axis=1) + 1e-9
+        res = n - x[2]
+        sigma = max(1.4826 * float(np.median(np.abs(res - np.median(res)))), 0.001)
+        w = np.clip(1.0 - (res / (4.685 * sigma)) ** 2, 0.0, None) ** 2
+        u = d / n[:, None]
+        jac = np.stack([-u[:, 0], -u[:, 1], -u[:, 2] - 1.0], axis=1)
+        step = np.linalg.solve(jac.T @ (jac * w[:, None]) + 1e-9 * np.eye(3), -jac.T @ (w * res))
+        x = x + step
+        x[2] = float(np.clip(x[2], 0.003, 0.6))
+        if np.abs(step).max() < 1e-5:
+            break
+    return np.array([x[0], x[1], support + x[2]]), float(x[2])
 
 
 def _cylinder(pts: FloatArray, nz: FloatArray, support: float | None) -> Measurement | None:

@@ -36,6 +36,9 @@ class RGBD:
     frame_id: int = 0
     received_s: float = 0.0
     """Monotonic time this process received it (for `fresh`)."""
+    self_mask: npt.NDArray[np.bool_] | None = None
+    """H x W, True where the camera sees the robot itself (the sender's self-filter); None when
+    the sender has none."""
 
 
 MAX_SIDE_PX = 4096
@@ -54,6 +57,15 @@ def decode_frame(msg: CameraFrame, frame_id: int = 0) -> RGBD:
         raise FrameError(f"world_T_camera has {len(msg.world_T_camera)} values; needs 16")
     if not all(np.isfinite([msg.fx, msg.fy, msg.cx, msg.cy])) or msg.fx <= 0 or msg.fy <= 0:
         raise FrameError(f"bad intrinsics fx={msg.fx} fy={msg.fy} cx={msg.cx} cy={msg.cy}")
+    mask_bytes = (w * h + 7) // 8
+    if msg.self_mask and len(msg.self_mask) != mask_bytes:
+        raise FrameError(
+            f"self_mask has {len(msg.self_mask)} bytes; {w} x {h} packed bits need {mask_bytes}"
+        )
+    self_mask = None
+    if msg.self_mask:
+        bits = np.unpackbits(np.frombuffer(msg.self_mask, np.uint8), count=w * h)
+        self_mask = bits.reshape(h, w).astype(bool)
     rgb = np.frombuffer(msg.rgb, np.uint8).reshape(h, w, 3)
     depth = np.frombuffer(msg.depth_m, "<f4").reshape(h, w)
     pose = np.array(msg.world_T_camera, dtype=np.float64).reshape(4, 4)
@@ -64,6 +76,7 @@ def decode_frame(msg: CameraFrame, frame_id: int = 0) -> RGBD:
         depth_m=depth,
         intrinsics=(msg.fx, msg.fy, msg.cx, msg.cy),
         world_T_camera=pose,
+        self_mask=self_mask,
         frame_id=frame_id,
         received_s=time.monotonic(),
     )
@@ -98,8 +111,13 @@ class Perceiver:
         return batch
 
     def measure(self, frame: RGBD, boxes: list[Box2D]) -> DetectionBatch:
-        """The batch of `boxes` found in `frame`, each measured from its depth."""
+        """The batch of `boxes` found in `frame`, each measured from its depth. With the
+        sender's self-filter mask, a box mostly on the robot's own body is dropped (the arm
+        itself, or what it hides too well to measure) and the robot's pixels are left out of
+        every measurement."""
         t1 = time.perf_counter()
+        if frame.self_mask is not None:
+            boxes = [b for b in boxes if _self_share(frame.self_mask, b.box_px) <= SELF_SHARE_MAX]
         fx, fy, cx, cy = frame.intrinsics
         camera = geometry.Camera(fx, fy, cx, cy, frame.world_T_camera)
         detections = [self._measure(frame, camera, b, boxes) for b in boxes]
@@ -114,6 +132,7 @@ class Perceiver:
             height_px=h,
             intrinsics=frame.intrinsics,
             world_T_camera=[float(v) for v in frame.world_T_camera.reshape(-1)],
+            occluded_px=[] if frame.self_mask is None else occluded_boxes(frame.self_mask),
         )
 
     def _measure(
@@ -121,7 +140,13 @@ class Perceiver:
     ) -> Detection:
         inside = [o.box_px for o in others if o is not box and _contained(o.box_px, box.box_px)]
         m = geometry.measure(
-            frame.depth_m, camera, box.box_px, shape_of(box.label), inside, frame.rgb
+            frame.depth_m,
+            camera,
+            box.box_px,
+            shape_of(box.label),
+            inside,
+            frame.rgb,
+            frame.self_mask,
         )
         return Detection(
             label=box.label,
@@ -130,6 +155,51 @@ class Perceiver:
             position_m=None if m is None else tuple(round(v, 4) for v in m.position_m),  # type: ignore[arg-type]
             size_m=None if m is None else tuple(round(v, 4) for v in m.size_m),  # type: ignore[arg-type]
         )
+
+
+SELF_SHARE_MAX = 0.5
+"""A detection whose box is more than this share the robot's own body is not measured."""
+
+
+OCCLUSION_CELL_PX = 16
+"""The self-filter's mask is reported to consumers on a grid of this many pixels a side ..."""
+OCCLUSION_CELL_SHARE = 0.25
+"""... a cell counting as hidden when this share of it is the robot."""
+
+
+def occluded_boxes(mask: npt.NDArray[np.bool_]) -> list[tuple[float, float, float, float]]:
+    """The self-filter's mask as a few boxes for `DetectionBatch.occluded_px`: the grid cells
+    that are mostly the robot, merged along each row of cells."""
+    h, w = mask.shape
+    c = OCCLUSION_CELL_PX
+    rows, cols = -(-h // c), -(-w // c)
+    padded = np.zeros((rows * c, cols * c), dtype=np.float32)
+    padded[:h, :w] = mask
+    share = padded.reshape(rows, c, cols, c).mean(axis=(1, 3))
+    hidden = share >= OCCLUSION_CELL_SHARE
+    out: list[tuple[float, float, float, float]] = []
+    for r in range(rows):
+        col = 0
+        while col < cols:
+            if not hidden[r, col]:
+                col += 1
+                continue
+            start = col
+            while col < cols and hidden[r, col]:
+                col += 1
+            box = (start * c, r * c, min(col * c, w), min((r + 1) * c, h))
+            out.append(tuple(float(v) for v in box))  # type: ignore[arg-type]
+    return out
+
+
+def _self_share(mask: npt.NDArray[np.bool_], box_px: tuple[float, float, float, float]) -> float:
+    """The share of the box's pixels the self-filter marks as the robot."""
+    h, w = mask.shape
+    x0, y0 = max(int(box_px[0]), 0), max(int(box_px[1]), 0)
+    x1, y1 = min(int(np.ceil(box_px[2])), w), min(int(np.ceil(box_px[3])), h)
+    if x1 <= x0 or y1 <= y0:
+        return 0.0
+    return float(mask[y0:y1, x0:x1].mean())
 
 
 def _contained(

@@ -84,3 +84,29 @@ def test_the_state_reports_the_believed_base_pose(scene1: Executor) -> None:
     state = ex.snapshot()
     assert (state.base_x_m, state.base_y_m, state.base_yaw_rad) == ex.robot.base_pose()
     assert (state.base_x_m, state.base_y_m) != ex.world.base_pose()[:2]
+
+
+def test_the_robot_camera_frame_carries_its_self_filter_mask(scene1: Executor) -> None:
+    """The mask is the robot's own links, a pixel wider, and nothing of the world."""
+    from services.executor.service import camera_frame
+    from services.perception.pipeline import decode_frame
+
+    ex = scene1
+    sensed = ex.sense(names.ROBOT_CAMERA)
+    assert sensed.self_mask is not None
+    labels, label_names = ex.world.render_segmentation(names.ROBOT_CAMERA)
+    robot = labels == label_names.index("robot")
+    assert robot.any()  # the arm and the base are in the mast camera's view
+    assert sensed.self_mask[robot].all()
+    grown = robot.copy()
+    grown[1:] |= robot[:-1]
+    grown[:-1] |= robot[1:]
+    grown[:, 1:] |= robot[:, :-1]
+    grown[:, :-1] |= robot[:, 1:]
+    assert not (sensed.self_mask & ~grown).any()
+    # on the wire: packed bits that decode to the same mask
+    decoded = decode_frame(camera_frame(sensed))
+    assert decoded.self_mask is not None
+    assert np.array_equal(decoded.self_mask, sensed.self_mask)
+    # the overview camera is the room's: no self-filter
+    assert ex.sense(names.OVERVIEW_CAMERA).self_mask is None

@@ -181,6 +181,21 @@ def test_an_object_outside_the_view_is_not_marked_unseen(world: KB) -> None:
     assert ids(world("instances", {"class": "Apple"})) == ["apple_1"]
 
 
+def test_an_object_behind_the_robots_own_arm_is_not_marked_unseen(world: KB) -> None:
+    """The apple at (1.5, 0, 0.9) projects to (160, 133) px; the self-filter's
+    boxes cover it in the next frames: hidden by the arm, not missed. Uncovered, it is missed."""
+    cam = _camera_looking_down_x()
+    world("ingest", batch(detection("Apple", (1.5, 0.0, 0.9)), **cam))
+    arm = {"occluded_px": [[144.0, 128.0, 176.0, 144.0]]}
+    world("ingest", batch(stamp=3.0, **cam, **arm))
+    world("ingest", batch(stamp=4.0, **cam, **arm))
+    assert ids(world("instances", {"class": "Apple"})) == ["apple_1"]
+    aside = {"occluded_px": [[0.0, 0.0, 32.0, 16.0]]}
+    world("ingest", batch(stamp=5.0, **cam, **aside))
+    world("ingest", batch(stamp=6.0, **cam, **aside))
+    assert ids(world("instances", {"class": "Apple"})) == []
+
+
 def test_an_apple_that_moved_in_view_is_re_anchored_not_duplicated(world: KB) -> None:
     cam = _camera_looking_down_x()
     world("ingest", batch(detection("Apple", (1.5, 0.0, 0.9)), **cam))

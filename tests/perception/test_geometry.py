@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -109,3 +111,49 @@ def test_a_sphere_seen_over_a_wall_is_fitted_despite_the_wall_in_its_box() -> No
     assert m is not None
     np.testing.assert_allclose(m.position_m, centre, atol=0.004)
     np.testing.assert_allclose(m.size_m, (0.08,) * 3, atol=0.004)
+
+
+DRAWER_FRAMES = Path(__file__).resolve().parents[1] / "data" / "drawer_apple_frames.npz"
+"""Twelve frames of scene 4's robot camera (seed 0) through the camera model, just after the
+drawer was opened, cropped to the apple's neighbourhood: depth in the z16 stream's millimetres,
+the believed camera poses, the detector's apple boxes, and where the apple really was
+(`tests/data/make_drawer_apple_frames.py` writes them)."""
+
+
+def test_a_sphere_in_an_open_drawer_whose_front_is_level_with_its_top() -> None:
+    """The drawer's front hides its floor, and the front's top edge is as high as the apple's
+    top: under depth noise that edge and the apple's cap make one layer, seen around the box,
+    that looks like a support with nothing on it. Depth in the box is a sphere of the outline's
+    size, so the apple is measured, not stood on the edge (as it was in half of these frames,
+    7 cm in front of and 6 cm above itself)."""
+    data = np.load(DRAWER_FRAMES)
+    fx, fy, cx, cy = data["intrinsics"]
+    apple = data["apple_m"]
+    for depth_mm, pose, box in zip(
+        data["depth_mm"], data["world_T_camera"], data["box_px"], strict=True
+    ):
+        cam = geometry.Camera(fx, fy, cx, cy, pose)
+        m = geometry.measure(depth_mm.astype(np.float32) / 1000, cam, tuple(box), "sphere")
+        assert m is not None
+        assert np.linalg.norm(np.subtract(m.position_m, apple)) < 0.025, m
+        assert m.size_m[0] == pytest.approx(0.08, abs=0.02), m
+
+
+@pytest.mark.parametrize(("r", "x"), [(0.04, 0.55), (0.10, 0.7), (0.03, 0.45)])
+def test_a_sphere_depth_looks_through_under_noise_stands_on_the_table(r: float, x: float) -> None:
+    """A sphere's box over nothing but table depth (a glass ball): a plane, never taken for the
+    sphere itself, whatever the camera model's noise draws."""
+    from simulator.sensor import SensorModel
+
+    cam = rc.look_at(EYE, (0.6, 0.0, TABLE_Z))
+    table = rc.plane(cam, TABLE_Z)
+    _, mask = rc.scene(table, rc.sphere(cam, (x, 0.05, TABLE_Z + r), r))
+    depth, _ = rc.scene(table, table)
+    rgb = np.full((rc.HEIGHT, rc.WIDTH, 3), 128, np.uint8)
+    for seed in range(6):
+        noisy = SensorModel().apply_depth(
+            depth.astype(np.float32), rgb, np.random.default_rng(seed)
+        )
+        m = geometry.measure(noisy, cam, rc.box_of(mask), "sphere")
+        assert m is not None and m.points == 0, (seed, m)  # stood on the support from its box
+        np.testing.assert_allclose(m.position_m, (x, 0.05, TABLE_Z + r), atol=0.006)

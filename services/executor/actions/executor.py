@@ -153,16 +153,23 @@ class Executor:
         """A frame as the robot's sensors deliver it: the scene's camera model on the render
         (`[sensor.camera]`) and, for the robot's own camera, the pose the robot believes it at
         (its odometry's base pose and its calibrated mount, `[sensor.pose]`). The overview
-        camera is fixed in the room and surveyed: only its images are noisy."""
+        camera is fixed in the room and surveyed: only its images are noisy. The robot's camera
+        comes with its self-filter's mask (where it sees its own arm and base)."""
         frame = self.world.render(camera, width, height)
         spec = self.world.scene.sensor
         noise = self.robot.sensor_noise
         depth = spec.camera.apply_depth(frame.depth_m, frame.rgb, noise)
         rgb = spec.camera.apply_rgb(frame.rgb, noise)
         pose = frame.world_T_camera
-        if camera == names.ROBOT_CAMERA and spec.pose.enabled:
-            pose = self.robot.pose.believed_T_true() @ pose @ spec.pose.extrinsic_error()
-        return dataclasses.replace(frame, rgb=rgb, depth_m=depth, world_T_camera=pose)
+        self_mask = None
+        if camera == names.ROBOT_CAMERA:
+            # the robot's self-filter: its own links drawn at its joint states into its camera
+            self_mask = self.world.render_self_mask(camera, width, height)
+            if spec.pose.enabled:
+                pose = self.robot.pose.believed_T_true() @ pose @ spec.pose.extrinsic_error()
+        return dataclasses.replace(
+            frame, rgb=rgb, depth_m=depth, world_T_camera=pose, self_mask=self_mask
+        )
 
     def ground_truth(self) -> GroundTruth:
         """Where every object really is (for tests and evaluation, never for the planner)."""

@@ -239,9 +239,9 @@ mark_observed(B) :-
 %   A container whose inside is not hidden by a closed lid or front is covered when its centre
 %   is in view within the camera's detection range. A surface (a table, a plate: a place with a size that is no container) is
 %   covered cell by cell: its top, less surface_inset_m at the edges, is split into cells of at
-%   most surface_cell_m a side; a frame covers a cell when its four corners are in view and
-%   within the camera's detection range (a flat convex cell whose corners are in the image lies
-%   wholly in it). The cells covered so far are kept (coveredCellsMask); the surface counts as
+%   most surface_cell_m a side; a frame covers a cell when its four corners and its centre are
+%   in view and within the camera's detection range (a flat convex cell whose corners are in the
+%   image lies wholly in it; the robot's arm can still hide part of it between those points). The cells covered so far are kept (coveredCellsMask); the surface counts as
 %   observed, at this frame's stamp, once every cell was covered and this frame covered one.
 observe_in_frame(B, P, Stamp) :-
     (   hides_contents(P), rdf(P, ap:containerState, ap:'ClosedState')
@@ -260,8 +260,15 @@ observe_in_frame(B, P, Stamp) :-
     ).
 
 %!  in_view_within(+Batch, +Point, +Range) is semidet.
-%   Point projects into the frame's image, in front of the camera and at most Range away.
+%   Point projects into the frame's image, in front of the camera and at most Range away, and
+%   not where the robot's own body hid the view (the batch's occluded_px, from the robot's
+%   self-filter: what lies behind its arm was not seen).
 in_view_within(B, X-Y-Z, Range) :-
+    projects_to(B, X-Y-Z, Range, U, V),
+    \+ ( member([X0, Y0, X1, Y1], B.get(occluded_px, [])),
+         U >= X0, U < X1, V >= Y0, V < Y1 ).
+
+projects_to(B, X-Y-Z, Range, U, V) :-
     B.world_T_camera = [R00, R01, R02, TX, R10, R11, R12, TY, R20, R21, R22, TZ | _],
     B.intrinsics = [FX, FY, CX, CY],
     DX is X - TX, DY is Y - TY, DZ is Z - TZ,
@@ -290,10 +297,16 @@ surface_inset_m(0.03).
 
 cell_in_frame(B, Range, Corners, K-M0, K1-M) :-
     K1 is K + 1,
-    (   forall(member(C, Corners), in_view_within(B, C, Range))
+    cell_centre(Corners, Centre),
+    (   forall(member(C, [Centre|Corners]), in_view_within(B, C, Range))
     ->  M is M0 \/ (1 << K)
     ;   M = M0
     ).
+
+cell_centre(Corners, X-Y-Z) :-
+    foldl([CX-CY-CZ, SX0-SY0-SZ0, SX-SY-SZ]>>(SX is SX0 + CX, SY is SY0 + CY, SZ is SZ0 + CZ),
+          Corners, 0-0-0, TX-TY-TZ),
+    length(Corners, N), X is TX / N, Y is TY / N, Z is TZ / N.
 
 %!  surface_cells(+Place, -Cells) is semidet.
 %   The cells of a surface's top, each as its four corners X-Y-Z (world frame).
