@@ -334,11 +334,16 @@ def _draw(path: Path) -> str:
     kind = " (development)" if "dev" in path.name else ""
     if r.get("commit"):
         kind += f" (commit {r['commit']})"
+    kind += f" ({r.get('sensing', EXACT_SENSING)})"
     return (
         f"room seed {r['room_seed']}{kind} (`{path.name}`) {s['feasible']}/{s['runs']} feasible, "
         f"{s['done_of_feasible']}/{s['feasible']} done ({_pct(s['success_rate'])}), "
         f"{s['mean_ratio']:.2f}{X}"
     )
+
+
+EXACT_SENSING = "exact renders, true pose"
+"""What a random-room draw without a `sensing` key saw (every draw before the camera model)."""
 
 
 def generalization_rows() -> list[str]:
@@ -366,7 +371,8 @@ def generalization_rows() -> list[str]:
     return [
         f"| random rooms from `artprof scenes generate` ({rooms} rooms of room seed "
         f"{r['room_seed']} {X} jitter seeds {' and '.join(str(x) for x in seeds)}"
-        f"{', commit ' + r['commit'] if r.get('commit') else ''}; "
+        f"{', commit ' + r['commit'] if r.get('commit') else ''}"
+        f", {r.get('sensing', EXACT_SENSING)}; "
         f"{_source(path, command)}) | {s['feasible']} of {s['runs']} runs feasible for a "
         f"full-knowledge oracle ({_pct(feasible)}); {s['done_of_feasible']} of {s['feasible']} "
         f"feasible runs done from pixels ({_pct(done)}); executed actions {ratio:.2f}{X} the "

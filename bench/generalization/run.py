@@ -38,6 +38,11 @@ from schemas.executor import ActionResult  # noqa: E402
 from services.executor.actions import Executor  # noqa: E402
 from services.executor.generate import write_rooms  # noqa: E402
 from simulator.errors import SceneError  # noqa: E402
+
+SENSING = "camera model and believed pose"
+"""What the generated rooms' robot senses through: the scene defaults (`[sensor]` unset), the
+D435i-class camera model and the pose the robot believes. Draws before 2026-12-20 have no
+`sensing` key: they saw exact renders from the true pose."""
 from simulator.world import World  # noqa: E402
 
 
@@ -168,6 +173,7 @@ def main(argv: list[str] | None = None) -> int:
             "room_seed": ns.room_seed,
             "seeds": ns.seeds,
             "commit": commit or None,
+            "sensing": SENSING,
             "summary": summary,
             "runs": rows,
         },
