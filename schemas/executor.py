@@ -9,7 +9,7 @@ fields, unknown ids, another action running). An action that ran and failed in t
 
 from __future__ import annotations
 
-from typing import Any, Final
+from typing import Any, Final, Literal
 
 import msgspec
 
@@ -54,6 +54,16 @@ class GraspParams(msgspec.Struct, forbid_unknown_fields=True):
     """How far the object is lifted after closing."""
     grasp_height_offset_m: float = 0.0
     """Grasp point relative to the object's centre, up positive."""
+    approach: Literal["top", "side"] = "top"
+    """`top`: down onto the object, the pads closing across it at the grasp point; `side`:
+    horizontally from the robot towards the object's axis (an upright cylinder), the pads
+    closing across it at the grasp height."""
+    arms: int = 1
+    """How many arms hold the object together; an executor with fewer refuses the grasp
+    (`not_capable`) before anything moves."""
+    grasp_force_n: float = 10.0
+    """Each finger pad's push while holding (at most 25): friction at the pads carries the
+    object, so too little force for its weight lets it slip."""
 
 
 class NavigateToRequest(msgspec.Struct, forbid_unknown_fields=True):
@@ -162,7 +172,7 @@ class ObjectTruth(msgspec.Struct):
     position_m: tuple[float, float, float]
     """Centre, world frame."""
     held: bool
-    """The grasp weld holds it."""
+    """Both finger pads touch it (friction holds it)."""
     touching: list[str]
     """Map/object ids it is in contact with (`table_1`, `plate_1`, `drawer_1`, ...)."""
 
@@ -191,7 +201,7 @@ class WorldState(msgspec.Struct, forbid_unknown_fields=True):
     base_yaw_rad: float
     gripper_opening_m: float = 0.0
     gripper_holding: bool = False
-    """True while both fingers are in contact with something (or the grasp weld is engaged)."""
+    """True while both fingers are in contact with something (or a handle constraint is engaged)."""
     articulations: dict[str, float] = {}
     """Opening of each articulated container as a fraction of its range, keyed by map id
     (`box_1` lid hinge, `drawer_1` slide): 0 closed, 1 fully open."""

@@ -183,12 +183,8 @@ def compose(
             }
         text = (ASSETS_DIR / template.file).read_text()
         bodies.append(string.Template(text).substitute(fields))
-        if template.kind == "object":
-            equalities.append(
-                f'    <weld name="{names.grasp_eq(spec.id)}" body1="{names.GRIPPER_BODY}" '
-                f'body2="{spec.id}" active="false"/>'
-            )
-        elif template.has_lid:
+        # objects have no grasp constraint: a held object stays between the pads by friction
+        if template.has_lid:
             equalities.append(
                 f'    <connect name="{names.grasp_eq(spec.id)}" body1="{names.GRIPPER_BODY}" '
                 f'body2="{names.lid_body(spec.id)}" anchor="0 0 0" active="false"/>'

@@ -54,7 +54,6 @@ class Ids:
     cameras: dict[str, int]
     object_body: dict[str, int]
     object_qpos: dict[str, int]
-    object_eq: dict[str, int]
     articulations: dict[str, Articulation]
     robot_bodies: set[int] = field(default_factory=set)
 
@@ -128,7 +127,6 @@ def resolve_ids(model: mujoco.MjModel, composed: ComposedScene) -> Ids:
         cameras={c: _id(model, mujoco.mjtObj.mjOBJ_CAMERA, c) for c in names.CAMERAS},
         object_body={o: _id(model, b, o) for o in composed.objects},
         object_qpos={o: qadr(names.free_joint(o)) for o in composed.objects},
-        object_eq={o: _id(model, e, names.grasp_eq(o)) for o in composed.objects},
         articulations=arts,
         robot_bodies=robot_bodies,
     )

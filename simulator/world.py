@@ -215,19 +215,26 @@ class World:
         return {cid: self.articulation_fraction(cid) for cid in sorted(self.ids.articulations)}
 
     def held_eq(self) -> int | None:
-        """The active grasp constraint, if any."""
+        """The active handle constraint (a lid's or drawer's), if any; objects have none."""
         for eq in range(self.model.neq):
             if self.data.eq_active[eq]:
                 return eq
         return None
 
     def held_object(self) -> str | None:
-        """Which object the grasp weld holds (ground truth, for checks)."""
-        eq = self.held_eq()
-        for oid, oeq in self.ids.object_eq.items():
-            if oeq == eq:
+        """The object both finger pads touch (ground truth from contacts, for checks): a held
+        object stays in the hand by friction alone."""
+        left, right = self.finger_contacts()
+        gb = self.model.geom_bodyid
+        both = {int(gb[g]) for g in left} & {int(gb[g]) for g in right}
+        for oid, body in sorted(self.ids.object_body.items()):
+            if body in both:
                 return oid
         return None
+
+    def hand_busy(self) -> bool:
+        """The hand holds an object or a handle."""
+        return self.held_eq() is not None or self.held_object() is not None
 
     def finger_contacts(self) -> tuple[set[int], set[int]]:
         """Geoms touched by the left and by the right finger."""
@@ -251,7 +258,7 @@ class World:
         return {g for g in range(self.model.ngeom) if int(self.model.geom_bodyid[g]) == body}
 
     def gripper_holding(self) -> bool:
-        """True while a grasp constraint is engaged or both fingers touch the same foreign body."""
+        """True while a handle constraint is engaged or both fingers touch the same foreign body."""
         if self.held_eq() is not None:
             return True
         left, right = self.finger_contacts()

@@ -1,9 +1,11 @@
 """Low-level control of the simulated robot: setpoints, timed motions, the gripper and its grasp.
 
 Everything here moves the robot through its actuators; objects move only because the robot
-pushes, pinches or pulls them. The grasp constraint (a weld for objects, a point `connect` for
-handles, a pinch that lets the handle pivot between the pads) may engage only while both fingers
-touch the thing, and it lets go when the fingers open or lose contact.
+pushes, pinches or pulls them. A held object stays between the pads by friction alone: the
+fingers close with the force the grasp asks for (`close_gripper(force_n=...)`, the actuators'
+force limit) and the contacts' friction carries its weight. Handles of lids and drawers are held
+by a point `connect` (a pinch that lets the handle pivot between the pads), which may engage only
+while both fingers touch the handle and lets go when the fingers open or lose contact.
 """
 
 from __future__ import annotations
@@ -30,7 +32,13 @@ FINGER_OPEN_EACH_M = 0.06
 STOW_TOL_RAD = 0.05
 """The arm counts as stowed while every joint's setpoint is this close to `arm.STOW_Q`."""
 LOST_CONTACT_RELEASE_S = 0.15
-"""A grasp constraint lets go after both pads lost contact this long."""
+"""A handle constraint lets go after both pads lost contact this long."""
+ARMS = 1
+"""This robot's arms (the youBot-like model has one)."""
+GRIP_FORCE_MAX_N = 25.0
+"""The finger actuators' force limit (each pad's push), as in world.xml."""
+GRIP_FORCE_DEFAULT_N = 10.0
+"""Each pad's push when a grasp names no force."""
 
 
 T = TypeVar("T")
@@ -67,6 +75,9 @@ class Robot:
         """Draws the camera's noise (`sense`)."""
         self._lost_contact_s = 0.0
         self._grasp_geoms: set[int] = set()
+        self.carry_pitch_rad = arm.PITCH_DOWN
+        """The gripper's pitch in the carry pose: down, or forward while it holds an object
+        taken from the side (an upright cup stays upright)."""
         self.on_tick: list[Callable[[], None]] = []
         """Called after every control tick (fault injection hooks)."""
 
@@ -158,12 +169,14 @@ class Robot:
         p = self.to_believed(self.world.grasp_site_m())
         return Waypoint((float(p[0]), float(p[1]), float(p[2])), self.current_pitch_rad())
 
-    def carry_waypoint(self) -> Waypoint:
-        """The carry pose's grasp point in the world for the current base pose."""
+    def carry_waypoint(self, pitch_rad: float | None = None) -> Waypoint:
+        """The carry pose's grasp point in the world for the current base pose, the gripper at
+        `pitch_rad` (default `carry_pitch_rad`: what is held is carried as it was taken)."""
         bx, by, yaw = self.base_pose()
         cx, cy, cz = arm.CARRY_POINT_BASE_M
         c, s = math.cos(yaw), math.sin(yaw)
-        return Waypoint((bx + c * cx - s * cy, by + s * cx + c * cy, cz), arm.PITCH_DOWN)
+        pitch = self.carry_pitch_rad if pitch_rad is None else pitch_rad
+        return Waypoint((bx + c * cx - s * cy, by + s * cx + c * cy, cz), pitch)
 
     def solve_world(self, wp: Waypoint) -> arm.ArmSolution | None:
         p = arm.world_to_base(wp.point_m, self.base_pose())
@@ -291,7 +304,7 @@ class Robot:
         """Fold the empty arm out of the camera's view (`arm.STOW_Q`) through the carry pose;
         False, without moving, while the gripper holds something (a held object would hit the
         deck)."""
-        if self.world.held_eq() is not None:
+        if self.world.hand_busy():
             return False
         if self.stowed:
             return True
@@ -311,13 +324,25 @@ class Robot:
     # ----------------------------------------------------------------- gripper
 
     def open_gripper(self, each_m: float = FINGER_OPEN_EACH_M, wait_s: float = 0.4) -> None:
-        """Open the fingers; any grasp constraint lets go first."""
+        """Open the fingers (at full force); any handle constraint lets go first. An open hand
+        holds nothing: the carry pose points the gripper down again."""
         self.release()
+        self.carry_pitch_rad = arm.PITCH_DOWN
+        self.set_grip_force(GRIP_FORCE_MAX_N)
         self.set_fingers(each_m)
         self.wait(wait_s)
 
-    def close_gripper(self, timeout_s: float = 1.2) -> None:
-        """Close the fingers until they stop (on an object or fully closed)."""
+    def set_grip_force(self, force_n: float) -> None:
+        """Limit each finger's push to `force_n` (a gripper's force setting)."""
+        f = min(max(force_n, 0.0), GRIP_FORCE_MAX_N)
+        for act in self.world.ids.finger_act:
+            self.model.actuator_forcerange[act] = (-f, f)
+
+    def close_gripper(self, timeout_s: float = 1.2, force_n: float | None = None) -> None:
+        """Close the fingers until they stop (on an object or fully closed), each pad pushing
+        with at most `force_n` (default `GRIP_FORCE_DEFAULT_N`); the force stays set while the
+        fingers hold, until the gripper opens."""
+        self.set_grip_force(GRIP_FORCE_DEFAULT_N if force_n is None else force_n)
         self.set_fingers(0.0)
         last = self.world.gripper_opening_m()
         still = 0
@@ -334,7 +359,7 @@ class Robot:
         return bool(left & geoms), bool(right & geoms)
 
     def engage(self, eq_id: int, geoms: set[int]) -> bool:
-        """Engage grasp constraint `eq_id` at the current relative pose, only if both fingers
+        """Engage handle constraint `eq_id` at the current relative pose, only if both fingers
         touch one of `geoms`."""
         left, right = self.touching(geoms)
         if not (left and right):
@@ -344,30 +369,17 @@ class Robot:
         p1, p2 = d.xpos[b1], d.xpos[b2]
         r1 = d.xmat[b1].reshape(3, 3)
         r2 = d.xmat[b2].reshape(3, 3)
-        if m.eq_type[eq_id] == mujoco.mjtEq.mjEQ_WELD:
-            rel_pos = r1.T @ (p2 - p1)
-            q1, q2 = np.zeros(4), np.zeros(4)
-            mujoco.mju_mat2Quat(q1, r1.flatten())
-            mujoco.mju_mat2Quat(q2, r2.flatten())
-            q1c = np.zeros(4)
-            mujoco.mju_negQuat(q1c, q1)
-            rel_quat = np.zeros(4)
-            mujoco.mju_mulQuat(rel_quat, q1c, q2)
-            m.eq_data[eq_id][0:3] = 0.0
-            m.eq_data[eq_id][3:6] = rel_pos
-            m.eq_data[eq_id][6:10] = rel_quat
-            m.eq_data[eq_id][10] = 1.0
-        else:  # connect: the grasp point, in both bodies' frames
-            site = d.site_xpos[self.world.ids.grasp_site]
-            m.eq_data[eq_id][0:3] = r1.T @ (site - p1)
-            m.eq_data[eq_id][3:6] = r2.T @ (site - p2)
+        # connect: the grasp point, in both bodies' frames
+        site = d.site_xpos[self.world.ids.grasp_site]
+        m.eq_data[eq_id][0:3] = r1.T @ (site - p1)
+        m.eq_data[eq_id][3:6] = r2.T @ (site - p2)
         d.eq_active[eq_id] = 1
         self._grasp_geoms = set(geoms)
         self._lost_contact_s = 0.0
         return True
 
     def release(self) -> None:
-        """Let go of whatever the grasp constraint holds."""
+        """Let go of a handle the constraint holds (an object is let go by opening)."""
         for eq in range(self.model.neq):
             self.data.eq_active[eq] = 0
         self._grasp_geoms = set()

@@ -2,10 +2,13 @@
      scene file (robot.xml, the furniture and object templates, one grasp constraint per graspable
      body, static extras such as training distractors). Physics: 2 ms steps, implicitfast. No
      shadows and no multisampling: each costs several times the frame rate in software
-     rendering, and without multisampling depth is exact. -->
+     rendering, and without multisampling depth is exact. Elliptic friction cones with
+     impratio 10 let a pinch hold an object by friction without creeping (docs/executor.md,
+     "Holding by friction"); the fingers' stiff position servos (kp 2000) make their force
+     limit, which each grasp sets, the squeeze. -->
 <mujoco model="artprof_${scene}">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="implicitfast"/>
+  <option timestep="0.002" integrator="implicitfast" cone="elliptic" impratio="10"/>
   <visual>
     <global offwidth="640" offheight="480"/>
     <quality shadowsize="0" offsamples="0"/>
@@ -39,7 +42,7 @@ ${equalities}
     <position name="arm_3" joint="arm_3" kp="400" ctrlrange="-2.6 2.6"/>
     <position name="arm_4" joint="arm_4" kp="200" ctrlrange="-2.7 2.7"/>
     <position name="arm_5" joint="arm_5" kp="60" ctrlrange="-2.9 2.9"/>
-    <position name="finger_left" joint="finger_left" kp="400" ctrlrange="0 0.07" forcerange="-25 25"/>
-    <position name="finger_right" joint="finger_right" kp="400" ctrlrange="0 0.07" forcerange="-25 25"/>
+    <position name="finger_left" joint="finger_left" kp="2000" ctrlrange="0 0.07" forcerange="-25 25"/>
+    <position name="finger_right" joint="finger_right" kp="2000" ctrlrange="0 0.07" forcerange="-25 25"/>
   </actuator>
 </mujoco>

@@ -289,6 +289,7 @@ def test_put_down_plans_with_what_the_robot_knows_not_the_simulator(scene1: Exec
         "centre_above_grasp_m": 0.0,
         "height_m": 0.08,
         "source": "perception",
+        "pitch_rad": math.pi,
     }
     assert_ok(scene1.navigate_to("plate_1"))
     true_position = w.object_position_m

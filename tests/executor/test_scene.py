@@ -134,4 +134,5 @@ def test_a_user_scene_with_table4_objects_needs_no_python(tmp_path: Path) -> Non
     milk = model.body("milk_bottle_1").id
     assert data.xpos[milk][2] == pytest.approx(0.38 + 0.043, abs=0.005)
     assert data.xmat[milk][8] > 0.99, "the milk bottle fell over"
-    assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, names.grasp_eq("cup_1")) >= 0
+    # a cup is held by friction: no grasp constraint is made for it
+    assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, names.grasp_eq("cup_1")) == -1

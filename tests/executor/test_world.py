@@ -10,10 +10,12 @@ import mujoco
 import numpy as np
 import pytest
 
+from schemas.executor import GraspParams
 from services.executor.actions import Executor
 from simulator import arm
 from simulator.errors import UnknownNameError
 from simulator.world import World
+from tests.helpers.executors import make_executor
 from tests.helpers.scenes import cabinet_with_drawer
 
 
@@ -71,15 +73,42 @@ def test_render_projects_the_apple_where_it_is(scene1: Executor) -> None:
         w.render("wrist_cam")
 
 
-def test_grasp_weld_needs_both_fingers_touching(scene1: Executor) -> None:
-    w, r = scene1.world, scene1.robot
+def test_no_constraint_holds_an_object_friction_at_the_pads_does(scene1: Executor) -> None:
+    w = scene1.world
     apple = w.ids.object_body["apple_1"]
-    eq = w.ids.object_eq["apple_1"]
-    assert not r.engage(eq, w.geoms_of_body(apple)), "fingers in the air cannot engage"
-    assert w.held_eq() is None
+    m = w.model
+    welded = [e for e in range(m.neq) if apple in (int(m.eq_obj1id[e]), int(m.eq_obj2id[e]))]
+    assert welded == [], "no equality constraint may touch an object"
+    res = scene1.pick_up(tuple(float(v) for v in w.object_position_m("apple_1")))  # type: ignore[arg-type]
+    assert res.success, res.reason
+    assert w.held_eq() is None, "nothing but contacts holds the apple"
+    # held for ten seconds at the default force, it does not creep out of the pads
+    before = w.object_position_m("apple_1")[2] - w.grasp_site_m()[2]
+    scene1.robot.wait(10.0)
+    after = w.object_position_m("apple_1")[2] - w.grasp_site_m()[2]
+    assert w.held_object() == "apple_1"
+    assert abs(after - before) < 0.005
 
 
-def test_weld_releases_when_the_gripper_opens(scene1: Executor) -> None:
+@pytest.mark.parametrize(("force_n", "held"), [(2.0, True), (0.3, False)])
+def test_the_grip_force_decides_whether_the_apple_stays_in_the_hand(
+    force_n: float, held: bool
+) -> None:
+    """0.15 kg between pads of friction 1.5 needs 0.15 * 9.81 / (2 * 1.5) = 0.49 N a pad."""
+    ex = make_executor(1)
+    try:
+        w = ex.world
+        pos = tuple(float(v) for v in w.object_position_m("apple_1"))
+        res = ex.pick_up(pos, GraspParams(grasp_force_n=force_n))  # type: ignore[arg-type]
+        assert res.success is held, res.reason
+        if not held:
+            assert res.code == "slipped"
+            assert w.held_object() is None
+    finally:
+        ex.world.close()
+
+
+def test_the_object_falls_when_the_gripper_opens(scene1: Executor) -> None:
     w = scene1.world
     res = scene1.pick_up(tuple(float(v) for v in w.object_position_m("apple_1")))  # type: ignore[arg-type]
     assert res.success, res.reason

@@ -714,3 +714,46 @@ def test_a_detection_of_a_map_entity_is_that_entity_seen_its_pose_stays_the_maps
     assert plates[0]["latest_detection"] == "plate_1_det_1"
     far = world("ingest", batch(detection("Plate", (1.0, 0.0, 0.45), (0.2, 0.2, 0.03))))
     assert far["created"] == 1  # a second plate, elsewhere, is a new object
+
+
+# ---------------------------------------------------------------- the robot's capability
+
+
+@pytest.mark.parametrize(
+    ("obj", "needle"),
+    [
+        ("Watermelon", "a Watermelon weighs 3.00 kg; the YouBot's arm lifts at most 0.50 kg"),
+        ("Football", "pickingUpFootball holds with 2 arms; a YouBot has 1"),
+    ],
+)
+def test_a_task_the_youbot_cannot_lift_is_refused_before_anything_moves(
+    world: KB, obj: str, needle: str
+) -> None:
+    with pytest.raises(KnowledgeError) as err:
+        world("task", {"task": "PuttingSomethingSomewhere", "object": obj, "place": "plate_1"})
+    assert err.value.code == "not_capable"
+    assert needle in err.value.message
+
+
+@pytest.mark.parametrize("obj", ["Orange", "Apple", "Cup", "WaterBottle"])
+def test_what_the_youbot_can_lift_is_a_task(world: KB, obj: str) -> None:
+    task = world("task", {"task": "PuttingSomethingSomewhere", "object": obj, "place": "plate_1"})
+    assert task["actions"][0]["class"] == "PickingUpAnObject"
+
+
+def test_an_operator_carries_its_grasp_strategy(world: KB) -> None:
+    ops = {
+        name: world("operator", {"action": "PickingUpAnObject", "object": cls})
+        for name, cls in [("orange", "Orange"), ("cup", "Cup"), ("football", "Football")]
+    }
+    assert ops["orange"]["parameters"] == {
+        "approach": "top",
+        "arms": 1,
+        "opening_m": 0.10,
+        "grasp_force_n": 10.0,
+        "grasp_height_offset_m": 0.0,
+    }
+    assert ops["cup"]["parameters"]["approach"] == "side"
+    assert ops["cup"]["parameters"]["arms"] == 1
+    assert ops["football"]["parameters"]["approach"] == "side"
+    assert ops["football"]["parameters"]["arms"] == 2

@@ -6,11 +6,16 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from services import backend
 from services.executor import navigation
 from services.executor.errors import ExecutorError
+from simulator import arm
 from simulator.world import World
+
+if TYPE_CHECKING:
+    from services.executor.actions.executor import Executor
 
 OPEN_SUCCESS_FRACTION = 0.9
 """A lid or drawer counts as open past this fraction of its joint range."""
@@ -20,15 +25,33 @@ LID_TARGET_RAD = 1.70
 """The arm lifts the lid's handle to this angle (past vertical), then lets go; the lid rests on
 its stop."""
 DRAWER_TARGET_FRACTION = 0.98
-HANDLE_PRE_M = 0.06
-"""The gripper comes at a handle horizontally from this far in front of it."""
+HANDLE_PRE_M = 0.08
+"""The gripper comes at a handle horizontally from this far in front of it (the fingertips 5 cm
+short of it: under friction cones that hold objects, a tip brushing the handle on the swing
+there catches instead of sliding off)."""
+SIDE_PRE_M = 0.06
+"""A side grasp comes at the object horizontally from this far before the grasp point (the
+pads, open either side of it, clear it from there; farther back the arm cannot hold its
+gripper level at table height close to the robot)."""
+SIDE_ABOVE_M = 0.10
+"""... after coming down to that point from this far above it."""
+SIDE_CLEAR_TIP_M = 0.22
+"""On its way to a side grasp the hand passes this far above the object's top: pointing down,
+its fingertips reach 0.19 m below the grasp point."""
+SIDE_BACK_M = 0.15
+"""A level hand leaving an upright object it set down draws back this far towards the robot
+above it before it turns down to the carry pose: turning, the fingertips sweep down in front of
+the wrist."""
 SLIP_AT_LIFT_FRACTION = 0.4
 """Scene slip faults strike at this fraction of the lift."""
 FINGER_MAX_EACH_M = 0.07
 """Each finger's travel limit (14 cm between the pads at most)."""
 GRASP_CORRECTION_M = 0.03
-"""How far a pick-up shifts its grasp point when a fingertip lands on something."""
-MAX_GRASP_CORRECTIONS = 2
+"""How far a pick-up first shifts its grasp point when a fingertip lands on something; halved
+each time the other tip lands after a shift (the object lies between the two tries). Under
+friction cones stiff enough to hold an object, a tip no longer slides down a sphere's flank to
+centre it, so the correction must converge by itself."""
+MAX_GRASP_CORRECTIONS = 3
 DESCENT_BLOCKED_M = 0.012
 """A descent counts as held up when the grasp point lags its setpoint by this much."""
 FINGERTIP_ZONE_M = 0.18
@@ -51,6 +74,9 @@ class HeldBelief:
     """Perception's height of the object, or the gap the fingers closed to."""
     source: str
     """`perception` or `fingers`."""
+    pitch_rad: float = arm.PITCH_DOWN
+    """The gripper's pitch the object was taken at (`arm.PITCH_DOWN` from above,
+    `arm.PITCH_FORWARD` from the side): it is carried and set down the same way."""
 
 
 class ActionFailed(ExecutorError, backend.ActionFailed):  # noqa: N818 (a result, not a bug)
@@ -77,3 +103,16 @@ def concat(
         return None
     second = rest()
     return None if second is None else first + second
+
+
+def radial_unit(ex: Executor, x_m: float, y_m: float) -> tuple[float, float] | None:
+    """The horizontal unit vector from the arm's yaw axis towards a world point (the direction
+    a level hand points there), in the frame the robot believes in; None right above the axis."""
+    bx, by, yaw = ex.robot.base_pose()
+    ax = bx + arm.YAW_AXIS_X_M * math.cos(yaw)
+    ay = by + arm.YAW_AXIS_X_M * math.sin(yaw)
+    dx, dy = x_m - ax, y_m - ay
+    n = math.hypot(dx, dy)
+    if n < 1e-6:
+        return None
+    return (dx / n, dy / n)

@@ -23,13 +23,18 @@ if TYPE_CHECKING:
     from services.executor.actions.executor import Executor
 
 
+HANDLE_GRIP_FORCE_N = 5.0
+"""Each pad's push on a handle: the pinch lets the handle pivot between the pads as the lid
+swings or the drawer slides (the `connect` holds it; a hard squeeze would lock the pivot)."""
+
+
 def open_container(ex: Executor, cid: str) -> tuple[str, dict[str, Any]]:
     w, r = ex.world, ex.robot
     art = w.ids.articulations[cid]
     frac0 = w.articulation_fraction(cid)
     if frac0 >= OPEN_SUCCESS_FRACTION:
         return f"{cid} was already open", {"fraction": frac0}
-    if w.held_eq() is not None:
+    if w.hand_busy():
         raise ActionFailed(
             "hands_full", f"cannot open {cid} while holding {w.held_object() or 'something'}"
         )
@@ -96,7 +101,7 @@ def open_container(ex: Executor, cid: str) -> tuple[str, dict[str, Any]]:
     r.open_gripper(0.03)
     if not r.arrive(pre) or not r.follow(r.plan_path([at], start=pre) or []):
         raise MotionTimeoutError(f"arm did not reach the handle of {cid}")
-    r.close_gripper()
+    r.close_gripper(force_n=HANDLE_GRIP_FORCE_N)
     handle_geoms = {art.handle_geom}
     if not r.engage(art.eq_id, handle_geoms):
         left, right = r.touching(handle_geoms)

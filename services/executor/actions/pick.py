@@ -1,5 +1,7 @@
 """`pick_up`: grasp what lies at perception's estimate from above, correcting by touch when a
-fingertip lands on it, and lift it only when both pads pinch a free object."""
+fingertip lands on it, and lift it only when both pads pinch a free object. The pads squeeze with
+the grasp's force and friction alone holds the object: too little force for its weight and it
+slips out during the lift."""
 
 from __future__ import annotations
 
@@ -18,12 +20,16 @@ from services.executor.actions.common import (
     GRASP_CORRECTION_M,
     LIFT_SUCCESS_M,
     MAX_GRASP_CORRECTIONS,
+    SIDE_ABOVE_M,
+    SIDE_CLEAR_TIP_M,
+    SIDE_PRE_M,
     SLIP_AT_LIFT_FRACTION,
     ActionFailed,
     HeldBelief,
     clear_height_m,
+    radial_unit,
 )
-from services.executor.robot import MotionTimeoutError, Waypoint
+from services.executor.robot import ARMS, MotionTimeoutError, Waypoint
 from simulator import arm
 
 if TYPE_CHECKING:
@@ -52,8 +58,14 @@ def pick_up(
     object_size_m: tuple[float, float, float] | None = None,
 ) -> tuple[str, dict[str, Any]]:
     w, r = ex.world, ex.robot
-    if w.held_eq() is not None:
+    if params.arms > ARMS:
+        raise ActionFailed(
+            "not_capable",
+            f"the grasp holds with {params.arms} arms; this robot has {ARMS}; nothing was moved",
+        )
+    if w.hand_busy():
         raise ActionFailed("hands_full", f"already holding {w.held_object() or 'a handle'}")
+    side = params.approach == "side"
     px, py, pz = position_m
     requested = [px, py, pz]
     gz = pz + params.grasp_height_offset_m
@@ -61,8 +73,11 @@ def pick_up(
     horiz = float(np.linalg.norm(np.array([px, py]) - base_xy))
     # the workspace is the one model of reach (the knowledge base's withinReach is the same
     # table); the IK of the whole path below is the backstop
-    inside = workspace.reaches_world((px, py, gz), ex.robot.base_pose())
-    plan = plan_pick(ex, px, py, gz, params) if inside else None
+    # a side grasp's reach is its path's IK alone (the table is for grasps from above)
+    inside = side or workspace.reaches_world((px, py, gz), ex.robot.base_pose())
+    half_h = float(object_size_m[2]) / 2 if object_size_m is not None else None
+    top_above_grasp = half_h - params.grasp_height_offset_m if half_h is not None else None
+    plan = plan_pick(ex, px, py, gz, params, top_above_grasp) if inside else None
     if plan is None:
         raise ActionFailed(
             "not_reachable",
@@ -73,10 +88,15 @@ def pick_up(
     opening_each = min(max(params.opening_m / 2, 0.01), FINGER_MAX_EACH_M)
     r.open_gripper(opening_each)
     corrections: list[list[float]] = []
-    if not r.arrive(plan.pre):
+    step_m = GRASP_CORRECTION_M
+    if side:
+        if not r.follow(plan.transit):
+            raise MotionTimeoutError("arm did not reach the pre-grasp pose")
+    elif not r.arrive(plan.pre):
         raise MotionTimeoutError("arm did not reach the pre-grasp pose")
-    plan = plan_pick(ex, px, py, gz, params) or plan  # from where the base stands now
-    while True:
+    # from where the base stands now
+    plan = plan_pick(ex, px, py, gz, params, top_above_grasp) or plan
+    while not side:
         touch = r.follow_until(plan.down, lambda: fingertip_touch(ex, gz))
         if touch is None or touch.surface:
             break  # reached the grasp point, or both tips rest on the support: grasp here
@@ -92,7 +112,10 @@ def pick_up(
                 requested_position_m=requested,
                 corrections_m=corrections,
             )
-        shift = touch.direction * GRASP_CORRECTION_M
+        # a tip on the far side after a shift: the shift overshot; halve it (bisection)
+        if corrections and float(np.dot(touch.direction, np.array(corrections[-1]))) < 0:
+            step_m /= 2
+        shift = touch.direction * step_m
         corrections.append([float(v) for v in shift])
         r.follow(r.plan_path([plan.pre]) or [])
         px, py = px + float(shift[0]), py + float(shift[1])
@@ -107,8 +130,10 @@ def pick_up(
         plan = new_plan
         if not r.follow(r.plan_path([plan.pre]) or []):
             raise MotionTimeoutError("arm did not reach the corrected pre-grasp pose")
+    if side:  # in horizontally: the pads pass either side of the object
+        r.follow(plan.down)
     lift, back = plan.lift, plan.back
-    r.close_gripper()
+    r.close_gripper(force_n=params.grasp_force_n)
     left, right = w.finger_contacts()
     robot_bodies = w.ids.robot_bodies
     object_bodies = set(w.ids.object_body.values())
@@ -131,19 +156,16 @@ def pick_up(
     body = min(pinched)
     obj = w.entity_of_body(body) or w.body_name(body)
     z_rest = float(w.xpos_z(body))
-    if not r.engage(w.ids.object_eq[obj], w.geoms_of_body(body)):
-        r.open_gripper()
-        r.go_carry()
-        raise ActionFailed("nothing_grasped", f"lost contact with {obj} while closing")
     fault = ex.take_scene_fault("pick_up", obj)
     struck = {"done": False}
 
     def during(i: int, n: int) -> None:
         if fault is not None and not struck["done"] and i >= SLIP_AT_LIFT_FRACTION * n:
             struck["done"] = True
-            r.release()  # injected slip: the grasp lets go and the pads part a little
+            # injected slip: the pads part a little and the object falls out
             r.set_fingers(w.gripper_opening_m() / 2 + 0.015)
 
+    r.carry_pitch_rad = plan.pre.pitch_rad
     r.follow(lift, during)
     r.wait(0.3)
     z_now = float(w.xpos_z(body))
@@ -172,18 +194,28 @@ def pick_up(
     if w.held_object() != obj:
         raise ActionFailed("slipped", f"{obj} slipped out while moving to carry", **details)
     details["lifted_m"] = float(w.xpos_z(body)) - z_rest
+    pitch = plan.pre.pitch_rad
     if object_size_m is not None:
-        ex.held = HeldBelief(-params.grasp_height_offset_m, float(object_size_m[2]), "perception")
+        ex.held = HeldBelief(
+            -params.grasp_height_offset_m, float(object_size_m[2]), "perception", pitch
+        )
     else:  # the fingers' gap is the object's width; take it for its height too
-        ex.held = HeldBelief(-params.grasp_height_offset_m, w.gripper_opening_m(), "fingers")
+        ex.held = HeldBelief(-params.grasp_height_offset_m, w.gripper_opening_m(), "fingers", pitch)
     details["held_belief"] = dataclasses.asdict(ex.held)
     return f"holding {obj}, {details['lifted_m']:.2f} m above where it lay", details
 
 
 def plan_pick(
-    ex: Executor, px: float, py: float, gz: float, params: GraspParams
+    ex: Executor,
+    px: float,
+    py: float,
+    gz: float,
+    params: GraspParams,
+    half_height_m: float | None = None,
 ) -> _PickPlan | None:
     """The whole pick-up path for a grasp point, or None when any of it is out of reach."""
+    if params.approach == "side":
+        return plan_side_pick(ex, (px, py, gz), params, half_height_m)
     r = ex.robot
     rim = clear_height_m(ex.world, px, py)
     # fingertips (3 cm below the grasp point) clear a container's rim on the way in; the
@@ -200,6 +232,44 @@ def plan_pick(
     if transit is None or down is None or lift is None or back is None:
         return None
     return _PickPlan(pre_wp, transit, down, lift, back)
+
+
+def plan_side_pick(
+    ex: Executor, grasp_m: tuple[float, float, float], params: GraspParams, top_m: float | None
+) -> _PickPlan | None:
+    """A side grasp's path: above the point `SIDE_PRE_M` before the grasp point (on the line
+    from the arm's yaw axis through it), down to it, in horizontally to the grasp point, up by
+    the lift height, to the carry pose with the gripper still horizontal. `top_m`: how far the
+    object's top is above the grasp point, if known."""
+    px, py, gz = grasp_m
+    r = ex.robot
+    u = radial_unit(ex, px, py)
+    if u is None:
+        return None
+    ux, uy = u
+    rim = clear_height_m(ex.world, px, py)
+    pre_pt = (px - ux * SIDE_PRE_M, py - uy * SIDE_PRE_M, gz)
+    top_z = gz + (top_m if top_m is not None else SIDE_ABOVE_M)
+    above_z = max(gz + SIDE_ABOVE_M, top_z + 0.05, rim + 0.05)
+    lift_z = max(gz + params.lift_height_m, rim + 0.07)
+    f = arm.PITCH_FORWARD
+    above_wp = Waypoint((pre_pt[0], pre_pt[1], above_z), f)
+    pre_wp = Waypoint(pre_pt, f)
+    grasp_wp = Waypoint((px, py, gz), f)
+    lift_wp = Waypoint((px, py, lift_z), f)
+    # there in straight lines, high: a joint-space swing from the carry pose to a level hand
+    # sweeps its fingertips down in front of the robot, through what stands there
+    start = r.carry_waypoint(arm.PITCH_DOWN)
+    high_z = max(start.point_m[2], top_z + SIDE_CLEAR_TIP_M)
+    rise = Waypoint((start.point_m[0], start.point_m[1], high_z), arm.PITCH_DOWN)
+    over = Waypoint((pre_pt[0], pre_pt[1], high_z), f)
+    transit = r.plan_path([rise, over, above_wp], start=start)
+    down = r.plan_path([pre_wp, grasp_wp], start=above_wp)
+    lift = r.plan_path([lift_wp], start=grasp_wp)
+    back = r.plan_joint(r.carry_waypoint(f), start_q=lift[-1]) if lift else None
+    if transit is None or down is None or lift is None or back is None:
+        return None
+    return _PickPlan(above_wp, transit, down, lift, back)
 
 
 def fingertip_touch(ex: Executor, object_z_m: float) -> _Touch | None:

@@ -9,7 +9,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from services.executor import navigation, workspace
-from services.executor.actions.common import ActionFailed, HeldBelief, clear_height_m, concat
+from services.executor.actions.common import (
+    SIDE_BACK_M,
+    ActionFailed,
+    HeldBelief,
+    clear_height_m,
+    concat,
+    radial_unit,
+)
 from services.executor.errors import ExecutorError
 from services.executor.robot import MotionTimeoutError, Waypoint
 from simulator import arm
@@ -67,16 +74,28 @@ def put_down(
     release_site = release_center - offset
     rim = clear_height_m(ex.world, surface[0], surface[1])
     above_z = max(float(release_site[2]) + 0.12, rim + 0.06 + half_h + 0.06)
-    above = Waypoint((float(release_site[0]), float(release_site[1]), above_z), arm.PITCH_DOWN)
-    down = Waypoint(tuple(float(v) for v in release_site), arm.PITCH_DOWN)  # type: ignore[arg-type]
+    pitch = belief.pitch_rad  # set down the way it was taken: from above, or upright
+    above = Waypoint((float(release_site[0]), float(release_site[1]), above_z), pitch)
+    down = Waypoint(tuple(float(v) for v in release_site), pitch)  # type: ignore[arg-type]
     approach = concat(r.plan_joint(above), lambda: r.plan_path([down], start=above))
+    # opened, the pads clear the object either side: straight up (a level hand's pads slide
+    # up past an upright object's sides and over its top)
     up = r.plan_path([above], start=down)
-    retreat = concat(up, lambda: r.plan_joint(r.carry_waypoint(), start_q=up[-1]) if up else None)
+    u = radial_unit(ex, float(release_site[0]), float(release_site[1]))
+    if pitch != arm.PITCH_DOWN and up is not None and u is not None:
+        back = (above.point_m[0] - u[0] * SIDE_BACK_M, above.point_m[1] - u[1] * SIDE_BACK_M)
+        drawn = r.plan_path([Waypoint((back[0], back[1], above_z), pitch)], start=above)
+        up = up + drawn if drawn is not None else None
+    retreat = concat(
+        up,
+        lambda: r.plan_joint(r.carry_waypoint(arm.PITCH_DOWN), start_q=up[-1]) if up else None,
+    )
     base_xy = np.array(ex.robot.base_pose()[:2])
     horiz = float(np.linalg.norm(np.array(surface[:2]) - base_xy))
     where = target or f"({surface[0]:.2f}, {surface[1]:.2f}, {surface[2]:.2f})"
     judged_at = (surface[0], surface[1], surface[2] + workspace.PLACE_HALF_HEIGHT_M)
-    if not workspace.reaches_world(judged_at, ex.robot.base_pose()):
+    # the workspace table is for the hand pointing down; a level hand has its path's IK alone
+    if pitch == arm.PITCH_DOWN and not workspace.reaches_world(judged_at, ex.robot.base_pose()):
         approach = None
     if approach is None or retreat is None:
         raise ActionFailed(

@@ -86,7 +86,8 @@ choose_operator_(Action, Object, Choice, Candidates) :-
 
 %!  operator_json(+Operator, -Json:dict) is det.
 %   The operator as the endpoints answer it: its name, the executor service and request type
-%   it is run through, and its parameters (opening_m, grasp_force_n).
+%   it is run through, and its parameters: the grasp strategy (approach, arms, opening_m,
+%   grasp_force_n, grasp_height_offset_m) where the operator has one.
 operator_json(Op, Json) :-
     iri_name(Op, Name),
     ( value_of(Op, ap:serviceName, SN) -> true ; SN = '' ),
@@ -100,3 +101,6 @@ operator_json(Op, Json) :-
 
 operator_parameter(Op, opening_m, V) :- number_of(Op, ap:graspOpeningM, V).
 operator_parameter(Op, grasp_force_n, V) :- number_of(Op, ap:graspForceN, V).
+operator_parameter(Op, approach, V) :- value_of(Op, ap:graspApproach, V0), atom_string(V0, V).
+operator_parameter(Op, arms, V) :- number_of(Op, ap:graspArms, V0), V is integer(V0).
+operator_parameter(Op, grasp_height_offset_m, V) :- number_of(Op, ap:graspHeightOffsetM, V).

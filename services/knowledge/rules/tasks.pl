@@ -26,6 +26,7 @@ carried out by.
     role_property/2
 ]).
 :- use_module(operators, [choose_operator/4, operator_json/2]).
+:- use_module(capability, [check_task_capable/2]).
 :- use_module(conditions, [resolve_role_entity/2]).
 
 %!  instantiate_task(+TaskClass, +Object, +Place, -Task, -Actions) is det.
@@ -47,6 +48,7 @@ instantiate_task(TaskClass, Object0, Place0, Task, Actions) :-
     role_value(TaskClass, toLocation, Place0, Place),
     check_role_fits(TaskClass, objectActedOn, Object),
     check_role_fits(TaskClass, toLocation, Place),
+    check_task_capable(Ordered, Object),
     iri_name(TaskClass, TaskBase),
     fresh_individual(TaskBase, 3, Task),
     rdf_assert(Task, rdf:type, TaskClass, tasks),
