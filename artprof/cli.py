@@ -15,8 +15,9 @@ import json
 import signal
 import sys
 import threading
+from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, NoReturn
+from typing import Annotated, Any, NoReturn
 
 import typer
 
@@ -244,12 +245,57 @@ def run(
         timeout_s=timeout,
         echo=None if as_json else typer.echo,
     )
+    summary = _summary(lambda: run_task(options), as_json)
+    raise typer.Exit(0 if summary["success"] else 1)
+
+
+def _summary(run: Callable[[], dict[str, Any]], as_json: bool) -> dict[str, Any]:
+    """Run a whole job; its summary, printed as JSON when asked."""
     try:
-        summary = run_task(options)
+        summary = run()
     except StartupError as exc:
         _startup_failed(exc)
     if as_json:
         typer.echo(json.dumps(summary, indent=2))
+    return summary
+
+
+# ------------------------------------------------------------------------------- experiment1
+
+
+@app.command()
+def experiment1(
+    seed: Annotated[int, typer.Option(help="scene jitter seed")] = 0,
+    out: Annotated[Path, typer.Option(help="where the report goes")] = Path("experiment1"),
+    scene_file: Annotated[
+        Path | None, typer.Option(help="scene file (default: the Table 4 scene)")
+    ] = None,
+    hold: Annotated[float, typer.Option(help="how long each object is held lifted, s")] = 2.0,
+    port: Annotated[
+        int | None, typer.Option(help="embedded router port (default: a free one)")
+    ] = None,
+    log_dir: Annotated[
+        Path | None, typer.Option(help="where the services write their logs")
+    ] = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Paper 6.1: perceive each Table 4 object, choose its operator, pick it up with that
+    grasp, hold it, set it down; write Table 4, the similarity heat map and the grasp strip;
+    exit 1 when an object the robot can lift was not lifted."""
+    from artprof.experiment1 import TABLE4_SCENE, Experiment1Options, run_experiment1
+
+    path = scene_file or TABLE4_SCENE
+    _check_scene(None, path, None, seed)
+    options = Experiment1Options(
+        scene_file=path,
+        seed=seed,
+        out_dir=out,
+        hold_s=hold,
+        port=port,
+        log_dir=log_dir,
+        echo=None if as_json else typer.echo,
+    )
+    summary = _summary(lambda: run_experiment1(options), as_json)
     raise typer.Exit(0 if summary["success"] else 1)
 
 

@@ -88,6 +88,9 @@ class PickUpRequest(msgspec.Struct, forbid_unknown_fields=True):
     """What the caller believes it is (echoed in the result; the executor does not use it)."""
     operator: str | None = None
     """The knowledge base's operator that chose the grasp (echoed)."""
+    hold_s: float = 0.0
+    """Hold the object lifted this long (sim seconds) before checking it is still in the hand
+    and going back to carry (Experiment 1 holds each object two seconds)."""
 
 
 class PutDownRequest(msgspec.Struct, forbid_unknown_fields=True):

@@ -130,6 +130,9 @@ class OperatorReply(OperatorInfo, kw_only=True):
     similarity: float
     candidates: list[OperatorChoice] = []
     """Every operator of the action with its object's similarity, best first."""
+    refusal: str | None = None
+    """Why this robot cannot carry the operator out on the object (too heavy for its arms, more
+    arms than it has, wider than its gripper opens); None when it can."""
 
 
 class SimilarityRequest(msgspec.Struct, forbid_unknown_fields=True):

@@ -66,8 +66,22 @@ class TemplateSpec(msgspec.Struct, forbid_unknown_fields=True):
         return self.has_lid or self.is_drawer
 
 
+class RobotModel(msgspec.Struct, forbid_unknown_fields=True):
+    """A robot a scene may choose (`[robot] model`): its MJCF and what the knowledge base calls
+    it. What it can do (arms, payload, opening) is knowledge on that ontology class, not here."""
+
+    body_file: str
+    """MJCF inserted into the world body: the base, its links, cameras and sites."""
+    actuator_file: str
+    """MJCF inserted into the world's `<actuator>` section."""
+    ontology_class: str
+    """The class the semantic map names for the robot (`SemanticMap.robot_class`)."""
+    description: str = ""
+
+
 class Catalog(msgspec.Struct, forbid_unknown_fields=True):
     templates: dict[str, TemplateSpec]
+    robots: dict[str, RobotModel] = msgspec.field(default_factory=dict)
 
 
 def load_catalog(path: Path = CATALOG_PATH) -> Catalog:

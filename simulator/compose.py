@@ -191,6 +191,7 @@ def compose(
             )
 
     rs = scene.robot
+    robot = catalog.robots[rs.model]
     robot_start = (
         rs.x_m + uniform(jit.robot_position_m),
         rs.y_m + uniform(jit.robot_position_m),
@@ -206,7 +207,8 @@ def compose(
         overview_pos=_fmt(cam.pos_m),
         overview_xyaxes=_look_at_xyaxes(cam.pos_m, cam.look_at_m),
         overview_fovy=f"{cam.fovy_deg:.2f}",
-        robot=(ASSETS_DIR / "robot.xml").read_text(),
+        robot=(ASSETS_DIR / robot.body_file).read_text(),
+        robot_actuators=(ASSETS_DIR / robot.actuator_file).read_text(),
         bodies="\n".join(bodies),
         extra_worldbody=extra_worldbody,
         equalities="\n".join(equalities),

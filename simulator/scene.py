@@ -23,8 +23,10 @@ SCENES_DIR = Path(__file__).parent / "scenes"
 
 
 class RobotStart(msgspec.Struct, forbid_unknown_fields=True):
-    """Where the robot base starts, world frame."""
+    """Which robot the scene has (`model`, an entry of the catalog's `[robots]`) and where its
+    base starts, world frame."""
 
+    model: str = "youbot"
     x_m: float = 0.0
     y_m: float = 0.0
     yaw_deg: float = 0.0
@@ -143,6 +145,11 @@ def load_scene(path: Path) -> SceneFile:
 def validate(scene: SceneFile, catalog: Catalog) -> None:
     """Reject what would make a broken world, naming what exists instead."""
     known_templates = sorted(catalog.templates)
+    if scene.robot.model not in catalog.robots:
+        raise SceneError(
+            f"{scene.name}: [robot] model {scene.robot.model!r} is not a robot the catalog has; "
+            f"known: {', '.join(sorted(catalog.robots))}"
+        )
     seen: set[str] = set()
     all_specs = [*scene.furniture, *scene.objects]
     for group, specs, kind in (

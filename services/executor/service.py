@@ -293,7 +293,7 @@ class ExecutorService(ServiceBase):
         return self._ex().navigate_to(target=req.target, position_m=req.position_m)
 
     def _pick_up(self, req: PickUpRequest) -> ActionResult:
-        result = self._ex().pick_up(req.position_m, req.grasp, req.object_size_m)
+        result = self._ex().pick_up(req.position_m, req.grasp, req.object_size_m, req.hold_s)
         if req.object_id is not None:
             result.details["requested_object"] = req.object_id
         if req.operator is not None:

@@ -82,3 +82,13 @@ def test_an_orange_pinch_cannot_take_a_football(table4: Executor) -> None:
     res = table4.pick_up(ball, ORANGE, (0.2, 0.2, 0.2))
     assert not res.success and res.code == "nothing_grasped"
     assert w.held_object() is None
+
+
+def test_an_orange_pinch_cannot_take_the_water_bottle_from_above(table4: Executor) -> None:
+    """Its top stands 10 cm above its middle, where a top pinch closes; the palm is 7 cm above
+    the pads' middle: the hand cannot come down far enough."""
+    w = table4.world
+    bottle = at(w, "water_bottle_1")
+    assert table4.navigate_to(position_m=bottle).success
+    res = table4.pick_up(bottle, ORANGE, (0.06, 0.06, 0.2))
+    assert not res.success and res.code == "nothing_grasped"

@@ -8,11 +8,13 @@ from pathlib import Path
 import mujoco
 import pytest
 
+from services.executor.actions import Executor
 from simulator import names
 from simulator.compose import compose
 from simulator.errors import SceneError
 from simulator.ids import resolve_ids
 from simulator.scene import load_scene, scene_path
+from simulator.world import World
 
 MAP_CLASSES = {
     "table_1": "Table",
@@ -93,6 +95,21 @@ def test_unknown_template_lists_the_known_ones(tmp_path: Path) -> None:
     )
     with pytest.raises(SceneError, match=r"known: .*box.*cabinet"):
         compose(load_scene(path), seed=0)
+
+
+def test_the_scene_chooses_its_robot_and_the_map_names_its_class(tmp_path: Path) -> None:
+    text = scene_path(1).read_text()
+    assert load_scene(scene_path(1)).robot.model == "youbot"  # the default
+    chosen = _write(tmp_path, text.replace("[robot]\n", '[robot]\nmodel = "youbot"\n', 1))
+    ex = Executor(World(load_scene(chosen), seed=0))
+    try:
+        assert ex.semantic_map().robot_class == "YouBot"
+        assert ex.world.model.nu == 10, "the youBot's actuators come with its model"
+    finally:
+        ex.world.close()
+    unknown = _write(tmp_path, text.replace("[robot]\n", '[robot]\nmodel = "r2d2"\n', 1))
+    with pytest.raises(SceneError, match=r"model 'r2d2' is not a robot the catalog has; known: "):
+        compose(load_scene(unknown), seed=0)
 
 
 def test_unknown_parent_lists_the_known_ids(tmp_path: Path) -> None:

@@ -757,3 +757,9 @@ def test_an_operator_carries_its_grasp_strategy(world: KB) -> None:
     assert ops["cup"]["parameters"]["arms"] == 1
     assert ops["football"]["parameters"]["approach"] == "side"
     assert ops["football"]["parameters"]["arms"] == 2
+    # what this robot can do with them is part of the answer
+    assert ops["orange"]["refusal"] is None and ops["cup"]["refusal"] is None
+    assert ops["football"]["refusal"] == "pickingUpFootball holds with 2 arms; a YouBot has 1"
+    melon = world("operator", {"action": "PickingUpAnObject", "object": "Watermelon"})
+    assert melon["operator"] == "pickingUpFootball"
+    assert "weighs 3.00 kg" in melon["refusal"]

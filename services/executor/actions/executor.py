@@ -32,7 +32,7 @@ from services.executor.layout import check_layout
 from services.executor.robot import MotionTimeoutError, Robot
 from simulator import names
 from simulator.camera import Frame
-from simulator.catalog import TemplateSpec
+from simulator.catalog import TemplateSpec, load_catalog
 from simulator.compose import Placed
 from simulator.errors import UnknownNameError
 from simulator.world import World
@@ -189,7 +189,8 @@ class Executor:
         return GroundTruth(w.time_s, objects, raw, ranges)
 
     def semantic_map(self) -> SemanticMap:
-        """The scene's furniture, containers and plate (prior knowledge; objects excluded)."""
+        """The scene's furniture, containers and plate (prior knowledge; objects excluded) and
+        the robot's class."""
         w = self.world
         entities = []
         for fid, p in w.composed.furniture.items():
@@ -221,7 +222,9 @@ class Executor:
                     open_offset_m=offset,
                 )
             )
-        return SemanticMap(scene=w.scene.name, entities=entities)
+        # the robot is the scene's model; what it can do is knowledge on its ontology class
+        robot_class = load_catalog().robots[w.scene.robot.model].ontology_class
+        return SemanticMap(scene=w.scene.name, entities=entities, robot_class=robot_class)
 
     def furniture(
         self,
@@ -262,11 +265,15 @@ class Executor:
         position_m: tuple[float, float, float],
         grasp: GraspParams | None = None,
         object_size_m: tuple[float, float, float] | None = None,
+        hold_s: float = 0.0,
     ) -> ActionResult:
-        """Grasp whatever is at `position_m` (perception's estimate) from above and lift it;
-        `object_size_m` (perception's) is remembered for setting it down."""
+        """Grasp whatever is at `position_m` (perception's estimate) the way `grasp` says and
+        lift it, holding it there `hold_s`; `object_size_m` (perception's) is remembered for
+        setting it down."""
         params = grasp or GraspParams()
-        return self._run("pick_up", lambda: pick.pick_up(self, position_m, params, object_size_m))
+        return self._run(
+            "pick_up", lambda: pick.pick_up(self, position_m, params, object_size_m, hold_s)
+        )
 
     def take_scene_fault(self, action: str, obj: str) -> SceneFault | None:
         for f in self._scene_faults:

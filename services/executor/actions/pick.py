@@ -56,6 +56,7 @@ def pick_up(
     position_m: tuple[float, float, float],
     params: GraspParams,
     object_size_m: tuple[float, float, float] | None = None,
+    hold_s: float = 0.0,
 ) -> tuple[str, dict[str, Any]]:
     w, r = ex.world, ex.robot
     if params.arms > ARMS:
@@ -130,10 +131,11 @@ def pick_up(
         plan = new_plan
         if not r.follow(r.plan_path([plan.pre]) or []):
             raise MotionTimeoutError("arm did not reach the corrected pre-grasp pose")
-    if side:  # in horizontally: the pads pass either side of the object
-        r.follow(plan.down)
+    if side and not r.follow(plan.down):  # in horizontally: the pads pass either side of it
+        raise MotionTimeoutError("arm did not reach the side grasp point")
     lift, back = plan.lift, plan.back
     r.close_gripper(force_n=params.grasp_force_n)
+    closed_at_s = w.time_s
     left, right = w.finger_contacts()
     robot_bodies = w.ids.robot_bodies
     object_bodies = set(w.ids.object_body.values())
@@ -167,7 +169,7 @@ def pick_up(
 
     r.carry_pitch_rad = plan.pre.pitch_rad
     r.follow(lift, during)
-    r.wait(0.3)
+    r.wait(0.3 + max(hold_s, 0.0))
     z_now = float(w.xpos_z(body))
     held = w.held_object() == obj and all(r.touching(w.geoms_of_body(body)))
     details: dict[str, Any] = {
@@ -177,6 +179,8 @@ def pick_up(
         "corrections_m": corrections,
         "lifted_m": z_now - z_rest,
         "gripper_opening_m": w.gripper_opening_m(),
+        "held_s": max(hold_s, 0.0),
+        "closed_at_s": closed_at_s,
     }
     if not held or z_now - z_rest < LIFT_SUCCESS_M:
         r.open_gripper()

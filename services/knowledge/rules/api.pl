@@ -27,6 +27,7 @@ state, stats, load_ontology), and the checks of what `tell` may assert.
 ]).
 :- use_module(similarity, [similarity/4]).
 :- use_module(operators, [action_operator/3, choose_operator/4, operator_json/2]).
+:- use_module(capability, [operator_refusal/3]).
 :- use_module(tasks, [action_json/2, choose_action_operator/2, instantiate_task/5]).
 :- use_module(conditions, [
     action_conditions/2, apply_outcome/4, effects_hold/1, failed_from_here/2, learn_unreachable/2,
@@ -76,7 +77,9 @@ api(operator, R, Reply) :-
     ->  operator_json(Op, OJ),
         findall(_{operator: CO, object_class: COC, similarity: CS},
                 ( member(CS-(Op1-Obj1), Cands), iri_name(Op1, CO), iri_name(Obj1, COC) ), CJs),
-        Reply = OJ.put(_{action: AN, object: ON, exact: Exact, similarity: Sim, candidates: CJs})
+        ( operator_refusal(Op, O, Why) -> Refusal = Why ; Refusal = null ),
+        Reply = OJ.put(_{action: AN, object: ON, exact: Exact, similarity: Sim, candidates: CJs,
+                         refusal: Refusal})
     ;   findall(N, ( action_operator(X, _, _), iri_name(X, N) ), Ns0), sort(Ns0, Ns),
         atomic_list_concat(Ns, ', ', Known),
         kb_error(unknown_name, "no manipulation operator performs ~w", [AN],

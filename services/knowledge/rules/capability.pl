@@ -8,8 +8,8 @@
 The robot's description is knowledge (paper Figure 2): its class's components (hasComponent
 hasValue restrictions), arms with a payload (payloadKg) and a gripper with its widest opening
 (gripperMaxOpeningM) and strongest push (gripperMaxForceN). An operator's grasp strategy
-(graspArms, graspForceN) and the object's mass (typicalMassKg of its class: perception does not
-weigh) and width (measured where perception measured it, else typical of its class) decide
+(graspArms, graspForceN) and the object's class's mass (typicalMassKg: perception does not
+weigh) and width (typical of its class, see object_width_m/2) decide
 whether this robot can carry the operator out. A task whose pick-up this robot cannot do is
 refused when it is asked for, before anything moves (check_task_capable/2).
 */
@@ -19,7 +19,7 @@ refused when it is asked for, before anything moves (check_task_capable/2).
 :- use_module(library(pairs)).
 :- use_module(names, [
     class_feature/3, class_some/3, iri_name/2, is_class/1, kb_error/3, most_specific_type/2,
-    number_of/3, robot_class/1, size_of/2
+    number_of/3, robot_class/1
 ]).
 :- use_module(operators, [choose_operator/4]).
 
@@ -50,13 +50,14 @@ object_class(O, C) :- ( is_class(O) -> C = O ; most_specific_type(O, C) ).
 
 object_mass_kg(O, M) :- object_class(O, C), class_feature(C, ap:typicalMassKg, M).
 
-%   The narrower horizontal extent, m: perception's measure, else the class's typical size.
+%   The narrower horizontal extent of the object's class, m (its typical size). Not perception's
+%   measure of the instance: a refusal comes before the robot has moved closer to look, and a
+%   far, see-through object is measured centimetres too wide (the water bottle 13 cm from the
+%   Table 4 scene's start); a truly wider instance is found by the gripper.
 object_width_m(O, W) :-
-    (   \+ is_class(O), size_of(O, L-W0-_) -> W is min(L, W0)
-    ;   object_class(O, C),
-        class_feature(C, ap:typicalLengthCm, Lc), class_feature(C, ap:typicalWidthCm, Wc),
-        W is min(Lc, Wc) / 100
-    ).
+    object_class(O, C),
+    class_feature(C, ap:typicalLengthCm, Lc), class_feature(C, ap:typicalWidthCm, Wc),
+    W is min(Lc, Wc) / 100.
 
 %!  operator_refusal(+Operator, +Object, -Reason:string) is semidet.
 %   Why this robot cannot carry out Operator's grasp on Object (a class or an individual),
