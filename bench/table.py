@@ -384,6 +384,63 @@ def generalization_rows() -> list[str]:
     ]
 
 
+GRASP = ROOT / "bench" / "grasp"
+
+
+def grasp_rows() -> list[str]:
+    path = GRASP / "results.json"
+    r = _load(path)
+    first, last = r["seeds"]
+    command = (
+        f"bench/grasp/run.py --seeds {last - first + 1} --first-seed {first} "
+        "--out bench/grasp/results.json"
+    )
+    cells = []
+    missed = []
+    for obj, o in r["objects"].items():
+        if o["lift_rate"] is None:
+            cells.append(f'{obj} refused {o["refused"]}/{o["trials"]} ("{o["refusal"]}")')
+            continue
+        tried = o["trials"] - o["refused"]
+        cells.append(
+            f"{obj} {o['lifted']}/{tried} ({_pct(o['lift_rate'])}, {o['grasp_s_median']:.1f} s)"
+            if o["grasp_s_median"] is not None
+            else f"{obj} {o['lifted']}/{tried} ({_pct(o['lift_rate'])})"
+        )
+        if not o["target_met"]:
+            missed.append(
+                f"{obj} ({o['failed_perceived_off']} of its failures with the object perceived "
+                f"more than 3 cm off, {o['failed_perceived_close']} within)"
+            )
+    verdict = (
+        "met for every object it lifts" if not missed else "**not met** for " + "; ".join(missed)
+    )
+    return [
+        f"| Experiment 1 grasps per Table 4 object, {r['robot_class']}, seeds {first}{DASH}{last} "
+        f"({_source(path, command)}) | lifted and held 2 s / tried (median s per grasp): "
+        f"{'; '.join(cells)} | issue 12: ≥ 95 % for each object the robot is able to lift: "
+        f"{verdict} |"
+    ]
+
+
+def friction_rows() -> list[str]:
+    path = GRASP / "scenes.json"
+    r = _load(path)
+    command = f"bench/grasp/scenes.py --before {r['before']} --out bench/grasp/scenes.json"
+    cells = "; ".join(
+        f"scene {n} {s['before_wall_s_median']:.1f} {ARROW} {s['after_wall_s_median']:.1f} s "
+        f"({s['ratio']:.2f}{X}{'' if s['actions_same'] else ', actions differ'})"
+        for n, s in r["scenes"].items()
+    )
+    same = all(s["actions_same"] for s in r["scenes"].values())
+    return [
+        f"| scene wall times, weld grasps ({r['before']}) {ARROW} friction grasps "
+        f"({r['after']}), seeds {' and '.join(str(x) for x in r['seeds'])} "
+        f"({_source(path, command)}) | {cells} | the same action sequences wanted: "
+        f"{'met' if same else '**not met**'} |"
+    ]
+
+
 ROWS: list[Callable[[], list[str]]] = [
     knowledge_rows,
     load_rows,
@@ -395,6 +452,8 @@ ROWS: list[Callable[[], list[str]]] = [
     run_rows,
     planner_rows,
     generalization_rows,
+    grasp_rows,
+    friction_rows,
     pyrobosim_rows,
 ]
 

@@ -120,6 +120,7 @@ def measure(
     exclude_px: list[tuple[float, float, float, float]] | None = None,
     rgb: npt.NDArray[np.uint8] | None = None,
     self_px: npt.NDArray[np.bool_] | None = None,
+    see_through: bool = False,
 ) -> Measurement | None:
     """Position and size of the object in `box_px`; None when depth does not support one.
 
@@ -127,6 +128,8 @@ def measure(
     their pixels are left out of the object, not of the support. `rgb` (the frame) lets an
     object that depth does not see be outlined by colour instead. `self_px` (H x W, the
     robot's self-filter) marks pixels of the robot's own body: they count as no depth.
+    `see_through`: the object's class writes no depth of its own (`labels.SEE_THROUGH`); its
+    box stands on the support seen around it, whatever depth inside the box shows.
     """
     height, width = depth_m.shape
     bx0, by0, bx1, by1 = box_px
@@ -182,6 +185,15 @@ def measure(
         ] = False
     pts = world[obj]
     seen = int((valid & in_box).sum())
+    if see_through:
+        # depth inside the box is whatever stands behind it; the support is the layer seen
+        # around the box (the table), not a surface behind the object
+        around_support = _support_z(world[..., 2][flat & ~in_box], float(seed[2]))
+        support = around_support if around_support is not None else support
+        if support is None:
+            return None
+        outline = refine_box(rgb, box_px) if rgb is not None else box_px
+        return on_support(camera, outline, support, shape)
     if len(pts) < max(MIN_POINTS // 2, SEEN_THROUGH_SHARE * seen):
         # nothing above the support where the detector sees an object, or no more than noise
         # puts there: depth looked through it (a transparent bottle writes no depth); stand its

@@ -43,6 +43,11 @@ SHAPES: Final[dict[str, Shape]] = {
 """sphere: least-squares sphere; cylinder: upright circle fit plus top and support heights;
 extent: oriented footprint rectangle of the visible points plus height above the support."""
 
+SEE_THROUGH: Final[frozenset[str]] = frozenset({"WaterBottle"})
+"""Classes whose depth is never their own (a clear plastic bottle: depth shows what stands
+behind it, the table or the watermelon): they are measured by their outline standing on the
+support seen around them, never by the points inside their box."""
+
 OBJECT_CLASSES: Final[tuple[str, ...]] = tuple(
     c for c in CLASSES if c not in ("Plate", "Box", "Drawer", "Cabinet")
 )

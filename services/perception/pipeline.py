@@ -12,7 +12,7 @@ from schemas.executor import CameraFrame
 from schemas.perception import Detection, DetectionBatch
 from services.perception import geometry
 from services.perception.detector import Box2D, Detector
-from services.perception.labels import shape_of
+from services.perception.labels import SEE_THROUGH, shape_of
 
 
 class FrameError(Exception):
@@ -147,6 +147,7 @@ class Perceiver:
             inside,
             frame.rgb,
             frame.self_mask,
+            see_through=box.label in SEE_THROUGH,
         )
         return Detection(
             label=box.label,

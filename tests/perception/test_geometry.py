@@ -90,6 +90,31 @@ def test_a_bottle_depth_looks_through_is_fitted_to_its_box_on_the_support() -> N
     np.testing.assert_allclose(m.position_m, (0.5, -0.25, TABLE_Z + h / 2), atol=0.006)
 
 
+def test_a_bottle_with_a_melon_behind_it_is_measured_where_it_stands() -> None:
+    """Depth through a clear bottle shows what stands behind it: with a 20 cm sphere there, the
+    points in the bottle's box are the sphere's. A see-through class is measured by its box
+    standing on the support seen around it; measured by its box's depth it was put where the
+    sphere is (Table 4 scene: 22 cm off)."""
+    cam = rc.look_at(EYE, (0.6, 0.0, TABLE_Z))
+    r, h = 0.03, 0.20
+    bottle_xy = (0.5, -0.25)
+    # the melon on the line of sight through the bottle, 25 cm behind it
+    ray = np.subtract((*bottle_xy, TABLE_Z + 0.1), EYE)
+    ray_xy = ray[:2] / np.linalg.norm(ray[:2])
+    melon = (bottle_xy[0] + 0.25 * ray_xy[0], bottle_xy[1] + 0.25 * ray_xy[1], TABLE_Z + 0.1)
+    table = rc.plane(cam, TABLE_Z)
+    behind, _ = rc.scene(table, rc.sphere(cam, melon, 0.1))
+    _, mask = rc.scene(behind, rc.cylinder(cam, bottle_xy, r, TABLE_Z, TABLE_Z + h))
+    box = rc.box_of(mask)
+    m = geometry.measure(behind, cam, box, "cylinder", see_through=True)
+    assert m is not None
+    np.testing.assert_allclose(m.size_m, (2 * r, 2 * r, h), atol=0.006)
+    np.testing.assert_allclose(m.position_m, (*bottle_xy, TABLE_Z + h / 2), atol=0.006)
+    by_depth = geometry.measure(behind, cam, box, "cylinder")
+    assert by_depth is not None
+    assert float(np.hypot(*np.subtract(by_depth.position_m[:2], bottle_xy))) > 0.1
+
+
 def test_refine_box_outlines_the_object_by_colour() -> None:
     rgb = np.zeros((rc.HEIGHT, rc.WIDTH, 3), np.uint8)
     rgb[:] = (140, 90, 50)  # a wooden table
