@@ -187,3 +187,45 @@ def test_a_task_on_an_unknown_object_is_refused_with_the_known_names() -> None:
     assert "Unicorn" in summary["reason"]
     assert "Apple" in summary["reason"] and "Watermelon" in summary["reason"]
     assert summary["actions"] == []
+
+
+def test_a_cup_is_put_on_the_plate_with_a_side_grasp(tmp_path: Path) -> None:
+    """Any graspable Table 4 object in a task: the cup gets the cup's operator, a level hand
+    takes it from the side and sets it down upright on the plate (issue 12, item 6)."""
+    options = RunOptions(
+        scene_file=DATA / "scene1_cup.toml",
+        task="PuttingSomethingSomewhere",
+        object="Cup",
+        place="Plate",
+    )
+    summary, truth = run_and_read_back(tmp_path, options)
+    assert summary["success"] is True, summary["reason"]
+    assert [(a["class"], a["operator"]) for a in summary["actions"]] == [
+        ("PickingUpAnObject", "pickingUpCup"),
+        ("NavigatingTo", "navigatingToObject"),
+        ("PuttingDownAnObject", "puttingDownObject"),
+    ]
+    cup = truth.objects["cup_1"]
+    assert not cup.held and "plate_1" in cup.touching, cup
+    # upright: its centre half its 15 cm above the plate's top (0.38 + 0.018)
+    assert cup.position_m[2] == pytest.approx(0.398 + 0.075, abs=0.01)
+
+
+def test_a_watermelon_task_on_the_youbot_is_refused_with_its_payload() -> None:
+    proc = artprof(
+        "run",
+        "--scene",
+        "1",
+        "--task",
+        "PuttingSomethingSomewhere",
+        "--object",
+        "Watermelon",
+        "--place",
+        "plate_1",
+        "--json",
+    )
+    assert proc.returncode == 1
+    summary = json.loads(proc.stdout)
+    payload = "a Watermelon weighs 3.00 kg; the YouBot's arm lifts at most 0.50 kg"
+    assert payload in summary["reason"]
+    assert summary["actions"] == []
