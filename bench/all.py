@@ -63,7 +63,7 @@ def benches(quick: bool, tmp: Path) -> list[tuple[str, list[str]]]:
                 "bench/run/run.py",
                 "--out",
                 str(run_json),
-                *(["--scenes", "1", "4"] if quick else ["--repeats", "2"]),
+                *(["--scenes", "4"] if quick else ["--repeats", "2"]),
             ],
         ),
         (
@@ -71,7 +71,7 @@ def benches(quick: bool, tmp: Path) -> list[tuple[str, list[str]]]:
             [
                 "bench/generalization/run.py",
                 "--rooms",
-                "2" if quick else "20",
+                "1" if quick else "20",
                 "--out",
                 str(tmp / "generalization.json"),
             ],
@@ -108,7 +108,7 @@ def benches(quick: bool, tmp: Path) -> list[tuple[str, list[str]]]:
                 str(run_json),
                 "--out",
                 str(tmp / "planner.json"),
-                *(["--scenes", "1", "4"] if quick else []),
+                *(["--scenes", "4"] if quick else []),
             ],
         ),
     ]

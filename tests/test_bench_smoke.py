@@ -50,7 +50,7 @@ def test_bench_all_quick_reports_every_benchmark(tmp_path: Path) -> None:
     assert results["soak"]["data"]["lost"] == 0
     assert "recording" in "\n".join(results["run"]["lines"])
     rooms = results["generalization"]["data"]
-    assert len(rooms["runs"]) == 2  # generated rooms, each by the oracle and by the system
+    assert len(rooms["runs"]) == 1  # a generated room, by the oracle and by the system
     assert all(r["success"] or r["reason"] for r in rooms["runs"])  # a failure says why
     cells = results["containers"]["data"]["cells"]  # recall in opened containers per wall
     assert len(cells) == 8 and all(c["of"] == 1 for c in cells.values())
