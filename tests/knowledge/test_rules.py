@@ -763,3 +763,15 @@ def test_an_operator_carries_its_grasp_strategy(world: KB) -> None:
     melon = world("operator", {"action": "PickingUpAnObject", "object": "Watermelon"})
     assert melon["operator"] == "pickingUpFootball"
     assert "weighs 3.00 kg" in melon["refusal"]
+
+
+def test_the_robot_the_map_names_decides_what_is_refused(kb: KB) -> None:
+    """The same task against another robot's description: two arms of 2 kg lift the watermelon
+    together, and hold the football from its sides."""
+    kb("map", SCENE_MAP | {"robot_class": "RedBot"})
+    kb("state", state())
+    for obj in ("Watermelon", "Football"):
+        task = kb("task", {"task": "PuttingSomethingSomewhere", "object": obj, "place": "plate_1"})
+        assert task["actions"][0]["operator"] == "pickingUpFootball"
+        reply = kb("operator", {"action": "PickingUpAnObject", "object": obj})
+        assert reply["refusal"] is None
