@@ -415,9 +415,10 @@ def grasp_rows() -> list[str]:
     verdict = (
         "met for every object it lifts" if not missed else "**not met** for " + "; ".join(missed)
     )
+    at = f", commit {r['commit']}" if r.get("commit") else ""
     return [
         f"| Experiment 1 grasps per Table 4 object, {r['robot_class']}, seeds {first}{DASH}{last} "
-        f"({_source(path, command)}) | lifted and held 2 s / tried (median s per grasp): "
+        f"({_source(path, command)}{at}) | lifted and held 2 s / tried (median s per grasp): "
         f"{'; '.join(cells)} | issue 12: ≥ 95 % for each object the robot is able to lift: "
         f"{verdict} |"
     ]

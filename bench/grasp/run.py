@@ -26,6 +26,7 @@ import argparse
 import json
 import math
 import statistics
+import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -145,9 +146,17 @@ def main(argv: list[str] | None = None) -> int:
             f"{s['refused']}; failures perceived > 3 cm off {s['failed_perceived_off']}, within "
             f"{s['failed_perceived_close']}; median {s['grasp_s_median']} s per grasp"
         )
+    commit = subprocess.run(
+        ["git", "rev-parse", "--short", "HEAD"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=False,
+    ).stdout.strip()
     write_results(
         ns.out,
         {
+            "commit": commit or None,
             "robot_class": rows[0]["robot_class"] if rows else None,
             "scene": str(TABLE4_SCENE.relative_to(ROOT)),
             "seeds": [ns.first_seed, ns.first_seed + ns.seeds - 1],
