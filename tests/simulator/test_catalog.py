@@ -18,7 +18,7 @@ from simulator.scene import EntitySpec, SceneFile, validate
 def _renamed(catalog: Catalog, **renames: str) -> Catalog:
     """The catalog with templates renamed (old name -> new name) and nothing else changed."""
     templates = {renames.get(k, k): v for k, v in catalog.templates.items()}
-    return Catalog(templates=templates)
+    return Catalog(templates=templates, robots=catalog.robots)
 
 
 def test_the_shipped_catalog_gives_each_role_to_the_template_that_plays_it() -> None:
