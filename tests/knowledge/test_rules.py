@@ -775,3 +775,16 @@ def test_the_robot_the_map_names_decides_what_is_refused(kb: KB) -> None:
         assert task["actions"][0]["operator"] == "pickingUpFootball"
         reply = kb("operator", {"action": "PickingUpAnObject", "object": obj})
         assert reply["refusal"] is None
+
+
+def test_a_one_armed_robot_takes_the_most_similar_operator_it_can_carry_out(world: KB) -> None:
+    """The banana's most similar operator is the football's, which needs two arms: the youBot
+    takes the next most similar one-hand operator instead, and the task is not refused."""
+    reply = world("operator", {"action": "PickingUpAnObject", "object": "Banana"})
+    assert reply["candidates"][0]["operator"] == "pickingUpFootball"
+    assert reply["operator"] == reply["candidates"][1]["operator"]
+    assert reply["refusal"] is None and reply["exact"] is False
+    task = world(
+        "task", {"task": "PuttingSomethingSomewhere", "object": "Banana", "place": "plate_1"}
+    )
+    assert task["actions"][0]["operator"] == reply["operator"]

@@ -26,8 +26,8 @@ state, stats, load_ontology), and the checks of what `tell` may assert.
     name_iri/2, position_of/2, role_property/2, size_of/2, value_of/3, visible/1
 ]).
 :- use_module(similarity, [similarity/4]).
-:- use_module(operators, [action_operator/3, choose_operator/4, operator_json/2]).
-:- use_module(capability, [operator_refusal/3]).
+:- use_module(operators, [action_operator/3, operator_json/2]).
+:- use_module(capability, [robot_operator/5]).
 :- use_module(tasks, [action_json/2, choose_action_operator/2, instantiate_task/5]).
 :- use_module(conditions, [
     action_conditions/2, apply_outcome/4, effects_hold/1, failed_from_here/2, learn_unreachable/2,
@@ -73,11 +73,11 @@ api(operator, R, Reply) :-
     known_class(R.action, A),
     class_or_individual(R.object, O, _),
     iri_name(A, AN), iri_name(O, ON),
-    (   choose_operator(A, O, op(Op, _, Sim, Exact), Cands)
+    (   robot_operator(A, O, op(Op, _, Sim, Exact), Cands, Why)
     ->  operator_json(Op, OJ),
         findall(_{operator: CO, object_class: COC, similarity: CS},
                 ( member(CS-(Op1-Obj1), Cands), iri_name(Op1, CO), iri_name(Obj1, COC) ), CJs),
-        ( operator_refusal(Op, O, Why) -> Refusal = Why ; Refusal = null ),
+        ( Why == none -> Refusal = null ; Refusal = Why ),
         Reply = OJ.put(_{action: AN, object: ON, exact: Exact, similarity: Sim, candidates: CJs,
                          refusal: Refusal})
     ;   findall(N, ( action_operator(X, _, _), iri_name(X, N) ), Ns0), sort(Ns0, Ns),

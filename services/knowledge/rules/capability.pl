@@ -1,5 +1,6 @@
 :- module(kb_capability, [
     operator_refusal/3,
+    robot_operator/5,
     check_task_capable/2
 ]).
 
@@ -86,13 +87,28 @@ operator_refusal(Op, O, Reason) :-
                [OpN, F, CN, GF])
     ).
 
+%!  robot_operator(+Action, +Object, -Choice, -Candidates, -Refusal) is semidet.
+%   The operator this robot uses for Action on Object: choose_operator/4's choice when the robot
+%   can carry it out, else the most similar candidate it can (a one-armed robot takes a banana
+%   with a one-hand operator when the most similar, the football's, needs two arms), else the
+%   choice itself with Refusal its reason; Refusal is `none` when the robot can. Choice is
+%   op(Operator, OpObject, Similarity, Exact), Candidates as choose_operator/4's.
+robot_operator(A, O, Choice, Cands, Refusal) :-
+    choose_operator(A, O, Choice0, Cands),
+    Choice0 = op(Op0, _, _, _),
+    (   \+ operator_refusal(Op0, O, _)
+    ->  Choice = Choice0, Refusal = none
+    ;   member(Sim-(Op-OpObj), Cands), Op \== Op0, \+ operator_refusal(Op, O, _)
+    ->  Choice = op(Op, OpObj, Sim, false), Refusal = none
+    ;   operator_refusal(Op0, O, Refusal), Choice = Choice0
+    ), !.
+
 %!  check_task_capable(+ActionClasses:list, +Object) is det.
-%   Raise not_capable when the operator an action of the task would use on Object is one this
-%   robot cannot carry out (Object `none`: nothing to judge yet).
+%   Raise not_capable when no operator an action of the task could use on Object is one this
+%   robot can carry out (robot_operator/5; Object `none`: nothing to judge yet).
 check_task_capable(_, none) :- !.
 check_task_capable(ACs, O) :-
     forall(( member(AC, ACs), class_some(AC, ap:objectActedOn, _),
-             choose_operator(AC, O, op(Op, _, _, _), _),
-             operator_refusal(Op, O, Reason) ),
+             robot_operator(AC, O, _, _, Reason), Reason \== none ),
            ( robot_class(C), iri_name(C, CN), iri_name(AC, AN),
              kb_error(not_capable, "~w cannot do ~w: ~w", [CN, AN, Reason]) )).

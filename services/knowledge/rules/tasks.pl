@@ -25,8 +25,8 @@ carried out by.
     is_class/1, kb_error/3, kb_error/4, most_specific_some/3, most_specific_type/2,
     role_property/2
 ]).
-:- use_module(operators, [choose_operator/4, operator_json/2]).
-:- use_module(capability, [check_task_capable/2]).
+:- use_module(operators, [operator_json/2]).
+:- use_module(capability, [check_task_capable/2, robot_operator/5]).
 :- use_module(conditions, [resolve_role_entity/2]).
 
 %!  instantiate_task(+TaskClass, +Object, +Place, -Task, -Actions) is det.
@@ -158,4 +158,4 @@ choose_action_operator(A, Op) :-
     ;   rdf_equal(O, ap:'Object')
     ),
     (   resolve_role_entity(O, E) -> true ; E = O ),
-    choose_operator(AC, E, op(Op, _, _, _), _).
+    robot_operator(AC, E, op(Op, _, _, _), _, _).
