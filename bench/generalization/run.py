@@ -22,7 +22,6 @@ from __future__ import annotations
 import argparse
 import re
 import statistics
-import subprocess
 import sys
 import tempfile
 from collections import Counter
@@ -33,7 +32,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from artprof.runner import RunOptions, run_task  # noqa: E402
-from bench.common import write_results  # noqa: E402
+from bench.common import head_commit, write_results  # noqa: E402
 from schemas.executor import ActionResult  # noqa: E402
 from services.executor.actions import Executor  # noqa: E402
 from services.executor.generate import write_rooms  # noqa: E402
@@ -160,13 +159,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  system failed {n}x: {reason}")
     for reason, n in infeasible.most_common():
         print(f"  oracle failed {n}x: {reason}")
-    commit = subprocess.run(
-        ["git", "rev-parse", "--short", "HEAD"],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        check=False,
-    ).stdout.strip()
+    commit = head_commit(ROOT)
     write_results(
         ns.out,
         {

@@ -26,7 +26,6 @@ import argparse
 import json
 import math
 import statistics
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -36,7 +35,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from artprof.experiment1 import TABLE4_SCENE, Experiment1Options, run_experiment1  # noqa: E402
-from bench.common import write_results  # noqa: E402
+from bench.common import head_commit, write_results  # noqa: E402
 from simulator.world import World  # noqa: E402
 
 TARGET_RATE = 0.95
@@ -146,13 +145,7 @@ def main(argv: list[str] | None = None) -> int:
             f"{s['refused']}; failures perceived > 3 cm off {s['failed_perceived_off']}, within "
             f"{s['failed_perceived_close']}; median {s['grasp_s_median']} s per grasp"
         )
-    commit = subprocess.run(
-        ["git", "rev-parse", "--short", "HEAD"],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        check=False,
-    ).stdout.strip()
+    commit = head_commit(ROOT)
     write_results(
         ns.out,
         {

@@ -24,7 +24,7 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from bench.common import write_results  # noqa: E402
+from bench.common import head_commit, write_results  # noqa: E402
 
 BEFORE = "e25139d"
 """The last commit whose grasps were welds (2026-12-20)."""
@@ -68,13 +68,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
     parser.add_argument("--out", type=Path, default=None)
     ns = parser.parse_args(argv)
-    head = subprocess.run(
-        ["git", "rev-parse", "--short", "HEAD"],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        check=True,
-    ).stdout.strip()
+    head = head_commit(ROOT)
     rows: list[dict[str, Any]] = []
     with tempfile.TemporaryDirectory(prefix="artprof-before-") as tmp:
         before_tree = Path(tmp) / "tree"

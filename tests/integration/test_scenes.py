@@ -169,7 +169,9 @@ def test_an_apple_in_neither_container_fails_cleanly_and_exits_non_zero() -> Non
     assert {"box_1", "drawer_1", "table_1", "table_2"} <= set(looked.split(")")[0].split(", "))
 
 
-def test_a_task_on_an_unknown_object_is_refused_with_the_known_names() -> None:
+def refused_in_scene1(obj: str) -> dict[str, Any]:
+    """`artprof run` of PuttingSomethingSomewhere obj -> plate_1 in scene 1, which must exit 1
+    having done nothing; its summary."""
     proc = artprof(
         "run",
         "--scene",
@@ -177,16 +179,21 @@ def test_a_task_on_an_unknown_object_is_refused_with_the_known_names() -> None:
         "--task",
         "PuttingSomethingSomewhere",
         "--object",
-        "Unicorn",
+        obj,
         "--place",
         "plate_1",
         "--json",
     )
     assert proc.returncode == 1
-    summary = json.loads(proc.stdout)
+    summary: dict[str, Any] = json.loads(proc.stdout)
+    assert summary["actions"] == []
+    return summary
+
+
+def test_a_task_on_an_unknown_object_is_refused_with_the_known_names() -> None:
+    summary = refused_in_scene1("Unicorn")
     assert "Unicorn" in summary["reason"]
     assert "Apple" in summary["reason"] and "Watermelon" in summary["reason"]
-    assert summary["actions"] == []
 
 
 def test_a_cup_is_put_on_the_plate_with_a_side_grasp(tmp_path: Path) -> None:
@@ -212,20 +219,6 @@ def test_a_cup_is_put_on_the_plate_with_a_side_grasp(tmp_path: Path) -> None:
 
 
 def test_a_watermelon_task_on_the_youbot_is_refused_with_its_payload() -> None:
-    proc = artprof(
-        "run",
-        "--scene",
-        "1",
-        "--task",
-        "PuttingSomethingSomewhere",
-        "--object",
-        "Watermelon",
-        "--place",
-        "plate_1",
-        "--json",
-    )
-    assert proc.returncode == 1
-    summary = json.loads(proc.stdout)
+    summary = refused_in_scene1("Watermelon")
     payload = "a Watermelon weighs 3.00 kg; the YouBot's arm lifts at most 0.50 kg"
     assert payload in summary["reason"]
-    assert summary["actions"] == []
