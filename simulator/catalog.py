@@ -66,6 +66,27 @@ class TemplateSpec(msgspec.Struct, forbid_unknown_fields=True):
         return self.has_lid or self.is_drawer
 
 
+class ArmModel(msgspec.Struct, forbid_unknown_fields=True):
+    """One arm of a robot model (`[[robots.<model>.arms]]`, the primary arm first): how its
+    MuJoCo names are prefixed, its joints, its IK solver and its named poses
+    (`simulator/kinematics.py`)."""
+
+    ontology_individual: str
+    """The arm's individual in the ontology (its workspace table is `sectionOf` it)."""
+    prefix: str = ""
+    joints: int = 5
+    solver: str = "youbot"
+    """`youbot` (the closed form of simulator/arm.py) or `mink` (differential IK on the MJCF)."""
+    carry_point_base_m: list[float] = msgspec.field(default_factory=list)
+    """Where the grasp point rests between actions, base frame, the gripper pointing down."""
+    stow_q: list[float] = msgspec.field(default_factory=list)
+    """Joint angles the empty arm folds to, out of the camera's view."""
+    stow_via_q: list[float] = msgspec.field(default_factory=list)
+    """Joint angles passed between the carry pose and `stow_q` (default: straight there)."""
+    ik_seed_q: list[float] = msgspec.field(default_factory=list)
+    """Where an IK solve far from the last solution starts (default `stow_q`)."""
+
+
 class RobotModel(msgspec.Struct, forbid_unknown_fields=True):
     """A robot a scene may choose (`[robot] model`): its MJCF and what the knowledge base calls
     it. What it can do (arms, payload, opening) is knowledge on that ontology class, not here."""
@@ -76,6 +97,14 @@ class RobotModel(msgspec.Struct, forbid_unknown_fields=True):
     """MJCF inserted into the world's `<actuator>` section."""
     ontology_class: str
     """The class the semantic map names for the robot (`SemanticMap.robot_class`)."""
+    arms: list[ArmModel] = msgspec.field(default_factory=list)
+    workspace_file: str = ""
+    """The primary arm's workspace table (ontology/, `python -m services.executor.workspace
+    --robot <model> --write`): the one model of reach, for the executor and the knowledge base."""
+    workspace_max_bearing_rad: float = 0.0
+    """How far off the base's forward axis the workspace table holds (0: the yaw joint's
+    limit). The table is measured on the centre line; an arm beside it (a dual-arm robot's)
+    reaches the same distance only near that line."""
     description: str = ""
 
 

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 import mujoco
 
-from simulator import names
+from simulator import kinematics, names
 from simulator.compose import ComposedScene
 
 
@@ -34,6 +34,20 @@ class Articulation:
         return self.range_min + fraction * (self.range_max - self.range_min)
 
 
+@dataclass(frozen=True)
+class ArmIds:
+    """One arm's joints, actuators, fingers and grasp site (`kinematics.ArmNames`)."""
+
+    qpos: list[int]
+    dof: list[int]
+    act: list[int]
+    finger_qpos: list[int]
+    finger_act: list[int]
+    finger_geoms: list[int]
+    gripper_body: int
+    grasp_site: int
+
+
 @dataclass
 class Ids:
     """MuJoCo ids of everything the executor touches, resolved once per load."""
@@ -56,6 +70,9 @@ class Ids:
     object_qpos: dict[str, int]
     articulations: dict[str, Articulation]
     robot_bodies: set[int] = field(default_factory=set)
+    arms: list[ArmIds] = field(default_factory=list)
+    """Every arm, the primary one first (the `arm_*`, `finger_*`, `gripper_body` and
+    `grasp_site` fields above are the primary arm's)."""
 
 
 def _id(model: mujoco.MjModel, obj: mujoco.mjtObj, name: str) -> int:
@@ -110,25 +127,40 @@ def resolve_ids(model: mujoco.MjModel, composed: ComposedScene) -> Ids:
         for i in range(model.nbody)
         if int(model.body_rootid[i]) == int(model.body_rootid[base_body])
     }
+    arms = [
+        ArmIds(
+            qpos=[qadr(n) for n in k.names.joints],
+            dof=[dadr(n) for n in k.names.joints],
+            act=[_id(model, a, n) for n in k.names.actuators],
+            finger_qpos=[qadr(n) for n in k.names.finger_joints],
+            finger_act=[_id(model, a, n) for n in k.names.finger_actuators],
+            finger_geoms=[_id(model, g, n) for n in k.names.finger_geoms],
+            gripper_body=_id(model, b, k.names.gripper_body),
+            grasp_site=_id(model, s, k.names.grasp_site),
+        )
+        for k in kinematics.for_model(composed.scene.robot.model).arms
+    ]
+    primary = arms[0]
     return Ids(
         base_qpos=[qadr(n) for n in names.BASE_JOINTS],
         base_dof=[dadr(n) for n in names.BASE_JOINTS],
         base_act=[_id(model, a, n) for n in names.BASE_ACTUATORS],
         base_body=base_body,
-        arm_qpos=[qadr(n) for n in names.ARM_JOINTS],
-        arm_dof=[dadr(n) for n in names.ARM_JOINTS],
-        arm_act=[_id(model, a, n) for n in names.ARM_ACTUATORS],
-        finger_qpos=[qadr(n) for n in names.FINGER_JOINTS],
-        finger_act=[_id(model, a, n) for n in names.FINGER_ACTUATORS],
-        finger_geoms=[_id(model, g, n) for n in names.FINGER_GEOMS],
-        gripper_body=_id(model, b, names.GRIPPER_BODY),
-        grasp_site=_id(model, s, names.GRASP_SITE),
+        arm_qpos=primary.qpos,
+        arm_dof=primary.dof,
+        arm_act=primary.act,
+        finger_qpos=primary.finger_qpos,
+        finger_act=primary.finger_act,
+        finger_geoms=primary.finger_geoms,
+        gripper_body=primary.gripper_body,
+        grasp_site=primary.grasp_site,
         chassis_geom=_id(model, g, names.BASE_CHASSIS_GEOM),
         cameras={c: _id(model, mujoco.mjtObj.mjOBJ_CAMERA, c) for c in names.CAMERAS},
         object_body={o: _id(model, b, o) for o in composed.objects},
         object_qpos={o: qadr(names.free_joint(o)) for o in composed.objects},
         articulations=arts,
         robot_bodies=robot_bodies,
+        arms=arms,
     )
 
 

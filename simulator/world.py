@@ -18,7 +18,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from simulator import arm
+from simulator import kinematics
 from simulator.camera import Cameras, Frame, Intrinsics
 from simulator.compose import ComposedScene, compose
 from simulator.errors import UnknownNameError
@@ -66,6 +66,8 @@ class World:
         self.model = mujoco.MjModel.from_xml_string(self.composed.xml)
         self.data = mujoco.MjData(self.model)
         self.ids = resolve_ids(self.model, self.composed)
+        self.kinematics = kinematics.for_model(self.scene.robot.model)
+        """The robot's arms (`simulator/kinematics.py`), the primary one first."""
         self.close_renderers()
         self._cameras = Cameras(self.model, self.data, self.ids.cameras, self.owner_of_body)
         x, y, yaw = self.composed.robot_start
@@ -73,13 +75,15 @@ class World:
         self.data.qpos[qb[0]], self.data.qpos[qb[1]], self.data.qpos[qb[2]] = x, y, yaw
         for i, act in enumerate(self.ids.base_act):
             self.data.ctrl[act] = self.data.qpos[qb[i]]
-        home = arm.carry_q()
-        for i, q in enumerate(home):
-            self.data.qpos[self.ids.arm_qpos[i]] = q
-            self.data.ctrl[self.ids.arm_act[i]] = q
-        for qa, act in zip(self.ids.finger_qpos, self.ids.finger_act, strict=True):
-            self.data.qpos[qa] = 0.03
-            self.data.ctrl[act] = 0.03
+        # the primary arm starts in its carry pose, any other arm folded (stowed)
+        for k, (kin, ids) in enumerate(zip(self.kinematics.arms, self.ids.arms, strict=True)):
+            home = kin.carry_q() if k == 0 else kin.stow_q
+            for qa, act, q in zip(ids.qpos, ids.act, home, strict=True):
+                self.data.qpos[qa] = q
+                self.data.ctrl[act] = q
+            for qa, act in zip(ids.finger_qpos, ids.finger_act, strict=True):
+                self.data.qpos[qa] = 0.03
+                self.data.ctrl[act] = 0.03
         mujoco.mj_forward(self.model, self.data)
         closed = {
             c: self.data.xpos[a.moving_body].copy() for c, a in self.ids.articulations.items()
@@ -176,15 +180,15 @@ class World:
         b = self.ids.base_qpos
         return float(q[b[0]]), float(q[b[1]]), float(q[b[2]])
 
-    def arm_q(self) -> FloatArray:
-        return np.array([self.data.qpos[a] for a in self.ids.arm_qpos])
+    def arm_q(self, arm: int = 0) -> FloatArray:
+        return np.array([self.data.qpos[a] for a in self.ids.arms[arm].qpos])
 
-    def gripper_opening_m(self) -> float:
+    def gripper_opening_m(self, arm: int = 0) -> float:
         """Distance between the finger pads."""
-        return float(sum(self.data.qpos[a] for a in self.ids.finger_qpos))
+        return float(sum(self.data.qpos[a] for a in self.ids.arms[arm].finger_qpos))
 
-    def grasp_site_m(self) -> FloatArray:
-        return np.array(self.data.site_xpos[self.ids.grasp_site])
+    def grasp_site_m(self, arm: int = 0) -> FloatArray:
+        return np.array(self.data.site_xpos[self.ids.arms[arm].grasp_site])
 
     def object_ids(self) -> list[str]:
         return sorted(self.ids.object_body)
@@ -222,25 +226,34 @@ class World:
         return None
 
     def held_object(self) -> str | None:
-        """The object both finger pads touch (ground truth from contacts, for checks): a held
-        object stays in the hand by friction alone."""
-        left, right = self.finger_contacts()
+        """The object both finger pads of a hand touch, or (two-arm holds) a pad of each of two
+        hands (ground truth from contacts, for checks): a held object stays in the hand by
+        friction alone."""
         gb = self.model.geom_bodyid
-        both = {int(gb[g]) for g in left} & {int(gb[g]) for g in right}
-        for oid, body in sorted(self.ids.object_body.items()):
-            if body in both:
-                return oid
+        touched: list[set[int]] = []
+        for k in range(len(self.ids.arms)):
+            left, right = self.finger_contacts(k)
+            lb, rb = {int(gb[g]) for g in left}, {int(gb[g]) for g in right}
+            touched.append(lb | rb)
+            for oid, body in sorted(self.ids.object_body.items()):
+                if body in lb & rb:
+                    return oid
+        if len(touched) > 1:
+            both = touched[0] & touched[1]
+            for oid, body in sorted(self.ids.object_body.items()):
+                if body in both:
+                    return oid
         return None
 
     def hand_busy(self) -> bool:
         """The hand holds an object or a handle."""
         return self.held_eq() is not None or self.held_object() is not None
 
-    def finger_contacts(self) -> tuple[set[int], set[int]]:
-        """Geoms touched by the left and by the right finger."""
+    def finger_contacts(self, arm: int = 0) -> tuple[set[int], set[int]]:
+        """Geoms touched by the left and by the right finger of an arm's hand."""
         left: set[int] = set()
         right: set[int] = set()
-        fl, fr = self.ids.finger_geoms
+        fl, fr = self.ids.arms[arm].finger_geoms
         for k in range(self.data.ncon):
             c = self.data.contact[k]
             g1, g2 = int(c.geom1), int(c.geom2)

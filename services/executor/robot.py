@@ -33,8 +33,6 @@ STOW_TOL_RAD = 0.05
 """The arm counts as stowed while every joint's setpoint is this close to `arm.STOW_Q`."""
 LOST_CONTACT_RELEASE_S = 0.15
 """A handle constraint lets go after both pads lost contact this long."""
-ARMS = 1
-"""This robot's arms (the youBot-like model has one)."""
 GRIP_FORCE_MAX_N = 25.0
 """The finger actuators' force limit (each pad's push), as in world.xml."""
 GRIP_FORCE_DEFAULT_N = 10.0
@@ -75,6 +73,8 @@ class Robot:
         """Draws the camera's noise (`sense`)."""
         self._lost_contact_s = 0.0
         self._grasp_geoms: set[int] = set()
+        self.kin = world.kinematics.primary
+        """The primary arm's kinematics: every motion below moves that arm."""
         self.carry_pitch_rad = arm.PITCH_DOWN
         """The gripper's pitch in the carry pose: down, or forward while it holds an object
         taken from the side (an upright cup stays upright)."""
@@ -113,6 +113,23 @@ class Robot:
 
     def arm_target(self) -> FloatArray:
         return np.array([self.data.ctrl[a] for a in self.world.ids.arm_act])
+
+    def set_arm_of(self, arm_index: int, q: tuple[float, ...]) -> None:
+        """Joint setpoints of any arm (0 is the primary one, which `set_arm` moves)."""
+        for act, value in zip(self.world.ids.arms[arm_index].act, q, strict=True):
+            self.data.ctrl[act] = value
+
+    def arm_target_of(self, arm_index: int) -> FloatArray:
+        return np.array([self.data.ctrl[a] for a in self.world.ids.arms[arm_index].act])
+
+    def set_fingers_of(self, arm_index: int, each_m: float) -> None:
+        for act in self.world.ids.arms[arm_index].finger_act:
+            self.data.ctrl[act] = each_m
+
+    def set_grip_force_of(self, arm_index: int, force_n: float) -> None:
+        f = min(max(force_n, 0.0), GRIP_FORCE_MAX_N)
+        for act in self.world.ids.arms[arm_index].finger_act:
+            self.model.actuator_forcerange[act] = (-f, f)
 
     def set_fingers(self, each_m: float) -> None:
         """Command each finger's opening (0 = closed on the centre line)."""
@@ -161,9 +178,13 @@ class Robot:
 
     # ----------------------------------------------------------------- arm motions
 
+    @property
+    def arms(self) -> int:
+        """How many arms this robot has."""
+        return len(self.world.ids.arms)
+
     def current_pitch_rad(self) -> float:
-        q = self.world.arm_q()
-        return float(q[1] + q[2] + q[3])
+        return self.kin.pitch_of(tuple(float(v) for v in self.world.arm_q()))
 
     def current_waypoint(self) -> Waypoint:
         p = self.to_believed(self.world.grasp_site_m())
@@ -173,14 +194,14 @@ class Robot:
         """The carry pose's grasp point in the world for the current base pose, the gripper at
         `pitch_rad` (default `carry_pitch_rad`: what is held is carried as it was taken)."""
         bx, by, yaw = self.base_pose()
-        cx, cy, cz = arm.CARRY_POINT_BASE_M
+        cx, cy, cz = self.kin.carry_point_base_m
         c, s = math.cos(yaw), math.sin(yaw)
         pitch = self.carry_pitch_rad if pitch_rad is None else pitch_rad
         return Waypoint((bx + c * cx - s * cy, by + s * cx + c * cy, cz), pitch)
 
     def solve_world(self, wp: Waypoint) -> arm.ArmSolution | None:
         p = arm.world_to_base(wp.point_m, self.base_pose())
-        return arm.solve(p, wp.pitch_rad)
+        return self.kin.solve(p, wp.pitch_rad)
 
     def plan_path(
         self, waypoints: list[Waypoint], start: Waypoint | None = None, step_m: float = 0.01
@@ -285,9 +306,9 @@ class Robot:
         return True
 
     def go_carry(self) -> bool:
-        """To the carry pose; from the stowed pose by the way it came (`arm.STOW_VIA_Q`)."""
+        """To the carry pose; from the stowed pose by the way it came (the arm's `stow_via_q`)."""
         if self.stowed:
-            self._follow_joints([arm.STOW_VIA_Q, arm.carry_q()], "its carry pose")
+            self._follow_joints([self.kin.stow_via_q, self.kin.carry_q()], "its carry pose")
         path = self.plan_joint(self.carry_waypoint())
         if path is None:
             return False
@@ -297,11 +318,11 @@ class Robot:
 
     @property
     def stowed(self) -> bool:
-        """Whether the arm is set to rest at (or on its way to) `arm.STOW_Q`."""
-        return float(np.max(np.abs(self.arm_target() - np.array(arm.STOW_Q)))) < STOW_TOL_RAD
+        """Whether the arm is set to rest at (or on its way to) its `stow_q`."""
+        return float(np.max(np.abs(self.arm_target() - np.array(self.kin.stow_q)))) < STOW_TOL_RAD
 
     def go_stow(self) -> bool:
-        """Fold the empty arm out of the camera's view (`arm.STOW_Q`) through the carry pose;
+        """Fold the empty arm out of the camera's view (its `stow_q`) through the carry pose;
         False, without moving, while the gripper holds something (a held object would hit the
         deck)."""
         if self.world.hand_busy():
@@ -310,7 +331,7 @@ class Robot:
             return True
         if not self.go_carry():
             return False
-        self._follow_joints([arm.STOW_VIA_Q, arm.STOW_Q], "its stowed pose")
+        self._follow_joints([self.kin.stow_via_q, self.kin.stow_q], "its stowed pose")
         return True
 
     def _follow_joints(self, poses: list[tuple[float, ...]], what: str) -> None:

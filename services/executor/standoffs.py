@@ -100,6 +100,7 @@ def standoffs_for_point(
         -s * (px - support.x_m) + c * (py - support.y_m),
     )
     hx, hy = support.half_size_m[0], support.half_size_m[1]
+    ws = workspace.for_model(composed.scene.robot.model)
     scored = []
     for nx, ny, side in ((-1.0, 0.0, "-x"), (1.0, 0.0, "+x"), (0.0, -1.0, "-y"), (0.0, 1.0, "+y")):
         for shift in EDGE_SHIFTS_M:
@@ -114,8 +115,8 @@ def standoffs_for_point(
             yaw = math.atan2(-(s * nx + c * ny), -(c * nx - s * ny))
             pose = (wx, wy, yaw)
             point_base = arm.world_to_base((px, py, pz), pose)
-            r_m, _ = workspace.base_polar(point_base)
-            if reach and not workspace.reaches(point_base, STANDOFF_MARGIN_M):
+            r_m, _ = ws.base_polar(point_base)
+            if reach and not ws.reaches(point_base, STANDOFF_MARGIN_M):
                 continue
             note = f"at the {side} side of {support.id}"
             if shift:

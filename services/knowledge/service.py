@@ -28,7 +28,11 @@ log = logging.getLogger(__name__)
 SERVICE_NAME = "knowledge"
 ONTOLOGY_DIR = Path(__file__).resolve().parents[2] / "ontology"
 BASE_ONTOLOGY = ONTOLOGY_DIR / "artprof.ttl"
-BASE_ONTOLOGIES = (BASE_ONTOLOGY, ONTOLOGY_DIR / "youbot_workspace.ttl")
+BASE_ONTOLOGIES = (
+    BASE_ONTOLOGY,
+    ONTOLOGY_DIR / "youbot_workspace.ttl",
+    ONTOLOGY_DIR / "redbot_workspace.ttl",
+)
 """Loaded at start, in this order: the TBox, then the youBot arm's workspace (generated from its
 kinematics by `python -m services.executor.workspace --write`)."""
 

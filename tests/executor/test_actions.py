@@ -290,6 +290,8 @@ def test_put_down_plans_with_what_the_robot_knows_not_the_simulator(scene1: Exec
         "height_m": 0.08,
         "source": "perception",
         "pitch_rad": math.pi,
+        "arms": 1,
+        "hand_reach_m": 0.0,
     }
     assert_ok(scene1.navigate_to("plate_1"))
     true_position = w.object_position_m

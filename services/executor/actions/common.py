@@ -77,6 +77,10 @@ class HeldBelief:
     pitch_rad: float = arm.PITCH_DOWN
     """The gripper's pitch the object was taken at (`arm.PITCH_DOWN` from above,
     `arm.PITCH_FORWARD` from the side): it is carried and set down the same way."""
+    arms: int = 1
+    """The hands holding it (2: a two-arm hold, `two_arm.py`)."""
+    hand_reach_m: float = 0.0
+    """A two-arm hold: each hand's grasp point this far from the object's centre."""
 
 
 class ActionFailed(ExecutorError, backend.ActionFailed):  # noqa: N818 (a result, not a bug)
@@ -109,8 +113,9 @@ def radial_unit(ex: Executor, x_m: float, y_m: float) -> tuple[float, float] | N
     """The horizontal unit vector from the arm's yaw axis towards a world point (the direction
     a level hand points there), in the frame the robot believes in; None right above the axis."""
     bx, by, yaw = ex.robot.base_pose()
-    ax = bx + arm.YAW_AXIS_X_M * math.cos(yaw)
-    ay = by + arm.YAW_AXIS_X_M * math.sin(yaw)
+    fx, fy = ex.robot.kin.axis_base_m
+    ax = bx + fx * math.cos(yaw) - fy * math.sin(yaw)
+    ay = by + fx * math.sin(yaw) + fy * math.cos(yaw)
     dx, dy = x_m - ax, y_m - ay
     n = math.hypot(dx, dy)
     if n < 1e-6:

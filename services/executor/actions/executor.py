@@ -25,6 +25,7 @@ from schemas.executor import (
 from schemas.knowledge import MapEntity, SemanticMap
 from services import backend
 from services.backend import ArmedFaults
+from services.executor import workspace
 from services.executor.actions import navigate, open_container, pick, put_down
 from services.executor.actions.common import OPEN_SUCCESS_FRACTION, ActionFailed, HeldBelief
 from services.executor.errors import BusyError, ExecutorError
@@ -69,6 +70,11 @@ class Executor:
         self._scene_faults = [
             SceneFault(f.action, f.kind, f.object, f.count) for f in self.world.scene.faults
         ]
+
+    @property
+    def workspace(self) -> workspace.Workspace:
+        """The robot's primary arm and its workspace table (the one model of reach)."""
+        return workspace.for_model(self.world.scene.robot.model)
 
     @property
     def busy(self) -> bool:

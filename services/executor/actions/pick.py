@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from schemas.executor import GraspParams
-from services.executor import workspace
+from services.executor.actions import two_arm
 from services.executor.actions.common import (
     DESCENT_BLOCKED_M,
     FINGER_MAX_EACH_M,
@@ -29,7 +29,7 @@ from services.executor.actions.common import (
     clear_height_m,
     radial_unit,
 )
-from services.executor.robot import ARMS, MotionTimeoutError, Waypoint
+from services.executor.robot import MotionTimeoutError, Waypoint
 from simulator import arm
 
 if TYPE_CHECKING:
@@ -59,13 +59,15 @@ def pick_up(
     hold_s: float = 0.0,
 ) -> tuple[str, dict[str, Any]]:
     w, r = ex.world, ex.robot
-    if params.arms > ARMS:
+    if params.arms > r.arms:
         raise ActionFailed(
             "not_capable",
-            f"the grasp holds with {params.arms} arms; this robot has {ARMS}; nothing was moved",
+            f"the grasp holds with {params.arms} arms; this robot has {r.arms}; nothing was moved",
         )
     if w.hand_busy():
         raise ActionFailed("hands_full", f"already holding {w.held_object() or 'a handle'}")
+    if params.arms > 1:
+        return two_arm.pick_up_two_arms(ex, position_m, params, object_size_m, hold_s)
     side = params.approach == "side"
     px, py, pz = position_m
     requested = [px, py, pz]
@@ -75,7 +77,7 @@ def pick_up(
     # the workspace is the one model of reach (the knowledge base's withinReach is the same
     # table); the IK of the whole path below is the backstop
     # a side grasp's reach is its path's IK alone (the table is for grasps from above)
-    inside = side or workspace.reaches_world((px, py, gz), ex.robot.base_pose())
+    inside = side or ex.workspace.reaches_world((px, py, gz), ex.robot.base_pose())
     half_h = float(object_size_m[2]) / 2 if object_size_m is not None else None
     top_above_grasp = half_h - params.grasp_height_offset_m if half_h is not None else None
     plan = plan_pick(ex, px, py, gz, params, top_above_grasp) if inside else None
@@ -285,7 +287,7 @@ def fingertip_touch(ex: Executor, object_z_m: float) -> _Touch | None:
     something higher: a rim or a wall (shift away). Contacts on the pads' inner faces (an
     object between the fingers) do not count."""
     w = ex.world
-    commanded_z = arm.forward(tuple(ex.robot.arm_target()))[2]
+    commanded_z = ex.robot.kin.forward(tuple(ex.robot.arm_target()))[2]
     if w.grasp_site_m()[2] - commanded_z < DESCENT_BLOCKED_M:
         return None  # still following: a tip sliding down a flank centres the object itself
     rot = w.data.xmat[w.ids.gripper_body].reshape(3, 3)

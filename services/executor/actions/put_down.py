@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from services.executor import navigation, workspace
+from services.executor.actions import two_arm
 from services.executor.actions.common import (
     SIDE_BACK_M,
     ActionFailed,
@@ -64,6 +65,9 @@ def put_down(
     else:
         assert position_m is not None
         surface = position_m
+    if ex.held is not None and ex.held.arms > 1:
+        where = target or f"({surface[0]:.2f}, {surface[1]:.2f}, {surface[2]:.2f})"
+        return two_arm.put_down_two_arms(ex, surface, where)
     body = w.ids.object_body[obj]
     # what the robot knows of what it holds (the pick-up's request and its fingers), not the
     # simulator's pose and size of it
@@ -95,7 +99,7 @@ def put_down(
     where = target or f"({surface[0]:.2f}, {surface[1]:.2f}, {surface[2]:.2f})"
     judged_at = (surface[0], surface[1], surface[2] + workspace.PLACE_HALF_HEIGHT_M)
     # the workspace table is for the hand pointing down; a level hand has its path's IK alone
-    if pitch == arm.PITCH_DOWN and not workspace.reaches_world(judged_at, ex.robot.base_pose()):
+    if pitch == arm.PITCH_DOWN and not ex.workspace.reaches_world(judged_at, ex.robot.base_pose()):
         approach = None
     if approach is None or retreat is None:
         raise ActionFailed(
