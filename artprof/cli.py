@@ -268,8 +268,11 @@ def experiment1(
     seed: Annotated[int, typer.Option(help="scene jitter seed")] = 0,
     out: Annotated[Path, typer.Option(help="where the report goes")] = Path("experiment1"),
     scene_file: Annotated[
-        Path | None, typer.Option(help="scene file (default: the Table 4 scene)")
+        Path | None, typer.Option(help="scene file (default: the robot's Table 4 scene)")
     ] = None,
+    robot: Annotated[
+        str, typer.Option(help="robot model: youbot, or redbot (the dual-arm robot of 6.1)")
+    ] = "youbot",
     hold: Annotated[float, typer.Option(help="how long each object is held lifted, s")] = 2.0,
     port: Annotated[
         int | None, typer.Option(help="embedded router port (default: a free one)")
@@ -282,9 +285,12 @@ def experiment1(
     """Paper 6.1: perceive each Table 4 object, choose its operator, pick it up with that
     grasp, hold it, set it down; write Table 4, the similarity heat map and the grasp strip;
     exit 1 when an object the robot can lift was not lifted."""
-    from artprof.experiment1 import TABLE4_SCENE, Experiment1Options, run_experiment1
+    from artprof.experiment1 import EXPERIMENT1_SCENES, Experiment1Options, run_experiment1
 
-    path = scene_file or TABLE4_SCENE
+    if robot not in EXPERIMENT1_SCENES:
+        known = ", ".join(sorted(EXPERIMENT1_SCENES))
+        raise typer.BadParameter(f"unknown robot {robot!r}; known: {known}", param_hint="--robot")
+    path = scene_file or EXPERIMENT1_SCENES[robot]
     _check_scene(None, path, None, seed)
     options = Experiment1Options(
         scene_file=path,

@@ -44,6 +44,12 @@ from schemas import knowledge as kn
 from schemas.common import full_key
 
 TABLE4_SCENE = Path(__file__).resolve().parents[1] / "simulator" / "scenes" / "table4.toml"
+EXPERIMENT1_SCENES = {
+    "youbot": TABLE4_SCENE,
+    "redbot": TABLE4_SCENE.with_name("experiment1_redbot.toml"),
+}
+"""Experiment 1's scene for each robot model (`--robot`): the Table 4 objects on a table in
+front of it."""
 TABLE4_CLASSES = ("Orange", "Cup", "Football", "Apple", "WaterBottle", "Watermelon")
 """Table 4's rows, in its order: three objects with an operator, three without."""
 PICK_ACTION = "PickingUpAnObject"

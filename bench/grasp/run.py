@@ -1,7 +1,8 @@
 """Grasp benchmark: how often the robot lifts each Table 4 object with the operator the
 knowledge base picks, from pixels, held by friction.
 
-    .venv/bin/python bench/grasp/run.py [--seeds 20] [--first-seed 100] [--out FILE]
+    .venv/bin/python bench/grasp/run.py [--robot youbot|redbot] [--seeds 20] [--first-seed 100]
+        [--out FILE]
 
 Each seed is one run of Experiment 1 (`artprof experiment1 --seed S`, artprof/experiment1.py):
 the system starts on the Table 4 scene and, for each object, perceives it, takes the operator,
@@ -34,7 +35,11 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from artprof.experiment1 import TABLE4_SCENE, Experiment1Options, run_experiment1  # noqa: E402
+from artprof.experiment1 import (  # noqa: E402
+    EXPERIMENT1_SCENES,
+    Experiment1Options,
+    run_experiment1,
+)
 from bench.common import head_commit, write_results  # noqa: E402
 from simulator.world import World  # noqa: E402
 
@@ -43,20 +48,22 @@ PERCEIVED_OFF_M = 0.03
 """A failed grasp whose perceived position was farther than this from the truth is perception's."""
 
 
-def true_centres(seed: int) -> dict[str, list[float]]:
+def true_centres(scene: Path, seed: int) -> dict[str, list[float]]:
     """Where each object rests after reset (measuring only)."""
-    w = World(TABLE4_SCENE, seed=seed)
+    w = World(scene, seed=seed)
     try:
         return {o: [float(v) for v in w.object_position_m(o)] for o in w.object_ids()}
     finally:
         w.close()
 
 
-def trial(seed: int, tmp: Path) -> list[dict[str, Any]]:
+def trial(scene: Path, seed: int, tmp: Path) -> list[dict[str, Any]]:
     out = tmp / f"seed_{seed}"
-    summary = run_experiment1(Experiment1Options(seed=seed, out_dir=out, echo=None))
+    summary = run_experiment1(
+        Experiment1Options(scene_file=scene, seed=seed, out_dir=out, echo=None)
+    )
     report = json.loads((out / "report.json").read_text())
-    truth = true_centres(seed)
+    truth = true_centres(scene, seed)
     rows = []
     for r in report["objects"]:
         pick = r.get("pick_up") or {}
@@ -126,11 +133,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, default=20)
     parser.add_argument("--first-seed", type=int, default=100)
     parser.add_argument("--out", type=Path, default=None)
+    parser.add_argument("--robot", choices=sorted(EXPERIMENT1_SCENES), default="youbot")
     ns = parser.parse_args(argv)
+    scene = EXPERIMENT1_SCENES[ns.robot]
     rows: list[dict[str, Any]] = []
     with tempfile.TemporaryDirectory(prefix="artprof-bench-grasp-") as tmp:
         for seed in range(ns.first_seed, ns.first_seed + ns.seeds):
-            got = trial(seed, Path(tmp))
+            got = trial(scene, seed, Path(tmp))
             rows += got
             line = ", ".join(
                 f"{r['object']} {'refused' if r['refused'] else 'ok' if r['lifted'] else 'FAIL'}"
@@ -151,7 +160,7 @@ def main(argv: list[str] | None = None) -> int:
         {
             "commit": commit or None,
             "robot_class": rows[0]["robot_class"] if rows else None,
-            "scene": str(TABLE4_SCENE.relative_to(ROOT)),
+            "scene": str(scene.relative_to(ROOT)),
             "seeds": [ns.first_seed, ns.first_seed + ns.seeds - 1],
             "target_rate": TARGET_RATE,
             "objects": per,
