@@ -231,7 +231,9 @@ class MinkArm(ArmKinematics):
         b = self.radial_bearing((float(p[0]), float(p[1]), float(p[2])))
         bearing = b if b is not None else float(q[0])
         along = z[0] * math.cos(bearing) + z[1] * math.sin(bearing)
-        return math.atan2(along, z[2])
+        pitch = math.atan2(along, z[2])
+        # in [-pi/2, 3pi/2), as the youBot's: pointing down is pi, never -pi
+        return pitch + 2 * math.pi if pitch < -math.pi / 2 else pitch
 
     def solve(
         self,

@@ -11,7 +11,12 @@ from pathlib import Path
 import pytest
 from PIL import Image
 
-from artprof.experiment1 import TABLE4_CLASSES, Experiment1Options, run_experiment1
+from artprof.experiment1 import (
+    EXPERIMENT1_SCENES,
+    TABLE4_CLASSES,
+    Experiment1Options,
+    run_experiment1,
+)
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
@@ -62,3 +67,33 @@ def test_experiment1_lifts_with_table4s_operators_and_refuses_what_the_youbot_ca
     assert heat.size[0] > 400 and strip.size[0] > 6 * 200
     table = (out / "report.md").read_text()
     assert table.count("\n| ") == 7  # header and six objects
+
+
+def test_experiment1_on_the_dual_arm_redbot_lifts_all_six_with_table4s_operators(
+    tmp_path: Path,
+) -> None:
+    """Paper 6.1 as Figure 13B shows it: the RedBot-like robot lifts every Table 4 object with
+    the operator Table 4 names, the football and the watermelon between its two hands."""
+    out = tmp_path / "exp1_redbot"
+    summary = run_experiment1(
+        Experiment1Options(
+            scene_file=EXPERIMENT1_SCENES["redbot"],
+            seed=0,
+            out_dir=out,
+            log_dir=tmp_path / "logs",
+            echo=None,
+        )
+    )
+    report = json.loads((out / "report.json").read_text())
+    assert summary["robot_class"] == "RedBot"
+    rows = {r["class"]: r for r in report["objects"]}
+    assert list(rows) == list(TABLE4_CLASSES)
+    for cls, op in TABLE4_OPERATORS.items():
+        row = rows[cls]
+        assert row["operator"] == op, cls
+        assert row.get("refusal") is None, f"{cls}: {row.get('refusal')}"
+        assert row["outcome"] == "lifted and held 2 s", f"{cls}: {row['outcome']}"
+        assert row["set_down"], f"{cls} was set down: {row['put_down']['reason']}"
+    for cls in ("Football", "Watermelon"):
+        assert rows[cls]["pick_up"]["details"]["arms"] == 2, f"{cls} held with both arms"
+    assert summary["refused"] == []
