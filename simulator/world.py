@@ -271,14 +271,20 @@ class World:
         return {g for g in range(self.model.ngeom) if int(self.model.geom_bodyid[g]) == body}
 
     def gripper_holding(self) -> bool:
-        """True while a handle constraint is engaged or both fingers touch the same foreign body."""
+        """True while a handle constraint is engaged, both fingers of a hand touch the same
+        foreign body, or (a two-arm hold) a pad of each of two hands does."""
         if self.held_eq() is not None:
             return True
-        left, right = self.finger_contacts()
         robot = self.ids.robot_bodies
-        lb = {int(self.model.geom_bodyid[g]) for g in left} - robot
-        rb = {int(self.model.geom_bodyid[g]) for g in right} - robot
-        return bool(lb & rb)
+        hands = []
+        for k in range(len(self.ids.arms)):
+            left, right = self.finger_contacts(k)
+            lb = {int(self.model.geom_bodyid[g]) for g in left} - robot
+            rb = {int(self.model.geom_bodyid[g]) for g in right} - robot
+            if lb & rb:
+                return True
+            hands.append(lb | rb)
+        return len(hands) > 1 and bool(hands[0] & hands[1])
 
     def contacts_of_body(self, body: int) -> set[int]:
         """Bodies in contact with `body`."""

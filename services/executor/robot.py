@@ -78,6 +78,9 @@ class Robot:
         self.carry_pitch_rad = arm.PITCH_DOWN
         """The gripper's pitch in the carry pose: down, or forward while it holds an object
         taken from the side (an upright cup stays upright)."""
+        self.holding_with_arms = 1
+        """2 while a two-arm hold carries something (`actions/two_arm.py`): the carry and stow
+        moves of the primary arm then leave both arms where they hold it."""
         self.on_tick: list[Callable[[], None]] = []
         """Called after every control tick (fault injection hooks)."""
 
@@ -306,7 +309,10 @@ class Robot:
         return True
 
     def go_carry(self) -> bool:
-        """To the carry pose; from the stowed pose by the way it came (the arm's `stow_via_q`)."""
+        """To the carry pose; from the stowed pose by the way it came (the arm's `stow_via_q`).
+        A two-arm hold is its own carry pose: nothing moves."""
+        if self.holding_with_arms > 1:
+            return True
         if self.stowed:
             self._follow_joints([self.kin.stow_via_q, self.kin.carry_q()], "its carry pose")
         path = self.plan_joint(self.carry_waypoint())

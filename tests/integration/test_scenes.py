@@ -222,3 +222,30 @@ def test_a_watermelon_task_on_the_youbot_is_refused_with_its_payload() -> None:
     summary = refused_in_scene1("Watermelon")
     payload = "a Watermelon weighs 3.00 kg; the YouBot's arm lifts at most 0.50 kg"
     assert payload in summary["reason"]
+
+
+def test_the_dual_arm_redbot_carries_a_football_between_its_hands_to_the_plate(
+    tmp_path: Path,
+) -> None:
+    """Issue 12, item 6 on the RedBot: the football's operator holds it with both arms; the
+    robot drives across the room holding it by friction and sets it down on the plate."""
+    options = RunOptions(
+        scene_file=Path(__file__).resolve().parents[2]
+        / "simulator"
+        / "scenes"
+        / "redbot_table4_room.toml",
+        task="PuttingSomethingSomewhere",
+        object="Football",
+        place="Plate",
+    )
+    summary, truth = run_and_read_back(tmp_path, options)
+    assert summary["success"] is True, summary["reason"]
+    done = [
+        (a["class"], a["operator"])
+        for a in summary["actions"]
+        if a["result"].startswith("succeeded")
+    ]
+    assert ("PickingUpAnObject", "pickingUpFootball") in done
+    assert done[-1] == ("PuttingDownAnObject", "puttingDownObject")
+    ball = truth.objects["football_1"]
+    assert not ball.held and "plate_1" in ball.touching, ball

@@ -67,7 +67,7 @@ def put_down(
         surface = position_m
     if ex.held is not None and ex.held.arms > 1:
         where = target or f"({surface[0]:.2f}, {surface[1]:.2f}, {surface[2]:.2f})"
-        return two_arm.put_down_two_arms(ex, surface, where)
+        return two_arm.put_down_two_arms(ex, surface, where, place)
     body = w.ids.object_body[obj]
     # what the robot knows of what it holds (the pick-up's request and its fingers), not the
     # simulator's pose and size of it

@@ -28,6 +28,7 @@ from simulator import arm
 if TYPE_CHECKING:
     from services.executor.actions.executor import Executor
     from services.executor.robot import Robot
+    from simulator.compose import Placed
 
 HAND_GAP_M = 0.03
 """Each hand's inner pad comes down this far outside the object's estimated surface."""
@@ -37,6 +38,11 @@ pad then has 6 cm of travel to the object, enough for 3 cm of perception error e
 SQUEEZE_BELOW_CENTRE_M = 0.01
 """The grasp sites come down to this far below the object's centre: the pads (3 cm below the
 site to 7 cm above it) then span its equator."""
+CARRY_AHEAD_M = 0.45
+"""Where a two-arm hold carries its object: its centre this far ahead of the base centre..."""
+CARRY_HEIGHT_M = 0.78
+"""... and at least this high (a 20 cm ball's bottom 0.3 m above a table top), over anything
+the base drives or turns past."""
 HAND_SPEED_M_S = 0.2
 SETTLE_TOL_RAD = 0.03
 
@@ -208,6 +214,28 @@ def pick_up_two_arms(
         )
         details["object_position_m"] = [float(v) for v in w.object_position_m(obj)]
         raise ActionFailed("slipped", f"{obj} slipped out from between the hands", **details)
+    # carried high and close, over what stands on the table and the furniture it drives past
+    bx, by, yaw = r.base_pose()
+    cx_b, cz_b = CARRY_AHEAD_M, max(grasp_z + params.lift_height_m, CARRY_HEIGHT_M)
+    carry_centre = (bx + cx_b * math.cos(yaw), by + cx_b * math.sin(yaw), cz_b)
+    carry = [
+        HandPose(p.point_m, h.finger_yaw_rad)
+        for p, h in zip(_hand_poses(ex, carry_centre, radius, cz_b, reach), lifted, strict=True)
+    ]
+    to_carry = _line(r, lifted, carry)
+    if to_carry is not None:
+        _follow(r, to_carry)
+    if w.held_object() != obj:
+        _release(
+            ex,
+            carry,
+            [
+                HandPose((p.point_m[0], p.point_m[1], p.point_m[2] + 0.1), p.finger_yaw_rad)
+                for p in carry
+            ],
+        )
+        raise ActionFailed("slipped", f"{obj} slipped out while moving to carry", **details)
+    r.holding_with_arms = 2
     ex.held = HeldBelief(
         SQUEEZE_BELOW_CENTRE_M,
         2 * radius,
@@ -237,6 +265,7 @@ def _touched_by_both(ex: Executor) -> str | None:
 def _release(ex: Executor, at: list[HandPose], away: list[HandPose]) -> None:
     """Narrow the fingers (the inner pads draw back), lift the hands away, fold them."""
     r = ex.robot
+    r.holding_with_arms = 1
     for k in range(r.arms):
         r.set_fingers_of(k, NARROW_EACH_M)
     r.wait(0.4)
@@ -251,9 +280,10 @@ def _release(ex: Executor, at: list[HandPose], away: list[HandPose]) -> None:
 
 
 def put_down_two_arms(
-    ex: Executor, surface_m: tuple[float, float, float], where: str
+    ex: Executor, surface_m: tuple[float, float, float], where: str, place: Placed | None
 ) -> tuple[str, dict[str, Any]]:
-    """Lower the object held between the hands onto a surface point and let go."""
+    """Lower the object held between the hands onto a surface point (of `place`, if given) and
+    let go."""
     w, r = ex.world, ex.robot
     belief = ex.held
     assert belief is not None and belief.arms == 2
@@ -294,6 +324,9 @@ def put_down_two_arms(
     }
     if w.held_object() is not None:
         raise ActionFailed("timeout", f"{obj} is still between the hands", **details)
-    if w.object_speed_m_s(obj) > 0.05:
+    from services.executor.actions.put_down import rests_on
+
+    on_place = place is None or rests_on(w, obj, place)
+    if not on_place or w.object_speed_m_s(obj) > 0.05:
         raise ActionFailed("not_placed", f"{obj} did not come to rest on {where}", **details)
     return f"{obj} rests on {where}", details
