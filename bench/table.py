@@ -388,12 +388,22 @@ GRASP = ROOT / "bench" / "grasp"
 
 
 def grasp_rows() -> list[str]:
-    path = GRASP / "results.json"
+    """One row per robot: the youBot's `results.json`, the RedBot's `results_redbot.json`."""
+    rows = []
+    for name, robot in (("results.json", ""), ("results_redbot.json", "redbot")):
+        if (GRASP / name).exists() or not robot:
+            rows += _grasp_row(name, robot)
+    return rows
+
+
+def _grasp_row(name: str, robot: str) -> list[str]:
+    path = GRASP / name
     r = _load(path)
     first, last = r["seeds"]
+    flag = f"--robot {robot} " if robot else ""
     command = (
-        f"bench/grasp/run.py --seeds {last - first + 1} --first-seed {first} "
-        "--out bench/grasp/results.json"
+        f"bench/grasp/run.py {flag}--seeds {last - first + 1} --first-seed {first} "
+        f"--out bench/grasp/{name}"
     )
     cells = []
     missed = []

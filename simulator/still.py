@@ -102,13 +102,19 @@ class StillScene:
         mujoco.mju_mulQuat(q, self._mount_quat, turn)
         m.cam_quat[self.camera] = q
 
-    def pose_robot(self, base_pose: tuple[float, float, float], arm_q: Sequence[float]) -> None:
-        """Put the base at (x_m, y_m, yaw_rad) and the arm at joint angles `arm_q`, then update
-        every pose of the scene (camera included)."""
+    def pose_robot(
+        self,
+        base_pose: tuple[float, float, float],
+        arm_q: Sequence[float],
+        other_arms_q: Sequence[Sequence[float]] = (),
+    ) -> None:
+        """Put the base at (x_m, y_m, yaw_rad), the primary arm at joint angles `arm_q` and any
+        other arm at `other_arms_q`, then update every pose of the scene (camera included)."""
         for adr, v in zip(self.ids.base_qpos, base_pose, strict=True):
             self.data.qpos[adr] = v
-        for adr, q in zip(self.ids.arm_qpos, arm_q, strict=True):
-            self.data.qpos[adr] = q
+        for ids, qs in zip(self.ids.arms, [arm_q, *other_arms_q], strict=False):
+            for adr, q in zip(ids.qpos, qs, strict=True):
+                self.data.qpos[adr] = q
         mujoco.mj_forward(self.model, self.data)
 
     # ----------------------------------------------------------------- appearance

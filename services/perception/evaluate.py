@@ -137,13 +137,16 @@ def evaluate(
     score_threshold: float = 0.3,
     sensor: SensorModel | None = None,
     pose_model: PoseModel | None = None,
+    robot_model: str = "youbot",
 ) -> Report:
     """Render `frames` held-out views from `seed` through the camera model `sensor` with the
     camera pose believed as `pose_model` says (both as the executor's robot senses by default;
     None: exact) and measure the detector and the geometry."""
     from services.perception import synth
 
-    samples = synth.generate(seed, frames, sensor=sensor, pose_model=pose_model)
+    samples = synth.generate(
+        seed, frames, sensor=sensor, pose_model=pose_model, robot_model=robot_model
+    )
     perceiver = Perceiver(detector, score_threshold)
     labels = list(detector.labels)
     scored: dict[str, list[tuple[float, bool]]] = {c: [] for c in labels}
@@ -296,6 +299,11 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="exact renders and the simulator's camera pose (default: as the robot senses)",
     )
+    parser.add_argument(
+        "--robot",
+        default="youbot",
+        help="whose camera: youbot (mast) or redbot (head, both arms in view)",
+    )
     parser.add_argument("--write", action="store_true", help="store the figures in the JSON")
     ns = parser.parse_args(argv)
     detector = TorchDetector(ns.weights, ns.threads)
@@ -303,9 +311,9 @@ def main(argv: list[str] | None = None) -> int:
     for k in range(ns.sets):
         seed = ns.seed + SET_SEED_STEP * k
         if ns.exact_camera:
-            report = evaluate(detector, seed, ns.frames)
+            report = evaluate(detector, seed, ns.frames, robot_model=ns.robot)
         else:
-            report = evaluate(detector, seed, ns.frames, 0.3, SensorModel(), PoseModel())
+            report = evaluate(detector, seed, ns.frames, 0.3, SensorModel(), PoseModel(), ns.robot)
         print_report(report, f"(seed {seed})")
         reports.append((seed, report))
     if len(reports) > 1:
@@ -316,7 +324,9 @@ def main(argv: list[str] | None = None) -> int:
         meta_path = ns.weights.with_suffix(".json")
         meta = json.loads(meta_path.read_text())
         seed, first = reports[0]
-        suffix = "_exact_camera" if ns.exact_camera else ""
+        suffix = ("_exact_camera" if ns.exact_camera else "") + (
+            f"_{ns.robot}" if ns.robot != "youbot" else ""
+        )
         meta["eval" + suffix] = {"seed": seed, **first.as_json()}
         meta["eval_sets" + suffix] = [
             {

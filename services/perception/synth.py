@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import random
 
+import msgspec
 import numpy as np
 import numpy.typing as npt
 
@@ -26,7 +27,7 @@ from services.perception.synth_layout import (
     random_scene,
     training_catalog,
 )
-from simulator import arm, names
+from simulator import kinematics, names
 from simulator.catalog import Catalog
 from simulator.compose import compose
 from simulator.sensor import PoseModel, SensorModel, se2
@@ -45,9 +46,15 @@ ROBOT_CAMERA = names.ROBOT_CAMERA
 class SceneRenderer:
     """One composed random scene; renders many randomised robot-camera views of it."""
 
-    def __init__(self, rng: random.Random, catalog: Catalog) -> None:
+    def __init__(self, rng: random.Random, catalog: Catalog, robot_model: str = "youbot") -> None:
+        """`robot_model`: whose camera looks, with its arms in view (the catalog's robots)."""
         self.rng = rng
-        self.scene = random_scene(rng, catalog)
+        scene = random_scene(rng, catalog)
+        if robot_model != scene.robot.model:
+            robot = msgspec.structs.replace(scene.robot, model=robot_model)
+            scene = msgspec.structs.replace(scene, robot=robot)
+        self.scene = scene
+        self.kinematics = kinematics.for_model(robot_model)
         extra = distractors_xml(rng, self.scene, catalog)
         composed = compose(self.scene, seed=None, catalog=catalog, extra_worldbody=extra)
         self.composed = composed
@@ -116,13 +123,20 @@ class SceneRenderer:
                 break
         # the camera sits right of the base centre: aim the base a little left of the target
         yaw = math.atan2(t.y_m - y, t.x_m - x) + rng.uniform(-0.35, 0.35)
-        carry = arm.carry_q()
-        spread = 0.15 if rng.random() < 0.7 else 0.8
-        arm_q = [
-            float(np.clip(q + rng.gauss(0.0, spread), lo, hi))
-            for q, (lo, hi) in zip(carry, arm.JOINT_LIMITS_RAD, strict=True)
-        ]
-        self.still.pose_robot((x, y, yaw), arm_q)
+        arms = self.kinematics.arms
+        poses = [arms[0].carry_q()]
+        if len(arms) > 1:  # a dual-arm robot's arms: either at rest or in its carry pose
+            poses = [rng.choice([a.carry_q(), a.stow_q]) for a in arms]
+        qs = []
+        for kin, home in zip(arms, poses, strict=True):
+            spread = 0.15 if rng.random() < 0.7 else 0.8
+            qs.append(
+                [
+                    float(np.clip(q + rng.gauss(0.0, spread), lo, hi))
+                    for q, (lo, hi) in zip(home, kin.joint_limits_rad, strict=True)
+                ]
+            )
+        self.still.pose_robot((x, y, yaw), qs[0], qs[1:])
 
     def render(
         self,
@@ -186,15 +200,17 @@ def generate(
     with_depth: bool = True,
     sensor: SensorModel | None = None,
     pose_model: PoseModel | None = None,
+    robot_model: str = "youbot",
 ) -> list[Sample]:
     """`count` samples from seed `seed` (the same seed gives the same renders), seen through
-    `sensor` and `pose_model` when given (see `SceneRenderer.render`)."""
+    `sensor` and `pose_model` when given (see `SceneRenderer.render`), from `robot_model`'s
+    camera."""
     rng = random.Random(seed)
     noise = np.random.default_rng([seed, 5501])
     catalog = training_catalog()
     samples: list[Sample] = []
     while len(samples) < count:
-        scene = SceneRenderer(rng, catalog)
+        scene = SceneRenderer(rng, catalog, robot_model)
         try:
             for _ in range(min(views_per_scene, count - len(samples))):
                 scene.randomise()

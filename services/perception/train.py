@@ -79,6 +79,9 @@ class TrainConfig(msgspec.Struct, forbid_unknown_fields=True):
     init_from: str | None = None
     """Start from these weights (a fine-tuning stage) instead of from scratch; their JSON's
     training record is kept under `earlier_stages`."""
+    redbot_share: float = 0.0
+    """Share of the training scenes seen from the RedBot-like robot's head camera, its two arms
+    in view (the rest from the youBot's mast camera)."""
     sensor: SensorModel = msgspec.field(default_factory=SensorModel)
     """The camera model the training renders are seen through (`simulator.sensor`: exposure
     and pixel noise on RGB; the detector sees no depth). The JSON records it."""
@@ -126,19 +129,23 @@ def _augment(
     return out, cropped
 
 
-def _render_chunk(job: tuple[int, int, int, dict[str, Any]]) -> Dataset:
+def _render_chunk(job: tuple[int, int, int, dict[str, Any], float]) -> Dataset:
     """Renders `count` training samples of chunk `k` of `seed` through the camera model
-    `sensor` (runs in a worker process)."""
+    `sensor`, a share `redbot_share` of its scenes from the RedBot's head camera (runs in a
+    worker process)."""
     from services.perception import synth
 
-    seed, k, count, sensor_fields = job
+    seed, k, count, sensor_fields, redbot_share = job
     sensor = msgspec.convert(sensor_fields, SensorModel)
     rng = random.Random(f"{seed}:{k}")
+    # its own generator: with no RedBot share, the renders are those of earlier recipes
+    robot_rng = random.Random(f"{seed}:{k}:robot")
     noise = np.random.default_rng([seed, k, 3301])
     catalog = synth.training_catalog()
     out: Dataset = []
     while len(out) < count:
-        scene = synth.SceneRenderer(rng, catalog)
+        robot = "redbot" if redbot_share > 0 and robot_rng.random() < redbot_share else "youbot"
+        scene = synth.SceneRenderer(rng, catalog, robot)
         try:
             for _ in range(min(4, count - len(out))):
                 scene.randomise()
@@ -150,10 +157,10 @@ def _render_chunk(job: tuple[int, int, int, dict[str, Any]]) -> Dataset:
 
 
 def _chunks(
-    seed: int, images: int, sensor: SensorModel
-) -> Iterator[tuple[int, int, int, dict[str, Any]]]:
+    seed: int, images: int, sensor: SensorModel, redbot_share: float = 0.0
+) -> Iterator[tuple[int, int, int, dict[str, Any], float]]:
     for k, start in enumerate(range(0, images, CHUNK_IMAGES)):
-        yield seed, k, min(CHUNK_IMAGES, images - start), sensor.as_json()
+        yield seed, k, min(CHUNK_IMAGES, images - start), sensor.as_json(), redbot_share
 
 
 def _world_digest() -> str:
@@ -189,11 +196,13 @@ def render_dataset(
     cache_dir: Path | None = None,
     workers: int = 2,
     sensor: SensorModel | None = None,
+    redbot_share: float = 0.0,
 ) -> Dataset:
     """The training renders of `seed` (from the cache when an earlier run left them there)."""
     sensor = sensor if sensor is not None else SensorModel()
     tag = hashlib.sha256(msgspec.json.encode(sensor)).hexdigest()[:8]
-    name = f"train_{_world_digest()}_{tag}_seed{seed}_n{images}.npz"
+    robots = f"_redbot{redbot_share:.2f}" if redbot_share > 0 else ""
+    name = f"train_{_world_digest()}_{tag}{robots}_seed{seed}_n{images}.npz"
     cache = cache_dir / name if cache_dir else None
     if cache is not None and cache.exists():
         data = np.load(cache, allow_pickle=False)
@@ -204,7 +213,7 @@ def render_dataset(
         return [(rgb[i], per_image[i]) for i in range(len(rgb))]
     samples: Dataset = []
     bar = tqdm(total=images, desc="render", unit="img")
-    jobs = list(_chunks(seed, images, sensor))
+    jobs = list(_chunks(seed, images, sensor, redbot_share))
     if workers > 1:
         # spawned, not forked: each worker opens its own EGL context
         with multiprocessing.get_context("spawn").Pool(workers) as pool:
@@ -233,7 +242,9 @@ def train(config: TrainConfig, out: Path, cache_dir: Path | None = None) -> dict
     torch.set_num_threads(config.threads)
     torch.manual_seed(config.seed)
     started = time.monotonic()
-    samples = render_dataset(config.seed, config.images, cache_dir, config.threads, config.sensor)
+    samples = render_dataset(
+        config.seed, config.images, cache_dir, config.threads, config.sensor, config.redbot_share
+    )
     render_s = time.monotonic() - started
 
     net = cn.CenterNet(len(CLASSES), config.widths, config.head_width)
@@ -339,7 +350,17 @@ def _save(
     return meta
 
 
-CLI_FIELDS = ("seed", "images", "epochs", "batch", "lr", "object_crop_p", "head_width", "init_from")
+CLI_FIELDS = (
+    "seed",
+    "images",
+    "epochs",
+    "batch",
+    "lr",
+    "object_crop_p",
+    "head_width",
+    "init_from",
+    "redbot_share",
+)
 """The TrainConfig fields the rebuild command states (`--object-crop-p` for object_crop_p)."""
 NO_FLAG_FIELDS = tuple(
     name for name in TrainConfig.__struct_fields__ if name not in (*CLI_FIELDS, "threads")
