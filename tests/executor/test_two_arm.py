@@ -122,3 +122,17 @@ def test_a_cup_is_taken_from_the_side_by_the_six_joint_arm_and_set_down_upright(
     assert put.success, put.reason
     z_axis = w.data.xmat[w.ids.object_body["cup_1"]].reshape(3, 3)[:, 2]
     assert math.degrees(math.acos(min(1.0, float(z_axis[2])))) < 5.0
+
+
+def test_an_orange_pinch_cannot_hold_a_football_on_the_redbot_either(redbot: Executor) -> None:
+    """One hand's pinch sized for an orange on a 20 cm ball: the pads close on its cap (seed 0:
+    it slips out during the lift at the orange's 10 N) or on nothing; it is never lifted."""
+    w = redbot.world
+    ball = at(w, "football_1")
+    assert redbot.navigate_to(position_m=ball).success
+    pinch = GraspParams(approach="top", opening_m=0.10, grasp_force_n=10.0)
+    res = redbot.pick_up(ball, pinch, BALL_SIZE_M)
+    assert not res.success, res.reason
+    assert res.code in ("nothing_grasped", "slipped"), res.code  # physics, not a refusal
+    assert w.held_object() is None
+    assert w.object_position_m("football_1")[2] < ball[2] + 0.02

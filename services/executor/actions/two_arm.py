@@ -107,6 +107,8 @@ def _joints(r: Robot, goals: list[tuple[float, ...]]) -> list[list[tuple[float, 
 
 
 def _follow(r: Robot, paths: list[list[tuple[float, ...]]]) -> None:
+    """Stream each arm's path, one setpoint per tick, all together; then wait for them to
+    settle (raises when they do not: something blocks them)."""
     for i in range(len(paths[0])):
         for k, path in enumerate(paths):
             r.set_arm_of(k, path[i])
@@ -122,7 +124,7 @@ def _follow(r: Robot, paths: list[list[tuple[float, ...]]]) -> None:
 
 
 def _hand_poses(
-    ex: Executor, centre_m: tuple[float, float, float], radius_m: float, z_m: float, reach_m: float
+    ex: Executor, centre_m: tuple[float, float, float], z_m: float, reach_m: float
 ) -> list[HandPose]:
     """Both hands beside a centre, on the line across the robot's view of it (right arm on the
     right), their grasp points at height `z_m`, `reach_m` from the centre."""
@@ -131,7 +133,6 @@ def _hand_poses(
     n = math.hypot(fx, fy) or 1.0
     lx, ly = -fy / n, fx / n  # left of the line from the base to the object
     yaw = math.atan2(ly, lx)
-    del radius_m
     return [
         HandPose((centre_m[0] - lx * reach_m, centre_m[1] - ly * reach_m, z_m), yaw),
         HandPose((centre_m[0] + lx * reach_m, centre_m[1] + ly * reach_m, z_m), yaw),
@@ -156,9 +157,9 @@ def pick_up_two_arms(
     grasp_z = cz - SQUEEZE_BELOW_CENTRE_M
     # the inner pads come down outside the object's widest circle: no need to pass above it
     above_z = grasp_z + params.approach_height_m
-    at = _hand_poses(ex, position_m, radius, grasp_z, reach)
-    above = _hand_poses(ex, position_m, radius, above_z, reach)
-    lifted = _hand_poses(ex, position_m, radius, grasp_z + params.lift_height_m, reach)
+    at = _hand_poses(ex, position_m, grasp_z, reach)
+    above = _hand_poses(ex, position_m, above_z, reach)
+    lifted = _hand_poses(ex, position_m, grasp_z + params.lift_height_m, reach)
     above_q = [_solve(r, k, p) for k, p in enumerate(above)]
     down = _line(r, above, at)
     up = _line(r, at, lifted)
@@ -220,7 +221,7 @@ def pick_up_two_arms(
     carry_centre = (bx + cx_b * math.cos(yaw), by + cx_b * math.sin(yaw), cz_b)
     carry = [
         HandPose(p.point_m, h.finger_yaw_rad)
-        for p, h in zip(_hand_poses(ex, carry_centre, radius, cz_b, reach), lifted, strict=True)
+        for p, h in zip(_hand_poses(ex, carry_centre, cz_b, reach), lifted, strict=True)
     ]
     to_carry = _line(r, lifted, carry)
     if to_carry is not None:
@@ -298,9 +299,9 @@ def put_down_two_arms(
         for k in range(r.arms)
     ]
     mid = np.mean([p.point_m for p in now], axis=0)
-    carried_over = _hand_poses(ex, centre, radius, float(mid[2]), belief.hand_reach_m)
+    carried_over = _hand_poses(ex, centre, float(mid[2]), belief.hand_reach_m)
     now = [HandPose(p.point_m, c.finger_yaw_rad) for p, c in zip(now, carried_over, strict=True)]
-    set_down = _hand_poses(ex, centre, radius, z, belief.hand_reach_m)
+    set_down = _hand_poses(ex, centre, z, belief.hand_reach_m)
     over = _line(r, now, carried_over)
     down = _line(r, carried_over, set_down)
     if over is None or down is None:
