@@ -205,6 +205,31 @@ def accuracy_rows() -> list[str]:
     ]
 
 
+def redbot_accuracy_rows() -> list[str]:
+    """The detector seen from the RedBot-like robot's head camera, both arms in view."""
+    meta = _load(WEIGHTS)
+    sets = meta.get("eval_sets_redbot")
+    if not sets:
+        return []
+    youbot = {s["seed"]: s for s in meta["eval_sets"]}
+    seeds = [s["seed"] for s in sets]
+    clear = [s["clear_map50"] for s in sets]
+    beside = [f"{youbot[s['seed']]['clear_map50']:.3f}" for s in sets if s["seed"] in youbot]
+    command = f"python -m services.perception.evaluate --robot redbot --sets {len(sets)} --write"
+    size = " / ".join(f"{max(s['object_size_error_cm']):.2f}" for s in sets)
+    pos = " / ".join(f"{s['object_position_error_cm']:.2f}" for s in sets)
+    as_well = bool(beside) and min(clear) >= min(float(b) for b in beside) - 0.01
+    return [
+        f"| perception accuracy from the RedBot's head camera, both arms in view ({len(sets)} "
+        f"held-out set(s) of {sets[0]['frames']} renders, seeds {seeds[0]}{DASH}{seeds[-1]}; "
+        f"{_source(WEIGHTS, command)}) | mAP@0.5 {_sets(sets, 'clear_map50')} (the youBot's "
+        f"mast camera on the same seeds: {' / '.join(beside)}); {_sets(sets, 'map50')} over "
+        f"every instance; object size error (median, worst axis) {size} cm; position {pos} cm "
+        f"| issue 12: as well as from the youBot's camera (within 0.01): "
+        f"{'met' if as_well else '**not met**'} |"
+    ]
+
+
 def training_rows() -> list[str]:
     meta = _load(WEIGHTS)
     stages = [*meta.get("earlier_stages", []), {**meta["train"], **meta}]
@@ -465,6 +490,7 @@ ROWS: list[Callable[[], list[str]]] = [
     generalization_rows,
     grasp_rows,
     friction_rows,
+    redbot_accuracy_rows,
     pyrobosim_rows,
 ]
 

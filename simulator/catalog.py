@@ -85,6 +85,9 @@ class ArmModel(msgspec.Struct, forbid_unknown_fields=True):
     """Joint angles passed between the carry pose and `stow_q` (default: straight there)."""
     ik_seed_q: list[float] = msgspec.field(default_factory=list)
     """Where an IK solve far from the last solution starts (default `stow_q`)."""
+    start_stowed: bool = False
+    """The arm starts folded (`stow_q`) instead of in its carry pose; an arm other than the
+    primary one always does."""
 
 
 class RobotModel(msgspec.Struct, forbid_unknown_fields=True):

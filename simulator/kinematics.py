@@ -93,6 +93,8 @@ class ArmKinematics:
     stow_via_q: tuple[float, ...]
     workspace_individual: str
     """The ontology individual of this arm (its workspace table's `sectionOf`)."""
+    start_stowed: bool = False
+    """Whether the world resets it folded (the catalog's `start_stowed`)."""
 
     def solve(
         self,
@@ -209,6 +211,7 @@ class MinkArm(ArmKinematics):
         self.stow_q = tuple(spec.stow_q)
         self.stow_via_q = tuple(spec.stow_via_q) if spec.stow_via_q else self.stow_q
         self.workspace_individual = spec.ontology_individual
+        self.start_stowed = spec.start_stowed
         self._seed_q = np.array(self.stow_q, dtype=float)
         self._last: tuple[FloatArray, FloatArray] | None = None
         self._nominal = np.array(spec.ik_seed_q or self.stow_q, dtype=float)

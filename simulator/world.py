@@ -75,9 +75,10 @@ class World:
         self.data.qpos[qb[0]], self.data.qpos[qb[1]], self.data.qpos[qb[2]] = x, y, yaw
         for i, act in enumerate(self.ids.base_act):
             self.data.ctrl[act] = self.data.qpos[qb[i]]
-        # the primary arm starts in its carry pose, any other arm folded (stowed)
+        # the primary arm starts in its carry pose (unless its robot starts it folded), any
+        # other arm folded (stowed)
         for k, (kin, ids) in enumerate(zip(self.kinematics.arms, self.ids.arms, strict=True)):
-            home = kin.carry_q() if k == 0 else kin.stow_q
+            home = kin.carry_q() if k == 0 and not kin.start_stowed else kin.stow_q
             for qa, act, q in zip(ids.qpos, ids.act, home, strict=True):
                 self.data.qpos[qa] = q
                 self.data.ctrl[act] = q

@@ -136,3 +136,24 @@ def test_an_orange_pinch_cannot_hold_a_football_on_the_redbot_either(redbot: Exe
     assert res.code in ("nothing_grasped", "slipped"), res.code  # physics, not a refusal
     assert w.held_object() is None
     assert w.object_position_m("football_1")[2] < ball[2] + 0.02
+
+
+def test_a_cup_is_set_down_straight_ahead_of_the_right_shoulder(redbot: Executor) -> None:
+    """A level hand drawn back 15 cm from a point 0.30 m straight ahead of the right shoulder
+    would fold the arm past its elbow's limit; it draws back less (bench/grasp found this at
+    seed 118: the cup stayed in the hand, and every later object of the run failed)."""
+    w = redbot.world
+    cup = at(w, "cup_1")
+    assert redbot.navigate_to(position_m=cup).success
+    side = GraspParams(approach="side", opening_m=0.12, grasp_force_n=15.0)
+    assert redbot.pick_up(cup, side, (0.06, 0.06, 0.15)).success
+    bx, by, yaw = redbot.robot.base_pose()
+    ax, ay = redbot.robot.kin.axis_base_m
+    fx, fy = ax + 0.30, ay
+    spot = (
+        bx + fx * math.cos(yaw) - fy * math.sin(yaw),
+        by + fx * math.sin(yaw) + fy * math.cos(yaw),
+    )
+    put = redbot.put_down(position_m=(spot[0], spot[1], 0.38))
+    assert put.success, put.reason
+    assert w.held_object() is None

@@ -87,8 +87,14 @@ def put_down(
     up = r.plan_path([above], start=down)
     u = radial_unit(ex, float(release_site[0]), float(release_site[1]))
     if pitch != arm.PITCH_DOWN and up is not None and u is not None:
-        back = (above.point_m[0] - u[0] * SIDE_BACK_M, above.point_m[1] - u[1] * SIDE_BACK_M)
-        drawn = r.plan_path([Waypoint((back[0], back[1], above_z), pitch)], start=above)
+        # as far back as the arm can hold its hand level there (an arm whose shoulder stands
+        # in line with the object, as the RedBot's right one, folds too far at 15 cm)
+        drawn = None
+        for back_m in (SIDE_BACK_M, 0.10, 0.06):
+            back = (above.point_m[0] - u[0] * back_m, above.point_m[1] - u[1] * back_m)
+            drawn = r.plan_path([Waypoint((back[0], back[1], above_z), pitch)], start=above)
+            if drawn is not None:
+                break
         up = up + drawn if drawn is not None else None
     retreat = concat(
         up,
