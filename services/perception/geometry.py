@@ -261,9 +261,14 @@ def refine_box(
     rw, rh = min(int(1.3 * bw) + 2, roi.shape[1] - rx), min(int(1.3 * bh) + 2, roi.shape[0] - ry)
     if rw < 3 or rh < 3:
         return box_px
+    if rx == 0 and ry == 0 and rw >= roi.shape[1] and rh >= roi.shape[0]:
+        return box_px  # the grown box fills the window (at the image's edges): no background
     mask = np.zeros(roi.shape[:2], np.uint8)
     bg, fg = np.zeros((1, 65)), np.zeros((1, 65))
-    cv2.grabCut(roi, mask, (rx, ry, rw, rh), bg, fg, 3, cv2.GC_INIT_WITH_RECT)
+    try:
+        cv2.grabCut(roi, mask, (rx, ry, rw, rh), bg, fg, 3, cv2.GC_INIT_WITH_RECT)
+    except cv2.error:
+        return box_px  # no colour samples on one side (a flat window): nothing to refine by
     ys, xs = np.nonzero((mask == cv2.GC_FGD) | (mask == cv2.GC_PR_FGD))
     if len(xs) < 6:
         return box_px

@@ -182,3 +182,13 @@ def test_a_sphere_depth_looks_through_under_noise_stands_on_the_table(r: float, 
         m = geometry.measure(noisy, cam, rc.box_of(mask), "sphere")
         assert m is not None and m.points == 0, (seed, m)  # stood on the support from its box
         np.testing.assert_allclose(m.position_m, (x, 0.05, TABLE_Z + r), atol=0.006)
+
+
+def test_refine_box_keeps_a_box_that_leaves_no_background_around_it() -> None:
+    """A box that fills the frame (an object right in front of the camera) grows past every
+    edge: GrabCut has no background to learn from and raised (evaluation seed 13000 with the
+    stage-3 weights); the box is kept as the detector gave it."""
+    rng = np.random.default_rng(0)
+    rgb = rng.integers(0, 255, (240, 320, 3), dtype=np.uint8)
+    for box in ((0.0, 0.0, 320.0, 240.0), (2.0, 1.0, 318.0, 239.0)):
+        assert geometry.refine_box(rgb, box) == box
