@@ -237,6 +237,8 @@ def training_rows() -> list[str]:
     for i, st in enumerate(stages):
         how = "from scratch" if st.get("init_from") is None else "fine-tuned"
         cam = "through the camera model" if st.get("sensor") else "exact renders"
+        if st.get("redbot_share"):
+            cam += f", {st['redbot_share']:.0%} from the RedBot's head"
         took = (
             f"{(st['render_s'] + st['train_s']) / 60:.0f} min ({st['render_s'] / 60:.1f} min "
             f"renders + {st['train_s'] / 60:.0f} min training)"
