@@ -201,7 +201,8 @@ def accuracy_rows() -> list[str]:
         f"({' / '.join(f'{v:.2f}' for v in cam)} cm through the true camera pose)"
         f"{exact_text} | target mAP ≥ 0.95: {'met' if min(clear) >= 0.95 else '**not met**'}; "
         f"size ≤ 1 cm {'met' if max(size) <= 1.0 else '**not met**'}, position ≤ 2 cm "
-        f"{'met' if max(pos) <= 2.0 else '**not met**'} |"
+        f"{'met' if max(pos) <= 2.0 else '**not met**'} |",
+        *redbot_accuracy_rows(),
     ]
 
 
@@ -444,6 +445,8 @@ def _grasp_row(name: str, robot: str) -> list[str]:
             if o["grasp_s_median"] is not None
             else f"{obj} {o['lifted']}/{tried} ({_pct(o['lift_rate'])})"
         )
+        if o["set_down"] < o["lifted"]:
+            cells[-1] += f", set down {o['set_down']}/{o['lifted']}"
         if not o["target_met"]:
             missed.append(
                 f"{obj} ({o['failed_perceived_off']} of its failures with the object perceived "
@@ -492,7 +495,6 @@ ROWS: list[Callable[[], list[str]]] = [
     generalization_rows,
     grasp_rows,
     friction_rows,
-    redbot_accuracy_rows,
     pyrobosim_rows,
 ]
 

@@ -157,3 +157,18 @@ def test_a_cup_is_set_down_straight_ahead_of_the_right_shoulder(redbot: Executor
     put = redbot.put_down(position_m=(spot[0], spot[1], 0.38))
     assert put.success, put.reason
     assert w.held_object() is None
+
+
+def test_a_two_arm_hold_is_set_down_far_ahead_from_its_high_carry_pose(redbot: Executor) -> None:
+    """From the carry pose (0.78 m up) the hands go straight to 10 cm above the spot: at the
+    carry pose's height a spot 0.70 m ahead is out of reach (bench/grasp at seeds 200-219: 8
+    watermelons stayed in the hands)."""
+    w = redbot.world
+    melon = at(w, "watermelon_1")
+    assert redbot.navigate_to(position_m=melon).success
+    assert redbot.pick_up(melon, two_arm(football_force_n()), BALL_SIZE_M).success
+    bx, by, yaw = redbot.robot.base_pose()
+    spot = (bx + 0.70 * math.cos(yaw), by + 0.70 * math.sin(yaw), 0.38)
+    put = redbot.put_down(position_m=spot)
+    assert put.success, put.reason
+    assert w.held_object() is None

@@ -43,6 +43,8 @@ CARRY_AHEAD_M = 0.45
 CARRY_HEIGHT_M = 0.78
 """... and at least this high (a 20 cm ball's bottom 0.3 m above a table top), over anything
 the base drives or turns past."""
+SET_DOWN_FROM_M = 0.10
+"""A two-arm put-down comes down onto the spot from this far above where it lets go."""
 HAND_SPEED_M_S = 0.2
 SETTLE_TOL_RAD = 0.03
 
@@ -298,8 +300,9 @@ def put_down_two_arms(
         HandPose(tuple(float(v) for v in r.to_believed(w.grasp_site_m(k))), 0.0)  # type: ignore[arg-type]
         for k in range(r.arms)
     ]
-    mid = np.mean([p.point_m for p in now], axis=0)
-    carried_over = _hand_poses(ex, centre, float(mid[2]), belief.hand_reach_m)
+    # from the carry pose straight to just above the spot (as high as a pick-up lifts): a
+    # far spot is out of reach at the carry pose's height
+    carried_over = _hand_poses(ex, centre, z + SET_DOWN_FROM_M, belief.hand_reach_m)
     now = [HandPose(p.point_m, c.finger_yaw_rad) for p, c in zip(now, carried_over, strict=True)]
     set_down = _hand_poses(ex, centre, z, belief.hand_reach_m)
     over = _line(r, now, carried_over)
