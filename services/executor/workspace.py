@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
-from services.executor.actions import two_arm
+from services.executor import hold
 from simulator import arm, kinematics
 from simulator.catalog import load_catalog
 from simulator.kinematics import ArmKinematics, YouBotArm
@@ -43,7 +43,7 @@ ONTOLOGY_DIR = Path(__file__).resolve().parents[2] / "ontology"
 ONTOLOGY_FILE = ONTOLOGY_DIR / "youbot_workspace.ttl"
 ARM_INDIVIDUAL = "youBotArm"
 DEFAULT_MODEL = "youbot"
-TWO_ARM_REACH_M = 0.10 + two_arm.HAND_GAP_M + two_arm.NARROW_EACH_M
+TWO_ARM_REACH_M = 0.10 + hold.HAND_GAP_M + hold.NARROW_EACH_M
 """A two-arm hold's grasp points this far either side of the centre of a ball of 10 cm radius
 (Table 4's football and watermelon)."""
 
@@ -70,7 +70,7 @@ def _segment_ok(
         if kin.solve(p, arm.PITCH_DOWN) is None:
             return False
         if second is not None:
-            down = two_arm.hand_rotation(math.pi / 2)
+            down = hold.hand_rotation(math.pi / 2)
             for hand, side in ((kin, -1.0), (second, 1.0)):
                 if hand.solve_pose((p[0], side * TWO_ARM_REACH_M, p[2]), down) is None:
                     return False

@@ -9,8 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from services.executor import workspace
-from services.executor.actions import two_arm
+from services.executor import hold, workspace
 from simulator import arm, kinematics
 
 
@@ -56,7 +55,7 @@ def test_a_full_orientation_is_reached_and_a_far_point_is_not(
     redbot: kinematics.RobotKinematics,
 ) -> None:
     left = redbot.arms[1]
-    rot = two_arm.hand_rotation(math.pi / 2)
+    rot = hold.hand_rotation(math.pi / 2)
     sol = left.solve_pose((0.55, 0.14, 0.47), rot)
     assert sol is not None
     assert np.allclose(left.forward(sol.q), (0.55, 0.14, 0.47), atol=2e-3)
@@ -104,7 +103,7 @@ def test_every_point_the_redbot_workspace_accepts_has_ik_for_one_hand_and_for_bo
         for k in range(6):
             q = (p[0], p[1], p[2] + workspace.SPAN_M * k / 5)
             assert right.solve(q, arm.PITCH_DOWN) is not None, q
-            down = two_arm.hand_rotation(math.pi / 2)
+            down = hold.hand_rotation(math.pi / 2)
             for hand, side in ((right, -1.0), (left, 1.0)):
                 beside = (q[0], side * workspace.TWO_ARM_REACH_M, q[2])
                 assert hand.solve_pose(beside, down) is not None, beside

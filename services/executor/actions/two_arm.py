@@ -22,6 +22,7 @@ import numpy as np
 
 from schemas.executor import GraspParams
 from services.executor.actions.common import LIFT_SUCCESS_M, ActionFailed, HeldBelief
+from services.executor.hold import HAND_GAP_M, NARROW_EACH_M, hand_rotation
 from services.executor.robot import JOINT_SPEED_RAD_S, MotionTimeoutError
 from simulator import arm
 
@@ -30,11 +31,6 @@ if TYPE_CHECKING:
     from services.executor.robot import Robot
     from simulator.compose import Placed
 
-HAND_GAP_M = 0.03
-"""Each hand's inner pad comes down this far outside the object's estimated surface."""
-NARROW_EACH_M = 0.01
-"""Each finger's opening while a hand comes down beside the object (pads 2 cm apart): the inner
-pad then has 6 cm of travel to the object, enough for 3 cm of perception error either way."""
 SQUEEZE_BELOW_CENTRE_M = 0.01
 """The grasp sites come down to this far below the object's centre: the pads (3 cm below the
 site to 7 cm above it) then span its equator."""
@@ -56,14 +52,6 @@ class HandPose:
 
     point_m: tuple[float, float, float]
     finger_yaw_rad: float
-
-
-def hand_rotation(finger_yaw_rad: float) -> np.ndarray:
-    """A hand pointing down whose finger axis is at `finger_yaw_rad` from the x axis."""
-    y = np.array([math.cos(finger_yaw_rad), math.sin(finger_yaw_rad), 0.0])
-    z = np.array([0.0, 0.0, -1.0])
-    x = np.cross(y, z)
-    return np.column_stack([x, y, z])
 
 
 def _solve(r: Robot, k: int, pose: HandPose) -> tuple[float, ...] | None:
