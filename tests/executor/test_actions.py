@@ -16,15 +16,14 @@ from services.executor.actions import Executor
 from services.executor.errors import BusyError, ExecutorError
 from simulator.errors import UnknownNameError
 from simulator.world import World
-from tests.helpers.executors import make_executor
+from tests.helpers.executors import make_executor, object_at
 
 PLATE_RADIUS_M = 0.11
 
 
 def apple_at(w: World) -> tuple[float, float, float]:
     """Stand-in for perception: the apple's centre from the simulator."""
-    p = w.object_position_m("apple_1")
-    return (float(p[0]), float(p[1]), float(p[2]))
+    return object_at(w, "apple_1")
 
 
 def assert_ok(result: ActionResult) -> None:

@@ -15,8 +15,8 @@ import pytest
 
 from schemas.executor import GraspParams
 from services.executor.actions import Executor
-from simulator.scene import load_scene
 from simulator.world import World
+from tests.helpers.executors import executor_on_file, object_at
 
 TABLE4 = "simulator/scenes/table4.toml"
 CUP = GraspParams(approach="side", opening_m=0.09, grasp_force_n=15.0)
@@ -25,14 +25,10 @@ ORANGE = GraspParams(approach="top", opening_m=0.10, grasp_force_n=10.0)
 
 @pytest.fixture
 def table4() -> Iterator[Executor]:
-    ex = Executor(World(load_scene(TABLE4), seed=0))
-    yield ex
-    ex.world.close()
+    yield from executor_on_file(TABLE4)
 
 
-def at(w: World, obj: str) -> tuple[float, float, float]:
-    p = w.object_position_m(obj)
-    return (float(p[0]), float(p[1]), float(p[2]))
+at = object_at
 
 
 def tilt_deg(w: World, obj: str) -> float:

@@ -17,8 +17,7 @@ import rdflib
 
 from schemas.executor import GraspParams
 from services.executor.actions import Executor
-from simulator.scene import load_scene
-from simulator.world import World
+from tests.helpers.executors import executor_on_file, object_at
 
 SCENE = "simulator/scenes/experiment1_redbot.toml"
 BALL_SIZE_M = (0.2, 0.2, 0.2)
@@ -35,14 +34,10 @@ def football_force_n() -> float:
 
 @pytest.fixture
 def redbot() -> Iterator[Executor]:
-    ex = Executor(World(load_scene(SCENE), seed=0))
-    yield ex
-    ex.world.close()
+    yield from executor_on_file(SCENE)
 
 
-def at(w: World, obj: str) -> tuple[float, float, float]:
-    p = w.object_position_m(obj)
-    return (float(p[0]), float(p[1]), float(p[2]))
+at = object_at
 
 
 def two_arm(force_n: float) -> GraspParams:
