@@ -33,6 +33,10 @@ from artprof.cli_client import (
 )
 from artprof.cli_errors import Commands, one_line, startup_error_lines
 from artprof.cli_kb import kb_app
+from artprof.conformance.suite import SuiteOptions, run_suite
+from artprof.conformance.suite import failed as failed_checks
+from artprof.conformance.suite import lines as suite_lines
+from artprof.conformance.suite import summary as suite_summary
 from artprof.launcher import (
     LaunchConfig,
     Launcher,
@@ -44,6 +48,7 @@ from artprof.viewer import port_in_use
 from artprof.viewer_cli import view
 from schemas.common import DEFAULT_PREFIX
 from schemas.perception import DETECT_KEY, DetectionBatch, DetectRequest
+from schemas.planner import RunRequest
 
 HELP = "`artprof`: start the system and talk to its services from a terminal."
 
@@ -221,6 +226,12 @@ def run(
     ] = None,
     as_json: JsonOpt = False,
     timeout: Annotated[float, typer.Option(help="longest the task may take, s")] = 900.0,
+    load_map: Annotated[
+        bool,
+        typer.Option(
+            help="with --connect: load the executor's semantic map into the knowledge base first"
+        ),
+    ] = False,
 ) -> None:
     """Run a task end to end: start everything, plan, act, record, stop; exit 1 on failure."""
     if not connect:
@@ -242,6 +253,7 @@ def run(
         prefix=prefix,
         log_dir=log_dir,
         zenoh_config=config,
+        load_map=load_map,
         timeout_s=timeout,
         echo=None if as_json else typer.echo,
     )
@@ -258,6 +270,44 @@ def _summary(run: Callable[[], dict[str, Any]], as_json: bool) -> dict[str, Any]
     if as_json:
         typer.echo(json.dumps(summary, indent=2))
     return summary
+
+
+# ------------------------------------------------------------------------------- conformance
+
+
+@app.command()
+def conformance(
+    connect: Annotated[
+        str, typer.Option(help="endpoint of the router the executor is a client of")
+    ] = zh.DEFAULT_ROUTER_ENDPOINT,
+    prefix: PrefixOpt = DEFAULT_PREFIX,
+    config: ClientConfigOpt = None,
+    task: Annotated[str, typer.Option(help="the scripted fetch's task")] = "TakeAnAppleToPlate",
+    obj: Annotated[str | None, typer.Option("--object", help="its object (generic task)")] = None,
+    place: Annotated[str | None, typer.Option("--place", help="its place (generic task)")] = None,
+    fetch: Annotated[
+        bool, typer.Option(help="run the scripted fetch through knowledge and planner")
+    ] = True,
+    action_timeout: Annotated[float, typer.Option(help="longest one action may take, s")] = 120.0,
+    as_json: JsonOpt = False,
+) -> None:
+    """Check an executor against the executor contract (docs/executor-contract.md); exit 1 on
+    a failed check."""
+    options = SuiteOptions(
+        connect=connect,
+        prefix=prefix,
+        zenoh_config=config,
+        fetch=fetch,
+        run=RunRequest(task=task, object=obj, place=place),
+        action_timeout_s=action_timeout,
+    )
+    report = run_suite(options)
+    if as_json:
+        typer.echo(json.dumps(suite_summary(report), indent=2))
+    else:
+        for line in suite_lines(report):
+            typer.echo(line)
+    raise typer.Exit(1 if failed_checks(report) else 0)
 
 
 # ------------------------------------------------------------------------------- experiment1

@@ -47,6 +47,10 @@ class RunOptions:
     """Join a running system instead of starting one."""
     zenoh_config: Path | None = None
     """Zenoh client config used with `connect` (logins, TLS)."""
+    load_map: bool = False
+    """With `connect`: hand the executor's semantic map to the knowledge base first (a new world
+    in the ABox), for a system whose executor was started on its own (`artprof up` does it for
+    the executor it starts)."""
     port: int | None = None
     prefix: str = "artprof"
     log_dir: Path | None = None
@@ -142,7 +146,8 @@ def _run_in(options: RunOptions, run_dir: Path, started: float) -> dict[str, Any
     say = options.echo or (lambda _line: None)
     with _system(options, run_dir) as (session, launcher):
         startup_s = time.monotonic() - started
-        semantic_map = None if options.connect else _load_map(session, options.prefix)
+        load = options.load_map or not options.connect
+        semantic_map = _load_map(session, options.prefix) if load else None
         recorder = None
         if options.record is not None:
             recorder = Recorder(session, options.prefix, options.record)

@@ -41,6 +41,24 @@ PING_KEY: Final = "executor/ping"
 
 ACTION_NAMES: Final = ("navigate_to", "pick_up", "put_down", "open_box", "open_drawer", "open")
 
+FAILURE_CODES: Final = (
+    "not_reachable",
+    "slipped",
+    "nothing_grasped",
+    "timeout",
+    "no_path",
+    "blocked",
+    "not_holding",
+    "hands_full",
+    "handle_missed",
+    "not_open",
+    "not_placed",
+    "not_capable",
+    "injected",
+)
+"""Every `ActionResult.code` an action that ran and failed may carry (docs/executor-contract.md
+says what each means and what the planner does with it)."""
+
 
 class GraspParams(msgspec.Struct, forbid_unknown_fields=True):
     """How to grasp, from the knowledge base's manipulation operator (`serviceReq`)."""
@@ -126,9 +144,8 @@ class ActionResult(msgspec.Struct):
     reason: str = ""
     """One sentence: why it failed, or what was achieved."""
     code: str = ""
-    """Failure kind (`not_reachable`, `slipped`, `nothing_grasped`, `timeout`, `no_path`,
-    `blocked`, `not_holding`, `hands_full`, `handle_missed`, `not_open`, `not_placed`,
-    `injected`); empty on success."""
+    """Failure kind, one of `FAILURE_CODES` (`not_reachable`, `nothing_grasped`, `no_path`,
+    ...); empty on success."""
     duration_s: float = 0.0
     """Wall-clock time the action took."""
     sim_time_s: float = 0.0
@@ -163,8 +180,8 @@ class ResetRequest(msgspec.Struct, forbid_unknown_fields=True):
 
 GROUND_TRUTH_KEY: Final = "executor/eval/ground_truth"
 """Query `GroundTruthRequest` (empty) -> `GroundTruth`. For tests and evaluation only (measuring
-what really happened, scoring perception); perception and the planner must never use it. The
-service flag `--no-ground-truth` removes it."""
+what really happened, scoring perception); perception and the planner must never use it.
+Served only when the executor runs with `--ground-truth`."""
 
 
 class GroundTruthRequest(msgspec.Struct, forbid_unknown_fields=True):

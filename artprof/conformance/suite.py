@@ -1,0 +1,91 @@
+"""The whole suite in order, and its report (lines for a person, JSON for a machine)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from artprof import zenoh_helper as zh
+from artprof.conformance import checks as c
+from artprof.conformance.fetch import scripted_fetch
+from schemas.planner import RunRequest
+
+ORDER: list[tuple[str, Any, bool]] = [
+    ("readiness", c.readiness, True),
+    ("snapshot", c.snapshot, True),
+    ("semantic_map", c.semantic_map, True),
+    ("state_stream", c.state_stream, True),
+    ("keys_served", c.keys_served, True),
+    ("bad_requests", c.bad_requests, True),
+    ("reset", c.reset, False),
+    ("actions", c.actions, True),
+    ("busy", c.busy, True),
+    ("inject_fault", c.inject_fault, False),
+    ("ground_truth", c.ground_truth, False),
+    ("perception", c.perception, True),
+]
+"""Name, check and whether the contract requires what it checks; the fetch comes last."""
+
+
+@dataclass
+class SuiteOptions:
+    """What `artprof conformance` was asked."""
+
+    connect: str
+    """The endpoint of the router the executor is a client of."""
+    prefix: str = "artprof"
+    zenoh_config: Path | None = None
+    """Zenoh client config (logins, TLS) for the suite and the services it starts."""
+    fetch: bool = True
+    """Run the scripted fetch through knowledge and planner."""
+    run: RunRequest | None = None
+    """The fetch's task (default: the ontology's TakeAnAppleToPlate)."""
+    action_timeout_s: float = 120.0
+
+
+def run_suite(options: SuiteOptions) -> list[c.Check]:
+    """Every check against the executor at `options.connect`, in order."""
+    session = zh.open_session(
+        zh.ZenohOptions(
+            mode="client",
+            connect=[options.connect],
+            prefix=options.prefix,
+            config_path=str(options.zenoh_config) if options.zenoh_config else None,
+        )
+    )
+    try:
+        probe = c.Probe(session, options.prefix, action_timeout_s=options.action_timeout_s)
+        report = [c.run_check(name, check, probe, required) for name, check, required in ORDER]
+        if options.fetch:
+            request = options.run or RunRequest()
+
+            def fetch(p: c.Probe) -> str:
+                return scripted_fetch(p, options.connect, request, options.zenoh_config)
+
+            report.append(c.run_check("fetch", fetch, probe))
+        return report
+    finally:
+        session.close()
+
+
+def failed(report: list[c.Check]) -> list[c.Check]:
+    return [check for check in report if check.status == "fail"]
+
+
+def summary(report: list[c.Check]) -> dict[str, Any]:
+    """The report as `--json` prints it."""
+    counts = {s: sum(1 for check in report if check.status == s) for s in ("pass", "fail", "skip")}
+    return {"ok": not failed(report), **counts, "checks": [asdict(check) for check in report]}
+
+
+def lines(report: list[c.Check]) -> list[str]:
+    """One line a check, then the verdict."""
+    marks = {"pass": "ok  ", "fail": "FAIL", "skip": "skip"}
+    out = [f"{marks[check.status]} {check.name:<13} {check.detail}" for check in report]
+    bad = failed(report)
+    out.append(
+        f"conformance: {len(report) - len(bad)} of {len(report)} checks without a failure"
+        + (f"; failed: {', '.join(check.name for check in bad)}" if bad else "")
+    )
+    return out
