@@ -1,0 +1,1 @@
+"""Tests of the executor conformance suite and the reference executor."""
