@@ -7,11 +7,9 @@ is docs/executor-contract.md; `artprof conformance --connect ENDPOINT` checks it
     python examples/reference_executor.py --connect tcp/127.0.0.1:7447 [--world FILE.toml]
 """
 
-from __future__ import annotations
-
 import argparse
+import contextlib
 import math
-import os
 import queue
 import signal
 import threading
@@ -27,23 +25,21 @@ import zenoh
 
 from schemas import executor as ex
 from schemas import perception as pc
-from schemas.common import ALIVE_KEY, Error, Ping, Pong, full_key, to_json
+from schemas.common import ALIVE_KEY, Error, full_key, to_json
 from schemas.knowledge import MapEntity, SemanticMap
 
 SPEED_M_S, HAND_S, PICK_RADIUS_M = 1.0, 1.0, 0.3  # drive; a pick, place or open; pick tolerance
+NO_BOX = (0.0, 0.0, 0.0, 0.0)  # a symbolic detector has no image
 REQUEST_ERRORS = {"bad_request", "unknown_name"}  # an `Error` reply; other codes: a failed action
 
 
 class ActionError(Exception):
-    def __init__(self, code: str, message: str, known: Any = ()) -> None:
-        super().__init__(message)
-        self.code, self.hint = code, "known: " + ", ".join(known) if known else ""
+    """Ends a request: args (code, message, hint)."""
 
 
 def need(ok: Any, code: str, message: str, known: Any = ()) -> None:
-    """Go on when `ok`, else end the request with `code` (see REQUEST_ERRORS)."""
-    if not ok:
-        raise ActionError(code, message, known)
+    if not ok:  # the hint names what exists
+        raise ActionError(code, message, "known: " + ", ".join(known) if known else "")
 
 
 class Grid:
@@ -152,15 +148,13 @@ class Grid:
 
     def detect(self, r: pc.DetectRequest) -> pc.DetectionBatch:
         place = self.spots.get(self.here, {})
-        if "class" not in place or not place.get("open", True):
-            return pc.DetectionBatch(self.time_s, "grid")  # a door, or closed storage: no view
+        shown = [self.here] if "class" in place and place.get("open", True) else []  # no door
+        objs = [(o, v) for o, v in sorted(self.objects.items()) if shown and v["on"] == self.here]
+        objs = [(o, v) for o, v in objs if r.class_filter in (None, v["class"])]
         seen = [
-            pc.Detection(v["class"], 1.0, (0, 0, 0, 0), self.obj_pos(o), v["size_m"])
-            for o, v in sorted(self.objects.items())
-            if v["on"] == self.here
+            pc.Detection(v["class"], 1.0, NO_BOX, self.obj_pos(o), v["size_m"]) for o, v in objs
         ]
-        seen = [d for d in seen if r.class_filter in (None, d.label)]
-        return pc.DetectionBatch(self.time_s, "grid", seen, observed_places=[self.here])
+        return pc.DetectionBatch(self.time_s, "grid", seen, observed_places=shown)
 
     def state(self) -> ex.WorldState:
         (x, y, _), held, room = self.xy(self.at), bool(self.held), self.room_of(self.at)
@@ -181,10 +175,8 @@ class Grid:
         return SemanticMap(self.spec["name"], ents, robot_class=self.spec["robot_class"])
 
     def ground_truth(self, _r: Any = None) -> ex.GroundTruth:  # evaluation only: what really is
-        objs = {
-            o: ex.ObjectTruth(self.obj_pos(o), not v["on"], [v["on"]][: len(v["on"])])
-            for o, v in self.objects.items()
-        }
+        on = {o: [v["on"]] if v["on"] else [] for o, v in self.objects.items()}
+        objs = {o: ex.ObjectTruth(self.obj_pos(o), not on[o], on[o]) for o in on}
         ranges = dict.fromkeys(self.openings(), (0.0, 1.0))
         return ex.GroundTruth(self.time_s, objs, self.openings(), ranges)
 
@@ -193,7 +185,7 @@ def serve(grid: Grid, session: zenoh.Session, prefix: str, truth: bool) -> None:
     """Declare every key, run queries on one worker thread, stream the state until SIGTERM."""
     key = partial(full_key, prefix)
     jobs: queue.SimpleQueue[Any] = queue.SimpleQueue()
-    busy, lock, last, started = [""], threading.Lock(), [grid.state()], time.monotonic()
+    busy, lock, last = [""], threading.Lock(), [grid.state()]
     state_pub = session.declare_publisher(key(ex.STATE_KEY))
 
     def reply(q: zenoh.Query, msg: Any) -> None:
@@ -221,9 +213,10 @@ def serve(grid: Grid, session: zenoh.Session, prefix: str, truth: bool) -> None:
                 out = handler(req)
                 out = ex.ActionResult(action, True, out) if action in ex.ACTION_NAMES else out
             except ActionError as e:
-                out = Error(e.code, str(e), e.hint)
-                if e.code not in REQUEST_ERRORS:
-                    out = ex.ActionResult(action, False, str(e), e.code)
+                code, message, hint = e.args
+                out = Error(code, message, hint)
+                if code not in REQUEST_ERRORS:
+                    out = ex.ActionResult(action, False, message, code)
             if isinstance(out, ex.ActionResult):
                 out.duration_s, out.sim_time_s = time.monotonic() - t0, grid.time_s - sim0
             if action:
@@ -236,9 +229,6 @@ def serve(grid: Grid, session: zenoh.Session, prefix: str, truth: bool) -> None:
         with lock:
             return msgspec.structs.replace(last[0], busy=bool(busy[0]), current_action=busy[0])
 
-    def pong(name: str) -> Any:
-        return lambda _r: Pong(name, os.getpid(), time.monotonic() - started)
-
     routes = [  # key, request type, handler, action name ("" for a query), answered at once
         (ex.NAVIGATE_TO_KEY, ex.NavigateToRequest, grid.navigate_to, "navigate_to", False),
         (ex.PICK_UP_KEY, ex.PickUpRequest, grid.pick_up, "pick_up", False),
@@ -248,8 +238,6 @@ def serve(grid: Grid, session: zenoh.Session, prefix: str, truth: bool) -> None:
         (pc.DETECT_KEY, pc.DetectRequest, grid.detect, "", False),
         (ex.SEMANTIC_MAP_KEY, ex.SemanticMapRequest, grid.semantic_map, "", False),
         (ex.SNAPSHOT_KEY, ex.SnapshotRequest, snapshot, "", True),
-        (ex.PING_KEY, Ping, pong("executor"), "", True),
-        (pc.PING_KEY, Ping, pong("perception"), "", True),
     ]
     if truth:  # for tests and evaluation: the planner and knowledge never ask it
         routes.append((ex.GROUND_TRUTH_KEY, ex.GroundTruthRequest, grid.ground_truth, "", False))
@@ -261,13 +249,11 @@ def serve(grid: Grid, session: zenoh.Session, prefix: str, truth: bool) -> None:
     for service in ("executor", "perception"):  # ready: every key is served
         held.append(session.liveliness().declare_token(key(ALIVE_KEY.format(service=service))))
     print(f"reference executor ready: {grid.spec['name']}, prefix {prefix}", flush=True)
-    try:
+    with contextlib.suppress(KeyboardInterrupt):
         while True:  # the state stream while idle, 5 Hz
             time.sleep(0.2)
             if not busy[0]:
                 state_pub.put(to_json(last[0]))
-    except KeyboardInterrupt:
-        jobs.put(None)
 
 
 def main() -> None:

@@ -195,8 +195,10 @@ def readiness(p: Probe) -> str:
         f"no liveliness token {zh.alive_key(p.prefix, 'executor')}; "
         f"tokens seen: {', '.join(sorted(alive)) or 'none'}",
     )
-    pong: Pong = p.call(ex.PING_KEY, Ping(), Pong)
     token = zh.alive_key(p.prefix, "executor")
+    if not p.has(ex.PING_KEY):
+        return f"token {token} declared (executor/ping, optional, is not served)"
+    pong: Pong = p.call(ex.PING_KEY, Ping(), Pong)
     return f"token {token} declared; ping answered by {pong.service} (pid {pong.pid})"
 
 

@@ -38,7 +38,7 @@ def test_it_imports_nothing_of_artprof_but_schemas() -> None:
     assert roots - {"schemas", "zenoh", "msgspec"} <= set(sys.stdlib_module_names)
 
 
-def test_it_is_at_most_250_lines_of_code() -> None:
+def test_it_is_at_most_250_lines_that_are_not_blank() -> None:
     code = [
         line
         for line in SOURCE.read_text().splitlines()
@@ -55,7 +55,7 @@ def test_a_closed_door_blocks_the_drive_until_it_is_opened() -> None:
     g = grid()
     with pytest.raises(ActionError) as err:
         g.navigate_to(ex.NavigateToRequest(target="living_desk"))
-    assert err.value.code == "no_path" and "kitchen_living_door" in str(err.value)
+    assert err.value.args[0] == "no_path" and "kitchen_living_door" in err.value.args[1]
     g.navigate_to(ex.NavigateToRequest(target="kitchen_living_door"))
     assert g.at == (4, 1)  # beside the closed door, not in it
     g.open(ex.OpenRequest(place_id="kitchen_living_door"))
@@ -70,7 +70,7 @@ def test_closed_storage_hides_and_withholds_what_is_in_it() -> None:
     bread = g.obj_pos("bread_1")
     with pytest.raises(ActionError) as err:
         g.pick_up(ex.PickUpRequest(position_m=bread))
-    assert err.value.code == "not_open"
+    assert err.value.args[0] == "not_open"
     g.open(ex.OpenRequest(place_id="kitchen_pantry"))
     seen = g.detect(pc.DetectRequest())
     assert [d.label for d in seen.detections] == ["Bread"]
@@ -78,7 +78,7 @@ def test_closed_storage_hides_and_withholds_what_is_in_it() -> None:
     g.pick_up(ex.PickUpRequest(position_m=bread))
     with pytest.raises(ActionError) as err:
         g.open(ex.OpenRequest(place_id="kitchen_trash"))
-    assert err.value.code == "not_reachable"
+    assert err.value.args[0] == "not_reachable"
     g.navigate_to(ex.NavigateToRequest(position_m=(1.4, 2.6, 0.8)))  # the table's cell
     g.put_down(ex.PutDownRequest(target="kitchen_table"))
     truth = g.ground_truth()
