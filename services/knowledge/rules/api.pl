@@ -134,20 +134,6 @@ api(outcome, R, _{action: AN, asserted: As}) :-
     apply_outcome(A, S, Given, As),
     (   S == false, failed_from_here(A, R.get(code, "")) -> learn_unreachable(A, Given) ; true ).
 
-%   A role the outcome names: one the action has, filled with an individual the ABox knows.
-outcome_role_entity(A, Role-Name, Role-E) :-
-    (   action_role(Role), Role \== performedBy -> true
-    ;   findall(R0, ( action_role(R0), R0 \== performedBy ), Rs),
-        atomic_list_concat(Rs, ', ', RsA),
-        kb_error(bad_request, "~w is not a role an outcome can name", [Role],
-                 "roles: ~w"-[RsA])
-    ),
-    name_iri(Name, E),
-    (   is_individual(E) -> true
-    ;   iri_name(A, AN),
-        kb_error(unknown_name, "~w (the ~w of ~w) is not a known individual", [Name, Role, AN])
-    ).
-
 api(tell, R, _{asserted: N}) :-
     maplist(tell_triple_check, R.triples, Ts),
     forall(member(t(S, P, O), Ts), rdf_assert(S, P, O, user)),
@@ -182,6 +168,20 @@ binding_json(V, E, _{value: VN, entity: EN, position_m: Pos, size_m: Size, sourc
         ( size_of(E, L-W-H) -> Size = [L, W, H] ; Size = null ),
         ( value_of(E, ap:knowledgeSource, S0) -> atom_string(S0, Src) ; Src = null )
     ;   EN = null, Pos = null, Size = null, Src = null
+    ).
+
+%   A role the outcome names: one the action has, filled with an individual the ABox knows.
+outcome_role_entity(A, Role-Name, Role-E) :-
+    (   action_role(Role), Role \== performedBy -> true
+    ;   findall(R0, ( action_role(R0), R0 \== performedBy ), Rs),
+        atomic_list_concat(Rs, ', ', RsA),
+        kb_error(bad_request, "~w is not a role an outcome can name", [Role],
+                 "roles: ~w"-[RsA])
+    ),
+    name_iri(Name, E),
+    (   is_individual(E) -> true
+    ;   iri_name(A, AN),
+        kb_error(unknown_name, "~w (the ~w of ~w) is not a known individual", [Name, Role, AN])
     ).
 
 optional_entity(null, none) :- !.
