@@ -143,6 +143,13 @@ def up(
     journal: Annotated[Path | None, typer.Option(help="knowledge ABox journal file")] = None,
     ontology: Annotated[list[Path] | None, typer.Option(help="extra OWL file (repeatable)")] = None,
     log_dir: Annotated[Path | None, typer.Option(help="write each service's log here")] = None,
+    ground_truth: Annotated[
+        bool,
+        typer.Option(
+            help="serve executor/eval/ground_truth, the simulator's truth for tests and "
+            "evaluation (the knowledge base and planner never ask it)"
+        ),
+    ] = False,
 ) -> None:
     """Start the embedded router and the services; stop them all with Ctrl-C."""
     _check_scene(scene, scene_file, world, seed)
@@ -169,6 +176,8 @@ def up(
         extra["executor"] += ["--scene-file", str(scene_file)]
     if world is None:
         extra["executor"] += ["--seed", str(seed)]
+    if ground_truth:
+        extra["executor"] += ["--ground-truth"]
     config = LaunchConfig(
         port=port,
         prefix=prefix,

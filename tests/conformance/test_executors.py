@@ -1,18 +1,24 @@
 """Both of the project's executors pass the conformance suite: the MuJoCo robot on scene 1 and
-PyRoboSim's `test_world.yaml`, each with the knowledge base and planner already running beside
-it (the suite uses those) and its ground truth served, so the fetch is judged by the world."""
+PyRoboSim's `test_world.yaml` (through `artprof up` and `artprof conformance` as a user types
+them), each with the knowledge base and planner already running beside it (the suite uses
+those) and its ground truth served, so the fetch is judged by the world."""
 
 from __future__ import annotations
 
+import json
+import os
+import signal
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 from artprof import zenoh_helper as zh
 from artprof.conformance.suite import SuiteOptions, lines, run_suite
-from artprof.launcher import LaunchConfig, world_launch
+from artprof.launcher import LaunchConfig
 from schemas.planner import RunRequest
-from tests.helpers.processes import launched
+from tests.helpers.processes import REPO, artprof_cli, launched
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
@@ -41,15 +47,31 @@ def test_the_mujoco_executor_passes_on_scene_1(tmp_path: Path) -> None:
     assert "navigate_to is running" in details[8]  # busy, caught during a drive
 
 
-def test_the_pyrobosim_executor_passes_on_test_world(tmp_path: Path) -> None:
-    services, modules, executor = world_launch("test_world.yaml")
-    config = LaunchConfig(
-        port=zh.free_port(),
-        services=services,
-        modules=modules,
-        extra_args={"knowledge": ["--no-journal"], "executor": [*executor, "--ground-truth"]},
-        log_dir=tmp_path / "logs",
-    )
-    run = RunRequest(task="PuttingSomethingSomewhere", object="Banana", place="my_desk_desktop")
-    details = _passes(config, run)
-    assert "newly on my_desk_desktop" in details[-1]
+def test_the_pyrobosim_executor_passes_through_the_commands_a_user_types() -> None:
+    """`artprof up --world test_world.yaml --ground-truth`, then `artprof conformance --json`."""
+    port = zh.free_port()
+    up = subprocess.Popen(
+        [sys.executable, "-m", "artprof.cli", "up", "--world", "test_world.yaml",
+         "--ground-truth", "--port", str(port)],
+        cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+        start_new_session=True,
+    )  # fmt: skip
+    said: list[str] = []
+    try:
+        assert up.stdout is not None
+        for line in up.stdout:  # readiness: its own line, never a sleep
+            said.append(line)
+            if "ready (Ctrl-C stops)" in line:
+                break
+        assert up.poll() is None, "".join(said)
+        done = artprof_cli(
+            "conformance", "--connect", f"tcp/127.0.0.1:{port}", "--json", "--task",
+            "PuttingSomethingSomewhere", "--object", "Banana", "--place", "my_desk_desktop",
+        )  # fmt: skip
+    finally:
+        os.killpg(up.pid, signal.SIGINT)  # Ctrl-C
+        up.wait(timeout=30)
+    assert done.returncode == 0, done.stdout + done.stderr
+    report = {c["name"]: c for c in json.loads(done.stdout)["checks"]}
+    assert {c["status"] for c in report.values()} == {"pass"}, done.stdout
+    assert "newly on my_desk_desktop" in report["fetch"]["detail"]
