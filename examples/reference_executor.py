@@ -219,6 +219,7 @@ def serve(grid: Grid, session: zenoh.Session, prefix: str, truth: bool) -> None:
                     out = ex.ActionResult(action, False, message, code)
             if isinstance(out, ex.ActionResult):
                 out.duration_s, out.sim_time_s = time.monotonic() - t0, grid.time_s - sim0
+                out.stamp_s = grid.time_s  # the end state below carries the same stamp
             if action:
                 with lock:
                     busy[0], last[0] = "", grid.state()

@@ -151,6 +151,10 @@ class ActionResult(msgspec.Struct):
     sim_time_s: float = 0.0
     """Simulated time the action took."""
     details: dict[str, Any] = {}
+    stamp_s: float = 0.0
+    """When the action ended, on the clock of `WorldState.stamp_s` (simulation or robot time):
+    its end state carries this stamp or a later one, and a state stamped before it is older
+    than the result. 0 when the executor does not say."""
 
 
 class InjectFaultRequest(msgspec.Struct, forbid_unknown_fields=True):

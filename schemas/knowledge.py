@@ -261,6 +261,10 @@ class OutcomeRequest(msgspec.Struct, forbid_unknown_fields=True):
     `knowledge/resolve` named them before it ran. A role left out is resolved again when the
     outcome arrives, which can name another instance: the object a closing hand hides from the
     camera is no longer a visible instance of its class by then."""
+    stamp_s: float = 0.0
+    """When the action ended on the executor's clock (`ActionResult.stamp_s`; 0: unknown). A
+    robot state stamped before it arrives late (another channel, a stalled link) and does not
+    undo the outcome: an old "gripper empty" does not release what the pick just grasped."""
 
 
 class OutcomeReply(msgspec.Struct):

@@ -113,6 +113,7 @@ def run_action(
         duration_s=time.monotonic() - wall0,
         sim_time_s=sim_time_s() - sim0,
         details=details,
+        stamp_s=sim_time_s(),
     )
 
 

@@ -36,7 +36,13 @@ class Knowledge(Protocol):
     def alternatives(self, action: str) -> kn.AlternativesReply: ...
     def resolve(self, action: str) -> kn.ResolveReply: ...
     def outcome(
-        self, action: str, success: bool, reason: str, code: str, roles: dict[str, str]
+        self,
+        action: str,
+        success: bool,
+        reason: str,
+        code: str,
+        roles: dict[str, str],
+        stamp_s: float = 0.0,
     ) -> kn.OutcomeReply: ...
 
 
@@ -292,7 +298,9 @@ class DynamicPlanner:
             result = self.knowledge.perform(self.robot, resolved.operator.service_name, request)
             # the outcome is about what was acted on, not what the roles resolve to afterwards
             acted_on = {role: b.entity for role, b in resolved.roles.items() if b.entity}
-            self.knowledge.outcome(action.id, result.success, result.reason, result.code, acted_on)
+            self.knowledge.outcome(
+                action.id, result.success, result.reason, result.code, acted_on, result.stamp_s
+            )
             executed.success = result.success
             executed.reason = result.reason
             executed.duration_s = result.duration_s
@@ -390,9 +398,15 @@ class _TimedKnowledge:
         return self._timed(self.inner.resolve, action)  # type: ignore[no-any-return]
 
     def outcome(
-        self, action: str, success: bool, reason: str, code: str, roles: dict[str, str]
+        self,
+        action: str,
+        success: bool,
+        reason: str,
+        code: str,
+        roles: dict[str, str],
+        stamp_s: float = 0.0,
     ) -> kn.OutcomeReply:
-        return self._timed(self.inner.outcome, action, success, reason, code, roles)  # type: ignore[no-any-return]
+        return self._timed(self.inner.outcome, action, success, reason, code, roles, stamp_s)  # type: ignore[no-any-return]
 
     def perform(self, robot: Robot, service_name: str, request: dict[str, Any]) -> ActionResult:
         t0 = time.perf_counter()

@@ -112,9 +112,15 @@ class ZenohKnowledge:
         return self._q(kn.RESOLVE_KEY, kn.ResolveRequest(action), kn.ResolveReply)
 
     def outcome(
-        self, action: str, success: bool, reason: str, code: str, roles: dict[str, str]
+        self,
+        action: str,
+        success: bool,
+        reason: str,
+        code: str,
+        roles: dict[str, str],
+        stamp_s: float = 0.0,
     ) -> kn.OutcomeReply:
-        request = kn.OutcomeRequest(action, success, reason, code, roles)
+        request = kn.OutcomeRequest(action, success, reason, code, roles, stamp_s)
         return self._q(kn.OUTCOME_KEY, request, kn.OutcomeReply)
 
 

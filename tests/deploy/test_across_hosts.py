@@ -60,21 +60,6 @@ FACT_CLASSES = ["Object"]
 """Every object the knowledge base knows (furniture, containers, the plate, what it saw)."""
 CUT_S = 4.0
 """How long the cut link stays down: a few seconds, under Zenoh's lease (10 s by default)."""
-KNOWN_LOSS = {
-    "executor": (
-        "known loss: the executor's Zenoh session was closed after the cut and the grasp's "
-        "reply was lost with it; the planner asked for the grasp again, the executor refused "
-        "(already holding), and the knowledge base, which never learned the grasp, believes the "
-        "hand empty"
-    ),
-    "knowledge": (
-        "known loss: executor/state messages sent before the grasp ended reached the knowledge "
-        "base after the grasp's outcome, and an old 'gripper empty' released the apple: the "
-        "service assumes the end state always comes first (services/knowledge/rules/"
-        "perception.pl, ingest_state/1), which its separate callback threads do not keep"
-    ),
-}
-"""What a cut of `role`'s link can lose today, as the runs of this test showed it."""
 RUN_TIMEOUT_S = 150.0
 """Longest a `planner/run` may take here (one takes 7-25 s on two cores)."""
 
@@ -313,10 +298,12 @@ def test_a_link_cut_during_a_run_loses_no_fact(deployment: Deployment, role: str
       map's and the apple it perceived) is still there after, and its journal only grew (the
       lines it had are the first lines it has), so a restart would replay all of them;
     - what the robot holds: the knowledge base's belief agrees with the gripper's own sensing.
-      This is the fact a cut can lose today, and the test says so with an expected failure
-      (`KNOWN_LOSS`) instead of passing: the grasp ended during the cut, so its outcome and the
-      robot's state cross the network after it, in an order or on a session the cut disturbed.
-      Any other disagreement fails the test.
+      The grasp ends during the cut, so its reply, its outcome and the robot's states cross the
+      network after it. This is what the first runs of this test lost: the executor's session
+      was closed after 5 s of a blocked send (Zenoh's default; the deployment's configs now wait
+      as long as the lease, 10 s) and the grasp's reply was lost with it; and states sent before
+      the grasp ended reached the knowledge base after its outcome and released the apple (they
+      are older than the outcome now, by the executor's clock, and lose).
     """
     with reported(deployment):
         reset = deployment.operator("reset")
@@ -375,7 +362,6 @@ def test_a_link_cut_during_a_run_loses_no_fact(deployment: Deployment, role: str
 
         beliefs = deployment.operator("held")
         assert "held" in beliefs, beliefs
-        if bool(beliefs["held"]) != beliefs["gripper_holding"]:
-            if beliefs["gripper_holding"] and not run.success:
-                pytest.xfail(f"{KNOWN_LOSS[role]} ({beliefs}; the run: {run.reason})")
-            pytest.fail(f"the knowledge base and the gripper disagree: {beliefs}")
+        assert bool(beliefs["held"]) == beliefs["gripper_holding"], (
+            f"the knowledge base and the gripper disagree: {beliefs}"
+        )

@@ -257,6 +257,45 @@ def holding_the_apple(world: KB) -> dict[str, Any]:
     return put
 
 
+def held_objects(world: KB) -> list[str]:
+    held = world("ask", {"goal": "rdf(R, ap:holdsObject, O)"})["solutions"]
+    return [s["O"].rsplit("#", 1)[1] for s in held]
+
+
+def stamped(stamp_s: float, **kwargs: Any) -> dict[str, Any]:
+    return {**state(**kwargs), "stamp_s": stamp_s}
+
+
+def test_a_state_sent_before_the_picks_end_does_not_release_the_apple(world: KB) -> None:
+    """After a stalled link the pick's outcome can arrive before the states the executor sent
+    while the fingers were closing ("empty"); those are older than the outcome and lose."""
+    world("ingest", batch(detection("Apple", (0.9, 0.0, 0.45))))
+    pick, _put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    world("state", stamped(10.0, x=0.6))
+    world("outcome", {"action": pick["id"], "success": True, "stamp_s": 12.0})
+    assert held_objects(world) == ["apple_1"]
+    world("state", stamped(11.0, x=0.6))  # sent at 11 s, before the grasp ended at 12 s
+    world("state", stamped(11.9, x=0.6))
+    assert held_objects(world) == ["apple_1"]
+    world("state", stamped(12.0, x=0.6, holding=True))  # the end state
+    world("state", stamped(13.0, x=0.7))  # then the fingers really are empty: let go
+    assert held_objects(world) == []
+
+
+def test_a_clock_that_goes_back_is_a_new_world_whose_states_count(world: KB) -> None:
+    """After a reset the executor's clock starts again: its states are not older than the
+    outcome of the world before."""
+    world("ingest", batch(detection("Apple", (0.9, 0.0, 0.45))))
+    pick, _put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    world("state", stamped(40.0, x=0.6, holding=True))
+    world("outcome", {"action": pick["id"], "success": True, "stamp_s": 40.0})
+    world("state", stamped(0.1))  # reset: the clock went back, the hand is empty
+    assert held_objects(world) == []
+    world("state", stamped(0.2, x=1.0))
+    pose = world("ask", {"goal": "rdf(ap:robot_1, ap:positionXM, X)"})["solutions"]
+    assert pose[0]["X"] == pytest.approx(1.0)
+
+
 def test_an_apple_put_down_is_believed_on_the_plate_and_seen_there_as_itself(world: KB) -> None:
     put = holding_the_apple(world)
     world("state", state(x=-1.6, y=1.7, holding=False))

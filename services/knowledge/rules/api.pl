@@ -33,7 +33,10 @@ state, stats, load_ontology), and the checks of what `tell` may assert.
     action_conditions/2, apply_outcome/4, effects_hold/1, failed_from_here/2, learn_unreachable/2,
     pre_action_sequences/2, role_subject/4, status_json/2
 ]).
-:- use_module(perception, [ingest_batch/2, ingest_state/1, instance_json/2, load_map/1]).
+:- use_module(perception, [
+    ingest_batch/2, ingest_state/1, instance_json/2, load_map/1, outcome_stamp/1
+]).
+
 :- use_module(ask, [ask/4, error_text/2]).
 
 :- rdf_meta
@@ -132,7 +135,8 @@ api(outcome, R, _{action: AN, asserted: As}) :-
     dict_pairs(R.get(roles, _{}), _, Named),
     maplist(outcome_role_entity(A), Named, Given),
     apply_outcome(A, S, Given, As),
-    (   S == false, failed_from_here(A, R.get(code, "")) -> learn_unreachable(A, Given) ; true ).
+    (   S == false, failed_from_here(A, R.get(code, "")) -> learn_unreachable(A, Given) ; true ),
+    outcome_stamp(R.get(stamp_s, 0)).
 
 api(tell, R, _{asserted: N}) :-
     maplist(tell_triple_check, R.triples, Ts),

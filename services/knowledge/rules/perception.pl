@@ -1,6 +1,7 @@
 :- module(kb_perception, [
     ingest_batch/2,
     ingest_state/1,
+    outcome_stamp/1,
     load_map/1,
     instance_json/2,
     move_to_cell_of/2,
@@ -343,6 +344,32 @@ in_view(B, Pos) :- in_view_within(B, Pos, 4.0).
 %   articulations (open from open_fraction/1 of the joint range).
 ingest_state(S) :-
     robot(R),
+    (   sent_before_outcome(R, S.stamp_s)
+    ->  true        % older than what the last outcome asserted: it would undo it
+    ;   (   number_of(R, ap:stampS, Last), S.stamp_s < Last
+        ->  rdf_retractall(R, ap:outcomeStampS, _, state)   % the clock went back: a new world
+        ;   true
+        ),
+        ingest_fresh_state(R, S)
+    ).
+
+%!  outcome_stamp(+StampS) is det.
+%   An action's outcome was applied; it ended at StampS on the executor's clock (0: unknown).
+outcome_stamp(T) :-
+    (   number(T), T > 0
+    ->  robot(R), set_number(R, ap:outcomeStampS, T, state)
+    ;   true
+    ).
+
+%   A state stamped before the last outcome's end, on a clock that did not go back since. The
+%   executor publishes each action's end state before it replies, but state and outcome reach
+%   the knowledge base on different channels, each on a thread of its own, and after a stalled
+%   link the queued states of the action arrive after its outcome.
+sent_before_outcome(R, T) :-
+    number_of(R, ap:outcomeStampS, End), T < End,
+    \+ ( number_of(R, ap:stampS, Last), T < Last ).
+
+ingest_fresh_state(R, S) :-
     set_number(R, ap:positionXM, S.base_x_m, state),
     set_number(R, ap:positionYM, S.base_y_m, state),
     set_number(R, ap:positionZM, 0.0, state),
@@ -360,8 +387,8 @@ ingest_state(S) :-
     ->  rdf_assert(R, ap:inRoom, RI, state)
     ;   true
     ),
-    % the gripper's own sensing wins: empty fingers hold nothing, whatever was believed (the
-    % executor publishes each action's end state before it replies, so this is never stale)
+    % the gripper's own sensing wins: empty fingers hold nothing, whatever was believed (a state
+    % older than the last outcome never gets here: ingest_state/1)
     (   B == false -> release_held(R, S) ; true ),
     open_fraction(Open),
     dict_pairs(S.get(articulations, _{}), _, Arts),
