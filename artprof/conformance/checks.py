@@ -346,6 +346,14 @@ def _by_distance(p: Probe, state: ex.WorldState) -> list[MapEntity]:
     return sorted(_places(p), key=lambda e: _distance(e, state))
 
 
+def _reports(got: list[tuple[float, ex.WorldState]], end: ex.WorldState) -> bool:
+    """Whether a streamed state shows the base where `end` has it."""
+    return any(
+        s is not None and math.hypot(s.base_x_m - end.base_x_m, s.base_y_m - end.base_y_m) < 0.01
+        for _, s in got
+    )
+
+
 def actions(p: Probe) -> str:
     start = p.snapshot()
     expect(not start.gripper_holding, "the robot starts holding something: reset it first")
@@ -363,26 +371,28 @@ def actions(p: Probe) -> str:
     away = [e for e in places if _distance(e, start) >= 0.5]  # a drive that must move the base
     for place in away + [e for e in places if e not in away]:
         with p.states() as got:
-            sent = time.monotonic()
             result = p.act("navigate_to", ex.NavigateToRequest(target=place.id))
-            answered = time.monotonic()
-        if not result.success:
-            errors.append(f"{place.id}: {result.code}")
-            continue
-        state = p.snapshot()
-        moved = math.hypot(state.base_x_m - start.base_x_m, state.base_y_m - start.base_y_m)
+            if not result.success:
+                errors.append(f"{place.id}: {result.code}")
+                continue
+            state = p.snapshot()
+            moved = math.hypot(state.base_x_m - start.base_x_m, state.base_y_m - start.base_y_m)
+            expect(
+                moved > 0.01 or state.location == place.id,
+                f"navigate_to {place.id} succeeded but the base did not move and is not there",
+            )
+            # the stream reports where the drive ended (published before the reply; the
+            # subscriber's thread may take a moment to hand it over)
+            deadline = time.monotonic() + 2.0
+            while not _reports(got, state) and time.monotonic() < deadline:
+                time.sleep(0.02)
         expect(
-            moved > 0.01 or state.location == place.id,
-            f"navigate_to {place.id} succeeded but the base did not move and is not there",
-        )
-        before_reply = [s for t, s in got if sent <= t <= answered and s is not None]
-        expect(
-            before_reply and before_reply[-1].stamp_s >= start.stamp_s,
-            "no WorldState was published between the request and the reply of navigate_to",
+            _reports(got, state),
+            f"no WorldState on executor/state shows the end of the drive to {place.id}",
         )
         return (
             f"put_down with nothing held: not_holding; pick_up out of reach: {pick.code}; "
-            f"navigate_to {place.id}: {moved:.2f} m, the end state published before the reply"
+            f"navigate_to {place.id}: {moved:.2f} m, its end state on the stream"
         )
     raise CheckFailed(f"navigate_to failed for every place of the map: {'; '.join(errors)}")
 
@@ -428,6 +438,35 @@ def busy(p: Probe) -> str:
     raise CheckSkipped(
         f"no drive could be caught running (snapshot never said busy): {', '.join(tries)}"
     )
+
+
+def opening(p: Probe) -> str:
+    """Something closed that the robot drives to opens, and the state stream says it is open."""
+    smap = p.semantic_map
+    closed = [e for e in smap.entities if e.state == "closed"] if smap else []
+    if not closed:
+        raise CheckSkipped("nothing in the map is closed")
+    if not p.served.get("open"):
+        raise CheckSkipped("executor/action/open is not served (only the kind-specific keys)")
+    tried: list[str] = []
+    here = p.snapshot()
+    for thing in sorted(closed, key=lambda e: _distance(e, here)):
+        drive = p.act("navigate_to", ex.NavigateToRequest(target=thing.id))
+        if not drive.success:
+            tried.append(f"{thing.id}: navigate_to {drive.code}")
+            continue
+        result = p.act("open", ex.OpenRequest(place_id=thing.id))
+        if not result.success:
+            tried.append(f"{thing.id}: open {result.code} ({result.reason})")
+            continue
+        fraction = p.snapshot().articulations.get(thing.id)
+        expect(
+            fraction is not None and fraction > 0.5,
+            f"open {thing.id} succeeded but the state gives its opening as {fraction}",
+        )
+        assert fraction is not None
+        return f"open {thing.id}: the state gives its opening as {fraction:.2f}"
+    raise CheckFailed(f"nothing closed could be opened: {'; '.join(tried)}")
 
 
 def inject_fault(p: Probe) -> str:

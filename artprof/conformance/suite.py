@@ -21,6 +21,7 @@ ORDER: list[tuple[str, Any, bool]] = [
     ("reset", c.reset, False),
     ("actions", c.actions, True),
     ("busy", c.busy, True),
+    ("opening", c.opening, True),
     ("inject_fault", c.inject_fault, False),
     ("ground_truth", c.ground_truth, False),
     ("perception", c.perception, True),

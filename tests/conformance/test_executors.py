@@ -71,7 +71,7 @@ def test_the_pyrobosim_executor_passes_through_the_commands_a_user_types() -> No
     finally:
         os.killpg(up.pid, signal.SIGINT)  # Ctrl-C
         up.wait(timeout=30)
-    assert done.returncode == 0, done.stdout + done.stderr
     report = {c["name"]: c for c in json.loads(done.stdout)["checks"]}
-    assert {c["status"] for c in report.values()} == {"pass"}, done.stdout
+    off = [(c["name"], c["status"], c["detail"]) for c in report.values() if c["status"] != "pass"]
+    assert done.returncode == 0 and not off, off or done.stderr
     assert "newly on my_desk_desktop" in report["fetch"]["detail"]

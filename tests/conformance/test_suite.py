@@ -39,6 +39,7 @@ def test_a_broken_executor_fails_the_checks_it_breaks(broken: str) -> None:
     assert {check.name for check in failed(report)} == BREACHES, lines(report)
     assert status["readiness"] == status["semantic_map"] == status["perception"] == "pass"
     assert status["reset"] == status["inject_fault"] == status["ground_truth"] == "skip"
+    assert status["opening"] == "skip"  # nothing in its map is closed
     details = {check.name: check.detail for check in report}
     assert "not_holding" in details["actions"]
     assert "put_down while navigate_to ran" in details["busy"]
