@@ -35,15 +35,7 @@ class Knowledge(Protocol):
     def preconditions(self, action: str) -> kn.PreconditionsReply: ...
     def alternatives(self, action: str) -> kn.AlternativesReply: ...
     def resolve(self, action: str) -> kn.ResolveReply: ...
-    def outcome(
-        self,
-        action: str,
-        success: bool,
-        reason: str,
-        code: str,
-        roles: dict[str, str],
-        stamp_s: float = 0.0,
-    ) -> kn.OutcomeReply: ...
+    def outcome(self, request: kn.OutcomeRequest) -> kn.OutcomeReply: ...
 
 
 class Robot(Protocol):
@@ -298,9 +290,10 @@ class DynamicPlanner:
             result = self.knowledge.perform(self.robot, resolved.operator.service_name, request)
             # the outcome is about what was acted on, not what the roles resolve to afterwards
             acted_on = {role: b.entity for role, b in resolved.roles.items() if b.entity}
-            self.knowledge.outcome(
+            outcome = kn.OutcomeRequest(
                 action.id, result.success, result.reason, result.code, acted_on, result.stamp_s
             )
+            self.knowledge.outcome(outcome)
             executed.success = result.success
             executed.reason = result.reason
             executed.duration_s = result.duration_s
@@ -397,16 +390,8 @@ class _TimedKnowledge:
     def resolve(self, action: str) -> kn.ResolveReply:
         return self._timed(self.inner.resolve, action)  # type: ignore[no-any-return]
 
-    def outcome(
-        self,
-        action: str,
-        success: bool,
-        reason: str,
-        code: str,
-        roles: dict[str, str],
-        stamp_s: float = 0.0,
-    ) -> kn.OutcomeReply:
-        return self._timed(self.inner.outcome, action, success, reason, code, roles, stamp_s)  # type: ignore[no-any-return]
+    def outcome(self, request: kn.OutcomeRequest) -> kn.OutcomeReply:
+        return self._timed(self.inner.outcome, request)  # type: ignore[no-any-return]
 
     def perform(self, robot: Robot, service_name: str, request: dict[str, Any]) -> ActionResult:
         t0 = time.perf_counter()

@@ -111,16 +111,7 @@ class ZenohKnowledge:
     def resolve(self, action: str) -> kn.ResolveReply:
         return self._q(kn.RESOLVE_KEY, kn.ResolveRequest(action), kn.ResolveReply)
 
-    def outcome(
-        self,
-        action: str,
-        success: bool,
-        reason: str,
-        code: str,
-        roles: dict[str, str],
-        stamp_s: float = 0.0,
-    ) -> kn.OutcomeReply:
-        request = kn.OutcomeRequest(action, success, reason, code, roles, stamp_s)
+    def outcome(self, request: kn.OutcomeRequest) -> kn.OutcomeReply:
         return self._q(kn.OUTCOME_KEY, request, kn.OutcomeReply)
 
 

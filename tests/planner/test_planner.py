@@ -120,16 +120,7 @@ class SymbolicKnowledge:
     def resolve(self, action: str) -> kn.ResolveReply:
         return msgspec.convert(self.worker.call("resolve", {"action": action}), kn.ResolveReply)
 
-    def outcome(
-        self,
-        action: str,
-        success: bool,
-        reason: str,
-        code: str,
-        roles: dict[str, str],
-        stamp_s: float = 0.0,
-    ) -> kn.OutcomeReply:
-        request = kn.OutcomeRequest(action, success, reason, code, roles, stamp_s)
+    def outcome(self, request: kn.OutcomeRequest) -> kn.OutcomeReply:
         reply = self.worker.call("outcome", msgspec.to_builtins(request))
         return msgspec.convert(reply, kn.OutcomeReply)
 
