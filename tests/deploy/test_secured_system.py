@@ -17,6 +17,7 @@ import pytest
 import zenoh
 
 from artprof import zenoh_helper as zh
+from artprof.conformance.suite import SuiteOptions, failed, lines, run_suite
 from artprof.launcher import LaunchConfig, Launcher
 from schemas import knowledge as kn
 from schemas.common import full_key
@@ -130,3 +131,18 @@ def test_the_executors_state_stream_reaches_the_knowledge_base(secured_system: L
         state = {i.id: i.state for i in boxes.instances}.get("box_1")
         time.sleep(0.1)
     assert state == "open"
+
+
+def test_the_conformance_suite_runs_behind_the_access_control_with_the_planners_login(
+    secured_system: Launcher,
+) -> None:
+    """The login that may call actions is the planner's; the operator's keys (reset, fault
+    injection, ground truth) get no reply from that login, so their checks are skipped."""
+    options = SuiteOptions(
+        connect=secured_system.endpoint, zenoh_config=client_config_path("planner")
+    )
+    report = run_suite(options)
+    status = {check.name: check.status for check in report}
+    assert not failed(report), lines(report)
+    assert status["reset"] == status["inject_fault"] == status["ground_truth"] == "skip"
+    assert status["actions"] == status["busy"] == status["fetch"] == "pass", lines(report)
