@@ -400,11 +400,13 @@ def actions(p: Probe) -> str:
 def busy(p: Probe) -> str:
     """A second action while one runs is refused `busy` at once, and never runs beside it."""
     tries: list[str] = []
+    tried: set[str] = set()
     for _ in range(4):  # the farthest place not tried yet: the longest drive
-        untried = [e for e in _by_distance(p, p.snapshot()) if e.id not in str(tries)]
+        untried = [e for e in _by_distance(p, p.snapshot()) if e.id not in tried]
         if not untried:
             break
         target = untried[-1]
+        tried.add(target.id)
         done: list[ex.ActionResult] = []
         request = ex.NavigateToRequest(target=target.id)
         drive = threading.Thread(
