@@ -1,11 +1,7 @@
-"""A reference executor to copy: a grid-world robot behind artprof's executor keys.
-
-It needs nothing of artprof but `schemas/` (the wire), zenoh and msgspec: copy it beside your
-robot's driver and replace `Grid`'s actions with real motion and sensing. The contract it meets
-is docs/executor-contract.md; `artprof conformance --connect ENDPOINT` checks it.
-
-    python examples/reference_executor.py --connect tcp/127.0.0.1:7447 [--world FILE.toml]
-"""
+"""A reference executor to copy: a grid-world robot behind artprof's executor keys, on nothing
+of artprof but `schemas/` (the wire), zenoh and msgspec. Replace `Grid`'s actions with your
+robot's motion and sensing; docs/executor-contract.md is the contract, `artprof conformance`
+checks it. Run: python examples/reference_executor.py --connect tcp/127.0.0.1:7447"""
 
 import argparse
 import contextlib
@@ -29,12 +25,11 @@ from schemas.common import ALIVE_KEY, Error, full_key, to_json
 from schemas.knowledge import MapEntity, SemanticMap
 
 SPEED_M_S, HAND_S, PICK_RADIUS_M = 1.0, 1.0, 0.3  # drive; a pick, place or open; pick tolerance
-NO_BOX = (0.0, 0.0, 0.0, 0.0)  # a symbolic detector has no image
+SPEEDUP, NO_BOX = 20.0, (0.0, 0.0, 0.0, 0.0)  # sim seconds per wall second; a symbolic detection
 REQUEST_ERRORS = {"bad_request", "unknown_name"}  # an `Error` reply; other codes: a failed action
 
 
-class ActionError(Exception):
-    """Ends a request: args (code, message, hint)."""
+class ActionError(Exception): ...  # ends a request; args: code, message, hint
 
 
 def need(ok: Any, code: str, message: str, known: Any = ()) -> None:
@@ -43,22 +38,16 @@ def need(ok: Any, code: str, message: str, known: Any = ()) -> None:
 
 
 class Grid:
-    """Rooms of square cells; places (which hold objects; storage opens) and doors at cells; a
-    robot that drives cell to cell around closed doors and acts on the place it stands at; a
-    symbolic detector that sees what lies on that place. Touched by one thread only."""
+    """Rooms of square cells, places (storage opens) and doors at cells, objects on places; a
+    robot that drives around closed doors and acts where it stands. One thread touches it."""
 
-    def __init__(self, path: Path, speedup: float) -> None:
-        self.spec, self.speedup = tomllib.loads(path.read_text()), speedup
-        self.reset()
-
-    def reset(self, _r: Any = None) -> ex.WorldState:
-        s = self.spec
+    def __init__(self, path: Path) -> None:
+        s = self.spec = tomllib.loads(path.read_text())
         self.cell_m, self.time_s, self.held, self.here = float(s["cell_m"]), 0.0, "", ""
         self.at: tuple[int, int] = tuple(s["start"])
         self.spots = {p["id"]: dict(p) for p in [*s["places"], *s["doors"]]}  # places, doors
         self.objects = {o["id"]: dict(o) for o in s["objects"]}
         self.rooms = {r["id"]: r["cells"] for r in s["rooms"]}
-        return self.state()
 
     def xy(self, cell: Any, z: float = 0.0) -> tuple[float, float, float]:
         return ((cell[0] + 0.5) * self.cell_m, (cell[1] + 0.5) * self.cell_m, float(z))
@@ -67,8 +56,7 @@ class Grid:
         inside = [r for r, b in self.rooms.items() if b[0] <= c[0] <= b[2] and b[1] <= c[1] <= b[3]]
         return str((inside or [""])[0])
 
-    def path(self, goal: tuple[int, int], beside: bool) -> list[tuple[int, int]] | None:
-        """Cells from here to `goal` (`beside`: to a cell next to it), breadth-first."""
+    def path(self, goal: tuple[int, int], beside: bool) -> list[tuple[int, int]] | None:  # BFS
         doors = {tuple(v["cell"]): v["open"] for v in self.spots.values() if "connects" in v}
         seen, todo = {self.at: [self.at]}, deque([self.at])
         while todo:
@@ -82,9 +70,7 @@ class Grid:
         return None
 
     def obj_pos(self, oid: str) -> tuple[float, float, float]:
-        o = self.objects[oid]
-        if not o["on"]:  # in the hand
-            return self.xy(self.at, 1.0)
+        o = self.objects[oid]  # on a place (the planner asks nothing of one in the hand)
         slot = sorted(i for i, v in self.objects.items() if v["on"] == o["on"]).index(oid)
         x, y, z = self.xy(self.spots[o["on"]]["cell"], self.spots[o["on"]]["height_m"])
         return (x - 0.3 + 0.2 * slot, y, z + o["size_m"][2] / 2)
@@ -144,16 +130,14 @@ class Grid:
 
     def wait(self, sim_s: float) -> None:
         self.time_s += sim_s
-        time.sleep(sim_s / self.speedup)
+        time.sleep(sim_s / SPEEDUP)
 
     def detect(self, r: pc.DetectRequest) -> pc.DetectionBatch:
         place = self.spots.get(self.here, {})
         shown = [self.here] if "class" in place and place.get("open", True) else []  # no door
         objs = [(o, v) for o, v in sorted(self.objects.items()) if shown and v["on"] == self.here]
         objs = [(o, v) for o, v in objs if r.class_filter in (None, v["class"])]
-        seen = [
-            pc.Detection(v["class"], 1.0, NO_BOX, self.obj_pos(o), v["size_m"]) for o, v in objs
-        ]
+        seen = [pc.Detection(v["class"], 1, NO_BOX, self.obj_pos(o), v["size_m"]) for o, v in objs]
         return pc.DetectionBatch(self.time_s, "grid", seen, observed_places=shown)
 
     def state(self) -> ex.WorldState:
@@ -174,14 +158,8 @@ class Grid:
             ents.append(MapEntity(r, "Room", self.xy(((x0 + x1) / 2, (y0 + y1) / 2)), size))
         return SemanticMap(self.spec["name"], ents, robot_class=self.spec["robot_class"])
 
-    def ground_truth(self, _r: Any = None) -> ex.GroundTruth:  # evaluation only: what really is
-        on = {o: [v["on"]] if v["on"] else [] for o, v in self.objects.items()}
-        objs = {o: ex.ObjectTruth(self.obj_pos(o), not on[o], on[o]) for o in on}
-        ranges = dict.fromkeys(self.openings(), (0.0, 1.0))
-        return ex.GroundTruth(self.time_s, objs, self.openings(), ranges)
 
-
-def serve(grid: Grid, session: zenoh.Session, prefix: str, truth: bool) -> None:
+def serve(grid: Grid, session: zenoh.Session, prefix: str) -> None:
     """Declare every key, run queries on one worker thread, stream the state until SIGTERM."""
     key = partial(full_key, prefix)
     jobs: queue.SimpleQueue[Any] = queue.SimpleQueue()
@@ -210,16 +188,14 @@ def serve(grid: Grid, session: zenoh.Session, prefix: str, truth: bool) -> None:
             q, req, handler, action = job
             t0, sim0 = time.monotonic(), grid.time_s
             try:
-                out = handler(req)
-                out = ex.ActionResult(action, True, out) if action in ex.ACTION_NAMES else out
+                out, ok, code = handler(req), True, ""
             except ActionError as e:
-                code, message, hint = e.args
-                out = Error(code, message, hint)
-                if code not in REQUEST_ERRORS:
-                    out = ex.ActionResult(action, False, message, code)
-            if isinstance(out, ex.ActionResult):
-                out.duration_s, out.sim_time_s = time.monotonic() - t0, grid.time_s - sim0
-                out.stamp_s = grid.time_s  # the end state below carries the same stamp
+                (code, out, hint), ok = e.args, False
+            took = (time.monotonic() - t0, grid.time_s - sim0)  # the end state has its stamp
+            if action and code not in REQUEST_ERRORS:
+                out = ex.ActionResult(action, ok, out, code, *took, stamp_s=grid.time_s)
+            elif not ok:
+                out = Error(code, out, hint)
             if action:
                 with lock:
                     busy[0], last[0] = "", grid.state()
@@ -227,21 +203,18 @@ def serve(grid: Grid, session: zenoh.Session, prefix: str, truth: bool) -> None:
             reply(q, out)
 
     def snapshot(_r: Any) -> ex.WorldState:
-        with lock:
-            return msgspec.structs.replace(last[0], busy=bool(busy[0]), current_action=busy[0])
+        doing = busy[0]  # one read: busy and current_action agree
+        return msgspec.structs.replace(last[0], busy=bool(doing), current_action=doing)
 
     routes = [  # key, request type, handler, action name ("" for a query), answered at once
         (ex.NAVIGATE_TO_KEY, ex.NavigateToRequest, grid.navigate_to, "navigate_to", False),
         (ex.PICK_UP_KEY, ex.PickUpRequest, grid.pick_up, "pick_up", False),
         (ex.PUT_DOWN_KEY, ex.PutDownRequest, grid.put_down, "put_down", False),
         (ex.OPEN_KEY, ex.OpenRequest, grid.open, "open", False),
-        (ex.RESET_KEY, ex.ResetRequest, grid.reset, "reset", False),
         (pc.DETECT_KEY, pc.DetectRequest, grid.detect, "", False),
         (ex.SEMANTIC_MAP_KEY, ex.SemanticMapRequest, grid.semantic_map, "", False),
         (ex.SNAPSHOT_KEY, ex.SnapshotRequest, snapshot, "", True),
     ]
-    if truth:  # for tests and evaluation: the planner and knowledge never ask it
-        routes.append((ex.GROUND_TRUTH_KEY, ex.GroundTruthRequest, grid.ground_truth, "", False))
     held: list[Any] = [  # kept: a dropped queryable or token is undeclared
         session.declare_queryable(key(k), partial(on_query, rtype=t, handler=h, action=a, quick=q))
         for k, t, h, a, q in routes
@@ -263,8 +236,6 @@ def main() -> None:
     ap.add_argument("--prefix", default="artprof", help="key prefix of this robot")
     ap.add_argument("--config", help="zenoh JSON5 config file applied first (logins, TLS)")
     ap.add_argument("--world", type=Path, default=Path(__file__).with_name("grid_world.toml"))
-    ap.add_argument("--speedup", type=float, default=20.0, help="sim seconds per wall second")
-    ap.add_argument("--ground-truth", action="store_true", help="serve executor/eval/ground_truth")
     args = ap.parse_args()
     signal.signal(signal.SIGTERM, signal.default_int_handler)  # SIGTERM stops like Ctrl-C
     conf = zenoh.Config.from_file(args.config) if args.config else zenoh.Config()
@@ -272,7 +243,7 @@ def main() -> None:
     conf.insert_json5("connect/endpoints", f'["{args.connect}"]')
     conf.insert_json5("scouting/multicast/enabled", "false")
     with zenoh.open(conf) as session:  # closing it undeclares every key and token
-        serve(Grid(args.world, args.speedup), session, args.prefix, args.ground_truth)
+        serve(Grid(args.world), session, args.prefix)
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@ import pytest
 from artprof import zenoh_helper as zh
 from artprof.conformance.suite import SuiteOptions, lines, run_suite
 from artprof.launcher import LaunchConfig
+from examples import reference_executor
 from examples.reference_executor import ActionError, Grid
 from schemas import executor as ex
 from schemas import perception as pc
@@ -38,17 +39,18 @@ def test_it_imports_nothing_of_artprof_but_schemas() -> None:
     assert roots - {"schemas", "zenoh", "msgspec"} <= set(sys.stdlib_module_names)
 
 
-def test_it_is_at_most_250_lines_that_are_not_blank() -> None:
-    code = [
-        line
-        for line in SOURCE.read_text().splitlines()
-        if line.strip() and not line.strip().startswith("#")
-    ]
-    assert len(code) <= 250
+def test_it_is_one_file_of_at_most_250_lines() -> None:
+    assert len(SOURCE.read_text().splitlines()) <= 250
+
+
+@pytest.fixture(autouse=True)
+def no_waiting(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The unit tests' world runs without the wall-clock pace of its actions."""
+    monkeypatch.setattr(reference_executor, "SPEEDUP", 1e6)
 
 
 def grid() -> Grid:
-    return Grid(WORLD, speedup=1e6)
+    return Grid(WORLD)
 
 
 def test_a_closed_door_blocks_the_drive_until_it_is_opened() -> None:
@@ -81,20 +83,19 @@ def test_closed_storage_hides_and_withholds_what_is_in_it() -> None:
     assert err.value.args[0] == "not_reachable"
     g.navigate_to(ex.NavigateToRequest(position_m=(1.4, 2.6, 0.8)))  # the table's cell
     g.put_down(ex.PutDownRequest(target="kitchen_table"))
-    truth = g.ground_truth()
-    assert truth.objects["bread_1"].touching == ["kitchen_table"]
+    assert g.objects["bread_1"]["on"] == "kitchen_table"
     assert not g.state().gripper_holding
 
 
-@pytest.fixture(scope="module")
-def reference_system(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
-    """A router with the reference executor as its only client (the suite brings the rest)."""
+@pytest.fixture()
+def reference_system(tmp_path: Path) -> Iterator[str]:
+    """A router with a fresh reference executor as its only client (it has no reset)."""
     port = zh.free_port()
     endpoint = f"tcp/127.0.0.1:{port}"
-    log = tmp_path_factory.mktemp("reference") / "executor.log"
+    log = tmp_path / "executor.log"
     with zh.embedded_router(port), log.open("wb") as out:
         proc = subprocess.Popen(
-            [sys.executable, str(SOURCE), "--connect", endpoint, "--ground-truth"],
+            [sys.executable, str(SOURCE), "--connect", endpoint],
             stdout=out,
             stderr=subprocess.STDOUT,
         )
@@ -120,11 +121,13 @@ def test_the_reference_executor_passes_the_conformance_suite(reference_system: s
     options = SuiteOptions(connect=reference_system, run=BREAD_TO_THE_TABLE, action_timeout_s=30)
     report = run_suite(options)
     status = {check.name: check.status for check in report}
-    assert status.pop("inject_fault") == "skip", lines(report)  # it has no fault injection
+    for optional in ("reset", "inject_fault", "ground_truth"):  # a simulator's, it has none
+        assert status.pop(optional) == "skip", lines(report)
     assert set(status.values()) == {"pass"}, lines(report)
     fetch = next(check for check in report if check.name == "fetch")
     assert "started knowledge, planner" in fetch.detail
-    assert "bread_1 newly on kitchen_table" in fetch.detail
+    assert "PickingUpAnObject(bread_1)" in fetch.detail
+    assert fetch.detail.endswith("judged by the run's reply only")
 
 
 @pytest.mark.integration
@@ -141,9 +144,7 @@ def test_artprof_run_connect_drives_it_through_a_closed_door(
         extra_args={"knowledge": ["--no-journal"]},
         log_dir=tmp_path / "logs",
     )
-    with launched(config) as launcher:
-        assert launcher.session is not None
-        zh.call(launcher.session, "artprof/executor/reset", ex.ResetRequest(), ex.WorldState, 10)
+    with launched(config):
         run = subprocess.run(
             [str(Path(sys.executable).parent / "artprof"), "run", "--connect", reference_system,
              "--load-map", "--json", "--task", "PuttingSomethingSomewhere", "--object", "Apple",
