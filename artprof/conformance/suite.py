@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -11,22 +12,25 @@ from artprof.conformance import checks as c
 from artprof.conformance.fetch import scripted_fetch
 from schemas.planner import RunRequest
 
-ORDER: list[tuple[str, Any, bool]] = [
-    ("readiness", c.readiness, True),
-    ("snapshot", c.snapshot, True),
-    ("semantic_map", c.semantic_map, True),
-    ("state_stream", c.state_stream, True),
-    ("keys_served", c.keys_served, True),
-    ("bad_requests", c.bad_requests, True),
-    ("reset", c.reset, False),
-    ("actions", c.actions, True),
-    ("busy", c.busy, True),
-    ("opening", c.opening, True),
-    ("inject_fault", c.inject_fault, False),
-    ("ground_truth", c.ground_truth, False),
-    ("perception", c.perception, True),
+ORDER: list[Callable[[c.Probe], str]] = [
+    c.readiness,
+    c.snapshot,
+    c.semantic_map,
+    c.state_stream,
+    c.keys_served,
+    c.bad_requests,
+    c.reset,
+    c.actions,
+    c.busy,
+    c.opening,
+    c.inject_fault,
+    c.ground_truth,
+    c.perception,
 ]
-"""Name, check and whether the contract requires what it checks; the fetch comes last."""
+"""The checks in the order they run, each reported under its function's name; the fetch comes
+last."""
+OPTIONAL = {c.reset, c.inject_fault, c.ground_truth}
+"""Checks of what the contract makes optional (a simulator's keys)."""
 
 
 @dataclass
@@ -57,7 +61,9 @@ def run_suite(options: SuiteOptions) -> list[c.Check]:
     )
     try:
         probe = c.Probe(session, options.prefix, action_timeout_s=options.action_timeout_s)
-        report = [c.run_check(name, check, probe, required) for name, check, required in ORDER]
+        report = [
+            c.run_check(check.__name__, check, probe, check not in OPTIONAL) for check in ORDER
+        ]
         if options.fetch:
             request = options.run or RunRequest()
 
