@@ -248,6 +248,26 @@ def test_an_apple_out_of_view_is_not_re_anchored_to_one_in_view(world: KB) -> No
     assert ids(world("instances", {"class": "Apple"})) == ["apple_1", "apple_2"]
 
 
+def test_a_cup_taken_for_a_plate_in_one_frame_is_the_cup_seen_not_a_new_plate(world: KB) -> None:
+    world("ingest", batch(detection("Cup", (1.0, 0.2, 0.45), (0.08, 0.08, 0.1))))
+    summary = world(
+        "ingest",
+        batch(detection("Plate", (0.98, 0.21, 0.49), (0.12, 0.1, 0.03)), stamp=3.0),
+    )
+    assert (summary["created"], summary["updated"]) == (0, 1)
+    assert ids(world("instances", {"class": "Plate"})) == ["plate_1"]
+    cup = world("instances", {"class": "Cup"})["instances"][0]
+    assert cup["position_m"] == pytest.approx([1.0, 0.2, 0.45])
+    assert cup["visible"] is True
+
+
+def test_an_apple_on_a_perceived_plate_is_an_apple_not_the_plate_mislabelled(world: KB) -> None:
+    world("ingest", batch(detection("Plate", (1.0, -0.3, 0.41), (0.22, 0.22, 0.02))))
+    summary = world("ingest", batch(detection("Apple", (1.0, -0.3, 0.46)), stamp=3.0))
+    assert summary["created"] == 1
+    assert ids(world("instances", {"class": "Apple"})) == ["apple_1"]
+
+
 def holding_the_apple(world: KB) -> dict[str, Any]:
     """The apple seen on table_1 and picked up; the task's put-down action."""
     world("ingest", batch(detection("Apple", (0.9, 0.0, 0.45))))
@@ -473,6 +493,32 @@ def test_scene_1_pick_holds_then_put_down_needs_navigation(world: KB) -> None:
     ]
     on = world("ask", {"goal": "rdf(ap:apple_1, ap:standsOn, P)"})["solutions"]
     assert on == [{"P": "http://artprof.org/ontology#plate_1"}]
+
+
+def test_a_put_down_stays_bound_to_the_plate_it_chose_while_that_plate_is_there(
+    world: KB,
+) -> None:
+    """A class names the place: the put-down keeps the plate it first resolved to (the map's,
+    across the room) when perception later reports another plate (a cup taken for one), and
+    turns to another one only once the chosen one is no longer a candidate."""
+    world("ingest", batch(detection("Apple", (0.5, 0.0, 0.45))))
+    pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    world("outcome", {"action": pick["id"], "success": True})
+    world("state", state(holding=True))
+    assert conditions(world, put["id"])["TargetWithinReach"] == (False, "plate_1")
+    # a perceived plate in front of the robot, newer than anything the map says
+    world("ingest", batch(detection("Plate", (1.5, -0.3, 0.9), (0.22, 0.22, 0.02)), stamp=3.0))
+    assert "plate_2" in ids(world("instances", {"class": "Plate"}))
+    assert conditions(world, put["id"])["TargetWithinReach"] == (False, "plate_1")
+    alts = world("alternatives", {"action": put["id"]})
+    assert [seq_names(s) for s in alts["sequences"]] == [[("NavigatingTo", "plate_1")]]
+    # a fresh put-down of the same task, bound to nothing yet, takes the newest plate seen
+    fresh = world("task", {"task": "TakeAnAppleToPlate"})["actions"][1]
+    assert conditions(world, fresh["id"])["TargetWithinReach"][1] == "plate_2"
+    # the fresh one's plate leaves the view unseen twice: it is no candidate any more
+    for stamp in (4.0, 5.0):
+        world("ingest", batch(stamp=stamp, **_camera_looking_down_x()))
+    assert conditions(world, fresh["id"])["TargetWithinReach"][1] == "plate_1"
 
 
 def test_scene_2_a_failed_pick_changes_nothing(world: KB) -> None:

@@ -115,7 +115,35 @@ role_subject(Action, Role, Value, Subject) :-
     ;   Value = none
     ),
     (   Role == objectActedOn, task_destination(Action, Avoid) -> true ; Avoid = none ),
-    (   Value \== none, resolve_role_entity(Value, Avoid, S) -> Subject = S ; Subject = none ).
+    (   Value \== none, place_role_bound(Action, Role, Value, S) -> Subject = S
+    ;   Value \== none, resolve_role_entity(Value, Avoid, S) -> Subject = S,
+        bind_place_role(Action, Role, Value, S)
+    ;   Subject = none
+    ).
+
+%   A place role (toLocation, fromLocation) that names a class stays bound to the instance it
+%   first resolved to for as long as that instance is still one the class could resolve to (a
+%   map entity, or a perceived one still visible): the robot drives to the plate it chose and
+%   sets the object down there, instead of turning to whichever plate perception reported last
+%   (a cup taken for a plate for one frame across the room). The binding (ap:boundToLocation,
+%   ap:boundFromLocation) lives with the action in the tasks graph.
+place_role_bound(Action, Role, Class, E) :-
+    place_binding_property(Role, BP), is_class(Class),
+    rdf(Action, BP, E),
+    instance_of(E, Class),
+    (   rdf(E, ap:knowledgeSource, literal(map)) -> true
+    ;   rdf(E, ap:knowledgeSource, literal(perception)), visible(E)
+    ), !.
+
+bind_place_role(Action, Role, Class, E) :-
+    (   place_binding_property(Role, BP), is_class(Class), E \== Class
+    ->  rdf_retractall(Action, BP, _),
+        rdf_assert(Action, BP, E, tasks)
+    ;   true
+    ).
+
+place_binding_property(toLocation, P) :- rdf_global_id(ap:boundToLocation, P).
+place_binding_property(fromLocation, P) :- rdf_global_id(ap:boundFromLocation, P).
 
 %   Where the task an action belongs to takes its object (a map place), if anywhere.
 task_destination(Action, Place) :-

@@ -79,6 +79,8 @@ ingest_detection(B, Pass, D, s(C0, U0, K0, L0), s(C, U, K, L)) :-
             record_perceived(I, B, D, Class, X-Y-Z)
         ;   Pass == first
         ->  C = C0, U = U0, L = [D|L0]         % decided once the plain matches are known
+        ;   mislabelled(Class, X-Y-Z, C0, U0, J)
+        ->  C = C0, U = [J|U0], L = L0         % that object, seen under another label
         ;   new_object(Class, I), C = [I|C0], U = U0, L = L0,
             record_perceived(I, B, D, Class, X-Y-Z)
         )
@@ -138,6 +140,28 @@ track(second, B, Class, P, C0, U0, I) :-
             Near, Close),
     Close \== [],
     min_member(_-I, Close).
+
+%   A detection nothing tracks whose centre lies inside a visible perceived object of another
+%   class (its box, grown by mislabel_margin_m/1) is that object under a wrong label (a cup taken
+%   for a plate from one angle), not a new object inside it: the object counts as seen and keeps
+%   its class and pose. Things that rest on or beside one another have centres outside each
+%   other's boxes (an apple on a plate sits above the plate's).
+mislabelled(Class, X-Y-Z, C0, U0, J) :-
+    mislabel_margin_m(M),
+    cell_of(X-Y-Z, CX, CY),
+    findall(D-J0, ( between(-1, 1, DX), between(-1, 1, DY),
+                    NX is CX + DX, NY is CY + DY,
+                    object_cell(Other, NX, NY, J0), Other \== Class,
+                    \+ memberchk(J0, C0), \+ memberchk(J0, U0),
+                    rdf(J0, ap:knowledgeSource, literal(perception)),
+                    visible(J0), \+ held(J0),
+                    position_of(J0, JX-JY-JZ), size_of(J0, L-_-H),
+                    D is sqrt((X - JX)**2 + (Y - JY)**2),
+                    D =< L / 2 + M, abs(Z - JZ) =< H / 2 + M ), Inside),
+    Inside \== [],
+    min_member(_-J, Inside).
+
+mislabel_margin_m(0.02).
 
 %   The gripper senses an object between its fingers and the knowledge base knows of none held.
 lifting_unknown :-
