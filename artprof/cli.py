@@ -47,6 +47,7 @@ from artprof.launcher import (
 from artprof.viewer import port_in_use
 from artprof.viewer_cli import view
 from schemas.common import DEFAULT_PREFIX
+from schemas.knowledge import GoalError, parse_goal
 from schemas.perception import DETECT_KEY, DetectionBatch, DetectRequest
 from schemas.planner import RunRequest
 
@@ -214,9 +215,18 @@ def run(
     scene_file: Annotated[Path | None, typer.Option(help="scene file instead of a number")] = None,
     world: WorldOpt = None,
     seed: Annotated[int, typer.Option(help="scene jitter seed")] = 0,
-    task: Annotated[str, typer.Option(help="task class the ontology knows")] = "TakeAnAppleToPlate",
+    task: Annotated[
+        str | None, typer.Option(help="task class the ontology knows [default: TakeAnAppleToPlate]")
+    ] = None,
     obj: Annotated[str | None, typer.Option("--object", help="object for a generic task")] = None,
     place: Annotated[str | None, typer.Option("--place", help="place for a generic task")] = None,
+    goal: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="a goal condition instead of a task, repeatable: '[every] THING on PLACE', "
+            "'THING closed' (docs/goals.md)"
+        ),
+    ] = None,
     record: Annotated[Path | None, typer.Option(help="write a Rerun recording (.rrd) here")] = None,
     max_depth: Annotated[int, typer.Option(help="MAXLEN of Algorithm 1")] = 2,
     connect: ConnectOpt = None,
@@ -242,7 +252,17 @@ def run(
         ),
     ] = False,
 ) -> None:
-    """Run a task end to end: start everything, plan, act, record, stop; exit 1 on failure."""
+    """Run a task or a goal end to end: start everything, plan, act, record, stop; exit 1 on
+    failure."""
+    if goal and (task is not None or obj is not None or place is not None):
+        typer.echo("error: --goal and --task (--object, --place) are exclusive", err=True)
+        raise typer.Exit(2)
+    for text in goal or []:
+        try:
+            parse_goal(text)
+        except GoalError as exc:
+            typer.echo(f"error: --goal: {exc}", err=True)
+            raise typer.Exit(2) from exc
     if not connect:
         _check_scene(scene, scene_file, world, seed)
     from artprof.runner import RunOptions, run_task
@@ -253,6 +273,7 @@ def run(
         world=world,
         seed=seed,
         task=task,
+        goals=goal or [],
         object=obj,
         place=place,
         record=record,

@@ -7,7 +7,7 @@ import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -26,7 +26,7 @@ from artprof.recorder import Recorder
 from schemas import knowledge as kn
 from schemas.common import full_key
 from schemas.executor import SEMANTIC_MAP_KEY, SemanticMapRequest
-from schemas.planner import EVENTS_KEY, RUN_KEY, PlanEvent, RunReply, RunRequest
+from schemas.planner import DEFAULT_TASK, EVENTS_KEY, RUN_KEY, PlanEvent, RunReply, RunRequest
 
 
 @dataclass
@@ -38,7 +38,10 @@ class RunOptions:
     world: str | None = None
     """A PyRoboSim world file (or the name of one PyRoboSim ships) instead of a MuJoCo scene."""
     seed: int = 0
-    task: str = "TakeAnAppleToPlate"
+    task: str | None = None
+    """Task class (`TakeAnAppleToPlate` when neither it nor `goals` is given)."""
+    goals: list[str] = field(default_factory=list)
+    """Goal conditions instead of a task (`apple_1 on plate_1`, `box_1 closed`)."""
     object: str | None = None
     place: str | None = None
     record: Path | None = None
@@ -168,9 +171,13 @@ def _run_in(options: RunOptions, run_dir: Path, started: float) -> dict[str, Any
 
         events = session.declare_subscriber(full_key(options.prefix, EVENTS_KEY), on_event)
         scene_name = semantic_map.scene if semantic_map else "(running system)"
-        say(f"artprof: {options.task} in {scene_name} (seed {options.seed})")
+        asked = (
+            "goal: " + "; ".join(options.goals) if options.goals else options.task or DEFAULT_TASK
+        )
+        say(f"artprof: {asked} in {scene_name} (seed {options.seed})")
         request = RunRequest(
             task=options.task,
+            goals=options.goals,
             object=options.object,
             place=options.place,
             max_depth=options.max_depth,
@@ -216,9 +223,12 @@ def _run_in(options: RunOptions, run_dir: Path, started: float) -> dict[str, Any
         "perception_s": round(reply.perception_s, 3),
         "decision_s": round(reply.decision_s, 3),
         "decision_per_action_s": round(reply.decision_s / max(1, len(reply.actions)), 3),
+        "goals": [msgspec.to_builtins(g) for g in reply.goals],
         "recording": str(options.record) if options.record else None,
         "logs": str(log_dir) if log_dir is not None and not reply.success else None,
     }
+    for outcome in reply.goals:
+        say(f"    {'holds' if outcome.holds else 'FAILS'}: {outcome.condition}")
     if reply.success:
         say(f"done: {reply.task} in {wall_s:.1f} s ({len(reply.actions)} actions)")
     else:

@@ -371,3 +371,82 @@ class KnowledgeChange(msgspec.Struct):
     """What changed it: map, ingest, state, tell, outcome, task, alternatives."""
     summary: dict[str, Any] = {}
     """The change's own reply (e.g. instances created and updated by an ingest)."""
+
+
+# --------------------------------------------------------------------------- goals
+
+GOAL_KEY: Final = "knowledge/goal"
+"""Queryable: `GoalRequest` -> `GoalReply`: whether each condition of a goal holds, and (with
+`achieve`) the task that makes one of them hold."""
+
+GOAL_RELATIONS: Final = ("on", "in", "open", "closed")
+"""The relations a goal condition may state; `in` means the same as `on`."""
+
+
+class GoalError(ValueError):
+    """A goal condition's text does not parse."""
+
+
+class GoalCondition(msgspec.Struct, forbid_unknown_fields=True):
+    """One condition of a goal over the knowledge base's vocabulary.
+
+    `apple_1 on plate_1`, `Apple on Plate`, `every Waste in dumpster`, `fridge closed`,
+    `box_1 open`: `subject` is a class or an individual; `place` is given for `on`/`in`; `every`
+    means every instance of the class that exists (those known and those a search of every place
+    where such things lie or are kept finds).
+    """
+
+    relation: str
+    subject: str
+    place: str | None = None
+    every: bool = False
+
+    def text(self) -> str:
+        """The condition as it is written on the command line."""
+        every = "every " if self.every else ""
+        if self.place is None:
+            return f"{every}{self.subject} {self.relation}"
+        return f"{every}{self.subject} {self.relation} {self.place}"
+
+
+def parse_goal(text: str) -> GoalCondition:
+    """`[every] SUBJECT on|in PLACE` or `[every] SUBJECT open|closed`; raises `GoalError`."""
+    words = text.split()
+    every = bool(words) and words[0] == "every"
+    rest = words[1:] if every else words
+    usage = "write `[every] THING on PLACE` (or `in`), or `[every] THING closed` (or `open`)"
+    if len(rest) == 3 and rest[1] in ("on", "in"):
+        return GoalCondition(rest[1], rest[0], rest[2], every)
+    if len(rest) == 2 and rest[1] in ("open", "closed"):
+        return GoalCondition(rest[1], rest[0], None, every)
+    raise GoalError(f"goal condition {text!r} does not parse: {usage}")
+
+
+class GoalRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """Check a goal's conditions; with `achieve`, also make the task for that condition."""
+
+    conditions: list[GoalCondition]
+    achieve: int | None = None
+    """Index into `conditions`: instantiate the task that makes that one hold."""
+
+
+class GoalStatus(msgspec.Struct):
+    """What the knowledge base believes of one goal condition now."""
+
+    condition: str
+    """The condition as text (`every Apple on plate_1`)."""
+    holds: bool
+    reason: str = ""
+    """Why it does not hold."""
+    pending: list[str] = []
+    """The instances the condition is about that do not satisfy it yet."""
+    searched: bool = True
+    """For `every`: nowhere is left to look for more instances of the class."""
+
+
+class GoalReply(msgspec.Struct):
+    conditions: list[GoalStatus]
+    holds: bool
+    """Every condition holds."""
+    task: TaskReply | None = None
+    """With `achieve`: the task whose actions make that condition hold."""

@@ -13,10 +13,18 @@ EVENTS_KEY: Final = "planner/events"
 PING_KEY: Final = "planner/ping"
 
 
-class RunRequest(msgspec.Struct, forbid_unknown_fields=True):
-    """A task the ontology knows, or the generic one with an object and a place."""
+DEFAULT_TASK: Final = "TakeAnAppleToPlate"
 
-    task: str = "TakeAnAppleToPlate"
+
+class RunRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """A task the ontology knows (or the generic one with an object and a place), or a goal: a
+    list of conditions (`apple_1 on plate_1`, `every Apple in box_1`, `box_1 closed`) that the
+    knowledge base works the tasks out for. `task` and `goals` are exclusive."""
+
+    task: str | None = None
+    """Task class; `TakeAnAppleToPlate` when neither it nor `goals` is given."""
+    goals: list[str] = []
+    """Goal conditions: `[every] THING on|in PLACE`, `[every] THING open|closed`."""
     object: str | None = None
     """Object class or instance (for `PuttingSomethingSomewhere`: take OBJECT ...)."""
     place: str | None = None
@@ -43,6 +51,17 @@ class ExecutedAction(msgspec.Struct):
     duration_s: float = 0.0
 
 
+class GoalOutcome(msgspec.Struct):
+    """One goal condition at the end of a run, as the knowledge base believes it."""
+
+    condition: str
+    holds: bool
+    reason: str = ""
+    """Why it does not hold."""
+    actions: list[str] = []
+    """The action instances executed to make it hold (in every round it was pursued)."""
+
+
 class RunReply(msgspec.Struct):
     task: str
     """The task instance that ran, e.g. `TakeAnAppleToPlate_001` (empty when refused)."""
@@ -63,6 +82,8 @@ class RunReply(msgspec.Struct):
     the knowledge base (detects included) and the messages between them (`wall_s -
     executor_s`); divided by the actions executed, the decision time per action."""
     wall_s: float = 0.0
+    goals: list[GoalOutcome] = []
+    """For a goal: each condition, whether it holds at the end, and what achieved it."""
 
 
 class PlanEvent(msgspec.Struct):
@@ -73,7 +94,9 @@ class PlanEvent(msgspec.Struct):
     (details: `alternatives`, each with `rank`, `sequence` and its `score`), alternative_chosen,
     alternative_skipped (an earlier alternative made the condition it is for hold),
     action_started (details: the executor `request`, the `conditions` that held), action_result,
-    action_skipped (a pre-action whose effects hold already), waiting, task_done, task_failed."""
+    action_skipped (a pre-action whose effects hold already), waiting, goal_checked (details:
+    each condition's status), goal_pursued (details: the condition and the task made for it),
+    task_done, task_failed."""
     task: str = ""
     action: str = ""
     cls: str = msgspec.field(name="class", default="")

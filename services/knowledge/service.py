@@ -204,6 +204,7 @@ class KnowledgeService(ServiceBase):
                 self._relay("similarity", kn.SimilarityReply),
             ),
             (kn.TASK_KEY, kn.TaskRequest, self._relay("task", kn.TaskReply)),
+            (kn.GOAL_KEY, kn.GoalRequest, self._relay("goal", kn.GoalReply)),
             (kn.PRECONDITIONS_KEY, kn.ConditionRequest, self.on_preconditions),
             (kn.ALTERNATIVES_KEY, kn.ConditionRequest, self.on_alternatives),
             (kn.RESOLVE_KEY, kn.ResolveRequest, self._relay("resolve", kn.ResolveReply)),

@@ -18,7 +18,15 @@ import msgspec
 
 from schemas import knowledge as kn
 from schemas.executor import ActionResult
-from schemas.planner import ExecutedAction, PlanEvent, RunReply, RunRequest
+from schemas.planner import (
+    DEFAULT_TASK,
+    ExecutedAction,
+    GoalOutcome,
+    PlanEvent,
+    RunReply,
+    RunRequest,
+)
+from services.planner.goals import GoalRefusedError, GoalRun, parse_goals, pursue_goals
 from services.planner.requests import build_request
 
 SETTLED_M = 0.015
@@ -36,6 +44,7 @@ class Knowledge(Protocol):
     def alternatives(self, action: str) -> kn.AlternativesReply: ...
     def resolve(self, action: str) -> kn.ResolveReply: ...
     def outcome(self, request: kn.OutcomeRequest) -> kn.OutcomeReply: ...
+    def goal(self, request: kn.GoalRequest) -> kn.GoalReply: ...
 
 
 class Robot(Protocol):
@@ -135,17 +144,27 @@ class DynamicPlanner:
         started = time.monotonic()
         self.knowledge.timing = Timing()
         self._request = request
-        task = self.knowledge.task(
-            kn.TaskRequest(task=request.task, object=request.object, place=request.place)
-        )
-        run = _Run(task.task, started)
-        self._event(
-            "task_started",
-            run,
-            message=_names(task.actions),
-            details={"task_class": task.task_class, "actions": [a.id for a in task.actions]},
-        )
-        success = all(self._achieve(run, action, 0) for action in task.actions)
+        if request.goals:
+            if request.task is not None or request.object is not None or request.place is not None:
+                raise PlanningError("a run takes either goals or a task (with object, place)")
+            run = _Run("", started)
+            outcomes = self._pursue(run, request.goals)
+            success = all(o.holds for o in outcomes)
+        else:
+            task = self.knowledge.task(
+                kn.TaskRequest(
+                    task=request.task or DEFAULT_TASK, object=request.object, place=request.place
+                )
+            )
+            run = _Run(task.task, started)
+            self._event(
+                "task_started",
+                run,
+                message=_names(task.actions),
+                details={"task_class": task.task_class, "actions": [a.id for a in task.actions]},
+            )
+            outcomes = []
+            success = all(self._achieve(run, action, 0) for action in task.actions)
         if success:
             self._event("task_done", run, message=f"{len(run.executed)} actions executed")
         else:
@@ -153,7 +172,7 @@ class DynamicPlanner:
         timing = self.knowledge.timing
         wall_s = time.monotonic() - started
         return RunReply(
-            task=task.task,
+            task=run.task,
             success=success,
             reason="" if success else run.failure,
             actions=run.executed,
@@ -162,7 +181,30 @@ class DynamicPlanner:
             perception_s=timing.perception_s,
             decision_s=max(0.0, wall_s - timing.executor_s),
             wall_s=wall_s,
+            goals=outcomes,
         )
+
+    def _pursue(self, run: _Run, texts: list[str]) -> list[GoalOutcome]:
+        """A goal's conditions, each made to hold by the tasks the knowledge base makes for it."""
+        try:
+            conditions = parse_goals(texts)
+        except GoalRefusedError as exc:
+            raise PlanningError(str(exc)) from exc
+        goal_run = GoalRun(
+            achieve=lambda action: self._achieve(run, action, 0),
+            executed=lambda: run.executed,
+            failure=lambda: run.failure,
+            emit=lambda kind, message, details: self._event(
+                kind, run, message=message, details=details
+            ),
+        )
+        self._event(
+            "task_started", run, message="goal: " + "; ".join(texts), details={"goals": texts}
+        )
+        outcomes, failure = pursue_goals(self.knowledge, goal_run, conditions)
+        run.task = ", ".join(goal_run.tasks)
+        run.failure = failure
+        return outcomes
 
     # ------------------------------------------------------------------ Algorithm 1
 
@@ -392,6 +434,9 @@ class _TimedKnowledge:
 
     def outcome(self, request: kn.OutcomeRequest) -> kn.OutcomeReply:
         return self._timed(self.inner.outcome, request)  # type: ignore[no-any-return]
+
+    def goal(self, request: kn.GoalRequest) -> kn.GoalReply:
+        return self._timed(self.inner.goal, request)  # type: ignore[no-any-return]
 
     def perform(self, robot: Robot, service_name: str, request: dict[str, Any]) -> ActionResult:
         t0 = time.perf_counter()

@@ -98,6 +98,13 @@ class ZenohKnowledge:
             hint = f" ({exc.error.hint})" if exc.error.hint else ""
             raise PlanningError(f"task refused: {exc.error.message}{hint}") from exc
 
+    def goal(self, request: kn.GoalRequest) -> kn.GoalReply:
+        try:
+            return self._q(kn.GOAL_KEY, request, kn.GoalReply)
+        except zh.RemoteError as exc:
+            hint = f" ({exc.error.hint})" if exc.error.hint else ""
+            raise PlanningError(f"goal refused: {exc.error.message}{hint}") from exc
+
     def preconditions(self, action: str) -> kn.PreconditionsReply:
         return self._q(
             kn.PRECONDITIONS_KEY, kn.ConditionRequest(action, detect=True), kn.PreconditionsReply

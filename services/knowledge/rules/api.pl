@@ -7,7 +7,7 @@
 
 Requests and replies are JSON text; any error becomes {"error": {...}} so the caller can answer
 the query with a typed Error and go on serving. One api/3 clause per endpoint (ask, instances,
-operator, similarity, task, preconditions, alternatives, resolve, outcome, tell, map, ingest,
+operator, similarity, task, goal, preconditions, alternatives, resolve, outcome, tell, map, ingest,
 state, stats, load_ontology), and the checks of what `tell` may assert.
 */
 
@@ -37,6 +37,7 @@ state, stats, load_ontology), and the checks of what `tell` may assert.
     ingest_batch/2, ingest_state/1, instance_json/2, load_map/1, outcome_stamp/1
 ]).
 
+:- use_module(goals, [goal_check/2, goal_task/4]).
 :- use_module(ask, [ask/4, error_text/2]).
 
 :- rdf_meta
@@ -100,11 +101,19 @@ api(task, R, Reply) :-
     optional_entity(R.get(object, null), Obj),
     optional_entity(R.get(place, null), Place),
     instantiate_task(T, Obj, Place, Task, Actions),
-    maplist(action_json, Actions, AJs),
-    iri_name(Task, TN), iri_name(T, TCN),
-    ( rdf(Task, ap:objectActedOn, O) -> iri_name(O, ON) ; ON = null ),
-    ( rdf(Task, ap:toLocation, P) -> iri_name(P, PN) ; PN = null ),
-    Reply = _{task: TN, task_class: TCN, object_acted_on: ON, to_location: PN, actions: AJs}.
+    task_reply(Task, Actions, Reply).
+
+api(goal, R, _{conditions: Js, holds: Holds, task: TJ}) :-
+    goal_check(R.conditions, Sts),
+    maplist(goal_status_json, Sts, Js),
+    (   memberchk(st(_, false, _, _, _), Sts) -> Holds = false ; Holds = true ),
+    (   R.get(achieve, null) \== null
+    ->  (   goal_task(R.conditions, R.achieve, Task, Actions)
+        ->  task_reply(Task, Actions, TJ)
+        ;   TJ = null
+        )
+    ;   TJ = null
+    ).
 
 api(preconditions, R, _{action: AN, holds: Holds, conditions: Js, achieved: Achieved}) :-
     known_action_instance(R.action, A), iri_name(A, AN),
@@ -162,6 +171,19 @@ api(load_ontology, R, _{path: R.path, triples: N}) :-
     kb_load_ontology(R.path, N).
 
 % ---------------------------------------------------------------------------- helpers
+
+%   A task instance and its actions as the task endpoint answers them.
+task_reply(Task, Actions, _{task: TN, task_class: TCN, object_acted_on: ON, to_location: PN,
+                            actions: AJs}) :-
+    maplist(action_json, Actions, AJs),
+    iri_name(Task, TN), most_specific_type(Task, T), iri_name(T, TCN),
+    ( rdf(Task, ap:objectActedOn, O) -> iri_name(O, ON) ; ON = null ),
+    ( rdf(Task, ap:toLocation, P) -> iri_name(P, PN) ; PN = null ).
+
+goal_status_json(st(Text, Holds, Reason, Pending, Searched),
+                 _{condition: Text, holds: Holds, reason: Reason, pending: PNs,
+                   searched: Searched}) :-
+    maplist(iri_name, Pending, PNs).
 
 %   What a role names and what it resolves to now (the entity, where it is, how big).
 binding_json(V, E, _{value: VN, entity: EN, position_m: Pos, size_m: Size, source: Src}) :-

@@ -10,7 +10,8 @@
     pre_action_sequences/2,
     learn_unreachable/2,
     failed_from_here/2,
-    apply_outcome/4
+    apply_outcome/4,
+    achiever/4
 ]).
 
 /** <module> Preconditions, effects and the pre-action sequences that could make preconditions hold
@@ -84,24 +85,31 @@ resolve_role_entity(V, E) :- resolve_role_entity(V, none, E).
 
 %!  resolve_role_entity(+Value, +Avoid, -Entity) is semidet.
 %   As resolve_role_entity/2, preferring a perceived instance that is not at place Avoid (the
-%   task's destination: putting an apple into the trash means one that is not in it yet).
+%   task's destination: putting an apple into the trash means one that is not in it yet). With
+%   Avoid = only_elsewhere(Place), only an instance not at Place will do (a goal's "every apple
+%   on the plate" looks for another apple, it does not take one from the plate).
 resolve_role_entity(V, _, V) :- \+ is_class(V), !.
 resolve_role_entity(C, _, E) :-
     robot(R), rdf(R, ap:holdsObject, E), instance_of(E, C), !.
-resolve_role_entity(C, _, E) :-     % just let go of, not seen since (a put-down's outcome)
-    findall(T-I, ( instance_of(I, C), number_of(I, ap:releasedAtS, T) ), Released),
+resolve_role_entity(C, Avoid, E) :-     % just let go of, not seen since (a put-down's outcome)
+    findall(T-I, ( instance_of(I, C), number_of(I, ap:releasedAtS, T),
+                   \+ ( Avoid = only_elsewhere(P), place_of(I, P) ) ), Released),
     Released \== [], !,
     max_member(_-E, Released).
 resolve_role_entity(C, Avoid, E) :-
     findall(S-I, ( instance_of(I, C), rdf(I, ap:knowledgeSource, literal(perception)),
                    visible(I), ( number_of(I, ap:stampS, S0) -> S = S0 ; S = 0 ) ), Seen),
     Seen \== [],
-    (   Avoid \== none,
+    (   Avoid = only_elsewhere(P)
+    ->  exclude({P}/[_-I]>>place_of(I, P), Seen, Elsewhere), Elsewhere \== [],
+        max_member(_-E, Elsewhere)
+    ;   Avoid \== none,
         exclude({Avoid}/[_-I]>>place_of(I, Avoid), Seen, Elsewhere), Elsewhere \== []
     ->  max_member(_-E, Elsewhere)
     ;   max_member(_-E, Seen)
     ), !.
-resolve_role_entity(C, _, E) :-
+resolve_role_entity(C, Avoid, E) :-
+    Avoid \= only_elsewhere(_),
     instance_of(E, C), rdf(E, ap:knowledgeSource, literal(map)), !.
 
 %!  role_subject(+Action, +Role, -Value, -Subject) is det.
@@ -145,10 +153,14 @@ bind_place_role(Action, Role, Class, E) :-
 place_binding_property(toLocation, P) :- rdf_global_id(ap:boundToLocation, P).
 place_binding_property(fromLocation, P) :- rdf_global_id(ap:boundFromLocation, P).
 
-%   Where the task an action belongs to takes its object (a map place), if anywhere.
-task_destination(Action, Place) :-
+%   Where the task an action belongs to takes its object (a map place), if anywhere; wrapped in
+%   only_elsewhere/1 when the task seeks an instance not there yet (seeksOneElsewhere).
+task_destination(Action, Avoid) :-
     rdf(Action, ap:taskOf, T), rdf(T, ap:toLocation, P0),
-    resolve_role_entity(P0, Place), !.
+    resolve_role_entity(P0, Place), !,
+    (   rdf(T, ap:seeksOneElsewhere, literal(type(_, true))) -> Avoid = only_elsewhere(Place)
+    ;   Avoid = Place
+    ).
 
 % ---------------------------------------------------------------------------- evaluation
 

@@ -33,6 +33,7 @@ The rules modules, each in its own file, lowest first (each uses only those abov
   | perception.pl  | kb_perception | detections -> instances, the robot's state, the map |
   | conditions.pl  | kb_conditions | preconditions, effects, regression, outcomes |
   | tasks.pl       | kb_tasks      | task instantiation (5.1, 5.2) |
+  | goals.pl       | kb_goals      | goal conditions: whether they hold, the task for each |
   | ask.pl         | kb_ask        | the json_prolog endpoint and its goal check |
   | api.pl         | kb_api        | the endpoints, kb_api/3 |
 

@@ -1,5 +1,6 @@
 :- module(kb_tasks, [
     instantiate_task/5,
+    achieving_task_class/4,
     task_actions/2,
     action_json/2,
     choose_action_operator/2
@@ -23,7 +24,7 @@ carried out by.
 :- use_module(names, [
     action_role/1, class_feature/3, class_some/3, fresh_individual/3, instance_of/2, iri_name/2,
     is_class/1, kb_error/3, kb_error/4, most_specific_some/3, most_specific_type/2,
-    role_property/2
+    role_property/2, value_of/3
 ]).
 :- use_module(operators, [operator_json/2]).
 :- use_module(capability, [check_task_capable/2, robot_operator/5]).
@@ -60,6 +61,30 @@ instantiate_task(TaskClass, Object0, Place0, Task, Actions) :-
 task_class(T) :-
     rdf(T, rdf:type, owl:'Class'), \+ rdf_is_bnode(T),
     once(class_some(T, ap:subAction, _)).
+
+%!  achieving_task_class(+Pred, +Object, +Place, -TaskClass) is semidet.
+%   A task class whose last sub-action (in causal order) has an effect of predicate Pred and
+%   whose roles admit Object and Place (IRIs or none): what brings "Object at Place" about. The
+%   one with the fewest sub-actions when several do, the first by name among those.
+achieving_task_class(Pred, Object, Place, TaskClass) :-
+    findall(N-T,
+            ( task_class(T),
+              findall(A, class_some(T, ap:subAction, A), As0), sort(As0, As1),
+              order_actions(As1, Ordered), last(Ordered, Last),
+              class_feature(Last, ap:hasEffect, C),
+              value_of(C, ap:conditionPredicate, P0), atom_string(Pred, P0),
+              role_admits(T, objectActedOn, Object), role_admits(T, toLocation, Place),
+              length(Ordered, N) ),
+            Candidates),
+    sort(Candidates, [_-TaskClass|_]).
+
+role_admits(_, _, none) :- !.
+role_admits(TaskClass, Role, Value) :-
+    role_property(Role, P),
+    (   most_specific_some(TaskClass, P, Filler)
+    ->  ( is_class(Value) -> rdfs_subclass_of(Value, Filler) ; instance_of(Value, Filler) )
+    ;   true
+    ).
 
 role_value(_, _, Given, Given) :- Given \== none, !.
 role_value(Class, Role, none, Value) :-

@@ -1,0 +1,135 @@
+"""Goal conditions in the knowledge base: whether they hold, what is refused, the task for each."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+
+from schemas.knowledge import GoalError, parse_goal
+from services.knowledge.prolog import KnowledgeError
+from tests.helpers.kb import KB
+from tests.helpers.kb_world import SCENE_MAP, batch, detection, state
+
+
+@pytest.fixture()
+def world(kb: KB) -> KB:
+    kb("map", SCENE_MAP)
+    kb("state", state())
+    return kb
+
+
+def goal(kb: KB, *texts: str, achieve: int | None = None) -> dict[str, Any]:
+    import msgspec
+
+    conditions = [msgspec.to_builtins(parse_goal(t)) for t in texts]
+    request: dict[str, Any] = {"conditions": conditions}
+    if achieve is not None:
+        request["achieve"] = achieve
+    return kb("goal", request)
+
+
+def holds(reply: dict[str, Any]) -> list[bool]:
+    return [c["holds"] for c in reply["conditions"]]
+
+
+def test_goal_text_parses_into_conditions_and_bad_text_says_how_to_write_it() -> None:
+    c = parse_goal("every Apple in box_1")
+    assert (c.relation, c.subject, c.place, c.every) == ("in", "Apple", "box_1", True)
+    assert c.text() == "every Apple in box_1"
+    assert parse_goal("drawer_1 closed").place is None
+    for bad in ("", "apple_1", "apple_1 under plate_1", "every box_1", "apple_1 on"):
+        with pytest.raises(GoalError, match="does not parse"):
+            parse_goal(bad)
+
+
+def test_an_apple_put_on_the_plate_holds_there_and_not_on_the_table(world: KB) -> None:
+    world("ingest", batch(detection("Apple", (1.0, 0.1, 0.45))))
+    reply = goal(world, "apple_1 on plate_1", "Apple on table_1", "apple_1 on Table")
+    assert holds(reply) == [False, True, True]
+    assert reply["holds"] is False
+    assert reply["conditions"][0]["pending"] == ["apple_1"]
+    assert "apple_1 is not on plate_1 (it is on table_1)" in reply["conditions"][0]["reason"]
+    pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    world("outcome", {"action": pick["id"], "success": True})
+    assert holds(goal(world, "apple_1 on table_1")) == [False]  # held: on nothing
+    world("outcome", {"action": put["id"], "success": True})
+    assert holds(goal(world, "apple_1 on plate_1", "Apple in Plate", "apple_1 on table_1")) == [
+        True,
+        True,
+        False,
+    ]
+
+
+def test_every_apple_holds_only_once_none_is_elsewhere_and_nowhere_is_left_to_look(
+    world: KB,
+) -> None:
+    world("ingest", batch(detection("Apple", (1.0, 0.1, 0.45))))
+    reply = goal(world, "every Apple on plate_1")["conditions"][0]
+    assert (reply["holds"], reply["pending"]) == (False, ["apple_1"])
+    assert reply["reason"] == "not on plate_1 yet: apple_1"
+    pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    world("outcome", {"action": pick["id"], "success": True})
+    world("outcome", {"action": put["id"], "success": True})
+    reply = goal(world, "every Apple on plate_1")["conditions"][0]
+    # apples are kept in boxes and drawers: until those were searched, there may be more
+    assert (reply["holds"], reply["pending"], reply["searched"]) == (False, [], False)
+    assert "left to search for more: " in reply["reason"]
+    assert "box_1" in reply["reason"]
+
+
+def test_a_container_state_condition_reads_the_containers_state(world: KB) -> None:
+    assert holds(goal(world, "box_1 closed", "drawer_1 open", "every Drawer closed")) == [
+        True,
+        False,
+        True,
+    ]
+    world("state", state(drawer_1=1.0))
+    reply = goal(world, "drawer_1 open", "Drawer closed")
+    assert holds(reply) == [True, False]
+    assert reply["conditions"][1]["reason"] == "not closed: drawer_1"
+
+
+def test_a_condition_naming_something_unknown_or_impossible_is_refused(world: KB) -> None:
+    with pytest.raises(KnowledgeError, match=r"unknown_name.*apple_9") as info:
+        goal(world, "apple_9 on plate_1")
+    assert "known object classes" in info.value.hint
+    with pytest.raises(KnowledgeError, match="Spaceship"):
+        goal(world, "Apple on Spaceship")
+    with pytest.raises(KnowledgeError, match="table_1 is nothing that opens or closes") as info:
+        goal(world, "table_1 closed")
+    assert "box_1" in info.value.hint
+    with pytest.raises(KnowledgeError, match="`every` takes a class"):
+        goal(world, "every box_1 closed")
+    with pytest.raises(KnowledgeError, match="cannot"):  # the youBot cannot lift a watermelon
+        goal(world, "Watermelon on plate_1")
+
+
+def test_the_task_for_an_on_condition_takes_the_object_to_the_place(world: KB) -> None:
+    world("ingest", batch(detection("Apple", (1.0, 0.1, 0.45))))
+    task = goal(world, "apple_1 on plate_1", achieve=0)["task"]
+    assert task["task_class"] == "PuttingSomethingSomewhere"
+    assert (task["object_acted_on"], task["to_location"]) == ("apple_1", "plate_1")
+    assert [a["class"] for a in task["actions"]] == ["PickingUpAnObject", "PuttingDownAnObject"]
+    # `every`: the nearest instance not there yet; none known: the class, which searches
+    assert goal(world, "every Apple on plate_1", achieve=0)["task"]["object_acted_on"] == "apple_1"
+    orange = goal(world, "every Orange on plate_1", achieve=0)["task"]
+    assert orange["object_acted_on"] == "Orange"
+
+
+def test_the_task_for_an_open_condition_is_the_opening_action(world: KB) -> None:
+    task = goal(world, "box_1 open", achieve=0)["task"]
+    assert task["task_class"] == "AchievingAGoal"
+    assert [(a["class"], a["object_acted_on"]) for a in task["actions"]] == [
+        ("OpeningABox", "box_1")
+    ]
+    assert task["actions"][0]["service_name"] == "executor/action/open_box"
+
+
+def test_no_task_comes_for_a_state_no_action_brings_about(world: KB) -> None:
+    world("state", state(box_1=1.0))
+    reply = goal(world, "box_1 closed", achieve=0)
+    assert holds(reply) == [False]
+    assert reply["task"] is None
+    with pytest.raises(KnowledgeError, match="0 to 0"):
+        goal(world, "box_1 closed", achieve=3)
