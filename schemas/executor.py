@@ -28,6 +28,9 @@ OPEN_DRAWER_KEY: Final = "executor/action/open_drawer"
 OPEN_KEY: Final = "executor/action/open"
 """Query `OpenRequest` -> `ActionResult`: open what `place_id` names, whatever its kind (MuJoCo: a
 box or a drawer; PyRoboSim: the storage place or door the robot stands at)."""
+CLOSE_KEY: Final = "executor/action/close"
+"""Query `CloseRequest` -> `ActionResult`: close what `place_id` names (PyRoboSim: the storage
+place or door the robot stands at). Optional: the MuJoCo executor does not serve it yet."""
 INJECT_FAULT_KEY: Final = "executor/inject_fault"
 """Query `InjectFaultRequest` -> `InjectFaultReply`."""
 SNAPSHOT_KEY: Final = "executor/snapshot"
@@ -134,6 +137,11 @@ class OpenRequest(msgspec.Struct, forbid_unknown_fields=True):
     place_id: str
     """Map id of a box or drawer (`box_1`), a storage place (`trash_top`) or a door
     (`hall_bedroom_kitchen`); the robot must stand in front of it or at it."""
+
+
+class CloseRequest(msgspec.Struct, forbid_unknown_fields=True):
+    place_id: str
+    """Map id of a storage place (`trash_top`) or a door; the robot must stand at it."""
 
 
 class ActionResult(msgspec.Struct):

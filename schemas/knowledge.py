@@ -442,6 +442,8 @@ class GoalStatus(msgspec.Struct):
     """The instances the condition is about that do not satisfy it yet."""
     searched: bool = True
     """For `every`: nowhere is left to look for more instances of the class."""
+    left_to_search: list[str] = []
+    """For `every`: the places still to look at (or open) for more instances, best first."""
 
 
 class GoalReply(msgspec.Struct):

@@ -35,6 +35,7 @@ ACTION_KEYS: dict[str, str] = {
     "open": ex.OPEN_KEY,
     "open_box": ex.OPEN_BOX_KEY,
     "open_drawer": ex.OPEN_DRAWER_KEY,
+    "close": ex.CLOSE_KEY,
 }
 REQUIRED_ACTIONS = ("navigate_to", "pick_up", "put_down")
 OPENING_ACTIONS = ("open", "open_box", "open_drawer")
@@ -300,6 +301,7 @@ def bad_requests(p: Probe) -> str:
         "open": {"place_id": UNKNOWN_ID},
         "open_box": {"box_id": UNKNOWN_ID},
         "open_drawer": {"drawer_id": UNKNOWN_ID},
+        "close": {"place_id": UNKNOWN_ID},
     }
     for name, body in unknown_ids.items():
         if p.served.get(name):

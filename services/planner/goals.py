@@ -63,7 +63,7 @@ def _status_details(reply: kn.GoalReply) -> dict[str, Any]:
 
 
 def _same(a: kn.GoalStatus, b: kn.GoalStatus) -> bool:
-    return (a.holds, a.pending, a.searched) == (b.holds, b.pending, b.searched)
+    return (a.holds, a.pending, a.left_to_search) == (b.holds, b.pending, b.left_to_search)
 
 
 def pursue_goals(

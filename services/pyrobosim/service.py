@@ -25,6 +25,7 @@ from schemas import executor as ex
 from schemas import perception as pc
 from schemas.common import Ping
 from schemas.executor import (
+    CloseRequest,
     GroundTruthRequest,
     InjectFaultReply,
     InjectFaultRequest,
@@ -97,6 +98,7 @@ class PyRoboSimService(ServiceBase):
             ("pick_up", ex.PICK_UP_KEY, PickUpRequest, self._w().pick_up),
             ("put_down", ex.PUT_DOWN_KEY, PutDownRequest, self._w().put_down),
             ("open", ex.OPEN_KEY, OpenRequest, self._w().open),
+            ("close", ex.CLOSE_KEY, CloseRequest, self._w().close_place),
             ("reset", ex.RESET_KEY, ResetRequest, self._reset),
         ]
         backend.serve_actions(self, actions, self._busy, self._jobs.put, self._end_action)

@@ -22,6 +22,7 @@ from shapely.geometry import Point
 
 from schemas.executor import (
     ActionResult,
+    CloseRequest,
     GroundTruth,
     NavigateToRequest,
     ObjectTruth,
@@ -317,6 +318,33 @@ class PyRoboSimWorld:
             raise ActionFailed(code, f"{message} ({place})")
         self.time_s += MANIPULATION_S
         return _message(result, f"{place} is open"), {"state": "open"}
+
+    def close_place(self, req: CloseRequest) -> ActionResult:
+        """Close the storage spawn or door (hallway) the robot stands at."""
+        place = req.place_id
+        openable = self.openable_places()
+        if place not in openable:
+            if place in self.spawns or place in self.rooms:
+                raise PyRoboSimError(
+                    f"{place} cannot be closed; closeable: {', '.join(openable) or '(none)'}"
+                )
+            raise UnknownNameError("closeable place", place, openable)
+        return self._run("close", lambda: self._close(place))
+
+    def _close(self, place: str) -> tuple[str, dict[str, Any]]:
+        here = self._location_name()
+        if here != place:
+            raise ActionFailed(
+                "not_reachable",
+                f"the robot is at {here or 'no named place'}, not at {place}; navigate there first",
+            )
+        result = self.robot.close_location()
+        if not result.is_success():
+            message = _message(result, "close failed")
+            code = "hands_full" if "holding" in message else "blocked"
+            raise ActionFailed(code, f"{message} ({place})")
+        self.time_s += MANIPULATION_S
+        return _message(result, f"{place} is closed"), {"state": "closed"}
 
     # ----------------------------------------------------------------- perception
 

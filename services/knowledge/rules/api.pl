@@ -180,10 +180,12 @@ task_reply(Task, Actions, _{task: TN, task_class: TCN, object_acted_on: ON, to_l
     ( rdf(Task, ap:objectActedOn, O) -> iri_name(O, ON) ; ON = null ),
     ( rdf(Task, ap:toLocation, P) -> iri_name(P, PN) ; PN = null ).
 
-goal_status_json(st(Text, Holds, Reason, Pending, Searched),
+goal_status_json(st(Text, Holds, Reason, Pending, Left),
                  _{condition: Text, holds: Holds, reason: Reason, pending: PNs,
-                   searched: Searched}) :-
-    maplist(iri_name, Pending, PNs).
+                   searched: Searched, left_to_search: LNs}) :-
+    maplist(iri_name, Pending, PNs),
+    maplist(iri_name, Left, LNs),
+    ( Left == [] -> Searched = true ; Searched = false ).
 
 %   What a role names and what it resolves to now (the entity, where it is, how big).
 binding_json(V, E, _{value: VN, entity: EN, position_m: Pos, size_m: Size, source: Src}) :-

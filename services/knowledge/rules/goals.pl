@@ -43,7 +43,7 @@ something unknown, or a thing the robot cannot lift, is refused when the goal is
 :- use_module(capability, [check_task_capable/2]).
 
 %!  goal_check(+Conditions:list, -Statuses:list) is det.
-%   Each condition's status: st(Text, Holds, Reason, Pending, Searched). Throws unknown_name or
+%   Each condition's status: st(Text, Holds, Reason, Pending, LeftToSearch). Throws unknown_name or
 %   bad_request for a condition that names something unknown or cannot be done by this robot.
 goal_check(Conds, Statuses) :-
     maplist(goal_condition, Conds, Goals),
@@ -107,34 +107,34 @@ check_openable(_, _, Name) :-
 
 % ---------------------------------------------------------------------------- status
 
-goal_status(g(on, S, individual, P, _, T), st(T, Holds, Reason, Pending, true)) :- !,
+goal_status(g(on, S, individual, P, _, T), st(T, Holds, Reason, Pending, [])) :- !,
     (   on_place(S, P) -> Holds = true, Reason = "", Pending = []
     ;   Holds = false, Pending = [S], where_text(S, W),
         iri_name(S, SN), iri_name(P, PN),
         format(string(Reason), "~w is not on ~w (~w)", [SN, PN, W])
     ).
-goal_status(g(on, C, class, P, false, T), st(T, Holds, Reason, Pending, true)) :- !,
+goal_status(g(on, C, class, P, false, T), st(T, Holds, Reason, Pending, [])) :- !,
     known_instances(C, Is),
     (   member(I, Is), on_place(I, P) -> Holds = true, Reason = "", Pending = []
     ;   Holds = false, Pending = Is, iri_name(C, CN), iri_name(P, PN),
         format(string(Reason), "no ~w is on ~w", [CN, PN])
     ).
-goal_status(g(on, C, class, P, true, T), st(T, Holds, Reason, Pending, Searched)) :- !,
+goal_status(g(on, C, class, P, true, T), st(T, Holds, Reason, Pending, Left)) :- !,
     known_instances(C, Is),
     exclude({P}/[I]>>on_place(I, P), Is, Pending),
-    search_places(C, Left),
-    ( Left == [] -> Searched = true ; Searched = false ),
-    (   Pending == [], Searched == true -> Holds = true, Reason = ""
+    search_places(C, Items),
+    maplist(item_place, Items, Left),
+    (   Pending == [], Left == [] -> Holds = true, Reason = ""
     ;   Holds = false, iri_name(C, CN), iri_name(P, PN),
         maplist(iri_name, Pending, PNs), atomic_list_concat(PNs, ', ', PT),
-        maplist(item_place_name, Left, LNs), atomic_list_concat(LNs, ', ', LT),
+        maplist(iri_name, Left, LNs), atomic_list_concat(LNs, ', ', LT),
         (   Pending \== []
         ->  format(string(Reason), "not on ~w yet: ~w", [PN, PT])
         ;   format(string(Reason), "every known ~w is on ~w; left to search for more: ~w",
                    [CN, PN, LT])
         )
     ).
-goal_status(g(Rel, S, Kind, _, _, T), st(T, Holds, Reason, Pending, true)) :-
+goal_status(g(Rel, S, Kind, _, _, T), st(T, Holds, Reason, Pending, [])) :-
     state_of(Rel, State),
     (   Kind == individual -> Is = [S]
     ;   findall(I, ( instance_of(I, S), rdf(I, ap:containerState, _) ), Is0), sort(Is0, Is)
@@ -148,7 +148,7 @@ goal_status(g(Rel, S, Kind, _, _, T), st(T, Holds, Reason, Pending, true)) :-
 state_of(open, S) :- rdf_global_id(ap:'OpenState', S).
 state_of(closed, S) :- rdf_global_id(ap:'ClosedState', S).
 
-item_place_name(Item, N) :- arg(1, Item, K), iri_name(K, N).
+item_place(Item, K) :- arg(1, Item, K).
 
 %   The instances of a class the robot knows of now: visible ones, the held one, and the ones an
 %   outcome put somewhere (inside a closed box nobody sees them).

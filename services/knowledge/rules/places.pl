@@ -32,7 +32,8 @@ Search (perceived of an object nobody sees): the places where, by a storage or p
 habit, things of its class are kept or left. A closed container that hides its contents is
 opened; a surface or an open container that the sensors have not covered yet (observedAtS)
 is looked at. Most likely habit first, nearest next; a place already covered is not looked at
-again, so a search ends once every such place was covered.
+again (nor opened again once the robot closed it), so a search ends once every such place was
+covered. No reading covers the inside of a closed container that hides it.
 */
 
 :- use_module(library(semweb/rdf_db)).
@@ -196,14 +197,18 @@ habit_place(OC, PC, L) :-
     rdf(H, ap:habitObjectClass, HC), rdfs_subclass_of(OC, HC),
     ( number_of(H, ap:habitLikelihood, L) -> true ; L = 0.5 ).
 
-search_item(K, open(K)) :- hides_contents(K), rdf(K, ap:containerState, ap:'ClosedState'), !.
-search_item(K, look(K)) :- \+ observed(K).
+search_item(K, Item) :-
+    \+ observed(K),
+    (   shut(K) -> Item = open(K) ; Item = look(K) ).
 
 %   A place standing on another (a plate on a table) is looked at with the one it stands on.
 on_other_place(K) :- rdf(K, ap:standsOn, P), map_place(P), !.
 
 hides_contents(K) :-
     most_specific_type(K, KT), class_feature(KT, ap:hidesContentsWhenClosed, true).
+
+%   A closed container whose lid or front hides what is inside: no reading covers its inside.
+shut(P) :- hides_contents(P), rdf(P, ap:containerState, ap:'ClosedState').
 
 %!  observed(+Place) is semidet.
 %   A reading has covered Place (observedAtS).
@@ -228,7 +233,8 @@ observed_places_text(Text) :-
 %   frame with its pose, every map place it covers (observe_in_frame/3).
 mark_observed(B) :-
     Stamp = B.stamp_s,
-    forall(( member(PN, B.get(observed_places, [])), name_iri(PN, P), is_individual(P) ),
+    forall(( member(PN, B.get(observed_places, [])), name_iri(PN, P), is_individual(P),
+             \+ shut(P) ),
            observed_at(P, Stamp)),
     (   is_list(B.get(world_T_camera, null)), is_list(B.get(intrinsics, null))
     ->  forall(map_place(P), observe_in_frame(B, P, Stamp))
@@ -244,7 +250,7 @@ mark_observed(B) :-
 %   image lies wholly in it; the robot's arm can still hide part of it between those points). The cells covered so far are kept (coveredCellsMask); the surface counts as
 %   observed, at this frame's stamp, once every cell was covered and this frame covered one.
 observe_in_frame(B, P, Stamp) :-
-    (   hides_contents(P), rdf(P, ap:containerState, ap:'ClosedState')
+    (   shut(P)
     ->  true
     ;   surface_cells(P, Cells)
     ->  length(Cells, N), Full is (1 << N) - 1,

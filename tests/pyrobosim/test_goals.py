@@ -1,0 +1,70 @@
+"""Goals on PyRoboSim worlds: the whole system, judged on the world's ground truth at the end."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from artprof.runner import RunOptions
+from services.pyrobosim.variants import shipped, variant
+from tests.helpers.processes import run_and_read_back
+
+pytestmark = [pytest.mark.integration]
+
+
+def objects_of(world: Path, category: str) -> set[str]:
+    """PyRoboSim's names of the world file's objects of a category (unnamed ones numbered)."""
+    names: set[str] = set()
+    counts: dict[str, int] = {}
+    for obj in yaml.safe_load(world.read_text())["objects"]:
+        cat = obj["category"]
+        name = obj.get("name") or f"{cat}{counts.get(cat, 0)}"
+        if "name" not in obj:
+            counts[cat] = counts.get(cat, 0) + 1
+        if cat == category:
+            names.add(name)
+    return names
+
+
+def test_every_apple_goes_into_the_trash_can_and_the_can_is_left_closed(tmp_path: Path) -> None:
+    """Nobody said where apples are or how many: the robot looks where apples are kept or left,
+    opens the closed can (its hand free), brings each apple it finds, and closes the can after
+    the last one went in."""
+    world = shipped("test_world.yaml")
+    options = RunOptions(world=str(world), goals=["every Apple in trash_top", "trash_top closed"])
+    summary, truth = run_and_read_back(tmp_path, options)
+    assert summary["success"], summary["reason"]
+    apples = objects_of(world, "apple")
+    assert len(apples) == 3
+    assert {n for n, o in truth.objects.items() if "trash_top" in o.touching} >= apples
+    assert truth.articulations_rad_or_m["trash_top"] == 0.0
+    goals = {g["condition"]: g for g in summary["goals"]}
+    assert goals["every Apple in trash_top"]["holds"] and goals["trash_top closed"]["holds"]
+    done = [a["class"] for a in summary["actions"]]
+    assert done[-1] == "ClosingAStorage" and done.count("ClosingAStorage") == 1
+    assert goals["trash_top closed"]["actions"] == [summary["actions"][-1]["action"]]
+
+
+def test_every_banana_to_the_desk_behind_closed_doors_and_what_holds_costs_nothing(
+    tmp_path: Path,
+) -> None:
+    """Both bananas (one on the table, one on the counter) go to the desk in the bedroom, whose
+    doors are closed; the soda is on the desk already, so its condition takes no action."""
+    world = variant("test_world.yaml", tmp_path, close=("kitchen-bedroom", "bathroom-bedroom"))
+    options = RunOptions(
+        world=str(world), goals=["every Banana on my_desk_desktop", "Coke on my_desk_desktop"]
+    )
+    summary, truth = run_and_read_back(tmp_path, options)
+    assert summary["success"], summary["reason"]
+    on_desk = {n for n, o in truth.objects.items() if "my_desk_desktop" in o.touching}
+    bananas = objects_of(world, "banana")
+    assert len(bananas) == 2 and bananas <= on_desk
+    assert "soda" in on_desk
+    assert all(not o.held for o in truth.objects.values())
+    banana, coke = summary["goals"]
+    assert banana["holds"] and coke["holds"]
+    assert coke["actions"] == []
+    done = [a["class"] for a in summary["actions"]]
+    assert done.count("PuttingDownAnObject") >= 2 and "OpeningADoor" in done
