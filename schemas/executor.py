@@ -58,6 +58,7 @@ FAILURE_CODES: Final = (
     "not_placed",
     "not_capable",
     "injected",
+    "chance",
 )
 """Every `ActionResult.code` an action that ran and failed may carry (docs/executor-contract.md
 says what each means and what the planner does with it)."""

@@ -271,6 +271,10 @@ class OutcomeReply(msgspec.Struct):
     action: str
     asserted: list[str]
     """Effects asserted (condition names); empty on failure."""
+    failure_kind: str = ""
+    """For a failure, what its code says by the ontology's failure kinds: `ChanceFailure` (try
+    again), `ExplainedFailure` (why it cannot work: plan again, never the same try), or
+    `UnexplainedFailure`; empty on success."""
 
 
 # --------------------------------------------------------------------------- tell, map

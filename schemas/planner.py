@@ -33,6 +33,10 @@ class RunRequest(msgspec.Struct, forbid_unknown_fields=True):
     """MAXLEN of Algorithm 1: how deep pre-action sequences may nest."""
     max_attempts: int = 3
     """How often an action that failed is tried while its preconditions still hold."""
+    max_chance_attempts: int = 7
+    """How often an action whose failures the world reports as chance (a simulated failure, a
+    slip: the ontology's ChanceFailure) is tried: 7 leaves an action that succeeds half the time a
+    99 % chance (1 - 0.5**7)."""
 
 
 class ExecutedAction(msgspec.Struct):

@@ -424,3 +424,21 @@ def test_up_on_a_port_in_use_says_so_in_one_line() -> None:
     assert proc.returncode == 2, proc.stdout
     (line,) = lines_of(proc.stdout)
     assert line.startswith(f"error: port {port} is in use on 127.0.0.1"), line
+
+
+@pytest.mark.parametrize(
+    ("args", "says"),
+    [
+        (["--goal", "Apple on Plate", "--task", "TakeAnAppleToPlate"], "are exclusive"),
+        (["--goal", "Apple on Plate", "--object", "Apple"], "are exclusive"),
+        (["--goal", "apple_1 beside plate_1"], "does not parse"),
+        (["--goal", "every"], "does not parse"),
+    ],
+)
+def test_run_refuses_a_goal_it_cannot_mean_before_anything_starts(
+    args: list[str], says: str
+) -> None:
+    result = CliRunner().invoke(cli.app, ["run", "--scene", "1", *args])
+    assert result.exit_code == 2
+    assert says in result.output
+    assert "Traceback" not in result.output

@@ -29,6 +29,12 @@ from schemas.planner import (
 from services.planner.goals import GoalRefusedError, GoalRun, parse_goals, pursue_goals
 from services.planner.requests import build_request
 
+CHANCE_FAILURE = "ChanceFailure"
+"""A failure the world reports as chance (knowledge/outcome's `failure_kind`): tried again up to
+the run's `max_chance_attempts`."""
+EXPLAINED_FAILURE = "ExplainedFailure"
+"""A failure that says why the action cannot work: its preconditions are planned for again,
+never the same try repeated."""
 SETTLED_M = 0.015
 """A perceived object whose believed position moves less than this between two looks is settled."""
 SETTLE_MIN_LOOKS = 3
@@ -123,8 +129,9 @@ def _ranked(alts: kn.AlternativesReply) -> list[dict[str, Any]]:
 
 class DynamicPlanner:
     """Runs a task: each action when its preconditions hold, otherwise the knowledge base's
-    alternatives depth-first up to `max_depth`; a failed action is repeated while its
-    preconditions hold, up to `max_attempts`."""
+    alternatives depth-first up to `max_depth`. A failed action is repeated while its
+    preconditions hold, up to `max_attempts` (`max_chance_attempts` when the knowledge base
+    says the failure was chance; never when it says why the action cannot work)."""
 
     def __init__(
         self,
@@ -335,7 +342,7 @@ class DynamicPlanner:
             outcome = kn.OutcomeRequest(
                 action.id, result.success, result.reason, result.code, acted_on, result.stamp_s
             )
-            self.knowledge.outcome(outcome)
+            kind = self.knowledge.outcome(outcome).failure_kind
             executed.success = result.success
             executed.reason = result.reason
             executed.duration_s = result.duration_s
@@ -354,7 +361,10 @@ class DynamicPlanner:
             )
             if result.success:
                 return True
-            if attempt >= self._request.max_attempts:
+            budget = self._request.max_attempts
+            if kind == CHANCE_FAILURE:
+                budget = max(budget, self._request.max_chance_attempts)
+            if attempt >= budget:
                 run.failure = (
                     f"{action.cls} {action.id} failed {attempt} times; last: {result.reason}"
                 )
@@ -363,6 +373,14 @@ class DynamicPlanner:
             if not pre.holds:
                 # the failure changed the world: plan for the preconditions again
                 return self._achieve(run, action, depth)
+            if kind == EXPLAINED_FAILURE:
+                # it said why it cannot work, and nothing the knowledge base knows changed:
+                # the same try would fail the same way
+                run.failure = (
+                    f"{action.cls} {action.id} failed ({result.code}: {result.reason}) and its "
+                    "preconditions still hold: nothing else to try for it"
+                )
+                return False
 
     def _unmet_event(
         self,

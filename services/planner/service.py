@@ -175,8 +175,11 @@ class PlannerService(ServiceBase):
         )
 
     def on_run(self, req: RunRequest) -> RunReply:
-        if req.max_depth < 0 or req.max_attempts < 1:
-            raise zh.RequestError("bad_request", "max_depth must be >= 0 and max_attempts >= 1")
+        if req.max_depth < 0 or req.max_attempts < 1 or req.max_chance_attempts < 1:
+            raise zh.RequestError(
+                "bad_request",
+                "max_depth must be >= 0, max_attempts and max_chance_attempts >= 1",
+            )
         if not self._busy.acquire(blocking=False):
             raise zh.RequestError("busy", "a task is already running; wait for its reply")
         try:

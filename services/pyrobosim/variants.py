@@ -25,12 +25,16 @@ def variant(
     close: tuple[str, ...] = (),
     remove: tuple[tuple[str, str], ...] = (),
     move: tuple[tuple[str, str, str], ...] = (),
+    success: tuple[tuple[str, float], ...] = (),
 ) -> Path:
-    """A copy of a shipped world with hallways closed, objects removed or moved.
+    """A copy of a shipped world with hallways closed, objects removed or moved, actions that
+    fail by chance.
 
     close: hallways by their rooms, `"kitchen-bedroom"` (either order);
     remove: (category, parent location) pairs, every such object goes;
-    move: (category, from location, to location), the first such object moves.
+    move: (category, from location, to location), the first such object moves;
+    success: (PyRoboSim action, success probability) pairs for the robot (`("pick", 0.5)`):
+    PyRoboSim's simulated failures, drawn from the run's seed.
     """
     source = shipped(name)
     world: dict[str, Any] = yaml.safe_load(source.read_text())
@@ -57,6 +61,10 @@ def variant(
         )
         obj["parent"] = to
         obj.pop("pose", None)  # sampled on the new location
+    if success:
+        options = world["robots"][0].setdefault("action_execution_options", {})
+        for action, probability in success:
+            options.setdefault(action, {})["success_probability"] = probability
     stem = (
         source.stem
         + "_"
@@ -64,6 +72,7 @@ def variant(
             [f"closed-{c}" for c in close]
             + [f"no-{c}-{p}" for c, p in remove]
             + [f"{c}-{p}-to-{t}" for c, p, t in move]
+            + [f"{a}-{p:g}" for a, p in success]
         )
     )
     out = out_dir / f"{stem}.yaml"

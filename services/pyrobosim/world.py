@@ -10,6 +10,7 @@ one thread owns an instance.
 from __future__ import annotations
 
 import math
+import zlib
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -53,6 +54,23 @@ def _message(result: ExecutionResult, fallback: str) -> str:
     return str(result.message) if result.message else fallback
 
 
+def _by_chance(result: ExecutionResult) -> bool:
+    """PyRoboSim's own simulated failure (an action's `success_probability` drew a failure):
+    the world says the try failed by chance, not why it cannot work."""
+    return result.status == ExecutionStatus.EXECUTION_FAILURE and _message(result, "").startswith(
+        "Simulated"
+    )
+
+
+def seed_action_outcomes(robot: Any, seed: int) -> None:
+    """Seed the draws of the robot's simulated action outcomes (`action_execution_options`: a
+    success probability per action) from the world's seed, one stream per action, so that a run
+    with the same seed fails and succeeds the same way (a seed the world file gives is replaced:
+    `--seed` decides)."""
+    for name, options in sorted(getattr(robot, "action_execution_options", {}).items()):
+        options.rng = np.random.default_rng([seed, zlib.crc32(name.encode())])
+
+
 class PyRoboSimWorld:
     """One PyRoboSim world and its robot (`robots[0]`), with the executor's actions."""
 
@@ -78,6 +96,7 @@ class PyRoboSimWorld:
             raise WorldFileError(f"world file {self.world_file} has no robot")
         self.close()  # one thread owns the world: no background sensor threads (lidar)
         self.robot = self.sim.robots[0]
+        seed_action_outcomes(self.robot, self.seed)
         self.time_s = 0.0
         self.trail: list[WorldState] = []
         self._faults.clear()
@@ -198,6 +217,7 @@ class PyRoboSimWorld:
         context["path_length_m"] = float(path.length)
         if not result.is_success():
             code = "no_path" if result.status == ExecutionStatus.PLANNING_FAILURE else "blocked"
+            code = "chance" if _by_chance(result) else code
             raise ActionFailed(
                 code, f"{_message(result, 'navigation failed')} (to {goal.name})", context
             )
@@ -242,6 +262,7 @@ class PyRoboSimWorld:
         if not result.is_success():
             message = _message(result, "pick failed")
             code = "not_open" if "not open" in message else "nothing_grasped"
+            code = "chance" if _by_chance(result) else code
             raise ActionFailed(code, f"{message} ({obj.name} at {spawn.name})", details)
         self.time_s += MANIPULATION_S
         return f"holding {obj.name}", details
@@ -287,6 +308,7 @@ class PyRoboSimWorld:
         if not result.is_success():
             message = _message(result, "place failed")
             code = "not_open" if "not open" in message else "not_placed"
+            code = "chance" if _by_chance(result) else code
             raise ActionFailed(code, f"{message} (holding {obj.name})", details)
         self.time_s += MANIPULATION_S
         details["position_m"] = [float(obj.pose.x), float(obj.pose.y), float(obj.pose.z)]
@@ -315,6 +337,7 @@ class PyRoboSimWorld:
         if not result.is_success():
             message = _message(result, "open failed")
             code = "hands_full" if "holding" in message else "blocked"
+            code = "chance" if _by_chance(result) else code
             raise ActionFailed(code, f"{message} ({place})")
         self.time_s += MANIPULATION_S
         return _message(result, f"{place} is open"), {"state": "open"}
@@ -342,6 +365,7 @@ class PyRoboSimWorld:
         if not result.is_success():
             message = _message(result, "close failed")
             code = "hands_full" if "holding" in message else "blocked"
+            code = "chance" if _by_chance(result) else code
             raise ActionFailed(code, f"{message} ({place})")
         self.time_s += MANIPULATION_S
         return _message(result, f"{place} is closed"), {"state": "closed"}

@@ -316,6 +316,53 @@ def test_a_repeatedly_failing_action_stops_after_max_attempts(worker: PrologWork
     assert "failed 3 times" in reply.reason
 
 
+class FailsByChance(SymbolicRobot):
+    """A robot whose first `failures` picks fail with `code` (PyRoboSim's simulated failures are
+    `chance`)."""
+
+    def __init__(self, world: SymbolicWorld, failures: int, code: str = "chance") -> None:
+        super().__init__(world)
+        self.failures, self.code = failures, code
+
+    def perform(self, service_name: str, request: dict[str, Any]) -> ActionResult:
+        if service_name.endswith("pick_up") and self.failures > 0:
+            self.failures -= 1
+            reason = "Simulated pick failure."
+            return ActionResult(action="pick_up", success=False, code=self.code, reason=reason)
+        return super().perform(service_name, request)
+
+
+@pytest.mark.parametrize(
+    ("failures", "code", "request_args", "success", "tries"),
+    [
+        pytest.param(6, "chance", {}, True, 7, id="chance_gets_7_tries_by_default"),
+        pytest.param(7, "chance", {}, False, 7, id="and_no_more"),
+        pytest.param(3, "chance", {"max_chance_attempts": 2}, False, 3, id="never_fewer_than_max"),
+        pytest.param(3, "slipped", {}, True, 4, id="a_slip_is_chance_too"),
+        pytest.param(3, "nothing_grasped", {}, False, 3, id="other_failures_get_max_attempts"),
+        pytest.param(1, "hands_full", {}, False, 1, id="a_failure_saying_why_is_not_repeated"),
+    ],
+)
+def test_how_often_a_failed_action_is_tried_comes_from_what_its_failure_says(
+    worker: PrologWorker,
+    failures: int,
+    code: str,
+    request_args: dict[str, Any],
+    success: bool,
+    tries: int,
+) -> None:
+    world = SymbolicWorld(apple_in="table_1", robot_xy=(0.6, 0.0))
+    worker.call("map", SCENE_MAP)
+    knowledge = SymbolicKnowledge(worker, world)
+    robot = FailsByChance(world, failures, code)
+    reply = DynamicPlanner(knowledge, robot).run(RunRequest(**request_args))
+    assert reply.success is success, reply.reason
+    picks = [a.success for a in reply.actions if a.cls == "PickingUpAnObject"]
+    assert len(picks) == tries
+    if code == "hands_full":
+        assert "preconditions still hold: nothing else to try" in reply.reason
+
+
 class FailsFromThere(SymbolicRobot):
     """A robot whose `action` fails with `code` while it stands at `at_xy`, as the real
     executor does when the arm cannot do it from there."""

@@ -68,3 +68,34 @@ def test_every_banana_to_the_desk_behind_closed_doors_and_what_holds_costs_nothi
     assert coke["actions"] == []
     done = [a["class"] for a in summary["actions"]]
     assert done.count("PuttingDownAnObject") >= 2 and "OpeningADoor" in done
+
+
+def test_actions_that_fail_half_the_time_are_tried_again_and_a_seed_repeats_the_run(
+    tmp_path: Path,
+) -> None:
+    """Pick, place, open and close each succeed half the time (PyRoboSim's simulated failures,
+    reported as chance): each is tried again, up to 7 times, and the goal is reached. The same
+    seed draws the same failures, so the run repeats exactly. (With this world seed 1 ends in a
+    failure that is no chance: PyRoboSim cannot sample a placement for the third apple in the
+    can; seeds 2 and 3 reach the goal. docs/goals.md.)"""
+    world = variant(
+        "test_world.yaml",
+        tmp_path,
+        success=(("pick", 0.5), ("place", 0.5), ("open", 0.5), ("close", 0.5)),
+    )
+    goals = ["every Apple in trash_top", "trash_top closed"]
+    runs = []
+    for attempt in range(2):
+        run_dir = tmp_path / f"run{attempt}"
+        run_dir.mkdir()
+        runs.append(run_and_read_back(run_dir, RunOptions(world=str(world), seed=2, goals=goals)))
+    (summary, truth), (again, _) = runs
+    assert summary["success"], summary["reason"]
+    chance = [a for a in summary["actions"] if a["result"].startswith("failed: Simulated")]
+    assert chance, "no action failed by chance: the probabilities did not reach the world"
+    assert {n for n, o in truth.objects.items() if "trash_top" in o.touching} >= objects_of(
+        world, "apple"
+    )
+    assert truth.articulations_rad_or_m["trash_top"] == 0.0
+    steps = [(a["class"], a["object"], a["target"], a["result"]) for a in summary["actions"]]
+    assert steps == [(a["class"], a["object"], a["target"], a["result"]) for a in again["actions"]]

@@ -138,13 +138,14 @@ api(resolve, R, _{action: AN, class: CN, roles: Roles, operator: Op}) :-
     dict_pairs(Roles, _, Pairs),
     (   choose_action_operator(A, O), operator_json(O, OJ) -> Op = OJ ; Op = null ).
 
-api(outcome, R, _{action: AN, asserted: As}) :-
+api(outcome, R, _{action: AN, asserted: As, failure_kind: FK}) :-
     known_action_instance(R.action, A), iri_name(A, AN),
     (   R.success == true -> S = true ; S = false ),
     dict_pairs(R.get(roles, _{}), _, Named),
     maplist(outcome_role_entity(A), Named, Given),
     apply_outcome(A, S, Given, As),
     (   S == false, failed_from_here(A, R.get(code, "")) -> learn_unreachable(A, Given) ; true ),
+    (   S == false -> failure_kind(R.get(code, ""), FK) ; FK = "" ),
     outcome_stamp(R.get(stamp_s, 0)).
 
 api(tell, R, _{asserted: N}) :-
@@ -171,6 +172,16 @@ api(load_ontology, R, _{path: R.path, triples: N}) :-
     kb_load_ontology(R.path, N).
 
 % ---------------------------------------------------------------------------- helpers
+
+%   What a failure code says, by the ontology's failure kinds (ap:FailureKind individuals with
+%   their ap:failureCode values): ChanceFailure, ExplainedFailure, or UnexplainedFailure for a
+%   code no kind lists.
+failure_kind(Code, Kind) :-
+    atom_string(CA, Code),
+    (   rdf(K, rdf:type, ap:'FailureKind'), rdf(K, ap:failureCode, literal(CA))
+    ->  iri_name(K, KA), atom_string(KA, Kind)
+    ;   Kind = "UnexplainedFailure"
+    ).
 
 %   A task instance and its actions as the task endpoint answers them.
 task_reply(Task, Actions, _{task: TN, task_class: TCN, object_acted_on: ON, to_location: PN,
