@@ -171,9 +171,9 @@ def _run_in(options: RunOptions, run_dir: Path, started: float) -> dict[str, Any
 
         events = session.declare_subscriber(full_key(options.prefix, EVENTS_KEY), on_event)
         scene_name = semantic_map.scene if semantic_map else "(running system)"
-        asked = (
-            "goal: " + "; ".join(options.goals) if options.goals else options.task or DEFAULT_TASK
-        )
+        asked = DEFAULT_TASK if options.task is None else options.task
+        if options.goals:
+            asked = "goal: " + "; ".join(options.goals)
         say(f"artprof: {asked} in {scene_name} (seed {options.seed})")
         request = RunRequest(
             task=options.task,

@@ -160,7 +160,9 @@ class DynamicPlanner:
         else:
             task = self.knowledge.task(
                 kn.TaskRequest(
-                    task=request.task or DEFAULT_TASK, object=request.object, place=request.place
+                    task=DEFAULT_TASK if request.task is None else request.task,
+                    object=request.object,
+                    place=request.place,
                 )
             )
             run = _Run(task.task, started)
