@@ -117,6 +117,21 @@ def test_the_task_for_an_on_condition_takes_the_object_to_the_place(world: KB) -
     assert orange["object_acted_on"] == "Orange"
 
 
+def test_a_closed_destination_is_opened_before_the_pick_since_opening_needs_a_free_hand(
+    world: KB,
+) -> None:
+    world("ingest", batch(detection("Apple", (1.0, 0.1, 0.45))))
+    task = goal(world, "apple_1 in box_1", achieve=0)["task"]
+    assert [(a["class"], a["object_acted_on"], a["to_location"]) for a in task["actions"]] == [
+        ("OpeningABox", "box_1", None),
+        ("PickingUpAnObject", "apple_1", None),
+        ("PuttingDownAnObject", "apple_1", "box_1"),
+    ]
+    world("state", state(box_1=1.0))  # open already: nothing to do first
+    task = goal(world, "apple_1 in box_1", achieve=0)["task"]
+    assert [a["class"] for a in task["actions"]] == ["PickingUpAnObject", "PuttingDownAnObject"]
+
+
 def test_the_task_for_an_open_condition_is_the_opening_action(world: KB) -> None:
     task = goal(world, "box_1 open", achieve=0)["task"]
     assert task["task_class"] == "AchievingAGoal"

@@ -45,6 +45,11 @@ def test_every_apple_goes_into_the_trash_can_and_the_can_is_left_closed(tmp_path
     done = [a["class"] for a in summary["actions"]]
     assert done[-1] == "ClosingAStorage" and done.count("ClosingAStorage") == 1
     assert goals["trash_top closed"]["actions"] == [summary["actions"][-1]["action"]]
+    # opening needs a free hand: the can is opened before the first pick, so no apple is set
+    # down anywhere but in the can
+    assert done.index("OpeningAStorage") < done.index("PickingUpAnObject")
+    puts = [a["target"] for a in summary["actions"] if a["class"] == "PuttingDownAnObject"]
+    assert puts == ["trash_top"] * len(puts)
 
 
 def test_every_banana_to_the_desk_behind_closed_doors_and_what_holds_costs_nothing(

@@ -20,7 +20,9 @@ done, the ones not found yet.
 The task that makes a condition hold comes from action knowledge too: for `on`, the task class
 whose last sub-action has an `at` effect (PuttingSomethingSomewhere) instantiated with the
 object and the place (for a class, marked seeksOneElsewhere: only an instance not on the place
-yet will do, and when none is known the task searches for one); for `open` and `closed`, a primitive action with an operator whose effect
+yet will do, and when none is known the task searches for one), preceded by opening what must
+be open to carry the object there when opening needs a free hand (the closed destination, a
+closed door that completes the route to it); for `open` and `closed`, a primitive action with an operator whose effect
 is that state (achiever/4), under an AchievingAGoal task individual. A condition that names
 something unknown, or a thing the robot cannot lift, is refused when the goal is checked.
 */
@@ -35,10 +37,10 @@ something unknown, or a thing the robot cannot lift, is refused when the goal is
 :- use_module(names, [
     class_or_individual/3, class_some/3, distance_to_robot/2, fresh_individual/3, held/1,
     instance_of/2, iri_name/2, is_class/1, kb_error/3, kb_error/4, role_property/2, set_bool/4,
-    visible/1
+    value_of/3, visible/1
 ]).
-:- use_module(places, [place_of/2, search_places/2]).
-:- use_module(conditions, [achiever/4]).
+:- use_module(places, [doors_to_open/2, place_of/2, routeopen_holds/2, search_places/2]).
+:- use_module(conditions, [achiever/4, precondition/2, resolve_role_entity/2]).
 :- use_module(tasks, [achieving_task_class/4, instantiate_task/5]).
 :- use_module(capability, [check_task_capable/2]).
 
@@ -193,8 +195,11 @@ achieve_goal(g(on, S, Kind, P, Every, _), st(_, _, _, Pending, _), Task, Actions
     ;   Obj = S          % a class: the task resolves it to an instance not on P yet, or searches
     ),
     achieving_task_class(at, Obj, P, TC),
-    instantiate_task(TC, Obj, P, Task, Actions),
-    (   is_class(Obj) -> set_bool(Task, ap:seeksOneElsewhere, true, tasks) ; true ).
+    instantiate_task(TC, Obj, P, Task, Carry),
+    (   is_class(Obj) -> set_bool(Task, ap:seeksOneElsewhere, true, tasks) ; true ),
+    free_hand_openings(P, Openings),
+    maplist(goal_action(Task), Openings, First),
+    append(First, Carry, Actions).
 achieve_goal(g(Rel, _, _, _, _, _), st(_, _, _, Pending, _), Task, [Action]) :-
     Pending \== [],
     nearest(Pending, Target),
@@ -203,6 +208,9 @@ achieve_goal(g(Rel, _, _, _, _, _), st(_, _, _, Pending, _), Task, [Action]) :-
     fresh_individual('AchievingAGoal', 3, Task),
     rdf_assert(Task, rdf:type, GC, tasks),
     rdf_assert(Task, rdf:type, owl:'NamedIndividual', tasks),
+    goal_action(Task, AC-Role-Target, Action), !.
+
+goal_action(Task, AC-Role-Target, Action) :-
     iri_name(AC, Base),
     fresh_individual(Base, 3, Action),
     rdf_assert(Action, rdf:type, AC, tasks),
@@ -210,7 +218,28 @@ achieve_goal(g(Rel, _, _, _, _, _), st(_, _, _, Pending, _), Task, [Action]) :-
     rdf_assert(Task, ap:subAction, Action, tasks),
     rdf_assert(Action, ap:taskOf, Task, tasks),
     role_property(Role, RP),
-    rdf_assert(Action, RP, Target, tasks), !.
+    rdf_assert(Action, RP, Target, tasks).
+
+%   What must be opened before the object is picked up, because opening needs a free hand
+%   (an opening action with a gripperEmpty precondition: robot knowledge) and the object will be
+%   carried there: the destination itself when it is closed, and a closed door that completes
+%   the route to it. Each as AC-Role-Target, doors first.
+free_hand_openings(P, Openings) :-
+    (   resolve_role_entity(P, Dest)
+    ->  findall(O, ( closed_on_the_way(Dest, K), needs_free_hand_to_open(K, O) ), Openings)
+    ;   Openings = []
+    ).
+
+closed_on_the_way(Dest, Door) :-
+    \+ routeopen_holds(Dest, true),
+    doors_to_open(Dest, [Door|_]).
+closed_on_the_way(Dest, Dest) :-
+    rdf(Dest, ap:containerState, ap:'ClosedState').
+
+needs_free_hand_to_open(K, AC-Role-K) :-
+    achiever(open, K, AC, Role),
+    precondition(AC, C), value_of(C, ap:conditionPredicate, P0), atom_string(Pred, P0),
+    Pred == gripperEmpty, !.
 
 nearest(Is, Nearest) :-
     map_list_to_pairs([I, D]>>( distance_to_robot(I, D0) -> D = D0 ; D = 1.0e6 ), Is, Pairs),
