@@ -34,6 +34,7 @@ REPLY_TYPES: dict[str, type[Any]] = {
     kn.OPERATOR_KEY: kn.OperatorReply,
     kn.SIMILARITY_KEY: kn.SimilarityReply,
     kn.TASK_KEY: kn.TaskReply,
+    kn.GOAL_KEY: kn.GoalReply,
     kn.PRECONDITIONS_KEY: kn.PreconditionsReply,
     kn.ALTERNATIVES_KEY: kn.AlternativesReply,
     kn.RESOLVE_KEY: kn.ResolveReply,
@@ -50,8 +51,9 @@ REPLY_TYPES: dict[str, type[Any]] = {
     ex.VIZ_GEOMETRY_KEY: ex.SceneGeometry,
 }
 """Key suffix -> the type its reply must decode to."""
-NOT_RUNNING = ("perception/", "planner/")
-"""Services this test does not start (their examples need perception's detector, a whole run)."""
+NOT_RUNNING = ("perception/", "planner/", ex.CLOSE_KEY)
+"""Services this test does not start (their examples need perception's detector, a whole run),
+and keys the MuJoCo executor does not serve (closing: PyRoboSim only)."""
 
 
 def readme_examples() -> list[tuple[str, list[str]]]:
@@ -116,6 +118,8 @@ def test_a_readme_example_answers_with_its_typed_reply(
             assert round(typed.similarity, 2) == 0.95
         case kn.TaskReply():
             assert typed.task.startswith("TakeAnAppleToPlate_") and typed.actions
+        case kn.GoalReply():
+            assert [c.condition for c in typed.conditions] == ["Apple on plate_1"]
         case kn.SemanticMap():
             assert "plate_1" in msgspec.json.encode(typed).decode()
         case ex.WorldState():
