@@ -42,7 +42,15 @@ RESET_KEY: Final = "executor/reset"
 PING_KEY: Final = "executor/ping"
 """Query `schemas.common.Ping` -> `schemas.common.Pong`."""
 
-ACTION_NAMES: Final = ("navigate_to", "pick_up", "put_down", "open_box", "open_drawer", "open")
+ACTION_NAMES: Final = (
+    "navigate_to",
+    "pick_up",
+    "put_down",
+    "open_box",
+    "open_drawer",
+    "open",
+    "close",
+)
 
 FAILURE_CODES: Final = (
     "not_reachable",
