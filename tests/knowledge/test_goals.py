@@ -148,3 +148,27 @@ def test_no_task_comes_for_a_state_no_action_brings_about(world: KB) -> None:
     assert reply["task"] is None
     with pytest.raises(KnowledgeError, match="0 to 0"):
         goal(world, "box_1 closed", achieve=3)
+
+
+def set_down_target(world: KB, *more: str) -> str:
+    """Where the knowledge base would set the held apple down to free the hand for the box, with
+    the goal `box_1 open` and `more` conditions."""
+    opening = goal(world, "box_1 open", *more, achieve=0)["task"]["actions"][0]["id"]
+    alts = world("alternatives", {"action": opening})
+    puts = [a for seq in alts["sequences"] for a in seq if a["class"] == "PuttingDownAnObject"]
+    return str(puts[0]["to_location"])
+
+
+def test_a_set_down_keeps_off_a_place_found_full_and_a_goals_place(world: KB) -> None:
+    world("ingest", batch(detection("Apple", (1.0, 0.1, 0.45))))
+    pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    world("outcome", {"action": pick["id"], "success": True})
+    world("state", state(x=-2.55, y=2.0, holding=True))  # by the plate on table_2
+    assert set_down_target(world) == "plate_1"
+    failed = {"action": put["id"], "success": False, "code": "not_placed", "reason": "no room"}
+    world("outcome", failed)  # no free spot on the plate
+    assert set_down_target(world) == "table_2"
+    # a goal wants something else on table_2: the apple set down there would be in the way
+    assert set_down_target(world, "Orange on table_2") not in {"plate_1", "table_2"}
+    # but table_2 is where a goal wants the apple itself: it may go there
+    assert set_down_target(world, "Apple on table_2") == "table_2"

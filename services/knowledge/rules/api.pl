@@ -30,7 +30,8 @@ state, stats, load_ontology), and the checks of what `tell` may assert.
 :- use_module(capability, [robot_operator/5]).
 :- use_module(tasks, [action_json/2, choose_action_operator/2, instantiate_task/5]).
 :- use_module(conditions, [
-    action_conditions/2, apply_outcome/4, effects_hold/1, failed_from_here/2, learn_unreachable/2,
+    action_conditions/2, apply_outcome/4, effects_hold/1, failed_from_here/2, learn_full/2,
+    learn_unreachable/2,
     pre_action_sequences/2, role_subject/4, status_json/2
 ]).
 :- use_module(perception, [
@@ -145,6 +146,7 @@ api(outcome, R, _{action: AN, asserted: As, failure_kind: FK}) :-
     maplist(outcome_role_entity(A), Named, Given),
     apply_outcome(A, S, Given, As),
     (   S == false, failed_from_here(A, R.get(code, "")) -> learn_unreachable(A, Given) ; true ),
+    (   S == false, R.get(code, "") == "not_placed" -> learn_full(A, Given) ; true ),
     (   S == false -> failure_kind(R.get(code, ""), FK) ; FK = "" ),
     outcome_stamp(R.get(stamp_s, 0)).
 

@@ -9,6 +9,7 @@
     status_json/2,
     pre_action_sequences/2,
     learn_unreachable/2,
+    learn_full/2,
     failed_from_here/2,
     apply_outcome/4,
     achiever/4
@@ -434,13 +435,31 @@ fits_role(AC, Role, Target) :-
 
 %!  set_down_place(+Object, -Place) is semidet.
 %   Where to set a held object down to free the gripper: the nearest map place (no room, no
-%   door) that takes objects, the one the robot stands at first.
-set_down_place(_, P) :- robot_place(P), map_place(P), \+ rdf(P, ap:containerState, ap:'ClosedState'), !.
-set_down_place(_, P) :-
+%   door) that takes objects, the one the robot stands at first; never one a put-down found full
+%   (fullAtS), nor the place a goal wants another object on (goalPlaceFor: the object set down
+%   there would be in the way).
+set_down_place(O, P) :-
+    robot_place(P), map_place(P), \+ rdf(P, ap:containerState, ap:'ClosedState'),
+    free_to_set_down(O, P), !.
+set_down_place(O, P) :-
     findall(D-Q, ( map_place(Q), \+ rdf(Q, ap:containerState, ap:'ClosedState'),
-                   \+ instance_of(Q, ap:'Container'),
+                   \+ instance_of(Q, ap:'Container'), free_to_set_down(O, Q),
                    distance_to_robot(Q, D) ), Ds),
     Ds \== [], min_member(_-P, Ds).
+
+free_to_set_down(O, P) :-
+    \+ rdf(P, ap:fullAtS, _),
+    \+ ( rdf(P, ap:goalPlaceFor, S), S \== O, \+ instance_of(O, S) ).
+
+%!  learn_full(+Action, +Given) is det.
+%   A put-down failed with not_placed: no free spot was found on its place. The place counts as
+%   full (fullAtS, the robot's clock) until something is taken from it.
+learn_full(Action, Given) :-
+    (   outcome_subject(Action, Given, toLocation, P), P \== none
+    ->  robot(R), ( number_of(R, ap:stampS, T) -> true ; T = 0 ),
+        set_number(P, ap:fullAtS, T, state)
+    ;   true
+    ).
 
 instantiate_steps(For, Steps, Actions) :-
     maplist(instantiate_step(For), Steps, Actions).
@@ -518,6 +537,7 @@ assert_effect(b(Obj, Place), C, Acc, [CN|Acc]) :-
 assert_effect(_, _, Acc, Acc).
 
 effect_assertion(holding, R, Obj, _) :- Obj \== none,
+    (   place_of(Obj, From) -> rdf_retractall(From, ap:fullAtS, _) ; true ),   % room made there
     rdf_retractall(R, ap:holdsObject, _),
     rdf_assert(R, ap:holdsObject, Obj, state),
     rdf_retractall(Obj, ap:standsOn, _).

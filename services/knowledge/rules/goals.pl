@@ -49,7 +49,16 @@ something unknown, or a thing the robot cannot lift, is refused when the goal is
 %   bad_request for a condition that names something unknown or cannot be done by this robot.
 goal_check(Conds, Statuses) :-
     maplist(goal_condition, Conds, Goals),
+    mark_goal_places(Goals),
     maplist(goal_status, Goals, Statuses).
+
+%   The places the goal wants things on, with what (goalPlaceFor, in the tasks graph): a set-down
+%   that frees the hand keeps the held object off another object's goal place
+%   (set_down_place/2). The goal checked last decides.
+mark_goal_places(Goals) :-
+    rdf_retractall(_, ap:goalPlaceFor, _, tasks),
+    forall(( member(g(on, S, _, P, _, _), Goals), \+ is_class(P) ),
+           rdf_assert(P, ap:goalPlaceFor, S, tasks)).
 
 %   g(Relation, Subject, Kind, Place, Every, Text): names checked, relation normalised.
 goal_condition(D, g(Rel, S, Kind, P, Every, Text)) :-
