@@ -216,15 +216,16 @@ def run(
     world: WorldOpt = None,
     seed: Annotated[int, typer.Option(help="scene jitter seed")] = 0,
     task: Annotated[
-        str | None, typer.Option(help="task class the ontology knows [default: TakeAnAppleToPlate]")
+        str | None, typer.Option(help="task class the ontology knows (default TakeAnAppleToPlate)")
     ] = None,
     obj: Annotated[str | None, typer.Option("--object", help="object for a generic task")] = None,
     place: Annotated[str | None, typer.Option("--place", help="place for a generic task")] = None,
     goal: Annotated[
         list[str] | None,
         typer.Option(
-            help="a goal condition instead of a task, repeatable: '[every] THING on PLACE', "
-            "'THING closed' (docs/goals.md)"
+            metavar="CONDITION",
+            help="a goal condition instead of a task, repeatable: 'THING on PLACE', "
+            "'every CLASS in PLACE', 'THING closed' (docs/goals.md)",
         ),
     ] = None,
     record: Annotated[Path | None, typer.Option(help="write a Rerun recording (.rrd) here")] = None,
