@@ -80,9 +80,9 @@ def test_actions_that_fail_half_the_time_are_tried_again_and_a_seed_repeats_the_
 ) -> None:
     """Pick, place, open and close each succeed half the time (PyRoboSim's simulated failures,
     reported as chance): each is tried again, up to 7 times, and the goal is reached. The same
-    seed draws the same failures, so the run repeats exactly. (With this world seed 1 ends in a
-    failure that is no chance: PyRoboSim cannot sample a placement for the third apple in the
-    can; seeds 2 and 3 reach the goal. docs/goals.md.)"""
+    seed draws the same failures, so the run repeats exactly. (With this world seeds 1 and 3 end
+    in a failure that is no chance: PyRoboSim samples no free spot in the can for the third
+    apple, `not_placed`; seed 2 reaches the goal. docs/goals.md.)"""
     world = variant(
         "test_world.yaml",
         tmp_path,
