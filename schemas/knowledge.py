@@ -184,6 +184,9 @@ class TaskReply(msgspec.Struct):
     to_location: str | None
     actions: list[ActionInstance]
     """The sub-actions in execution order."""
+    goals: list[str] = []
+    """For a task class given as a goal (its `goalCondition` values in OWL): the conditions, and
+    no task instance or actions; the planner pursues them as `planner/run` goals."""
 
 
 class ConditionRequest(msgspec.Struct, forbid_unknown_fields=True):

@@ -166,14 +166,21 @@ class DynamicPlanner:
                 )
             )
             run = _Run(task.task, started)
-            self._event(
-                "task_started",
-                run,
-                message=_names(task.actions),
-                details={"task_class": task.task_class, "actions": [a.id for a in task.actions]},
-            )
-            outcomes = []
-            success = all(self._achieve(run, action, 0) for action in task.actions)
+            if task.goals:  # a task class given as the state it leaves the world in
+                outcomes = self._pursue(run, task.goals)
+                success = all(o.holds for o in outcomes)
+            else:
+                self._event(
+                    "task_started",
+                    run,
+                    message=_names(task.actions),
+                    details={
+                        "task_class": task.task_class,
+                        "actions": [a.id for a in task.actions],
+                    },
+                )
+                outcomes = []
+                success = all(self._achieve(run, action, 0) for action in task.actions)
         if success:
             self._event("task_done", run, message=f"{len(run.executed)} actions executed")
         else:

@@ -172,3 +172,12 @@ def test_a_set_down_keeps_off_a_place_found_full_and_a_goals_place(world: KB) ->
     assert set_down_target(world, "Orange on table_2") not in {"plate_1", "table_2"}
     # but table_2 is where a goal wants the apple itself: it may go there
     assert set_down_target(world, "Apple on table_2") == "table_2"
+
+
+def test_a_task_class_can_be_a_goal_in_owl(world: KB) -> None:
+    task = world("task", {"task": "ServeTheFruit"})
+    assert (task["task"], task["actions"], task["goals"]) == ("", [], ["every Fruit on Plate"])
+    assert holds(goal(world, *task["goals"])) == [False]  # fruit is kept in boxes: search first
+    with pytest.raises(KnowledgeError, match="takes no object or place"):
+        world("task", {"task": "ServeTheFruit", "object": "Apple"})
+    assert world("task", {"task": "TakeAnAppleToPlate"})["goals"] == []

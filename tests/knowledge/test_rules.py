@@ -322,9 +322,12 @@ def test_an_apple_put_down_is_believed_on_the_plate_and_seen_there_as_itself(wor
     world("outcome", {"action": put["id"], "success": True})
     apple = world("instances", {"class": "Apple"})["instances"][0]
     assert apple["position_m"][:2] == pytest.approx([-2.0, 2.0])  # the plate's centre
-    # perception then sees it 8 cm off the plate's centre: the same apple
+    # perception then sees it 8 cm off the plate's centre: the same apple, and where it was
+    # seen, not the median with the detections on the table from before the pick
     world("ingest", batch(detection("Apple", (-1.92, 2.0, 0.46)), stamp=5.0))
     assert ids(world("instances", {"class": "Apple"})) == ["apple_1"]
+    apple = world("instances", {"class": "Apple"})["instances"][0]
+    assert apple["position_m"] == pytest.approx([-1.92, 2.0, 0.46])
 
 
 def test_an_apple_let_go_of_and_seen_before_the_outcome_is_still_itself(world: KB) -> None:

@@ -104,3 +104,28 @@ def test_a_goal_that_cannot_be_meant_is_refused_before_anything_moves(
     with pytest.raises(PlanningError, match=match):
         run_goal(worker, world, *goals, **request_args)
     assert world.calls == []
+
+
+def test_a_task_class_given_as_a_goal_in_a_user_ontology_runs_as_that_goal(
+    worker: PrologWorker, tmp_path: Any
+) -> None:
+    """A SetTheTable-like task is data: a user's ontology names the state it leaves the world
+    in, and `--task` runs it."""
+    ttl = tmp_path / "serve.ttl"
+    ttl.write_text(
+        "@prefix ap: <http://artprof.org/ontology#> .\n"
+        "@prefix owl: <http://www.w3.org/2002/07/owl#> .\n"
+        "@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .\n"
+        "ap:ServeTheApplesAndOpenTheBox a owl:Class ; rdfs:subClassOf ap:GoalTask ;\n"
+        '    ap:goalCondition "every Apple on plate_1" , "box_1 open" .\n'
+    )
+    worker.call("load_ontology", {"path": str(ttl)})
+    world = SymbolicWorld(apple_in="table_1", robot_xy=(0.6, 0.0))
+    worker.call("map", SCENE_MAP)
+    knowledge = GoalKnowledge(worker, world)
+    knowledge.sense()
+    planner = DynamicPlanner(knowledge, SymbolicRobot(world))
+    reply = planner.run(RunRequest(task="ServeTheApplesAndOpenTheBox"))
+    assert reply.success, reply.reason
+    assert world.apple_in == "plate_1" and "box_1" in world.opened
+    assert sorted(o.condition for o in reply.goals) == ["box_1 open", "every Apple on plate_1"]

@@ -99,6 +99,16 @@ api(similarity, R, _{a: AN, b: BN, similarity: Sim, scores: Scores}) :-
 
 api(task, R, Reply) :-
     known_class(R.get(task, "PuttingSomethingSomewhere"), T),
+    goal_task_conditions(T, Goals), Goals \== [], !,
+    iri_name(T, TN),
+    (   ( R.get(object, null) \== null ; R.get(place, null) \== null )
+    ->  kb_error(bad_request, "~w is a goal (~w): it takes no object or place", [TN, Goals])
+    ;   true
+    ),
+    Reply = _{task: "", task_class: TN, object_acted_on: null, to_location: null, actions: [],
+              goals: Goals}.
+api(task, R, Reply) :-
+    known_class(R.get(task, "PuttingSomethingSomewhere"), T),
     optional_entity(R.get(object, null), Obj),
     optional_entity(R.get(place, null), Place),
     instantiate_task(T, Obj, Place, Task, Actions),
@@ -185,9 +195,20 @@ failure_kind(Code, Kind) :-
     ;   Kind = "UnexplainedFailure"
     ).
 
+%   A task class given as the state it leaves the world in: its goalCondition values (and its
+%   superclasses'), as written (docs/goals.md); [] for a task of sub-actions.
+goal_task_conditions(T, Goals) :-
+    findall(S, ( rdfs_subclass_of(T, C), rdf(C, ap:goalCondition, literal(L)),
+                 literal_text(L, S) ), Goals0),
+    sort(Goals0, Goals).
+
+literal_text(type(_, V), S) :- !, atom_string(V, S).
+literal_text(lang(_, V), S) :- !, atom_string(V, S).
+literal_text(V, S) :- atom_string(V, S).
+
 %   A task instance and its actions as the task endpoint answers them.
 task_reply(Task, Actions, _{task: TN, task_class: TCN, object_acted_on: ON, to_location: PN,
-                            actions: AJs}) :-
+                            actions: AJs, goals: []}) :-
     maplist(action_json, Actions, AJs),
     iri_name(Task, TN), most_specific_type(Task, T), iri_name(T, TCN),
     ( rdf(Task, ap:objectActedOn, O) -> iri_name(O, ON) ; ON = null ),

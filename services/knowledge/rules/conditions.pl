@@ -565,6 +565,12 @@ believe_at(Obj, Place) :-
         set_number(Obj, ap:positionYM, Y, perception),
         set_number(Obj, ap:positionZM, Z1, perception),
         move_to_cell_of(Obj, X-Y-Z1),
-        clear_released(Obj)
+        clear_released(Obj),
+        % it moved: the next detection starts the median window again, or the window's
+        % detections from before the pick would pull it back to where it was picked
+        (   number_of(Obj, ap:detectionCount, N)
+        ->  Next is truncate(N) + 1, set_number(Obj, ap:fusedSince, Next, perception)
+        ;   true
+        )
     ;   true
     ).
