@@ -126,8 +126,10 @@ def test_scene2_slip_out_of_reach_put_down_then_plate(executor_for: Any) -> None
     far = ex.act(PUT_DOWN_KEY, PutDownRequest(target="plate_1"))
     assert not far.success and far.code == "not_reachable" and far.reason
     after = ex.truth()
+    # refused before any motion: the arm stayed, so the apple did (it may creep a millimetre in
+    # the fingers while the refusal is worked out; a put-down motion moves it by centimetres)
     assert np.allclose(
-        after.objects["apple_1"].position_m, before.objects["apple_1"].position_m, atol=1e-3
+        after.objects["apple_1"].position_m, before.objects["apple_1"].position_m, atol=5e-3
     )
     base_after = ex.snapshot()
     assert base_after.base_x_m == pytest.approx(base_before.base_x_m, abs=1e-3)
