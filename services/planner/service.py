@@ -91,19 +91,19 @@ class ZenohKnowledge:
     def _q(self, suffix: str, request: Any, reply_type: type[Rep]) -> Rep:
         return self.calls.call(suffix, request, reply_type, self.calls.config.query_timeout_s)
 
-    def task(self, request: kn.TaskRequest) -> kn.TaskReply:
+    def _refusable(self, what: str, suffix: str, request: Any, reply_type: type[Rep]) -> Rep:
+        """A query whose refusal refuses the run: `PlanningError` with the reason and hint."""
         try:
-            return self._q(kn.TASK_KEY, request, kn.TaskReply)
+            return self._q(suffix, request, reply_type)
         except zh.RemoteError as exc:
             hint = f" ({exc.error.hint})" if exc.error.hint else ""
-            raise PlanningError(f"task refused: {exc.error.message}{hint}") from exc
+            raise PlanningError(f"{what} refused: {exc.error.message}{hint}") from exc
+
+    def task(self, request: kn.TaskRequest) -> kn.TaskReply:
+        return self._refusable("task", kn.TASK_KEY, request, kn.TaskReply)
 
     def goal(self, request: kn.GoalRequest) -> kn.GoalReply:
-        try:
-            return self._q(kn.GOAL_KEY, request, kn.GoalReply)
-        except zh.RemoteError as exc:
-            hint = f" ({exc.error.hint})" if exc.error.hint else ""
-            raise PlanningError(f"goal refused: {exc.error.message}{hint}") from exc
+        return self._refusable("goal", kn.GOAL_KEY, request, kn.GoalReply)
 
     def preconditions(self, action: str) -> kn.PreconditionsReply:
         return self._q(

@@ -316,59 +316,43 @@ class PyRoboSimWorld:
 
     def open(self, req: OpenRequest) -> ActionResult:
         """Open the storage spawn or door (hallway) the robot stands at."""
-        place = req.place_id
-        openable = self.openable_places()
-        if place not in openable:
-            if place in self.spawns or place in self.rooms:
-                raise PyRoboSimError(
-                    f"{place} cannot be opened; openable: {', '.join(openable) or '(none)'}"
-                )
-            raise UnknownNameError("openable place", place, openable)
-        return self._run("open", lambda: self._open(place))
-
-    def _open(self, place: str) -> tuple[str, dict[str, Any]]:
-        here = self._location_name()
-        if here != place:
-            raise ActionFailed(
-                "not_reachable",
-                f"the robot is at {here or 'no named place'}, not at {place}; navigate there first",
-            )
-        result = self.robot.open_location()
-        if not result.is_success():
-            message = _message(result, "open failed")
-            code = "hands_full" if "holding" in message else "blocked"
-            code = "chance" if _by_chance(result) else code
-            raise ActionFailed(code, f"{message} ({place})")
-        self.time_s += MANIPULATION_S
-        return _message(result, f"{place} is open"), {"state": "open"}
+        return self._run("open", self._open_or_close(req.place_id, "open"))
 
     def close_place(self, req: CloseRequest) -> ActionResult:
         """Close the storage spawn or door (hallway) the robot stands at."""
-        place = req.place_id
+        return self._run("close", self._open_or_close(req.place_id, "closed"))
+
+    def _open_or_close(self, place: str, state: str) -> Callable[[], tuple[str, dict[str, Any]]]:
+        """The body of `open` (state `open`) or `close` (`closed`) for `place`, once the name
+        was checked: PyRoboSim's open_location or close_location where the robot stands."""
+        verb = "opened" if state == "open" else "closed"
         openable = self.openable_places()
         if place not in openable:
             if place in self.spawns or place in self.rooms:
                 raise PyRoboSimError(
-                    f"{place} cannot be closed; closeable: {', '.join(openable) or '(none)'}"
+                    f"{place} cannot be {verb}; those that can: {', '.join(openable) or '(none)'}"
                 )
-            raise UnknownNameError("closeable place", place, openable)
-        return self._run("close", lambda: self._close(place))
+            raise UnknownNameError(f"place that can be {verb}", place, openable)
 
-    def _close(self, place: str) -> tuple[str, dict[str, Any]]:
-        here = self._location_name()
-        if here != place:
-            raise ActionFailed(
-                "not_reachable",
-                f"the robot is at {here or 'no named place'}, not at {place}; navigate there first",
-            )
-        result = self.robot.close_location()
-        if not result.is_success():
-            message = _message(result, "close failed")
-            code = "hands_full" if "holding" in message else "blocked"
-            code = "chance" if _by_chance(result) else code
-            raise ActionFailed(code, f"{message} ({place})")
-        self.time_s += MANIPULATION_S
-        return _message(result, f"{place} is closed"), {"state": "closed"}
+        def body() -> tuple[str, dict[str, Any]]:
+            here = self._location_name()
+            if here != place:
+                raise ActionFailed(
+                    "not_reachable",
+                    f"the robot is at {here or 'no named place'}, not at {place}; navigate there "
+                    "first",
+                )
+            act = self.robot.open_location if state == "open" else self.robot.close_location
+            result = act()
+            if not result.is_success():
+                message = _message(result, f"{'open' if state == 'open' else 'close'} failed")
+                code = "hands_full" if "holding" in message else "blocked"
+                code = "chance" if _by_chance(result) else code
+                raise ActionFailed(code, f"{message} ({place})")
+            self.time_s += MANIPULATION_S
+            return _message(result, f"{place} is {state}"), {"state": state}
+
+        return body
 
     # ----------------------------------------------------------------- perception
 

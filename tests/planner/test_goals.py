@@ -12,7 +12,13 @@ from schemas.planner import PlanEvent, RunReply, RunRequest
 from services.knowledge.prolog import KnowledgeError, PrologWorker
 from services.planner.planner import DynamicPlanner, PlanningError
 from tests.helpers.kb_world import SCENE_MAP
-from tests.planner.test_planner import SymbolicKnowledge, SymbolicRobot, SymbolicWorld, sequence
+from tests.planner.test_planner import (
+    SymbolicKnowledge,
+    SymbolicRobot,
+    SymbolicWorld,
+    run_scene,
+    sequence,
+)
 
 
 class GoalKnowledge(SymbolicKnowledge):
@@ -28,12 +34,10 @@ class GoalKnowledge(SymbolicKnowledge):
 def run_goal(
     worker: PrologWorker, world: SymbolicWorld, *goals: str, **request: Any
 ) -> tuple[RunReply, list[PlanEvent]]:
-    worker.call("map", SCENE_MAP)
-    knowledge = GoalKnowledge(worker, world)
-    knowledge.sense()
-    events: list[PlanEvent] = []
-    planner = DynamicPlanner(knowledge, SymbolicRobot(world), events.append)
-    return planner.run(RunRequest(goals=list(goals), **request)), events
+    reply, events = run_scene(
+        worker, world, knowledge_type=GoalKnowledge, goals=list(goals), **request
+    )
+    return reply, events
 
 
 def test_an_object_on_a_place_is_a_goal_the_task_knowledge_achieves(worker: PrologWorker) -> None:

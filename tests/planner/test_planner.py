@@ -154,10 +154,13 @@ class SymbolicRobot:
 
 
 def run_scene(
-    worker: PrologWorker, world: SymbolicWorld, **request: Any
+    worker: PrologWorker,
+    world: SymbolicWorld,
+    knowledge_type: type[SymbolicKnowledge] = SymbolicKnowledge,
+    **request: Any,
 ) -> tuple[Any, list[PlanEvent]]:
     worker.call("map", SCENE_MAP)
-    knowledge = SymbolicKnowledge(worker, world)
+    knowledge = knowledge_type(worker, world)
     knowledge.sense()
     events: list[PlanEvent] = []
     planner = DynamicPlanner(knowledge, SymbolicRobot(world), events.append)

@@ -41,7 +41,7 @@ something unknown, or a thing the robot cannot lift, is refused when the goal is
 ]).
 :- use_module(places, [doors_to_open/2, place_of/2, routeopen_holds/2, search_places/2]).
 :- use_module(conditions, [achiever/4, precondition/2, resolve_role_entity/2]).
-:- use_module(tasks, [achieving_task_class/4, instantiate_task/5]).
+:- use_module(tasks, [achieving_task_class/4, instantiate_task/5, new_sub_action/3]).
 :- use_module(capability, [check_task_capable/2]).
 
 %!  goal_check(+Conditions:list, -Statuses:list) is det.
@@ -220,12 +220,7 @@ achieve_goal(g(Rel, _, _, _, _, _), st(_, _, _, Pending, _), Task, [Action]) :-
     goal_action(Task, AC-Role-Target, Action), !.
 
 goal_action(Task, AC-Role-Target, Action) :-
-    iri_name(AC, Base),
-    fresh_individual(Base, 3, Action),
-    rdf_assert(Action, rdf:type, AC, tasks),
-    rdf_assert(Action, rdf:type, owl:'NamedIndividual', tasks),
-    rdf_assert(Task, ap:subAction, Action, tasks),
-    rdf_assert(Action, ap:taskOf, Task, tasks),
+    new_sub_action(Task, AC, Action),
     role_property(Role, RP),
     rdf_assert(Action, RP, Target, tasks).
 

@@ -1,6 +1,7 @@
 :- module(kb_tasks, [
     instantiate_task/5,
     achieving_task_class/4,
+    new_sub_action/3,
     task_actions/2,
     action_json/2,
     choose_action_operator/2
@@ -111,13 +112,18 @@ check_role_fits(TaskClass, Role, Value) :-
 assert_role(_, _, none) :- !.
 assert_role(S, Role, V) :- role_property(Role, P), rdf_assert(S, P, V, tasks).
 
-instantiate_action(Task, Object, Place, ActionClass, Action) :-
+%!  new_sub_action(+Task, +ActionClass, -Action) is det.
+%   A fresh instance of ActionClass (PickingUpAnObject_002) as a sub-action of Task.
+new_sub_action(Task, ActionClass, Action) :-
     iri_name(ActionClass, Base),
     fresh_individual(Base, 3, Action),
     rdf_assert(Action, rdf:type, ActionClass, tasks),
     rdf_assert(Action, rdf:type, owl:'NamedIndividual', tasks),
     rdf_assert(Task, ap:subAction, Action, tasks),
-    rdf_assert(Action, ap:taskOf, Task, tasks),
+    rdf_assert(Action, ap:taskOf, Task, tasks).
+
+instantiate_action(Task, Object, Place, ActionClass, Action) :-
+    new_sub_action(Task, ActionClass, Action),
     (   class_some(ActionClass, ap:objectActedOn, _) -> assert_role(Action, objectActedOn, Object) ; true ),
     (   class_some(ActionClass, ap:toLocation, _) -> assert_role(Action, toLocation, Place) ; true ),
     (   required_role_missing(Action, ActionClass, Role)
