@@ -29,8 +29,13 @@ OPEN_KEY: Final = "executor/action/open"
 """Query `OpenRequest` -> `ActionResult`: open what `place_id` names, whatever its kind (MuJoCo: a
 box or a drawer; PyRoboSim: the storage place or door the robot stands at)."""
 CLOSE_KEY: Final = "executor/action/close"
-"""Query `CloseRequest` -> `ActionResult`: close what `place_id` names (PyRoboSim: the storage
-place or door the robot stands at). Optional: the MuJoCo executor does not serve it yet."""
+"""Query `CloseRequest` -> `ActionResult`: close what `place_id` names (MuJoCo: a box's lid
+lowered or a drawer pushed in by the arm; PyRoboSim: the storage place or door the robot stands
+at)."""
+CHARGE_KEY: Final = "executor/action/charge"
+"""Query `ChargeRequest` -> `ActionResult`: charge the battery at the charger `place_id` the
+robot stands at, until full (PyRoboSim charges on arrival at a charger; MuJoCo at the scene's
+`charge_pct_per_s`). Optional: served where the robot has a battery model."""
 INJECT_FAULT_KEY: Final = "executor/inject_fault"
 """Query `InjectFaultRequest` -> `InjectFaultReply`."""
 SNAPSHOT_KEY: Final = "executor/snapshot"
@@ -50,6 +55,7 @@ ACTION_NAMES: Final = (
     "open_drawer",
     "open",
     "close",
+    "charge",
 )
 
 FAILURE_CODES: Final = (
@@ -67,6 +73,8 @@ FAILURE_CODES: Final = (
     "not_capable",
     "injected",
     "chance",
+    "not_closed",
+    "out_of_battery",
 )
 """Every `ActionResult.code` an action that ran and failed may carry (docs/executor-contract.md
 says what each means and what the planner does with it)."""
@@ -150,7 +158,13 @@ class OpenRequest(msgspec.Struct, forbid_unknown_fields=True):
 
 class CloseRequest(msgspec.Struct, forbid_unknown_fields=True):
     place_id: str
-    """Map id of a storage place (`trash_top`) or a door; the robot must stand at it."""
+    """Map id of a box or drawer, a storage place (`trash_top`) or a door; the robot must stand
+    in front of it or at it."""
+
+
+class ChargeRequest(msgspec.Struct, forbid_unknown_fields=True):
+    place_id: str
+    """Map id of a charger (a map entity with `charger` true) the robot stands at."""
 
 
 class ActionResult(msgspec.Struct):
@@ -256,6 +270,8 @@ class WorldState(msgspec.Struct, forbid_unknown_fields=True):
     (PyRoboSim: a surface, a door or a room); empty where the base moves freely (MuJoCo)."""
     room: str = ""
     """Map id of the room the base is in; empty when the backend has no rooms."""
+    battery_pct: float | None = None
+    """The battery's charge, percent of full; None when the robot has no battery model."""
 
 
 FRAME_KEY: Final = "executor/frames/{camera}"

@@ -278,6 +278,10 @@ class OutcomeReply(msgspec.Struct):
     """For a failure, what its code says by the ontology's failure kinds: `ChanceFailure` (try
     again), `ExplainedFailure` (why it cannot work: plan again, never the same try), or
     `UnexplainedFailure`; empty on success."""
+    to_confirm: list[str] = []
+    """For a success, the action's effects that only a reading afterwards shows
+    (`ap:confirmedBySensing`: a look's `PlaceObserved`, where the sensor can miss): the planner
+    checks them and repeats the action while they do not hold, as a chance failure."""
 
 
 # --------------------------------------------------------------------------- tell, map
@@ -321,6 +325,21 @@ class MapEntity(msgspec.Struct, forbid_unknown_fields=True):
     """Map id of the room it is in (worlds with rooms)."""
     connects: list[str] | None = None
     """A door: the map ids of the two rooms it joins."""
+    charger: bool = False
+    """Standing at it charges the robot's battery (PyRoboSim's `is_charger` locations; a
+    scene's `charger = true` furniture): the knowledge base also types it `Charger`."""
+
+
+class BatteryModel(msgspec.Struct, forbid_unknown_fields=True):
+    """What the robot's own actions cost its battery, in percent of a full charge: the
+    executor's specification of its robot (PyRoboSim's `battery_usage` options; a MuJoCo scene's
+    `[robot.battery]`), which the knowledge base plans with."""
+
+    use_pct_per_m: float = 0.0
+    """Driving, per metre of path."""
+    use_pct_per_action: dict[str, float] = {}
+    """Per call of an executor action, by its key's last part (`pick_up`, `open`, ...; `detect`
+    for a reading)."""
 
 
 class SemanticMap(msgspec.Struct, forbid_unknown_fields=True):
@@ -330,6 +349,8 @@ class SemanticMap(msgspec.Struct, forbid_unknown_fields=True):
     entities: list[MapEntity]
     robot: str = "robot_1"
     robot_class: str = "YouBot"
+    battery: BatteryModel | None = None
+    """None: the robot runs on no battery the knowledge base needs to watch."""
 
 
 class MapReply(msgspec.Struct):

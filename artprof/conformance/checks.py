@@ -445,7 +445,8 @@ def busy(p: Probe) -> str:
 
 
 def opening(p: Probe) -> str:
-    """Something closed that the robot drives to opens, and the state stream says it is open."""
+    """Something closed that the robot drives to opens, and the state stream says it is open;
+    where `close` is served, it closes again and the state says so."""
     smap = p.semantic_map
     closed = [e for e in smap.entities if e.state == "closed"] if smap else []
     if not closed:
@@ -469,7 +470,16 @@ def opening(p: Probe) -> str:
             f"open {thing.id} succeeded but the state gives its opening as {fraction}",
         )
         assert fraction is not None
-        return f"open {thing.id}: the state gives its opening as {fraction:.2f}"
+        if not p.served.get("close"):
+            return f"open {thing.id}: the state gives its opening as {fraction:.2f}"
+        shut = p.act("close", ex.CloseRequest(place_id=thing.id))
+        expect(shut.success, f"close {thing.id} after opening it: {shut.code} ({shut.reason})")
+        after = p.snapshot().articulations.get(thing.id)
+        expect(
+            after is not None and after < 0.5,
+            f"close {thing.id} succeeded but the state gives its opening as {after}",
+        )
+        return f"open {thing.id}: opening {fraction:.2f}; closed again: {after:.2f}"
     raise CheckFailed(f"nothing closed could be opened: {'; '.join(tried)}")
 
 

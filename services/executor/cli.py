@@ -21,7 +21,15 @@ from schemas.executor import ActionResult
 
 app = typer.Typer(help="Executor tools.", no_args_is_help=True)
 
-VERBS = ("navigate_to", "pick_up", "put_down", "open_box", "open_drawer", "inject_fault")
+VERBS = (
+    "navigate_to",
+    "pick_up",
+    "put_down",
+    "open_box",
+    "open_drawer",
+    "close",
+    "inject_fault",
+)
 
 
 @dataclass(frozen=True)
@@ -74,6 +82,8 @@ def run_step(executor: object, step: Step) -> ActionResult:
         return executor.open_box(step.arg)
     if step.verb == "open_drawer":
         return executor.open_drawer(step.arg)
+    if step.verb == "close":
+        return executor.close(step.arg)
     executor.inject_fault(step.arg)
     return ActionResult(action="inject_fault", success=True, reason=f"armed for {step.arg}")
 

@@ -25,6 +25,7 @@ from artprof.service_base import ServiceBase
 from schemas.common import Ping, Pong
 from schemas.executor import (
     CAMERA_NAMES,
+    CLOSE_KEY,
     GROUND_TRUTH_KEY,
     INJECT_FAULT_KEY,
     NAVIGATE_TO_KEY,
@@ -42,6 +43,7 @@ from schemas.executor import (
     VIZ_POSES_KEY,
     ActionResult,
     CameraFrame,
+    CloseRequest,
     GroundTruthRequest,
     InjectFaultReply,
     InjectFaultRequest,
@@ -165,6 +167,7 @@ class ExecutorService(ServiceBase):
             ("open_box", OPEN_BOX_KEY, OpenBoxRequest, self._open_box),
             ("open_drawer", OPEN_DRAWER_KEY, OpenDrawerRequest, self._open_drawer),
             ("open", OPEN_KEY, OpenRequest, self._open),
+            ("close", CLOSE_KEY, CloseRequest, self._close),
             ("reset", RESET_KEY, ResetRequest, self._reset),
         ]
         backend.serve_actions(self, actions, self._busy, self._jobs.put, self._end_action)
@@ -311,6 +314,9 @@ class ExecutorService(ServiceBase):
 
     def _open(self, req: OpenRequest) -> ActionResult:
         return self._ex().open(req.place_id)
+
+    def _close(self, req: CloseRequest) -> ActionResult:
+        return self._ex().close(req.place_id)
 
     def _reset(self, req: ResetRequest) -> WorldState:
         ex = self._ex()

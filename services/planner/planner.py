@@ -351,7 +351,8 @@ class DynamicPlanner:
             outcome = kn.OutcomeRequest(
                 action.id, result.success, result.reason, result.code, acted_on, result.stamp_s
             )
-            kind = self.knowledge.outcome(outcome).failure_kind
+            reply = self.knowledge.outcome(outcome)
+            kind = reply.failure_kind
             executed.success = result.success
             executed.reason = result.reason
             executed.duration_s = result.duration_s
@@ -369,7 +370,16 @@ class DynamicPlanner:
                 },
             )
             if result.success:
-                return True
+                missing = self._unconfirmed(run, action, reply.to_confirm)
+                if not missing:
+                    return True
+                # the action ran, but the reading that shows its effect missed: a sensor's chance
+                kind = CHANCE_FAILURE
+                result = ActionResult(
+                    action=result.action,
+                    success=False,
+                    reason=f"{missing} did not hold after it (the readings missed)",
+                )
             budget = self._request.max_attempts
             if kind == CHANCE_FAILURE:
                 budget = max(budget, self._request.max_chance_attempts)
@@ -390,6 +400,14 @@ class DynamicPlanner:
                     "preconditions still hold: nothing else to try for it"
                 )
                 return False
+
+    def _unconfirmed(self, run: _Run, action: kn.ActionInstance, effects: list[str]) -> str:
+        """The effects of a succeeded action that a fresh reading does not show (empty when
+        there are none to confirm, or all hold)."""
+        if not effects or self.knowledge.preconditions(action.id).achieved:
+            return ""
+        self._event("effect_unconfirmed", run, action, message=", ".join(effects))
+        return ", ".join(effects)
 
     def _unmet_event(
         self,

@@ -11,7 +11,7 @@ import msgspec
 from shapely.geometry import Polygon
 
 from schemas.executor import WorldState
-from schemas.knowledge import MapEntity, SemanticMap
+from schemas.knowledge import BatteryModel, MapEntity, SemanticMap
 from services.pyrobosim.mapping import Mapping
 
 
@@ -52,6 +52,7 @@ def build_semantic_map(
                 yaw_rad=float(loc.pose.get_yaw()),
                 room=str(loc.parent.name) if loc.parent is not None else None,
                 state=("open" if spawn.is_open else "closed") if loc.name in openable else None,
+                charger=bool(getattr(loc, "is_charger", False)),
             )
         )
     for room in sorted(sim.rooms, key=lambda r: str(r.name)):
@@ -76,7 +77,40 @@ def build_semantic_map(
                 connects=[str(hall.room_start.name), str(hall.room_end.name)],
             )
         )
-    return SemanticMap(scene=str(sim.name), entities=entities, robot_class=robot_class)
+    return SemanticMap(
+        scene=str(sim.name),
+        entities=entities,
+        robot_class=robot_class,
+        battery=battery_model(sim.robots[0]) if sim.robots else None,
+    )
+
+
+PYROBOSIM_ACTIONS = {
+    "pick": "pick_up",
+    "place": "put_down",
+    "open": "open",
+    "close": "close",
+    "detect": "detect",
+}
+"""PyRoboSim's action names -> the executor keys' (navigate's use is per metre)."""
+
+
+def battery_model(robot: Any) -> BatteryModel | None:
+    """What the robot's actions cost its battery, from its `action_execution_options`
+    (`battery_usage`: per metre for navigate, per call for the others); None when none costs
+    anything (PyRoboSim's battery then never drains)."""
+    options = robot.action_execution_options or {}
+
+    def usage(name: str) -> float:
+        opt = options.get(name)
+        return float(getattr(opt, "battery_usage", 0.0) or 0.0) if opt is not None else 0.0
+
+    per_action = {ours: usage(theirs) for theirs, ours in PYROBOSIM_ACTIONS.items()}
+    per_action = {k: v for k, v in per_action.items() if v > 0}
+    per_m = usage("navigate")
+    if per_m <= 0 and not per_action:
+        return None
+    return BatteryModel(use_pct_per_m=per_m, use_pct_per_action=per_action)
 
 
 def trail_states(poses: list[Any], speed_m_s: float, start: WorldState) -> list[WorldState]:

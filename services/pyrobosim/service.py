@@ -25,6 +25,7 @@ from schemas import executor as ex
 from schemas import perception as pc
 from schemas.common import Ping
 from schemas.executor import (
+    ChargeRequest,
     CloseRequest,
     GroundTruthRequest,
     InjectFaultReply,
@@ -99,6 +100,7 @@ class PyRoboSimService(ServiceBase):
             ("put_down", ex.PUT_DOWN_KEY, PutDownRequest, self._w().put_down),
             ("open", ex.OPEN_KEY, OpenRequest, self._w().open),
             ("close", ex.CLOSE_KEY, CloseRequest, self._w().close_place),
+            ("charge", ex.CHARGE_KEY, ChargeRequest, self._w().charge),
             ("reset", ex.RESET_KEY, ResetRequest, self._reset),
         ]
         backend.serve_actions(self, actions, self._busy, self._jobs.put, self._end_action)

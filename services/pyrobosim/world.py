@@ -23,6 +23,7 @@ from shapely.geometry import Point
 
 from schemas.executor import (
     ActionResult,
+    ChargeRequest,
     CloseRequest,
     GroundTruth,
     NavigateToRequest,
@@ -155,7 +156,15 @@ class PyRoboSimWorld:
         def where(details: dict[str, Any]) -> None:
             details.setdefault("location", self._location_name())
 
-        return run_action(name, body, self._faults, lambda: self.time_s, where)
+        def drained() -> tuple[str, dict[str, Any]]:
+            try:
+                return body()
+            except ActionFailed as exc:
+                if self.robot.battery_level <= 0.0:  # PyRoboSim: "Out of battery. Cannot ..."
+                    raise ActionFailed("out_of_battery", exc.reason, exc.details) from exc
+                raise
+
+        return run_action(name, drained, self._faults, lambda: self.time_s, where)
 
     # ----------------------------------------------------------------- navigate
 
@@ -322,6 +331,28 @@ class PyRoboSimWorld:
         """Close the storage spawn or door (hallway) the robot stands at."""
         return self._run("close", self._open_or_close(req.place_id, "closed"))
 
+    def charge(self, req: ChargeRequest) -> ActionResult:
+        """Charge at the charger spawn the robot stands at. PyRoboSim charges a robot that
+        arrives at a charger to full; one that used power since it arrived is charged again."""
+        chargers = [n for n, sp in self.spawns.items() if sp.parent.is_charger]
+        if req.place_id not in chargers:
+            raise UnknownNameError("charger", req.place_id, chargers)
+
+        def body() -> tuple[str, dict[str, Any]]:
+            here = self._location_name()
+            if here != req.place_id:
+                raise ActionFailed(
+                    "not_reachable",
+                    f"the robot is at {here or 'no named place'}, not at the charger "
+                    f"{req.place_id}; navigate there first",
+                )
+            before = float(self.robot.battery_level)
+            self.robot.battery_level = 100.0
+            self.time_s += MANIPULATION_S
+            return f"battery charged at {here}", {"battery_before_pct": before}
+
+        return self._run("charge", body)
+
     def _open_or_close(self, place: str, state: str) -> Callable[[], tuple[str, dict[str, Any]]]:
         """The body of `open` (state `open`) or `close` (`closed`) for `place`, once the name
         was checked: PyRoboSim's open_location or close_location where the robot stands."""
@@ -423,6 +454,7 @@ class PyRoboSimWorld:
             scene=self.scene,
             location=self._location_name(),
             room=self.room_of(float(pose.x), float(pose.y)),
+            battery_pct=float(self.robot.battery_level),
         )
 
     def semantic_map(self) -> SemanticMap:

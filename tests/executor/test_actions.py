@@ -158,6 +158,33 @@ def test_scene4_box_then_drawer_then_apple() -> None:
     assert_on_plate(ex)
 
 
+def test_closing_retraces_the_opening_of_a_lid_and_a_drawer() -> None:
+    """The lid comes back down onto the rim and the drawer goes in along its slide, both by the
+    arm through the handle's constraint, which lets go; closing what is closed moves nothing;
+    closing needs a free hand and the robot in front of the container."""
+    ex = make_executor(4, seed=1)
+    w = ex.world
+    far = ex.close("drawer_1")
+    assert far.success and w.articulation_fraction("drawer_1") < 0.01, "already closed"
+    for cid in ("box_1", "drawer_1"):
+        assert_ok(ex.navigate_to(cid))
+        assert_ok(ex.open(cid))
+        assert w.articulation_fraction(cid) > 0.9
+        shut = ex.close(cid)
+        assert_ok(shut)
+        assert w.articulation_fraction(cid) < 0.05
+        assert shut.details["fraction_before"] > 0.9
+        assert w.held_eq() is None, "the gripper let go of the handle"
+    assert "drawer_1" in touching(w, "apple_1"), "the apple rode back in with the drawer"
+    assert_ok(ex.open("drawer_1"))
+    assert_ok(ex.pick_up(apple_at(w)))
+    full = ex.close("drawer_1")
+    assert not full.success and full.code == "hands_full"
+    assert_ok(ex.navigate_to("box_1"))
+    assert not ex.close("drawer_1").success
+    assert w.articulation_fraction("drawer_1") > 0.9, "a refused close moves nothing"
+
+
 @pytest.mark.parametrize("error_m", [(0.015, 0.02, 0.02), (-0.015, -0.02, -0.015)])
 def test_pick_up_tolerates_perception_error_on_the_table(
     scene1: Executor, error_m: tuple[float, float, float]

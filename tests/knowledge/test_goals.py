@@ -142,12 +142,26 @@ def test_the_task_for_an_open_condition_is_the_opening_action(world: KB) -> None
 
 
 def test_no_task_comes_for_a_state_no_action_brings_about(world: KB) -> None:
-    world("state", state(box_1=1.0))
-    reply = goal(world, "box_1 closed", achieve=0)
+    """A chest told to the knowledge base as a plain Container, open: no closing action has an
+    operator for a Container that is neither a box, a drawer nor a storage place."""
+    triples = [
+        {"s": "ap:chest_1", "p": "rdf:type", "o": "ap:Container"},
+        {"s": "ap:chest_1", "p": "ap:containerState", "o": "ap:OpenState"},
+    ]
+    world("tell", {"triples": triples})
+    reply = goal(world, "chest_1 closed", achieve=0)
     assert holds(reply) == [False]
     assert reply["task"] is None
     with pytest.raises(KnowledgeError, match="0 to 0"):
-        goal(world, "box_1 closed", achieve=3)
+        goal(world, "chest_1 closed", achieve=3)
+
+
+def test_a_box_left_open_is_closed_by_the_closing_a_box_action(world: KB) -> None:
+    world("state", state(box_1=1.0))
+    reply = goal(world, "box_1 closed", achieve=0)
+    assert holds(reply) == [False]
+    (action,) = reply["task"]["actions"]
+    assert action["class"] == "ClosingABox" and action["object_acted_on"] == "box_1"
 
 
 def set_down_target(world: KB, *more: str) -> str:

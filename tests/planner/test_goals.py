@@ -79,18 +79,49 @@ def test_conditions_on_places_come_before_opening_whatever_their_order(
     assert [o.holds for o in reply.goals] == [True, True]
 
 
+def test_the_drawer_the_apple_came_out_of_is_closed_after_the_apple_is_on_the_plate(
+    worker: PrologWorker,
+) -> None:
+    """Closing comes after the object condition, whatever the order given: the robot drives back
+    to the drawer it opened and closes it; both conditions hold at the end."""
+    world = SymbolicWorld(apple_in="drawer_1")
+    reply, _ = run_goal(worker, world, "drawer_1 closed", "Apple on plate_1")
+    assert reply.success, reply.reason
+    assert world.apple_in == "plate_1" and "drawer_1" not in world.opened
+    assert sequence(reply)[-2:] == [
+        ("NavigatingTo", "drawer_1", True),
+        ("ClosingADrawer", "drawer_1", True),
+    ]
+    assert [o.holds for o in reply.goals] == [True, True]
+
+
 def test_a_condition_no_action_brings_about_fails_the_run_and_says_so(
     worker: PrologWorker,
 ) -> None:
-    """The MuJoCo robot's ontology has no closing action: the drawer the apple came out of stays
-    open and the run says which condition fails and why; the other holds."""
-    world = SymbolicWorld(apple_in="drawer_1")
-    reply, _ = run_goal(worker, world, "Apple on plate_1", "drawer_1 closed")
+    """A chest the knowledge base was told of as a plain open Container: no closing action has
+    an operator for it, so the run says which condition fails and why; the other holds."""
+    world = SymbolicWorld(apple_in="table_1", robot_xy=(0.6, 0.0))
+    triples = [
+        {"s": "ap:chest_1", "p": "rdf:type", "o": "ap:Container"},
+        {"s": "ap:chest_1", "p": "ap:containerState", "o": "ap:OpenState"},
+    ]
+
+    class ToldKnowledge(GoalKnowledge):
+        def sense(self) -> None:
+            super().sense()
+            self.worker.call("tell", {"triples": triples})
+
+    reply, _ = run_scene(
+        worker,
+        world,
+        knowledge_type=ToldKnowledge,
+        goals=["Apple on plate_1", "chest_1 closed"],
+    )
     assert reply.success is False
-    apple, drawer = reply.goals
-    assert apple.holds and not drawer.holds
-    assert "no action the robot knows makes it hold (not closed: drawer_1)" in drawer.reason
-    assert "`drawer_1 closed`" in reply.reason
+    apple, chest = reply.goals
+    assert apple.holds and not chest.holds
+    assert "no action the robot knows makes it hold (not closed: chest_1)" in chest.reason
+    assert "`chest_1 closed`" in reply.reason
 
 
 @pytest.mark.parametrize(

@@ -140,6 +140,8 @@ class SymbolicRobot:
             w.robot_xy = (x - 0.4, y)
         elif action in {"open_box", "open_drawer"}:
             w.opened.add(request.get("box_id") or request["drawer_id"])
+        elif action == "close":
+            w.opened.discard(request["place_id"])
         elif action == "pick_up":
             w.grasps += 1
             if w.slip_first_grasp and w.grasps == 1:

@@ -104,3 +104,27 @@ def test_actions_that_fail_half_the_time_are_tried_again_and_a_seed_repeats_the_
     assert truth.articulations_rad_or_m["trash_top"] == 0.0
     steps = [(a["class"], a["object"], a["target"], a["result"]) for a in summary["actions"]]
     assert steps == [(a["class"], a["object"], a["target"], a["result"]) for a in again["actions"]]
+
+
+def test_a_look_whose_reading_failed_is_repeated_before_the_place_counts_as_searched(
+    tmp_path: Path,
+) -> None:
+    """PyRoboSim's detect succeeds one time in five. A look is a drive and a reading; a look
+    whose readings all failed leaves the place unsearched (PlaceObserved is confirmed by sensing,
+    ap:confirmedBySensing), so the robot looks there again, as a chance failure, before it turns
+    to the next place: it finds the banana where it lies instead of giving up after one look at
+    each place (which seed 3 did before looks were repeated)."""
+    world = variant("test_world.yaml", tmp_path, success=(("detect", 0.2),))
+    options = RunOptions(
+        world=str(world),
+        seed=3,
+        task="PuttingSomethingSomewhere",
+        object="Banana",
+        place="my_desk_desktop",
+    )
+    summary, truth = run_and_read_back(tmp_path, options)
+    assert summary["success"], summary["reason"]
+    looks = [a["target"] for a in summary["actions"] if a["class"] == "LookingAt"]
+    assert looks[:2] == ["table0_tabletop", "table0_tabletop"], looks
+    bananas = objects_of(world, "banana")
+    assert {n for n, o in truth.objects.items() if "my_desk_desktop" in o.touching} >= bananas

@@ -19,6 +19,8 @@ if TYPE_CHECKING:
 
 OPEN_SUCCESS_FRACTION = 0.9
 """A lid or drawer counts as open past this fraction of its joint range."""
+CLOSED_SUCCESS_FRACTION = 0.05
+"""... and closed below this one (a lid resting on the rim, a drawer pushed home)."""
 LIFT_SUCCESS_M = 0.03
 """A pick-up counts when the object is this far above where it rested, in the gripper."""
 LID_TARGET_RAD = 1.70

@@ -313,3 +313,9 @@ class Executor:
         """Open the box or drawer `place_id`: the backend-neutral `executor/action/open`."""
         self.furniture(place_id, "box/drawer", lambda t: t.opens)
         return self._run("open", lambda: open_container.open_container(self, place_id))
+
+    def close(self, place_id: str) -> ActionResult:
+        """Close the box or drawer `place_id` (`executor/action/close`): the lid lowered by its
+        handle back onto the rim, the drawer pushed in along its slide."""
+        self.furniture(place_id, "box/drawer", lambda t: t.opens)
+        return self._run("close", lambda: open_container.close_container(self, place_id))

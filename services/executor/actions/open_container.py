@@ -1,5 +1,8 @@
-"""`open` (`open_box`, `open_drawer`): take a lid's or a drawer's handle and move it along its
-joint (the hinge arc, the slide) until the container counts as open."""
+"""`open` (`open_box`, `open_drawer`) and `close`: take a lid's or a drawer's handle and move it
+along its joint (the hinge arc, the slide) until the container counts as open, or back until it
+counts as closed. Closing retraces the opening: the handle is taken where the opening left it,
+with the gripper pitched as the opening ended, and carried back down the arc or in along the
+slide."""
 
 from __future__ import annotations
 
@@ -12,6 +15,7 @@ from services.executor.actions.common import (
     DRAWER_TARGET_FRACTION,
     HANDLE_PRE_M,
     LID_TARGET_RAD,
+    CLOSED_SUCCESS_FRACTION,
     OPEN_SUCCESS_FRACTION,
     ActionFailed,
     concat,
@@ -29,14 +33,34 @@ swings or the drawer slides (the `connect` holds it; a hard squeeze would lock t
 
 
 def open_container(ex: Executor, cid: str) -> tuple[str, dict[str, Any]]:
+    return move_container(ex, cid, opening=True)
+
+
+def close_container(ex: Executor, cid: str) -> tuple[str, dict[str, Any]]:
+    return move_container(ex, cid, opening=False)
+
+
+PITCH_SCHEDULES = (
+    (arm.PITCH_FORWARD, arm.PITCH_FORWARD),
+    (arm.PITCH_FORWARD, 1.2),
+    (arm.PITCH_FORWARD, 2.3),
+)
+"""The gripper's pitch at the closed handle and at the open one, tried in turn: a lid's handle
+swings up and over, and the wrist follows it as far as the arm allows."""
+
+
+def move_container(ex: Executor, cid: str, opening: bool) -> tuple[str, dict[str, Any]]:
     w, r = ex.world, ex.robot
     art = w.ids.articulations[cid]
     frac0 = w.articulation_fraction(cid)
-    if frac0 >= OPEN_SUCCESS_FRACTION:
+    if opening and frac0 >= OPEN_SUCCESS_FRACTION:
         return f"{cid} was already open", {"fraction": frac0}
+    if not opening and frac0 <= CLOSED_SUCCESS_FRACTION:
+        return f"{cid} was already closed", {"fraction": frac0}
+    verb = "open" if opening else "close"
     if w.hand_busy():
         raise ActionFailed(
-            "hands_full", f"cannot open {cid} while holding {w.held_object() or 'something'}"
+            "hands_full", f"cannot {verb} {cid} while holding {w.held_object() or 'something'}"
         )
     jnt = int(w.model.dof_jntid[art.dof_adr])
     anchor = np.array(w.data.xanchor[jnt])
@@ -48,42 +72,24 @@ def open_container(ex: Executor, cid: str) -> tuple[str, dict[str, Any]]:
     if placed.template.is_drawer and placed.spec.parent is not None:
         yaw = w.composed.furniture[placed.spec.parent].yaw_rad
     u = np.array([math.cos(yaw), math.sin(yaw), 0.0])
-    pre = Waypoint(tuple(float(v) for v in handle - HANDLE_PRE_M * u), arm.PITCH_FORWARD)  # type: ignore[arg-type]
-    at = Waypoint(tuple(float(v) for v in handle), arm.PITCH_FORWARD)  # type: ignore[arg-type]
     q0 = float(w.data.qpos[art.qpos_adr])
     if art.kind == "lid":
-        target_q = LID_TARGET_RAD
+        target_q = LID_TARGET_RAD if opening else art.range_min
         pts = arc_points(handle, anchor, axis, target_q - q0, steps=18)
     else:
-        target_q = art.range_min + DRAWER_TARGET_FRACTION * (art.range_max - art.range_min)
+        closed_q = art.range_min
+        target_q = closed_q + DRAWER_TARGET_FRACTION * (art.range_max - closed_q) if opening else closed_q
         pts = [handle + axis * (target_q - q0) * k / 6 for k in range(1, 7)]
-    approach = concat(r.plan_joint(pre), lambda: r.plan_path([at], start=pre))
-    moving, pitches = None, None
-    for schedule in (
-        (arm.PITCH_FORWARD, arm.PITCH_FORWARD),
-        (arm.PITCH_FORWARD, 1.2),
-        (arm.PITCH_FORWARD, 2.3),
-    ):
-        wps = [
-            Waypoint(
-                (float(p[0]), float(p[1]), float(p[2])),
-                schedule[0] + (schedule[1] - schedule[0]) * (k + 1) / len(pts),
-            )
-            for k, p in enumerate(pts)
-        ]
-        moving = r.plan_path(wps, start=at)
-        if moving is not None:
-            pitches = schedule
-            end = wps[-1]
-            break
     dist = float(np.linalg.norm(handle[:2] - np.array(ex.robot.base_pose()[:2])))
-    if approach is None or moving is None:
+    plan = _plan_handle_moves(ex, handle, pts, u, opening)
+    if plan is None:
         raise ActionFailed(
             "not_reachable",
             f"the handle of {cid} is out of the arm's reach from here ({dist:.2f} m from "
             f"the base centre); navigate to {cid} first",
             distance_from_base_m=dist,
         )
+    pre, at, moving, end, pitches = plan
     # let go, then back off: from a lid towards the robot, from a drawer's fin straight up
     retreat_pt = np.array(end.point_m)
     if art.kind == "lid":
@@ -123,11 +129,48 @@ def open_container(ex: Executor, cid: str) -> tuple[str, dict[str, Any]]:
     details = {
         "fraction": frac,
         "fraction_before": frac0,
-        "pitch_schedule": list(pitches or ()),
+        "pitch_schedule": list(pitches),
     }
-    if frac < OPEN_SUCCESS_FRACTION:
+    if opening and frac < OPEN_SUCCESS_FRACTION:
         raise ActionFailed("not_open", f"{cid} is only {100 * frac:.0f} % open", details)
+    if not opening and frac > CLOSED_SUCCESS_FRACTION:
+        raise ActionFailed("not_closed", f"{cid} is still {100 * frac:.0f} % open", details)
     return f"{cid} is {100 * frac:.0f} % open", details
+
+
+def _plan_handle_moves(
+    ex: Executor,
+    handle: np.ndarray,
+    pts: list[np.ndarray],
+    u: np.ndarray,
+    opening: bool,
+) -> tuple[Waypoint, Waypoint, list[tuple[float, ...]], Waypoint, tuple[float, float]] | None:
+    """The approach to the handle (from `HANDLE_PRE_M` in front of it, along `u`) and the path
+    that carries it through `pts`, under the first pitch schedule the arm can follow; None when
+    none fits. Closing takes the handle pitched as an opening would have left it, and brings
+    the pitch back to forward along the way."""
+    r = ex.robot
+    for schedule in PITCH_SCHEDULES:
+        start_pitch, end_pitch = schedule if opening else schedule[::-1]
+        # the gripper points along sin(pitch) u + cos(pitch) z (pitch from vertical-up)
+        d = math.sin(start_pitch) * u + math.cos(start_pitch) * np.array([0.0, 0.0, 1.0])
+        pre_pt = handle - HANDLE_PRE_M * d
+        pre = Waypoint(tuple(float(v) for v in pre_pt), start_pitch)  # type: ignore[arg-type]
+        at = Waypoint(tuple(float(v) for v in handle), start_pitch)  # type: ignore[arg-type]
+        approach = concat(r.plan_joint(pre), lambda: r.plan_path([at], start=pre))  # noqa: B023
+        if approach is None:
+            continue
+        wps = [
+            Waypoint(
+                (float(p[0]), float(p[1]), float(p[2])),
+                start_pitch + (end_pitch - start_pitch) * (k + 1) / len(pts),
+            )
+            for k, p in enumerate(pts)
+        ]
+        moving = r.plan_path(wps, start=at)
+        if moving is not None:
+            return pre, at, moving, wps[-1], schedule
+    return None
 
 
 def arc_points(

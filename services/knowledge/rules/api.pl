@@ -30,7 +30,8 @@ state, stats, load_ontology), and the checks of what `tell` may assert.
 :- use_module(capability, [robot_operator/5]).
 :- use_module(tasks, [action_json/2, choose_action_operator/2, instantiate_task/5]).
 :- use_module(conditions, [
-    action_conditions/2, apply_outcome/4, effects_hold/1, failed_from_here/2, learn_full/2,
+    action_conditions/2, apply_outcome/4, effect/2, effects_hold/1, failed_from_here/2,
+    learn_full/2,
     learn_unreachable/2,
     pre_action_sequences/2, role_subject/4, status_json/2
 ]).
@@ -149,7 +150,7 @@ api(resolve, R, _{action: AN, class: CN, roles: Roles, operator: Op}) :-
     dict_pairs(Roles, _, Pairs),
     (   choose_action_operator(A, O), operator_json(O, OJ) -> Op = OJ ; Op = null ).
 
-api(outcome, R, _{action: AN, asserted: As, failure_kind: FK}) :-
+api(outcome, R, _{action: AN, asserted: As, failure_kind: FK, to_confirm: Cf}) :-
     known_action_instance(R.action, A), iri_name(A, AN),
     (   R.success == true -> S = true ; S = false ),
     dict_pairs(R.get(roles, _{}), _, Named),
@@ -158,7 +159,15 @@ api(outcome, R, _{action: AN, asserted: As, failure_kind: FK}) :-
     (   S == false, failed_from_here(A, R.get(code, "")) -> learn_unreachable(A, Given) ; true ),
     (   S == false, R.get(code, "") == "not_placed" -> learn_full(A, Given) ; true ),
     (   S == false -> failure_kind(R.get(code, ""), FK) ; FK = "" ),
+    (   S == true -> sensed_effects(A, Cf) ; Cf = [] ),
     outcome_stamp(R.get(stamp_s, 0)).
+
+%   The effects of the action that only a reading afterwards shows (confirmedBySensing).
+sensed_effects(A, Names) :-
+    most_specific_type(A, AC),
+    findall(N, ( effect(AC, C), rdf(C, ap:confirmedBySensing, literal(type(_, true))),
+                 iri_name(C, N) ), Ns),
+    sort(Ns, Names).
 
 api(tell, R, _{asserted: N}) :-
     maplist(tell_triple_check, R.triples, Ts),
