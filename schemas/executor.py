@@ -138,6 +138,10 @@ class PutDownRequest(msgspec.Struct, forbid_unknown_fields=True):
     """Map id of the place (`plate_1`, `table_2`, `box_1`, `drawer_1`)."""
     position_m: tuple[float, float, float] | None = None
     """Surface point the object's bottom should rest on, world frame."""
+    spot_xy_m: tuple[float, float] | None = None
+    """With `target`: where on it to set the object down (x, y, world frame; the target gives
+    the height), a free spot beside what already stands there (the knowledge base's choice). An
+    executor that places by itself may ignore it (PyRoboSim samples a free pose)."""
 
 
 class OpenBoxRequest(msgspec.Struct, forbid_unknown_fields=True):

@@ -376,6 +376,9 @@ class Binding(msgspec.Struct):
     size_m: tuple[float, float, float] | None = None
     source: str | None = None
     """`map` or `perception`."""
+    spot_xy_m: tuple[float, float] | None = None
+    """A place a put-down sets its object on, when other things already stand there (a
+    plate): the free spot beside them (world x, y), which the put-down request carries."""
 
 
 class ResolveRequest(msgspec.Struct, forbid_unknown_fields=True):

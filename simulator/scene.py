@@ -22,6 +22,21 @@ SCENES_DIR = Path(__file__).parent / "scenes"
 # --------------------------------------------------------------------------- file formats
 
 
+class BatterySpec(msgspec.Struct, forbid_unknown_fields=True):
+    """The robot's battery (`[robot.battery]`; without the table the robot never runs down).
+    What each action costs is the robot's specification: the executor publishes the charge in
+    its state and this model in its semantic map, and the knowledge base plans charging."""
+
+    start_pct: float = 100.0
+    """Charge at the reset, percent of full."""
+    use_pct_per_m: float = 0.0
+    """Driving, per metre of the planned path."""
+    use_pct_per_action: dict[str, float] = {}
+    """Per call of an executor action by its key's last part (`pick_up`, `open`, ...)."""
+    charge_pct_per_s: float = 10.0
+    """How fast `charge` fills it, per simulated second."""
+
+
 class RobotStart(msgspec.Struct, forbid_unknown_fields=True):
     """Which robot the scene has (`model`, an entry of the catalog's `[robots]`) and where its
     base starts, world frame."""
@@ -30,6 +45,7 @@ class RobotStart(msgspec.Struct, forbid_unknown_fields=True):
     x_m: float = 0.0
     y_m: float = 0.0
     yaw_deg: float = 0.0
+    battery: BatterySpec | None = None
 
 
 class Jitter(msgspec.Struct, forbid_unknown_fields=True):
@@ -89,6 +105,8 @@ class EntitySpec(msgspec.Struct, forbid_unknown_fields=True):
     """Colour override."""
     open_fraction: float = 0.0
     """Boxes and drawers: initial opening, 0 closed to 1 fully open."""
+    charger: bool = False
+    """Furniture: a charging station stands at it; the robot charges at its stand-off."""
 
 
 class FaultSpec(msgspec.Struct, forbid_unknown_fields=True):

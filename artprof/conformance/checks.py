@@ -36,6 +36,7 @@ ACTION_KEYS: dict[str, str] = {
     "open_box": ex.OPEN_BOX_KEY,
     "open_drawer": ex.OPEN_DRAWER_KEY,
     "close": ex.CLOSE_KEY,
+    "charge": ex.CHARGE_KEY,
 }
 REQUIRED_ACTIONS = ("navigate_to", "pick_up", "put_down")
 OPENING_ACTIONS = ("open", "open_box", "open_drawer")
@@ -302,6 +303,7 @@ def bad_requests(p: Probe) -> str:
         "open_box": {"box_id": UNKNOWN_ID},
         "open_drawer": {"drawer_id": UNKNOWN_ID},
         "close": {"place_id": UNKNOWN_ID},
+        "charge": {"place_id": UNKNOWN_ID},
     }
     for name, body in unknown_ids.items():
         if p.served.get(name):
@@ -481,6 +483,26 @@ def opening(p: Probe) -> str:
         )
         return f"open {thing.id}: opening {fraction:.2f}; closed again: {after:.2f}"
     raise CheckFailed(f"nothing closed could be opened: {'; '.join(tried)}")
+
+
+def charging(p: Probe) -> str:
+    """Where the map has a charger and the state a battery: the robot drives to the charger and
+    charges, and the state then gives the battery as full."""
+    smap = p.semantic_map
+    chargers = [e for e in smap.entities if e.charger] if smap else []
+    here = p.snapshot()
+    if not chargers or here.battery_pct is None:
+        raise CheckSkipped("no charger in the map, or no battery in the state")
+    expect(p.served.get("charge"), "the map has a charger but executor/action/charge is not served")
+    expect(smap is not None and smap.battery is not None, "a battery in the state, none in the map")
+    dock = min(chargers, key=lambda e: _distance(e, here))
+    drive = p.act("navigate_to", ex.NavigateToRequest(target=dock.id))
+    expect(drive.success, f"navigate_to the charger {dock.id}: {drive.code} ({drive.reason})")
+    result = p.act("charge", ex.ChargeRequest(place_id=dock.id))
+    expect(result.success, f"charge at {dock.id}: {result.code} ({result.reason})")
+    level = p.snapshot().battery_pct
+    expect(level is not None and level >= 99.0, f"charged at {dock.id}, the state says {level} %")
+    return f"charged at {dock.id}: the state gives {level:.0f} %"
 
 
 def inject_fault(p: Probe) -> str:

@@ -23,13 +23,14 @@ ORDER: list[Callable[[c.Probe], str]] = [
     c.actions,
     c.busy,
     c.opening,
+    c.charging,
     c.inject_fault,
     c.ground_truth,
     c.perception,
 ]
 """The checks in the order they run, each reported under its function's name; the fetch comes
 last."""
-OPTIONAL = {c.reset, c.inject_fault, c.ground_truth}
+OPTIONAL = {c.reset, c.inject_fault, c.ground_truth, c.charging}
 """Checks of what the contract makes optional (a simulator's keys)."""
 
 

@@ -25,6 +25,7 @@ from artprof.service_base import ServiceBase
 from schemas.common import Ping, Pong
 from schemas.executor import (
     CAMERA_NAMES,
+    CHARGE_KEY,
     CLOSE_KEY,
     GROUND_TRUTH_KEY,
     INJECT_FAULT_KEY,
@@ -43,6 +44,7 @@ from schemas.executor import (
     VIZ_POSES_KEY,
     ActionResult,
     CameraFrame,
+    ChargeRequest,
     CloseRequest,
     GroundTruthRequest,
     InjectFaultReply,
@@ -168,6 +170,7 @@ class ExecutorService(ServiceBase):
             ("open_drawer", OPEN_DRAWER_KEY, OpenDrawerRequest, self._open_drawer),
             ("open", OPEN_KEY, OpenRequest, self._open),
             ("close", CLOSE_KEY, CloseRequest, self._close),
+            ("charge", CHARGE_KEY, ChargeRequest, self._charge),
             ("reset", RESET_KEY, ResetRequest, self._reset),
         ]
         backend.serve_actions(self, actions, self._busy, self._jobs.put, self._end_action)
@@ -304,7 +307,9 @@ class ExecutorService(ServiceBase):
         return result
 
     def _put_down(self, req: PutDownRequest) -> ActionResult:
-        return self._ex().put_down(target=req.target, position_m=req.position_m)
+        return self._ex().put_down(
+            target=req.target, position_m=req.position_m, spot_xy_m=req.spot_xy_m
+        )
 
     def _open_box(self, req: OpenBoxRequest) -> ActionResult:
         return self._ex().open_box(req.box_id)
@@ -317,6 +322,9 @@ class ExecutorService(ServiceBase):
 
     def _close(self, req: CloseRequest) -> ActionResult:
         return self._ex().close(req.place_id)
+
+    def _charge(self, req: ChargeRequest) -> ActionResult:
+        return self._ex().charge(req.place_id)
 
     def _reset(self, req: ResetRequest) -> WorldState:
         ex = self._ex()

@@ -4,8 +4,11 @@ The operator names the request type (`serviceReq`, a Struct in `schemas.executor
 are filled by name from the action's roles, the same way for every action and scene:
 
 - `target`: the place the action goes to or puts onto, when it is a map entity (`plate_1`);
+- `spot_xy_m`: with `target`, the free spot on it the knowledge base chose beside what
+  already stands there;
 - `position_m`: where the action's object is (or, with no object and no map target, its place);
-- `<something>_id` (`box_id`, `drawer_id`): the individual the action acts on;
+- `<something>_id` (`box_id`, `drawer_id`, `place_id`): the individual the action acts on (its
+  object, else the place it goes to: a charger);
 - `grasp`: the operator's parameters (`opening_m`, ...) that the grasp type has;
 - `object_size_m`: the object's size as the knowledge base knows it (perception's measurement);
 - `object_id`, `operator`: for the record.
@@ -45,6 +48,8 @@ def build_request(resolved: kn.ResolveReply) -> dict[str, Any]:
     request: dict[str, Any] = {}
     if "target" in fields and place is not None and place.entity and place.source == "map":
         request["target"] = place.entity
+    if "spot_xy_m" in fields and "target" in request and place and place.spot_xy_m:
+        request["spot_xy_m"] = list(place.spot_xy_m)
     if "position_m" in fields and "target" not in request:
         located = obj if obj is not None and obj.position_m is not None else place
         if located is None or located.position_m is None:
@@ -52,9 +57,10 @@ def build_request(resolved: kn.ResolveReply) -> dict[str, Any]:
             missing = named.value if named is not None else "the action's object"
             raise RequestBuildError(f"no known position for {missing}")
         request["position_m"] = list(located.position_m)
+    acted_on = obj if obj is not None and obj.entity else place  # a charge acts on its place
     for name in fields:
-        if name.endswith("_id") and name != "object_id" and obj is not None and obj.entity:
-            request[name] = obj.entity
+        if name.endswith("_id") and name != "object_id" and acted_on and acted_on.entity:
+            request[name] = acted_on.entity
     if "object_size_m" in fields and obj is not None and obj.size_m is not None:
         request["object_size_m"] = list(obj.size_m)
     if "object_id" in fields and obj is not None and obj.entity:

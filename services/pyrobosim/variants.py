@@ -26,6 +26,10 @@ def variant(
     remove: tuple[tuple[str, str], ...] = (),
     move: tuple[tuple[str, str, str], ...] = (),
     success: tuple[tuple[str, float], ...] = (),
+    battery: tuple[tuple[str, float], ...] = (),
+    battery_pct: float | None = None,
+    chargers: tuple[str, ...] = (),
+    shut: tuple[str, ...] = (),
 ) -> Path:
     """A copy of a shipped world with hallways closed, objects removed or moved, actions that
     fail by chance.
@@ -34,14 +38,20 @@ def variant(
     remove: (category, parent location) pairs, every such object goes;
     move: (category, from location, to location), the first such object moves;
     success: (PyRoboSim action, success probability) pairs for the robot (`("pick", 0.5)`):
-    PyRoboSim's simulated failures, drawn from the run's seed.
+    PyRoboSim's simulated failures, drawn from the run's seed;
+    battery: (PyRoboSim action, battery use) pairs (`("navigate", 2.0)`: percent per metre; the
+    others percent per call); battery_pct: the robot's charge at the start;
+    chargers: locations by name that charge the robot (`is_charger`);
+    shut: locations by name that start closed (`is_open: false`: a fridge, a dumpster).
     """
     source = shipped(name)
     world: dict[str, Any] = yaml.safe_load(source.read_text())
     data_dir = source.parent
-    for kind in ("locations", "objects"):  # `$DATA/...` would resolve against the copy
+    for kind in ("locations", "objects"):  # `$DATA/`, `$PWD/` would resolve against the copy
+        paths = world["metadata"][kind]
         world["metadata"][kind] = [
-            str(p).replace("$DATA", str(data_dir)) for p in world["metadata"][kind]
+            str(p).replace("$DATA", str(data_dir)).replace("$PWD", str(data_dir))
+            for p in (paths if isinstance(paths, list) else [paths])
         ]
     for pair in close:
         rooms = set(pair.split("-"))
@@ -61,10 +71,20 @@ def variant(
         )
         obj["parent"] = to
         obj.pop("pose", None)  # sampled on the new location
-    if success:
-        options = world["robots"][0].setdefault("action_execution_options", {})
-        for action, probability in success:
-            options.setdefault(action, {})["success_probability"] = probability
+    options = world["robots"][0].setdefault("action_execution_options", {})
+    for action, probability in success:
+        options.setdefault(action, {})["success_probability"] = probability
+    for action, use in battery:
+        options.setdefault(action, {})["battery_usage"] = use
+    if battery_pct is not None:
+        world["robots"][0]["initial_battery_level"] = battery_pct
+    for loc in world["locations"]:
+        if loc["name"] in chargers:
+            loc["is_charger"] = True
+        if loc["name"] in shut:
+            loc["is_open"] = False
+    missing = (set(chargers) | set(shut)) - {loc["name"] for loc in world["locations"]}
+    assert not missing, f"no location {sorted(missing)} in {name}"
     stem = (
         source.stem
         + "_"
@@ -73,6 +93,10 @@ def variant(
             + [f"no-{c}-{p}" for c, p in remove]
             + [f"{c}-{p}-to-{t}" for c, p, t in move]
             + [f"{a}-{p:g}" for a, p in success]
+            + [f"battery-{a}-{u:g}" for a, u in battery]
+            + ([f"charge-{battery_pct:g}"] if battery_pct is not None else [])
+            + [f"charger-{c}" for c in chargers]
+            + [f"shut-{c}" for c in shut]
         )
     )
     out = out_dir / f"{stem}.yaml"

@@ -27,6 +27,7 @@ def _passes(config: LaunchConfig, run: RunRequest) -> list[str]:
     with launched(config) as launcher:
         report = run_suite(SuiteOptions(connect=launcher.endpoint, run=run))
     status = {check.name: check.status for check in report}
+    assert status.pop("charging") == "skip", lines(report)  # scene 1 has no battery
     assert set(status.values()) == {"pass"}, lines(report)
     return [check.detail for check in report]
 
@@ -73,5 +74,9 @@ def test_the_pyrobosim_executor_passes_through_the_commands_a_user_types() -> No
         up.wait(timeout=30)
     report = {c["name"]: c for c in json.loads(done.stdout)["checks"]}
     off = [(c["name"], c["status"], c["detail"]) for c in report.values() if c["status"] != "pass"]
-    assert done.returncode == 0 and not off, off or done.stderr
+    # PyRoboSim reports its battery; test_world.yaml has no charger to check charging at
+    assert off == [("charging", "skip", "no charger in the map, or no battery in the state")], (
+        off or done.stderr
+    )
+    assert done.returncode == 0
     assert "newly on my_desk_desktop" in report["fetch"]["detail"]

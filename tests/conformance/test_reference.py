@@ -121,7 +121,7 @@ def test_the_reference_executor_passes_the_conformance_suite(reference_system: s
     options = SuiteOptions(connect=reference_system, run=BREAD_TO_THE_TABLE, action_timeout_s=30)
     report = run_suite(options)
     status = {check.name: check.status for check in report}
-    for optional in ("reset", "inject_fault", "ground_truth"):  # a simulator's, it has none
+    for optional in ("reset", "inject_fault", "ground_truth", "charging"):  # it has no battery
         assert status.pop(optional) == "skip", lines(report)
     assert set(status.values()) == {"pass"}, lines(report)
     fetch = next(check for check in report if check.name == "fetch")

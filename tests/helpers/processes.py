@@ -19,7 +19,14 @@ from artprof import zenoh_helper as zh
 from artprof.launcher import LaunchConfig, Launcher
 from artprof.runner import RunOptions, run_task
 from schemas.common import full_key
-from schemas.executor import GROUND_TRUTH_KEY, GroundTruth, GroundTruthRequest
+from schemas.executor import (
+    GROUND_TRUTH_KEY,
+    SNAPSHOT_KEY,
+    GroundTruth,
+    GroundTruthRequest,
+    SnapshotRequest,
+    WorldState,
+)
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -110,6 +117,13 @@ def ground_truth(session: zenoh.Session, prefix: str = "artprof") -> GroundTruth
     """The executor's ground truth (measurement only: what really happened in a run)."""
     key = full_key(prefix, GROUND_TRUTH_KEY)
     return zh.call(session, key, GroundTruthRequest(), GroundTruth, timeout_s=30)
+
+
+def snapshot_into(states: list[WorldState], session: zenoh.Session) -> None:
+    """The executor's state as a run ended, appended to `states` (`run_and_read_back`'s
+    read_more, through functools.partial)."""
+    key = full_key("artprof", SNAPSHOT_KEY)
+    states.append(zh.call(session, key, SnapshotRequest(), WorldState, timeout_s=30))
 
 
 def run_and_read_back(

@@ -39,7 +39,7 @@ def subject_of(cls: str, obj: str | None, target: str | None) -> str:
     """What an action was about: map ids as they are; a perceived object by its kind (`apple`),
     since the knowledge base numbers what it perceives (`apple_2` when a stray red blob was seen
     first and became `apple_1`)."""
-    if cls in {"NavigatingTo", "PuttingDownAnObject"}:
+    if cls in {"NavigatingTo", "PuttingDownAnObject"} or obj is None:
         return target or ""
     if obj in {"box_1", "drawer_1"}:
         return obj

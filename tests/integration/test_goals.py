@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import pytest
 
 from artprof.runner import RunOptions
-from tests.helpers.processes import run_and_read_back
+from schemas import executor as ex
+from simulator.scene import scene_path
+from tests.helpers.processes import run_and_read_back, snapshot_into
 from tests.helpers.sequences import EXPECTED
 from tests.integration.test_scenes import assert_apple_on_plate, executed
 
@@ -39,3 +42,41 @@ def test_every_apple_on_the_plate_and_the_drawer_closed_in_scene_4(tmp_path: Pat
     names = [a["action"] for a in summary["actions"]]
     assert every["actions"] == names[: len(names) - 2]
     assert closed["actions"] == names[-2:]
+
+
+def test_a_battery_that_would_not_last_is_charged_on_the_way_and_never_runs_out(
+    tmp_path: Path,
+) -> None:
+    """Scene 4 with a battery at 45 % that driving drains at 6 % a metre, and a charger at
+    table_1: before a step would leave too little to get back to the charger with the reserve,
+    the robot drives there and charges (Algorithm 1's pre-action for BatterySuffices); the apple
+    still ends on the plate, and the battery is never empty."""
+    text = (
+        scene_path(4)
+        .read_text()
+        .replace(
+            "[robot]\n",
+            "[robot]\nbattery = { start_pct = 45.0, use_pct_per_m = 6.0, "
+            "use_pct_per_action = { pick_up = 2.0, put_down = 2.0, open_box = 2.0, "
+            "open_drawer = 2.0 } }\n",
+            1,
+        )
+    )
+    text = text.replace(
+        "size_m = [0.6, 0.8, 0.38]\n", "size_m = [0.6, 0.8, 0.38]\ncharger = true\n", 1
+    )
+    scene_file = tmp_path / "scene4_battery.toml"
+    scene_file.write_text(text)
+    states: list[ex.WorldState] = []
+    summary, truth = run_and_read_back(
+        tmp_path,
+        RunOptions(scene_file=scene_file),
+        read_more=functools.partial(snapshot_into, states),
+    )
+    assert summary["success"] is True, summary["reason"]
+    steps = executed(summary)
+    charge = steps.index(("ChargingTheBattery", "table_1", "succeeded"))
+    assert steps[charge - 1] == ("NavigatingTo", "table_1", "succeeded")
+    assert_apple_on_plate(truth)
+    (end,) = states
+    assert end.battery_pct is not None and end.battery_pct > 0.0

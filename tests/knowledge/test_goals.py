@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from typing import Any
 
 import pytest
@@ -195,3 +196,35 @@ def test_a_task_class_can_be_a_goal_in_owl(world: KB) -> None:
     with pytest.raises(KnowledgeError, match="takes no object or place"):
         world("task", {"task": "ServeTheFruit", "object": "Apple"})
     assert world("task", {"task": "TakeAnAppleToPlate"})["goals"] == []
+
+
+def test_a_second_object_for_the_plate_is_set_down_beside_the_first(world: KB) -> None:
+    """The apple already stands on the plate (a put-down put it there): the orange's put-down
+    gets a free spot on the plate beside it (resolve's toLocation `spot_xy_m`), 1 cm clear of
+    the apple, inside the plate's rim, on the robot's side; the first put-down gets none."""
+    sized = copy.deepcopy(SCENE_MAP)
+    plate = next(e for e in sized["entities"] if e["id"] == "plate_1")
+    plate["size_m"] = [0.22, 0.22, 0.036]
+    world("map", sized)
+    world(
+        "ingest",
+        batch(detection("Apple", (1.0, 0.1, 0.45)), detection("Orange", (1.1, -0.1, 0.45))),
+    )
+    pick, put = world(
+        "task", {"task": "PuttingSomethingSomewhere", "object": "apple_1", "place": "plate_1"}
+    )["actions"]
+    assert "spot_xy_m" not in world("resolve", {"action": put["id"]})["roles"]["toLocation"]
+    world("outcome", {"action": pick["id"], "success": True})
+    world("outcome", {"action": put["id"], "success": True})
+    world("state", state(x=-2.55, y=2.0))  # by the plate on table_2
+    world("ingest", batch(detection("Apple", (-2.0, 2.0, 0.45)), stamp=3.0))
+    pick2, put2 = world(
+        "task", {"task": "PuttingSomethingSomewhere", "object": "orange_1", "place": "plate_1"}
+    )["actions"]
+    world("outcome", {"action": pick2["id"], "success": True})
+    spot = world("resolve", {"action": put2["id"]})["roles"]["toLocation"]["spot_xy_m"]
+    apple = world("resolve", {"action": put["id"]})["roles"]["objectActedOn"]["position_m"]
+    gap = ((spot[0] - apple[0]) ** 2 + (spot[1] - apple[1]) ** 2) ** 0.5
+    assert gap - 0.04 - 0.04 >= 0.01
+    assert ((spot[0] + 2.0) ** 2 + (spot[1] - 2.0) ** 2) ** 0.5 <= 0.11 - 0.015
+    assert spot[0] < apple[0], "on the robot's side of the apple"

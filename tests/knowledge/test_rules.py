@@ -876,3 +876,25 @@ def test_a_one_armed_robot_takes_the_most_similar_operator_it_can_carry_out(worl
         "task", {"task": "PuttingSomethingSomewhere", "object": "Banana", "place": "plate_1"}
     )
     assert task["actions"][0]["operator"] == reply["operator"]
+
+
+def test_fingers_that_lose_touch_for_a_moment_still_hold_what_they_held(world: KB) -> None:
+    """A put-down that cannot lower its object (something is in the way) may let the fingers
+    lose touch with it for a state or two: the knowledge base lets go of it, and takes it as
+    held again when the gripper senses an object within 5 s; later, an object sensed in an
+    empty-believed gripper is not taken for the one let go of long ago."""
+    world("ingest", batch(detection("Apple", (1.0, 0.1, 0.45))))
+    pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    world("outcome", {"action": pick["id"], "success": True})
+    world("state", {**state(holding=True), "stamp_s": 1.5})
+    conditions = world("preconditions", {"action": put["id"]})["conditions"]
+    holding = next(c for c in conditions if c["condition"] == "ObjectInGripper")
+    assert holding["holds"] is True
+    world("state", {**state(holding=False), "stamp_s": 2.0})
+    world("state", {**state(holding=True), "stamp_s": 2.5})
+    again = world("preconditions", {"action": put["id"]})["conditions"]
+    assert next(c for c in again if c["condition"] == "ObjectInGripper")["holds"] is True
+    world("state", {**state(holding=False), "stamp_s": 3.0})
+    world("state", {**state(holding=True), "stamp_s": 9.0})
+    late = world("preconditions", {"action": put["id"]})["conditions"]
+    assert next(c for c in late if c["condition"] == "ObjectInGripper")["holds"] is False

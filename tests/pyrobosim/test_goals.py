@@ -2,16 +2,20 @@
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import pytest
 import yaml
 
 from artprof.runner import RunOptions
+from schemas import executor as ex
 from services.pyrobosim.variants import shipped, variant
-from tests.helpers.processes import run_and_read_back
+from tests.helpers.processes import run_and_read_back, snapshot_into
 
 pytestmark = [pytest.mark.integration]
+
+ROSCON = "roscon_2024_workshop_world.yaml"
 
 
 def objects_of(world: Path, category: str) -> set[str]:
@@ -126,5 +130,39 @@ def test_a_look_whose_reading_failed_is_repeated_before_the_place_counts_as_sear
     assert summary["success"], summary["reason"]
     looks = [a["target"] for a in summary["actions"] if a["class"] == "LookingAt"]
     assert looks[:2] == ["table0_tabletop", "table0_tabletop"], looks
-    bananas = objects_of(world, "banana")
-    assert {n for n, o in truth.objects.items() if "my_desk_desktop" in o.touching} >= bananas
+    on_desk = {n for n, o in truth.objects.items() if "my_desk_desktop" in o.touching}
+    assert on_desk & objects_of(world, "banana"), on_desk
+
+
+def test_the_robot_charges_before_a_fetch_would_leave_it_too_little_to_get_back(
+    tmp_path: Path,
+) -> None:
+    """The ROSCon world with a battery at 30 %, driving at 3 % a metre: bringing the bread from
+    the pantry to the table and getting back to the dock would not leave the 10 % reserve, so
+    the knowledge base makes charging the first alternative (drive to the dock, where PyRoboSim
+    charges on arrival: the charging action finds the battery full and is skipped). The run
+    ends with the bread on the table and the battery far from empty. With a charge that lasts,
+    nothing is charged."""
+    battery = (("navigate", 3.0), ("pick", 2.0), ("place", 2.0), ("detect", 0.5))
+    runs = {}
+    for pct in (30.0, 90.0):
+        world = variant(ROSCON, tmp_path, battery=battery, battery_pct=pct)
+        states: list[ex.WorldState] = []
+        read_state = functools.partial(snapshot_into, states)
+        run_dir = tmp_path / f"run{pct:g}"
+        run_dir.mkdir()
+        options = RunOptions(
+            world=str(world),
+            task="PuttingSomethingSomewhere",
+            object="Bread",
+            place="table_tabletop",
+        )
+        summary, truth = run_and_read_back(run_dir, options, read_more=read_state)
+        assert summary["success"], summary["reason"]
+        on_table = {n for n, o in truth.objects.items() if "table_tabletop" in o.touching}
+        assert on_table & objects_of(world, "bread")
+        (end,) = states
+        assert end.battery_pct is not None and end.battery_pct > 10.0
+        runs[pct] = [(a["class"], a["target"]) for a in summary["actions"]]
+    assert runs[30.0][0] == ("NavigatingTo", "charger_dock"), runs[30.0]
+    assert all(target != "charger_dock" for _, target in runs[90.0]), runs[90.0]

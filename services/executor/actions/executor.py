@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -28,6 +29,7 @@ from services.backend import ArmedFaults
 from services.executor import workspace
 from services.executor.actions import navigate, open_container, pick, put_down
 from services.executor.actions.common import OPEN_SUCCESS_FRACTION, ActionFailed, HeldBelief
+from services.executor.battery import Battery
 from services.executor.errors import BusyError, ExecutorError
 from services.executor.layout import check_layout
 from services.executor.robot import MotionTimeoutError, Robot
@@ -37,6 +39,10 @@ from simulator.catalog import TemplateSpec, load_catalog
 from simulator.compose import Placed
 from simulator.errors import UnknownNameError
 from simulator.world import World
+
+CHARGER_REACH_M = 0.6
+"""The robot charges when its base centre is within this of the charger's footprint (its
+stand-off is closer)."""
 
 
 @dataclass
@@ -62,6 +68,8 @@ class Executor:
         self.held: HeldBelief | None = None
         """What the robot knows of the object in its hand (set by a pick-up, cleared when the
         gripper opens to set it down)."""
+        self.battery: Battery | None = None
+        """The scene's battery model (`[robot.battery]`); None: the robot never runs down."""
         self._load_scene_faults()
 
     # ----------------------------------------------------------------- bookkeeping
@@ -70,6 +78,8 @@ class Executor:
         self._scene_faults = [
             SceneFault(f.action, f.kind, f.object, f.count) for f in self.world.scene.faults
         ]
+        spec = self.world.scene.robot.battery
+        self.battery = Battery(spec) if spec is not None else None
 
     @property
     def workspace(self) -> workspace.Workspace:
@@ -98,6 +108,8 @@ class Executor:
         """Run one action exclusively, timing it and turning failures into results."""
 
         def guarded() -> tuple[str, dict[str, Any]]:
+            if self.battery is not None and self.battery.empty and name != "charge":
+                raise ActionFailed("out_of_battery", f"the battery is empty: cannot {name}")
             try:
                 if self.robot.stowed:  # every action starts from the carry pose
                     self.robot.go_carry()
@@ -113,7 +125,11 @@ class Executor:
             return message, details
 
         with self._busy.hold(name, BusyError):
-            return backend.run_action(name, guarded, self._faults, lambda: self.world.time_s)
+            result = backend.run_action(name, guarded, self._faults, lambda: self.world.time_s)
+        if self.battery is not None and result.code != "out_of_battery":
+            result.details["battery_used_pct"] = self.battery.spend(name, result.details)
+            result.details["battery_pct"] = self.battery.level_pct
+        return result
 
     def _recover(self) -> None:
         """After a motion that did not converge (blocked): back to the carry pose, keeping
@@ -153,6 +169,7 @@ class Executor:
             scene=w.scene.name,
             busy=self.busy,
             current_action=self._busy.current,
+            battery_pct=self.battery.level_pct if self.battery is not None else None,
         )
 
     def sense(self, camera: str, width: int = 320, height: int = 240) -> Frame:
@@ -226,11 +243,17 @@ class Executor:
                     on=on,
                     state=state,
                     open_offset_m=offset,
+                    charger=p.spec.charger,
                 )
             )
         # the robot is the scene's model; what it can do is knowledge on its ontology class
         robot_class = load_catalog().robots[w.scene.robot.model].ontology_class
-        return SemanticMap(scene=w.scene.name, entities=entities, robot_class=robot_class)
+        return SemanticMap(
+            scene=w.scene.name,
+            entities=entities,
+            robot_class=robot_class,
+            battery=self.battery.model() if self.battery is not None else None,
+        )
 
     def furniture(
         self,
@@ -291,11 +314,17 @@ class Executor:
     # ----------------------------------------------------------------- put_down
 
     def put_down(
-        self, target: str | None = None, position_m: tuple[float, float, float] | None = None
+        self,
+        target: str | None = None,
+        position_m: tuple[float, float, float] | None = None,
+        spot_xy_m: tuple[float, float] | None = None,
     ) -> ActionResult:
-        """Set the held object down on/in `target` or at the surface point `position_m`."""
+        """Set the held object down on/in `target` (at `spot_xy_m` on it, when given) or at
+        the surface point `position_m`."""
         self._check_destination("put_down", target, position_m)
-        return self._run("put_down", lambda: put_down.put_down(self, target, position_m))
+        if spot_xy_m is not None and target is None:
+            raise ExecutorError("put_down's spot_xy_m is a point on its target: give a target")
+        return self._run("put_down", lambda: put_down.put_down(self, target, position_m, spot_xy_m))
 
     # ----------------------------------------------------------------- open box / drawer
 
@@ -313,6 +342,34 @@ class Executor:
         """Open the box or drawer `place_id`: the backend-neutral `executor/action/open`."""
         self.furniture(place_id, "box/drawer", lambda t: t.opens)
         return self._run("open", lambda: open_container.open_container(self, place_id))
+
+    def charge(self, place_id: str) -> ActionResult:
+        """Charge the battery to full at the charger `place_id` (`executor/action/charge`); the
+        robot stands at its stand-off, and simulated time passes at the scene's rate."""
+        chargers = [f for f, p in self.world.composed.furniture.items() if p.spec.charger]
+        if place_id not in chargers:
+            raise UnknownNameError("charger", place_id, chargers)
+        if self.battery is None:
+            raise ExecutorError("this robot has no battery ([robot.battery] in the scene)")
+        battery = self.battery
+
+        def body() -> tuple[str, dict[str, Any]]:
+            placed = self.world.composed.furniture[place_id]
+            x, y, _ = self.robot.base_pose()
+            hx, hy, _ = placed.half_size_m
+            gap = math.hypot(x - placed.x_m, y - placed.y_m) - math.hypot(hx, hy)
+            if gap > CHARGER_REACH_M:
+                raise ActionFailed(
+                    "not_reachable",
+                    f"the robot stands {gap:.2f} m from the charger {place_id}; navigate there "
+                    "first",
+                )
+            before = battery.level_pct
+            self.robot.wait(battery.charge_s())
+            battery.level_pct = 100.0
+            return f"charged at {place_id}", {"battery_before_pct": before}
+
+        return self._run("charge", body)
 
     def close(self, place_id: str) -> ActionResult:
         """Close the box or drawer `place_id` (`executor/action/close`): the lid lowered by its

@@ -12,10 +12,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from services.executor.actions.common import (
+    CLOSED_SUCCESS_FRACTION,
     DRAWER_TARGET_FRACTION,
     HANDLE_PRE_M,
     LID_TARGET_RAD,
-    CLOSED_SUCCESS_FRACTION,
     OPEN_SUCCESS_FRACTION,
     ActionFailed,
     concat,
@@ -77,8 +77,8 @@ def move_container(ex: Executor, cid: str, opening: bool) -> tuple[str, dict[str
         target_q = LID_TARGET_RAD if opening else art.range_min
         pts = arc_points(handle, anchor, axis, target_q - q0, steps=18)
     else:
-        closed_q = art.range_min
-        target_q = closed_q + DRAWER_TARGET_FRACTION * (art.range_max - closed_q) if opening else closed_q
+        travel = art.range_max - art.range_min
+        target_q = art.range_min + (DRAWER_TARGET_FRACTION * travel if opening else 0.0)
         pts = [handle + axis * (target_q - q0) * k / 6 for k in range(1, 7)]
     dist = float(np.linalg.norm(handle[:2] - np.array(ex.robot.base_pose()[:2])))
     plan = _plan_handle_moves(ex, handle, pts, u, opening)

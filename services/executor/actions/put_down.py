@@ -53,7 +53,10 @@ def place_point(ex: Executor, target: str) -> tuple[tuple[float, float, float], 
 
 
 def put_down(
-    ex: Executor, target: str | None, position_m: tuple[float, float, float] | None
+    ex: Executor,
+    target: str | None,
+    position_m: tuple[float, float, float] | None,
+    spot_xy_m: tuple[float, float] | None = None,
 ) -> tuple[str, dict[str, Any]]:
     w, r = ex.world, ex.robot
     obj = w.held_object()
@@ -62,6 +65,8 @@ def put_down(
     place: Placed | None = None
     if target is not None:
         surface, place = place_point(ex, target)
+        if spot_xy_m is not None:  # the knowledge base's free spot on it, at its height
+            surface = (float(spot_xy_m[0]), float(spot_xy_m[1]), surface[2])
     else:
         assert position_m is not None
         surface = position_m

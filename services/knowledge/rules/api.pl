@@ -28,6 +28,7 @@ state, stats, load_ontology), and the checks of what `tell` may assert.
 :- use_module(similarity, [similarity/4]).
 :- use_module(operators, [action_operator/3, operator_json/2]).
 :- use_module(capability, [robot_operator/5]).
+:- use_module(reach, [free_spot/3]).
 :- use_module(tasks, [action_json/2, choose_action_operator/2, instantiate_task/5]).
 :- use_module(conditions, [
     action_conditions/2, apply_outcome/4, effect/2, effects_hold/1, failed_from_here/2,
@@ -145,7 +146,8 @@ api(resolve, R, _{action: AN, class: CN, roles: Roles, operator: Op}) :-
     known_action_instance(R.action, A), iri_name(A, AN),
     most_specific_type(A, C), iri_name(C, CN),
     findall(Role-J, ( action_role(Role), Role \== performedBy, role_property(Role, P),
-                      rdf(A, P, V), role_subject(A, Role, V, E), binding_json(V, E, J) ),
+                      rdf(A, P, V), role_subject(A, Role, V, E), binding_json(V, E, J0),
+                      with_spot(A, Role, E, J0, J) ),
             Pairs),
     dict_pairs(Roles, _, Pairs),
     (   choose_action_operator(A, O), operator_json(O, OJ) -> Op = OJ ; Op = null ).
@@ -240,6 +242,14 @@ binding_json(V, E, _{value: VN, entity: EN, position_m: Pos, size_m: Size, sourc
         ( value_of(E, ap:knowledgeSource, S0) -> atom_string(S0, Src) ; Src = null )
     ;   EN = null, Pos = null, Size = null, Src = null
     ).
+
+%   A place to put the action's object on gets the free spot beside what stands there.
+with_spot(A, toLocation, P, J0, J) :-
+    P \== none,
+    rdf(A, ap:objectActedOn, V), role_subject(A, objectActedOn, V, O), O \== none,
+    free_spot(O, P, X-Y), !,
+    J = J0.put(spot_xy_m, [X, Y]).
+with_spot(_, _, _, J, J).
 
 %   A role the outcome names: one the action has, filled with an individual the ABox knows.
 outcome_role_entity(A, Role-Name, Role-E) :-

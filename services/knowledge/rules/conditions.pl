@@ -53,6 +53,7 @@ empty gripper by setting the held object down at the nearest place that takes it
     search_places/2
 ]).
 :- use_module(perception, [clear_released/1, move_to_cell_of/2]).
+:- use_module(battery, [battery_suffices/2, charger_for/1]).
 
 regression_depth(3).
 
@@ -245,6 +246,8 @@ condition_holds_(open, Value, Subject, R) :- !,
     (   Subject \== none, rdf(Subject, ap:containerState, ap:'OpenState') -> R = true
     ;   iri_name(Value, VN), format(string(M), "~w is not open", [VN]), R = false(M)
     ).
+condition_holds_(batterySuffices, _, _, true) :- !.   % of a step not planned yet: judged
+                                                     % when it is checked (condition_status/3)
 condition_holds_(Pred, _, _, false(M)) :-
     format(string(M), "no rule evaluates the condition predicate ~w", [Pred]).
 
@@ -264,7 +267,8 @@ action_conditions(Action, Statuses) :-
 condition_status(Action, C, st(C, Pred, Role, Subject, Holds, Reason)) :-
     condition_spec(C, Pred, Role, Role2),
     role_subject(Action, Role, Value, Subject),
-    (   Role2 == none -> condition_holds(C, Pred, Value, Subject, R)
+    (   Pred == batterySuffices -> battery_suffices(Action, R)     % about this action's use
+    ;   Role2 == none -> condition_holds(C, Pred, Value, Subject, R)
     ;   role_subject(Action, Role2, _, Subject2),
         condition_holds2(Pred, Value, Subject, none, Subject2, R)
     ),
@@ -376,6 +380,14 @@ achieve(gripperEmpty, _, _, D, Steps) :-
     set_down_place(O, P), !,
     Binding = [objectActedOn-O, toLocation-P],
     rdf_global_id(ap:'PuttingDownAnObject', AC),
+    D1 is D - 1,
+    findall(C, precondition(AC, C), Cs0), regression_order(Cs0, Cs),
+    regress_all(Cs, AC, Binding, D1, Pre),
+    append(Pre, [step(AC, Binding)], Steps).
+achieve(batterySuffices, _, _, D, Steps) :- !,      % charge at the nearest charger
+    charger_for(K),
+    robot(Rb), achiever(batterySuffices, Rb, AC, _), !,
+    Binding = [toLocation-K],
     D1 is D - 1,
     findall(C, precondition(AC, C), Cs0), regression_order(Cs0, Cs),
     regress_all(Cs, AC, Binding, D1, Pre),

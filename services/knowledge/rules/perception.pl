@@ -32,6 +32,7 @@ resource table without bound.
     released/1, reset_name_counters/0, robot/1, robot_xy/2, set_bool/4, set_number/4, set_value/4,
     size_of/2, value_of/3, visible/1
 ]).
+:- use_module(battery, [load_battery/1]).
 :- use_module(places, [
     in_view_within/3, mark_observed/1, mark_unseen_at_places/3, track_at_place/5
 ]).
@@ -393,12 +394,21 @@ sent_before_outcome(R, T) :-
     number_of(R, ap:outcomeStampS, End), T < End,
     \+ ( number_of(R, ap:stampS, Last), T < Last ).
 
+%   The last state received: a new map (which starts a new world of beliefs) keeps the robot's
+%   own latest sensing, as the executor streams it only at its rate (PyRoboSim 10 Hz), and the
+%   first precondition check may come before the next one does.
+:- dynamic last_state/1.
+
 ingest_fresh_state(R, S) :-
+    retractall(last_state(_)), assertz(last_state(S)),
     set_number(R, ap:positionXM, S.base_x_m, state),
     set_number(R, ap:positionYM, S.base_y_m, state),
     set_number(R, ap:positionZM, 0.0, state),
     set_number(R, ap:yawRad, S.base_yaw_rad, state),
     set_number(R, ap:stampS, S.stamp_s, state),
+    (   number(S.get(battery_pct, null)) -> set_number(R, ap:batteryLevelPct, S.battery_pct, state)
+    ;   rdf_retractall(R, ap:batteryLevelPct, _)
+    ),
     (   S.get(gripper_holding) == true -> B = true ; B = false ),
     set_bool(R, ap:gripperHolding, B, state),
     rdf_retractall(R, ap:atPlace, _, state),
@@ -413,7 +423,11 @@ ingest_fresh_state(R, S) :-
     ),
     % the gripper's own sensing wins: empty fingers hold nothing, whatever was believed (a state
     % older than the last outcome never gets here: ingest_state/1)
-    (   B == false -> release_held(R, S) ; true ),
+    (   B == false -> release_held(R, S)
+    ;   \+ rdf(R, ap:holdsObject, _), regrasped(S.stamp_s, O)
+    ->  rdf_assert(R, ap:holdsObject, O, state), clear_released(O)
+    ;   true
+    ),
     open_fraction(Open),
     dict_pairs(S.get(articulations, _{}), _, Arts),
     forall(( member(K-F, Arts), name_iri(K, KI), is_individual(KI) ),
@@ -433,6 +447,16 @@ release_held(R, S) :-
                rdf_retractall(O, ap:missCount, _, perception)
            )),
     rdf_retractall(R, ap:holdsObject, _).
+
+%   The gripper senses an object again, the knowledge base believes it holds none, and it let
+%   go of one within the last regrasp_window_s and has not seen it since: its fingers only lost
+%   touch for a moment (a put-down that could not lower the object), so it still holds that one.
+regrasped(T, O) :-
+    regrasp_window_s(Win),
+    findall(T0-O0, ( number_of(O0, ap:releasedAtS, T0), T - T0 =< Win ), Ts),
+    Ts \== [], max_member(_-O, Ts).
+
+regrasp_window_s(5.0).
 
 %!  clear_released(+Instance) is det.
 %   Instance is no longer "just let go of" (perception or a put-down placed it).
@@ -460,7 +484,9 @@ load_map(M) :-
     atom_string(SceneA, M.scene),
     rdf_assert(R, ap:mapScene, literal(SceneA), map),
     maplist(check_entity_class, M.entities),
-    maplist(load_entity, M.entities).
+    maplist(load_entity, M.entities),
+    load_battery(M.get(battery, null)),
+    (   last_state(S) -> ingest_fresh_state(R, S) ; true ).
 
 check_entity_class(E) :- known_class(E.class, _).
 
@@ -489,6 +515,7 @@ load_entity(E) :-
     (   E.get(part_of, null) \== null -> name_iri(E.part_of, P), rdf_assert(I, ap:partOf, P, map) ; true ),
     (   E.get(on, null) \== null -> name_iri(E.on, O), rdf_assert(I, ap:standsOn, O, state) ; true ),
     (   E.get(room, null) \== null -> name_iri(E.room, Rm), rdf_assert(I, ap:inRoom, Rm, map) ; true ),
+    (   E.get(charger, false) == true -> rdf_assert(I, rdf:type, ap:'Charger', map) ; true ),
     forall(member(Rn, E.get(connects, [])),
            ( name_iri(Rn, Rc), rdf_assert(I, ap:connectsRoom, Rc, map) )),
     (   E.get(state, null) == "open" -> set_value(I, ap:containerState, ap:'OpenState', state)

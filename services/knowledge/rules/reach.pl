@@ -1,5 +1,6 @@
 :- module(kb_reach, [
-    workspace_holds/3
+    workspace_holds/3,
+    free_spot/3
 ]).
 
 /** <module> The arm's workspace: the one model of reach the knowledge base and the executor share
@@ -24,7 +25,7 @@ Containers (boxes, drawers) and arms without a table keep the reach radius (reac
 :- use_module(library(apply)).
 :- use_module(library(yall)).               % lambdas compiled; globals declared {X}/
 :- use_module(names, [
-    class_feature/3, instance_of/2, iri_name/2, number_of/3, position_of/2, robot/1,
+    class_feature/3, held/1, instance_of/2, iri_name/2, number_of/3, position_of/2, robot/1,
     robot_class/1, robot_xy/2, size_of/2
 ]).
 
@@ -129,3 +130,39 @@ workspace_holds(Role, Subject, R) :-
         format(string(M), "~w is ~2f m from the arm's axis, beyond the arm's reach of ~2f m at that height",
                [SN, D, Hi]), R = false(M)
     ).
+
+% ---------------------------------------------------------------------------- free spots
+
+%!  free_spot(+Object, +Place, -XY) is semidet.
+%   Where on a small place (a plate: no side longer than 0.3 m, no container) to set Object down
+%   when other things already stand on it: the candidate point nearest the place's centre, then
+%   nearest the robot, that keeps 1 cm between Object and each of them and lies 1.5 cm inside
+%   the place's edge. Fails when nothing else stands there, or no point is free (the put-down
+%   then goes to the place's own point, and the executor says whether it fits).
+free_spot(O, P, X-Y) :-
+    \+ instance_of(P, ap:'Container'),
+    size_of(P, L-W-_), max(L, W) =< 0.3,
+    position_of(P, CX-CY-_),
+    findall(QX-QY-QR, ( rdf(Q, ap:standsOn, P), Q \== O, \+ held(Q),
+                        position_of(Q, QX-QY-_), footprint_radius(Q, QR) ), Others),
+    Others \== [],
+    footprint_radius(O, R0),
+    Rmax is min(L, W) / 2 - 0.015,
+    ( robot_xy(BX, BY) -> true ; BX = CX, BY = CY ),
+    findall(D-RD-(PX-PY),
+            ( candidate_point(CX-CY, Rmax, D, PX-PY),
+              forall(member(QX-QY-QR, Others),
+                     sqrt((PX - QX)**2 + (PY - QY)**2) - QR - R0 >= 0.01),
+              RD is sqrt((PX - BX)**2 + (PY - BY)**2) ),
+            Cands),
+    msort(Cands, [_-_-(X-Y)|_]).
+
+%   The centre, then rings 1 cm apart out to Rmax, 16 points each.
+candidate_point(C, _, 0.0, C).
+candidate_point(CX-CY, Rmax, D, X-Y) :-
+    between(1, 30, I), D is I * 0.01, D =< Rmax,
+    between(0, 15, K), A is K * pi / 8,
+    X is CX + D * cos(A), Y is CY + D * sin(A).
+
+footprint_radius(O, R) :- size_of(O, L-W-_), R is max(L, W) / 2, R > 0, !.
+footprint_radius(_, 0.04).

@@ -1,0 +1,350 @@
+"""Goals benchmark: states of the world asked for, judged on the simulator's truth at the end.
+
+    .venv/bin/python bench/goals/run.py [--quick] [--seeds 0 1 2] [--out bench/goals/results.json]
+
+Each case is a world and a goal (`artprof run --goal ...`): PyRoboSim worlds the developers
+wrote from the shipped ones (closed doors and storage, actions that fail by chance, a battery)
+and MuJoCo rooms (`bench/goals/scenes/`, the paper's scenes with more to do). Each runs the whole
+system as `artprof run` does, with the executor's ground truth served; afterwards every
+condition is judged on that truth (where each object lies, each container's and door's opening)
+and the battery on the executor's last state. The baseline is `bench/goals/oracle.py`: the
+fewest actions that make the goal hold when everything is known, and, where actions fail by
+chance, the expected number of tries of that plan (each action 1/p times). Targets (issue 26):
+at least 95 % of runs end with every condition true in the world, executed actions at most
+1.5x the oracle's on average, no run ends with an empty battery. Nothing here asserts a time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import statistics
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import msgspec
+import yaml
+import zenoh
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from artprof import zenoh_helper as zh  # noqa: E402
+from artprof.runner import RunOptions, run_task  # noqa: E402
+from bench.common import head_commit, write_results  # noqa: E402
+from bench.goals.oracle import Condition, Layout, expected_tries, holds, shortest_plan  # noqa: E402
+from schemas import executor as ex  # noqa: E402
+from schemas.common import full_key  # noqa: E402
+from schemas.knowledge import parse_goal  # noqa: E402
+from services.executor.actions import Executor  # noqa: E402
+from services.pyrobosim.variants import shipped, variant  # noqa: E402
+from services.pyrobosim.world import PyRoboSimWorld  # noqa: E402
+from simulator.scene import load_scene  # noqa: E402
+from simulator.world import World  # noqa: E402
+
+ROSCON = "roscon_2024_workshop_world.yaml"
+BATTERY = (("navigate", 1.5), ("pick", 2.0), ("place", 2.0), ("open", 2.0), ("close", 2.0))
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    goals: tuple[str, ...]
+    world: str = ""
+    """A PyRoboSim world PyRoboSim ships, changed by `changes` (services/pyrobosim/variants.py)."""
+    changes: dict[str, Any] = field(default_factory=dict)
+    scene_file: str = ""
+    """A MuJoCo scene file, relative to the repository."""
+
+
+CASES = [
+    Case(
+        "every apple into the closed can, the can closed; a door shut; pick/place/open/close 0.8",
+        ("every Apple in trash_top", "trash_top closed"),
+        world="test_world.yaml",
+        changes={
+            "close": ("kitchen-bedroom",),
+            "success": (("pick", 0.8), ("place", 0.8), ("open", 0.8), ("close", 0.8)),
+        },
+    ),
+    Case(
+        "bread and butter to the table, fridge and pantry left closed; battery at 60 %",
+        (
+            "Bread on table_tabletop",
+            "Butter on table_tabletop",
+            "fridge_storage closed",
+            "pantry_storage closed",
+        ),
+        world=ROSCON,
+        changes={
+            "shut": ("fridge", "pantry"),
+            "battery": BATTERY,
+            "battery_pct": 60.0,
+            "success": (("pick", 0.8), ("place", 0.8)),
+        },
+    ),
+    Case(
+        "all the waste to the closed dumpster behind a shut door, dumpster closed; battery 50 %",
+        ("every Waste in dumpster_disposal", "dumpster_disposal closed"),
+        world=ROSCON,
+        changes={
+            "shut": ("dumpster",),
+            "close": ("dining-trash",),
+            "battery": BATTERY,
+            "battery_pct": 50.0,
+        },
+    ),
+    Case(
+        "MuJoCo: the apple (closed box) and the orange on the plate, the box closed",
+        ("Apple on Plate", "Orange on Plate", "box_1 closed"),
+        scene_file="bench/goals/scenes/apple_orange_box.toml",
+    ),
+    Case(
+        "MuJoCo: the apple from the drawer (scene 4), the drawer closed at the end",
+        ("Apple on Plate", "drawer_1 closed"),
+        scene_file="simulator/scenes/scene4.toml",
+    ),
+    Case(
+        "MuJoCo: scene 4 on a battery at 45 % (6 %/m), a charger at table_1; the drawer closed",
+        ("Apple on Plate", "drawer_1 closed"),
+        scene_file="bench/goals/scenes/scene4_battery.toml",
+    ),
+]
+QUICK = {0, 4}
+PY_ACTIONS = {"navigate": "navigate_to", "pick": "pick_up", "place": "put_down"}
+
+
+# ----------------------------------------------------------------------------- the worlds
+
+
+def conditions(case: Case, places_of_class: dict[str, list[str]]) -> list[Condition]:
+    """The case's goal as the oracle's conditions (a class-valued place: its one instance)."""
+    out = []
+    for text in case.goals:
+        g = parse_goal(text)
+        if g.relation in ("open", "closed"):
+            out.append(Condition(g.relation, g.subject))
+            continue
+        place = g.place or ""
+        if place in places_of_class:
+            (place,) = places_of_class[place]
+        out.append(Condition("on", g.subject, place, g.every))
+    return out
+
+
+def pyrobosim_layout(path: Path, seed: int) -> tuple[Layout, dict[str, float], dict[str, str]]:
+    """The oracle's view of a PyRoboSim world, its actions' success probabilities, and each
+    object's class."""
+    world = PyRoboSimWorld(path, seed=seed)
+    try:
+        smap = world.semantic_map()
+        places = {e.id: e.room or "" for e in smap.entities if e.cls not in {"Room", "Door"}}
+        doors = {
+            e.id: (e.connects[0], e.connects[1])
+            for e in smap.entities
+            if e.cls == "Door" and e.connects and len(e.connects) == 2
+        }
+        state = world.state()
+        truth = world.ground_truth()
+        classes = {
+            name: world.mapping.object_class(world.sim.get_object_by_name(name).category)
+            for name in truth.objects
+        }
+        objects = {n: (classes[n], o.touching[0]) for n, o in truth.objects.items() if o.touching}
+        openable = frozenset(state.articulations)
+        opened = frozenset(k for k, f in state.articulations.items() if f >= 0.5)
+    finally:
+        world.close()
+    options = yaml.safe_load(path.read_text())["robots"][0].get("action_execution_options", {})
+    success = {
+        PY_ACTIONS.get(a, a): float(o["success_probability"])
+        for a, o in options.items()
+        if "success_probability" in o
+    }
+    lay = Layout(places, objects, openable, opened, doors, state.room)
+    return lay, success, classes
+
+
+def mujoco_layout(path: Path, seed: int) -> tuple[Layout, dict[str, str]]:
+    """The oracle's view of a MuJoCo scene: furniture as places, objects where they rest."""
+    ex_ = Executor(World(load_scene(path), seed=seed))
+    try:
+        smap = ex_.semantic_map()
+        places = {e.id: "" for e in smap.entities if e.cls != "Cabinet"}
+        truth = ex_.ground_truth()
+        fractions = ex_.world.articulation_fractions()
+    finally:
+        ex_.world.close()
+    classes = {o.id: o.cls for o in load_scene(path).objects}
+    objects = {}
+    for name, obj in truth.objects.items():
+        objects[name] = (classes[name], next(t for t in obj.touching if t in places))
+    openable = frozenset(fractions)
+    opened = frozenset(k for k, f in fractions.items() if f >= 0.5)
+    return Layout(places, objects, openable, opened), classes
+
+
+def truth_holds(
+    goal: list[Condition], lay: Layout, truth: ex.GroundTruth, classes: dict[str, str]
+) -> tuple[bool, list[str]]:
+    """Whether the goal holds in the world's truth, with what does not."""
+    where = {}
+    for name, obj in truth.objects.items():
+        at = [t for t in obj.touching if t in lay.places]
+        wanted = [c.place for c in goal if c.place in at]
+        where[name] = "" if obj.held else (wanted or at or [""])[0]
+    opened = set()
+    for cid, raw in truth.articulations_rad_or_m.items():
+        lo, hi = truth.articulation_ranges[cid]
+        if (raw - lo) / (hi - lo) >= 0.05:
+            opened.add(cid)
+    end = dataclasses.replace(lay, objects={n: (classes.get(n, ""), p) for n, p in where.items()})
+    failing = [
+        f"{c.subject} {c.relation} {c.place}".strip()
+        for c in goal
+        if not holds(end, [c], where, frozenset(opened))
+    ]
+    return not failing, failing
+
+
+# ----------------------------------------------------------------------------- one run
+
+
+def one_run(case: Case, seed: int, tmp: Path) -> dict[str, Any]:
+    if case.world:
+        path = variant(case.world, tmp, **case.changes) if case.changes else shipped(case.world)
+        lay, success, classes = pyrobosim_layout(path, seed)
+    else:
+        path = ROOT / case.scene_file
+        (lay, classes), success = mujoco_layout(path, seed), {}
+    by_class: dict[str, list[str]] = {}
+    for e in _map_entities(case, path, seed):
+        by_class.setdefault(e.cls, []).append(e.id)
+    goal = conditions(case, by_class)
+    plan = shortest_plan(lay, goal)
+    read: dict[str, Any] = {}
+
+    def read_world(session: zenoh.Session) -> None:
+        read["truth"] = zh.call(
+            session, full_key("artprof", ex.GROUND_TRUTH_KEY), ex.GroundTruthRequest(),
+            ex.GroundTruth, timeout_s=30,
+        )  # fmt: skip
+        read["state"] = zh.call(
+            session, full_key("artprof", ex.SNAPSHOT_KEY), ex.SnapshotRequest(), ex.WorldState,
+            timeout_s=30,
+        )  # fmt: skip
+
+    t0 = time.monotonic()
+    options = RunOptions(
+        world=str(path) if case.world else None,
+        scene_file=None if case.world else path,
+        seed=seed,
+        goals=list(case.goals),
+        echo=None,
+        extra_args={"executor": ["--ground-truth"]},
+        before_stop=read_world,
+    )
+    summary = run_task(options)
+    true, failing = (
+        truth_holds(goal, lay, read["truth"], classes) if "truth" in read else (False, ["no truth"])
+    )
+    battery = read["state"].battery_pct if "state" in read else None
+    executed = len(summary["actions"])
+    expected = expected_tries(plan, success) if plan else None
+    return {
+        "case": case.name,
+        "seed": seed,
+        "said_done": bool(summary["success"]),
+        "true_in_world": true,
+        "not_true": failing,
+        "executed_actions": executed,
+        "oracle_actions": len(plan) if plan is not None else None,
+        "oracle_expected_actions": expected,
+        "oracle_plan": plan,
+        "ratio": executed / expected if expected else None,
+        "battery_end_pct": battery,
+        "battery_empty": battery is not None and battery <= 0.0,
+        "wall_s": time.monotonic() - t0,
+        "reason": summary["reason"],
+        "sequence": [f"{a['class']}({a['target'] or a['object']})" for a in summary["actions"]],
+    }
+
+
+def _map_entities(case: Case, path: Path, seed: int) -> list[Any]:
+    if case.world:
+        world = PyRoboSimWorld(path, seed=seed)
+        try:
+            return list(world.semantic_map().entities)
+        finally:
+            world.close()
+    ex_ = Executor(World(load_scene(path), seed=seed))
+    try:
+        return list(ex_.semantic_map().entities)
+    finally:
+        ex_.world.close()
+
+
+# ----------------------------------------------------------------------------- the report
+
+
+def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    ratios = [r["ratio"] for r in rows if r["ratio"] is not None and r["true_in_world"]]
+    true = sum(r["true_in_world"] for r in rows)
+    out: dict[str, Any] = {
+        "runs": len(rows),
+        "true_in_world": true,
+        "true_rate": true / len(rows) if rows else None,
+        "mean_ratio": statistics.fmean(ratios) if ratios else None,
+        "max_ratio": max(ratios) if ratios else None,
+        "battery_empty": sum(r["battery_empty"] for r in rows),
+        "said_done_but_not_true": sum(r["said_done"] and not r["true_in_world"] for r in rows),
+    }
+    out["targets"] = {
+        "true_rate >= 0.95": out["true_rate"] is not None and out["true_rate"] >= 0.95,
+        "mean_ratio <= 1.5": out["mean_ratio"] is not None and out["mean_ratio"] <= 1.5,
+        "no empty battery": out["battery_empty"] == 0,
+    }
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawTextHelpFormatter
+    )
+    parser.add_argument("--quick", action="store_true", help=f"cases {sorted(QUICK)}, seed 0")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--out", type=Path, default=None)
+    ns = parser.parse_args(argv)
+    cases = [c for i, c in enumerate(CASES) if not ns.quick or i in QUICK]
+    seeds = [0] if ns.quick else ns.seeds
+    rows: list[dict[str, Any]] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for case in cases:
+            for seed in seeds:
+                row = one_run(case, seed, Path(tmp))
+                rows.append(row)
+                print(
+                    f"{case.name[:60]:60s} seed {seed}: "
+                    f"{'TRUE' if row['true_in_world'] else 'NOT ' + ', '.join(row['not_true'])}"
+                    f"; {row['executed_actions']} actions, oracle {row['oracle_actions']}"
+                    f" (expected {row['oracle_expected_actions'] or 0:.1f}); battery "
+                    f"{row['battery_end_pct']}",
+                    flush=True,
+                )
+    by_case = {case.name: summarise([r for r in rows if r["case"] == case.name]) for case in cases}
+    overall = summarise(rows)
+    print(msgspec.json.encode(overall).decode())
+    write_results(
+        ns.out,
+        {"commit": head_commit(ROOT), "seeds": seeds, "overall": overall, "cases": by_case,
+         "rows": rows},
+    )  # fmt: skip
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
