@@ -482,6 +482,43 @@ def friction_rows() -> list[str]:
     ]
 
 
+GOALS = ROOT / "bench" / "goals" / "results.json"
+GOALS_CMD = "bench/goals/run.py --seeds 0 1 2 --out bench/goals/results.json"
+
+
+def goals_rows() -> list[str]:
+    r = _load(GOALS)
+    o = r["overall"]
+    t = o["targets"]
+
+    def met(ok: bool) -> str:
+        return "met" if ok else "**not met**"
+
+    missed = [
+        f"{row['case']}, seed {row['seed']}: {row['reason'] or ', '.join(row['not_true'])}"
+        for row in r["rows"]
+        if row["feasible"] and not row["true_in_world"]
+    ]
+    infeasible = f" (infeasible: {'; '.join(o['infeasible'])})" if o["infeasible"] else ""
+    not_true = f" (not: {'; '.join(missed)})" if missed else ""
+    return [
+        f"| goals: {o['runs']} runs, {len(r['cases'])} cases {X} seeds "
+        f"{', '.join(str(x) for x in r['seeds'])}, judged on the simulator's truth "
+        f"({_source(GOALS, GOALS_CMD)}, commit {r['commit']}; the cases: `docs/goals.md`) | "
+        f"{o['feasible']} of {o['runs']} runs feasible (the oracle's plan or the system's run "
+        f"made the goal hold in that world){infeasible}; "
+        f"{o['true_in_world']} of {o['feasible']} feasible runs end with every condition true in "
+        f"the world ({_pct(o['true_rate'])}){not_true}; "
+        f"said done but not true: {o['said_done_but_not_true']}; executed actions "
+        f"{o['mean_ratio']:.2f}{X} the oracle's expected on average over those, at most "
+        f"{o['max_ratio']:.2f}{X}; runs ending with an empty battery: {o['battery_empty']} | "
+        f"issue 26 targets (≥ 95 % true, ≤ 1.5{X} the oracle's actions, no empty battery): "
+        f"{met(t['true_rate >= 0.95'])}, {met(t['mean_ratio <= 1.5'])}, "
+        f"{met(t['no empty battery'])}; oracle: the fewest actions by breadth-first search, "
+        f"each tried 1/p times where actions fail by chance (`bench/goals/oracle.py`) |"
+    ]
+
+
 ROWS: list[Callable[[], list[str]]] = [
     knowledge_rows,
     load_rows,
@@ -496,6 +533,7 @@ ROWS: list[Callable[[], list[str]]] = [
     grasp_rows,
     friction_rows,
     pyrobosim_rows,
+    goals_rows,
 ]
 
 

@@ -98,7 +98,10 @@ class PlanEvent(msgspec.Struct):
     (details: `alternatives`, each with `rank`, `sequence` and its `score`), alternative_chosen,
     alternative_skipped (an earlier alternative made the condition it is for hold),
     action_started (details: the executor `request`, the `conditions` that held), action_result,
-    action_skipped (a pre-action whose effects hold already), waiting, goal_checked (details:
+    action_skipped (a pre-action whose effects hold already), effect_unconfirmed (a succeeded
+    action whose sensed effect a fresh reading does not show: tried again), target_vanished (what
+    the action acts on vanished between its check and its start: checked again), waiting,
+    goal_checked (details:
     each condition's status), goal_pursued (details: the condition and the task made for it),
     task_done, task_failed."""
     task: str = ""

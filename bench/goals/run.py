@@ -11,7 +11,11 @@ and the battery on the executor's last state. The baseline is `bench/goals/oracl
 fewest actions that make the goal hold when everything is known, and, where actions fail by
 chance, the expected number of tries of that plan (each action 1/p times). Targets (issue 26):
 at least 95 % of runs end with every condition true in the world, executed actions at most
-1.5x the oracle's on average, no run ends with an empty battery. Nothing here asserts a time.
+1.5x the oracle's on average, no run ends with an empty battery. A PyRoboSim run counts as
+feasible when the oracle's plan, performed in that world with the same seed, makes the goal
+hold, or the system's run did (PyRoboSim may find no room on a place, which the oracle's search
+does not model); the rates are over the feasible runs, as in bench/generalization. Nothing here
+asserts a time.
 """
 
 from __future__ import annotations
@@ -169,6 +173,46 @@ def pyrobosim_layout(path: Path, seed: int) -> tuple[Layout, dict[str, float], d
     return lay, success, classes
 
 
+ORACLE_TRIES = 10
+"""How often the oracle's execution tries an action that failed: by chance, or because
+PyRoboSim's sampling of a placement found no free pose (it samples afresh each time)."""
+
+
+def pyrobosim_feasible(path: Path, seed: int, plan: list[str]) -> tuple[bool, str]:
+    """Whether the oracle's plan works in the PyRoboSim world itself (the symbolic oracle knows
+    no capacity: PyRoboSim may find no room on a place): each step performed in the world of
+    this seed, a failure by chance or a placement PyRoboSim found no pose for tried again up
+    to ORACLE_TRIES times, the battery kept full (the
+    oracle does not plan charging), the goal judged on the truth afterwards by the caller."""
+    world = PyRoboSimWorld(path, seed=seed)
+    try:
+        for step in plan:
+            verb, arg = step.rstrip(")").split("(")
+            for _ in range(ORACLE_TRIES):
+                world.robot.battery_level = 100.0
+                result = _perform(world, verb, arg)
+                if result.success or result.code not in ("chance", "not_placed"):
+                    break
+            if not result.success:
+                return False, f"{step}: {result.reason}"
+        return True, ""
+    finally:
+        world.close()
+
+
+def _perform(world: PyRoboSimWorld, verb: str, arg: str) -> ex.ActionResult:
+    if verb == "navigate_to":
+        return world.navigate_to(ex.NavigateToRequest(target=arg))
+    if verb == "pick_up":
+        position = world.ground_truth().objects[arg].position_m
+        return world.pick_up(ex.PickUpRequest(position_m=position, object_id=arg))
+    if verb == "put_down":
+        return world.put_down(ex.PutDownRequest(target=arg))
+    if verb == "open":
+        return world.open(ex.OpenRequest(place_id=arg))
+    return world.close_place(ex.CloseRequest(place_id=arg))
+
+
 def mujoco_layout(path: Path, seed: int) -> tuple[Layout, dict[str, str]]:
     """The oracle's view of a MuJoCo scene: furniture as places, objects where they rest."""
     ex_ = Executor(World(load_scene(path), seed=seed))
@@ -226,6 +270,9 @@ def one_run(case: Case, seed: int, tmp: Path) -> dict[str, Any]:
         by_class.setdefault(e.cls, []).append(e.id)
     goal = conditions(case, by_class)
     plan = shortest_plan(lay, goal)
+    feasible, why = plan is not None, "" if plan is not None else "no plan"
+    if plan is not None and case.world:
+        feasible, why = pyrobosim_feasible(path, seed, plan)
     read: dict[str, Any] = {}
 
     def read_world(session: zenoh.Session) -> None:
@@ -262,6 +309,10 @@ def one_run(case: Case, seed: int, tmp: Path) -> dict[str, Any]:
         "true_in_world": true,
         "not_true": failing,
         "executed_actions": executed,
+        # the world allowed the goal: the oracle's plan worked in it, or the system's run did
+        "feasible": feasible or true,
+        "oracle_feasible": feasible,
+        "oracle_failure": why,
         "oracle_actions": len(plan) if plan is not None else None,
         "oracle_expected_actions": expected,
         "oracle_plan": plan,
@@ -292,12 +343,19 @@ def _map_entities(case: Case, path: Path, seed: int) -> list[Any]:
 
 
 def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
-    ratios = [r["ratio"] for r in rows if r["ratio"] is not None and r["true_in_world"]]
-    true = sum(r["true_in_world"] for r in rows)
+    feasible = [r for r in rows if r["feasible"]]
+    ratios = [r["ratio"] for r in feasible if r["ratio"] is not None and r["true_in_world"]]
+    true = sum(r["true_in_world"] for r in feasible)
     out: dict[str, Any] = {
         "runs": len(rows),
+        "feasible": len(feasible),
+        "infeasible": [
+            f"{r['case']}, seed {r['seed']}: {r['oracle_failure']}"
+            for r in rows
+            if not r["feasible"]
+        ],
         "true_in_world": true,
-        "true_rate": true / len(rows) if rows else None,
+        "true_rate": true / len(feasible) if feasible else None,
         "mean_ratio": statistics.fmean(ratios) if ratios else None,
         "max_ratio": max(ratios) if ratios else None,
         "battery_empty": sum(r["battery_empty"] for r in rows),
@@ -330,6 +388,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(
                     f"{case.name[:60]:60s} seed {seed}: "
                     f"{'TRUE' if row['true_in_world'] else 'NOT ' + ', '.join(row['not_true'])}"
+                    f"{'' if row['feasible'] else ' (infeasible: ' + row['oracle_failure'] + ')'}"
                     f"; {row['executed_actions']} actions, oracle {row['oracle_actions']}"
                     f" (expected {row['oracle_expected_actions'] or 0:.1f}); battery "
                     f"{row['battery_end_pct']}",

@@ -328,8 +328,16 @@ class DynamicPlanner:
             if resolved.operator is None:
                 run.failure = f"no manipulation operator performs {action.cls} {action.id}"
                 return False
-            request = build_request(resolved)
             obj = resolved.roles.get("objectActedOn")
+            if obj is not None and obj.entity is None:
+                # what it acts on vanished between the check and the act (seen in one frame
+                # only): check again, as after a failure, within the budget for chance
+                self._event("target_vanished", run, action, message=obj.value)
+                if attempt >= self._request.max_chance_attempts:
+                    run.failure = f"{action.cls} {action.id}: {obj.value} kept vanishing"
+                    return False
+                return self._achieve(run, action, depth)
+            request = build_request(resolved)
             place = resolved.roles.get("toLocation")
             executed = ExecutedAction(
                 action=action.id,

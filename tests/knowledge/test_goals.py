@@ -200,7 +200,7 @@ def test_a_task_class_can_be_a_goal_in_owl(world: KB) -> None:
 
 def test_a_second_object_for_the_plate_is_set_down_beside_the_first(world: KB) -> None:
     """The apple already stands on the plate (a put-down put it there): the orange's put-down
-    gets a free spot on the plate beside it (resolve's toLocation `spot_xy_m`), 1 cm clear of
+    gets a free spot on the plate beside it (resolve's toLocation `spot_xy_m`), 2 cm clear of
     the apple, inside the plate's rim, on the robot's side; the first put-down gets none."""
     sized = copy.deepcopy(SCENE_MAP)
     plate = next(e for e in sized["entities"] if e["id"] == "plate_1")
@@ -225,6 +225,6 @@ def test_a_second_object_for_the_plate_is_set_down_beside_the_first(world: KB) -
     spot = world("resolve", {"action": put2["id"]})["roles"]["toLocation"]["spot_xy_m"]
     apple = world("resolve", {"action": put["id"]})["roles"]["objectActedOn"]["position_m"]
     gap = ((spot[0] - apple[0]) ** 2 + (spot[1] - apple[1]) ** 2) ** 0.5
-    assert gap - 0.04 - 0.04 >= 0.01
-    assert ((spot[0] + 2.0) ** 2 + (spot[1] - 2.0) ** 2) ** 0.5 <= 0.11 - 0.015
+    assert gap - 0.04 - 0.04 >= 0.02
+    assert ((spot[0] + 2.0) ** 2 + (spot[1] - 2.0) ** 2) ** 0.5 <= 0.11 - 0.01 + 1e-9
     assert spot[0] < apple[0], "on the robot's side of the apple"

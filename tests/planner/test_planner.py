@@ -216,6 +216,32 @@ def test_scene_1_events_and_requests(worker: PrologWorker) -> None:
     assert world.calls[2][1]["target"] == "plate_1"
 
 
+class PhantomKnowledge(SymbolicKnowledge):
+    """The first resolve of the pick finds its apple gone (a detection of one frame that the
+    check saw and the next frame did not)."""
+
+    vanished = 0
+
+    def resolve(self, action: str) -> kn.ResolveReply:
+        reply = super().resolve(action)
+        obj = reply.roles.get("objectActedOn")
+        if obj is not None and reply.cls == "PickingUpAnObject" and not PhantomKnowledge.vanished:
+            PhantomKnowledge.vanished += 1
+            reply.roles["objectActedOn"] = kn.Binding(value=obj.value, entity=None)
+        return reply
+
+
+def test_an_object_that_vanished_between_its_check_and_the_pick_is_checked_again(
+    worker: PrologWorker,
+) -> None:
+    world = SymbolicWorld(apple_in="table_1", robot_xy=(0.6, 0.0))
+    reply, events = run_scene(worker, world, knowledge_type=PhantomKnowledge)
+    assert reply.success, reply.reason
+    assert PhantomKnowledge.vanished == 1
+    assert [e.kind for e in events].count("target_vanished") == 1
+    assert world.apple_in == "plate_1"
+
+
 class SlowDetectKnowledge(SymbolicKnowledge):
     """A precondition check that waits on a detect, as the knowledge service does (detect=True)."""
 

@@ -136,9 +136,11 @@ workspace_holds(Role, Subject, R) :-
 %!  free_spot(+Object, +Place, -XY) is semidet.
 %   Where on a small place (a plate: no side longer than 0.3 m, no container) to set Object down
 %   when other things already stand on it: the candidate point nearest the place's centre, then
-%   nearest the robot, that keeps 1 cm between Object and each of them and lies 1.5 cm inside
-%   the place's edge. Fails when nothing else stands there, or no point is free (the put-down
-%   then goes to the place's own point, and the executor says whether it fits).
+%   nearest the robot, that keeps 2 cm between Object and each of them (what the robot believes
+%   of where things are, and of where its hand holds what it sets down, is good to about a
+%   centimetre each) and whose contact point lies 1 cm inside the place's edge. Fails when
+%   nothing else stands there, or no point is free (the put-down then goes to the place's own
+%   point, and the executor says whether it fits).
 free_spot(O, P, X-Y) :-
     \+ instance_of(P, ap:'Container'),
     size_of(P, L-W-_), max(L, W) =< 0.3,
@@ -147,12 +149,12 @@ free_spot(O, P, X-Y) :-
                         position_of(Q, QX-QY-_), footprint_radius(Q, QR) ), Others),
     Others \== [],
     footprint_radius(O, R0),
-    Rmax is min(L, W) / 2 - 0.015,
+    Rmax is min(L, W) / 2 - 0.01,
     ( robot_xy(BX, BY) -> true ; BX = CX, BY = CY ),
     findall(D-RD-(PX-PY),
             ( candidate_point(CX-CY, Rmax, D, PX-PY),
               forall(member(QX-QY-QR, Others),
-                     sqrt((PX - QX)**2 + (PY - QY)**2) - QR - R0 >= 0.01),
+                     sqrt((PX - QX)**2 + (PY - QY)**2) - QR - R0 >= 0.02),
               RD is sqrt((PX - BX)**2 + (PY - BY)**2) ),
             Cands),
     msort(Cands, [_-_-(X-Y)|_]).
