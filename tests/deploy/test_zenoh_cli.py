@@ -51,9 +51,10 @@ REPLY_TYPES: dict[str, type[Any]] = {
     ex.VIZ_GEOMETRY_KEY: ex.SceneGeometry,
 }
 """Key suffix -> the type its reply must decode to."""
-NOT_RUNNING = ("perception/", "planner/", ex.CLOSE_KEY)
+NOT_RUNNING = ("perception/", "planner/", ex.CLOSE_KEY, ex.CHARGE_KEY)
 """Services this test does not start (their examples need perception's detector, a whole run),
-and keys the MuJoCo executor does not serve (closing: PyRoboSim only)."""
+and keys whose examples name a PyRoboSim world's places (closing its trash can, charging at its
+dock), which scene 1 does not have."""
 
 
 def readme_examples() -> list[tuple[str, list[str]]]:

@@ -395,20 +395,14 @@ sent_before_outcome(R, T) :-
     \+ ( number_of(R, ap:stampS, Last), T < Last ).
 
 %   The last state received: a new map (which starts a new world of beliefs) keeps the robot's
-%   own latest sensing, as the executor streams it only at its rate (PyRoboSim 10 Hz), and the
-%   first precondition check may come before the next one does.
+%   own pose and battery from it (robot_own_state/2), as the executor streams its state only at
+%   its rate (PyRoboSim 10 Hz) and the first precondition check may come before the next one.
+%   What the state says of the world (containers, what is held) waits for the next state.
 :- dynamic last_state/1.
 
 ingest_fresh_state(R, S) :-
     retractall(last_state(_)), assertz(last_state(S)),
-    set_number(R, ap:positionXM, S.base_x_m, state),
-    set_number(R, ap:positionYM, S.base_y_m, state),
-    set_number(R, ap:positionZM, 0.0, state),
-    set_number(R, ap:yawRad, S.base_yaw_rad, state),
-    set_number(R, ap:stampS, S.stamp_s, state),
-    (   number(S.get(battery_pct, null)) -> set_number(R, ap:batteryLevelPct, S.battery_pct, state)
-    ;   rdf_retractall(R, ap:batteryLevelPct, _)
-    ),
+    robot_own_state(R, S),
     (   S.get(gripper_holding) == true -> B = true ; B = false ),
     set_bool(R, ap:gripperHolding, B, state),
     rdf_retractall(R, ap:atPlace, _, state),
@@ -434,6 +428,16 @@ ingest_fresh_state(R, S) :-
            (   F >= Open -> set_value(KI, ap:containerState, ap:'OpenState', state)
            ;   set_value(KI, ap:containerState, ap:'ClosedState', state)
            )).
+
+robot_own_state(R, S) :-
+    set_number(R, ap:positionXM, S.base_x_m, state),
+    set_number(R, ap:positionYM, S.base_y_m, state),
+    set_number(R, ap:positionZM, 0.0, state),
+    set_number(R, ap:yawRad, S.base_yaw_rad, state),
+    set_number(R, ap:stampS, S.stamp_s, state),
+    (   number(S.get(battery_pct, null)) -> set_number(R, ap:batteryLevelPct, S.battery_pct, state)
+    ;   rdf_retractall(R, ap:batteryLevelPct, _)
+    ).
 
 %   Let go of what the robot held: it is where the hand was, which the knowledge base does not
 %   know better than "near the robot, just now". The next detection of its class near there that
@@ -486,7 +490,7 @@ load_map(M) :-
     maplist(check_entity_class, M.entities),
     maplist(load_entity, M.entities),
     load_battery(M.get(battery, null)),
-    (   last_state(S) -> ingest_fresh_state(R, S) ; true ).
+    (   last_state(S) -> robot_own_state(R, S) ; true ).
 
 check_entity_class(E) :- known_class(E.class, _).
 
