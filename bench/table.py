@@ -483,7 +483,7 @@ def friction_rows() -> list[str]:
 
 
 GOALS = ROOT / "bench" / "goals" / "results.json"
-GOALS_CMD = "bench/goals/run.py --seeds 0 1 2 --out bench/goals/results.json"
+GOALS_CMD = "bench/goals/run.py --seeds 3 4 5 --out bench/goals/results.json"
 
 
 def goals_rows() -> list[str]:
@@ -502,9 +502,10 @@ def goals_rows() -> list[str]:
     infeasible = f" (infeasible: {'; '.join(o['infeasible'])})" if o["infeasible"] else ""
     not_true = f" (not: {'; '.join(missed)})" if missed else ""
     return [
-        f"| goals: {o['runs']} runs, {len(r['cases'])} cases {X} seeds "
-        f"{', '.join(str(x) for x in r['seeds'])}, judged on the simulator's truth "
-        f"({_source(GOALS, GOALS_CMD)}, commit {r['commit']}; the cases: `docs/goals.md`) | "
+        f"| goals judged on the simulator's truth ({o['runs']} runs: {len(r['cases'])} cases {X} "
+        f"seeds {', '.join(str(x) for x in r['seeds'])}, drawn after development; "
+        f"{_source(GOALS, GOALS_CMD)}, commit {r['commit']}; the cases and the development "
+        f"draw: `docs/goals.md`) | "
         f"{o['feasible']} of {o['runs']} runs feasible (the oracle's plan or the system's run "
         f"made the goal hold in that world){infeasible}; "
         f"{o['true_in_world']} of {o['feasible']} feasible runs end with every condition true in "
