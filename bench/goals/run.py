@@ -41,6 +41,7 @@ from artprof import zenoh_helper as zh  # noqa: E402
 from artprof.runner import RunOptions, run_task  # noqa: E402
 from bench.common import head_commit, write_results  # noqa: E402
 from bench.goals.oracle import Condition, Layout, expected_tries, holds, shortest_plan  # noqa: E402
+from bench.pyrobosim import oracle as pyrobosim_oracle  # noqa: E402
 from schemas import executor as ex  # noqa: E402
 from schemas.common import full_key  # noqa: E402
 from schemas.knowledge import parse_goal  # noqa: E402
@@ -141,26 +142,15 @@ def conditions(case: Case, places_of_class: dict[str, list[str]]) -> list[Condit
 
 
 def pyrobosim_layout(path: Path, seed: int) -> tuple[Layout, dict[str, float], dict[str, str]]:
-    """The oracle's view of a PyRoboSim world, its actions' success probabilities, and each
-    object's class."""
+    """The oracle's view of a PyRoboSim world (`bench/pyrobosim/oracle.py`), its actions'
+    success probabilities, and each object's class."""
     world = PyRoboSimWorld(path, seed=seed)
     try:
-        smap = world.semantic_map()
-        places = {e.id: e.room or "" for e in smap.entities if e.cls not in {"Room", "Door"}}
-        doors = {
-            e.id: (e.connects[0], e.connects[1])
-            for e in smap.entities
-            if e.cls == "Door" and e.connects and len(e.connects) == 2
-        }
-        state = world.state()
-        truth = world.ground_truth()
+        lay = pyrobosim_oracle.layout(world)
         classes = {
             name: world.mapping.object_class(world.sim.get_object_by_name(name).category)
-            for name in truth.objects
+            for name in world.ground_truth().objects
         }
-        objects = {n: (classes[n], o.touching[0]) for n, o in truth.objects.items() if o.touching}
-        openable = frozenset(state.articulations)
-        opened = frozenset(k for k, f in state.articulations.items() if f >= 0.5)
     finally:
         world.close()
     options = yaml.safe_load(path.read_text())["robots"][0].get("action_execution_options", {})
@@ -169,7 +159,6 @@ def pyrobosim_layout(path: Path, seed: int) -> tuple[Layout, dict[str, float], d
         for a, o in options.items()
         if "success_probability" in o
     }
-    lay = Layout(places, objects, openable, opened, doors, state.room)
     return lay, success, classes
 
 
