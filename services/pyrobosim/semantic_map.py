@@ -95,19 +95,19 @@ PYROBOSIM_ACTIONS = {
 """PyRoboSim's action names -> the executor keys' (navigate's use is per metre)."""
 
 
+def battery_use(robot: Any, action: str) -> float:
+    """What one call of a PyRoboSim action takes off the robot's battery (`battery_usage` of its
+    `action_execution_options`; per metre for navigate); 0 when it takes nothing."""
+    options = (robot.action_execution_options or {}).get(action)
+    return float(getattr(options, "battery_usage", 0.0) or 0.0) if options is not None else 0.0
+
+
 def battery_model(robot: Any) -> BatteryModel | None:
-    """What the robot's actions cost its battery, from its `action_execution_options`
-    (`battery_usage`: per metre for navigate, per call for the others); None when none costs
-    anything (PyRoboSim's battery then never drains)."""
-    options = robot.action_execution_options or {}
-
-    def usage(name: str) -> float:
-        opt = options.get(name)
-        return float(getattr(opt, "battery_usage", 0.0) or 0.0) if opt is not None else 0.0
-
-    per_action = {ours: usage(theirs) for theirs, ours in PYROBOSIM_ACTIONS.items()}
+    """What the robot's actions cost its battery (battery_use); None when none costs anything
+    (PyRoboSim's battery then never drains)."""
+    per_action = {ours: battery_use(robot, theirs) for theirs, ours in PYROBOSIM_ACTIONS.items()}
     per_action = {k: v for k, v in per_action.items() if v > 0}
-    per_m = usage("navigate")
+    per_m = battery_use(robot, "navigate")
     if per_m <= 0 and not per_action:
         return None
     return BatteryModel(use_pct_per_m=per_m, use_pct_per_action=per_action)

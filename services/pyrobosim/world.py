@@ -36,9 +36,10 @@ from schemas.executor import (
 from schemas.knowledge import SemanticMap
 from schemas.perception import Detection, DetectionBatch, DetectRequest
 from services.backend import ActionFailed, ArmedFaults, run_action
+from services.pyrobosim.choices import packed_pose, path_within_charge
 from services.pyrobosim.errors import PyRoboSimError, UnknownNameError, WorldFileError
 from services.pyrobosim.mapping import DEFAULT_MAPPING, load_mapping
-from services.pyrobosim.semantic_map import build_semantic_map, trail_states
+from services.pyrobosim.semantic_map import battery_use, build_semantic_map, trail_states
 
 ROBOT_CLASS = "PyRoboSimRobot"
 CAMERA = "pyrobosim"
@@ -209,8 +210,11 @@ class PyRoboSimWorld:
                 f"surface and none is within {SNAP_RADIUS_M} m",
                 {"position_m": list(position_m)},
             )
-        context = {"from": start, "goal": goal.name}
-        path = self.robot.plan_path(goal=goal)
+        context: dict[str, Any] = {"from": start, "goal": goal.name}
+        per_m = battery_use(self.robot, "navigate")
+        path, planned = path_within_charge(self.robot, goal, per_m)
+        if planned > 1:
+            context["paths_planned"] = planned
         if path is None or path.num_poses == 0:
             closed = sorted(h.name for h in self.sim.hallways if not h.is_open)
             raise ActionFailed(
@@ -218,6 +222,15 @@ class PyRoboSimWorld:
                 f"Failed to plan a path. (from {start or 'here'} to {goal.name}; closed doors: "
                 f"{', '.join(closed) or 'none'})",
                 {**context, "closed_doors": closed},
+            )
+        use = float(path.length) * per_m
+        if per_m > 0.0 and use >= float(self.robot.battery_level):
+            raise ActionFailed(
+                "out_of_battery",
+                f"the shortest of {planned} paths to {goal.name} ({path.length:.1f} m) would use "
+                f"{use:.1f} % of the battery, which has {self.robot.battery_level:.1f} %: not "
+                "driving into an empty battery",
+                {**context, "path_length_m": float(path.length), "use_pct": use},
             )
         result = self.robot.navigate(path=path, realtime_factor=-1)
         speed = float(getattr(self.robot.path_executor, "linear_velocity", 1.0) or 1.0)
@@ -309,9 +322,11 @@ class PyRoboSimWorld:
                     {"position_m": list(position_m)},
                 )
             pose = Pose(x=position_m[0], y=position_m[1], z=0.0)
-        result = r.place_object(pose)
         sampled = pose is None
-        if not result.is_success() and pose is not None and "collision" in _message(result, ""):
+        if pose is None:  # pack it against the edge and the others, so that more fits
+            pose = packed_pose(obj, spawn)
+        result = r.place_object(pose)
+        if not result.is_success() and not sampled and "collision" in _message(result, ""):
             result, sampled = r.place_object(), True  # the point is taken: anywhere on the spawn
         details: dict[str, Any] = {"object": obj.name, "place": spawn.name, "sampled": sampled}
         if not result.is_success():

@@ -82,3 +82,31 @@ def test_without_a_charge_in_the_state_or_a_battery_model_nothing_is_judged(kb: 
     kb("ingest", batch(detection("Apple", (1.0, 0.1, 0.45))))
     pick, _ = kb("task", {"task": "TakeAnAppleToPlate"})["actions"]
     assert battery_status(kb, pick["id"])["holds"] is True
+
+
+def test_the_way_back_to_the_charger_is_measured_through_the_door_between_the_rooms(
+    kb: KB,
+) -> None:
+    # the table is in the east room, the dock in the west one; the one door is at (3, -1)
+    m = battery_map()
+    for e in m["entities"]:
+        e["room"] = "west" if e["id"] == "dock_1" else "east"
+    m["entities"] += [
+        {"id": "east", "class": "Room", "position_m": [1.0, 0.0, 0.0]},
+        {"id": "west", "class": "Room", "position_m": [0.0, -2.0, 0.0]},
+        {"id": "door_1", "class": "Door", "position_m": [3.0, -1.0, 0.0], "state": "open",
+         "connects": ["east", "west"]},
+    ]  # fmt: skip
+    kb("map", m)
+    pick = pick_of_apple_on_table(kb, 40.0)
+    kb("state", {**state(x=0.4, y=0.0), "room": "east", "battery_pct": 40.0})
+    # from (0.4, 0) through the door to (0, -2): 2.79 m + 3.16 m = 5.95 m, x 1.5 x 4 %/m =
+    # 35.7 %; the straight line (2.04 m) would have said 12.2 %, and 40 % enough
+    status = battery_status(kb, pick)
+    assert status["holds"] is False
+    assert "35.7 % from there to the charger dock_1" in status["reason"]
+    kb("state", {**state(x=0.4, y=0.0), "room": "east", "battery_pct": 50.0})
+    assert battery_status(kb, pick)["holds"] is True
+    # within one room the way is the straight line
+    kb("state", {**state(x=0.4, y=0.0), "room": "west", "battery_pct": 26.0})
+    assert battery_status(kb, pick)["holds"] is True

@@ -14,8 +14,9 @@ is a Charger.
 batterySuffices, a precondition of the actions that use power, holds when the charge left after
 the action would still take the robot to its nearest charger with the robot class's reserve
 (batteryReservePct) to spare; an action that ends at a charger needs only its own use. A drive's
-use is its straight-line length times the robot class's pathDetourFactor (paths go round
-furniture and through doors) times the use per metre; every action adds its own use per call and
+use is its length along the doors between rooms (routes.pl; the straight line within a room or
+where rooms are unknown) times the robot class's pathDetourFactor (paths go round furniture)
+times the use per metre; the way back to a charger is measured the same way; every action adds its own use per call and
 readingsPerAction readings (the detects that the planner's checks trigger). Without a charge in
 the state, or without a battery model, it holds. For the charging action it holds once the
 battery is full, so a charge the world already shows is skipped.
@@ -30,6 +31,8 @@ battery is full, so a charge the world already shows is skipped.
     robot/1, robot_class/1, robot_xy/2, set_number/4
 ]).
 :- use_module(operators, [action_operator/3]).
+:- use_module(places, [place_of/2]).
+:- use_module(routes, [route_length_m/3]).
 
 %!  load_battery(+Model) is det.
 %   The map's battery model (a dict, or null) onto the robot, in the map graph.
@@ -74,15 +77,16 @@ charging(A) :-
 need(A, Need, Text) :-
     service_action(A, Service),
     end_xy(A, Service, EX-EY, EndsAtCharger),
-    robot_xy(X, Y),
+    robot_xy(X, Y), robot_room_or_none(R0), end_room(A, Service, R1),
+    route_length_m(X-Y-R0, EX-EY-R1, DriveM),
     per_m(PerM), detour(F),
-    Drive is PerM * F * sqrt((EX - X)**2 + (EY - Y)**2),
+    Drive is PerM * F * DriveM,
     action_use(Service, Own),
     readings(NR), action_use(detect, Detect),
     Use is Drive + Own + NR * Detect,
     (   EndsAtCharger == true
     ->  Need = Use, format(string(Text), "~1f % for this action, which ends at a charger", [Use])
-    ;   nearest_charger(EX-EY, K, DK)
+    ;   nearest_charger(EX-EY-R1, K, DK)
     ->  reserve(Res),
         Back is PerM * F * DK,
         Need is Use + Back + Res,
@@ -123,13 +127,29 @@ robot_at_charger :-
 %!  charger_for(-Charger) is semidet.
 %   The charger nearest the robot.
 charger_for(K) :-
-    robot_xy(X, Y),
-    nearest_charger(X-Y, K, _).
+    robot_xy(X, Y), robot_room_or_none(R),
+    nearest_charger(X-Y-R, K, _).
 
-nearest_charger(X-Y, K, D) :-
+%   The charger with the shortest route from X-Y in Room, and that route's length.
+nearest_charger(From, K, D) :-
     findall(D0-K0, ( instance_of(K0, ap:'Charger'), position_of(K0, KX-KY-_),
-                     D0 is sqrt((KX - X)**2 + (KY - Y)**2) ), Ds),
+                     entity_room(K0, KR), route_length_m(From, KX-KY-KR, D0) ), Ds),
     Ds \== [], min_member(D-K, Ds).
+
+robot_room_or_none(Rm) :- robot(R), rdf(R, ap:inRoom, Rm0), !, Rm = Rm0.
+robot_room_or_none(none).
+
+%   The room of a place (inRoom) or of what lies at one; none when unknown.
+entity_room(E, Rm) :- rdf(E, ap:inRoom, Rm0), !, Rm = Rm0.
+entity_room(E, Rm) :- place_of(E, P), rdf(P, ap:inRoom, Rm0), !, Rm = Rm0.
+entity_room(_, none).
+
+%   The room the robot is in once the action is done.
+end_room(A, navigate_to, Rm) :-
+    (   rdf(A, ap:toLocation, T) ; rdf(A, ap:objectActedOn, T) ),
+    resolved_position(T, E, _), !,
+    entity_room(E, Rm).
+end_room(_, _, Rm) :- robot_room_or_none(Rm).
 
 per_m(V) :- robot(R), number_of(R, ap:batteryUsePctPerM, V), !.
 per_m(0.0).

@@ -28,9 +28,10 @@ The rules modules, each in its own file, lowest first (each uses only those abov
   | names.pl       | kb_names      | names <-> IRIs, class reasoning, literals, setters, the robot |
   | similarity.pl  | kb_similarity | the operation similarity model (paper 4.3) |
   | operators.pl   | kb_operators  | get_operator/3 (4.2) and operator choice by similarity |
-  | battery.pl     | kb_battery    | the battery: its charge, what actions cost, charging |
   | reach.pl       | kb_reach      | the arm's workspace (withinReach) |
   | places.pl      | kb_places     | places, rooms, doors, the search, what a frame covers |
+  | routes.pl      | kb_routes     | how far a drive is, through the doors between rooms |
+  | battery.pl     | kb_battery    | the battery: its charge, what actions cost, charging |
   | perception.pl  | kb_perception | detections -> instances, the robot's state, the map |
   | conditions.pl  | kb_conditions | preconditions, effects, regression, outcomes |
   | tasks.pl       | kb_tasks      | task instantiation (5.1, 5.2) |
