@@ -110,3 +110,23 @@ def test_the_way_back_to_the_charger_is_measured_through_the_door_between_the_ro
     # within one room the way is the straight line
     kb("state", {**state(x=0.4, y=0.0), "room": "west", "battery_pct": 26.0})
     assert battery_status(kb, pick)["holds"] is True
+
+
+def robot_status(kb: KB) -> str:
+    (solution,) = kb("ask", {"goal": "rdf(_, ap:robotStatus, S), iri_name(S, N)"})["solutions"]
+    return str(solution["N"])
+
+
+def test_the_robot_status_is_knowledge_working_charging_shut_down_or_idle(world: KB) -> None:
+    world("state", {**state(), "battery_pct": 80.0})
+    assert robot_status(world) == "IdleStatus"
+    world("state", {**state(), "busy": True, "current_action": "navigate_to", "battery_pct": 70.0})
+    assert robot_status(world) == "WorkingStatus"
+    world("state", {**state(), "busy": True, "current_action": "charge", "battery_pct": 75.0})
+    assert robot_status(world) == "ChargingStatus"
+    world("state", {**state(), "battery_pct": 0.0})
+    assert robot_status(world) == "ShutdownStatus"
+    kinds = world("ask", {"goal": "rdf(S, rdf:type, ap:'Status'), iri_name(S, N)"})["solutions"]
+    assert sorted(k["N"] for k in kinds) == [
+        "ChargingStatus", "IdleStatus", "ShutdownStatus", "WorkingStatus",
+    ]  # fmt: skip

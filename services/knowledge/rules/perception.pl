@@ -437,6 +437,17 @@ robot_own_state(R, S) :-
     set_number(R, ap:stampS, S.stamp_s, state),
     (   number(S.get(battery_pct, null)) -> set_number(R, ap:batteryLevelPct, S.battery_pct, state)
     ;   rdf_retractall(R, ap:batteryLevelPct, _)
+    ),
+    robot_status(S, Local),
+    rdf_global_id(ap:Local, Status),
+    set_value(R, ap:robotStatus, Status, state).
+
+%   Paper Figure 2's status of the robot, from what its state says.
+robot_status(S, St) :-
+    (   S.get(current_action, "") == "charge" -> St = 'ChargingStatus'
+    ;   number(S.get(battery_pct, null)), S.battery_pct =< 0.0 -> St = 'ShutdownStatus'
+    ;   S.get(busy, false) == true -> St = 'WorkingStatus'
+    ;   St = 'IdleStatus'
     ).
 
 %   Let go of what the robot held: it is where the hand was, which the knowledge base does not
