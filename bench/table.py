@@ -483,7 +483,8 @@ def friction_rows() -> list[str]:
 
 
 GOALS = ROOT / "bench" / "goals" / "results.json"
-GOALS_CMD = "bench/goals/run.py --seeds 3 4 5 --out bench/goals/results.json"
+GOALS_DEV = ("results_dev_seeds_0_2.json", "results_dev_seeds_3_5.json")
+"""Earlier draws of bench/goals, development data since."""
 
 
 def goals_rows() -> list[str]:
@@ -500,12 +501,23 @@ def goals_rows() -> list[str]:
         if row["feasible"] and not row["true_in_world"]
     ]
     infeasible = f" (infeasible: {'; '.join(o['infeasible'])})" if o["infeasible"] else ""
+    seeds = " ".join(str(x) for x in r["seeds"])
+    command = f"bench/goals/run.py --seeds {seeds} --out bench/goals/results.json"
+    earlier = []
+    for name in GOALS_DEV:
+        d = _load(GOALS.parent / name)
+        e = d["overall"]
+        earlier.append(
+            f"seeds {', '.join(str(x) for x in d['seeds'])} (`{name}`, commit {d['commit']}) "
+            f"{e['true_in_world']}/{e['feasible']} true, {e['mean_ratio']:.2f}{X}, "
+            f"{e['battery_empty']} empty battery"
+        )
     not_true = f" (not: {'; '.join(missed)})" if missed else ""
     return [
         f"| goals judged on the simulator's truth ({o['runs']} runs: {len(r['cases'])} cases {X} "
         f"seeds {', '.join(str(x) for x in r['seeds'])}, drawn after development; "
-        f"{_source(GOALS, GOALS_CMD)}, commit {r['commit']}; the cases and the development "
-        f"draw: `docs/goals.md`) | "
+        f"{_source(GOALS, command)}, commit {r['commit']}; the cases and the development "
+        f"draws: `docs/goals.md`) | "
         f"{o['feasible']} of {o['runs']} runs feasible (the oracle's plan or the system's run "
         f"made the goal hold in that world){infeasible}; "
         f"{o['true_in_world']} of {o['feasible']} feasible runs end with every condition true in "
@@ -516,7 +528,8 @@ def goals_rows() -> list[str]:
         f"issue 26 targets (≥ 95 % true, ≤ 1.5{X} the oracle's actions, no empty battery): "
         f"{met(t['true_rate >= 0.95'])}, {met(t['mean_ratio <= 1.5'])}, "
         f"{met(t['no empty battery'])}; oracle: the fewest actions by breadth-first search, "
-        f"each tried 1/p times where actions fail by chance (`bench/goals/oracle.py`) |"
+        f"each tried 1/p times where actions fail by chance (`bench/goals/oracle.py`). "
+        f"Earlier draws (development): {'; '.join(earlier)} |"
     ]
 
 
