@@ -47,6 +47,7 @@ from artprof.launcher import (
 from artprof.viewer import port_in_use
 from artprof.viewer_cli import view
 from schemas.common import DEFAULT_PREFIX
+from schemas.events import EventError, load_events
 from schemas.knowledge import GoalError, parse_goal
 from schemas.perception import DETECT_KEY, DetectionBatch, DetectRequest
 from schemas.planner import RunRequest
@@ -124,6 +125,28 @@ def _check_world(world: str) -> None:
         raise typer.Exit(2) from exc
 
 
+EventsOpt = Annotated[
+    Path | None,
+    typer.Option(
+        exists=True,
+        dir_okay=False,
+        help="an events TOML file: what someone moves, takes, closes or opens while the robot "
+        "works ([[events]], docs/events.md)",
+    ),
+]
+
+
+def _check_events(path: Path | None) -> None:
+    """An events file's shape, before anything starts (its ids are the world's to check)."""
+    if path is None:
+        return
+    try:
+        load_events(path)
+    except EventError as exc:
+        typer.echo(f"error: --events: {one_line(str(exc))}", err=True)
+        raise typer.Exit(2) from exc
+
+
 def _startup_failed(exc: StartupError) -> NoReturn:
     for line in startup_error_lines(exc):
         typer.echo(line, err=True)
@@ -151,9 +174,11 @@ def up(
             "evaluation (the knowledge base and planner never ask it)"
         ),
     ] = False,
+    events: EventsOpt = None,
 ) -> None:
     """Start the embedded router and the services; stop them all with Ctrl-C."""
     _check_scene(scene, scene_file, world, seed)
+    _check_events(events)
     if port_in_use(port):
         typer.echo(
             f"error: port {port} is in use on 127.0.0.1 (another `artprof up`?) - stop it, "
@@ -179,6 +204,8 @@ def up(
         extra["executor"] += ["--seed", str(seed)]
     if ground_truth:
         extra["executor"] += ["--ground-truth"]
+    if events is not None:
+        extra["executor"] += ["--events", str(events)]
     config = LaunchConfig(
         port=port,
         prefix=prefix,
@@ -252,9 +279,16 @@ def run(
             help="with --connect: load the executor's semantic map into the knowledge base first"
         ),
     ] = False,
+    events: EventsOpt = None,
 ) -> None:
     """Run a task or a goal end to end: start everything, plan, act, record, stop; exit 1 on
     failure."""
+    if events is not None and connect:
+        typer.echo(
+            "error: --events goes to the executor `artprof run` starts, not --connect", err=True
+        )
+        raise typer.Exit(2)
+    _check_events(events)
     if goal and (task is not None or obj is not None or place is not None):
         typer.echo("error: --goal and --task (--object, --place) are exclusive", err=True)
         raise typer.Exit(2)
@@ -287,6 +321,7 @@ def run(
         load_map=load_map,
         timeout_s=timeout,
         echo=None if as_json else typer.echo,
+        extra_args={"executor": ["--events", str(events)]} if events is not None else None,
     )
     summary = _summary(lambda: run_task(options), as_json)
     raise typer.Exit(0 if summary["success"] else 1)

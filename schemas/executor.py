@@ -236,12 +236,29 @@ class ObjectTruth(msgspec.Struct):
     """Map/object ids it is in contact with (`table_1`, `plate_1`, `drawer_1`, ...)."""
 
 
+class AppliedEvent(msgspec.Struct):
+    """An event (`schemas/events.py`) that triggered, as the evaluation key lists it."""
+
+    index: int
+    """Its place in the events list (0-based)."""
+    event: str
+    """`Event.describe()`: `before the 2nd pick_up: move apple_1 onto table_2`."""
+    stamp_s: float
+    """Simulated time it was applied."""
+    applied: bool
+    """False when the world did not let it happen (what it names is in the robot's hand)."""
+    note: str = ""
+    """What it did, or why it did not."""
+
+
 class GroundTruth(msgspec.Struct):
     stamp_s: float
     objects: dict[str, ObjectTruth]
     articulations_rad_or_m: dict[str, float]
     """Raw joint positions of lid hinges (rad) and drawer slides (m)."""
     articulation_ranges: dict[str, tuple[float, float]]
+    events: list[AppliedEvent] = []
+    """The events that triggered since the reset, in order (none without an events file)."""
 
 
 # ----------------------------------------------------------------------------- streams

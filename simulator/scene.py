@@ -9,6 +9,7 @@ or in what never changes.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import msgspec
 
@@ -135,6 +136,9 @@ class SceneFile(msgspec.Struct, forbid_unknown_fields=True):
     furniture: list[EntitySpec] = msgspec.field(default_factory=list)
     objects: list[EntitySpec] = msgspec.field(default_factory=list)
     faults: list[FaultSpec] = msgspec.field(default_factory=list)
+    events: list[dict[str, Any]] = msgspec.field(default_factory=list)
+    """`[[events]]`: what someone does to the world while the robot works (`schemas/events.py`;
+    the executor reads them, the simulator does not)."""
 
 
 KNOWN_FAULT_KINDS = ("slip",)

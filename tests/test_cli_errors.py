@@ -442,3 +442,17 @@ def test_run_refuses_a_goal_it_cannot_mean_before_anything_starts(
     assert result.exit_code == 2
     assert says in result.output
     assert "Traceback" not in result.output
+
+
+def test_a_malformed_events_file_is_refused_before_anything_starts(tmp_path: Path) -> None:
+    bad = tmp_path / "events.toml"
+    bad.write_text('[[events]]\nbefore = "pick_up"\nmove = "apple_1"\n')
+    for command in (["run", "--scene", "4"], ["up", "--scene", "4"]):
+        result = CliRunner().invoke(cli.app, [*command, "--events", str(bad)])
+        assert result.exit_code == 2, result.output
+        assert "error: --events:" in result.output
+        assert "event 0: `move` needs `onto`" in result.output
+    both = CliRunner().invoke(
+        cli.app, ["run", "--connect", "tcp/127.0.0.1:7447", "--events", str(bad)]
+    )
+    assert both.exit_code == 2 and "not --connect" in both.output

@@ -23,6 +23,7 @@ import zenoh
 from artprof import zenoh_helper as zh
 from artprof.service_base import ServiceBase
 from schemas.common import Ping, Pong
+from schemas.events import load_events
 from schemas.executor import (
     CAMERA_NAMES,
     CHARGE_KEY,
@@ -105,6 +106,9 @@ class ExecutorConfig(msgspec.Struct, forbid_unknown_fields=True):
     ground_truth: bool = False
     """Serve `executor/eval/ground_truth`: the simulator's truth, for tests and evaluation only
     (off unless asked for; the deployment never asks)."""
+    events: str = ""
+    """An events TOML file (`[[events]]`, `schemas/events.py`): what someone does to the world
+    while the robot works, besides the scene file's own events. Empty: none."""
     viz_rate_hz: float = 10.0
     """`BodyPoses` for viewers per simulated second; 0 publishes none (the scene geometry is
     still served)."""
@@ -199,7 +203,8 @@ class ExecutorService(ServiceBase):
 
     def _load_world(self) -> None:
         world = World(Path(self.config.scene_file), seed=self.config.seed)
-        self._executor = Executor(world, self._busy)
+        events = load_events(Path(self.config.events)) if self.config.events else []
+        self._executor = Executor(world, self._busy, events=events)
         self._install_observers(world)
         self._refresh()
 

@@ -24,6 +24,7 @@ from artprof.service_base import ServiceBase
 from schemas import executor as ex
 from schemas import perception as pc
 from schemas.common import Ping
+from schemas.events import load_events
 from schemas.executor import (
     ChargeRequest,
     CloseRequest,
@@ -69,6 +70,9 @@ class PyRoboSimConfig(msgspec.Struct, forbid_unknown_fields=True):
     ground_truth: bool = False
     """Serve `executor/eval/ground_truth`: the simulator's truth, for tests and evaluation only
     (off unless asked for)."""
+    events: str = ""
+    """An events TOML file (`[[events]]`, `schemas/events.py`): what someone does to the world
+    while the robot works. Empty: none."""
 
 
 class PyRoboSimService(ServiceBase):
@@ -128,8 +132,9 @@ class PyRoboSimService(ServiceBase):
     # ----------------------------------------------------------------- worker thread
 
     def _load_world(self) -> None:
+        events = load_events(Path(self.config.events)) if self.config.events else []
         self._world = PyRoboSimWorld(
-            Path(self.config.world_file), Path(self.config.mapping_file), self.config.seed
+            Path(self.config.world_file), Path(self.config.mapping_file), self.config.seed, events
         )
         self._refresh()
 

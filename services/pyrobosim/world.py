@@ -21,6 +21,7 @@ from pyrobosim.planning.actions import ExecutionResult, ExecutionStatus
 from pyrobosim.utils.pose import Pose
 from shapely.geometry import Point
 
+from schemas.events import Event
 from schemas.executor import (
     ActionResult,
     ChargeRequest,
@@ -36,8 +37,10 @@ from schemas.executor import (
 from schemas.knowledge import SemanticMap
 from schemas.perception import Detection, DetectionBatch, DetectRequest
 from services.backend import ActionFailed, ArmedFaults, run_action
+from services.events import EventSchedule
 from services.pyrobosim.choices import packed_pose, path_within_charge
 from services.pyrobosim.errors import PyRoboSimError, UnknownNameError, WorldFileError
+from services.pyrobosim.events import apply_event, check_events
 from services.pyrobosim.mapping import DEFAULT_MAPPING, load_mapping
 from services.pyrobosim.semantic_map import battery_use, build_semantic_map, trail_states
 
@@ -76,10 +79,19 @@ def seed_action_outcomes(robot: Any, seed: int) -> None:
 class PyRoboSimWorld:
     """One PyRoboSim world and its robot (`robots[0]`), with the executor's actions."""
 
-    def __init__(self, world_file: Path, mapping_file: Path = DEFAULT_MAPPING, seed: int = 0):
+    def __init__(
+        self,
+        world_file: Path,
+        mapping_file: Path = DEFAULT_MAPPING,
+        seed: int = 0,
+        events: list[Event] | None = None,
+    ):
+        """`events`: what someone does to the world while the robot works (`schemas/events.py`;
+        `EventError` for one that names what the world lacks)."""
         self.world_file = Path(world_file)
         self.mapping = load_mapping(Path(mapping_file))
         self.seed = seed
+        self._events = list(events or [])
         self._faults = ArmedFaults(UnknownNameError)
         self.reset(seed)
 
@@ -111,6 +123,12 @@ class PyRoboSimWorld:
         }
         self.hallways: dict[str, Hallway] = {h.name: h for h in self.sim.hallways}
         self.rooms: dict[str, Room] = {r.name: r for r in self.sim.rooms}
+        check_events(self._events, self, str(self.world_file))
+        self.events = EventSchedule(self._events)
+        self.events.at_time(self.time_s, self._event)
+
+    def _event(self, e: Event) -> tuple[bool, str]:
+        return apply_event(self, e)
 
     def close(self) -> None:
         """Stop the robots' sensor threads (a world file may start them); idempotent."""
@@ -165,7 +183,12 @@ class PyRoboSimWorld:
                     raise ActionFailed("out_of_battery", exc.reason, exc.details) from exc
                 raise
 
-        return run_action(name, drained, self._faults, lambda: self.time_s, where)
+        # someone acts first: the events due before this call, or by the clock; those whose
+        # time comes while the action runs happen once it is done (PyRoboSim moves in one jump)
+        self.events.before_action(name, self.time_s, self._event)
+        result = run_action(name, drained, self._faults, lambda: self.time_s, where)
+        self.events.at_time(self.time_s, self._event)
+        return result
 
     # ----------------------------------------------------------------- navigate
 
@@ -494,4 +517,5 @@ class PyRoboSimWorld:
             objects=objects,
             articulations_rad_or_m=fractions,
             articulation_ranges=dict.fromkeys(fractions, FULL),
+            events=list(self.events.applied),
         )

@@ -1,6 +1,6 @@
 """Objects move only through physics: no executor or simulator module but the scene reset writes
 poses into a world that steps (the simulator's still scenes, never stepped, are posed by hand for
-training renders)."""
+training renders), and the events, a person's hands (issue 27: someone moves, takes, closes)."""
 
 from __future__ import annotations
 
@@ -44,7 +44,14 @@ def test_only_the_scene_reset_sets_poses() -> None:
             found = _pose_writes(ast.parse(path.read_text()))
             if found:
                 writes[f"{package.name}/{path.name}"] = found
-    assert set(writes) == {"simulator/world.py", "simulator/still.py"}, writes
+    assert set(writes) == {
+        "simulator/world.py",
+        "simulator/still.py",
+        "executor/events.py",
+    }, writes
     assert {func for func, _ in writes["simulator/world.py"]} == {"reset"}, writes
+    # an event puts an object down at rest, or sets a lid's or a drawer's joint (and what lies
+    # in the drawer along with it); nothing else in it writes a pose
+    assert {func for func, _ in writes["executor/events.py"]} == {"_set_pose", "_articulate"}
     still = {func for func, _ in writes["simulator/still.py"]}
     assert still == {"set_open_fraction", "pose_robot"}, writes

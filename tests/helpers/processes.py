@@ -147,7 +147,10 @@ def run_and_read_back(
             log_dir=tmp_path / "logs",
             echo=None,
             before_stop=read_world,
-            extra_args={"executor": ["--ground-truth"]},
+            extra_args={
+                **(options.extra_args or {}),
+                "executor": [*(options.extra_args or {}).get("executor", []), "--ground-truth"],
+            },
         )
     )
     if not summary["success"] or not truth:

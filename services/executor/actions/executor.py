@@ -16,6 +16,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import msgspec
+
+from schemas.events import Event, EventError, check_shape
 from schemas.executor import (
     ActionResult,
     GraspParams,
@@ -26,11 +29,13 @@ from schemas.executor import (
 from schemas.knowledge import MapEntity, SemanticMap
 from services import backend
 from services.backend import ArmedFaults
+from services.events import EventSchedule
 from services.executor import workspace
 from services.executor.actions import navigate, open_container, pick, put_down
 from services.executor.actions.common import OPEN_SUCCESS_FRACTION, ActionFailed, HeldBelief
 from services.executor.battery import Battery
 from services.executor.errors import BusyError, ExecutorError
+from services.executor.events import WorldEvents, check_events
 from services.executor.layout import check_layout
 from services.executor.robot import MotionTimeoutError, Robot
 from simulator import names
@@ -40,6 +45,8 @@ from simulator.compose import Placed
 from simulator.errors import UnknownNameError
 from simulator.world import World
 
+EVENT_CHECK_S = 0.05
+"""How often, in simulated seconds, timed events (`at_s`) are checked while physics steps."""
 CHARGER_REACH_M = 0.6
 """The robot charges when its base centre is within this of the charger's footprint (its
 stand-off is closer)."""
@@ -56,9 +63,16 @@ class SceneFault:
 class Executor:
     """The primitive actions on one `World`."""
 
-    def __init__(self, world: World, busy: backend.BusyGuard | None = None) -> None:
+    def __init__(
+        self,
+        world: World,
+        busy: backend.BusyGuard | None = None,
+        events: list[Event] | None = None,
+    ) -> None:
         """`busy`: the guard of the service that admits this executor's actions (one guard for
-        the queryables and the library); a fresh one when the executor is used on its own."""
+        the queryables and the library); a fresh one when the executor is used on its own.
+        `events`: what someone does to the world while the robot works, besides the scene
+        file's own `[[events]]` (raises `EventError` for one that names what the world lacks)."""
         world.set_check(check_layout)  # a room the robot cannot work in is refused, every reset
         self.world = world
         self.robot = Robot(world)
@@ -70,7 +84,11 @@ class Executor:
         gripper opens to set it down)."""
         self.battery: Battery | None = None
         """The scene's battery model (`[robot.battery]`); None: the robot never runs down."""
+        self._extra_events = list(events or [])
+        self.events = EventSchedule([])
+        self._world_events = WorldEvents(world, world.seed)
         self._load_scene_faults()
+        world.add_observer(EVENT_CHECK_S, lambda w: self.events.at_time(w.time_s, self._event))
 
     # ----------------------------------------------------------------- bookkeeping
 
@@ -80,6 +98,20 @@ class Executor:
         ]
         spec = self.world.scene.robot.battery
         self.battery = Battery(spec) if spec is not None else None
+        where = f"scene {self.world.scene.name}"
+        try:
+            own = [msgspec.convert(e, Event) for e in self.world.scene.events]
+        except msgspec.ValidationError as exc:
+            raise EventError(f"{where}: [[events]]: {exc}") from exc
+        events = own + self._extra_events
+        check_shape(events, where)
+        check_events(events, self.world, where)
+        self.events = EventSchedule(events)
+        self._world_events = WorldEvents(self.world, self.world.seed)
+        self.events.at_time(self.world.time_s, self._event)
+
+    def _event(self, e: Event) -> tuple[bool, str]:
+        return self._world_events.apply(e)
 
     @property
     def workspace(self) -> workspace.Workspace:
@@ -108,6 +140,7 @@ class Executor:
         """Run one action exclusively, timing it and turning failures into results."""
 
         def guarded() -> tuple[str, dict[str, Any]]:
+            self.events.before_action(name, self.world.time_s, self._event)
             if self.battery is not None and self.battery.empty and name != "charge":
                 raise ActionFailed("out_of_battery", f"the battery is empty: cannot {name}")
             try:
@@ -200,6 +233,8 @@ class Executor:
         held = w.held_object()
         objects = {}
         for oid, body in w.ids.object_body.items():
+            if oid in self._world_events.removed:
+                continue  # taken away by an event: no longer in the world
             p = w.object_position_m(oid)
             touching = sorted({e for e in map(w.entity_of_body, w.contacts_of_body(body)) if e})
             objects[oid] = ObjectTruth(
@@ -209,7 +244,7 @@ class Executor:
             )
         raw = {c: float(w.data.qpos[a.qpos_adr]) for c, a in w.ids.articulations.items()}
         ranges = {c: (a.range_min, a.range_max) for c, a in w.ids.articulations.items()}
-        return GroundTruth(w.time_s, objects, raw, ranges)
+        return GroundTruth(w.time_s, objects, raw, ranges, events=list(self.events.applied))
 
     def semantic_map(self) -> SemanticMap:
         """The scene's furniture, containers and plate (prior knowledge; objects excluded) and
