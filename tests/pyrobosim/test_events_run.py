@@ -38,3 +38,25 @@ def test_the_banana_moved_away_before_the_pick_is_found_where_it_went(tmp_path: 
     assert len(picks) == 2
     assert done[picks[0]][2].startswith("failed: no object within")  # closed on nothing
     assert ("LookingAt", "my_desk_desktop", "succeeded") in done[picks[0] : picks[1]]
+
+
+def test_the_banana_taken_away_ends_the_run_saying_where_it_was_last_seen(tmp_path: Path) -> None:
+    """Someone takes the one banana away just before the grasp: the robot searches every place
+    where bananas are kept or left, and the run fails saying where the banana was last seen and
+    every place looked at since."""
+    events = tmp_path / "events.toml"
+    events.write_text('[[events]]\nbefore = "pick_up"\nremove = "banana0"\n')
+    options = RunOptions(
+        world=str(variant("test_world.yaml", tmp_path, remove=(("banana", "counter0"),))),
+        goals=["Banana on counter0_right"],
+        extra_args={"executor": ["--events", str(events)]},
+    )
+    summary, truth = run_and_read_back(tmp_path, options)
+    assert "banana0" not in truth.objects
+    assert not summary["success"]
+    reason = summary["reason"]
+    assert "is nowhere the robot looked: last seen on table0_tabletop" in reason, reason
+    since = reason.split("looked at since: ")[1]
+    for place in ("counter0_right", "counter0_left", "my_desk_desktop"):
+        assert place in since, reason
+    assert len(summary["actions"]) <= 20

@@ -53,6 +53,7 @@ empty gripper by setting the held object down at the nearest place that takes it
     search_places/2
 ]).
 :- use_module(perception, [clear_released/1, move_to_cell_of/2]).
+:- use_module(vanished, [vanished_text/2]).
 :- use_module(battery, [battery_suffices/2, charger_for/1]).
 
 regression_depth(3).
@@ -209,7 +210,10 @@ condition_holds_(perceived, Value, Subject, R) :- !,
     (   Subject \== none, ( rdf(Subject, ap:knowledgeSource, literal(map)) ; visible(Subject) )
     ->  R = true
     ;   iri_name(Value, VN), observed_places_text(Looked),
-        format(string(M), "no visible instance of ~w (places looked at: ~w)", [VN, Looked]),
+        (   is_class(Value), vanished_text(Value, Lost)
+        ->  format(string(M), "no visible instance of ~w: ~w", [VN, Lost])
+        ;   format(string(M), "no visible instance of ~w (places looked at: ~w)", [VN, Looked])
+        ),
         R = false(M)
     ).
 condition_holds_(routeOpen, _, Subject, R) :- !,

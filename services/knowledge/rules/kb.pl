@@ -33,6 +33,7 @@ The rules modules, each in its own file, lowest first (each uses only those abov
   | routes.pl      | kb_routes     | how far a drive is, through the doors between rooms |
   | battery.pl     | kb_battery    | the battery: its charge, what actions cost, charging |
   | perception.pl  | kb_perception | detections -> instances, the robot's state, the map |
+  | vanished.pl    | kb_vanished   | an object seen and lost: where, when, looked at since |
   | conditions.pl  | kb_conditions | preconditions, effects, regression, outcomes |
   | tasks.pl       | kb_tasks      | task instantiation (5.1, 5.2) |
   | goals.pl       | kb_goals      | goal conditions: whether they hold, the task for each |

@@ -1,0 +1,31 @@
+"""An object the robot saw and then no longer finds anywhere it looks: the failure says where it
+was last seen, when it was missed, and every place looked at since (issue 27: someone took it)."""
+
+from __future__ import annotations
+
+from tests.helpers.kb import KB
+from tests.helpers.kb_world import SCENE_MAP, batch, detection, state
+from tests.knowledge.test_rules import _camera_looking_down
+
+
+def test_an_apple_taken_away_is_nowhere_last_seen_on_its_table(kb: KB) -> None:
+    kb("map", SCENE_MAP)
+    kb("state", state(box_1=1.0, drawer_1=1.0))  # open: a look covers their insides
+    above_table = _camera_looking_down(1.0, 0.0, 1.6)
+    kb("ingest", batch(detection("Apple", (1.0, 0.05, 0.64)), **above_table))
+    pick, _ = kb("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    # then it is gone: two frames of the table without it, then the box and the drawer
+    kb("ingest", batch(stamp=3.0, **above_table))
+    kb("ingest", batch(stamp=4.0, **above_table))
+    kb("ingest", batch(stamp=5.0, observed_places=["box_1", "drawer_1", "table_2"]))
+    alts = kb("alternatives", {"action": pick["id"]})
+    assert alts["sequences"] == []
+    text = alts["explanation"]
+    assert (
+        "no visible instance of Apple: apple_1 is nowhere the robot looked: last seen on "
+        "table_1 at 2.0 s, missed there at 4.0 s; looked at since: table_1, "
+    ) in text, text
+    since = text.split("looked at since: ")[1]
+    assert {"box_1", "drawer_1", "table_2"} <= set(
+        since.replace(")", ";").split(";")[0].split(", ")
+    )
