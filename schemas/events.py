@@ -17,6 +17,7 @@ service is told. Only the evaluation key, `executor/eval/ground_truth`, lists th
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Final
@@ -150,6 +151,19 @@ def check_names(events: list[Event], names: Names, where: str) -> None:
                     f"{where}: event {i}: {key} = {value!r} is no {is_a} of {names.world}; "
                     f"known: {', '.join(allowed) or 'none'}"
                 )
+
+
+def events_toml(events: list[Event]) -> str:
+    """The `[[events]]` tables of `events`, as `load_events` reads them back (a generator or a
+    benchmark writes its events file with this)."""
+    out = []
+    for e in events:
+        out.append("[[events]]")
+        for key, value in msgspec.structs.asdict(e).items():
+            if value is None or (key == "nth" and value == 1):
+                continue
+            out.append(f"{key} = {json.dumps(value)}")
+    return "\n".join(out) + "\n"
 
 
 def load_events(path: Path) -> list[Event]:

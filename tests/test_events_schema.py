@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from schemas.events import Event, EventError, check_shape, load_events
+from schemas.events import Event, EventError, check_shape, events_toml, load_events
 
 
 def test_an_events_file_reads_into_events_that_describe_themselves(tmp_path: Path) -> None:
@@ -50,3 +50,13 @@ def test_a_misspelt_field_or_a_missing_file_is_refused_with_its_path(tmp_path: P
         load_events(path)
     with pytest.raises(EventError, match=r"cannot read events file"):
         load_events(tmp_path / "absent.toml")
+
+
+def test_events_written_as_toml_read_back_the_same(tmp_path: Path) -> None:
+    events = [
+        Event(before="put_down", nth=3, move="apple_1", onto="plate_1", x_m=1.25, y_m=-0.5),
+        Event(at_s=7.0, open="box_1"),
+    ]
+    path = tmp_path / "events.toml"
+    path.write_text(events_toml(events))
+    assert load_events(path) == events

@@ -26,7 +26,6 @@ import statistics
 import sys
 import tempfile
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -40,10 +39,12 @@ sys.path.insert(0, str(ROOT))
 from artprof import zenoh_helper as zh  # noqa: E402
 from artprof.runner import RunOptions, run_task  # noqa: E402
 from bench.common import head_commit, write_results  # noqa: E402
+from bench.goals.cases import CASES, EVENT_CASES, QUICK, Case  # noqa: E402
 from bench.goals.oracle import Condition, Layout, expected_tries, holds, shortest_plan  # noqa: E402
 from bench.pyrobosim import oracle as pyrobosim_oracle  # noqa: E402
 from schemas import executor as ex  # noqa: E402
 from schemas.common import full_key  # noqa: E402
+from schemas.events import Event, events_toml  # noqa: E402
 from schemas.knowledge import parse_goal  # noqa: E402
 from services.executor.actions import Executor  # noqa: E402
 from services.pyrobosim.variants import shipped, variant  # noqa: E402
@@ -51,75 +52,6 @@ from services.pyrobosim.world import PyRoboSimWorld  # noqa: E402
 from simulator.scene import load_scene  # noqa: E402
 from simulator.world import World  # noqa: E402
 
-ROSCON = "roscon_2024_workshop_world.yaml"
-BATTERY = (("navigate", 1.5), ("pick", 2.0), ("place", 2.0), ("open", 2.0), ("close", 2.0))
-
-
-@dataclass(frozen=True)
-class Case:
-    name: str
-    goals: tuple[str, ...]
-    world: str = ""
-    """A PyRoboSim world PyRoboSim ships, changed by `changes` (services/pyrobosim/variants.py)."""
-    changes: dict[str, Any] = field(default_factory=dict)
-    scene_file: str = ""
-    """A MuJoCo scene file, relative to the repository."""
-
-
-CASES = [
-    Case(
-        "every apple into the closed can, the can closed; a door shut; pick/place/open/close 0.8",
-        ("every Apple in trash_top", "trash_top closed"),
-        world="test_world.yaml",
-        changes={
-            "close": ("kitchen-bedroom",),
-            "success": (("pick", 0.8), ("place", 0.8), ("open", 0.8), ("close", 0.8)),
-        },
-    ),
-    Case(
-        "bread and butter to the table, fridge and pantry left closed; battery at 60 %",
-        (
-            "Bread on table_tabletop",
-            "Butter on table_tabletop",
-            "fridge_storage closed",
-            "pantry_storage closed",
-        ),
-        world=ROSCON,
-        changes={
-            "shut": ("fridge", "pantry"),
-            "battery": BATTERY,
-            "battery_pct": 60.0,
-            "success": (("pick", 0.8), ("place", 0.8)),
-        },
-    ),
-    Case(
-        "all the waste to the closed dumpster behind a shut door, dumpster closed; battery 50 %",
-        ("every Waste in dumpster_disposal", "dumpster_disposal closed"),
-        world=ROSCON,
-        changes={
-            "shut": ("dumpster",),
-            "close": ("dining-trash",),
-            "battery": BATTERY,
-            "battery_pct": 50.0,
-        },
-    ),
-    Case(
-        "MuJoCo: the apple (closed box) and the orange on the plate, the box closed",
-        ("Apple on Plate", "Orange on Plate", "box_1 closed"),
-        scene_file="bench/goals/scenes/apple_orange_box.toml",
-    ),
-    Case(
-        "MuJoCo: the apple from the drawer (scene 4), the drawer closed at the end",
-        ("Apple on Plate", "drawer_1 closed"),
-        scene_file="simulator/scenes/scene4.toml",
-    ),
-    Case(
-        "MuJoCo: scene 4 on a battery at 45 % (6 %/m), a charger at table_1; the drawer closed",
-        ("Apple on Plate", "drawer_1 closed"),
-        scene_file="bench/goals/scenes/scene4_battery.toml",
-    ),
-]
-QUICK = {0, 4}
 PY_ACTIONS = {"navigate": "navigate_to", "pick": "pick_up", "place": "put_down"}
 
 
@@ -167,13 +99,16 @@ ORACLE_TRIES = 10
 PyRoboSim's sampling of a placement found no free pose (it samples afresh each time)."""
 
 
-def pyrobosim_feasible(path: Path, seed: int, plan: list[str]) -> tuple[bool, str]:
+def pyrobosim_feasible(
+    path: Path, seed: int, plan: list[str], events: list[Event] | None = None
+) -> tuple[bool, str]:
     """Whether the oracle's plan works in the PyRoboSim world itself (the symbolic oracle knows
     no capacity: PyRoboSim may find no room on a place): each step performed in the world of
     this seed, a failure by chance or a placement PyRoboSim found no pose for tried again up
     to ORACLE_TRIES times, the battery kept full (the
-    oracle does not plan charging), the goal judged on the truth afterwards by the caller."""
-    world = PyRoboSimWorld(path, seed=seed)
+    oracle does not plan charging), the goal judged on the truth afterwards by the caller; the
+    case's `events` happen in that world too."""
+    world = PyRoboSimWorld(path, seed=seed, events=events)
     try:
         for step in plan:
             verb, arg = step.rstrip(")").split("(")
@@ -260,8 +195,14 @@ def one_run(case: Case, seed: int, tmp: Path) -> dict[str, Any]:
     goal = conditions(case, by_class)
     plan = shortest_plan(lay, goal)
     feasible, why = plan is not None, "" if plan is not None else "no plan"
+    events = [msgspec.convert(e, Event) for e in case.events]
     if plan is not None and case.world:
-        feasible, why = pyrobosim_feasible(path, seed, plan)
+        feasible, why = pyrobosim_feasible(path, seed, plan, events)
+    executor_args = ["--ground-truth"]
+    if events:
+        events_file = tmp / f"events_{abs(hash(case.name))}_{seed}.toml"
+        events_file.write_text(events_toml(events))
+        executor_args += ["--events", str(events_file)]
     read: dict[str, Any] = {}
 
     def read_world(session: zenoh.Session) -> None:
@@ -281,7 +222,7 @@ def one_run(case: Case, seed: int, tmp: Path) -> dict[str, Any]:
         seed=seed,
         goals=list(case.goals),
         echo=None,
-        extra_args={"executor": ["--ground-truth"]},
+        extra_args={"executor": executor_args},
         before_stop=read_world,
     )
     summary = run_task(options)
@@ -363,10 +304,16 @@ def main(argv: list[str] | None = None) -> int:
         description=__doc__, formatter_class=argparse.RawTextHelpFormatter
     )
     parser.add_argument("--quick", action="store_true", help=f"cases {sorted(QUICK)}, seed 0")
+    parser.add_argument(
+        "--events",
+        action="store_true",
+        help="the cases where someone moves, takes or shuts things meanwhile (EVENT_CASES)",
+    )
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--out", type=Path, default=None)
     ns = parser.parse_args(argv)
-    cases = [c for i, c in enumerate(CASES) if not ns.quick or i in QUICK]
+    cases = EVENT_CASES if ns.events else CASES
+    cases = [c for i, c in enumerate(cases) if not ns.quick or i in QUICK]
     seeds = [0] if ns.quick else ns.seeds
     rows: list[dict[str, Any]] = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -388,7 +335,8 @@ def main(argv: list[str] | None = None) -> int:
     print(msgspec.json.encode(overall).decode())
     write_results(
         ns.out,
-        {"commit": head_commit(ROOT), "seeds": seeds, "overall": overall, "cases": by_case,
+        {"commit": head_commit(ROOT), "seeds": seeds, "events": ns.events, "overall": overall,
+         "cases": by_case,
          "rows": rows},
     )  # fmt: skip
     return 0

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from tests.helpers.kb import KB
 from tests.helpers.kb_world import SCENE_MAP, batch, detection, state
-from tests.knowledge.test_rules import _camera_looking_down
+from tests.knowledge.test_rules import _camera_looking_down, seq_names
 
 
 def test_an_apple_taken_away_is_nowhere_last_seen_on_its_table(kb: KB) -> None:
@@ -29,3 +29,28 @@ def test_an_apple_taken_away_is_nowhere_last_seen_on_its_table(kb: KB) -> None:
     assert {"box_1", "drawer_1", "table_2"} <= set(
         since.replace(")", ";").split(";")[0].split(", ")
     )
+
+
+def test_an_apple_seen_in_the_box_that_someone_then_shut_is_taken_after_opening_it(kb: KB) -> None:
+    kb("map", SCENE_MAP)
+    kb("state", state(box_1=1.0))
+    box = next(e for e in SCENE_MAP["entities"] if e["id"] == "box_1")
+    bx, by, bz = box["position_m"]
+    kb("ingest", batch(detection("Apple", (bx, by, bz))))
+    pick, _ = kb("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    accessible = [
+        c for c in kb("preconditions", {"action": pick["id"]})["conditions"]
+        if c["condition"] == "ObjectAccessible"
+    ]  # fmt: skip
+    assert accessible and accessible[0]["holds"] is True
+    kb("state", state(box_1=0.0))  # shut; nothing the camera saw says the apple left
+    (status,) = [
+        c for c in kb("preconditions", {"action": pick["id"]})["conditions"]
+        if c["condition"] == "ObjectAccessible"
+    ]  # fmt: skip
+    assert status["holds"] is False
+    assert status["reason"] == "apple_1 lies in box_1, which is closed"
+    alts = kb("alternatives", {"action": pick["id"]})
+    assert seq_names(alts["sequences"][0])[-1] == (
+        "OpeningABox", "box_1",
+    )  # fmt: skip

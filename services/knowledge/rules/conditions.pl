@@ -221,8 +221,26 @@ condition_holds_(routeOpen, _, Subject, R) :- !,
 condition_holds_(accessible, Value, Subject, R) :- !,
     (   Subject \== none, rdf(Subject, ap:containerState, ap:'ClosedState')
     ->  iri_name(Value, VN), format(string(M), "~w is closed", [VN]), R = false(M)
+    ;   Subject \== none, closed_around(Subject, K)
+    ->  iri_name(Subject, SN), iri_name(K, KN),
+        format(string(M), "~w lies in ~w, which is closed", [SN, KN]), R = false(M)
     ;   R = true
     ).
+
+%   A closed container of the map whose footprint holds the object's believed position (someone
+%   shut it since the object was seen there).
+closed_around(O, K) :-
+    \+ map_place(O), position_of(O, X-Y-Z),
+    map_place(K), rdf(K, ap:containerState, ap:'ClosedState'),
+    position_of(K, KX-KY-KZ),
+    DX is X - KX, DY is Y - KY,
+    (   size_of(K, L-W-H)
+    ->  Z =< KZ + H / 2 + 0.02,     % not on its lid
+        ( number_of(K, ap:yawRad, Yaw) -> true ; Yaw = 0.0 ),
+        LX is cos(Yaw) * DX + sin(Yaw) * DY, LY is -sin(Yaw) * DX + cos(Yaw) * DY,
+        abs(LX) =< L / 2, abs(LY) =< W / 2
+    ;   sqrt(DX * DX + DY * DY) =< 0.10   % a map place without a size: at its centre
+    ), !.
 condition_holds_(observed, Value, Subject, R) :- !,
     (   Subject \== none, observed(Subject) -> R = true
     ;   iri_name(Value, VN), format(string(M), "~w has not been looked at", [VN]), R = false(M)
@@ -373,7 +391,8 @@ achieve(perceived, Value, _, D, Steps) :- !,     % a search step is the achiever
     ).
 achieve(accessible, _, Subject, D, Steps) :- !,
     Subject \== none,
-    achieve(open, Subject, Subject, D, Steps).
+    ( closed_around(Subject, K) -> Target = K ; Target = Subject ),
+    achieve(open, Target, Target, D, Steps).
 achieve(routeOpen, _, Subject, D, Steps) :- !,
     Subject \== none,
     doors_to_open(Subject, Doors),
