@@ -533,6 +533,35 @@ def goals_rows() -> list[str]:
     ]
 
 
+GOALS_EVENTS = ROOT / "bench" / "goals" / "results_events.json"
+
+
+def goals_events_rows() -> list[str]:
+    r = _load(GOALS_EVENTS)
+    o = r["overall"]
+    seeds = " ".join(str(x) for x in r["seeds"])
+    command = f"bench/goals/run.py --events --seeds {seeds} --out bench/goals/results_events.json"
+    missed = [
+        f"{row['case']}, seed {row['seed']}: {row['reason'] or ', '.join(row['not_true'])}"
+        for row in r["rows"]
+        if row["feasible"] and not row["true_in_world"]
+    ]
+    not_true = f" (not: {'; '.join(missed)})" if missed else ""
+    return [
+        f"| goals in a world that changes ({o['runs']} runs: {len(r['cases'])} cases {X} seeds "
+        f"{', '.join(str(x) for x in r['seeds'])}, someone moving, taking or shutting things "
+        f"meanwhile; {_source(GOALS_EVENTS, command)}, commit {r['commit']}; the cases: "
+        f"`bench/goals/cases.py`, `docs/events.md`) | "
+        f"{o['true_in_world']} of {o['feasible']} feasible runs end with every condition true in "
+        f"the world ({_pct(o['true_rate'])}){not_true}; said done but not true: "
+        f"{o['said_done_but_not_true']}; executed actions {o['mean_ratio']:.2f}{X} the oracle's "
+        f"on average, at most {o['max_ratio']:.2f}{X} (the oracle plans in the world without "
+        f"the events: a lower bound) | issue 27 part 6 (no numeric target): the same goals as "
+        f"bench/goals with events in both worlds; issue 26's targets for comparison: "
+        f"≥ 95 % true, ≤ 1.5{X} |"
+    ]
+
+
 ROWS: list[Callable[[], list[str]]] = [
     knowledge_rows,
     load_rows,
@@ -548,6 +577,7 @@ ROWS: list[Callable[[], list[str]]] = [
     friction_rows,
     pyrobosim_rows,
     goals_rows,
+    goals_events_rows,
 ]
 
 

@@ -44,6 +44,11 @@ def test_an_apple_seen_in_the_box_that_someone_then_shut_is_taken_after_opening_
     ]  # fmt: skip
     assert accessible and accessible[0]["holds"] is True
     kb("state", state(box_1=0.0))  # shut; nothing the camera saw says the apple left
+    # frames that look at the shut box do not show the apple: its lid hides it, none is a miss
+    above_box = _camera_looking_down(bx, by, bz + 1.0)
+    kb("ingest", batch(stamp=3.0, **above_box))
+    kb("ingest", batch(stamp=4.0, **above_box))
+    assert [i["id"] for i in kb("instances", {"class": "Apple"})["instances"]] == ["apple_1"]
     (status,) = [
         c for c in kb("preconditions", {"action": pick["id"]})["conditions"]
         if c["condition"] == "ObjectAccessible"

@@ -48,8 +48,8 @@ empty gripper by setting the held object down at the nearest place that takes it
 :- use_module(operators, [has_operator/1]).
 :- use_module(reach, [workspace_holds/3]).
 :- use_module(places, [
-    doors_to_open/2, habit_place/3, map_place/1, observed/1, observed_places_text/1,
-    place_of/2, place_reach/3, place_reach_robot/0, robot_place/1, routeopen_holds/2,
+    closed_around/2, doors_to_open/2, habit_place/3, map_place/1, observed/1,
+    observed_places_text/1, place_of/2, place_reach/3, place_reach_robot/0, robot_place/1, routeopen_holds/2,
     search_places/2
 ]).
 :- use_module(perception, [clear_released/1, move_to_cell_of/2]).
@@ -227,20 +227,6 @@ condition_holds_(accessible, Value, Subject, R) :- !,
     ;   R = true
     ).
 
-%   A closed container of the map whose footprint holds the object's believed position (someone
-%   shut it since the object was seen there).
-closed_around(O, K) :-
-    \+ map_place(O), position_of(O, X-Y-Z),
-    map_place(K), rdf(K, ap:containerState, ap:'ClosedState'),
-    position_of(K, KX-KY-KZ),
-    DX is X - KX, DY is Y - KY,
-    (   size_of(K, L-W-H)
-    ->  Z =< KZ + H / 2 + 0.02,     % not on its lid
-        ( number_of(K, ap:yawRad, Yaw) -> true ; Yaw = 0.0 ),
-        LX is cos(Yaw) * DX + sin(Yaw) * DY, LY is -sin(Yaw) * DX + cos(Yaw) * DY,
-        abs(LX) =< L / 2, abs(LY) =< W / 2
-    ;   sqrt(DX * DX + DY * DY) =< 0.10   % a map place without a size: at its centre
-    ), !.
 condition_holds_(observed, Value, Subject, R) :- !,
     (   Subject \== none, observed(Subject) -> R = true
     ;   iri_name(Value, VN), format(string(M), "~w has not been looked at", [VN]), R = false(M)

@@ -34,7 +34,8 @@ resource table without bound.
 ]).
 :- use_module(battery, [load_battery/1]).
 :- use_module(places, [
-    in_view_within/3, mark_observed/1, mark_unseen_at_places/3, track_at_place/5
+    closed_around/2, in_view_within/3, mark_observed/1, mark_unseen_at_places/3,
+    track_at_place/5
 ]).
 
 :- rdf_meta
@@ -341,7 +342,7 @@ mark_unseen(B, Matched, Unseen) :-
     (   is_list(B.get(world_T_camera, null)), is_list(B.get(intrinsics, null))
     ->  findall(I, ( rdf(I, ap:knowledgeSource, literal(perception), perception), visible(I),
                      \+ memberchk(I, Matched), \+ held(I), \+ released(I),
-                     position_of(I, P), in_view(B, P) ), Cands),
+                     position_of(I, P), in_view(B, P), \+ shut_in(I) ), Cands),
         foldl(miss(B.stamp_s), Cands, [], Unseen)
     ;   Unseen = []
     ).
@@ -358,6 +359,12 @@ miss(Stamp, I, Acc, Out) :-
     ;   set_number(I, ap:missCount, M, perception),
         Out = Acc
     ).
+
+%   In a closed container whose lid or front hides what is inside: a frame that does not show
+%   it has not missed it (the lid closed over it; it is still there).
+shut_in(I) :-
+    closed_around(I, K), most_specific_type(K, KT),
+    class_feature(KT, ap:hidesContentsWhenClosed, true).
 
 %   Whether a world point projects inside the frame, in front of the camera (<= 4 m).
 in_view(B, Pos) :- in_view_within(B, Pos, 4.0).

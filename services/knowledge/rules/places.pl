@@ -13,7 +13,8 @@
     mark_observed/1,
     in_view_within/3,
     mark_unseen_at_places/3,
-    track_at_place/5
+    track_at_place/5,
+    closed_around/2
 ]).
 
 /** <module> Places, rooms and doors, and the search for what nobody has seen
@@ -384,3 +385,19 @@ place_of_point(X-Y-_, P) :-
                    D =< Half + M ),
             Ds),
     Ds \== [], min_member(_-P, Ds).
+
+%!  closed_around(+Object, -Container) is semidet.
+%   A closed container of the map whose footprint holds the object's believed position (someone
+%   shut it since the object was seen there, or the robot did).
+closed_around(O, K) :-
+    \+ map_place(O), position_of(O, X-Y-Z),
+    map_place(K), rdf(K, ap:containerState, ap:'ClosedState'),
+    position_of(K, KX-KY-KZ),
+    DX is X - KX, DY is Y - KY,
+    (   size_of(K, L-W-H)
+    ->  Z =< KZ + H / 2 + 0.02,     % not on its lid
+        ( number_of(K, ap:yawRad, Yaw) -> true ; Yaw = 0.0 ),
+        LX is cos(Yaw) * DX + sin(Yaw) * DY, LY is -sin(Yaw) * DX + cos(Yaw) * DY,
+        abs(LX) =< L / 2, abs(LY) =< W / 2
+    ;   sqrt(DX * DX + DY * DY) =< 0.10   % a map place without a size: at its centre
+    ), !.
