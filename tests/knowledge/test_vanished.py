@@ -59,3 +59,20 @@ def test_an_apple_seen_in_the_box_that_someone_then_shut_is_taken_after_opening_
     assert seq_names(alts["sequences"][0])[-1] == (
         "OpeningABox", "box_1",
     )  # fmt: skip
+
+
+def test_once_an_object_vanished_the_search_starts_again_from_places_looked_at_before(
+    kb: KB,
+) -> None:
+    kb("map", SCENE_MAP)
+    kb("state", state(box_1=1.0, drawer_1=1.0))
+    kb("ingest", batch(stamp=1.0, observed_places=["box_1", "drawer_1", "table_2"]))
+    above_table = _camera_looking_down(1.0, 0.0, 1.6)
+    kb("ingest", batch(detection("Apple", (1.0, 0.05, 0.64)), **above_table))
+    pick, _ = kb("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    assert kb("alternatives", {"action": pick["id"]})["sequences"] != []  # it is in view
+    kb("ingest", batch(stamp=3.0, **above_table))
+    kb("ingest", batch(stamp=4.0, **above_table))  # gone from the table at 4 s
+    looks = {seq_names(s)[-1] for s in kb("alternatives", {"action": pick["id"]})["sequences"]}
+    # looked at before it vanished, so looked at again; the table, covered since, is not
+    assert looks == {("LookingAt", "box_1"), ("LookingAt", "drawer_1"), ("LookingAt", "table_2")}

@@ -176,10 +176,11 @@ doors_to_open(Target, Doors) :-
 %   Items are open(Container) and look(Place), best first: most likely habit, then nearest.
 search_places(Value, Items) :-
     (   is_class(Value) -> OC = Value ; most_specific_type(Value, OC) ),
+    lost_since(OC, Since),
     findall(Key-Item,
             ( habit_place(OC, PC, L),
               instance_of(K, PC), map_place(K), \+ on_other_place(K),
-              search_item(K, Item),
+              search_item(K, Since, Item),
               ( distance_to_robot(K, Dist) -> true ; Dist = 1.0e6 ),
               NegL is -L, Key = NegL-Dist ),
             Pairs0),
@@ -198,8 +199,16 @@ habit_place(OC, PC, L) :-
     rdf(H, ap:habitObjectClass, HC), rdfs_subclass_of(OC, HC),
     ( number_of(H, ap:habitLikelihood, L) -> true ; L = 0.5 ).
 
-search_item(K, Item) :-
-    \+ observed(K),
+%   When the sensors lost an instance of the class (notSeenSinceS: it was not where they looked),
+%   someone may have put it anywhere since: only a reading after that moment covers a place for
+%   this search. Since = 0 when none was lost.
+lost_since(OC, Since) :-
+    findall(T, ( instance_of(I, OC), rdf(I, ap:knowledgeSource, literal(perception)),
+                 \+ visible(I), number_of(I, ap:notSeenSinceS, T) ), Ts),
+    ( Ts == [] -> Since = 0 ; max_list(Ts, Since) ).
+
+search_item(K, Since, Item) :-
+    \+ ( number_of(K, ap:observedAtS, S), S >= Since ),
     (   shut(K) -> Item = open(K) ; Item = look(K) ).
 
 %   A place standing on another (a plate on a table) is looked at with the one it stands on.
