@@ -10,8 +10,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-from artprof import zenoh_helper as zh
-from artprof.launcher import LaunchConfig, Launcher
+from artprof.system.launcher import LaunchConfig, Launcher
+from core import zenoh_helper as zh
 from schemas import knowledge as kn
 from schemas.common import full_key
 

@@ -8,8 +8,8 @@ import time
 import msgspec
 import zenoh
 
-from artprof import zenoh_helper as zh
 from bench.common import PREFIX
+from core import zenoh_helper as zh
 from schemas import knowledge as kn
 from schemas.common import full_key
 from schemas.perception import DETECTIONS_KEY, DetectionBatch

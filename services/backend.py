@@ -28,9 +28,9 @@ from typing import Any
 
 import msgspec
 
-from artprof import zenoh_helper as zh
-from artprof.errors import BackendError, BusyError, UnknownNameError
-from artprof.service_base import ServiceBase
+from core import zenoh_helper as zh
+from core.errors import BackendError, BusyError, UnknownNameError
+from core.service_base import ServiceBase
 from schemas.common import Error, Pong
 from schemas.executor import (
     ACTION_NAMES,

@@ -1,12 +1,12 @@
 """What the simulator raises on purpose: an invalid scene file or catalog, and an unknown name.
 
-They derive from the backends' shared refusals (`artprof/errors.py`), so a service answers them
+They derive from the backends' shared refusals (`core/errors.py`), so a service answers them
 with the codes every backend uses (`bad_request`, `unknown_name`).
 """
 
 from __future__ import annotations
 
-from artprof import errors
+from core import errors
 
 
 class SimulatorError(errors.BackendError):

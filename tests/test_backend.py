@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from artprof import errors
-from artprof import zenoh_helper as zh
+from core import errors
+from core import zenoh_helper as zh
 from schemas.executor import InjectFaultRequest, SnapshotRequest, WorldState
 from services import backend
 from services.executor.errors import BusyError, ExecutorError

@@ -27,9 +27,12 @@ import pytest
 import zenoh
 from typer.testing import CliRunner
 
-from artprof import cli, cli_errors, viewer, viewer_cli
-from artprof import zenoh_helper as zh
-from artprof.launcher import StartupError
+from artprof.cli import app as cli
+from artprof.cli import errors as cli_errors
+from artprof.cli import view as viewer_cli
+from artprof.system.launcher import StartupError
+from artprof.viewer import server as viewer
+from core import zenoh_helper as zh
 from schemas import knowledge as kn
 from schemas.common import Error
 

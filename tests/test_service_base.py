@@ -1,4 +1,4 @@
-"""The shared service lifecycle (artprof/service_base.py), without a network."""
+"""The shared service lifecycle (core/service_base.py), without a network."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ from collections.abc import Callable
 import msgspec
 import pytest
 
-from artprof import zenoh_helper as zh
-from artprof.service_base import Lifecycle, ServiceBase
+from core import zenoh_helper as zh
+from core.service_base import Lifecycle, ServiceBase
 from schemas.common import Error, to_json
 from tests.helpers.zenoh_fakes import FakeQuery, FakeServingSession
 

@@ -1,4 +1,4 @@
-"""Service flags derived from config structs (`artprof/service_cli.py`), and the four services'
+"""Service flags derived from config structs (`core/flags.py`), and the four services'
 command lines built with it: defaults from the struct, old flag names still parsed. No network."""
 
 from __future__ import annotations
@@ -10,8 +10,8 @@ from typing import Any
 import msgspec
 import pytest
 
-from artprof import zenoh_helper as zh
-from artprof.service_cli import ServiceCli, add_config_arguments, field_docs, flag_name
+from core import zenoh_helper as zh
+from core.flags import ServiceCli, add_config_arguments, field_docs, flag_name
 from schemas.common import DEFAULT_PREFIX
 from services.executor import __main__ as executor_main
 from services.executor.service import ExecutorConfig

@@ -20,7 +20,7 @@ from typing import Any, Literal
 import msgspec
 import zenoh
 
-from artprof import zenoh_helper as zh
+from core import zenoh_helper as zh
 from schemas import executor as ex
 from schemas import perception as pc
 from schemas.common import Error, Ping, Pong, full_key

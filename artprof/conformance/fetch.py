@@ -18,8 +18,8 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
-from artprof import zenoh_helper as zh
 from artprof.conformance.checks import CheckFailed, Probe, expect
+from core import zenoh_helper as zh
 from schemas import executor as ex
 from schemas import knowledge as kn
 from schemas.knowledge import SemanticMap

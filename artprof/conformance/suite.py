@@ -7,9 +7,9 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from artprof import zenoh_helper as zh
 from artprof.conformance import checks as c
 from artprof.conformance.fetch import scripted_fetch
+from core import zenoh_helper as zh
 from schemas.planner import RunRequest
 
 ORDER: list[Callable[[c.Probe], str]] = [

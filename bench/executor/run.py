@@ -18,7 +18,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from artprof import zenoh_helper as zh
+from core import zenoh_helper as zh
 from schemas.common import full_key
 from schemas.executor import (
     GROUND_TRUTH_KEY,

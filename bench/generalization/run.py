@@ -31,7 +31,7 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from artprof.runner import RunOptions, run_task  # noqa: E402
+from artprof.system.runner import RunOptions, run_task  # noqa: E402
 from bench.common import head_commit, write_results  # noqa: E402
 from schemas.executor import ActionResult  # noqa: E402
 from services.executor.actions import Executor  # noqa: E402

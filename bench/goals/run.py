@@ -36,12 +36,12 @@ import zenoh
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from artprof import zenoh_helper as zh  # noqa: E402
-from artprof.runner import RunOptions, run_task  # noqa: E402
+from artprof.system.runner import RunOptions, run_task  # noqa: E402
 from bench.common import head_commit, write_results  # noqa: E402
 from bench.goals.cases import CASES, EVENT_CASES, QUICK, Case  # noqa: E402
 from bench.goals.oracle import Condition, Layout, expected_tries, holds, shortest_plan  # noqa: E402
 from bench.pyrobosim import oracle as pyrobosim_oracle  # noqa: E402
+from core import zenoh_helper as zh  # noqa: E402
 from schemas import executor as ex  # noqa: E402
 from schemas.common import full_key  # noqa: E402
 from schemas.events import Event, events_toml  # noqa: E402

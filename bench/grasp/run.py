@@ -4,13 +4,13 @@ knowledge base picks, from pixels, held by friction.
     .venv/bin/python bench/grasp/run.py [--robot youbot|redbot] [--seeds 20] [--first-seed 100]
         [--out FILE]
 
-Each seed is one run of Experiment 1 (`artprof experiment1 --seed S`, artprof/experiment1.py):
-the system starts on the Table 4 scene and, for each object, perceives it, takes the operator,
-drives up, looks again and picks it up with the operator's grasp strategy, holds it lifted two
-seconds and sets it down where it lay. A **grasp** succeeds when the object was lifted and still
-held after the two seconds. An object this robot cannot lift (too heavy, too many arms) is
-refused by the knowledge base before anything moves: it counts as refused, not as a failed
-grasp, and the target (95 %) is for the objects the robot is able to lift.
+Each seed is one run of Experiment 1 (`artprof experiment1 --seed S`,
+artprof/system/experiment1.py): the system starts on the Table 4 scene and, for each object,
+perceives it, takes the operator, drives up, looks again and picks it up with the operator's grasp
+strategy, holds it lifted two seconds and sets it down where it lay. A **grasp** succeeds when the
+object was lifted and still held after the two seconds. An object this robot cannot lift (too
+heavy, too many arms) is refused by the knowledge base before anything moves: it counts as refused,
+not as a failed grasp, and the target (95 %) is for the objects the robot is able to lift.
 
 To tell a grasp's failure from perception's, the bench measures (simulator truth is for measuring
 here, never for acting) how far the position the pick-up was sent to lies from the object's
@@ -35,7 +35,7 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from artprof.experiment1 import (  # noqa: E402
+from artprof.system.experiment1 import (  # noqa: E402
     EXPERIMENT1_SCENES,
     Experiment1Options,
     run_experiment1,

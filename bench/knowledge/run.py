@@ -24,9 +24,9 @@ import zenoh
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from artprof import zenoh_helper as zh  # noqa: E402
 from bench.common import PREFIX, SCENE, knowledge_alone, percentiles_ms, write_results  # noqa: E402
 from bench.stream import detections_publisher, publish_batch, wait_oranges_counted  # noqa: E402
+from core import zenoh_helper as zh  # noqa: E402
 from schemas import knowledge as kn  # noqa: E402
 from schemas.common import full_key  # noqa: E402
 from schemas.executor import STATE_KEY, WorldState  # noqa: E402

@@ -28,7 +28,7 @@ import zenoh
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from artprof import zenoh_helper as zh
+from core import zenoh_helper as zh
 from schemas.common import full_key
 from schemas.executor import CameraFrame, frame_key
 from schemas.perception import DETECTIONS_KEY

@@ -110,7 +110,7 @@ def executed_counts(path: Path | None, scenes: list[int]) -> dict[int, int]:
     if path is not None:
         data = json.loads(path.read_text())
         return {int(k): v[-1]["actions"] for k, v in data["scenes"].items()}
-    from artprof.runner import RunOptions, run_task
+    from artprof.system.runner import RunOptions, run_task
 
     counts = {}
     for scene in scenes:

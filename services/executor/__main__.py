@@ -1,6 +1,6 @@
 """`python -m services.executor`: run the executor service until SIGINT/SIGTERM.
 
-Its flags are `ExecutorConfig`'s fields (`artprof/service_cli.py`); two are mapped by hand: the
+Its flags are `ExecutorConfig`'s fields (`core/flags.py`); two are mapped by hand: the
 scene (`--scene N` or `--scene-file PATH`, one of them) and `--frame-size WIDTHxHEIGHT` for
 `frame_width` and `frame_height`.
 """
@@ -16,8 +16,8 @@ from typing import Any
 
 import msgspec
 
-from artprof import zenoh_helper as zh
-from artprof.service_cli import ServiceCli
+from core import zenoh_helper as zh
+from core.flags import ServiceCli
 from services.executor.errors import ExecutorError
 from services.executor.service import ExecutorConfig, ExecutorService
 from simulator.errors import SimulatorError

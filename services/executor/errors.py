@@ -3,7 +3,7 @@ the simulator's: `simulator/errors.py`)."""
 
 from __future__ import annotations
 
-from artprof import errors
+from core import errors
 
 
 class ExecutorError(errors.BackendError):

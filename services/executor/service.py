@@ -20,8 +20,8 @@ import msgspec
 import numpy as np
 import zenoh
 
-from artprof import zenoh_helper as zh
-from artprof.service_base import ServiceBase
+from core import zenoh_helper as zh
+from core.service_base import ServiceBase
 from schemas.common import Ping, Pong
 from schemas.events import load_events
 from schemas.executor import (

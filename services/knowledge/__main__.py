@@ -1,6 +1,6 @@
 """`python -m services.knowledge`: run the knowledge service until interrupted.
 
-Its flags are `KnowledgeConfig`'s fields (`artprof/service_cli.py`); the journal path is mapped
+Its flags are `KnowledgeConfig`'s fields (`core/flags.py`); the journal path is mapped
 by hand, since its default is computed from the Zenoh prefix.
 """
 
@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from artprof.service_cli import ServiceCli
+from core.flags import ServiceCli
 from services.knowledge.service import KnowledgeConfig, KnowledgeService
 
 

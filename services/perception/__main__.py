@@ -1,6 +1,6 @@
 """`python -m services.perception`: run the perception service until interrupted.
 
-Its flags are `PerceptionConfig`'s fields (`artprof/service_cli.py`); `--labels` is mapped by
+Its flags are `PerceptionConfig`'s fields (`core/flags.py`); `--labels` is mapped by
 hand, as one comma-separated list.
 """
 
@@ -10,7 +10,7 @@ import argparse
 import sys
 from typing import Any
 
-from artprof.service_cli import ServiceCli
+from core.flags import ServiceCli
 from services.perception.service import PerceptionConfig, PerceptionService
 
 BACKENDS = ("torch", "onnx")

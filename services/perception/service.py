@@ -16,8 +16,8 @@ import time
 import msgspec
 import zenoh
 
-from artprof import zenoh_helper as zh
-from artprof.service_base import ServiceBase
+from core import zenoh_helper as zh
+from core.service_base import ServiceBase
 from schemas.common import Ping, Pong
 from schemas.executor import CAMERA_NAMES, FRAME_KEY, CameraFrame
 from schemas.perception import DETECT_KEY, DETECTIONS_KEY, PING_KEY, DetectionBatch, DetectRequest

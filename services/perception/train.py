@@ -28,7 +28,7 @@ import numpy.typing as npt
 import torch
 from tqdm import tqdm
 
-from artprof import service_cli
+from core import flags
 from services.perception import model as cn
 from services.perception.labels import CLASSES
 from simulator.sensor import SensorModel
@@ -366,7 +366,7 @@ NO_FLAG_FIELDS = tuple(
     name for name in TrainConfig.__struct_fields__ if name not in (*CLI_FIELDS, "threads")
 )
 """The TrainConfig fields `main` takes no flag for: `main`'s flags are CLI_FIELDS and
-`--threads` (which changes the speed, not the weights), derived by `artprof.service_cli`."""
+`--threads` (which changes the speed, not the weights), derived by `core.flags`."""
 
 
 def rebuild_command(config: TrainConfig) -> str:
@@ -374,7 +374,7 @@ def rebuild_command(config: TrainConfig) -> str:
     flags where they differ from the defaults."""
     default = TrainConfig()
     flags = [
-        f"{service_cli.flag_name(name)} {getattr(config, name)}"
+        f"{flags.flag_name(name)} {getattr(config, name)}"
         for name in CLI_FIELDS
         if name in ("seed", "images", "epochs") or getattr(config, name) != getattr(default, name)
     ]
@@ -385,7 +385,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m services.perception.train", description=__doc__
     )
-    service_cli.add_config_arguments(parser, TrainConfig, by_hand=NO_FLAG_FIELDS)
+    flags.add_config_arguments(parser, TrainConfig, by_hand=NO_FLAG_FIELDS)
     parser.add_argument("--out", type=Path, default=DEFAULT_WEIGHTS)
     parser.add_argument(
         "--cache",
@@ -394,7 +394,7 @@ def main(argv: list[str] | None = None) -> int:
         help="where rendered training sets are kept between runs",
     )
     ns = parser.parse_args(argv)
-    config = TrainConfig(**service_cli.config_values(TrainConfig, ns, NO_FLAG_FIELDS))
+    config = TrainConfig(**flags.config_values(TrainConfig, ns, NO_FLAG_FIELDS))
     meta = train(config, ns.out, ns.cache)
     print(
         f"wrote {ns.out} ({meta['parameters']} parameters, render {meta['render_s']} s, "

@@ -1,13 +1,13 @@
 """`python -m services.planner`: run the planner service until interrupted.
 
-Its flags are `PlannerConfig`'s fields (`artprof/service_cli.py`).
+Its flags are `PlannerConfig`'s fields (`core/flags.py`).
 """
 
 from __future__ import annotations
 
 import sys
 
-from artprof.service_cli import ServiceCli
+from core.flags import ServiceCli
 from services.planner.service import PlannerConfig, PlannerService
 
 CLI = ServiceCli(PlannerConfig, prog="python -m services.planner", description=__doc__)

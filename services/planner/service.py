@@ -12,8 +12,8 @@ from typing import Any, TypeVar
 import msgspec
 import zenoh
 
-from artprof import zenoh_helper as zh
-from artprof.service_base import ServiceBase
+from core import zenoh_helper as zh
+from core.service_base import ServiceBase
 from schemas import knowledge as kn
 from schemas.common import Ping, Pong, full_key, to_json
 from schemas.executor import ActionResult

@@ -2,7 +2,7 @@
 
 It serves the executor's action keys and perception's detect over one PyRoboSim world, standing
 in for both services (`artprof/alive/executor` and `artprof/alive/perception`). Its flags are
-`PyRoboSimConfig`'s fields (`artprof/service_cli.py`); `--world-file` (old name `--world`) takes
+`PyRoboSimConfig`'s fields (`core/flags.py`); `--world-file` (old name `--world`) takes
 a path or the name of a world shipped with PyRoboSim, resolved here.
 """
 
@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from artprof.service_cli import ServiceCli
+from core.flags import ServiceCli
 from services.pyrobosim.errors import PyRoboSimError
 from services.pyrobosim.mapping import world_path
 from services.pyrobosim.service import PyRoboSimConfig, PyRoboSimService

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from artprof import errors
+from core import errors
 
 
 class PyRoboSimError(errors.BackendError):

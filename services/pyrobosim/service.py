@@ -19,8 +19,8 @@ from pathlib import Path
 import msgspec
 import zenoh
 
-from artprof import zenoh_helper as zh
-from artprof.service_base import ServiceBase
+from core import zenoh_helper as zh
+from core.service_base import ServiceBase
 from schemas import executor as ex
 from schemas import perception as pc
 from schemas.common import Ping

@@ -1,4 +1,5 @@
-"""`artprof.chromium`: which browser, and the command line it runs with (no browser started)."""
+"""`artprof.evaluation.chromium`: which browser, and the command line it runs with (no browser
+started)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from artprof import chromium, screenshot
+from artprof.evaluation import chromium, screenshot
 
 
 def test_the_command_line_is_headless_software_webgl_on_loopback(tmp_path: Path) -> None:

@@ -15,9 +15,9 @@ import pytest
 import typer
 from typer.testing import CliRunner
 
-from artprof import cli
-from artprof import zenoh_helper as zh
-from artprof.cli_client import Client
+from artprof.cli import app as cli
+from artprof.cli.client import Client
+from core import zenoh_helper as zh
 from schemas import knowledge as kn
 from schemas.perception import DETECT_KEY, DetectionBatch, DetectRequest
 

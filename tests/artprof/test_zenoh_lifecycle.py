@@ -1,4 +1,4 @@
-"""`artprof.zenoh_helper.lifecycle`: sessions, readiness and the service main loop.
+"""`core.zenoh_helper.lifecycle`: sessions, readiness and the service main loop.
 
 The readiness tests use an embedded router in this process on a free loopback port; nothing is
 spawned.
@@ -16,7 +16,7 @@ from collections.abc import Iterator
 import pytest
 import zenoh
 
-from artprof import zenoh_helper as zh
+from core import zenoh_helper as zh
 
 
 def test_a_client_with_no_router_says_where_it_looked() -> None:
@@ -121,7 +121,7 @@ def test_a_service_that_cannot_start_is_closed_and_exits_2(
     caplog: pytest.LogCaptureFixture,
 ) -> None:
     service = _Service(fail=True)
-    with caplog.at_level(logging.ERROR, logger="artprof.zenoh_helper"):
+    with caplog.at_level(logging.ERROR, logger="core.zenoh_helper"):
         assert zh.serve_until_signalled(service, "test") == 2
     assert service.events == ["start", "close"]
     assert caplog.messages == ["test could not start: the world file is missing"]

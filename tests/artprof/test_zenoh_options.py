@@ -1,4 +1,4 @@
-"""`artprof.zenoh_helper.options`: the shared flags, the options they make and the zenoh config
+"""`core.zenoh_helper.options`: the shared flags, the options they make and the zenoh config
 (no network)."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from pathlib import Path
 import msgspec
 import pytest
 
-from artprof import zenoh_helper as zh
+from core import zenoh_helper as zh
 from schemas.common import DEFAULT_PREFIX
 
 

@@ -1,4 +1,4 @@
-"""`artprof.zenoh_helper.query`: request decoding, `Error` replies, `Served` and client calls,
+"""`core.zenoh_helper.query`: request decoding, `Error` replies, `Served` and client calls,
 with stand-ins for zenoh's query, reply, sample and session (no network)."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import msgspec
 import pytest
 import zenoh
 
-from artprof import zenoh_helper as zh
+from core import zenoh_helper as zh
 from schemas.common import Error, to_json
 from tests.helpers.zenoh_fakes import FakePayload, FakeQuery, FakeServingSession, as_any
 

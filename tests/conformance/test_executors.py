@@ -14,9 +14,9 @@ from pathlib import Path
 
 import pytest
 
-from artprof import zenoh_helper as zh
 from artprof.conformance.suite import SuiteOptions, lines, run_suite
-from artprof.launcher import LaunchConfig
+from artprof.system.launcher import LaunchConfig
+from core import zenoh_helper as zh
 from schemas.planner import RunRequest
 from tests.helpers.processes import REPO, artprof_cli, launched
 

@@ -12,9 +12,9 @@ from pathlib import Path
 
 import pytest
 
-from artprof import zenoh_helper as zh
 from artprof.conformance.suite import SuiteOptions, lines, run_suite
-from artprof.launcher import LaunchConfig
+from artprof.system.launcher import LaunchConfig
+from core import zenoh_helper as zh
 from examples import reference_executor
 from examples.reference_executor import ActionError, Grid
 from schemas import executor as ex

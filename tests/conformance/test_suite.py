@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from artprof import zenoh_helper as zh
 from artprof.conformance.suite import SuiteOptions, failed, lines, run_suite, summary
+from core import zenoh_helper as zh
 from tests.helpers.broken_executor import broken_executor
 
 pytestmark = pytest.mark.integration

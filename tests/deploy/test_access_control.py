@@ -20,8 +20,8 @@ import msgspec
 import pytest
 import zenoh
 
-from artprof import zenoh_helper as zh
-from artprof.launcher import LaunchConfig, Launcher
+from artprof.system.launcher import LaunchConfig, Launcher
+from core import zenoh_helper as zh
 from schemas.common import full_key
 from schemas.executor import (
     GROUND_TRUTH_KEY,

@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 import zenoh
 
-from artprof import zenoh_helper as zh
-from artprof.launcher import LaunchConfig, Launcher
+from artprof.system.launcher import LaunchConfig, Launcher
+from core import zenoh_helper as zh
 from schemas.common import full_key
 from schemas.executor import (
     NAVIGATE_TO_KEY,

@@ -16,9 +16,9 @@ from collections.abc import Iterator
 import pytest
 import zenoh
 
-from artprof import zenoh_helper as zh
 from artprof.conformance.suite import SuiteOptions, failed, lines, run_suite
-from artprof.launcher import LaunchConfig, Launcher
+from artprof.system.launcher import LaunchConfig, Launcher
+from core import zenoh_helper as zh
 from schemas import knowledge as kn
 from schemas.common import full_key
 from schemas.executor import (

@@ -19,7 +19,7 @@ from typing import Any
 import msgspec
 import pytest
 
-from artprof.launcher import Launcher
+from artprof.system.launcher import Launcher
 from schemas import executor as ex
 from schemas import knowledge as kn
 from schemas.common import Error, Pong, full_key

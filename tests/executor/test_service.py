@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 import zenoh
 
-from artprof import zenoh_helper as zh
+from core import zenoh_helper as zh
 from schemas.common import full_key
 from schemas.executor import (
     GROUND_TRUTH_KEY,

@@ -28,7 +28,7 @@ from typing import Any
 import msgspec
 import zenoh
 
-from artprof import zenoh_helper as zh
+from core import zenoh_helper as zh
 from schemas import knowledge as kn
 from schemas.common import full_key
 from schemas.executor import (

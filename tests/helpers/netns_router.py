@@ -1,7 +1,7 @@
 """`python -m tests.helpers.netns_router CONFIG`: the embedded Zenoh router on its own host.
 
 The router `artprof up` embeds (a Python session in router mode, opened by
-`artprof.zenoh_helper.open_session`), with everything from CONFIG: its listen endpoints, TLS
+`core.zenoh_helper.open_session`), with everything from CONFIG: its listen endpoints, TLS
 files, logins and access control. A zenohd plugin section in it (REST) is inert here: plugins
 need zenohd. Prints `router listening on ENDPOINTS` once it listens, and runs until SIGTERM;
 zenoh's own warnings (`RUST_LOG`, `warn` by default) go to stderr.
@@ -13,7 +13,7 @@ import sys
 
 import zenoh
 
-from artprof import zenoh_helper as zh
+from core import zenoh_helper as zh
 
 READY = "router listening on"
 

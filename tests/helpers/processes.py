@@ -15,9 +15,9 @@ from typing import Any, TypeVar
 
 import zenoh
 
-from artprof import zenoh_helper as zh
-from artprof.launcher import LaunchConfig, Launcher
-from artprof.runner import RunOptions, run_task
+from artprof.system.launcher import LaunchConfig, Launcher
+from artprof.system.runner import RunOptions, run_task
+from core import zenoh_helper as zh
 from schemas.common import full_key
 from schemas.executor import (
     GROUND_TRUTH_KEY,

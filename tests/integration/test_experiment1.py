@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from PIL import Image
 
-from artprof.experiment1 import (
+from artprof.system.experiment1 import (
     EXPERIMENT1_SCENES,
     TABLE4_CLASSES,
     Experiment1Options,

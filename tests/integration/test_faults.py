@@ -13,8 +13,8 @@ import msgspec
 import pytest
 import zenoh
 
-from artprof import zenoh_helper as zh
-from artprof.launcher import Launcher
+from artprof.system.launcher import Launcher
+from core import zenoh_helper as zh
 from schemas.common import full_key
 from schemas.executor import GROUND_TRUTH_KEY, GroundTruth, GroundTruthRequest
 from schemas.planner import EVENTS_KEY, RUN_KEY, PlanEvent, RunReply, RunRequest

@@ -18,8 +18,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from artprof import zenoh_helper as zh
-from artprof.launcher import Launcher
+from artprof.system.launcher import Launcher
+from core import zenoh_helper as zh
 from schemas import executor as ex
 from schemas import knowledge as kn
 from schemas import perception as pc

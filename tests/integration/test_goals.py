@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from artprof.runner import RunOptions
+from artprof.system.runner import RunOptions
 from schemas import executor as ex
 from simulator.scene import scene_path
 from tests.helpers.processes import run_and_read_back, snapshot_into

@@ -14,8 +14,8 @@ import msgspec
 import pytest
 import zenoh
 
-from artprof import zenoh_helper as zh
-from artprof.launcher import Launcher
+from artprof.system.launcher import Launcher
+from core import zenoh_helper as zh
 from schemas import knowledge as kn
 from schemas.common import Error, full_key
 from schemas.executor import STATE_KEY, WorldState

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from artprof import zenoh_helper as zh
-from artprof.launcher import Launcher
+from artprof.system.launcher import Launcher
 from bench.common import SCENE
 from bench.load.run import load, soak
+from core import zenoh_helper as zh
 from schemas import knowledge as kn
 from schemas.common import full_key
 from tests.helpers.processes import running

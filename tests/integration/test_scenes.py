@@ -17,8 +17,8 @@ from typing import Any
 import pytest
 import zenoh
 
-from artprof import zenoh_helper as zh
-from artprof.runner import RunOptions
+from artprof.system.runner import RunOptions
+from core import zenoh_helper as zh
 from schemas import knowledge as kn
 from schemas.common import full_key
 from schemas.executor import GroundTruth

@@ -12,8 +12,8 @@ import msgspec
 import numpy as np
 import pytest
 
-from artprof import zenoh_helper as zh
-from artprof.launcher import Launcher
+from artprof.system.launcher import Launcher
+from core import zenoh_helper as zh
 from schemas import knowledge as kn
 from schemas.common import full_key
 from schemas.executor import (

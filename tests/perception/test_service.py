@@ -6,7 +6,7 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 
-from artprof import zenoh_helper as zh
+from core import zenoh_helper as zh
 from schemas.perception import DetectRequest
 from services.perception.detector import Box2D
 from services.perception.pipeline import RGBD, Perceiver

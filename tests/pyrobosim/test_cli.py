@@ -11,7 +11,7 @@ import time
 
 import pytest
 
-from artprof import zenoh_helper as zh
+from core import zenoh_helper as zh
 from schemas import knowledge as kn
 from schemas.common import full_key
 from schemas.executor import SNAPSHOT_KEY, SnapshotRequest, WorldState
@@ -57,7 +57,8 @@ def test_a_world_and_a_scene_together_are_refused() -> None:
 def test_up_world_serves_the_world_until_interrupted() -> None:
     port = zh.free_port()
     child = subprocess.Popen(
-        [sys.executable, "-m", "artprof.cli", "up", "--port", str(port), "--world", "test_world"],
+        [sys.executable, "-m", "artprof.cli", "up", "--port", str(port),
+         "--world", "test_world"],
         cwd=REPO,
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,

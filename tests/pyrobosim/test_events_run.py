@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from artprof.runner import RunOptions
+from artprof.system.runner import RunOptions
 from services.pyrobosim.variants import variant
 from tests.helpers.processes import run_and_read_back
 

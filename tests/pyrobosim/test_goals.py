@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from artprof.runner import RunOptions
+from artprof.system.runner import RunOptions
 from schemas import executor as ex
 from services.pyrobosim.variants import shipped, variant
 from tests.helpers.processes import run_and_read_back, snapshot_into

@@ -21,7 +21,7 @@ import yaml
 import zenoh
 from pyrobosim.utils.general import get_data_folder
 
-from artprof import zenoh_helper as zh
+from core import zenoh_helper as zh
 from schemas import executor as ex
 from schemas import perception as pc
 from schemas.common import Error, Ping, Pong, full_key

@@ -1,7 +1,7 @@
 """The whole system on PyRoboSim worlds: real processes, the same knowledge base and planner.
 
 Each run starts the router, the knowledge base, the planner and the PyRoboSim backend (standing
-in for the executor and perception), runs one task through `artprof.runner` as `artprof run
+in for the executor and perception), runs one task through `artprof.system.runner` as `artprof run
 --world` does, and reads the world back afterwards through the ground-truth key (measurement
 only). The worlds are PyRoboSim's own `test_world.yaml` and `pddlstream_simple_world.yaml`, and
 variants of them with a door shut or an object taken away.
@@ -14,7 +14,7 @@ from typing import Any
 
 import pytest
 
-from artprof.runner import RunOptions
+from artprof.system.runner import RunOptions
 from schemas.executor import GroundTruth
 from services.pyrobosim.variants import shipped, variant
 from tests.helpers.processes import recording_rows, run_and_read_back

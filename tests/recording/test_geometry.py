@@ -9,7 +9,7 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 
-from artprof import rr_geometry
+from artprof.viewer import geometry as rr_geometry
 from schemas.executor import VizBody, VizGeom
 from services.executor.actions import Executor
 from services.executor.viz import body_poses, moving_bodies, scene_geometry

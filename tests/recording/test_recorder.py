@@ -10,9 +10,9 @@ import pytest
 import zenoh
 from rerun.chunk import RrdReader
 
-from artprof import zenoh_helper as zh
-from artprof.recorder import Recorder
-from artprof.rr_plan import PlanPages
+from artprof.viewer.plan import PlanPages
+from artprof.viewer.recorder import Recorder
+from core import zenoh_helper as zh
 from schemas.common import full_key, to_json
 from schemas.executor import (
     VIZ_GEOMETRY_KEY,

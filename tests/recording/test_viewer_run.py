@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from artprof import pixels, screenshot
-from artprof.runner import RunOptions, run_task
+from artprof.evaluation import pixels, screenshot
+from artprof.system.runner import RunOptions, run_task
 from tests.helpers.processes import dump_logs
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]

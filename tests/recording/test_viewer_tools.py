@@ -1,8 +1,8 @@
 """A recording opened in a real Rerun viewer (the web viewer in headless Chromium) shows its data
 in the blueprint's layout: the 3D view with the boxes on the left, the 2D image on the right.
 
-The fast tests check the pixel and state helpers (`artprof.pixels`, `artprof.viewer_state`)
-without a browser.
+The fast tests check the pixel and state helpers (`artprof.evaluation.pixels`,
+`artprof.evaluation.viewer_state`) without a browser.
 """
 
 from __future__ import annotations
@@ -15,7 +15,8 @@ import pytest
 import rerun as rr
 import rerun.blueprint as rrb
 
-from artprof import pixels, screenshot, viewer, viewer_state
+from artprof.evaluation import pixels, screenshot, viewer_state
+from artprof.viewer import server as viewer
 
 BOX_RGB = (255, 120, 0)
 LEFT_RGB = (0, 200, 255)

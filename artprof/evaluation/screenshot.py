@@ -7,11 +7,11 @@ docs:
   over HTTP, and the recording itself is served either as a file over HTTP (the default: the
   viewer then knows when it has read all of it) or through rerun's gRPC proxy.
 - `screenshot` opens the viewer's URL in headless Chromium (WebGL on SwiftShader: no GPU, no
-  display), drives it over the Chrome DevTools protocol (both in `artprof.chromium`), waits
-  until the viewer has really loaded and painted the recording, and writes a PNG.
+  display), drives it over the Chrome DevTools protocol (both in `artprof.evaluation.chromium`),
+  waits until the viewer has really loaded and painted the recording, and writes a PNG.
   `screenshot_rrd` does both.
 - The pixel helpers (`count_colour`, `shade_mask`, `busyness`, `looks_like_loading_screen`, in
-  `artprof.pixels`) are what a test checks the picture with.
+  `artprof.evaluation.pixels`) are what a test checks the picture with.
 
 "Loaded" is decided from the viewer itself, never by a fixed sleep. The page's JS handle
 (`window._handle`, set once the Wasm app has started) answers the Viewer Control API: the active
@@ -22,7 +22,7 @@ than at 1600x1000), moves the time cursor to the end of the recording, resizes t
 size asked for, and keeps the first capture that is not the loading screen and did not change
 since the previous one.
 
-    python -m artprof.screenshot screenshot RUN.rrd OUT.png [--width 1600 --height 1000]
+    python -m artprof.evaluation.screenshot screenshot RUN.rrd OUT.png [--width 1600 --height 1000]
 """
 
 from __future__ import annotations
@@ -38,8 +38,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
-from artprof.chromium import DevTools, chromium_command, chromium_executable, devtools_page
-from artprof.pixels import (
+from artprof.evaluation.chromium import (
+    DevTools,
+    chromium_command,
+    chromium_executable,
+    devtools_page,
+)
+from artprof.evaluation.pixels import (
     Busyness,
     Image,
     busyness,
@@ -47,7 +52,13 @@ from artprof.pixels import (
     looks_like_loading_screen,
     read_png,
 )
-from artprof.viewer import (
+from artprof.evaluation.viewer_state import (
+    PageProbe,
+    TimelineInfo,
+    ViewerState,
+    run_command_request,
+)
+from artprof.viewer.server import (
     Theme,
     Via,
     ViewerError,
@@ -56,7 +67,6 @@ from artprof.viewer import (
     serve_web,
     spawn,
 )
-from artprof.viewer_state import PageProbe, TimelineInfo, ViewerState, run_command_request
 
 __all__ = [
     "DEFAULT_HEIGHT",
@@ -70,7 +80,8 @@ __all__ = [
     "screenshot",
     "screenshot_rrd",
 ]
-"""The entry points; `chromium_executable` (from `artprof.chromium`) says whether one can run."""
+"""The entry points; `chromium_executable` (from `artprof.evaluation.chromium`) says whether
+one can run."""
 
 DEFAULT_WIDTH = 1600
 DEFAULT_HEIGHT = 1000
@@ -337,7 +348,7 @@ def screenshot_rrd(
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
-        prog="python -m artprof.screenshot",
+        prog="python -m artprof.evaluation.screenshot",
         description="Pictures of Rerun recordings in the web viewer (headless Chromium).",
     )
     sub = parser.add_subparsers(dest="command", required=True)

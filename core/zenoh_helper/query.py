@@ -24,7 +24,7 @@ import zenoh
 
 from schemas.common import Error, to_json
 
-log = logging.getLogger("artprof.zenoh_helper")
+log = logging.getLogger("core.zenoh_helper")
 """One logger for the whole helper, named as before it was split into modules."""
 
 MAX_REQUEST_BYTES = 1 << 20

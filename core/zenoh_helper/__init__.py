@@ -1,4 +1,4 @@
-"""The one Zenoh helper every service and the CLI share: `from artprof import zenoh_helper as zh`.
+"""The one Zenoh helper every service and the CLI share: `from core import zenoh_helper as zh`.
 
 This package re-exports its three modules, one concept each, so that callers use `zh.X`:
 
@@ -12,12 +12,12 @@ This package re-exports its three modules, one concept each, so that callers use
 
 Readiness is by liveliness tokens, never by sleeping; a bad request gets an `Error` reply.
 Patch a name where it is looked up: `zh.call` as the CLI and services call it, and a module's
-own name (`artprof.zenoh_helper.lifecycle.make_config`) for the helper's internal calls.
+own name (`core.zenoh_helper.lifecycle.make_config`) for the helper's internal calls.
 """
 
 from __future__ import annotations
 
-from artprof.zenoh_helper.lifecycle import (
+from core.zenoh_helper.lifecycle import (
     NotConnectedError,
     Service,
     alive_key,
@@ -28,7 +28,7 @@ from artprof.zenoh_helper.lifecycle import (
     serve_until_signalled,
     wait_alive,
 )
-from artprof.zenoh_helper.options import (
+from core.zenoh_helper.options import (
     DEFAULT_ROUTER_ENDPOINT,
     DEFAULT_ROUTER_PORT,
     ZenohOptions,
@@ -40,7 +40,7 @@ from artprof.zenoh_helper.options import (
     options_from_args,
     router_options,
 )
-from artprof.zenoh_helper.query import (
+from core.zenoh_helper.query import (
     MAX_REQUEST_BYTES,
     Admit,
     Dispatch,

@@ -13,8 +13,8 @@ from typing import Annotated
 
 import typer
 
-from artprof import viewer
-from artprof.cli_errors import one_line
+from artprof.cli.errors import one_line
+from artprof.viewer import server as viewer
 
 RERUN_REQUIREMENT = "rerun-sdk==0.41.0"
 """What `pip install` needs for `artprof view` (the version pyproject.toml pins)."""

@@ -4,7 +4,7 @@ zenoh config they build.
 Owns the flags every artprof program takes (`add_zenoh_arguments`, `options_from_args`), the
 options of the embeddable router and of its clients, `make_config` (explicit endpoints, multicast
 scouting off), `free_port` and the logging setup of a service process. Opening a session with
-these options is `artprof.zenoh_helper.lifecycle`'s.
+these options is `core.zenoh_helper.lifecycle`'s.
 """
 
 from __future__ import annotations

@@ -10,8 +10,8 @@ from typing import Any
 import typer
 from typer.core import TyperGroup
 
-from artprof import zenoh_helper as zh
-from artprof.launcher import SERVICE_MODULES
+from artprof.system.launcher import SERVICE_MODULES
+from core import zenoh_helper as zh
 
 
 def one_line(text: str) -> str:

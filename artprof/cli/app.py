@@ -1,10 +1,10 @@
 """`artprof`: start the system and talk to its services from a terminal.
 
 This module owns the top-level command: `app` (with `--debug`), `up`, `run` and `detect`, and
-where the other command groups come from (`kb` from `artprof.cli_kb`, `view` from
-`artprof.viewer_cli`, and the services' own `perception`, `scenes` and `sim` when they exist in
+where the other command groups come from (`kb` from `artprof.cli.kb`, `view` from
+`artprof.cli.view`, and the services' own `perception`, `scenes` and `sim` when they exist in
 this checkout); `main` is the console script. How a command reaches the services is
-`artprof.cli_client`'s.
+`artprof.cli.client`'s.
 """
 
 from __future__ import annotations
@@ -21,8 +21,7 @@ from typing import Annotated, Any, NoReturn
 
 import typer
 
-from artprof import zenoh_helper as zh
-from artprof.cli_client import (
+from artprof.cli.client import (
     Client,
     ClientConfigOpt,
     ConnectOpt,
@@ -31,21 +30,22 @@ from artprof.cli_client import (
     TimeoutOpt,
     print_reply,
 )
-from artprof.cli_errors import Commands, one_line, startup_error_lines
-from artprof.cli_kb import kb_app
+from artprof.cli.errors import Commands, one_line, startup_error_lines
+from artprof.cli.kb import kb_app
+from artprof.cli.view import view
 from artprof.conformance.suite import SuiteOptions, run_suite
 from artprof.conformance.suite import failed as failed_checks
 from artprof.conformance.suite import lines as suite_lines
 from artprof.conformance.suite import summary as suite_summary
-from artprof.launcher import (
+from artprof.system.launcher import (
     LaunchConfig,
     Launcher,
     StartupError,
     available_services,
     world_launch,
 )
-from artprof.viewer import port_in_use
-from artprof.viewer_cli import view
+from artprof.viewer.server import port_in_use
+from core import zenoh_helper as zh
 from schemas.common import DEFAULT_PREFIX
 from schemas.events import EventError, load_events
 from schemas.knowledge import GoalError, parse_goal
@@ -300,7 +300,7 @@ def run(
             raise typer.Exit(2) from exc
     if not connect:
         _check_scene(scene, scene_file, world, seed)
-    from artprof.runner import RunOptions, run_task
+    from artprof.system.runner import RunOptions, run_task
 
     options = RunOptions(
         scene=scene,
@@ -401,7 +401,7 @@ def experiment1(
     """Paper 6.1: perceive each Table 4 object, choose its operator, pick it up with that
     grasp, hold it, set it down; write Table 4, the similarity heat map and the grasp strip;
     exit 1 when an object the robot can lift was not lifted."""
-    from artprof.experiment1 import EXPERIMENT1_SCENES, Experiment1Options, run_experiment1
+    from artprof.system.experiment1 import EXPERIMENT1_SCENES, Experiment1Options, run_experiment1
 
     if robot not in EXPERIMENT1_SCENES:
         known = ", ".join(sorted(EXPERIMENT1_SCENES))

@@ -4,8 +4,8 @@ Owns finding the browser (`chromium_executable`: `$ARTPROF_CHROMIUM` or the firs
 command line (`chromium_command`: WebGL on SwiftShader, no GPU, no display, DevTools on a port
 it picks), the page's DevTools websocket once it is up (`devtools_page`), and `DevTools`, a
 minimal synchronous client on that page: commands, JS evaluation, viewport, PNG captures, and
-the Rerun viewer's page probe and Viewer Control API. `artprof.screenshot` decides with these
-when the viewer has loaded a recording.
+the Rerun viewer's page probe and Viewer Control API. `artprof.evaluation.screenshot` decides
+with these when the viewer has loaded a recording.
 """
 
 from __future__ import annotations
@@ -21,8 +21,7 @@ import urllib.request
 from pathlib import Path
 from typing import Any
 
-from artprof.viewer import ViewerError
-from artprof.viewer_state import (
+from artprof.evaluation.viewer_state import (
     PAGE_PROBE_JS,
     VIEWER_CONTROL_JS,
     PageProbe,
@@ -30,6 +29,7 @@ from artprof.viewer_state import (
     parse_probe,
     parse_viewer_logs,
 )
+from artprof.viewer.server import ViewerError
 
 HOST = "127.0.0.1"
 

@@ -1,6 +1,6 @@
 """A recording in the Rerun viewer: find the `rerun` executable and serve a `.rrd` to the web
 viewer on the loopback interface (`serve_web`), for `artprof view` and for the screenshots of
-`artprof.screenshot`.
+`artprof.evaluation.screenshot`.
 
 `serve_web` runs `rerun --serve-web` (the web viewer over HTTP) in a process group of its own and
 hands it the recording either as a file this process serves over HTTP (the default: the viewer

@@ -22,7 +22,7 @@ import msgspec
 import typer
 import zenoh
 
-from artprof import zenoh_helper as zh
+from core import zenoh_helper as zh
 from schemas.common import DEFAULT_PREFIX, full_key
 
 R = TypeVar("R")

@@ -4,7 +4,7 @@ JavaScript that asks it through the page.
 
 The API (`rerun.viewer_control.v1alpha1`) answers encoded protobuf; the few fields used here are
 decoded by hand with rerun 0.41's field numbers, checked against its answers (rerun marks the API
-as in flux; `artprof.screenshot` falls back to the pixels when it cannot be read).
+as in flux; `artprof.evaluation.screenshot` falls back to the pixels when it cannot be read).
 """
 
 from __future__ import annotations

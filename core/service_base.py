@@ -25,7 +25,7 @@ from typing import Any, Self, TypeVar
 import msgspec
 import zenoh
 
-from artprof import zenoh_helper as zh
+from core import zenoh_helper as zh
 from schemas.common import full_key
 
 Req = TypeVar("Req", bound=msgspec.Struct)

@@ -14,15 +14,15 @@ from typing import Any
 import msgspec
 import zenoh
 
-from artprof import zenoh_helper as zh
-from artprof.launcher import (
+from artprof.system.launcher import (
     LaunchConfig,
     Launcher,
     StartupError,
     available_services,
     world_launch,
 )
-from artprof.recorder import Recorder
+from artprof.viewer.recorder import Recorder
+from core import zenoh_helper as zh
 from schemas import knowledge as kn
 from schemas.common import full_key
 from schemas.executor import SEMANTIC_MAP_KEY, SemanticMapRequest

@@ -37,7 +37,7 @@ from typing import Any, Generic, TypeVar, Union, get_args, get_origin
 
 import msgspec
 
-from artprof import zenoh_helper as zh
+from core import zenoh_helper as zh
 
 C = TypeVar("C", bound=msgspec.Struct)
 

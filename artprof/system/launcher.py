@@ -15,8 +15,8 @@ from pathlib import Path
 
 import zenoh
 
-from artprof import zenoh_helper as zh
-from artprof.service_base import Lifecycle
+from core import zenoh_helper as zh
+from core.service_base import Lifecycle
 from schemas import knowledge as kn
 from schemas.common import full_key
 from schemas.executor import SEMANTIC_MAP_KEY, SemanticMapRequest

@@ -3,7 +3,7 @@
 Owns `open_session` (and `NotConnectedError` when a client finds no router), the embeddable
 router, readiness by liveliness tokens (`declare_alive`, `alive_services`, `wait_alive`: never by
 sleeping) and `serve_until_signalled`, the main loop of every service. The options these take are
-`artprof.zenoh_helper.options`'.
+`core.zenoh_helper.options`'.
 """
 
 from __future__ import annotations
@@ -18,11 +18,11 @@ from typing import Protocol
 
 import zenoh
 
-from artprof.zenoh_helper.options import ZenohOptions, make_config, router_options
-from artprof.zenoh_helper.query import NoReplyError
+from core.zenoh_helper.options import ZenohOptions, make_config, router_options
+from core.zenoh_helper.query import NoReplyError
 from schemas.common import ALIVE_KEY, full_key
 
-log = logging.getLogger("artprof.zenoh_helper")
+log = logging.getLogger("core.zenoh_helper")
 """One logger for the whole helper, named as before it was split into modules."""
 
 

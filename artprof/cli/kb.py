@@ -3,7 +3,7 @@
 Owns `kb_app` and its commands (ask, instances, operator, similarity, task, preconditions,
 alternatives, tell, map). No module-level state: the group's `--config` becomes a `Client` on
 the typer context (`ctx.obj`), and each command gets it, with the shared `--connect --prefix
---json --timeout`, as the `Query` of `artprof.cli_client.query_command`.
+--json --timeout`, as the `Query` of `artprof.cli.client.query_command`.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from typing import Annotated
 import msgspec
 import typer
 
-from artprof.cli_client import Client, ClientConfigOpt, Query, query_command
+from artprof.cli.client import Client, ClientConfigOpt, Query, query_command
 from schemas import knowledge as kn
 
 kb_app = typer.Typer(help="Ask the knowledge base.", no_args_is_help=True)

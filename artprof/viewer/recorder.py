@@ -22,9 +22,10 @@ import numpy as np
 import rerun as rr
 import zenoh
 
-from artprof import rr_geometry, rr_layout
-from artprof import zenoh_helper as zh
-from artprof.rr_plan import PlanPages
+from artprof.viewer import geometry as rr_geometry
+from artprof.viewer import layout as rr_layout
+from artprof.viewer.plan import PlanPages
+from core import zenoh_helper as zh
 from schemas import knowledge as kn
 from schemas.common import full_key
 from schemas.executor import (

@@ -37,8 +37,8 @@ import numpy as np
 import zenoh
 from PIL import Image, ImageDraw
 
-from artprof import zenoh_helper as zh
-from artprof.runner import RunOptions, _load_map, _system
+from artprof.system.runner import RunOptions, _load_map, _system
+from core import zenoh_helper as zh
 from schemas import executor as ex
 from schemas import knowledge as kn
 from schemas.common import full_key

@@ -10,7 +10,7 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
-from artprof.viewer import ViewerError
+from artprof.viewer.server import ViewerError
 
 RGB = tuple[int, int, int]
 Image = npt.NDArray[np.uint8]
