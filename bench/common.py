@@ -46,7 +46,7 @@ def knowledge_alone() -> Iterator[Launcher]:
             port=zh.free_port(),
             prefix=PREFIX,
             services=["knowledge"],
-            extra_args={"knowledge": ["--journal", str(Path(tmp) / "abox.jsonl")]},
+            extra_args={"knowledge": ["--journal-path", str(Path(tmp) / "abox.jsonl")]},
             log_dir=Path(tmp) / "logs",
         )
         with Launcher(config) as launcher:

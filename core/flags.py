@@ -11,9 +11,10 @@ service (`run_service`). What it owns:
   `bool` -> `--name/--no-name`; `int`/`float`/`str` typed; `T | None` -> type `T`, default
   None; `list[T]` (or `list[T] | None`) -> repeatable (`--name A --name B`, each occurrence one
   item); the struct's default applies when the flag is absent.
-- `ServiceCli`: the config type plus what its fields alone do not say: old flag names kept as
-  aliases, choices, and the fields a service maps by hand (tuples, nested structs, a computed
-  default, one flag for two fields) through its `add_arguments` and `finish` hooks.
+- `ServiceCli`: the config type plus what its fields alone do not say: choices, and the
+  fields a service maps by hand (tuples, nested structs, a computed default, one flag for two
+  fields) through its `add_arguments` and `finish` hooks. One name per flag: no aliases, and
+  no abbreviations (`allow_abbrev=False`).
 - `run_service`: parse, build the service, `zenoh_helper.serve_until_signalled`; the exit code.
   `ServiceCli.main` makes it a service's `main(argv=None)`, and `ServiceCli.parse` is its
   `parse_args(argv=None)`.
@@ -139,7 +140,6 @@ def add_config_arguments(
     parser: argparse.ArgumentParser,
     config_type: type[msgspec.Struct],
     *,
-    aliases: Mapping[str, Sequence[str]] | None = None,
     choices: Mapping[str, Sequence[str]] | None = None,
     by_hand: Sequence[str] = (),
 ) -> None:
@@ -148,10 +148,10 @@ def add_config_arguments(
     A field of a type with no flag form (a tuple, a nested struct) must be in `by_hand`;
     otherwise it is a `TypeError` naming the field.
     """
-    aliases, choices = aliases or {}, choices or {}
+    choices = choices or {}
     docs = field_docs(config_type)
     for info in derived_fields(config_type, by_hand):
-        names = [flag_name(info.name), *aliases.get(info.name, ())]
+        names = [flag_name(info.name)]
         default = default_of(info)
         kwargs = _argument_kwargs(config_type, info, default)
         if info.name in choices:
@@ -207,8 +207,6 @@ class ServiceCli(Generic[C]):
     prog: str
     """`python -m services.<name>`."""
     description: str | None = None
-    aliases: Mapping[str, Sequence[str]] = field(default_factory=dict)
-    """Old flag names still accepted, by field, e.g. `{"stream_rate_hz": ["--stream-rate"]}`."""
     choices: Mapping[str, Sequence[str]] = field(default_factory=dict)
     """The values a `str` field's flag accepts, by field."""
     by_hand: Sequence[str] = ()
@@ -219,7 +217,6 @@ class ServiceCli(Generic[C]):
     def __post_init__(self) -> None:
         known = set(self.config_type.__struct_fields__)
         for what, names in (
-            ("aliases", self.aliases),
             ("choices", self.choices),
             ("by_hand", self.by_hand),
         ):
@@ -229,12 +226,13 @@ class ServiceCli(Generic[C]):
 
     def parser(self) -> argparse.ArgumentParser:
         """Zenoh flags, one flag per field, the by-hand flags, `--log-level`."""
-        parser = argparse.ArgumentParser(prog=self.prog, description=self.description)
+        parser = argparse.ArgumentParser(
+            prog=self.prog, description=self.description, allow_abbrev=False
+        )
         zh.add_zenoh_arguments(parser)
         add_config_arguments(
             parser,
             self.config_type,
-            aliases=self.aliases,
             choices=self.choices,
             by_hand=self.by_hand,
         )

@@ -1,5 +1,6 @@
 """Service flags derived from config structs (`core/flags.py`), and the four services'
-command lines built with it: defaults from the struct, old flag names still parsed. No network."""
+command lines built with it: defaults from the struct, one name per flag (an old name or an
+abbreviation is a usage error). No network."""
 
 from __future__ import annotations
 
@@ -62,7 +63,6 @@ def start_value(ns: argparse.Namespace, _parser: argparse.ArgumentParser) -> dic
 SAMPLE_CLI = ServiceCli(
     Sample,
     prog="sample",
-    aliases={"stream_rate_hz": ["--stream-rate"], "subscribe": ["--listen-streams"]},
     choices={"backend": ["torch", "onnx"]},
     by_hand=["start_xy_m"],
     add_arguments=add_start,
@@ -116,9 +116,11 @@ def test_a_list_is_repeatable_and_replaces_the_default() -> None:
     assert SAMPLE_CLI.parse([]).ontology_paths == ["base.owl"]
 
 
-def test_aliases_choices_and_a_field_mapped_by_hand() -> None:
-    assert SAMPLE_CLI.parse(["--stream-rate", "5"]).stream_rate_hz == 5.0
-    assert SAMPLE_CLI.parse(["--no-listen-streams"]).subscribe is False
+def test_one_name_per_flag_choices_and_a_field_mapped_by_hand() -> None:
+    for old in (["--stream-rate", "5"], ["--no-listen-streams"]):
+        with pytest.raises(SystemExit) as refused:
+            SAMPLE_CLI.parse(old)
+        assert refused.value.code == 2
     assert SAMPLE_CLI.parse(["--start", "1,2"]).start_xy_m == (1.0, 2.0)
     assert SAMPLE_CLI.parse(["--backend", "onnx"]).backend == "onnx"
     with pytest.raises(SystemExit) as exc:
@@ -144,7 +146,7 @@ def test_a_field_with_no_flag_form_must_be_mapped_by_hand() -> None:
 
 def test_a_misspelt_field_name_is_refused() -> None:
     with pytest.raises(ValueError, match="no_such_field"):
-        ServiceCli(Sample, prog="sample", aliases={"no_such_field": ["--x"]})
+        ServiceCli(Sample, prog="sample", choices={"no_such_field": ["x"]})
 
 
 # --------------------------------------------------------------------------- the services
@@ -158,13 +160,14 @@ def test_planner_defaults_and_flags() -> None:
     assert (config.query_timeout_s, config.action_timeout_s, config.service_wait_s) == (5, 60, 30)
 
 
-def test_perception_defaults_and_old_flags() -> None:
+def test_perception_defaults_and_flags() -> None:
     assert perception_main.parse_args([]) == PerceptionConfig()
     config = perception_main.parse_args(
         [
-            *["--backend", "onnx", "--model", "m.onnx", "--label-map", "m.json"],
+            *["--backend", "onnx", "--model-path", "m.onnx", "--label-map-path", "m.json"],
             *["--threads", "1", "--score-threshold", "0.5", "--labels", "apple,plate"],
-            *["--stream-rate", "0", "--stream-camera", "overview_cam", "--fresh-timeout", "1.5"],
+            *["--stream-rate-hz", "0", "--stream-camera", "overview_cam"],
+            *["--fresh-timeout-s", "1.5"],
         ]
     )
     assert config == PerceptionConfig(
@@ -182,23 +185,28 @@ def test_perception_defaults_and_old_flags() -> None:
     assert (new.stream_rate_hz, new.fresh_timeout_s) == (4.0, 3.0)
 
 
-def test_knowledge_defaults_and_old_flags(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+def test_knowledge_defaults_and_flags(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     monkeypatch.setenv("XDG_STATE_HOME", str(tmp_path))
     journal = str(knowledge_main.default_journal_path(DEFAULT_PREFIX))
     assert journal == str(tmp_path / "artprof" / DEFAULT_PREFIX / "abox.jsonl")
     expected = msgspec.structs.replace(KnowledgeConfig(), journal_path=journal)
     assert knowledge_main.parse_args([]) == expected
     config = knowledge_main.parse_args(
-        ["--journal", "j.jsonl", "--fsync", "--no-subscribe", "--ontology", "a.owl"]
+        [
+            *["--journal-path", "j.jsonl", "--journal-fsync", "--no-subscribe"],
+            *["--ontology-paths", "a.owl"],
+        ]
     )
     assert (config.journal_path, config.journal_fsync, config.subscribe) == ("j.jsonl", True, False)
     assert config.ontology_paths == ["a.owl"]
     assert knowledge_main.parse_args(["--no-journal"]).journal_path is None
-    assert knowledge_main.parse_args(["--journal-path", "k.jsonl"]).journal_path == "k.jsonl"
+    for old in ("--journal", "--fsync", "--ontology"):
+        with pytest.raises(SystemExit):
+            knowledge_main.parse_args([old, "x"])
     assert knowledge_main.parse_args(["--detect-timeout-s", "1"]).detect_timeout_s == 1.0
 
 
-def test_executor_defaults_and_old_flags(tmp_path: Path) -> None:
+def test_executor_defaults_and_flags(tmp_path: Path) -> None:
     assert executor_main.parse_args([]) == ExecutorConfig(scene_file=str(scene_path(1)))
     config = executor_main.parse_args(
         [
@@ -242,17 +250,16 @@ def test_executor_usage_errors(argv: list[str]) -> None:
     assert exc.value.code == 2
 
 
-def test_pyrobosim_defaults_and_old_flags() -> None:
-    pytest.importorskip("pyrobosim")
+def test_pyrobosim_defaults_and_flags() -> None:
     from services.pyrobosim import __main__ as pyrobosim_main
     from services.pyrobosim.mapping import DEFAULT_MAPPING, world_path
     from services.pyrobosim.service import PyRoboSimConfig
 
     world = str(world_path("test_world.yaml"))
-    assert pyrobosim_main.parse_args(["--world", "test_world.yaml"]) == PyRoboSimConfig(world)
+    assert pyrobosim_main.parse_args(["--world-file", "test_world.yaml"]) == PyRoboSimConfig(world)
     config = pyrobosim_main.parse_args(
         [
-            *["--world", world, "--mapping", str(DEFAULT_MAPPING), "--seed", "2"],
+            *["--world-file", world, "--mapping-file", str(DEFAULT_MAPPING), "--seed", "2"],
             *["--state-rate-hz", "1", "--no-ground-truth"],
         ]
     )

@@ -9,18 +9,25 @@ this checkout); `main` is the console script. How a command reaches the services
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
 import json
 import signal
 import sys
 import threading
-from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, Any, NoReturn
+from typing import Annotated
 
 import typer
 
+from artprof.cli.checks import (
+    EventsOpt,
+    WorldOpt,
+    check_events,
+    check_goals,
+    check_scene,
+    refuse,
+    startup_failed,
+    summary,
+)
 from artprof.cli.client import (
     Client,
     ClientConfigOpt,
@@ -30,40 +37,35 @@ from artprof.cli.client import (
     TimeoutOpt,
     print_reply,
 )
-from artprof.cli.errors import Commands, one_line, startup_error_lines
+from artprof.cli.errors import Commands
 from artprof.cli.kb import kb_app
 from artprof.cli.view import view
 from artprof.conformance.suite import SuiteOptions, run_suite
 from artprof.conformance.suite import failed as failed_checks
 from artprof.conformance.suite import lines as suite_lines
 from artprof.conformance.suite import summary as suite_summary
+from artprof.system.experiment1 import EXPERIMENT1_SCENES, Experiment1Options, run_experiment1
 from artprof.system.launcher import (
+    SERVICE_MODULES,
     LaunchConfig,
     Launcher,
     StartupError,
-    available_services,
     world_launch,
 )
+from artprof.system.runner import RunOptions, run_task
 from artprof.viewer.server import port_in_use
 from core import zenoh_helper as zh
 from schemas.common import DEFAULT_PREFIX
-from schemas.events import EventError, load_events
-from schemas.knowledge import GoalError, parse_goal
 from schemas.perception import DETECT_KEY, DetectionBatch, DetectRequest
 from schemas.planner import RunRequest
+from services.executor.cli import sim
+from services.executor.scenes_cli import app as scenes_app
+from services.perception.cli import app as perception_app
 
 HELP = "`artprof`: start the system and talk to its services from a terminal."
 
 app = typer.Typer(help=HELP, no_args_is_help=True, add_completion=False, cls=Commands)
 app.add_typer(kb_app, name="kb")
-
-WorldOpt = Annotated[
-    str | None,
-    typer.Option(
-        help="PyRoboSim world YAML (a path, or a world PyRoboSim ships: test_world.yaml) "
-        "instead of a MuJoCo scene"
-    ),
-]
 
 
 @app.callback()
@@ -81,84 +83,12 @@ def _options(
 # ------------------------------------------------------------------------------- up
 
 
-def _check_scene(
-    scene: int | None, scene_file: Path | None, world: str | None = None, seed: int = 0
-) -> None:
-    """Refuse a scene the executor could not load before anything starts (one line, exit 2)."""
-    if world is not None:
-        if scene is not None or scene_file is not None:
-            typer.echo(
-                "error: --world runs a PyRoboSim world: give no --scene or --scene-file", err=True
-            )
-            raise typer.Exit(2)
-        _check_world(world)
-        return
-    try:
-        from services.executor.layout import check_layout
-        from simulator.compose import compose
-        from simulator.errors import SceneError
-        from simulator.scene import load_scene, scene_path
-    except ImportError:  # no executor in this checkout: nothing to check against
-        return
-    try:
-        if scene_file is not None:
-            check_layout(compose(load_scene(scene_file), seed))
-        elif scene is not None:
-            scene_path(scene)
-    except SceneError as exc:
-        typer.echo(f"error: {one_line(str(exc))}", err=True)
-        raise typer.Exit(2) from exc
-
-
-def _check_world(world: str) -> None:
-    """Refuse a world file that does not exist before anything starts (one line, exit 2)."""
-    try:
-        from services.pyrobosim.errors import WorldFileError
-        from services.pyrobosim.mapping import world_path
-    except ImportError as exc:
-        typer.echo(f"error: --world needs PyRoboSim ({exc})", err=True)
-        raise typer.Exit(2) from exc
-    try:
-        world_path(world)
-    except WorldFileError as exc:
-        typer.echo(f"error: {one_line(str(exc))}", err=True)
-        raise typer.Exit(2) from exc
-
-
-EventsOpt = Annotated[
-    Path | None,
-    typer.Option(
-        exists=True,
-        dir_okay=False,
-        help="an events TOML file: what someone moves, takes, closes or opens while the robot "
-        "works ([[events]], docs/events.md)",
-    ),
-]
-
-
-def _check_events(path: Path | None) -> None:
-    """An events file's shape, before anything starts (its ids are the world's to check)."""
-    if path is None:
-        return
-    try:
-        load_events(path)
-    except EventError as exc:
-        typer.echo(f"error: --events: {one_line(str(exc))}", err=True)
-        raise typer.Exit(2) from exc
-
-
-def _startup_failed(exc: StartupError) -> NoReturn:
-    for line in startup_error_lines(exc):
-        typer.echo(line, err=True)
-    raise typer.Exit(2) from exc
-
-
 @app.command()
 def up(
     port: Annotated[int, typer.Option(help="router port on 127.0.0.1")] = zh.DEFAULT_ROUTER_PORT,
     prefix: PrefixOpt = DEFAULT_PREFIX,
     services: Annotated[
-        str | None, typer.Option(help="comma-separated services (default: all that exist)")
+        str | None, typer.Option(help="comma-separated services (default: all four)")
     ] = None,
     scene: Annotated[int | None, typer.Option(help="scene number to load in the executor")] = None,
     scene_file: Annotated[Path | None, typer.Option(help="scene file to load instead")] = None,
@@ -177,8 +107,8 @@ def up(
     events: EventsOpt = None,
 ) -> None:
     """Start the embedded router and the services; stop them all with Ctrl-C."""
-    _check_scene(scene, scene_file, world, seed)
-    _check_events(events)
+    check_scene(scene, scene_file, world, seed)
+    check_events(events)
     if port_in_use(port):
         typer.echo(
             f"error: port {port} is in use on 127.0.0.1 (another `artprof up`?) - stop it, "
@@ -186,16 +116,16 @@ def up(
             err=True,
         )
         raise typer.Exit(2)
-    names = services.split(",") if services else available_services()
+    names = services.split(",") if services else list(SERVICE_MODULES)
     modules: dict[str, str] = {}
     extra: dict[str, list[str]] = {"knowledge": [], "executor": []}
     if world is not None:
         world_names, modules, extra["executor"] = world_launch(world, seed)
         names = [n for n in names if n in world_names]
     if journal is not None:
-        extra["knowledge"] += ["--journal", str(journal)]
+        extra["knowledge"] += ["--journal-path", str(journal)]
     for path in ontology or []:
-        extra["knowledge"] += ["--ontology", str(path)]
+        extra["knowledge"] += ["--ontology-paths", str(path)]
     if scene is not None:
         extra["executor"] += ["--scene", str(scene)]
     if scene_file is not None:
@@ -227,7 +157,7 @@ def up(
         sys.stdout.flush()
         stop.wait()
     except StartupError as exc:
-        _startup_failed(exc)
+        startup_failed(exc)
     finally:
         launcher.close()
     typer.echo("stopped")
@@ -284,24 +214,11 @@ def run(
     """Run a task or a goal end to end: start everything, plan, act, record, stop; exit 1 on
     failure."""
     if events is not None and connect:
-        typer.echo(
-            "error: --events goes to the executor `artprof run` starts, not --connect", err=True
-        )
-        raise typer.Exit(2)
-    _check_events(events)
-    if goal and (task is not None or obj is not None or place is not None):
-        typer.echo("error: --goal and --task (--object, --place) are exclusive", err=True)
-        raise typer.Exit(2)
-    for text in goal or []:
-        try:
-            parse_goal(text)
-        except GoalError as exc:
-            typer.echo(f"error: --goal: {exc}", err=True)
-            raise typer.Exit(2) from exc
+        refuse("--events goes to the executor `artprof run` starts, not --connect")
+    check_events(events)
+    check_goals(goal or [], task, obj, place)
     if not connect:
-        _check_scene(scene, scene_file, world, seed)
-    from artprof.system.runner import RunOptions, run_task
-
+        check_scene(scene, scene_file, world, seed)
     options = RunOptions(
         scene=scene,
         scene_file=scene_file,
@@ -323,19 +240,8 @@ def run(
         echo=None if as_json else typer.echo,
         extra_args={"executor": ["--events", str(events)]} if events is not None else None,
     )
-    summary = _summary(lambda: run_task(options), as_json)
-    raise typer.Exit(0 if summary["success"] else 1)
-
-
-def _summary(run: Callable[[], dict[str, Any]], as_json: bool) -> dict[str, Any]:
-    """Run a whole job; its summary, printed as JSON when asked."""
-    try:
-        summary = run()
-    except StartupError as exc:
-        _startup_failed(exc)
-    if as_json:
-        typer.echo(json.dumps(summary, indent=2))
-    return summary
+    result = summary(lambda: run_task(options), as_json)
+    raise typer.Exit(0 if result["success"] else 1)
 
 
 # ------------------------------------------------------------------------------- conformance
@@ -401,13 +307,11 @@ def experiment1(
     """Paper 6.1: perceive each Table 4 object, choose its operator, pick it up with that
     grasp, hold it, set it down; write Table 4, the similarity heat map and the grasp strip;
     exit 1 when an object the robot can lift was not lifted."""
-    from artprof.system.experiment1 import EXPERIMENT1_SCENES, Experiment1Options, run_experiment1
-
     if robot not in EXPERIMENT1_SCENES:
         known = ", ".join(sorted(EXPERIMENT1_SCENES))
         raise typer.BadParameter(f"unknown robot {robot!r}; known: {known}", param_hint="--robot")
     path = scene_file or EXPERIMENT1_SCENES[robot]
-    _check_scene(None, path, None, seed)
+    check_scene(None, path, None, seed)
     options = Experiment1Options(
         scene_file=path,
         seed=seed,
@@ -417,8 +321,8 @@ def experiment1(
         log_dir=log_dir,
         echo=None if as_json else typer.echo,
     )
-    summary = _summary(lambda: run_experiment1(options), as_json)
-    raise typer.Exit(0 if summary["success"] else 1)
+    result = summary(lambda: run_experiment1(options), as_json)
+    raise typer.Exit(0 if result["success"] else 1)
 
 
 # ------------------------------------------------------------------------------- detect
@@ -448,30 +352,10 @@ def detect(
     print_reply(reply, as_json, "\n".join(lines) or "nothing detected")
 
 
-def _optional_app(module: str) -> typer.Typer | None:
-    """A service's own typer app, when that service exists in this checkout."""
-    try:
-        if importlib.util.find_spec(module) is None:
-            return None
-    except ModuleNotFoundError:
-        return None
-    sub_app = getattr(importlib.import_module(module), "app", None)
-    return sub_app if isinstance(sub_app, typer.Typer) else None
-
-
 app.command()(view)
-
-_perception_app = _optional_app("services.perception.cli")
-if _perception_app is not None:
-    app.add_typer(_perception_app, name="perception")
-_scenes_app = _optional_app("services.executor.scenes_cli")
-if _scenes_app is not None:
-    app.add_typer(_scenes_app, name="scenes")
-_executor_cli = _optional_app("services.executor.cli")
-if _executor_cli is not None:
-    from services.executor.cli import sim as _sim
-
-    app.command("sim")(_sim)
+app.add_typer(perception_app, name="perception")
+app.add_typer(scenes_app, name="scenes")
+app.command("sim")(sim)
 
 
 def main() -> None:

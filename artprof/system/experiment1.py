@@ -37,7 +37,7 @@ import numpy as np
 import zenoh
 from PIL import Image, ImageDraw
 
-from artprof.system.runner import RunOptions, _load_map, _system
+from artprof.system.runner import RunOptions, load_map, system
 from core import zenoh_helper as zh
 from schemas import executor as ex
 from schemas import knowledge as kn
@@ -336,9 +336,9 @@ def run_experiment1(options: Experiment1Options) -> dict[str, Any]:
     )
     with (
         tempfile.TemporaryDirectory(prefix="artprof-exp1-") as tmp,
-        _system(run, Path(tmp)) as (session, _launcher),
+        system(run, Path(tmp)) as (session, _launcher),
     ):
-        semantic_map = _load_map(session, options.prefix)
+        semantic_map = load_map(session, options.prefix)
         frames = _Frames()
         camera_key = full_key(options.prefix, ex.FRAME_KEY.format(camera="robot_cam"))
         sub = session.declare_subscriber(camera_key, frames.on_sample)

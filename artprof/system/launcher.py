@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import importlib.util
 import logging
 import os
 import signal
@@ -29,7 +28,7 @@ SERVICE_MODULES = {
     "executor": "services.executor",
     "planner": "services.planner",
 }
-"""Service name → module run with `python -m`; a service whose module is absent is skipped."""
+"""Service name → module run with `python -m`, in start order: every one is part of the product."""
 
 WORLD_BACKEND_MODULE = "services.pyrobosim"
 """The backend that stands in for both the executor and perception on a PyRoboSim world."""
@@ -42,17 +41,9 @@ def world_launch(world: str, seed: int = 0) -> tuple[list[str], dict[str, str], 
     perception service is not started; knowledge, planner and recorder are the same as for
     the MuJoCo rooms.
     """
-    services = [name for name in available_services() if name != "perception"]
-    return services, {"executor": WORLD_BACKEND_MODULE}, ["--world", world, "--seed", str(seed)]
-
-
-def available_services() -> list[str]:
-    """Services whose code exists in this checkout, in start order."""
-    names = []
-    for name, module in SERVICE_MODULES.items():
-        if importlib.util.find_spec(f"{module}.__main__") is not None:
-            names.append(name)
-    return names
+    services = [name for name in SERVICE_MODULES if name != "perception"]
+    flags = ["--world-file", world, "--seed", str(seed)]
+    return services, {"executor": WORLD_BACKEND_MODULE}, flags
 
 
 def _path_or_none(path: Path | None) -> str | None:
@@ -71,7 +62,7 @@ class LaunchConfig:
     """Port of the embedded router on 127.0.0.1."""
     prefix: str = "artprof"
     """Key prefix of every service."""
-    services: list[str] = field(default_factory=available_services)
+    services: list[str] = field(default_factory=lambda: list(SERVICE_MODULES))
     """Which services to start."""
     extra_args: dict[str, list[str]] = field(default_factory=dict)
     """Additional flags per service (e.g. the executor's `--scene 4`)."""

@@ -15,10 +15,10 @@ import msgspec
 import zenoh
 
 from artprof.system.launcher import (
+    SERVICE_MODULES,
     LaunchConfig,
     Launcher,
     StartupError,
-    available_services,
     world_launch,
 )
 from artprof.viewer.recorder import Recorder
@@ -67,7 +67,9 @@ class RunOptions:
 
 
 @contextmanager
-def _system(options: RunOptions, run_dir: Path) -> Iterator[tuple[zenoh.Session, Launcher | None]]:
+def system(options: RunOptions, run_dir: Path) -> Iterator[tuple[zenoh.Session, Launcher | None]]:
+    """A session on the running system: the one `--connect` names, else one started here (the
+    router and every service, logs and journal under `run_dir`), stopped on leaving."""
     if options.connect:
         session = zh.open_session(
             zh.ZenohOptions(
@@ -83,7 +85,7 @@ def _system(options: RunOptions, run_dir: Path) -> Iterator[tuple[zenoh.Session,
         finally:
             session.close()
         return
-    services = available_services()
+    services = list(SERVICE_MODULES)
     modules: dict[str, str] = {}
     executor_args = ["--seed", str(options.seed)]
     if options.world is not None:
@@ -93,7 +95,7 @@ def _system(options: RunOptions, run_dir: Path) -> Iterator[tuple[zenoh.Session,
     elif options.scene is not None:
         executor_args += ["--scene", str(options.scene)]
     extra = {
-        "knowledge": ["--journal", str(run_dir / "abox.jsonl")],
+        "knowledge": ["--journal-path", str(run_dir / "abox.jsonl")],
         "executor": executor_args,
     }
     for name, args in (options.extra_args or {}).items():
@@ -112,7 +114,8 @@ def _system(options: RunOptions, run_dir: Path) -> Iterator[tuple[zenoh.Session,
         yield launcher.session, launcher
 
 
-def _load_map(session: zenoh.Session, prefix: str) -> kn.SemanticMap:
+def load_map(session: zenoh.Session, prefix: str) -> kn.SemanticMap:
+    """Ask the executor for its semantic map and load it into the knowledge base."""
     semantic_map = zh.call(
         session, full_key(prefix, SEMANTIC_MAP_KEY), SemanticMapRequest(), kn.SemanticMap, 30
     )
@@ -147,29 +150,19 @@ def run_task(options: RunOptions) -> dict[str, Any]:
 
 def _run_in(options: RunOptions, run_dir: Path, started: float) -> dict[str, Any]:
     say = options.echo or (lambda _line: None)
-    with _system(options, run_dir) as (session, launcher):
+    with system(options, run_dir) as (session, launcher):
         startup_s = time.monotonic() - started
         load = options.load_map or not options.connect
-        semantic_map = _load_map(session, options.prefix) if load else None
+        semantic_map = load_map(session, options.prefix) if load else None
         recorder = None
         if options.record is not None:
             recorder = Recorder(session, options.prefix, options.record)
             recorder.start()
             if semantic_map is not None:
                 recorder.log_map(semantic_map)
-        printed = threading.Lock()
-        step = [0]
-
-        def on_event(sample: zenoh.Sample) -> None:
-            event = msgspec.json.decode(sample.payload.to_bytes(), type=PlanEvent)
-            with printed:
-                if event.kind == "action_result":
-                    step[0] += 1
-                    say(f"{step[0]:>2}. {event.cls:<20} {event.action:<24} {event.message}")
-                elif event.kind in {"precondition_unmet", "alternative_chosen", "waiting"}:
-                    say(f"    {event.kind.replace('_', ' ')}: {event.message}")
-
-        events = session.declare_subscriber(full_key(options.prefix, EVENTS_KEY), on_event)
+        events = session.declare_subscriber(
+            full_key(options.prefix, EVENTS_KEY), progress_printer(say)
+        )
         scene_name = semantic_map.scene if semantic_map else "(running system)"
         asked = DEFAULT_TASK if options.task is None else options.task
         if options.goals:
@@ -197,7 +190,41 @@ def _run_in(options: RunOptions, run_dir: Path, started: float) -> dict[str, Any
         if not reply.success and log_dir is not None and options.log_dir is None:
             log_dir = _keep_logs(log_dir)
     wall_s = time.monotonic() - started
-    summary: dict[str, Any] = {
+    summary = run_summary(options, reply, scene_name, wall_s, startup_s)
+    summary["logs"] = str(log_dir) if log_dir is not None and not reply.success else None
+    for outcome in reply.goals:
+        say(f"    {'holds' if outcome.holds else 'FAILS'}: {outcome.condition}")
+    if reply.success:
+        say(f"done: {reply.task} in {wall_s:.1f} s ({len(reply.actions)} actions)")
+    else:
+        say(f"FAILED: {reply.reason}")
+        if summary["logs"]:
+            say(f"service logs: {summary['logs']}")
+    return summary
+
+
+def progress_printer(say: Callable[[str], None]) -> Callable[[zenoh.Sample], None]:
+    """A subscriber callback that prints the planner's events as numbered progress lines."""
+    printed = threading.Lock()
+    step = [0]
+
+    def on_event(sample: zenoh.Sample) -> None:
+        event = msgspec.json.decode(sample.payload.to_bytes(), type=PlanEvent)
+        with printed:
+            if event.kind == "action_result":
+                step[0] += 1
+                say(f"{step[0]:>2}. {event.cls:<20} {event.action:<24} {event.message}")
+            elif event.kind in {"precondition_unmet", "alternative_chosen", "waiting"}:
+                say(f"    {event.kind.replace('_', ' ')}: {event.message}")
+
+    return on_event
+
+
+def run_summary(
+    options: RunOptions, reply: RunReply, scene_name: str, wall_s: float, startup_s: float
+) -> dict[str, Any]:
+    """What `artprof run --json` prints of a run (`logs` is the caller's to add)."""
+    return {
         "scene": scene_name,
         "seed": options.seed,
         "task": reply.task,
@@ -225,14 +252,4 @@ def _run_in(options: RunOptions, run_dir: Path, started: float) -> dict[str, Any
         "decision_per_action_s": round(reply.decision_s / max(1, len(reply.actions)), 3),
         "goals": [msgspec.to_builtins(g) for g in reply.goals],
         "recording": str(options.record) if options.record else None,
-        "logs": str(log_dir) if log_dir is not None and not reply.success else None,
     }
-    for outcome in reply.goals:
-        say(f"    {'holds' if outcome.holds else 'FAILS'}: {outcome.condition}")
-    if reply.success:
-        say(f"done: {reply.task} in {wall_s:.1f} s ({len(reply.actions)} actions)")
-    else:
-        say(f"FAILED: {reply.reason}")
-        if summary["logs"]:
-            say(f"service logs: {summary['logs']}")
-    return summary

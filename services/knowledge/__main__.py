@@ -23,10 +23,9 @@ def default_journal_path(prefix: str) -> Path:
 
 
 def add_journal_arguments(parser: argparse.ArgumentParser) -> None:
-    """`--journal-path PATH` (old name `--journal`) and `--no-journal`: the `journal_path` field."""
+    """`--journal-path PATH` and `--no-journal`: the `journal_path` field."""
     parser.add_argument(
         "--journal-path",
-        "--journal",
         dest="journal_path",
         default=None,
         metavar="PATH",
@@ -46,10 +45,6 @@ CLI = ServiceCli(
     KnowledgeConfig,
     prog="python -m services.knowledge",
     description=__doc__,
-    aliases={
-        "ontology_paths": ["--ontology"],
-        "journal_fsync": ["--fsync"],
-    },
     by_hand=["journal_path"],
     add_arguments=add_journal_arguments,
     finish=journal_value,

@@ -36,12 +36,6 @@ CLI = ServiceCli(
     PerceptionConfig,
     prog="python -m services.perception",
     description=__doc__,
-    aliases={
-        "model_path": ["--model"],
-        "label_map_path": ["--label-map"],
-        "stream_rate_hz": ["--stream-rate"],
-        "fresh_timeout_s": ["--fresh-timeout"],
-    },
     choices={"backend": BACKENDS},
     by_hand=["labels"],
     add_arguments=add_labels_argument,

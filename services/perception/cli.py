@@ -61,7 +61,8 @@ def export_onnx(
     out: Annotated[Path, typer.Argument(help="the .onnx file to write (label map beside it)")],
     weights: Annotated[Path, typer.Option()] = DEFAULT_WEIGHTS,
 ) -> None:
-    """Export the torch detector to ONNX for the onnx backend (`--backend onnx --model OUT`)."""
+    """Export the torch detector to ONNX for the onnx backend (`--backend onnx --model-path
+    OUT`)."""
     from services.perception.detector import TorchDetector
     from services.perception.detector import export_onnx as export
 

@@ -253,6 +253,6 @@ def build_detector(
         return TorchDetector(Path(model_path) if model_path else DEFAULT_WEIGHTS, threads)
     if backend == "onnx":
         if not model_path:
-            raise DetectorError("the onnx backend needs a model path (--model)")
+            raise DetectorError("the onnx backend needs a model path (--model-path)")
         return OnnxDetector(Path(model_path), Path(label_map) if label_map else None, threads)
     raise DetectorError(f"unknown detector backend {backend!r}; backends: torch, onnx")

@@ -2,7 +2,7 @@
 
 It serves the executor's action keys and perception's detect over one PyRoboSim world, standing
 in for both services (`artprof/alive/executor` and `artprof/alive/perception`). Its flags are
-`PyRoboSimConfig`'s fields (`core/flags.py`); `--world-file` (old name `--world`) takes
+`PyRoboSimConfig`'s fields (`core/flags.py`); `--world-file` takes
 a path or the name of a world shipped with PyRoboSim, resolved here.
 """
 
@@ -37,7 +37,6 @@ CLI = ServiceCli(
     PyRoboSimConfig,
     prog="python -m services.pyrobosim",
     description="PyRoboSim backend: executor actions and perception's detect.",
-    aliases={"world_file": ["--world"], "mapping_file": ["--mapping"]},
     finish=resolved_files,
 )
 

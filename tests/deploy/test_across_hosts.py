@@ -51,7 +51,7 @@ SERVICES = ["knowledge", "perception", "executor", "planner"]
 ROLES = ["router", *SERVICES, "operator"]
 ENDPOINT = f"tls/{netns.ROUTER_ADDRESS}:7447"
 SERVICE_ARGS = {
-    "knowledge": [],  # --journal is added per run, in the test's tmp directory
+    "knowledge": [],  # --journal-path is added per run, in the test's tmp directory
     "perception": [],
     "executor": ["--scene", "1"],
     "planner": ["--action-timeout-s", "60", "--query-timeout-s", "20"],
@@ -174,7 +174,7 @@ def deployment(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Deployment]
             for name in SERVICES:
                 extra = SERVICE_ARGS[name]
                 if name == "knowledge":
-                    extra = [*extra, "--journal", str(journal)]
+                    extra = [*extra, "--journal-path", str(journal)]
                 procs.start(
                     name,
                     hosts[name],

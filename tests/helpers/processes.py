@@ -46,7 +46,7 @@ def running(
     extra = {name: list(args) for name, args in (extra_args or {}).items()}
     if "knowledge" in services:
         flags = extra.setdefault("knowledge", [])
-        if not {"--journal", "--journal-path", "--no-journal"} & set(flags):
+        if not {"--journal-path", "--no-journal"} & set(flags):
             flags += ["--journal-path", str(tmp_path / "abox.jsonl")]
     config = LaunchConfig(
         port=zh.free_port(),

@@ -72,7 +72,7 @@ class Run:
 def scene4(tmp_path: Path) -> Iterator[Launcher]:
     extra = {
         "executor": ["--scene", "4", "--ground-truth"],
-        "knowledge": ["--journal", str(tmp_path / "abox.jsonl")],
+        "knowledge": ["--journal-path", str(tmp_path / "abox.jsonl")],
         "planner": ["--service-wait-s", "30"],
     }
     with running(tmp_path, ALL, extra) as launcher:

@@ -17,6 +17,7 @@ import zenoh
 from artprof.system.launcher import Launcher
 from core import zenoh_helper as zh
 from schemas import knowledge as kn
+from schemas import knowledge_planning as kp
 from schemas.common import Error, full_key
 from schemas.executor import STATE_KEY, WorldState
 from schemas.perception import DETECTIONS_KEY, Detection, DetectionBatch
@@ -32,7 +33,8 @@ def system(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Launcher]:
     (the restart test leaves it restarted and serving)."""
     tmp_path = tmp_path_factory.mktemp("knowledge")
     journal = tmp_path / "abox.jsonl"
-    with running(tmp_path, ["knowledge"], {"knowledge": ["--journal", str(journal)]}) as launcher:
+    extra = {"knowledge": ["--journal-path", str(journal)]}
+    with running(tmp_path, ["knowledge"], extra) as launcher:
         yield launcher
 
 
@@ -82,13 +84,13 @@ def test_every_endpoint_answers(system: Launcher) -> None:
         kn.OperatorReply,
     )
     assert op.operator == "pickingUpFootball"
-    task = call(system, kn.TASK_KEY, kn.TaskRequest(task="TakeAnAppleToPlate"), kn.TaskReply)
+    task = call(system, kp.TASK_KEY, kp.TaskRequest(task="TakeAnAppleToPlate"), kp.TaskReply)
     pick = task.actions[0].id
-    pre = call(system, kn.PRECONDITIONS_KEY, kn.ConditionRequest(pick), kn.PreconditionsReply)
+    pre = call(system, kp.PRECONDITIONS_KEY, kp.ConditionRequest(pick), kp.PreconditionsReply)
     assert pre.holds is False
     assert pre.detect.startswith("unavailable")  # no perception service running here
     alts = call(
-        system, kn.ALTERNATIVES_KEY, kn.ConditionRequest(pick, detect=False), kn.AlternativesReply
+        system, kp.ALTERNATIVES_KEY, kp.ConditionRequest(pick, detect=False), kp.AlternativesReply
     )
     assert [a.cls for a in alts.sequences[0]] == ["OpeningABox"] or alts.sequences[0][
         -1
@@ -104,7 +106,7 @@ def test_every_endpoint_answers(system: Launcher) -> None:
     assert [i.id for i in inst.instances] == ["cup_1"]
     ask = call(system, kn.ASK_KEY, kn.AskRequest("subclass_of(X, ap:'Fruit')"), kn.AskReply)
     assert len(ask.solutions) == 5
-    ok, outcome = raw(system, kn.OUTCOME_KEY, json.dumps({"action": pick, "success": False}))
+    ok, outcome = raw(system, kp.OUTCOME_KEY, json.dumps({"action": pick, "success": False}))
     assert ok and outcome["asserted"] == []
 
 
@@ -122,8 +124,8 @@ BAD_REQUESTS: list[tuple[str, bytes, str]] = [
     (kn.OPERATOR_KEY, b'{"action": "Juggling", "object": "Apple"}', "unknown_name"),
     (kn.OPERATOR_KEY, b'{"action": "PickingUpAnObject"}', "bad_request"),
     (kn.SIMILARITY_KEY, b'{"a": "Apple", "b": "\\u00e4\\u0000\\ud83e"}', "bad_request"),
-    (kn.TASK_KEY, b'{"task": "Nope"}', "unknown_name"),
-    (kn.PRECONDITIONS_KEY, b'{"action": "PickingUpAnObject_404"}', "unknown_name"),
+    (kp.TASK_KEY, b'{"task": "Nope"}', "unknown_name"),
+    (kp.PRECONDITIONS_KEY, b'{"action": "PickingUpAnObject_404"}', "unknown_name"),
     (kn.ASK_KEY, b'{"goal": "shell(\'id\')"}', "unsafe_goal"),
     (kn.ASK_KEY, b'{"goal": "repeat, fail", "timeout_s": 0.3}', "timeout"),
     (kn.ASK_KEY, b'{"goal": "foo("}', "bad_goal"),
@@ -176,7 +178,7 @@ def test_streams_update_the_abox_and_bad_stream_messages_are_dropped(system: Lau
 
 def test_kill_9_and_restart_restores_every_acknowledged_fact(system: Launcher) -> None:
     load_scene(system)
-    task = call(system, kn.TASK_KEY, kn.TaskRequest(task="TakeAnAppleToPlate"), kn.TaskReply)
+    task = call(system, kp.TASK_KEY, kp.TaskRequest(task="TakeAnAppleToPlate"), kp.TaskReply)
     call(
         system,
         kn.TELL_KEY,
@@ -206,12 +208,12 @@ def test_kill_9_and_restart_restores_every_acknowledged_fact(system: Launcher) -
     assert msgspec.to_builtins(after) == msgspec.to_builtins(before)
     pre = call(
         system,
-        kn.PRECONDITIONS_KEY,
-        kn.ConditionRequest(task.actions[0].id, detect=False),
-        kn.PreconditionsReply,
+        kp.PRECONDITIONS_KEY,
+        kp.ConditionRequest(task.actions[0].id, detect=False),
+        kp.PreconditionsReply,
     )
     assert pre.action == task.actions[0].id
-    nxt = call(system, kn.TASK_KEY, kn.TaskRequest(task="TakeAnAppleToPlate"), kn.TaskReply)
+    nxt = call(system, kp.TASK_KEY, kp.TaskRequest(task="TakeAnAppleToPlate"), kp.TaskReply)
     assert nxt.task == "TakeAnAppleToPlate_002"
 
 
@@ -224,7 +226,7 @@ def test_a_malformed_user_ontology_stops_the_service_with_a_clear_error(tmp_path
             "-m",
             "services.knowledge",
             "--no-journal",
-            "--ontology",
+            "--ontology-paths",
             str(bad),
             "--connect",
             f"tcp/127.0.0.1:{zh.free_port()}",

@@ -21,7 +21,7 @@ pytestmark = [pytest.mark.integration, pytest.mark.slow]
 @pytest.fixture()
 def knowledge(tmp_path: Path) -> Iterator[Launcher]:
     with running(
-        tmp_path, ["knowledge"], {"knowledge": ["--journal", str(tmp_path / "j.jsonl")]}
+        tmp_path, ["knowledge"], {"knowledge": ["--journal-path", str(tmp_path / "j.jsonl")]}
     ) as launcher:
         assert launcher.session is not None
         zh.call(launcher.session, full_key("artprof", kn.MAP_KEY), SCENE, kn.MapReply, 30)

@@ -65,8 +65,8 @@ def truth(launcher: Launcher) -> GroundTruth:
 def system(tmp: Path, scene: str, stream_rate_hz: float) -> Iterator[Launcher]:
     args = {
         "executor": ["--scene-file", str(SCENES / scene), "--frame-rate-hz", "5", "--ground-truth"],
-        "perception": ["--stream-rate", str(stream_rate_hz)],
-        "knowledge": ["--journal", str(tmp / "abox.jsonl")],
+        "perception": ["--stream-rate-hz", str(stream_rate_hz)],
+        "knowledge": ["--journal-path", str(tmp / "abox.jsonl")],
     }
     with running(tmp, ["executor", "perception", "knowledge"], args, prefix=PREFIX) as launcher:
         yield launcher

@@ -66,7 +66,7 @@ def session(tmp_path_factory: pytest.TempPathFactory) -> Iterator[zenoh.Session]
                 sys.executable,
                 "-m",
                 "services.pyrobosim",
-                "--world",
+                "--world-file",
                 str(closed_doors_world(tmp)),
                 "--connect",
                 f"tcp/127.0.0.1:{port}",
