@@ -10,7 +10,7 @@ import numpy.typing as npt
 
 from schemas.executor import CameraFrame
 from schemas.perception import Detection, DetectionBatch
-from services.perception import geometry
+from services.perception import geometry, pinhole
 from services.perception.detector import Box2D, Detector
 from services.perception.labels import SEE_THROUGH, shape_of
 
@@ -119,7 +119,7 @@ class Perceiver:
         if frame.self_mask is not None:
             boxes = [b for b in boxes if _self_share(frame.self_mask, b.box_px) <= SELF_SHARE_MAX]
         fx, fy, cx, cy = frame.intrinsics
-        camera = geometry.Camera(fx, fy, cx, cy, frame.world_T_camera)
+        camera = pinhole.Camera(fx, fy, cx, cy, frame.world_T_camera)
         detections = [self._measure(frame, camera, b, boxes) for b in boxes]
         self.last = Timings(inference_s=0.0, geometry_s=time.perf_counter() - t1)
         h, w = frame.depth_m.shape
@@ -136,7 +136,7 @@ class Perceiver:
         )
 
     def _measure(
-        self, frame: RGBD, camera: geometry.Camera, box: Box2D, others: list[Box2D]
+        self, frame: RGBD, camera: pinhole.Camera, box: Box2D, others: list[Box2D]
     ) -> Detection:
         inside = [o.box_px for o in others if o is not box and _contained(o.box_px, box.box_px)]
         m = geometry.measure(

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from services.perception.geometry import Camera
+from services.perception.pinhole import Camera
 
 WIDTH, HEIGHT = 320, 240
 F_PX = (HEIGHT / 2) / math.tan(math.radians(35))

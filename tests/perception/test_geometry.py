@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from services.perception import geometry
+from services.perception import geometry, pinhole
 from tests.helpers import raycast as rc
 
 TABLE_Z = 0.40
@@ -72,7 +72,7 @@ def test_no_depth_gives_no_measurement() -> None:
 def test_backprojection_inverts_the_pinhole() -> None:
     cam = rc.look_at(EYE, (0.6, 0.0, TABLE_Z))
     depth, _ = rc.scene(rc.plane(cam, TABLE_Z), rc.plane(cam, -1.0))
-    world, valid = geometry.backproject(depth, cam, 0, 0)
+    world, valid = pinhole.backproject(depth, cam, 0, 0)
     assert valid.mean() > 0.5  # the rest looks past the far limit
     np.testing.assert_allclose(world[..., 2][valid], TABLE_Z, atol=1e-5)
 
@@ -157,7 +157,7 @@ def test_a_sphere_in_an_open_drawer_whose_front_is_level_with_its_top() -> None:
     for depth_mm, pose, box in zip(
         data["depth_mm"], data["world_T_camera"], data["box_px"], strict=True
     ):
-        cam = geometry.Camera(fx, fy, cx, cy, pose)
+        cam = pinhole.Camera(fx, fy, cx, cy, pose)
         m = geometry.measure(depth_mm.astype(np.float32) / 1000, cam, tuple(box), "sphere")
         assert m is not None
         assert np.linalg.norm(np.subtract(m.position_m, apple)) < 0.025, m

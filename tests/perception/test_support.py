@@ -8,7 +8,7 @@ import random
 import numpy as np
 
 from bench.perception import containers
-from services.perception import geometry
+from services.perception import geometry, pinhole
 from simulator.world import World
 
 APPLE_BOX_PX = (146.0, 74.6, 155.4, 82.7)
@@ -27,7 +27,7 @@ def test_an_apple_cap_over_a_box_wall_is_not_taken_for_its_support() -> None:
     try:
         f = w.render("robot_cam")
         k = f.intrinsics
-        cam = geometry.Camera(k.fx, k.fy, k.cx, k.cy, f.world_T_camera)
+        cam = pinhole.Camera(k.fx, k.fy, k.cx, k.cy, f.world_T_camera)
         m = geometry.measure(f.depth_m, cam, APPLE_BOX_PX, "sphere", rgb=f.rgb)
         truth = w.object_position_m("apple_1")
     finally:
