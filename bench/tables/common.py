@@ -1,0 +1,116 @@
+"""What every table of docs/benchmarks.md shares: the row, the number formats, the files.
+
+A row is what was measured, the figure, its baseline or target, and its provenance (the results
+file, the command that wrote it, the commit and the conditions of the draw) in one cell of its
+own, so that the figures' cells hold figures only.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[2]
+
+X = "\N{MULTIPLICATION SIGN}"
+DASH = "\N{EN DASH}"
+ARROW = "\N{RIGHTWARDS ARROW}"
+
+SUITE = ROOT / "bench" / "results.json"
+SUITE_BENCHES = ("knowledge", "load", "executor", "perception", "run", "planner", "pyrobosim")
+"""What `bench/all.py` runs for the tables (the soak, the random rooms, the grasps and the goals
+run longer on their own, each into its own file)."""
+SUITE_CMD = "bench/all.py --only " + " ".join(SUITE_BENCHES)
+
+NOTES = {
+    "bench/results.json": (
+        "2026-12-20, commit 5766b72, the whole machine to itself; before the friction grasps "
+        "(2db9974, 2026-12-21)"
+    ),
+    "bench/load/soak_30min.json": "2026-12-20, beside an earlier random-room draw",
+    "bench/generalization/results.json": "beside a perception evaluation",
+    "bench/grasp/results.json": (
+        "commit 3aa66d3, beside two stray idle executors: its seconds are inflated (the rates "
+        "are not times)"
+    ),
+    "bench/grasp/scenes.json": (
+        "commit 3aa66d3, beside two stray idle executors: its seconds are inflated (the ratios "
+        "are not times)"
+    ),
+}
+"""What a results file does not say of its own draw: when, at which commit, beside what."""
+
+
+@dataclass(frozen=True)
+class Row:
+    what: str
+    figure: str
+    target: str
+    provenance: str
+
+    def render(self) -> str:
+        return f"| {self.what} | {self.figure} | {self.target} | {self.provenance} |"
+
+
+HEADER = ("| what | figure | baseline / target | provenance |", "|---|---|---|---|")
+
+
+def load(path: Path) -> dict[str, Any]:
+    data: dict[str, Any] = json.loads(path.read_text())
+    return data
+
+
+def rel(path: Path) -> str:
+    return str(path.relative_to(ROOT))
+
+
+def provenance(path: Path, command: str | None = None, commit: str | None = None) -> str:
+    """`path` of `command`, its commit, and what NOTES knows of that draw."""
+    parts = [f"`{rel(path)}`" + (f" of `{command}`" if command else "")]
+    if commit:
+        parts.append(f"commit {commit}")
+    if rel(path) in NOTES:
+        parts.append(NOTES[rel(path)])
+    return ", ".join(parts)
+
+
+def suite(name: str) -> dict[str, Any]:
+    """The figures benchmark `name` wrote in the one run of `bench/all.py` the tables are of."""
+    entry = load(SUITE)["results"].get(name)
+    if entry is None or not entry.get("ok") or "data" not in entry:
+        raise SystemExit(f"{rel(SUITE)} has no figures of {name!r}: run {SUITE_CMD}")
+    data: dict[str, Any] = entry["data"]
+    return data
+
+
+def suite_provenance() -> str:
+    return provenance(SUITE, SUITE_CMD)
+
+
+def met(ok: bool) -> str:
+    return "met" if ok else "**not met**"
+
+
+def ms(value: float) -> str:
+    return f"{value:.2f}" if value < 10 else f"{value:,.0f}"
+
+
+def times(value: float) -> str:
+    """A ratio, to three figures at most."""
+    if value >= 100:
+        return f"{value:,.0f}{X}"
+    return f"{value:.1f}{X}" if value >= 10 else f"{value:.2f}{X}"
+
+
+def pct(value: float) -> str:
+    return f"{100 * value:.{2 if 0.97 < value < 0.99 else 1}f} %"
+
+
+def joined(values: list[float], fmt: str = ".2f", sep: str = " / ") -> str:
+    return sep.join(f"{v:{fmt}}" for v in values)
+
+
+def seeds_text(seeds: list[int], sep: str = ", ") -> str:
+    return sep.join(str(s) for s in seeds)

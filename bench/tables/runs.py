@@ -1,0 +1,194 @@
+"""Whole runs: the executor's stream, scene runs, the recording, the optimum, PyRoboSim worlds
+(all of the suite) and the random rooms (their own draws)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from bench.tables.common import (
+    DASH,
+    ROOT,
+    Row,
+    X,
+    load,
+    met,
+    pct,
+    provenance,
+    seeds_text,
+    suite,
+    suite_provenance,
+)
+
+
+def executor_rows() -> list[Row]:
+    r = suite("executor")
+    svc = r["service"]
+    ratio = r["service_x_real_time"]
+    return [
+        Row(
+            "executor, scene 4, two cameras at 10 Hz (frames through the camera model)",
+            f"{ratio:.1f}{X} real time ({svc['published']:.0f} frames published, "
+            f"{svc['received']:.0f} received); {r['frames_per_s']['rgbd_robot_cam']:.0f} RGB-D "
+            f"renders/s at 320{X}240",
+            f"target ≥ 5{X}: {met(ratio >= 5)}; the two-pass renderer "
+            f"{r['one_pass_over_two_pass']:.1f}{X} slower",
+            suite_provenance(),
+        )
+    ]
+
+
+def _share(values: list[float]) -> str:
+    return f"{100 * min(values):.1f}{DASH}{100 * max(values):.1f} %"
+
+
+def run_rows() -> list[Row]:
+    r = suite("run")
+    last = {s: runs[-1] for s, runs in r["scenes"].items()}
+    runs = list(last.values())
+    decide, know, det = (
+        [run[key] / run["run_s"] for run in runs]
+        for key in ("decision_s", "knowledge_s", "perception_s")
+    )
+    per_action = [run["decision_per_action_s"] for run in runs]
+    s4 = last.get("4")
+    s4_text = (
+        f" (scene 4: {s4['decision_s']:.2f} s of a {s4['run_s']:.1f} s run, "
+        f"{s4['perception_s']:.2f} s of it in detects)"
+        if s4
+        else ""
+    )
+    walls = " / ".join(f"{last[s]['wall_s']:.1f}" for s in sorted(last))
+    src = suite_provenance()
+    return [
+        Row(
+            f"scene {' / '.join(sorted(last))}, wall time including start-up",
+            f"{walls} s",
+            "target scene 4 < 90 s",
+            src,
+        ),
+        Row(
+            "share of the run spent deciding (all but executing actions), of which knowledge "
+            "queries with the detects they trigger, of which those detects",
+            f"{_share(decide)}, {_share(know)}, {_share(det)}{s4_text}; "
+            f"{min(per_action):.2f}{DASH}{max(per_action):.2f} s decision time per action",
+            f"target < 5 %: {met(max(decide) < 0.05)}",
+            src,
+        ),
+    ]
+
+
+def recording_rows() -> list[Row]:
+    rec = suite("run").get("recording")
+    if not rec:
+        return []
+    return [
+        Row(
+            "Rerun recording of scene 4 (3D geometry, point cloud, plan pages, layout)",
+            f"{rec['ratio']:.2f}{X} the run time without it ({rec['rrd_mb']:.1f} MB)",
+            f"target ≤ 1.10{X}: {met(rec['ratio'] <= 1.10)}",
+            suite_provenance(),
+        )
+    ]
+
+
+def planner_rows() -> list[Row]:
+    r = suite("planner")
+    return [
+        Row(
+            "executed actions vs a full-knowledge optimum (pyperplan)",
+            ", ".join(f"scene {k} {v['ratio']:.2f}{X}" for k, v in sorted(r.items())),
+            "the optimum knows where the apple is",
+            suite_provenance(),
+        )
+    ]
+
+
+def pyrobosim_rows() -> list[Row]:
+    r = suite("pyrobosim")
+    s = r["summary"]
+    missed = "; ".join(
+        f"{t['task']}, seed {t['seed']}: {t['reason']}"
+        for t in r["tasks"]
+        if t["feasible"] and not t["success"]
+    )
+    return [
+        Row(
+            f"PyRoboSim worlds: {s['tasks']} runs on three worlds {X} seeds "
+            f"{seeds_text(r['seeds'], ' and ')} (`bench/pyrobosim/run.py`, per task: "
+            f"`docs/pyrobosim.md`)",
+            f"{s['done_of_feasible']} of {s['feasible']} feasible runs done"
+            f"{' (missed: ' + missed + ')' if missed else ''}; {s['infeasible_refused']} of "
+            f"{s['tasks'] - s['feasible']} infeasible ones end with a failure listing every "
+            f"place looked at; executed actions {s['mean_ratio']:.2f}{X} the oracle's on "
+            f"average over the runs done, at most {s['max_ratio']:.2f}{X}; median run "
+            f"{s['median_run_s']:.1f} s",
+            "oracle: shortest full-knowledge plan by breadth-first search over the same world "
+            "(`bench/pyrobosim/oracle.py`)",
+            suite_provenance(),
+        )
+    ]
+
+
+GENERALIZATION = ROOT / "bench" / "generalization"
+GEN_TARGETS = {"feasible": 0.97, "done": 0.98, "ratio": 1.5}
+"""Issue 11's targets: feasible share, done share of the feasible runs, executed actions over
+the oracle's."""
+EXACT_SENSING = "exact renders, true pose"
+"""What a random-room draw without a `sensing` key saw (every draw before the camera model,
+2026-12-20)."""
+
+
+def _rooms_verdict(s: dict[str, Any]) -> str:
+    return (
+        f"issue 11 targets (≥ 97 % feasible, ≥ 98 % done, ≤ 1.5{X} the oracle's actions): "
+        f"feasible {met(s['feasible_share'] >= GEN_TARGETS['feasible'])}, done "
+        f"{met(s['success_rate'] >= GEN_TARGETS['done'])}, actions "
+        f"{met(s['mean_ratio'] <= GEN_TARGETS['ratio'])}"
+    )
+
+
+def generalization_rows() -> list[Row]:
+    path = GENERALIZATION / "results.json"
+    r = load(path)
+    s = r["summary"]
+    seeds = r["seeds"]
+    rooms = s["runs"] // len(seeds)
+    command = (
+        f"bench/generalization/run.py --rooms {rooms} --room-seed {r['room_seed']} --seeds "
+        f"{seeds_text(seeds, ' ')} --out bench/generalization/results.json"
+    )
+    failures = "; ".join(f'{n}{X} "{why}"' for why, n in s["failures_by_reason"].items())
+    infeasible = "; ".join(f'{n}{X} "{why}"' for why, n in s["infeasible_by_reason"].items())
+    row = Row(
+        f"random rooms from `artprof scenes generate` ({rooms} rooms of room seed "
+        f"{r['room_seed']} {X} jitter seeds {seeds_text(seeds, ' and ')}, "
+        f"{r.get('sensing', EXACT_SENSING)})",
+        f"{s['feasible']} of {s['runs']} runs feasible for a full-knowledge oracle "
+        f"({pct(s['feasible_share'])}); {s['done_of_feasible']} of {s['feasible']} feasible runs "
+        f"done from pixels ({pct(s['success_rate'])}); executed actions {s['mean_ratio']:.2f}{X} "
+        f"the oracle's on average. System failures: {failures or 'none'}. Oracle infeasible: "
+        f"{infeasible or 'none'}",
+        _rooms_verdict(s),
+        provenance(path, command, r.get("commit")),
+    )
+    earlier = [
+        _earlier_rooms(p)
+        for p in sorted(GENERALIZATION.glob("results_*.json"))
+        if load(p)["room_seed"] != r["room_seed"]
+    ]
+    return [row, *earlier]
+
+
+def _earlier_rooms(path: Path) -> Row:
+    r = load(path)
+    s = r["summary"]
+    dev = " (development)" if "dev" in path.name else ""
+    return Row(
+        f"random rooms, earlier draw: room seed {r['room_seed']}{dev}, "
+        f"{r.get('sensing', EXACT_SENSING)}",
+        f"{s['feasible']}/{s['runs']} feasible, {s['done_of_feasible']}/{s['feasible']} done "
+        f"({pct(s['success_rate'])}), {s['mean_ratio']:.2f}{X}",
+        _rooms_verdict(s),
+        provenance(path, commit=r.get("commit")),
+    )
