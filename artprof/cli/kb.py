@@ -17,6 +17,7 @@ import typer
 
 from artprof.cli.client import Client, ClientConfigOpt, Query, query_command
 from schemas import knowledge as kn
+from schemas import knowledge_planning as kp
 
 kb_app = typer.Typer(help="Ask the knowledge base.", no_args_is_help=True)
 
@@ -100,8 +101,8 @@ def kb_task(
     place: Annotated[str | None, typer.Option("--place", help="place class or instance")] = None,
 ) -> None:
     """Instantiate a task and print its action sequence."""
-    req = kn.TaskRequest(task=task, object=obj, place=place)
-    reply = query.request(kn.TASK_KEY, req, kn.TaskReply)
+    req = kp.TaskRequest(task=task, object=obj, place=place)
+    reply = query.request(kp.TASK_KEY, req, kp.TaskReply)
     lines = [f"{reply.task}: {reply.object_acted_on} -> {reply.to_location}"]
     lines += [f"  {a.id}  {a.cls}  via {a.operator} ({a.service_name})" for a in reply.actions]
     query.print(reply, "\n".join(lines))
@@ -114,8 +115,8 @@ def kb_preconditions(
     detect: Annotated[bool, typer.Option(help="run perception's detect first")] = True,
 ) -> None:
     """Whether an action instance's preconditions hold now, and why not."""
-    req = kn.ConditionRequest(action=action, detect=detect)
-    reply = query.request(kn.PRECONDITIONS_KEY, req, kn.PreconditionsReply)
+    req = kp.ConditionRequest(action=action, detect=detect)
+    reply = query.request(kp.PRECONDITIONS_KEY, req, kp.PreconditionsReply)
     lines = [f"{reply.action}: {'can execute' if reply.holds else 'cannot execute'}"]
     lines += [
         f"  {'ok ' if c.holds else 'NO '} {c.condition}({c.subject}) {c.reason}"
@@ -130,8 +131,8 @@ def kb_alternatives(
     action: Annotated[str, typer.Argument(help="action instance id")],
 ) -> None:
     """Pre-action sequences that could make an action's preconditions hold."""
-    req = kn.ConditionRequest(action=action, detect=False)
-    reply = query.request(kn.ALTERNATIVES_KEY, req, kn.AlternativesReply)
+    req = kp.ConditionRequest(action=action, detect=False)
+    reply = query.request(kp.ALTERNATIVES_KEY, req, kp.AlternativesReply)
     lines = [
         " -> ".join(f"{a.cls}({a.object_acted_on or a.to_location})" for a in seq)
         for seq in reply.sequences

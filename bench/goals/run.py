@@ -45,7 +45,7 @@ from core import zenoh_helper as zh  # noqa: E402
 from schemas import executor as ex  # noqa: E402
 from schemas.common import full_key  # noqa: E402
 from schemas.events import Event, events_toml  # noqa: E402
-from schemas.knowledge import parse_goal  # noqa: E402
+from schemas.knowledge_planning import parse_goal  # noqa: E402
 from services.executor.actions import Executor  # noqa: E402
 from services.pyrobosim.variants import shipped, variant  # noqa: E402
 from services.pyrobosim.world import PyRoboSimWorld  # noqa: E402

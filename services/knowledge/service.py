@@ -17,6 +17,7 @@ import zenoh
 from core import zenoh_helper as zh
 from core.service_base import ServiceBase
 from schemas import knowledge as kn
+from schemas import knowledge_planning as kp
 from schemas.common import Ping, Pong, full_key, to_json
 from schemas.executor import STATE_KEY, WorldState
 from schemas.perception import DETECT_KEY, DETECTIONS_KEY, DetectionBatch, DetectRequest
@@ -174,19 +175,19 @@ class KnowledgeService(ServiceBase):
         reply.detect = status
         return reply
 
-    def on_preconditions(self, req: kn.ConditionRequest) -> kn.PreconditionsReply:
+    def on_preconditions(self, req: kp.ConditionRequest) -> kp.PreconditionsReply:
         t0 = time.perf_counter()
         status = self.detect() if req.detect else "not_requested"
         detect_s = time.perf_counter() - t0 if req.detect else 0.0
-        reply = self.typed("preconditions", req, kn.PreconditionsReply)
+        reply = self.typed("preconditions", req, kp.PreconditionsReply)
         reply.detect = status
         reply.detect_s = detect_s
         return reply
 
-    def on_alternatives(self, req: kn.ConditionRequest) -> kn.AlternativesReply:
+    def on_alternatives(self, req: kp.ConditionRequest) -> kp.AlternativesReply:
         if req.detect:
             self.detect()
-        return self.typed("alternatives", req, kn.AlternativesReply)
+        return self.typed("alternatives", req, kp.AlternativesReply)
 
     def on_ping(self, _req: Any) -> Pong:
         return Pong(
@@ -203,19 +204,19 @@ class KnowledgeService(ServiceBase):
                 kn.SimilarityRequest,
                 self._relay("similarity", kn.SimilarityReply),
             ),
-            (kn.TASK_KEY, kn.TaskRequest, self._relay("task", kn.TaskReply)),
-            (kn.GOAL_KEY, kn.GoalRequest, self._relay("goal", kn.GoalReply)),
-            (kn.PRECONDITIONS_KEY, kn.ConditionRequest, self.on_preconditions),
-            (kn.ALTERNATIVES_KEY, kn.ConditionRequest, self.on_alternatives),
-            (kn.RESOLVE_KEY, kn.ResolveRequest, self._relay("resolve", kn.ResolveReply)),
-            (kn.OUTCOME_KEY, kn.OutcomeRequest, self._relay("outcome", kn.OutcomeReply)),
+            (kp.TASK_KEY, kp.TaskRequest, self._relay("task", kp.TaskReply)),
+            (kp.GOAL_KEY, kp.GoalRequest, self._relay("goal", kp.GoalReply)),
+            (kp.PRECONDITIONS_KEY, kp.ConditionRequest, self.on_preconditions),
+            (kp.ALTERNATIVES_KEY, kp.ConditionRequest, self.on_alternatives),
+            (kp.RESOLVE_KEY, kp.ResolveRequest, self._relay("resolve", kp.ResolveReply)),
+            (kp.OUTCOME_KEY, kp.OutcomeRequest, self._relay("outcome", kp.OutcomeReply)),
             (kn.TELL_KEY, kn.TellRequest, self._relay("tell", kn.TellReply)),
             (kn.MAP_KEY, kn.SemanticMap, self._relay("map", kn.MapReply)),
             (kn.PING_KEY, Ping, self.on_ping),
         ]
         # Requests that may wait on perception get threads of their own; the rest are answered
         # on the Prolog thread itself, one thread hop fewer.
-        may_detect = {kn.INSTANCES_KEY, kn.PRECONDITIONS_KEY, kn.ALTERNATIVES_KEY}
+        may_detect = {kn.INSTANCES_KEY, kp.PRECONDITIONS_KEY, kp.ALTERNATIVES_KEY}
         for suffix, request_type, handler in routes:
             self.serve(
                 suffix, request_type, handler, None if suffix in may_detect else self.worker.run

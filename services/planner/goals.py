@@ -15,7 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from schemas import knowledge as kn
+from schemas import knowledge_planning as kp
 from schemas.planner import ExecutedAction, GoalOutcome
 
 RELATION_ORDER = {"on": 0, "in": 0, "open": 1, "closed": 2}
@@ -25,7 +25,7 @@ ROUNDS_PER_CONDITION = 8
 
 
 class GoalKnowledge(Protocol):
-    def goal(self, request: kn.GoalRequest) -> kn.GoalReply: ...
+    def goal(self, request: kp.GoalRequest) -> kp.GoalReply: ...
 
 
 class GoalRefusedError(Exception):
@@ -37,7 +37,7 @@ class GoalRun:
     """What pursuing a goal needs of the planner's run: achieve one task action (Algorithm 1),
     the actions executed so far, the reason of the last failure, and plan events."""
 
-    achieve: Callable[[kn.ActionInstance], bool]
+    achieve: Callable[[kp.ActionInstance], bool]
     executed: Callable[[], list[ExecutedAction]]
     failure: Callable[[], str]
     emit: Callable[[str, str, dict[str, Any]], None]
@@ -45,15 +45,15 @@ class GoalRun:
     """The task instances made for the goal's conditions, in the order they ran."""
 
 
-def parse_goals(texts: list[str]) -> list[kn.GoalCondition]:
+def parse_goals(texts: list[str]) -> list[kp.GoalCondition]:
     """The conditions of `texts`; raises `GoalRefusedError` for one that does not parse."""
     try:
-        return [kn.parse_goal(text) for text in texts]
-    except kn.GoalError as exc:
+        return [kp.parse_goal(text) for text in texts]
+    except kp.GoalError as exc:
         raise GoalRefusedError(str(exc)) from exc
 
 
-def _status_details(reply: kn.GoalReply) -> dict[str, Any]:
+def _status_details(reply: kp.GoalReply) -> dict[str, Any]:
     return {
         "conditions": [
             {"condition": c.condition, "holds": c.holds, "reason": c.reason, "pending": c.pending}
@@ -62,16 +62,16 @@ def _status_details(reply: kn.GoalReply) -> dict[str, Any]:
     }
 
 
-def _same(a: kn.GoalStatus, b: kn.GoalStatus) -> bool:
+def _same(a: kp.GoalStatus, b: kp.GoalStatus) -> bool:
     return (a.holds, a.pending, a.left_to_search) == (b.holds, b.pending, b.left_to_search)
 
 
 def pursue_goals(
-    knowledge: GoalKnowledge, run: GoalRun, conditions: list[kn.GoalCondition]
+    knowledge: GoalKnowledge, run: GoalRun, conditions: list[kp.GoalCondition]
 ) -> tuple[list[GoalOutcome], str]:
     """Make every condition hold, as far as the robot can; returns each condition's outcome and
     the reason for those that do not hold (empty when all do)."""
-    status = knowledge.goal(kn.GoalRequest(conditions))
+    status = knowledge.goal(kp.GoalRequest(conditions))
     run.emit(
         "goal_checked", "; ".join(c.condition for c in status.conditions), _status_details(status)
     )
@@ -83,7 +83,7 @@ def pursue_goals(
             break
         index = min(todo, key=lambda i: (RELATION_ORDER[conditions[i].relation], i))
         before = status.conditions[index]
-        made = knowledge.goal(kn.GoalRequest(conditions, achieve=index))
+        made = knowledge.goal(kp.GoalRequest(conditions, achieve=index))
         if made.task is None:
             given_up[index] = f"no action the robot knows makes it hold ({before.reason})"
             continue
@@ -101,7 +101,7 @@ def pursue_goals(
         done = len(run.executed())
         succeeded = all(run.achieve(action) for action in task.actions)
         achieved_by[index] += [a.action for a in run.executed()[done:]]
-        status = knowledge.goal(kn.GoalRequest(conditions))
+        status = knowledge.goal(kp.GoalRequest(conditions))
         run.emit("goal_checked", before.condition, _status_details(status))
         after = status.conditions[index]
         if not after.holds and _same(before, after):

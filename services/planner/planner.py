@@ -16,7 +16,7 @@ from typing import Any, Protocol
 
 import msgspec
 
-from schemas import knowledge as kn
+from schemas import knowledge_planning as kp
 from schemas.executor import ActionResult
 from schemas.planner import (
     DEFAULT_TASK,
@@ -45,12 +45,12 @@ SETTLE_MAX_LOOKS = 5
 class Knowledge(Protocol):
     """The knowledge-base queries the planner needs."""
 
-    def task(self, request: kn.TaskRequest) -> kn.TaskReply: ...
-    def preconditions(self, action: str) -> kn.PreconditionsReply: ...
-    def alternatives(self, action: str) -> kn.AlternativesReply: ...
-    def resolve(self, action: str) -> kn.ResolveReply: ...
-    def outcome(self, request: kn.OutcomeRequest) -> kn.OutcomeReply: ...
-    def goal(self, request: kn.GoalRequest) -> kn.GoalReply: ...
+    def task(self, request: kp.TaskRequest) -> kp.TaskReply: ...
+    def preconditions(self, action: str) -> kp.PreconditionsReply: ...
+    def alternatives(self, action: str) -> kp.AlternativesReply: ...
+    def resolve(self, action: str) -> kp.ResolveReply: ...
+    def outcome(self, request: kp.OutcomeRequest) -> kp.OutcomeReply: ...
+    def goal(self, request: kp.GoalRequest) -> kp.GoalReply: ...
 
 
 class Robot(Protocol):
@@ -81,19 +81,19 @@ class _Run:
     attempts: dict[str, int] = field(default_factory=dict)
 
 
-def _names(seq: list[kn.ActionInstance]) -> str:
+def _names(seq: list[kp.ActionInstance]) -> str:
     return " -> ".join(f"{a.cls}({a.object_acted_on or a.to_location})" for a in seq)
 
 
-def _unmet_set(pre: kn.PreconditionsReply) -> set[tuple[str, str | None]]:
+def _unmet_set(pre: kp.PreconditionsReply) -> set[tuple[str, str | None]]:
     return {(c.condition, c.subject) for c in pre.conditions if not c.holds}
 
 
-def _unmet_preds(pre: kn.PreconditionsReply) -> set[tuple[str, str]]:
+def _unmet_preds(pre: kp.PreconditionsReply) -> set[tuple[str, str]]:
     return {(c.predicate, c.role) for c in pre.conditions if not c.holds}
 
 
-def _addressed(alts: kn.AlternativesReply, number: int) -> tuple[str, str] | None:
+def _addressed(alts: kp.AlternativesReply, number: int) -> tuple[str, str] | None:
     """The unmet condition (predicate, role) alternative `number` was planned to make hold."""
     if number > len(alts.scores):
         return None
@@ -101,11 +101,11 @@ def _addressed(alts: kn.AlternativesReply, number: int) -> tuple[str, str] | Non
     return (score.addresses, score.role)
 
 
-def _unmet(pre: kn.PreconditionsReply) -> str:
+def _unmet(pre: kp.PreconditionsReply) -> str:
     return "; ".join(c.reason or c.condition for c in pre.conditions if not c.holds)
 
 
-def _checked(pre: kn.PreconditionsReply) -> list[dict[str, Any]]:
+def _checked(pre: kp.PreconditionsReply) -> list[dict[str, Any]]:
     """The preconditions as checked, for plan events (and so for the recording)."""
     return [
         {"condition": c.condition, "subject": c.subject, "holds": c.holds, "reason": c.reason}
@@ -113,9 +113,9 @@ def _checked(pre: kn.PreconditionsReply) -> list[dict[str, Any]]:
     ]
 
 
-def _ranked(alts: kn.AlternativesReply) -> list[dict[str, Any]]:
+def _ranked(alts: kp.AlternativesReply) -> list[dict[str, Any]]:
     """The alternatives in the knowledge base's order, each with what ranked it."""
-    scores: list[kn.AlternativeScore | None] = list(alts.scores)
+    scores: list[kp.AlternativeScore | None] = list(alts.scores)
     scores += [None] * (len(alts.sequences) - len(scores))
     return [
         {
@@ -159,7 +159,7 @@ class DynamicPlanner:
             success = all(o.holds for o in outcomes)
         else:
             task = self.knowledge.task(
-                kn.TaskRequest(
+                kp.TaskRequest(
                     task=DEFAULT_TASK if request.task is None else request.task,
                     object=request.object,
                     place=request.place,
@@ -224,7 +224,7 @@ class DynamicPlanner:
 
     # ------------------------------------------------------------------ Algorithm 1
 
-    def _achieve(self, run: _Run, action: kn.ActionInstance, depth: int) -> bool:
+    def _achieve(self, run: _Run, action: kp.ActionInstance, depth: int) -> bool:
         """Execute `action`, first making its preconditions hold when they do not."""
         pre = self.knowledge.preconditions(action.id)
         if depth > 0 and pre.achieved:
@@ -294,7 +294,7 @@ class DynamicPlanner:
         )
         return False
 
-    def _resolve_settled(self, action_id: str) -> kn.ResolveReply:
+    def _resolve_settled(self, action_id: str) -> kp.ResolveReply:
         """What the action acts on, once perception has settled where it is. For an object
         perception placed, look again (a precondition check triggers a fresh detect) at least
         SETTLE_MIN_LOOKS times and until two resolves agree within SETTLED_M, at most
@@ -318,7 +318,7 @@ class DynamicPlanner:
         return resolved
 
     def _execute(
-        self, run: _Run, action: kn.ActionInstance, depth: int, pre: kn.PreconditionsReply
+        self, run: _Run, action: kp.ActionInstance, depth: int, pre: kp.PreconditionsReply
     ) -> bool:
         """Perform the action; repeat it while it fails with its preconditions still holding."""
         while True:
@@ -356,7 +356,7 @@ class DynamicPlanner:
             result = self.knowledge.perform(self.robot, resolved.operator.service_name, request)
             # the outcome is about what was acted on, not what the roles resolve to afterwards
             acted_on = {role: b.entity for role, b in resolved.roles.items() if b.entity}
-            outcome = kn.OutcomeRequest(
+            outcome = kp.OutcomeRequest(
                 action.id, result.success, result.reason, result.code, acted_on, result.stamp_s
             )
             reply = self.knowledge.outcome(outcome)
@@ -409,7 +409,7 @@ class DynamicPlanner:
                 )
                 return False
 
-    def _unconfirmed(self, run: _Run, action: kn.ActionInstance, effects: list[str]) -> str:
+    def _unconfirmed(self, run: _Run, action: kp.ActionInstance, effects: list[str]) -> str:
         """The effects of a succeeded action that a fresh reading does not show (empty when
         there are none to confirm, or all hold)."""
         if not effects or self.knowledge.preconditions(action.id).achieved:
@@ -420,8 +420,8 @@ class DynamicPlanner:
     def _unmet_event(
         self,
         run: _Run,
-        action: kn.ActionInstance,
-        pre: kn.PreconditionsReply,
+        action: kp.ActionInstance,
+        pre: kp.PreconditionsReply,
         depth: int,
         **context: Any,
     ) -> None:
@@ -439,7 +439,7 @@ class DynamicPlanner:
         self,
         kind: str,
         run: _Run,
-        action: kn.ActionInstance | None = None,
+        action: kp.ActionInstance | None = None,
         message: str = "",
         details: dict[str, Any] | None = None,
     ) -> None:
@@ -471,24 +471,24 @@ class _TimedKnowledge:
         finally:
             self.timing.knowledge_s += time.perf_counter() - t0
 
-    def task(self, request: kn.TaskRequest) -> kn.TaskReply:
+    def task(self, request: kp.TaskRequest) -> kp.TaskReply:
         return self._timed(self.inner.task, request)  # type: ignore[no-any-return]
 
-    def preconditions(self, action: str) -> kn.PreconditionsReply:
-        reply: kn.PreconditionsReply = self._timed(self.inner.preconditions, action)
+    def preconditions(self, action: str) -> kp.PreconditionsReply:
+        reply: kp.PreconditionsReply = self._timed(self.inner.preconditions, action)
         self.timing.perception_s += reply.detect_s
         return reply
 
-    def alternatives(self, action: str) -> kn.AlternativesReply:
+    def alternatives(self, action: str) -> kp.AlternativesReply:
         return self._timed(self.inner.alternatives, action)  # type: ignore[no-any-return]
 
-    def resolve(self, action: str) -> kn.ResolveReply:
+    def resolve(self, action: str) -> kp.ResolveReply:
         return self._timed(self.inner.resolve, action)  # type: ignore[no-any-return]
 
-    def outcome(self, request: kn.OutcomeRequest) -> kn.OutcomeReply:
+    def outcome(self, request: kp.OutcomeRequest) -> kp.OutcomeReply:
         return self._timed(self.inner.outcome, request)  # type: ignore[no-any-return]
 
-    def goal(self, request: kn.GoalRequest) -> kn.GoalReply:
+    def goal(self, request: kp.GoalRequest) -> kp.GoalReply:
         return self._timed(self.inner.goal, request)  # type: ignore[no-any-return]
 
     def perform(self, robot: Robot, service_name: str, request: dict[str, Any]) -> ActionResult:

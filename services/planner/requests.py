@@ -21,7 +21,7 @@ from typing import Any
 import msgspec
 
 from schemas import executor as ex
-from schemas import knowledge as kn
+from schemas import knowledge_planning as kp
 
 
 class RequestBuildError(Exception):
@@ -37,7 +37,7 @@ def request_type(name: str) -> type[msgspec.Struct]:
     raise RequestBuildError(f"serviceReq {name!r} is not an executor request; known: {known}")
 
 
-def build_request(resolved: kn.ResolveReply) -> dict[str, Any]:
+def build_request(resolved: kp.ResolveReply) -> dict[str, Any]:
     """The JSON object to send to the operator's executor key."""
     assert resolved.operator is not None
     operator = resolved.operator

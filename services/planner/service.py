@@ -14,7 +14,7 @@ import zenoh
 
 from core import zenoh_helper as zh
 from core.service_base import ServiceBase
-from schemas import knowledge as kn
+from schemas import knowledge_planning as kp
 from schemas.common import Ping, Pong, full_key, to_json
 from schemas.executor import ActionResult
 from schemas.planner import EVENTS_KEY, PING_KEY, RUN_KEY, PlanEvent, RunReply, RunRequest
@@ -99,27 +99,27 @@ class ZenohKnowledge:
             hint = f" ({exc.error.hint})" if exc.error.hint else ""
             raise PlanningError(f"{what} refused: {exc.error.message}{hint}") from exc
 
-    def task(self, request: kn.TaskRequest) -> kn.TaskReply:
-        return self._refusable("task", kn.TASK_KEY, request, kn.TaskReply)
+    def task(self, request: kp.TaskRequest) -> kp.TaskReply:
+        return self._refusable("task", kp.TASK_KEY, request, kp.TaskReply)
 
-    def goal(self, request: kn.GoalRequest) -> kn.GoalReply:
-        return self._refusable("goal", kn.GOAL_KEY, request, kn.GoalReply)
+    def goal(self, request: kp.GoalRequest) -> kp.GoalReply:
+        return self._refusable("goal", kp.GOAL_KEY, request, kp.GoalReply)
 
-    def preconditions(self, action: str) -> kn.PreconditionsReply:
+    def preconditions(self, action: str) -> kp.PreconditionsReply:
         return self._q(
-            kn.PRECONDITIONS_KEY, kn.ConditionRequest(action, detect=True), kn.PreconditionsReply
+            kp.PRECONDITIONS_KEY, kp.ConditionRequest(action, detect=True), kp.PreconditionsReply
         )
 
-    def alternatives(self, action: str) -> kn.AlternativesReply:
+    def alternatives(self, action: str) -> kp.AlternativesReply:
         return self._q(
-            kn.ALTERNATIVES_KEY, kn.ConditionRequest(action, detect=False), kn.AlternativesReply
+            kp.ALTERNATIVES_KEY, kp.ConditionRequest(action, detect=False), kp.AlternativesReply
         )
 
-    def resolve(self, action: str) -> kn.ResolveReply:
-        return self._q(kn.RESOLVE_KEY, kn.ResolveRequest(action), kn.ResolveReply)
+    def resolve(self, action: str) -> kp.ResolveReply:
+        return self._q(kp.RESOLVE_KEY, kp.ResolveRequest(action), kp.ResolveReply)
 
-    def outcome(self, request: kn.OutcomeRequest) -> kn.OutcomeReply:
-        return self._q(kn.OUTCOME_KEY, request, kn.OutcomeReply)
+    def outcome(self, request: kp.OutcomeRequest) -> kp.OutcomeReply:
+        return self._q(kp.OUTCOME_KEY, request, kp.OutcomeReply)
 
 
 class ZenohRobot:

@@ -22,6 +22,7 @@ import pytest
 from artprof.system.launcher import Launcher
 from schemas import executor as ex
 from schemas import knowledge as kn
+from schemas import knowledge_planning as kp
 from schemas.common import Error, Pong, full_key
 from tests.helpers.deploy import REPO, run_zenoh_cli, zenoh_cli
 from tests.helpers.processes import running
@@ -33,12 +34,12 @@ REPLY_TYPES: dict[str, type[Any]] = {
     kn.INSTANCES_KEY: kn.InstancesReply,
     kn.OPERATOR_KEY: kn.OperatorReply,
     kn.SIMILARITY_KEY: kn.SimilarityReply,
-    kn.TASK_KEY: kn.TaskReply,
-    kn.GOAL_KEY: kn.GoalReply,
-    kn.PRECONDITIONS_KEY: kn.PreconditionsReply,
-    kn.ALTERNATIVES_KEY: kn.AlternativesReply,
-    kn.RESOLVE_KEY: kn.ResolveReply,
-    kn.OUTCOME_KEY: kn.OutcomeReply,
+    kp.TASK_KEY: kp.TaskReply,
+    kp.GOAL_KEY: kp.GoalReply,
+    kp.PRECONDITIONS_KEY: kp.PreconditionsReply,
+    kp.ALTERNATIVES_KEY: kp.AlternativesReply,
+    kp.RESOLVE_KEY: kp.ResolveReply,
+    kp.OUTCOME_KEY: kp.OutcomeReply,
     kn.TELL_KEY: kn.TellReply,
     kn.PING_KEY: Pong,
     **{f"executor/action/{name}": ex.ActionResult for name in ex.ACTION_NAMES},
@@ -117,9 +118,9 @@ def test_a_readme_example_answers_with_its_typed_reply(
     match typed:
         case kn.SimilarityReply():
             assert round(typed.similarity, 2) == 0.95
-        case kn.TaskReply():
+        case kp.TaskReply():
             assert typed.task.startswith("TakeAnAppleToPlate_") and typed.actions
-        case kn.GoalReply():
+        case kp.GoalReply():
             assert [c.condition for c in typed.conditions] == ["Apple on plate_1"]
         case kn.SemanticMap():
             assert "plate_1" in msgspec.json.encode(typed).decode()

@@ -22,6 +22,7 @@ from artprof.system.launcher import Launcher
 from core import zenoh_helper as zh
 from schemas import executor as ex
 from schemas import knowledge as kn
+from schemas import knowledge_planning as kp
 from schemas import perception as pc
 from schemas import planner as pl
 from schemas.common import Error, full_key
@@ -39,20 +40,20 @@ TARGETS: dict[str, tuple[type[msgspec.Struct], dict[str, Any], list[str]]] = {
         ["action", "object"],
     ),
     kn.SIMILARITY_KEY: (kn.SimilarityRequest, {"a": "Apple", "b": "Orange"}, ["a", "b"]),
-    kn.TASK_KEY: (kn.TaskRequest, {"task": "TakeAnAppleToPlate"}, ["task", "object", "place"]),
-    kn.PRECONDITIONS_KEY: (
-        kn.ConditionRequest,
+    kp.TASK_KEY: (kp.TaskRequest, {"task": "TakeAnAppleToPlate"}, ["task", "object", "place"]),
+    kp.PRECONDITIONS_KEY: (
+        kp.ConditionRequest,
         {"action": "PickingUpAnObject_001", "detect": False},
         ["action"],
     ),
-    kn.ALTERNATIVES_KEY: (
-        kn.ConditionRequest,
+    kp.ALTERNATIVES_KEY: (
+        kp.ConditionRequest,
         {"action": "PickingUpAnObject_001", "detect": False},
         ["action"],
     ),
-    kn.RESOLVE_KEY: (kn.ResolveRequest, {"action": "PickingUpAnObject_001"}, ["action"]),
-    kn.OUTCOME_KEY: (
-        kn.OutcomeRequest,
+    kp.RESOLVE_KEY: (kp.ResolveRequest, {"action": "PickingUpAnObject_001"}, ["action"]),
+    kp.OUTCOME_KEY: (
+        kp.OutcomeRequest,
         {"action": "PickingUpAnObject_001", "success": False},
         ["action"],
     ),

@@ -7,7 +7,7 @@ from typing import Any
 
 import pytest
 
-from schemas.knowledge import GoalError, parse_goal
+from schemas.knowledge_planning import GoalError, parse_goal
 from services.knowledge.prolog import KnowledgeError
 from tests.helpers.kb import KB
 from tests.helpers.kb_world import SCENE_MAP, batch, detection, state

@@ -7,7 +7,7 @@ from typing import Any
 import msgspec
 import pytest
 
-from schemas import knowledge as kn
+from schemas import knowledge_planning as kp
 from schemas.planner import PlanEvent, RunReply, RunRequest
 from services.knowledge.prolog import KnowledgeError, PrologWorker
 from services.planner.planner import DynamicPlanner, PlanningError
@@ -22,13 +22,13 @@ from tests.planner.test_planner import (
 
 
 class GoalKnowledge(SymbolicKnowledge):
-    def goal(self, request: kn.GoalRequest) -> kn.GoalReply:
+    def goal(self, request: kp.GoalRequest) -> kp.GoalReply:
         self.sense()
         try:
             reply = self.worker.call("goal", msgspec.to_builtins(request))
         except KnowledgeError as exc:
             raise PlanningError(f"goal refused: {exc.message} ({exc.hint})") from exc
-        return msgspec.convert(reply, kn.GoalReply)
+        return msgspec.convert(reply, kp.GoalReply)
 
 
 def run_goal(

@@ -15,7 +15,7 @@ from typing import Any
 import msgspec
 import pytest
 
-from schemas import knowledge as kn
+from schemas import knowledge_planning as kp
 from schemas.executor import ActionResult
 from schemas.planner import PlanEvent, RunRequest
 from services.knowledge.prolog import KnowledgeError, PrologWorker
@@ -100,29 +100,29 @@ class SymbolicKnowledge:
             },
         )
 
-    def task(self, request: kn.TaskRequest) -> kn.TaskReply:
+    def task(self, request: kp.TaskRequest) -> kp.TaskReply:
         try:
-            return msgspec.convert(self.worker.call("task", request), kn.TaskReply)
+            return msgspec.convert(self.worker.call("task", request), kp.TaskReply)
         except KnowledgeError as exc:
             raise PlanningError(f"task refused: {exc.message} ({exc.hint})") from exc
 
-    def preconditions(self, action: str) -> kn.PreconditionsReply:
+    def preconditions(self, action: str) -> kp.PreconditionsReply:
         self.sense()
         return msgspec.convert(
-            self.worker.call("preconditions", {"action": action}), kn.PreconditionsReply
+            self.worker.call("preconditions", {"action": action}), kp.PreconditionsReply
         )
 
-    def alternatives(self, action: str) -> kn.AlternativesReply:
+    def alternatives(self, action: str) -> kp.AlternativesReply:
         return msgspec.convert(
-            self.worker.call("alternatives", {"action": action}), kn.AlternativesReply
+            self.worker.call("alternatives", {"action": action}), kp.AlternativesReply
         )
 
-    def resolve(self, action: str) -> kn.ResolveReply:
-        return msgspec.convert(self.worker.call("resolve", {"action": action}), kn.ResolveReply)
+    def resolve(self, action: str) -> kp.ResolveReply:
+        return msgspec.convert(self.worker.call("resolve", {"action": action}), kp.ResolveReply)
 
-    def outcome(self, request: kn.OutcomeRequest) -> kn.OutcomeReply:
+    def outcome(self, request: kp.OutcomeRequest) -> kp.OutcomeReply:
         reply = self.worker.call("outcome", msgspec.to_builtins(request))
-        return msgspec.convert(reply, kn.OutcomeReply)
+        return msgspec.convert(reply, kp.OutcomeReply)
 
 
 class SymbolicRobot:
@@ -222,12 +222,12 @@ class PhantomKnowledge(SymbolicKnowledge):
 
     vanished = 0
 
-    def resolve(self, action: str) -> kn.ResolveReply:
+    def resolve(self, action: str) -> kp.ResolveReply:
         reply = super().resolve(action)
         obj = reply.roles.get("objectActedOn")
         if obj is not None and reply.cls == "PickingUpAnObject" and not PhantomKnowledge.vanished:
             PhantomKnowledge.vanished += 1
-            reply.roles["objectActedOn"] = kn.Binding(value=obj.value, entity=None)
+            reply.roles["objectActedOn"] = kp.Binding(value=obj.value, entity=None)
         return reply
 
 
@@ -247,7 +247,7 @@ class SlowDetectKnowledge(SymbolicKnowledge):
 
     DETECT_S = 0.02
 
-    def preconditions(self, action: str) -> kn.PreconditionsReply:
+    def preconditions(self, action: str) -> kp.PreconditionsReply:
         t0 = time.perf_counter()
         time.sleep(self.DETECT_S)
         reply = super().preconditions(action)
@@ -460,15 +460,15 @@ class _SettlingKnowledge:
         self.resolves = 0
         self.looks = 0
 
-    def resolve(self, action: str) -> kn.ResolveReply:
+    def resolve(self, action: str) -> kp.ResolveReply:
         p = self.positions[min(self.resolves, len(self.positions) - 1)]
         self.resolves += 1
-        binding = kn.Binding("Apple", "apple_1", position_m=p, source="perception")
-        return kn.ResolveReply(action, "PickingUpAnObject", {"objectActedOn": binding})
+        binding = kp.Binding("Apple", "apple_1", position_m=p, source="perception")
+        return kp.ResolveReply(action, "PickingUpAnObject", {"objectActedOn": binding})
 
-    def preconditions(self, action: str) -> kn.PreconditionsReply:
+    def preconditions(self, action: str) -> kp.PreconditionsReply:
         self.looks += 1
-        return kn.PreconditionsReply(action=action, holds=True, conditions=[])
+        return kp.PreconditionsReply(action=action, holds=True, conditions=[])
 
 
 def test_an_action_on_a_perceived_object_waits_until_its_position_settles() -> None:
@@ -482,8 +482,8 @@ def test_an_action_on_a_perceived_object_waits_until_its_position_settles() -> N
     assert knowledge.looks == 4
     # a map entity is taken as it is, with no look
     steady = _SettlingKnowledge([off])
-    steady_binding = kn.Binding("Plate", "plate_1", position_m=off, source="map")
-    steady.resolve = lambda action: kn.ResolveReply(  # type: ignore[method-assign]
+    steady_binding = kp.Binding("Plate", "plate_1", position_m=off, source="map")
+    steady.resolve = lambda action: kp.ResolveReply(  # type: ignore[method-assign]
         action, "PuttingDownAnObject", {"objectActedOn": steady_binding}
     )
     DynamicPlanner(steady, SymbolicRobot(SymbolicWorld("table_1")))._resolve_settled("x")  # type: ignore[arg-type]

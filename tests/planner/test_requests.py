@@ -7,6 +7,7 @@ import pytest
 
 from schemas import executor as ex
 from schemas import knowledge as kn
+from schemas import knowledge_planning as kp
 from services.planner.requests import RequestBuildError, build_request, request_type
 from tests.helpers.kb import KB
 
@@ -25,9 +26,9 @@ def test_operators_name_real_executor_keys_and_requests(kb: KB) -> None:
         assert issubclass(request_type(row["R"]), msgspec.Struct)
 
 
-def resolved_pick_up(apple: kn.Binding, operator: str) -> kn.ResolveReply:
+def resolved_pick_up(apple: kp.Binding, operator: str) -> kp.ResolveReply:
     """`PickingUpAnObject_001` resolved: `apple` the object it acts on, by `operator`."""
-    return kn.ResolveReply(
+    return kp.ResolveReply(
         action="PickingUpAnObject_001",
         cls="PickingUpAnObject",
         roles={"objectActedOn": apple},
@@ -43,13 +44,13 @@ def test_unknown_request_type_lists_the_known_ones() -> None:
 
 
 def test_a_pick_up_without_a_located_object_is_not_sent() -> None:
-    resolved = resolved_pick_up(kn.Binding(value="Apple", entity=None), "pickingUpOrange")
+    resolved = resolved_pick_up(kp.Binding(value="Apple", entity=None), "pickingUpOrange")
     with pytest.raises(RequestBuildError, match="no known position for Apple"):
         build_request(resolved)
 
 
 def test_a_pick_up_carries_the_objects_size_the_knowledge_base_has() -> None:
-    apple = kn.Binding(
+    apple = kp.Binding(
         value="Apple",
         entity="apple_1",
         position_m=(1.0, 0.0, 0.45),
