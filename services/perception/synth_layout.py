@@ -7,6 +7,7 @@ import colorsys
 import math
 import random
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from typing import Any
 
 from simulator.catalog import Catalog, load_catalog
@@ -62,10 +63,35 @@ def _footprint_radius(catalog: Catalog, spec: EntitySpec) -> float:
 
 def random_scene(rng: random.Random, catalog: Catalog) -> SceneFile:
     """A random arrangement of furniture and objects (no pose jitter: the layout is random)."""
-    furniture: list[EntitySpec] = []
-    taken: list[tuple[float, float, float]] = [(0.0, 0.0, 0.0)]
+    layout = _Layout(rng, catalog)
+    tables = layout.add_tables()
+    box_open = layout.add_box()
+    drawer_open = layout.add_cabinet()
+    plate_on = layout.add_plate(tables)
+    objects = layout.objects(tables, box_open, drawer_open, plate_on)
+    return SceneFile(
+        name="synth",
+        robot=RobotStart(),
+        jitter=Jitter(0.0, 0.0, 0.0, 0.0, 0.0),
+        furniture=layout.furniture,
+        objects=objects,
+    )
 
-    def free_spot(radius: float, r_min: float, r_max: float) -> tuple[float, float] | None:
+
+@dataclass
+class _Layout:
+    """A random scene as it is drawn, piece by piece in a fixed order (the same seed, the same
+    scene): the furniture so far and the floor it takes."""
+
+    rng: random.Random
+    catalog: Catalog
+    furniture: list[EntitySpec] = field(default_factory=list)
+    taken: list[tuple[float, float, float]] = field(default_factory=list)
+    """(x_m, y_m, radius_m) of every footprint on the floor."""
+
+    def free_spot(self, radius: float, r_min: float, r_max: float) -> tuple[float, float] | None:
+        """A floor spot `r_min`..`r_max` from the origin, 0.25 m clear of every footprint."""
+        rng, taken = self.rng, self.taken
         for _ in range(40):
             d = rng.uniform(r_min, r_max)
             a = rng.uniform(-math.pi, math.pi)
@@ -75,6 +101,7 @@ def random_scene(rng: random.Random, catalog: Catalog) -> SceneFile:
         return None
 
     def add_at(
+        self,
         spot: tuple[float, float],
         radius: float,
         template: str,
@@ -86,48 +113,67 @@ def random_scene(rng: random.Random, catalog: Catalog) -> SceneFile:
         """Furniture `<template>_<number>` at `spot`, its footprint `radius` taken: its yaw
         drawn within +-`yaw_max_deg`, then its colour (in that order: the same seed, the same
         scene)."""
-        yaw_deg = rng.uniform(-yaw_max_deg, yaw_max_deg)
-        furniture.append(
+        yaw_deg = self.rng.uniform(-yaw_max_deg, yaw_max_deg)
+        self.furniture.append(
             entity(
                 template,
                 number,
                 x_m=spot[0],
                 y_m=spot[1],
                 yaw_deg=yaw_deg,
-                rgba=colour(rng),
+                rgba=colour(self.rng),
                 **fields,
             )
         )
-        taken.append((spot[0], spot[1], radius))
+        self.taken.append((spot[0], spot[1], radius))
 
-    size = (rng.uniform(0.5, 1.0), rng.uniform(0.45, 0.9), rng.uniform(0.32, 0.75))
-    taken.clear()
-    add_at((0.0, 0.0), math.hypot(size[0], size[1]) / 2, "table", 1, 20, random_rgba, size_m=size)
-    tables = ["table_1"]
-    if rng.random() < 0.5:
-        size2 = (rng.uniform(0.5, 1.0), rng.uniform(0.45, 0.9), rng.uniform(0.32, 0.75))
-        r2 = math.hypot(size2[0], size2[1]) / 2
-        spot = free_spot(r2, 1.2, 2.2)
-        if spot:
-            add_at(spot, r2, "table", 2, 90, random_rgba, size_m=size2)
-            tables.append("table_2")
-    box_open = -1.0
-    if rng.random() < 0.75:
-        spot = free_spot(0.18, 0.7, 1.8)
-        if spot:
-            box_open = rng.choice([0.0, 0.0, 1.0, 1.0, rng.uniform(0.2, 1.0)])
-            add_at(spot, 0.18, "box", 1, 180, _box_rgba, open_fraction=box_open)
-    drawer_open = -1.0
-    if rng.random() < 0.75:
-        spot = free_spot(0.33, 0.8, 2.0)
-        if spot:
-            drawer_open = rng.choice([0.0, 1.0, 1.0, rng.uniform(0.3, 1.0)])
-            add_at(spot, 0.33, "cabinet", 1, 180, random_rgba)
-            furniture.append(entity("drawer", parent="cabinet_1", open_fraction=drawer_open))
-    plate_on: str | None = None
-    if rng.random() < 0.6:
+    def add_tables(self) -> list[str]:
+        """A table at the origin and, half the time, a second one 1.2-2.2 m away; their ids."""
+        rng = self.rng
+        size = (rng.uniform(0.5, 1.0), rng.uniform(0.45, 0.9), rng.uniform(0.32, 0.75))
+        self.add_at(
+            (0.0, 0.0), math.hypot(size[0], size[1]) / 2, "table", 1, 20, random_rgba, size_m=size
+        )
+        tables = ["table_1"]
+        if rng.random() < 0.5:
+            size2 = (rng.uniform(0.5, 1.0), rng.uniform(0.45, 0.9), rng.uniform(0.32, 0.75))
+            r2 = math.hypot(size2[0], size2[1]) / 2
+            spot = self.free_spot(r2, 1.2, 2.2)
+            if spot:
+                self.add_at(spot, r2, "table", 2, 90, random_rgba, size_m=size2)
+                tables.append("table_2")
+        return tables
+
+    def add_box(self) -> float:
+        """Three times in four a box on the floor; its open fraction (-1: no box)."""
+        box_open = -1.0
+        if self.rng.random() < 0.75:
+            spot = self.free_spot(0.18, 0.7, 1.8)
+            if spot:
+                box_open = self.rng.choice([0.0, 0.0, 1.0, 1.0, self.rng.uniform(0.2, 1.0)])
+                self.add_at(spot, 0.18, "box", 1, 180, _box_rgba, open_fraction=box_open)
+        return box_open
+
+    def add_cabinet(self) -> float:
+        """Three times in four a cabinet with its drawer; the drawer's open fraction (-1: none)."""
+        drawer_open = -1.0
+        if self.rng.random() < 0.75:
+            spot = self.free_spot(0.33, 0.8, 2.0)
+            if spot:
+                drawer_open = self.rng.choice([0.0, 1.0, 1.0, self.rng.uniform(0.3, 1.0)])
+                self.add_at(spot, 0.33, "cabinet", 1, 180, random_rgba)
+                self.furniture.append(
+                    entity("drawer", parent="cabinet_1", open_fraction=drawer_open)
+                )
+        return drawer_open
+
+    def add_plate(self, tables: list[str]) -> str | None:
+        """Six times in ten a plate on one of `tables`; the table's id (None: no plate)."""
+        rng = self.rng
+        if rng.random() >= 0.6:
+            return None
         plate_on = rng.choice(tables)
-        furniture.append(
+        self.furniture.append(
             entity(
                 "plate",
                 parent=plate_on,
@@ -136,57 +182,58 @@ def random_scene(rng: random.Random, catalog: Catalog) -> SceneFile:
                 rgba=_jitter_rgba(rng, (0.95, 0.95, 0.92, 1.0), hue=0.5, sat=0.15, val=0.1),
             )
         )
-    by_id = {f.id: f for f in furniture}
+        return plate_on
 
-    objects: list[EntitySpec] = []
-    placed: dict[str | None, list[tuple[float, float, float]]] = {}
-    if plate_on is not None:
-        p = by_id["plate_1"]
-        placed.setdefault(plate_on, []).append((p.x_m, p.y_m, 0.12))
-    n_objects = rng.randint(2, 8)
-    counts: dict[str, int] = {}
-    for _ in range(n_objects):
-        template = rng.choice(list(OBJECT_TEMPLATES))
-        parents: list[tuple[str | None, float]] = [(t, 3.0) for t in tables] + [(None, 1.0)]
-        if catalog.templates[template].fits_containers:
-            if box_open > 0.6:
-                parents.append(("box_1", 1.5))
-            if drawer_open > 0.5:
-                parents.append(("drawer_1", 1.5))
-            if plate_on is not None:
-                parents.append(("plate_1", 1.0))
-        parent = rng.choices([p for p, _ in parents], weights=[w for _, w in parents])[0]
-        spec = EntitySpec(id="tmp", cls="", template=template)
-        radius = _footprint_radius(catalog, spec)
-        if parent is None:
-            xy = free_spot(radius, 0.5, 1.8)
-            if xy is None:
-                continue
-            taken.append((xy[0], xy[1], radius))
-        else:
-            xy = _spot_on(rng, catalog, by_id[parent], radius, placed.setdefault(parent, []))
-            if xy is None:
-                continue
-        counts[template] = counts.get(template, 0) + 1
-        base = catalog.templates[template]
-        objects.append(
-            entity(
-                template,
-                counts[template],
-                parent=parent,
-                x_m=xy[0],
-                y_m=xy[1],
-                yaw_deg=rng.uniform(-180, 180),
-                rgba=_jitter_rgba(rng, base.rgba, hue=0.025, sat=0.15, val=0.15),
+    def objects(
+        self, tables: list[str], box_open: float, drawer_open: float, plate_on: str | None
+    ) -> list[EntitySpec]:
+        """Two to eight objects on the tables, the floor, in an open box or drawer, on the plate
+        (a draw that finds no room is dropped)."""
+        rng, catalog = self.rng, self.catalog
+        by_id = {f.id: f for f in self.furniture}
+        objects: list[EntitySpec] = []
+        placed: dict[str | None, list[tuple[float, float, float]]] = {}
+        if plate_on is not None:
+            p = by_id["plate_1"]
+            placed.setdefault(plate_on, []).append((p.x_m, p.y_m, 0.12))
+        n_objects = rng.randint(2, 8)
+        counts: dict[str, int] = {}
+        for _ in range(n_objects):
+            template = rng.choice(list(OBJECT_TEMPLATES))
+            parents: list[tuple[str | None, float]] = [(t, 3.0) for t in tables] + [(None, 1.0)]
+            if catalog.templates[template].fits_containers:
+                if box_open > 0.6:
+                    parents.append(("box_1", 1.5))
+                if drawer_open > 0.5:
+                    parents.append(("drawer_1", 1.5))
+                if plate_on is not None:
+                    parents.append(("plate_1", 1.0))
+            parent = rng.choices([p for p, _ in parents], weights=[w for _, w in parents])[0]
+            spec = EntitySpec(id="tmp", cls="", template=template)
+            radius = _footprint_radius(catalog, spec)
+            if parent is None:
+                xy = self.free_spot(radius, 0.5, 1.8)
+                if xy is None:
+                    continue
+                self.taken.append((xy[0], xy[1], radius))
+            else:
+                xy = _spot_on(rng, catalog, by_id[parent], radius, placed.setdefault(parent, []))
+                if xy is None:
+                    continue
+            counts[template] = counts.get(template, 0) + 1
+            base = catalog.templates[template]
+            objects.append(
+                entity(
+                    template,
+                    counts[template],
+                    parent=parent,
+                    x_m=xy[0],
+                    y_m=xy[1],
+                    yaw_deg=rng.uniform(-180, 180),
+                    rgba=_jitter_rgba(rng, base.rgba, hue=0.025, sat=0.15, val=0.15),
+                )
             )
-        )
-    return SceneFile(
-        name="synth",
-        robot=RobotStart(),
-        jitter=Jitter(0.0, 0.0, 0.0, 0.0, 0.0),
-        furniture=furniture,
-        objects=objects,
-    )
+        return objects
 
 
 def _spot_on(
