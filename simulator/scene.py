@@ -166,14 +166,22 @@ def load_scene(path: Path) -> SceneFile:
 
 def validate(scene: SceneFile, catalog: Catalog) -> None:
     """Reject what would make a broken world, naming what exists instead."""
-    known_templates = sorted(catalog.templates)
     if scene.robot.model not in catalog.robots:
         raise SceneError(
             f"{scene.name}: [robot] model {scene.robot.model!r} is not a robot the catalog has; "
             f"known: {', '.join(sorted(catalog.robots))}"
         )
+    _check_entities(scene, catalog)
+    _check_parents(scene, catalog)
+    _check_drawers(scene, catalog)
+    _check_faults(scene)
+
+
+def _check_entities(scene: SceneFile, catalog: Catalog) -> None:
+    """Unique well-formed ids, known templates in the right table, sizes where the scene
+    gives them."""
+    known_templates = sorted(catalog.templates)
     seen: set[str] = set()
-    all_specs = [*scene.furniture, *scene.objects]
     for group, specs, kind in (
         ("furniture", scene.furniture, "furniture"),
         ("objects", scene.objects, "object"),
@@ -200,8 +208,14 @@ def validate(scene: SceneFile, catalog: Catalog) -> None:
                 raise SceneError(
                     f"{scene.name}: {spec.id}: a {spec.template} needs size_m = [x, y, height]"
                 )
-    ids = sorted(seen)
+
+
+def _check_parents(scene: SceneFile, catalog: Catalog) -> None:
+    """Every parent exists, a drawer's parent holds drawers, and no entity is its own
+    ancestor."""
+    all_specs = [*scene.furniture, *scene.objects]
     by_id = {s.id: s for s in all_specs}
+    ids = sorted(by_id)
     for spec in all_specs:
         if spec.parent is not None and spec.parent not in by_id:
             raise SceneError(
@@ -222,6 +236,10 @@ def validate(scene: SceneFile, catalog: Catalog) -> None:
                 raise SceneError(f"{scene.name}: parent cycle through {' -> '.join(chain)}")
             chain.append(cur.id)
             cur = by_id.get(cur.parent)
+
+
+def _check_drawers(scene: SceneFile, catalog: Catalog) -> None:
+    """A cabinet has exactly one drawer."""
     drawers = [s for s in scene.furniture if catalog.templates[s.template].is_drawer]
     for cab in scene.furniture:
         if not catalog.templates[cab.template].holds_drawer:
@@ -231,6 +249,10 @@ def validate(scene: SceneFile, catalog: Catalog) -> None:
             raise SceneError(
                 f"{scene.name}: {cab.template} {cab.id} needs exactly one drawer entry, has {n}"
             )
+
+
+def _check_faults(scene: SceneFile) -> None:
+    """Faults of known actions and kinds, on objects the scene has."""
     object_ids = sorted(s.id for s in scene.objects)
     for fault in scene.faults:
         if fault.action not in KNOWN_FAULT_ACTIONS:
