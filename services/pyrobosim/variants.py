@@ -45,20 +45,65 @@ def variant(
     shut: locations by name that start closed (`is_open: false`: a fridge, a dumpster).
     """
     source = shipped(name)
+    world = _load(source)
+    _close_hallways(world, close, name)
+    _take_objects(world, remove, move, name)
+    robot = world["robots"][0]
+    options = robot.setdefault("action_execution_options", {})
+    for action, probability in success:
+        options.setdefault(action, {})["success_probability"] = probability
+    for action, use in battery:
+        options.setdefault(action, {})["battery_usage"] = use
+    if battery_pct is not None:
+        robot["initial_battery_level"] = battery_pct
+    _mark_locations(world, chargers, shut, name)
+    changes = (
+        [f"closed-{c}" for c in close]
+        + [f"no-{c}-{p}" for c, p in remove]
+        + [f"{c}-{p}-to-{t}" for c, p, t in move]
+        + [f"{a}-{p:g}" for a, p in success]
+        + [f"battery-{a}-{u:g}" for a, u in battery]
+        + ([f"charge-{battery_pct:g}"] if battery_pct is not None else [])
+        + [f"charger-{c}" for c in chargers]
+        + [f"shut-{c}" for c in shut]
+    )
+    out = out_dir / f"{source.stem}_{'_'.join(changes)}.yaml"
+    out.write_text(yaml.safe_dump(world, sort_keys=False))
+    return out
+
+
+def _load(source: Path) -> dict[str, Any]:
+    """A world file, its metadata's `$DATA/` and `$PWD/` paths resolved against its folder
+    (they would resolve against the copy)."""
     world: dict[str, Any] = yaml.safe_load(source.read_text())
     data_dir = source.parent
-    for kind in ("locations", "objects"):  # `$DATA/`, `$PWD/` would resolve against the copy
+    for kind in ("locations", "objects"):
         paths = world["metadata"][kind]
         world["metadata"][kind] = [
             str(p).replace("$DATA", str(data_dir)).replace("$PWD", str(data_dir))
             for p in (paths if isinstance(paths, list) else [paths])
         ]
+    return world
+
+
+def _close_hallways(world: dict[str, Any], close: tuple[str, ...], name: str) -> None:
+    """Every hallway between the rooms of each `"a-b"` shut."""
     for pair in close:
         rooms = set(pair.split("-"))
         halls = [h for h in world["hallways"] if {h["room_start"], h["room_end"]} == rooms]
         assert halls, f"no hallway joins {pair} in {name}"
         for hall in halls:
             hall["is_open"] = False
+
+
+def _take_objects(
+    world: dict[str, Any],
+    remove: tuple[tuple[str, str], ...],
+    move: tuple[tuple[str, str, str], ...],
+    name: str,
+) -> None:
+    """Every object of each (category, parent) in `remove` gone; the first of each (category,
+    from, to) in `move` on `to`."""
     for category, parent in remove:
         before = len(world["objects"])
         world["objects"] = [
@@ -71,13 +116,12 @@ def variant(
         )
         obj["parent"] = to
         obj.pop("pose", None)  # sampled on the new location
-    options = world["robots"][0].setdefault("action_execution_options", {})
-    for action, probability in success:
-        options.setdefault(action, {})["success_probability"] = probability
-    for action, use in battery:
-        options.setdefault(action, {})["battery_usage"] = use
-    if battery_pct is not None:
-        world["robots"][0]["initial_battery_level"] = battery_pct
+
+
+def _mark_locations(
+    world: dict[str, Any], chargers: tuple[str, ...], shut: tuple[str, ...], name: str
+) -> None:
+    """The locations named in `chargers` charge the robot, those in `shut` start closed."""
     for loc in world["locations"]:
         if loc["name"] in chargers:
             loc["is_charger"] = True
@@ -85,20 +129,3 @@ def variant(
             loc["is_open"] = False
     missing = (set(chargers) | set(shut)) - {loc["name"] for loc in world["locations"]}
     assert not missing, f"no location {sorted(missing)} in {name}"
-    stem = (
-        source.stem
-        + "_"
-        + "_".join(
-            [f"closed-{c}" for c in close]
-            + [f"no-{c}-{p}" for c, p in remove]
-            + [f"{c}-{p}-to-{t}" for c, p, t in move]
-            + [f"{a}-{p:g}" for a, p in success]
-            + [f"battery-{a}-{u:g}" for a, u in battery]
-            + ([f"charge-{battery_pct:g}"] if battery_pct is not None else [])
-            + [f"charger-{c}" for c in chargers]
-            + [f"shut-{c}" for c in shut]
-        )
-    )
-    out = out_dir / f"{stem}.yaml"
-    out.write_text(yaml.safe_dump(world, sort_keys=False))
-    return out
