@@ -1,5 +1,5 @@
 """Dynamic task planning (paper 5.3, Algorithm 1), with the knowledge base and robot behind
-interfaces so the algorithm is tested without a network.
+interfaces (`services.planner.interfaces`) so the algorithm is tested without a network.
 
 Nothing here knows a scene: the task's actions, whether they can run, the pre-action sequences
 that could make them runnable, the operator and the executor key all come from the knowledge base;
@@ -11,11 +11,8 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from typing import Any, Protocol
 
-import msgspec
-
+from schemas import knowledge as kn
 from schemas import knowledge_planning as kp
 from schemas.executor import ActionResult
 from schemas.planner import (
@@ -27,6 +24,17 @@ from schemas.planner import (
     RunRequest,
 )
 from services.planner.goals import GoalRefusedError, GoalRun, parse_goals, pursue_goals
+from services.planner.interfaces import Knowledge, Robot, TimedKnowledge, Timing
+from services.planner.record import RunRecord
+from services.planner.replies import (
+    addressed,
+    checked,
+    ranked,
+    sequence_text,
+    unmet_conditions,
+    unmet_predicates,
+    unmet_text,
+)
 from services.planner.requests import build_request
 
 CHANCE_FAILURE = "ChanceFailure"
@@ -42,89 +50,8 @@ SETTLE_MAX_LOOKS = 5
 """Extra looks before an action on an object perception placed (`_resolve_settled`)."""
 
 
-class Knowledge(Protocol):
-    """The knowledge-base queries the planner needs."""
-
-    def task(self, request: kp.TaskRequest) -> kp.TaskReply: ...
-    def preconditions(self, action: str) -> kp.PreconditionsReply: ...
-    def alternatives(self, action: str) -> kp.AlternativesReply: ...
-    def resolve(self, action: str) -> kp.ResolveReply: ...
-    def outcome(self, request: kp.OutcomeRequest) -> kp.OutcomeReply: ...
-    def goal(self, request: kp.GoalRequest) -> kp.GoalReply: ...
-
-
-class Robot(Protocol):
-    """Performs one primitive action on the executor key an operator names."""
-
-    def perform(self, service_name: str, request: dict[str, Any]) -> ActionResult: ...
-
-
 class PlanningError(Exception):
     """The knowledge base refused the task (unknown names, bad roles)."""
-
-
-@dataclass
-class Timing:
-    """Where a run's wall time went."""
-
-    knowledge_s: float = 0.0
-    executor_s: float = 0.0
-    perception_s: float = 0.0
-
-
-@dataclass
-class _Run:
-    task: str
-    started_s: float
-    executed: list[ExecutedAction] = field(default_factory=list)
-    failure: str = ""
-    attempts: dict[str, int] = field(default_factory=dict)
-
-
-def _names(seq: list[kp.ActionInstance]) -> str:
-    return " -> ".join(f"{a.cls}({a.object_acted_on or a.to_location})" for a in seq)
-
-
-def _unmet_set(pre: kp.PreconditionsReply) -> set[tuple[str, str | None]]:
-    return {(c.condition, c.subject) for c in pre.conditions if not c.holds}
-
-
-def _unmet_preds(pre: kp.PreconditionsReply) -> set[tuple[str, str]]:
-    return {(c.predicate, c.role) for c in pre.conditions if not c.holds}
-
-
-def _addressed(alts: kp.AlternativesReply, number: int) -> tuple[str, str] | None:
-    """The unmet condition (predicate, role) alternative `number` was planned to make hold."""
-    if number > len(alts.scores):
-        return None
-    score = alts.scores[number - 1]
-    return (score.addresses, score.role)
-
-
-def _unmet(pre: kp.PreconditionsReply) -> str:
-    return "; ".join(c.reason or c.condition for c in pre.conditions if not c.holds)
-
-
-def _checked(pre: kp.PreconditionsReply) -> list[dict[str, Any]]:
-    """The preconditions as checked, for plan events (and so for the recording)."""
-    return [
-        {"condition": c.condition, "subject": c.subject, "holds": c.holds, "reason": c.reason}
-        for c in pre.conditions
-    ]
-
-
-def _ranked(alts: kp.AlternativesReply) -> list[dict[str, Any]]:
-    """The alternatives in the knowledge base's order, each with what ranked it."""
-    scores: list[kp.AlternativeScore | None] = list(alts.scores)
-    scores += [None] * (len(alts.sequences) - len(scores))
-    return [
-        {
-            "rank": rank,
-            "sequence": _names(sequence),
-            "score": msgspec.to_builtins(score) if score is not None else {},
-        }
-        for rank, (sequence, score) in enumerate(zip(alts.sequences, scores, strict=False), 1)
-    ]
 
 
 class DynamicPlanner:
@@ -139,7 +66,7 @@ class DynamicPlanner:
         robot: Robot,
         emit: Callable[[PlanEvent], None] = lambda _event: None,
     ) -> None:
-        self.knowledge = _TimedKnowledge(knowledge)
+        self.knowledge = TimedKnowledge(knowledge)
         self.robot = robot
         self.emit = emit
 
@@ -154,37 +81,15 @@ class DynamicPlanner:
         if request.goals:
             if request.task is not None or request.object is not None or request.place is not None:
                 raise PlanningError("a run takes either goals or a task (with object, place)")
-            run = _Run("", started)
+            run = RunRecord("", started, self.emit)
             outcomes = self._pursue(run, request.goals)
             success = all(o.holds for o in outcomes)
         else:
-            task = self.knowledge.task(
-                kp.TaskRequest(
-                    task=DEFAULT_TASK if request.task is None else request.task,
-                    object=request.object,
-                    place=request.place,
-                )
-            )
-            run = _Run(task.task, started)
-            if task.goals:  # a task class given as the state it leaves the world in
-                outcomes = self._pursue(run, task.goals)
-                success = all(o.holds for o in outcomes)
-            else:
-                self._event(
-                    "task_started",
-                    run,
-                    message=_names(task.actions),
-                    details={
-                        "task_class": task.task_class,
-                        "actions": [a.id for a in task.actions],
-                    },
-                )
-                outcomes = []
-                success = all(self._achieve(run, action, 0) for action in task.actions)
+            run, outcomes, success = self._run_task(request, started)
         if success:
-            self._event("task_done", run, message=f"{len(run.executed)} actions executed")
+            run.event("task_done", message=f"{len(run.executed)} actions executed")
         else:
-            self._event("task_failed", run, message=run.failure)
+            run.event("task_failed", message=run.failure)
         timing = self.knowledge.timing
         wall_s = time.monotonic() - started
         return RunReply(
@@ -200,7 +105,30 @@ class DynamicPlanner:
             goals=outcomes,
         )
 
-    def _pursue(self, run: _Run, texts: list[str]) -> list[GoalOutcome]:
+    def _run_task(
+        self, request: RunRequest, started: float
+    ) -> tuple[RunRecord, list[GoalOutcome], bool]:
+        """The task the knowledge base instantiates for `request`, its actions achieved in
+        order, or its goal conditions pursued when the task class is given as a goal."""
+        task = self.knowledge.task(
+            kp.TaskRequest(
+                task=DEFAULT_TASK if request.task is None else request.task,
+                object=request.object,
+                place=request.place,
+            )
+        )
+        run = RunRecord(task.task, started, self.emit)
+        if task.goals:  # a task class given as the state it leaves the world in
+            outcomes = self._pursue(run, task.goals)
+            return run, outcomes, all(o.holds for o in outcomes)
+        run.event(
+            "task_started",
+            message=sequence_text(task.actions),
+            details={"task_class": task.task_class, "actions": [a.id for a in task.actions]},
+        )
+        return run, [], all(self._achieve(run, action, 0) for action in task.actions)
+
+    def _pursue(self, run: RunRecord, texts: list[str]) -> list[GoalOutcome]:
         """A goal's conditions, each made to hold by the tasks the knowledge base makes for it."""
         try:
             conditions = parse_goals(texts)
@@ -210,13 +138,9 @@ class DynamicPlanner:
             achieve=lambda action: self._achieve(run, action, 0),
             executed=lambda: run.executed,
             failure=lambda: run.failure,
-            emit=lambda kind, message, details: self._event(
-                kind, run, message=message, details=details
-            ),
+            emit=lambda kind, message, details: run.event(kind, message=message, details=details),
         )
-        self._event(
-            "task_started", run, message="goal: " + "; ".join(texts), details={"goals": texts}
-        )
+        run.event("task_started", message="goal: " + "; ".join(texts), details={"goals": texts})
         outcomes, failure = pursue_goals(self.knowledge, goal_run, conditions)
         run.task = ", ".join(goal_run.tasks)
         run.failure = failure
@@ -224,20 +148,20 @@ class DynamicPlanner:
 
     # ------------------------------------------------------------------ Algorithm 1
 
-    def _achieve(self, run: _Run, action: kp.ActionInstance, depth: int) -> bool:
+    def _achieve(self, run: RunRecord, action: kp.ActionInstance, depth: int) -> bool:
         """Execute `action`, first making its preconditions hold when they do not."""
         pre = self.knowledge.preconditions(action.id)
         if depth > 0 and pre.achieved:
             # a pre-action whose effects the world already shows (the alternatives were ranked
             # before an earlier one changed it): doing it again would change nothing
-            self._event("action_skipped", run, action, message="its effects hold already")
+            run.event("action_skipped", action, message="its effects hold already")
             return True
         if pre.holds:
             return self._execute(run, action, depth, pre)
-        self._unmet_event(run, action, pre, depth)
+        run.unmet_event(action, pre, depth)
         if depth >= self._request.max_depth:
             run.failure = (
-                f"{action.cls} {action.id} cannot execute ({_unmet(pre)}) and the pre-action "
+                f"{action.cls} {action.id} cannot execute ({unmet_text(pre)}) and the pre-action "
                 f"depth limit of {self._request.max_depth} is reached"
             )
             return False
@@ -246,50 +170,48 @@ class DynamicPlanner:
         # preconditions fail (the world moved under the robot: a restarted simulator), the
         # knowledge base is asked again, at most max_attempts rounds.
         for _round in range(self._request.max_attempts):
-            unmet_before = _unmet_set(pre)
+            unmet_before = unmet_conditions(pre)
             alts = self.knowledge.alternatives(action.id)
             if not alts.sequences:
                 run.failure = (
-                    f"{action.cls} {action.id} cannot execute: {alts.explanation or _unmet(pre)}"
+                    f"{action.cls} {action.id} cannot execute: "
+                    f"{alts.explanation or unmet_text(pre)}"
                 )
                 return False
-            self._event(
+            run.event(
                 "alternatives_ranked",
-                run,
                 action,
                 message=f"{len(alts.sequences)} alternative(s)",
-                details={"depth": depth, "alternatives": _ranked(alts)},
+                details={"depth": depth, "alternatives": ranked(alts)},
             )
             for number, sequence in enumerate(alts.sequences, start=1):
-                addressed = _addressed(alts, number)
-                if addressed is not None and addressed not in _unmet_preds(pre):
+                made_hold = addressed(alts, number)
+                if made_hold is not None and made_hold not in unmet_predicates(pre):
                     # an earlier alternative made the condition this one is for hold already
-                    self._event(
+                    run.event(
                         "alternative_skipped",
-                        run,
                         action,
-                        message=_names(sequence),
-                        details={"alternative": number, "depth": depth, "holds": addressed[0]},
+                        message=sequence_text(sequence),
+                        details={"alternative": number, "depth": depth, "holds": made_hold[0]},
                     )
                     continue
-                self._event(
+                run.event(
                     "alternative_chosen",
-                    run,
                     action,
-                    message=_names(sequence),
+                    message=sequence_text(sequence),
                     details={"alternative": number, "of": len(alts.sequences), "depth": depth},
                 )
-                tried.append(_names(sequence))
+                tried.append(sequence_text(sequence))
                 if not all(self._achieve(run, step, depth + 1) for step in sequence):
                     continue
                 pre = self.knowledge.preconditions(action.id)
                 if pre.holds:
                     return self._execute(run, action, depth, pre)
-                self._unmet_event(run, action, pre, depth, after_alternative=number)
-            if _unmet_set(pre) == unmet_before:
+                run.unmet_event(action, pre, depth, after_alternative=number)
+            if unmet_conditions(pre) == unmet_before:
                 break
         run.failure = (
-            f"{action.cls} {action.id} cannot execute ({_unmet(pre)}); tried "
+            f"{action.cls} {action.id} cannot execute ({unmet_text(pre)}); tried "
             + "; ".join(f"[{t}]" for t in tried)
         )
         return False
@@ -318,7 +240,7 @@ class DynamicPlanner:
         return resolved
 
     def _execute(
-        self, run: _Run, action: kp.ActionInstance, depth: int, pre: kp.PreconditionsReply
+        self, run: RunRecord, action: kp.ActionInstance, depth: int, pre: kp.PreconditionsReply
     ) -> bool:
         """Perform the action; repeat it while it fails with its preconditions still holding."""
         while True:
@@ -330,53 +252,9 @@ class DynamicPlanner:
                 return False
             obj = resolved.roles.get("objectActedOn")
             if obj is not None and obj.entity is None:
-                # what it acts on vanished between the check and the act (seen in one frame
-                # only): check again, as after a failure, within the budget for chance
-                self._event("target_vanished", run, action, message=obj.value)
-                if attempt >= self._request.max_chance_attempts:
-                    run.failure = f"{action.cls} {action.id}: {obj.value} kept vanishing"
-                    return False
-                return self._achieve(run, action, depth)
-            request = build_request(resolved)
-            place = resolved.roles.get("toLocation")
-            executed = ExecutedAction(
-                action=action.id,
-                cls=action.cls,
-                object=obj.entity if obj else None,
-                target=place.entity if place else None,
-                operator=resolved.operator.operator,
-            )
-            self._event(
-                "action_started",
-                run,
-                action,
-                message=resolved.operator.service_name,
-                details={"request": request, "attempt": attempt, "conditions": _checked(pre)},
-            )
-            result = self.knowledge.perform(self.robot, resolved.operator.service_name, request)
-            # the outcome is about what was acted on, not what the roles resolve to afterwards
-            acted_on = {role: b.entity for role, b in resolved.roles.items() if b.entity}
-            outcome = kp.OutcomeRequest(
-                action.id, result.success, result.reason, result.code, acted_on, result.stamp_s
-            )
-            reply = self.knowledge.outcome(outcome)
+                return self._target_vanished(run, action, depth, obj.value, attempt)
+            result, reply = self._perform(run, action, resolved, resolved.operator, pre, attempt)
             kind = reply.failure_kind
-            executed.success = result.success
-            executed.reason = result.reason
-            executed.duration_s = result.duration_s
-            run.executed.append(executed)
-            self._event(
-                "action_result",
-                run,
-                action,
-                message="succeeded" if result.success else f"failed: {result.reason}",
-                details={
-                    "success": result.success,
-                    "code": result.code,
-                    "duration_s": result.duration_s,
-                    "attempt": attempt,
-                },
-            )
             if result.success:
                 missing = self._unconfirmed(run, action, reply.to_confirm)
                 if not missing:
@@ -388,10 +266,7 @@ class DynamicPlanner:
                     success=False,
                     reason=f"{missing} did not hold after it (the readings missed)",
                 )
-            budget = self._request.max_attempts
-            if kind == CHANCE_FAILURE:
-                budget = max(budget, self._request.max_chance_attempts)
-            if attempt >= budget:
+            if attempt >= self._tries(kind):
                 run.failure = (
                     f"{action.cls} {action.id} failed {attempt} times; last: {result.reason}"
                 )
@@ -409,91 +284,78 @@ class DynamicPlanner:
                 )
                 return False
 
-    def _unconfirmed(self, run: _Run, action: kp.ActionInstance, effects: list[str]) -> str:
+    def _tries(self, failure_kind: str) -> int:
+        """How often an action that failed so may be tried in all."""
+        if failure_kind == CHANCE_FAILURE:
+            return max(self._request.max_attempts, self._request.max_chance_attempts)
+        return self._request.max_attempts
+
+    def _target_vanished(
+        self, run: RunRecord, action: kp.ActionInstance, depth: int, target: str, attempt: int
+    ) -> bool:
+        """What the action acts on vanished between the check and the act (seen in one frame
+        only): check again, as after a failure, within the budget for chance."""
+        run.event("target_vanished", action, message=target)
+        if attempt >= self._request.max_chance_attempts:
+            run.failure = f"{action.cls} {action.id}: {target} kept vanishing"
+            return False
+        return self._achieve(run, action, depth)
+
+    def _perform(
+        self,
+        run: RunRecord,
+        action: kp.ActionInstance,
+        resolved: kp.ResolveReply,
+        operator: kn.OperatorInfo,
+        pre: kp.PreconditionsReply,
+        attempt: int,
+    ) -> tuple[ActionResult, kp.OutcomeReply]:
+        """One try of the action on what `resolved` names: the executor's result and what the
+        knowledge base made of it, recorded in the run and told in plan events."""
+        request = build_request(resolved)
+        obj = resolved.roles.get("objectActedOn")
+        place = resolved.roles.get("toLocation")
+        executed = ExecutedAction(
+            action=action.id,
+            cls=action.cls,
+            object=obj.entity if obj else None,
+            target=place.entity if place else None,
+            operator=operator.operator,
+        )
+        run.event(
+            "action_started",
+            action,
+            message=operator.service_name,
+            details={"request": request, "attempt": attempt, "conditions": checked(pre)},
+        )
+        result = self.knowledge.perform(self.robot, operator.service_name, request)
+        # the outcome is about what was acted on, not what the roles resolve to afterwards
+        acted_on = {role: b.entity for role, b in resolved.roles.items() if b.entity}
+        outcome = kp.OutcomeRequest(
+            action.id, result.success, result.reason, result.code, acted_on, result.stamp_s
+        )
+        reply = self.knowledge.outcome(outcome)
+        executed.success = result.success
+        executed.reason = result.reason
+        executed.duration_s = result.duration_s
+        run.executed.append(executed)
+        run.event(
+            "action_result",
+            action,
+            message="succeeded" if result.success else f"failed: {result.reason}",
+            details={
+                "success": result.success,
+                "code": result.code,
+                "duration_s": result.duration_s,
+                "attempt": attempt,
+            },
+        )
+        return result, reply
+
+    def _unconfirmed(self, run: RunRecord, action: kp.ActionInstance, effects: list[str]) -> str:
         """The effects of a succeeded action that a fresh reading does not show (empty when
         there are none to confirm, or all hold)."""
         if not effects or self.knowledge.preconditions(action.id).achieved:
             return ""
-        self._event("effect_unconfirmed", run, action, message=", ".join(effects))
+        run.event("effect_unconfirmed", action, message=", ".join(effects))
         return ", ".join(effects)
-
-    def _unmet_event(
-        self,
-        run: _Run,
-        action: kp.ActionInstance,
-        pre: kp.PreconditionsReply,
-        depth: int,
-        **context: Any,
-    ) -> None:
-        """`precondition_unmet`: what fails of `action`'s preconditions at `depth` (`context`,
-        such as the alternative just tried, first in the details)."""
-        self._event(
-            "precondition_unmet",
-            run,
-            action,
-            message=_unmet(pre),
-            details={**context, "depth": depth, "conditions": _checked(pre)},
-        )
-
-    def _event(
-        self,
-        kind: str,
-        run: _Run,
-        action: kp.ActionInstance | None = None,
-        message: str = "",
-        details: dict[str, Any] | None = None,
-    ) -> None:
-        self.emit(
-            PlanEvent(
-                kind=kind,
-                task=run.task,
-                action=action.id if action else "",
-                cls=action.cls if action else "",
-                message=message,
-                details=details or {},
-                wall_s=time.monotonic() - run.started_s,
-            )
-        )
-
-
-class _TimedKnowledge:
-    """Counts the wall time spent in knowledge queries (the detects they trigger included, and
-    also counted apart) and in executed actions."""
-
-    def __init__(self, inner: Knowledge) -> None:
-        self.inner = inner
-        self.timing = Timing()
-
-    def _timed(self, fn: Callable[..., Any], *args: Any) -> Any:
-        t0 = time.perf_counter()
-        try:
-            return fn(*args)
-        finally:
-            self.timing.knowledge_s += time.perf_counter() - t0
-
-    def task(self, request: kp.TaskRequest) -> kp.TaskReply:
-        return self._timed(self.inner.task, request)  # type: ignore[no-any-return]
-
-    def preconditions(self, action: str) -> kp.PreconditionsReply:
-        reply: kp.PreconditionsReply = self._timed(self.inner.preconditions, action)
-        self.timing.perception_s += reply.detect_s
-        return reply
-
-    def alternatives(self, action: str) -> kp.AlternativesReply:
-        return self._timed(self.inner.alternatives, action)  # type: ignore[no-any-return]
-
-    def resolve(self, action: str) -> kp.ResolveReply:
-        return self._timed(self.inner.resolve, action)  # type: ignore[no-any-return]
-
-    def outcome(self, request: kp.OutcomeRequest) -> kp.OutcomeReply:
-        return self._timed(self.inner.outcome, request)  # type: ignore[no-any-return]
-
-    def goal(self, request: kp.GoalRequest) -> kp.GoalReply:
-        return self._timed(self.inner.goal, request)  # type: ignore[no-any-return]
-
-    def perform(self, robot: Robot, service_name: str, request: dict[str, Any]) -> ActionResult:
-        t0 = time.perf_counter()
-        try:
-            return robot.perform(service_name, request)
-        finally:
-            self.timing.executor_s += time.perf_counter() - t0
