@@ -1,6 +1,6 @@
-"""The README's key table works with the zenoh command-line tool against a running system.
+"""The key table of docs/keys.md works with the zenoh command-line tool against a running system.
 
-Every `zenoh get` example in the README's table for the knowledge and executor services is run
+Every `zenoh get` example in that table for the knowledge and executor services is run
 as written (plus `--mode client --connect ... --decoder json`), in the table's order, against a
 real knowledge service and a real executor (scene 1); each reply must decode to that key's
 typed reply from `schemas/`, never to an `Error`. The examples build on each other as a user
@@ -58,10 +58,14 @@ and keys whose examples name a PyRoboSim world's places (closing its trash can, 
 dock), which scene 1 does not have."""
 
 
-def readme_examples() -> list[tuple[str, list[str]]]:
+KEYS_PAGE = REPO / "docs" / "keys.md"
+"""The page whose key table this test runs."""
+
+
+def table_examples() -> list[tuple[str, list[str]]]:
     """(key suffix, zenoh CLI arguments after `zenoh`) of each `zenoh get` example in the table."""
     examples = []
-    for line in (REPO / "README.md").read_text().splitlines():
+    for line in KEYS_PAGE.read_text().splitlines():
         row = re.match(r"\| `artprof/([^`]+)` \|", line)
         if row is None:
             continue
@@ -70,7 +74,7 @@ def readme_examples() -> list[tuple[str, list[str]]]:
     return examples
 
 
-EXAMPLES = [(key, args) for key, args in readme_examples() if not key.startswith(NOT_RUNNING)]
+EXAMPLES = [(key, args) for key, args in table_examples() if not key.startswith(NOT_RUNNING)]
 
 
 @pytest.fixture(scope="module")
@@ -102,11 +106,11 @@ def test_the_table_has_examples_for_the_running_services() -> None:
     keys = {key for key, _ in EXAMPLES}
     assert {kn.SIMILARITY_KEY, kn.INSTANCES_KEY, ex.SNAPSHOT_KEY, ex.NAVIGATE_TO_KEY} <= keys
     unknown = sorted(keys - set(REPLY_TYPES))
-    assert unknown == [], f"README keys without a reply type in this test: {unknown}"
+    assert unknown == [], f"docs/keys.md keys without a reply type in this test: {unknown}"
 
 
 @pytest.mark.parametrize(("key", "args"), EXAMPLES, ids=[key for key, _ in EXAMPLES])
-def test_a_readme_example_answers_with_its_typed_reply(
+def test_a_table_example_answers_with_its_typed_reply(
     system: Launcher, key: str, args: list[str]
 ) -> None:
     replies, logged = zenoh_get(system, args)
@@ -143,7 +147,7 @@ def test_liveliness_lists_the_running_services(system: Launcher) -> None:
 
 
 def test_the_examples_are_parsed() -> None:
-    """The parser reads the README's shell quoting (the ask example quotes inside quotes)."""
+    """The parser reads the table's shell quoting (the ask example quotes inside quotes)."""
     ask = [args for key, args in EXAMPLES if key == kn.ASK_KEY]
     assert ask and ask[0][ask[0].index("-v") + 1] == '{"goal": "subclass_of(X, ap:\'Fruit\')"}'
 
