@@ -18,7 +18,7 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
-from artprof.conformance.checks import CheckFailed, Probe, expect
+from artprof.conformance.probe import CheckFailed, Probe, expect
 from core import zenoh_helper as zh
 from schemas import executor as ex
 from schemas import knowledge as kn

@@ -7,30 +7,31 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from artprof.conformance import checks as c
+from artprof.conformance import acting, checks
 from artprof.conformance.fetch import scripted_fetch
+from artprof.conformance.probe import Check, Probe, run_check
 from core import zenoh_helper as zh
 from schemas.planner import RunRequest
 
-ORDER: list[Callable[[c.Probe], str]] = [
-    c.readiness,
-    c.snapshot,
-    c.semantic_map,
-    c.state_stream,
-    c.keys_served,
-    c.bad_requests,
-    c.reset,
-    c.actions,
-    c.busy,
-    c.opening,
-    c.charging,
-    c.inject_fault,
-    c.ground_truth,
-    c.perception,
+ORDER: list[Callable[[Probe], str]] = [
+    checks.readiness,
+    checks.snapshot,
+    checks.semantic_map,
+    checks.state_stream,
+    checks.keys_served,
+    checks.bad_requests,
+    checks.reset,
+    acting.actions,
+    acting.busy,
+    acting.opening,
+    acting.charging,
+    acting.inject_fault,
+    checks.ground_truth,
+    checks.perception,
 ]
 """The checks in the order they run, each reported under its function's name; the fetch comes
 last."""
-OPTIONAL = {c.reset, c.inject_fault, c.ground_truth, c.charging}
+OPTIONAL = {checks.reset, acting.inject_fault, checks.ground_truth, acting.charging}
 """Checks of what the contract makes optional (a simulator's keys)."""
 
 
@@ -50,7 +51,7 @@ class SuiteOptions:
     action_timeout_s: float = 120.0
 
 
-def run_suite(options: SuiteOptions) -> list[c.Check]:
+def run_suite(options: SuiteOptions) -> list[Check]:
     """Every check against the executor at `options.connect`, in order."""
     session = zh.open_session(
         zh.ZenohOptions(
@@ -61,33 +62,31 @@ def run_suite(options: SuiteOptions) -> list[c.Check]:
         )
     )
     try:
-        probe = c.Probe(session, options.prefix, action_timeout_s=options.action_timeout_s)
-        report = [
-            c.run_check(check.__name__, check, probe, check not in OPTIONAL) for check in ORDER
-        ]
+        probe = Probe(session, options.prefix, action_timeout_s=options.action_timeout_s)
+        report = [run_check(check.__name__, check, probe, check not in OPTIONAL) for check in ORDER]
         if options.fetch:
             request = options.run or RunRequest()
 
-            def fetch(p: c.Probe) -> str:
+            def fetch(p: Probe) -> str:
                 return scripted_fetch(p, options.connect, request, options.zenoh_config)
 
-            report.append(c.run_check("fetch", fetch, probe))
+            report.append(run_check("fetch", fetch, probe))
         return report
     finally:
         session.close()
 
 
-def failed(report: list[c.Check]) -> list[c.Check]:
+def failed(report: list[Check]) -> list[Check]:
     return [check for check in report if check.status == "fail"]
 
 
-def summary(report: list[c.Check]) -> dict[str, Any]:
+def summary(report: list[Check]) -> dict[str, Any]:
     """The report as `--json` prints it."""
     counts = {s: sum(1 for check in report if check.status == s) for s in ("pass", "fail", "skip")}
     return {"ok": not failed(report), **counts, "checks": [asdict(check) for check in report]}
 
 
-def lines(report: list[c.Check]) -> list[str]:
+def lines(report: list[Check]) -> list[str]:
     """One line a check, then the verdict."""
     marks = {"pass": "ok  ", "fail": "FAIL", "skip": "skip"}
     out = [f"{marks[check.status]} {check.name:<13} {check.detail}" for check in report]
