@@ -21,97 +21,30 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def benches(quick: bool, tmp: Path) -> list[tuple[str, list[str]]]:
-    q = ["--quick"] if quick else []
-    run_json = tmp / "run.json"
-    return [
-        ("knowledge", ["bench/knowledge/run.py", *q, "--out", str(tmp / "knowledge.json")]),
-        (
-            "load",
-            [
-                "bench/load/run.py",
-                "--out",
-                str(tmp / "load.json"),
-                "load",
-                "--queries",
-                "300" if quick else "10000",
-            ],
-        ),
-        (
-            "soak",
-            [
-                "bench/load/run.py",
-                "--out",
-                str(tmp / "soak.json"),
-                "soak",
-                "--minutes",
-                "0.25" if quick else "10",
-            ],
-        ),
-        ("executor", ["bench/executor/run.py", *q, "--out", str(tmp / "executor.json")]),
-        (
-            "perception",
-            [
-                "bench/perception/run.py",
-                *(["--frames", "10", "--stream-seconds", "3"] if quick else []),
-                "--out",
-                str(tmp / "perception.json"),
-            ],
-        ),
-        (
-            "run",
-            [
-                "bench/run/run.py",
-                "--out",
-                str(run_json),
-                *(["--scenes", "4"] if quick else ["--repeats", "2"]),
-            ],
-        ),
-        (
-            "generalization",
-            [
-                "bench/generalization/run.py",
-                "--rooms",
-                "1" if quick else "20",
-                "--out",
-                str(tmp / "generalization.json"),
-            ],
-        ),
-        (
-            "pyrobosim",
-            ["bench/pyrobosim/run.py", *q, "--out", str(tmp / "pyrobosim.json")],
-        ),
-        (
-            "containers",
-            [
-                "bench/perception/containers.py",
-                "--per-cell",
-                "1" if quick else "25",
-                "--out",
-                str(tmp / "containers.json"),
-            ],
-        ),
-        (
-            "range",
-            [
-                "bench/perception/range.py",
-                "--rooms",
-                "1" if quick else "20",
-                "--out",
-                str(tmp / "range.json"),
-            ],
-        ),
-        (
-            "planner",
-            [
-                "bench/planner/run.py",
-                "--executed",
-                str(run_json),
-                "--out",
-                str(tmp / "planner.json"),
-                *(["--scenes", "4"] if quick else []),
-            ],
-        ),
+    """Each benchmark's name and command line: its script, `--out tmp/NAME.json`, then its
+    arguments for a quick or a full run (planner reads the run benchmark's results)."""
+    run_json = str(tmp / "run.json")
+    table: list[tuple[str, str, list[str], list[str]]] = [
+        ("knowledge", "bench/knowledge/run.py", ["--quick"], []),
+        ("load", "bench/load/run.py", ["load", "--queries", "300"], ["load", "--queries", "10000"]),
+        ("soak", "bench/load/run.py", ["soak", "--minutes", "0.25"], ["soak", "--minutes", "10"]),
+        ("executor", "bench/executor/run.py", ["--quick"], []),
+        ("perception", "bench/perception/run.py", ["--frames", "10", "--stream-seconds", "3"], []),
+        ("run", "bench/run/run.py", ["--scenes", "4"], ["--repeats", "2"]),
+        ("generalization", "bench/generalization/run.py", ["--rooms", "1"], ["--rooms", "20"]),
+        ("pyrobosim", "bench/pyrobosim/run.py", ["--quick"], []),
+        ("containers", "bench/perception/containers.py", ["--per-cell", "1"], ["--per-cell", "25"]),
+        ("range", "bench/perception/range.py", ["--rooms", "1"], ["--rooms", "20"]),
+        ("planner", "bench/planner/run.py", ["--scenes", "4"], []),
     ]
+    commands = []
+    for name, script, quick_args, full_args in table:
+        out = run_json if name == "run" else str(tmp / f"{name}.json")
+        executed = ["--executed", run_json] if name == "planner" else []
+        commands.append(
+            (name, [script, "--out", out, *executed, *(quick_args if quick else full_args)])
+        )
+    return commands
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -20,6 +20,9 @@ import typer
 
 from artprof.cli.checks import (
     EventsOpt,
+    FreePortOpt,
+    LogDirOpt,
+    SeedOpt,
     WorldOpt,
     check_events,
     check_goals,
@@ -93,7 +96,7 @@ def up(
     scene: Annotated[int | None, typer.Option(help="scene number to load in the executor")] = None,
     scene_file: Annotated[Path | None, typer.Option(help="scene file to load instead")] = None,
     world: WorldOpt = None,
-    seed: Annotated[int, typer.Option(help="scene jitter seed")] = 0,
+    seed: SeedOpt = 0,
     journal: Annotated[Path | None, typer.Option(help="knowledge ABox journal file")] = None,
     ontology: Annotated[list[Path] | None, typer.Option(help="extra OWL file (repeatable)")] = None,
     log_dir: Annotated[Path | None, typer.Option(help="write each service's log here")] = None,
@@ -171,7 +174,7 @@ def run(
     scene: Annotated[int | None, typer.Option(help="scene number (1-4)")] = None,
     scene_file: Annotated[Path | None, typer.Option(help="scene file instead of a number")] = None,
     world: WorldOpt = None,
-    seed: Annotated[int, typer.Option(help="scene jitter seed")] = 0,
+    seed: SeedOpt = 0,
     task: Annotated[
         str | None, typer.Option(help="task class the ontology knows (default TakeAnAppleToPlate)")
     ] = None,
@@ -194,13 +197,9 @@ def run(
             "--config", exists=True, dir_okay=False, help="zenoh JSON5 client config for --connect"
         ),
     ] = None,
-    port: Annotated[
-        int | None, typer.Option(help="embedded router port (default: a free one)")
-    ] = None,
+    port: FreePortOpt = None,
     prefix: PrefixOpt = DEFAULT_PREFIX,
-    log_dir: Annotated[
-        Path | None, typer.Option(help="where the services write their logs")
-    ] = None,
+    log_dir: LogDirOpt = None,
     as_json: JsonOpt = False,
     timeout: Annotated[float, typer.Option(help="longest the task may take, s")] = 900.0,
     load_map: Annotated[
@@ -287,7 +286,7 @@ def conformance(
 
 @app.command()
 def experiment1(
-    seed: Annotated[int, typer.Option(help="scene jitter seed")] = 0,
+    seed: SeedOpt = 0,
     out: Annotated[Path, typer.Option(help="where the report goes")] = Path("experiment1"),
     scene_file: Annotated[
         Path | None, typer.Option(help="scene file (default: the robot's Table 4 scene)")
@@ -296,12 +295,8 @@ def experiment1(
         str, typer.Option(help="robot model: youbot, or redbot (the dual-arm robot of 6.1)")
     ] = "youbot",
     hold: Annotated[float, typer.Option(help="how long each object is held lifted, s")] = 2.0,
-    port: Annotated[
-        int | None, typer.Option(help="embedded router port (default: a free one)")
-    ] = None,
-    log_dir: Annotated[
-        Path | None, typer.Option(help="where the services write their logs")
-    ] = None,
+    port: FreePortOpt = None,
+    log_dir: LogDirOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Paper 6.1: perceive each Table 4 object, choose its operator, pick it up with that

@@ -35,6 +35,10 @@ WorldOpt = Annotated[
     ),
 ]
 
+SeedOpt = Annotated[int, typer.Option(help="scene jitter seed")]
+FreePortOpt = Annotated[int | None, typer.Option(help="embedded router port (default: a free one)")]
+LogDirOpt = Annotated[Path | None, typer.Option(help="where the services write their logs")]
+
 EventsOpt = Annotated[
     Path | None,
     typer.Option(

@@ -141,6 +141,35 @@ def _grasp_params(parameters: dict[str, Any]) -> ex.GraspParams:
     return msgspec.convert({k: v for k, v in parameters.items() if k in fields}, ex.GraspParams)
 
 
+def drive_up(
+    client: _Client, cls: str, inst: kn.Instance
+) -> tuple[kn.Instance, list[dict[str, Any]], str | None]:
+    """Drive up to an object and look again, until where it is seen from there is where it was
+    driven to (a far, see-through bottle is first placed where the watermelon behind it
+    stands); the object as last seen, the navigations, and why it was not reached (or None)."""
+    navigations: list[dict[str, Any]] = []
+    for _ in range(NAV_ROUNDS):
+        assert inst.position_m is not None
+        goal = inst.position_m
+        request_nav = ex.NavigateToRequest(position_m=goal)
+        nav = client.call(ex.NAVIGATE_TO_KEY, request_nav, ex.ActionResult)
+        navigations.append(msgspec.to_builtins(nav))
+        if not nav.success:
+            return inst, navigations, nav.reason
+        for _ in range(LOOKS_CLOSE):
+            again = client.instance(cls, inst.id)
+            if again is not None and again.visible and again.position_m is not None:
+                inst = again
+        assert inst.position_m is not None
+        if float(np.linalg.norm(np.subtract(inst.position_m, goal))) <= SETTLED_M:
+            return inst, navigations, None
+    # not settled: stand where it was last seen from
+    assert inst.position_m is not None
+    last = ex.NavigateToRequest(position_m=inst.position_m)
+    navigations.append(msgspec.to_builtins(client.call(ex.NAVIGATE_TO_KEY, last, ex.ActionResult)))
+    return inst, navigations, None
+
+
 def grasp_one(
     client: _Client, cls: str, hold_s: float, frames: _Frames, say: Callable[[str], None]
 ) -> dict[str, Any]:
@@ -170,32 +199,11 @@ def grasp_one(
         row["outcome"] = f"refused: {op.refusal}"
         say(f"{cls} ({inst.id}): {op.operator}, refused before moving: {op.refusal}")
         return row
-    # drive up to it and look again, until where it is seen from there is where it was driven
-    # to (a far, see-through bottle is first placed where the watermelon behind it stands)
-    navigations: list[dict[str, Any]] = []
-    for _ in range(NAV_ROUNDS):
-        assert inst.position_m is not None
-        goal = inst.position_m
-        request_nav = ex.NavigateToRequest(position_m=goal)
-        nav = client.call(ex.NAVIGATE_TO_KEY, request_nav, ex.ActionResult)
-        navigations.append(msgspec.to_builtins(nav))
-        if not nav.success:
-            row |= {"navigate": navigations, "outcome": f"not reached: {nav.reason}"}
-            return row
-        for _ in range(LOOKS_CLOSE):
-            again = client.instance(cls, inst.id)
-            if again is not None and again.visible and again.position_m is not None:
-                inst = again
-        assert inst.position_m is not None
-        if float(np.linalg.norm(np.subtract(inst.position_m, goal))) <= SETTLED_M:
-            break
-    else:  # not settled: stand where it was last seen from
-        assert inst.position_m is not None
-        last = ex.NavigateToRequest(position_m=inst.position_m)
-        navigations.append(
-            msgspec.to_builtins(client.call(ex.NAVIGATE_TO_KEY, last, ex.ActionResult))
-        )
+    inst, navigations, not_reached = drive_up(client, cls, inst)
     row["navigate"] = navigations
+    if not_reached is not None:
+        row["outcome"] = f"not reached: {not_reached}"
+        return row
     assert inst.position_m is not None
     row |= {"size_m": inst.size_m, "position_m": inst.position_m}
     request = ex.PickUpRequest(

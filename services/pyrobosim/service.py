@@ -25,21 +25,6 @@ from schemas import executor as ex
 from schemas import perception as pc
 from schemas.common import Ping
 from schemas.events import load_events
-from schemas.executor import (
-    ChargeRequest,
-    CloseRequest,
-    GroundTruthRequest,
-    InjectFaultReply,
-    InjectFaultRequest,
-    NavigateToRequest,
-    OpenRequest,
-    PickUpRequest,
-    PutDownRequest,
-    ResetRequest,
-    SemanticMapRequest,
-    SnapshotRequest,
-    WorldState,
-)
 from schemas.perception import DetectionBatch, DetectRequest
 from services import backend
 from services.pyrobosim.mapping import DEFAULT_MAPPING
@@ -66,7 +51,7 @@ class PyRoboSimConfig(msgspec.Struct, forbid_unknown_fields=True):
     zenoh: zh.ZenohOptions = msgspec.field(default_factory=zh.ZenohOptions)
     """How to join the Zenoh network, and the key prefix."""
     state_rate_hz: float = 10.0
-    """`WorldState` messages per wall-clock second while idle (0: only after each action)."""
+    """`ex.WorldState` messages per wall-clock second while idle (0: only after each action)."""
     ground_truth: bool = False
     """Serve `executor/eval/ground_truth`: the simulator's truth, for tests and evaluation only
     (off unless asked for)."""
@@ -99,27 +84,27 @@ class PyRoboSimService(ServiceBase):
             self.publisher(suffix, encoding=zenoh.Encoding.APPLICATION_JSON)
         self._worker.start()
         actions: list[backend.ActionRoute] = [
-            ("navigate_to", ex.NAVIGATE_TO_KEY, NavigateToRequest, self._w().navigate_to),
-            ("pick_up", ex.PICK_UP_KEY, PickUpRequest, self._w().pick_up),
-            ("put_down", ex.PUT_DOWN_KEY, PutDownRequest, self._w().put_down),
-            ("open", ex.OPEN_KEY, OpenRequest, self._w().open),
-            ("close", ex.CLOSE_KEY, CloseRequest, self._w().close_place),
-            ("charge", ex.CHARGE_KEY, ChargeRequest, self._w().charge),
-            ("reset", ex.RESET_KEY, ResetRequest, self._reset),
+            ("navigate_to", ex.NAVIGATE_TO_KEY, ex.NavigateToRequest, self._w().navigate_to),
+            ("pick_up", ex.PICK_UP_KEY, ex.PickUpRequest, self._w().pick_up),
+            ("put_down", ex.PUT_DOWN_KEY, ex.PutDownRequest, self._w().put_down),
+            ("open", ex.OPEN_KEY, ex.OpenRequest, self._w().open),
+            ("close", ex.CLOSE_KEY, ex.CloseRequest, self._w().close_place),
+            ("charge", ex.CHARGE_KEY, ex.ChargeRequest, self._w().charge),
+            ("reset", ex.RESET_KEY, ex.ResetRequest, self._reset),
         ]
         backend.serve_actions(self, actions, self._busy, self._jobs.put, self._end_action)
         # detect waits its turn on the world's thread; it is no action, so never busy
         detect: list[backend.QueryRoute] = [(pc.DETECT_KEY, DetectRequest, self._detect)]
         backend.serve_queries(self, detect, self._jobs.put)
         quick: list[backend.QueryRoute] = [
-            (ex.SNAPSHOT_KEY, SnapshotRequest, self._cache.snapshot),
-            (ex.SEMANTIC_MAP_KEY, SemanticMapRequest, self._cache.semantic_map),
-            (ex.INJECT_FAULT_KEY, InjectFaultRequest, self._inject_fault),
+            (ex.SNAPSHOT_KEY, ex.SnapshotRequest, self._cache.snapshot),
+            (ex.SEMANTIC_MAP_KEY, ex.SemanticMapRequest, self._cache.semantic_map),
+            (ex.INJECT_FAULT_KEY, ex.InjectFaultRequest, self._inject_fault),
             (ex.PING_KEY, Ping, lambda _req: backend.pong(EXECUTOR, self._started_s)),
             (pc.PING_KEY, Ping, lambda _req: backend.pong(PERCEPTION, self._started_s)),
         ]
         if self.config.ground_truth:
-            quick.append((ex.GROUND_TRUTH_KEY, GroundTruthRequest, self._cache.ground_truth))
+            quick.append((ex.GROUND_TRUTH_KEY, ex.GroundTruthRequest, self._cache.ground_truth))
         backend.serve_queries(self, quick)
         self.declare_alive(EXECUTOR, PERCEPTION)
         log.info("pyrobosim ready: world %s, prefix %s", self.config.world_file, self.prefix)
@@ -182,11 +167,11 @@ class PyRoboSimService(ServiceBase):
         truth = world.ground_truth() if self.config.ground_truth else None
         self._cache.update(state=state, semantic_map=smap, ground_truth=truth)
 
-    def _publish_state(self, state: WorldState) -> None:
+    def _publish_state(self, state: ex.WorldState) -> None:
         self._cache.update(state=state)
         zh.publish_json(self._publishers[ex.STATE_KEY], state)
 
-    def _reset(self, req: ResetRequest) -> WorldState:
+    def _reset(self, req: ex.ResetRequest) -> ex.WorldState:
         self._w().reset(req.seed)
         return self._w().state()
 
@@ -201,5 +186,5 @@ class PyRoboSimService(ServiceBase):
 
     # ----------------------------------------------------------------- quick handlers
 
-    def _inject_fault(self, req: InjectFaultRequest) -> InjectFaultReply:
+    def _inject_fault(self, req: ex.InjectFaultRequest) -> ex.InjectFaultReply:
         return backend.inject_fault_reply(self._w().inject_fault, req)

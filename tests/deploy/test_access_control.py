@@ -22,27 +22,8 @@ import zenoh
 
 from artprof.system.launcher import LaunchConfig, Launcher
 from core import zenoh_helper as zh
+from schemas import executor as ex
 from schemas.common import full_key
-from schemas.executor import (
-    GROUND_TRUTH_KEY,
-    INJECT_FAULT_KEY,
-    NAVIGATE_TO_KEY,
-    SNAPSHOT_KEY,
-    VIZ_GEOMETRY_KEY,
-    VIZ_POSES_KEY,
-    ActionResult,
-    CameraFrame,
-    GroundTruth,
-    GroundTruthRequest,
-    InjectFaultReply,
-    InjectFaultRequest,
-    NavigateToRequest,
-    SceneGeometry,
-    SnapshotRequest,
-    VizGeometryRequest,
-    WorldState,
-    frame_key,
-)
 from tests.helpers.deploy import (
     REPO,
     ZENOH_CONFIGS,
@@ -85,10 +66,10 @@ def secured(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Launcher]:
             yield launcher
 
 
-def snapshot(launcher: Launcher) -> WorldState:
+def snapshot(launcher: Launcher) -> ex.WorldState:
     assert launcher.session is not None
     return zh.call(
-        launcher.session, full_key(PREFIX, SNAPSHOT_KEY), SnapshotRequest(), WorldState, 10
+        launcher.session, full_key(PREFIX, ex.SNAPSHOT_KEY), ex.SnapshotRequest(), ex.WorldState, 10
     )
 
 
@@ -103,7 +84,7 @@ def test_a_client_without_a_valid_login_gets_no_session(
 
 
 def test_only_the_planner_may_call_an_action(secured: Launcher) -> None:
-    navigate = full_key(PREFIX, NAVIGATE_TO_KEY)
+    navigate = full_key(PREFIX, ex.NAVIGATE_TO_KEY)
     before = snapshot(secured)
     for user in NOT_PLANNER:
         with open_client(secured.config.port, user) as session:
@@ -111,8 +92,8 @@ def test_only_the_planner_may_call_an_action(secured: Launcher) -> None:
                 zh.call(
                     session,
                     navigate,
-                    NavigateToRequest(target="plate_1"),
-                    ActionResult,
+                    ex.NavigateToRequest(target="plate_1"),
+                    ex.ActionResult,
                     REFUSED_TIMEOUT_S,
                 )
             # Nor does a wildcard selector reach the actions.
@@ -123,45 +104,49 @@ def test_only_the_planner_may_call_an_action(secured: Launcher) -> None:
     assert math.dist((before.base_x_m, before.base_y_m), (after.base_x_m, after.base_y_m)) < 0.01
 
     with open_client(secured.config.port, "planner") as session:
-        result = zh.call(session, navigate, NavigateToRequest(target="plate_1"), ActionResult, 60)
+        result = zh.call(
+            session, navigate, ex.NavigateToRequest(target="plate_1"), ex.ActionResult, 60
+        )
     assert result.success, result
     moved = snapshot(secured)
     assert math.dist((after.base_x_m, after.base_y_m), (moved.base_x_m, moved.base_y_m)) > 0.3
 
 
 def test_reset_and_fault_injection_are_the_operators(secured: Launcher) -> None:
-    key = full_key(PREFIX, INJECT_FAULT_KEY)
-    request = InjectFaultRequest(action="open_drawer", reason="acl test")
+    key = full_key(PREFIX, ex.INJECT_FAULT_KEY)
+    request = ex.InjectFaultRequest(action="open_drawer", reason="acl test")
     with open_client(secured.config.port, "planner") as session, pytest.raises(zh.NoReplyError):
-        zh.call(session, key, request, InjectFaultReply, REFUSED_TIMEOUT_S)
+        zh.call(session, key, request, ex.InjectFaultReply, REFUSED_TIMEOUT_S)
     assert secured.session is not None  # logged in as the operator
-    reply = zh.call(secured.session, key, request, InjectFaultReply, 10)
+    reply = zh.call(secured.session, key, request, ex.InjectFaultReply, 10)
     assert reply.armed.get("open_drawer") == "acl test"
 
 
 def test_the_ground_truth_is_refused_to_every_service_login(secured: Launcher) -> None:
-    key = full_key(PREFIX, GROUND_TRUTH_KEY)
+    key = full_key(PREFIX, ex.GROUND_TRUTH_KEY)
     for user in ("knowledge", "perception", "planner", "executor"):
         with open_client(secured.config.port, user) as session, pytest.raises(zh.NoReplyError):
-            zh.call(session, key, GroundTruthRequest(), GroundTruth, REFUSED_TIMEOUT_S)
+            zh.call(session, key, ex.GroundTruthRequest(), ex.GroundTruth, REFUSED_TIMEOUT_S)
     assert secured.session is not None  # the operator (evaluation) may read it
-    truth = zh.call(secured.session, key, GroundTruthRequest(), GroundTruth, 10)
+    truth = zh.call(secured.session, key, ex.GroundTruthRequest(), ex.GroundTruth, 10)
     assert "apple_1" in truth.objects
 
 
 def test_the_viewer_geometry_is_the_operators_not_a_services(secured: Launcher) -> None:
-    key = full_key(PREFIX, VIZ_GEOMETRY_KEY)
+    key = full_key(PREFIX, ex.VIZ_GEOMETRY_KEY)
     for user in ("knowledge", "perception", "planner"):
         with open_client(secured.config.port, user) as session, pytest.raises(zh.NoReplyError):
-            zh.call(session, key, VizGeometryRequest(), SceneGeometry, REFUSED_TIMEOUT_S)
+            zh.call(session, key, ex.VizGeometryRequest(), ex.SceneGeometry, REFUSED_TIMEOUT_S)
     assert secured.session is not None  # logged in as the operator (the recorder's login)
-    geometry = zh.call(secured.session, key, VizGeometryRequest(), SceneGeometry, 10)
+    geometry = zh.call(secured.session, key, ex.VizGeometryRequest(), ex.SceneGeometry, 10)
     assert any(body.entity == "robot" for body in geometry.bodies)
     refused: list[zenoh.Sample] = []
     allowed: list[zenoh.Sample] = []
     with open_client(secured.config.port, "planner") as session:
-        sub = session.declare_subscriber(full_key(PREFIX, VIZ_POSES_KEY), refused.append)
-        seen = secured.session.declare_subscriber(full_key(PREFIX, VIZ_POSES_KEY), allowed.append)
+        sub = session.declare_subscriber(full_key(PREFIX, ex.VIZ_POSES_KEY), refused.append)
+        seen = secured.session.declare_subscriber(
+            full_key(PREFIX, ex.VIZ_POSES_KEY), allowed.append
+        )
         # declared after the planner's: five poses here would have reached the planner too
         assert wait_until(lambda: len(allowed) >= 5), "no poses from the executor"
         sub.undeclare()
@@ -184,10 +169,10 @@ def test_only_the_executor_publishes_frames(secured: Launcher) -> None:
     try:
         # The executor's own frames arrive: the subscriber is live and allowed.
         assert wait_until(lambda: len(frames) >= 2), "no frame from the executor"
-        frame = msgspec.msgpack.decode(frames[-1][1], type=CameraFrame)
+        frame = msgspec.msgpack.decode(frames[-1][1], type=ex.CameraFrame)
         assert frame.camera in ("robot_cam", "overview_cam") and frame.width == 80
 
-        forged_key = full_key(PREFIX, frame_key("robot_cam"))
+        forged_key = full_key(PREFIX, ex.frame_key("robot_cam"))
         for user in ("planner", "perception", "knowledge", "operator"):
             with open_client(secured.config.port, user) as session:
                 # Each forged frame is followed by an allowed probe on the same session; the
@@ -219,7 +204,7 @@ def test_only_the_executor_may_serve_executor_keys(secured: Launcher) -> None:
         )
         posing = [
             impostor.declare_queryable(full_key(prefix, key), lambda q: q.reply(q.key_expr, b"{}"))
-            for key in (NAVIGATE_TO_KEY, SNAPSHOT_KEY)
+            for key in (ex.NAVIGATE_TO_KEY, ex.SNAPSHOT_KEY)
         ]
         try:
             assert secured.session is not None
@@ -228,9 +213,9 @@ def test_only_the_executor_may_serve_executor_keys(secured: Launcher) -> None:
             assert wait_until(
                 lambda: bool(list(operator.get(full_key(prefix, "perception/ping"), timeout=1)))
             )
-            assert list(operator.get(full_key(prefix, SNAPSHOT_KEY), timeout=1)) == []
+            assert list(operator.get(full_key(prefix, ex.SNAPSHOT_KEY), timeout=1)) == []
             with open_client(secured.config.port, "planner") as planner:
-                replies = planner.get(full_key(prefix, NAVIGATE_TO_KEY), timeout=1)
+                replies = planner.get(full_key(prefix, ex.NAVIGATE_TO_KEY), timeout=1)
                 assert list(replies) == []
         finally:
             answered.undeclare()
@@ -243,16 +228,16 @@ def test_the_zenoh_cli_logs_in_with_the_operator_config(secured: Launcher) -> No
         pytest.skip("zenoh-cli is not installed (pip install zenoh-cli)")
     port = secured.config.port
     proc = run_zenoh_cli(
-        port, "get", "-s", full_key(PREFIX, SNAPSHOT_KEY), "--decoder", "json", user="operator"
+        port, "get", "-s", full_key(PREFIX, ex.SNAPSHOT_KEY), "--decoder", "json", user="operator"
     )
     assert proc.returncode == 0, proc.stderr
     state = json.loads(proc.stdout.strip().splitlines()[-1])
     assert state["scene"] == "scene1"
-    action = full_key(PREFIX, NAVIGATE_TO_KEY) + "?target=box_1"
+    action = full_key(PREFIX, ex.NAVIGATE_TO_KEY) + "?target=box_1"
     proc = run_zenoh_cli(port, "get", "-s", action, "--decoder", "json", user="operator")
     assert proc.stdout.strip() == ""
     # Without a login the router closes the connection: no session, no reply.
-    proc = run_zenoh_cli(port, "get", "-s", full_key(PREFIX, SNAPSHOT_KEY), "--decoder", "json")
+    proc = run_zenoh_cli(port, "get", "-s", full_key(PREFIX, ex.SNAPSHOT_KEY), "--decoder", "json")
     assert proc.returncode != 0 and '"scene"' not in proc.stdout
 
 
@@ -270,7 +255,7 @@ def test_routers_linked_site_to_site_keep_the_rules() -> None:
         config.insert_json5("transport/auth/usrpwd/dictionary_file", json.dumps(str(users)))
         return zenoh.open(config)
 
-    navigate = full_key(PREFIX, NAVIGATE_TO_KEY)
+    navigate = full_key(PREFIX, ex.NAVIGATE_TO_KEY)
     with (
         router(port_a, "a1", []) as _a,
         router(port_b, "b1", [f"tcp/127.0.0.1:{port_a}"]) as _b,
@@ -322,7 +307,7 @@ def test_tls_links_with_the_certificates_the_script_makes(tmp_path: Path) -> Non
             conf.insert_json5("transport/link/tls/root_ca_certificate", ca)
         return zenoh.open(conf)
 
-    navigate = full_key(PREFIX, NAVIGATE_TO_KEY)
+    navigate = full_key(PREFIX, ex.NAVIGATE_TO_KEY)
     with zenoh.open(config), client("executor", trust_ca=True) as executor:
         served = executor.declare_queryable(navigate, lambda q: q.reply(q.key_expr, b'"ok"'))
         try:

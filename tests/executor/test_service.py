@@ -18,36 +18,8 @@ import pytest
 import zenoh
 
 from core import zenoh_helper as zh
+from schemas import executor as ex
 from schemas.common import full_key
-from schemas.executor import (
-    GROUND_TRUTH_KEY,
-    INJECT_FAULT_KEY,
-    NAVIGATE_TO_KEY,
-    OPEN_BOX_KEY,
-    OPEN_DRAWER_KEY,
-    PICK_UP_KEY,
-    PUT_DOWN_KEY,
-    RESET_KEY,
-    SEMANTIC_MAP_KEY,
-    SNAPSHOT_KEY,
-    STATE_KEY,
-    ActionResult,
-    CameraFrame,
-    GroundTruth,
-    GroundTruthRequest,
-    InjectFaultReply,
-    InjectFaultRequest,
-    NavigateToRequest,
-    OpenBoxRequest,
-    OpenDrawerRequest,
-    PickUpRequest,
-    PutDownRequest,
-    ResetRequest,
-    SemanticMapRequest,
-    SnapshotRequest,
-    WorldState,
-    frame_key,
-)
 from schemas.knowledge import SemanticMap
 from tests.helpers.processes import running
 
@@ -66,19 +38,21 @@ class Client:
     def call(self, suffix: str, request: Any, reply: type[Any], timeout_s: float = 10.0) -> Any:
         return zh.call(self.session, full_key(PREFIX, suffix), request, reply, timeout_s)
 
-    def act(self, suffix: str, request: Any) -> ActionResult:
-        result: ActionResult = self.call(suffix, request, ActionResult, ACTION_TIMEOUT_S)
+    def act(self, suffix: str, request: Any) -> ex.ActionResult:
+        result: ex.ActionResult = self.call(suffix, request, ex.ActionResult, ACTION_TIMEOUT_S)
         return result
 
-    def truth(self) -> GroundTruth:
-        truth: GroundTruth = self.call(GROUND_TRUTH_KEY, GroundTruthRequest(), GroundTruth)
+    def truth(self) -> ex.GroundTruth:
+        truth: ex.GroundTruth = self.call(
+            ex.GROUND_TRUTH_KEY, ex.GroundTruthRequest(), ex.GroundTruth
+        )
         return truth
 
     def apple(self) -> tuple[float, float, float]:
         return self.truth().objects["apple_1"].position_m
 
-    def snapshot(self) -> WorldState:
-        state: WorldState = self.call(SNAPSHOT_KEY, SnapshotRequest(), WorldState)
+    def snapshot(self) -> ex.WorldState:
+        state: ex.WorldState = self.call(ex.SNAPSHOT_KEY, ex.SnapshotRequest(), ex.WorldState)
         return state
 
 
@@ -102,90 +76,96 @@ def executor_for(tmp_path: Path) -> Iterator[Any]:
         ctx.__exit__(None, None, None)
 
 
-def ok(result: ActionResult) -> ActionResult:
+def ok(result: ex.ActionResult) -> ex.ActionResult:
     assert result.success, f"{result.action}: {result.code}: {result.reason} {result.details}"
     return result
 
 
 def test_scene2_slip_out_of_reach_put_down_then_plate(executor_for: Any) -> None:
-    ex: Client = executor_for(2)
-    rest = ex.apple()
-    first = ex.act(PICK_UP_KEY, PickUpRequest(position_m=rest, object_id="apple_1"))
+    executor: Client = executor_for(2)
+    rest = executor.apple()
+    first = executor.act(ex.PICK_UP_KEY, ex.PickUpRequest(position_m=rest, object_id="apple_1"))
     assert not first.success and first.code == "slipped"
-    truth = ex.truth().objects["apple_1"]
+    truth = executor.truth().objects["apple_1"]
     assert not truth.held and "table_1" in truth.touching
     assert truth.position_m[2] == pytest.approx(rest[2], abs=0.01)
 
-    ok(ex.act(PICK_UP_KEY, PickUpRequest(position_m=ex.apple(), operator="pickingUpOrange")))
-    truth = ex.truth().objects["apple_1"]
+    ok(
+        executor.act(
+            ex.PICK_UP_KEY,
+            ex.PickUpRequest(position_m=executor.apple(), operator="pickingUpOrange"),
+        )
+    )
+    truth = executor.truth().objects["apple_1"]
     assert truth.held and truth.position_m[2] > rest[2] + 0.03
-    assert ex.snapshot().gripper_holding
+    assert executor.snapshot().gripper_holding
 
-    before = ex.truth()
-    base_before = ex.snapshot()
-    far = ex.act(PUT_DOWN_KEY, PutDownRequest(target="plate_1"))
+    before = executor.truth()
+    base_before = executor.snapshot()
+    far = executor.act(ex.PUT_DOWN_KEY, ex.PutDownRequest(target="plate_1"))
     assert not far.success and far.code == "not_reachable" and far.reason
-    after = ex.truth()
+    after = executor.truth()
     # refused before any motion: the arm stayed, so the apple did (it may creep a millimetre in
     # the fingers while the refusal is worked out; a put-down motion moves it by centimetres)
     assert np.allclose(
         after.objects["apple_1"].position_m, before.objects["apple_1"].position_m, atol=5e-3
     )
-    base_after = ex.snapshot()
+    base_after = executor.snapshot()
     assert base_after.base_x_m == pytest.approx(base_before.base_x_m, abs=1e-3)
     assert base_after.base_y_m == pytest.approx(base_before.base_y_m, abs=1e-3)
 
-    ok(ex.act(NAVIGATE_TO_KEY, NavigateToRequest(target="plate_1")))
-    ok(ex.act(PUT_DOWN_KEY, PutDownRequest(target="plate_1")))
-    truth = ex.truth().objects["apple_1"]
+    ok(executor.act(ex.NAVIGATE_TO_KEY, ex.NavigateToRequest(target="plate_1")))
+    ok(executor.act(ex.PUT_DOWN_KEY, ex.PutDownRequest(target="plate_1")))
+    truth = executor.truth().objects["apple_1"]
     assert not truth.held and "plate_1" in truth.touching
-    assert not ex.snapshot().gripper_holding
+    assert not executor.snapshot().gripper_holding
 
 
 def test_scene4_open_box_and_drawer_over_zenoh(executor_for: Any) -> None:
-    ex: Client = executor_for(4)
-    smap: SemanticMap = ex.call(SEMANTIC_MAP_KEY, SemanticMapRequest(), SemanticMap)
+    executor: Client = executor_for(4)
+    smap: SemanticMap = executor.call(ex.SEMANTIC_MAP_KEY, ex.SemanticMapRequest(), SemanticMap)
     assert {e.id: e.state for e in smap.entities if e.state} == {
         "box_1": "closed",
         "drawer_1": "closed",
     }
-    ok(ex.act(NAVIGATE_TO_KEY, NavigateToRequest(target="box_1")))
-    ok(ex.act(OPEN_BOX_KEY, OpenBoxRequest(box_id="box_1")))
-    ok(ex.act(NAVIGATE_TO_KEY, NavigateToRequest(target="drawer_1")))
-    ok(ex.act(OPEN_DRAWER_KEY, OpenDrawerRequest(drawer_id="drawer_1")))
-    truth = ex.truth()
+    ok(executor.act(ex.NAVIGATE_TO_KEY, ex.NavigateToRequest(target="box_1")))
+    ok(executor.act(ex.OPEN_BOX_KEY, ex.OpenBoxRequest(box_id="box_1")))
+    ok(executor.act(ex.NAVIGATE_TO_KEY, ex.NavigateToRequest(target="drawer_1")))
+    ok(executor.act(ex.OPEN_DRAWER_KEY, ex.OpenDrawerRequest(drawer_id="drawer_1")))
+    truth = executor.truth()
     for cid in ("box_1", "drawer_1"):
         lo, hi = truth.articulation_ranges[cid]
         assert truth.articulations_rad_or_m[cid] >= lo + 0.9 * (hi - lo), cid
-    state = ex.snapshot()
+    state = executor.snapshot()
     assert state.articulations["box_1"] > 0.9 and state.articulations["drawer_1"] > 0.9
-    smap = ex.call(SEMANTIC_MAP_KEY, SemanticMapRequest(), SemanticMap)
+    smap = executor.call(ex.SEMANTIC_MAP_KEY, ex.SemanticMapRequest(), SemanticMap)
     assert {e.id: e.state for e in smap.entities if e.state} == {
         "box_1": "open",
         "drawer_1": "open",
     }
-    ok(ex.act(PICK_UP_KEY, PickUpRequest(position_m=ex.apple())))
-    assert ex.truth().objects["apple_1"].held
-    ok(ex.act(NAVIGATE_TO_KEY, NavigateToRequest(target="plate_1")))
-    ok(ex.act(PUT_DOWN_KEY, PutDownRequest(target="plate_1")))
-    assert "plate_1" in ex.truth().objects["apple_1"].touching
+    ok(executor.act(ex.PICK_UP_KEY, ex.PickUpRequest(position_m=executor.apple())))
+    assert executor.truth().objects["apple_1"].held
+    ok(executor.act(ex.NAVIGATE_TO_KEY, ex.NavigateToRequest(target="plate_1")))
+    ok(executor.act(ex.PUT_DOWN_KEY, ex.PutDownRequest(target="plate_1")))
+    assert "plate_1" in executor.truth().objects["apple_1"].touching
 
 
 def test_bad_requests_busy_faults_and_streams(executor_for: Any) -> None:
-    ex: Client = executor_for(1, "--frame-rate-hz", "10")
-    s = ex.session
+    executor: Client = executor_for(1, "--frame-rate-hz", "10")
+    s = executor.session
 
-    frames: list[CameraFrame] = []
-    states: list[WorldState] = []
+    frames: list[ex.CameraFrame] = []
+    states: list[ex.WorldState] = []
     got = threading.Event()
 
     def on_frame(sample: zenoh.Sample) -> None:
-        frames.append(zh.decode_sample(sample, CameraFrame))
+        frames.append(zh.decode_sample(sample, ex.CameraFrame))
         got.set()
 
-    sub_f = s.declare_subscriber(full_key(PREFIX, frame_key("robot_cam")), on_frame)
+    sub_f = s.declare_subscriber(full_key(PREFIX, ex.frame_key("robot_cam")), on_frame)
     sub_s = s.declare_subscriber(
-        full_key(PREFIX, STATE_KEY), lambda smp: states.append(zh.decode_sample(smp, WorldState))
+        full_key(PREFIX, ex.STATE_KEY),
+        lambda smp: states.append(zh.decode_sample(smp, ex.WorldState)),
     )
     assert got.wait(20), "no robot_cam frame"
     f = frames[-1]
@@ -196,40 +176,44 @@ def test_bad_requests_busy_faults_and_streams(executor_for: Any) -> None:
 
     # bad requests: an Error that says what was wrong, never silence
     with pytest.raises(zh.RemoteError) as err:
-        ex.act(OPEN_BOX_KEY, {"box_id": "box_9"})
+        executor.act(ex.OPEN_BOX_KEY, {"box_id": "box_9"})
     assert err.value.error.code == "unknown_name" and "box_1" in err.value.error.hint
     with pytest.raises(zh.RemoteError) as err:
-        ex.act(OPEN_DRAWER_KEY, {"drawer": "drawer_1"})
+        executor.act(ex.OPEN_DRAWER_KEY, {"drawer": "drawer_1"})
     assert err.value.error.code == "bad_request" and "drawer_id" in err.value.error.hint
     with pytest.raises(zh.RemoteError) as err:
-        ex.act(PICK_UP_KEY, {"position_m": "here"})
+        executor.act(ex.PICK_UP_KEY, {"position_m": "here"})
     assert err.value.error.code == "bad_request"
     with pytest.raises(zh.RemoteError) as err:
-        ex.act(NAVIGATE_TO_KEY, {})
+        executor.act(ex.NAVIGATE_TO_KEY, {})
     assert err.value.error.code == "bad_request" and "exactly one" in err.value.error.message
     with pytest.raises(zh.RemoteError) as err:
-        ex.call(INJECT_FAULT_KEY, {"action": "fly"}, InjectFaultReply)
+        executor.call(ex.INJECT_FAULT_KEY, {"action": "fly"}, ex.InjectFaultReply)
     assert err.value.error.code == "unknown_name"
 
     # injected fault: the next pick-up fails once
-    armed: InjectFaultReply = ex.call(
-        INJECT_FAULT_KEY, InjectFaultRequest(action="pick_up", reason="test"), InjectFaultReply
+    armed: ex.InjectFaultReply = executor.call(
+        ex.INJECT_FAULT_KEY,
+        ex.InjectFaultRequest(action="pick_up", reason="test"),
+        ex.InjectFaultReply,
     )
     assert armed.armed == {"pick_up": "test"}
-    failed = ex.act(PICK_UP_KEY, PickUpRequest(position_m=ex.apple()))
+    failed = executor.act(ex.PICK_UP_KEY, ex.PickUpRequest(position_m=executor.apple()))
     assert not failed.success and failed.code == "injected"
 
     # a second action while one runs is refused with a busy Error
-    results: list[ActionResult] = []
+    results: list[ex.ActionResult] = []
     worker = threading.Thread(
-        target=lambda: results.append(ex.act(NAVIGATE_TO_KEY, NavigateToRequest(target="box_1")))
+        target=lambda: results.append(
+            executor.act(ex.NAVIGATE_TO_KEY, ex.NavigateToRequest(target="box_1"))
+        )
     )
     worker.start()
     refused: zh.RemoteError | None = None
     while worker.is_alive() and refused is None:
-        if ex.snapshot().busy:
+        if executor.snapshot().busy:
             try:
-                ex.act(OPEN_BOX_KEY, OpenBoxRequest(box_id="box_1"))
+                executor.act(ex.OPEN_BOX_KEY, ex.OpenBoxRequest(box_id="box_1"))
             except zh.RemoteError as exc:
                 refused = exc
     worker.join(ACTION_TIMEOUT_S)
@@ -238,11 +222,13 @@ def test_bad_requests_busy_faults_and_streams(executor_for: Any) -> None:
     assert results and results[0].success
 
     # reset rebuilds the scene for a new seed: the robot is back at its start
-    reset: WorldState = ex.call(RESET_KEY, ResetRequest(seed=5), WorldState, ACTION_TIMEOUT_S)
+    reset: ex.WorldState = executor.call(
+        ex.RESET_KEY, ex.ResetRequest(seed=5), ex.WorldState, ACTION_TIMEOUT_S
+    )
     assert abs(reset.base_x_m - (-0.04)) < 0.03 and abs(reset.base_y_m) < 0.03
-    assert "table_1" in ex.truth().objects["apple_1"].touching
+    assert "table_1" in executor.truth().objects["apple_1"].touching
 
-    assert states, "WorldState is published"
+    assert states, "ex.WorldState is published"
     last = states[-1]
     assert set(last.articulations) == {"box_1", "drawer_1"} and last.scene == "scene1"
     raw = msgspec.json.encode(last)

@@ -5,7 +5,9 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+import owlready2
 import pytest
+import rdflib
 
 from services.knowledge.service import BASE_ONTOLOGY, ONTOLOGY_DIR
 
@@ -69,7 +71,6 @@ CLASSES = [
 
 
 def _rdfxml(tmp_path: Path) -> Path:
-    rdflib = pytest.importorskip("rdflib")
     graph = rdflib.Graph()
     for path in sorted(ONTOLOGY_DIR.glob("*.ttl")):
         graph.parse(path, format="turtle")
@@ -79,7 +80,6 @@ def _rdfxml(tmp_path: Path) -> Path:
 
 
 def test_the_paper_vocabulary_is_declared() -> None:
-    rdflib = pytest.importorskip("rdflib")
     graph = rdflib.Graph().parse(BASE_ONTOLOGY, format="turtle")
     ap = rdflib.Namespace("http://artprof.org/ontology#")
     owl = rdflib.OWL
@@ -96,7 +96,6 @@ def test_the_paper_vocabulary_is_declared() -> None:
 def test_hermit_finds_the_ontology_consistent(tmp_path: Path) -> None:
     if shutil.which("java") is None:
         pytest.skip("Java is not installed: HermiT cannot run")
-    owlready2 = pytest.importorskip("owlready2")
     world = owlready2.World()
     onto = world.get_ontology(_rdfxml(tmp_path).as_uri()).load()
     with onto:

@@ -11,15 +11,9 @@ operator, similarity, task, goal, preconditions, alternatives, resolve, outcome,
 state, stats, load_ontology), and the checks of what `tell` may assert.
 */
 
-:- use_module(library(semweb/rdf_db)).
-:- use_module(library(semweb/rdfs)).
+:- include(libraries).
 :- use_module(library(semweb/turtle)).           % rdf_load/2 of Turtle files
 :- use_module(library(http/json)).
-:- use_module(library(lists)).
-:- use_module(library(apply)).
-:- use_module(library(apply_macros)).       % maplist/N, forall/2, once/1, phrase/2,3 inline
-:- use_module(library(yall)).               % lambdas compiled; globals declared {X}/
-:- use_module(library(pairs)).
 :- use_module(names, [
     action_role/1, class_or_individual/3, clear_tbox_caches/0, instance_of/2, iri_name/2,
     is_class/1, is_individual/1, kb_error/3, kb_error/4, known_class/2, most_specific_type/2,

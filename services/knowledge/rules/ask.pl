@@ -24,13 +24,9 @@ predicate the goal can reach is safe (it walks the rules' own clauses). The goal
 wall-clock limit and an inference limit, and the stack limit stops unbounded allocation.
 */
 
-:- use_module(library(semweb/rdf_db)).
-:- use_module(library(semweb/rdfs)).
+:- include(libraries).
 :- use_module(library(sandbox)).
 :- use_module(library(time)).
-:- use_module(library(lists)).
-:- use_module(library(apply)).
-:- use_module(library(apply_macros)).       % maplist/N, forall/2, once/1, phrase/2,3 inline
 :- use_module(library(solution_sequences)).
 :- use_module(names, [kb_error/3, literal_value/2]).
 % loaded here so that the safe_primitive/1 declarations below name defined predicates

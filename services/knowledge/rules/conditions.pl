@@ -31,13 +31,7 @@ of the object's class are kept or left; most likely habit first, nearest next. `
 empty gripper by setting the held object down at the nearest place that takes it.
 */
 
-:- use_module(library(semweb/rdf_db)).
-:- use_module(library(semweb/rdfs)).
-:- use_module(library(lists)).
-:- use_module(library(apply)).
-:- use_module(library(apply_macros)).       % maplist/N, forall/2, once/1, phrase/2,3 inline
-:- use_module(library(yall)).               % lambdas compiled; globals declared {X}/
-:- use_module(library(pairs)).
+:- include(libraries).
 :- use_module(library(aggregate)).
 :- use_module(names, [
     class_feature/3, distance_to_robot/2, fresh_individual/3, instance_of/2, iri_name/2,

@@ -27,13 +27,7 @@ is that state (achiever/4), under an AchievingAGoal task individual. A condition
 something unknown, or a thing the robot cannot lift, is refused when the goal is checked.
 */
 
-:- use_module(library(semweb/rdf_db)).
-:- use_module(library(semweb/rdfs)).
-:- use_module(library(lists)).
-:- use_module(library(apply)).
-:- use_module(library(apply_macros)).
-:- use_module(library(yall)).
-:- use_module(library(pairs)).
+:- include(libraries).
 :- use_module(names, [
     class_or_individual/3, class_some/3, distance_to_robot/2, fresh_individual/3, held/1,
     instance_of/2, iri_name/2, is_class/1, kb_error/3, kb_error/4, role_property/2, set_bool/4,

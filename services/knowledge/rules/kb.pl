@@ -46,11 +46,7 @@ action instances), user (facts told through the tell endpoint).
 */
 
 % What goals of the ask endpoint may call besides the API: the triple store and the libraries.
-:- use_module(library(semweb/rdf_db)).
-:- use_module(library(semweb/rdfs)).
-:- use_module(library(lists)).
-:- use_module(library(apply)).
-:- use_module(library(pairs)).
+:- include(libraries).
 :- use_module(library(aggregate)).
 :- use_module(library(solution_sequences)).
 

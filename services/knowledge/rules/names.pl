@@ -46,11 +46,7 @@ fresh individual names, an entity's position and size, the robot and what it hol
 roles, and the kb_error/3,4 exceptions every endpoint turns into an `{"error": ...}` reply.
 */
 
-:- use_module(library(semweb/rdf_db)).
-:- use_module(library(semweb/rdfs)).
-:- use_module(library(lists)).
-:- use_module(library(apply)).
-:- use_module(library(apply_macros)).       % maplist/N, forall/2, once/1, phrase/2,3 inline
+:- include(libraries).
 
 :- rdf_register_prefix(ap, 'http://artprof.org/ontology#').
 

@@ -20,12 +20,7 @@ own stamp and `detectionNumber`): fresh names per detection would grow the tripl
 resource table without bound.
 */
 
-:- use_module(library(semweb/rdf_db)).
-:- use_module(library(lists)).
-:- use_module(library(apply)).
-:- use_module(library(apply_macros)).       % maplist/N, forall/2, once/1, phrase/2,3 inline
-:- use_module(library(yall)).               % lambdas compiled; globals declared {X}/
-:- use_module(library(pairs)).
+:- include(libraries).
 :- use_module(names, [
     class_feature/3, fresh_individual/3, held/1, iri_name/2, is_class/1, is_individual/1,
     kb_error/3, known_class/2, most_specific_type/2, name_iri/2, number_of/3, position_of/2,

@@ -37,12 +37,7 @@ again (nor opened again once the robot closed it), so a search ends once every s
 covered. No reading covers the inside of a closed container that hides it.
 */
 
-:- use_module(library(semweb/rdf_db)).
-:- use_module(library(semweb/rdfs)).
-:- use_module(library(lists)).
-:- use_module(library(apply)).
-:- use_module(library(apply_macros)).       % maplist/N, forall/2, once/1, phrase/2,3 inline
-:- use_module(library(pairs)).
+:- include(libraries).
 :- use_module(names, [
     class_feature/3, distance_to_robot/2, held/1, instance_of/2, iri_name/2, is_class/1,
     is_individual/1, most_specific_type/2, name_iri/2, number_of/3, position_of/2, released/1,

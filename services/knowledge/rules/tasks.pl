@@ -17,11 +17,7 @@ another's precondition comes first. Also the JSON of an action instance and the 
 carried out by.
 */
 
-:- use_module(library(semweb/rdf_db)).
-:- use_module(library(semweb/rdfs)).
-:- use_module(library(lists)).
-:- use_module(library(apply)).
-:- use_module(library(apply_macros)).       % maplist/N, forall/2, once/1, phrase/2,3 inline
+:- include(libraries).
 :- use_module(names, [
     action_role/1, class_feature/3, class_some/3, fresh_individual/3, instance_of/2, iri_name/2,
     is_class/1, kb_error/3, kb_error/4, most_specific_some/3, most_specific_type/2,
