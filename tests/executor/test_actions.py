@@ -323,12 +323,15 @@ def test_put_down_plans_with_what_the_robot_knows_not_the_simulator(scene1: Exec
     true_position = w.object_position_m
 
     def only_after_release(object_id: str) -> np.ndarray:
-        assert scene1.held is None, "put_down read the object's true pose while planning"
+        # the fingers' setpoints: 0 while they close on it, open once they let go
+        opened = all(w.data.ctrl[a] > 0.0 for a in w.ids.finger_act)
+        assert opened, "put_down read the object's true pose while planning"
         return true_position(object_id)
 
     w.object_position_m = only_after_release  # type: ignore[method-assign]
     assert_ok(scene1.put_down("plate_1"))
     w.object_position_m = true_position  # type: ignore[method-assign]
+    assert scene1.held is None
     assert_on_plate(scene1)
 
 

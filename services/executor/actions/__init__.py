@@ -5,8 +5,10 @@
 action runs at a time; a second request while one runs raises `BusyError`. An unknown id raises
 `UnknownNameError` listing the known ids. Everything else, failures in the world included, comes
 back as an `ActionResult`. Each action's motion is a module of its own: `navigate`, `pick`,
-`put_down`, `open_container`; `common` holds the failure they raise and the thresholds that
-judge them.
+`put_down` (`two_arm` for a hold with both arms, `placing` for where an object is set down),
+`open_container`. None of them sees the `Executor`: each gets an `ActionContext` and returns an
+`Outcome` (`context`), and the Executor keeps what the outcome says is held; `common` holds the
+failure they raise and the thresholds that judge them.
 """
 
 from services.executor.actions.common import OPEN_SUCCESS_FRACTION, ActionFailed

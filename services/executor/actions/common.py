@@ -6,16 +6,13 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 from services import backend
 from services.executor import navigation
 from services.executor.errors import ExecutorError
+from services.executor.robot import Robot
 from simulator import arm
 from simulator.world import World
-
-if TYPE_CHECKING:
-    from services.executor.actions.executor import Executor
 
 OPEN_SUCCESS_FRACTION = 0.9
 """A lid or drawer counts as open past this fraction of its joint range."""
@@ -111,11 +108,11 @@ def concat(
     return None if second is None else first + second
 
 
-def radial_unit(ex: Executor, x_m: float, y_m: float) -> tuple[float, float] | None:
+def radial_unit(robot: Robot, x_m: float, y_m: float) -> tuple[float, float] | None:
     """The horizontal unit vector from the arm's yaw axis towards a world point (the direction
     a level hand points there), in the frame the robot believes in; None right above the axis."""
-    bx, by, yaw = ex.robot.base_pose()
-    fx, fy = ex.robot.kin.axis_base_m
+    bx, by, yaw = robot.base_pose()
+    fx, fy = robot.kin.axis_base_m
     ax = bx + fx * math.cos(yaw) - fy * math.sin(yaw)
     ay = by + fx * math.sin(yaw) + fy * math.cos(yaw)
     dx, dy = x_m - ax, y_m - ay

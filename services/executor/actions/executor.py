@@ -13,7 +13,6 @@ import contextlib
 import dataclasses
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 import msgspec
@@ -26,13 +25,14 @@ from schemas.executor import (
     ObjectTruth,
     WorldState,
 )
-from schemas.knowledge import MapEntity, SemanticMap
+from schemas.knowledge import SemanticMap
 from services import backend
 from services.backend import ArmedFaults
 from services.events import EventSchedule
-from services.executor import workspace
+from services.executor import prior_map, workspace
 from services.executor.actions import navigate, open_container, pick, put_down
-from services.executor.actions.common import OPEN_SUCCESS_FRACTION, ActionFailed, HeldBelief
+from services.executor.actions.common import ActionFailed, HeldBelief
+from services.executor.actions.context import ActionContext, Outcome, SceneFaults
 from services.executor.battery import Battery
 from services.executor.errors import BusyError, ExecutorError
 from services.executor.events import WorldEvents, check_events
@@ -40,7 +40,7 @@ from services.executor.layout import check_layout
 from services.executor.robot import MotionTimeoutError, Robot
 from simulator import names
 from simulator.camera import Frame
-from simulator.catalog import TemplateSpec, load_catalog
+from simulator.catalog import TemplateSpec
 from simulator.compose import Placed
 from simulator.errors import UnknownNameError
 from simulator.world import World
@@ -50,14 +50,6 @@ EVENT_CHECK_S = 0.05
 CHARGER_REACH_M = 0.6
 """The robot charges when its base centre is within this of the charger's footprint (its
 stand-off is closer)."""
-
-
-@dataclass
-class SceneFault:
-    action: str
-    kind: str
-    object: str | None
-    remaining: int
 
 
 class Executor:
@@ -78,10 +70,10 @@ class Executor:
         self.robot = Robot(world)
         self._busy = busy if busy is not None else backend.BusyGuard()
         self._faults = ArmedFaults(UnknownNameError)
-        self._scene_faults: list[SceneFault] = []
+        self._scene_faults = SceneFaults([])
         self.held: HeldBelief | None = None
-        """What the robot knows of the object in its hand (set by a pick-up, cleared when the
-        gripper opens to set it down)."""
+        """What the robot knows of the object in its hand (an action's `Outcome`: set by a
+        pick-up, cleared when the gripper opens to set it down)."""
         self.battery: Battery | None = None
         """The scene's battery model (`[robot.battery]`); None: the robot never runs down."""
         self._extra_events = list(events or [])
@@ -93,9 +85,7 @@ class Executor:
     # ----------------------------------------------------------------- bookkeeping
 
     def _load_scene_faults(self) -> None:
-        self._scene_faults = [
-            SceneFault(f.action, f.kind, f.object, f.count) for f in self.world.scene.faults
-        ]
+        self._scene_faults = SceneFaults(self.world.scene.faults)
         spec = self.world.scene.robot.battery
         self.battery = Battery(spec) if spec is not None else None
         where = f"scene {self.world.scene.name}"
@@ -136,8 +126,9 @@ class Executor:
             self._faults.clear()
             self._load_scene_faults()
 
-    def _run(self, name: str, body: Callable[[], tuple[str, dict[str, Any]]]) -> ActionResult:
-        """Run one action exclusively, timing it and turning failures into results."""
+    def _run(self, name: str, action: Callable[[ActionContext], Outcome]) -> ActionResult:
+        """Run one action exclusively on what it needs of the executor, timing it, keeping
+        what it changed and turning failures into results."""
 
         def guarded() -> tuple[str, dict[str, Any]]:
             self.events.before_action(name, self.world.time_s, self._event)
@@ -146,7 +137,14 @@ class Executor:
             try:
                 if self.robot.stowed:  # every action starts from the carry pose
                     self.robot.go_carry()
-                message, details = body()
+                context = ActionContext(
+                    self.world, self.robot, self.workspace, self.held, self._scene_faults
+                )
+                outcome = action(context)
+                self.held = outcome.held
+                if outcome.failure is not None:
+                    raise outcome.failure
+                message, details = outcome.message, outcome.details
             except MotionTimeoutError as exc:  # a motion that did not converge: blocked
                 self._recover()
                 self._stow()
@@ -249,45 +247,8 @@ class Executor:
     def semantic_map(self) -> SemanticMap:
         """The scene's furniture, containers and plate (prior knowledge; objects excluded) and
         the robot's class."""
-        w = self.world
-        entities = []
-        for fid, p in w.composed.furniture.items():
-            hx, hy, h = p.half_size_m
-            state = None
-            offset = (0.0, 0.0, 0.0)
-            art = w.ids.articulations.get(fid)
-            if art is not None:
-                frac = w.articulation_fraction(fid)
-                state = "open" if frac >= OPEN_SUCCESS_FRACTION else "closed"
-                if art.kind == "drawer":  # the furniture's own slide, not an object's pose
-                    axis = w.data.xaxis[int(w.model.dof_jntid[art.dof_adr])]
-                    travel = art.range_max - art.range_min
-                    offset = (float(axis[0] * travel), float(axis[1] * travel), 0.0)
-            parent = p.spec.parent
-            part_of = parent if p.template.is_drawer else None
-            on = parent if parent is not None and not p.template.is_drawer else None
-            z0 = p.z_m  # the origin: the floor, a support's top, a drawer's bottom
-            entities.append(
-                MapEntity(
-                    id=fid,
-                    cls=p.spec.cls,
-                    position_m=(p.x_m, p.y_m, z0 + h / 2),
-                    size_m=(2 * hx, 2 * hy, h),
-                    yaw_rad=p.yaw_rad,
-                    part_of=part_of,
-                    on=on,
-                    state=state,
-                    open_offset_m=offset,
-                    charger=p.spec.charger,
-                )
-            )
-        # the robot is the scene's model; what it can do is knowledge on its ontology class
-        robot_class = load_catalog().robots[w.scene.robot.model].ontology_class
-        return SemanticMap(
-            scene=w.scene.name,
-            entities=entities,
-            robot_class=robot_class,
-            battery=self.battery.model() if self.battery is not None else None,
+        return prior_map.semantic_map(
+            self.world, self.battery.model() if self.battery is not None else None
         )
 
     def furniture(
@@ -320,7 +281,7 @@ class Executor:
     ) -> ActionResult:
         """Drive to a stand-off pose near `target` (map id) or `position_m`."""
         self._check_destination("navigate_to", target, position_m)
-        return self._run("navigate_to", lambda: navigate.navigate(self, target, position_m))
+        return self._run("navigate_to", lambda c: navigate.navigate(c, target, position_m))
 
     # ----------------------------------------------------------------- pick_up
 
@@ -336,15 +297,8 @@ class Executor:
         setting it down."""
         params = grasp or GraspParams()
         return self._run(
-            "pick_up", lambda: pick.pick_up(self, position_m, params, object_size_m, hold_s)
+            "pick_up", lambda c: pick.pick_up(c, position_m, params, object_size_m, hold_s)
         )
-
-    def take_scene_fault(self, action: str, obj: str) -> SceneFault | None:
-        for f in self._scene_faults:
-            if f.action == action and f.remaining > 0 and f.object in (None, obj):
-                f.remaining -= 1
-                return f
-        return None
 
     # ----------------------------------------------------------------- put_down
 
@@ -359,24 +313,24 @@ class Executor:
         self._check_destination("put_down", target, position_m)
         if spot_xy_m is not None and target is None:
             raise ExecutorError("put_down's spot_xy_m is a point on its target: give a target")
-        return self._run("put_down", lambda: put_down.put_down(self, target, position_m, spot_xy_m))
+        return self._run("put_down", lambda c: put_down.put_down(c, target, position_m, spot_xy_m))
 
     # ----------------------------------------------------------------- open box / drawer
 
     def open_box(self, box_id: str) -> ActionResult:
         """Lift the lid of `box_id` by its handle along the hinge arc, past vertical."""
         self.furniture(box_id, "box", lambda t: t.has_lid)
-        return self._run("open_box", lambda: open_container.open_container(self, box_id))
+        return self._run("open_box", lambda c: open_container.open_container(c, box_id))
 
     def open_drawer(self, drawer_id: str) -> ActionResult:
         """Pull `drawer_id` out by its handle along its slide."""
         self.furniture(drawer_id, "drawer", lambda t: t.is_drawer)
-        return self._run("open_drawer", lambda: open_container.open_container(self, drawer_id))
+        return self._run("open_drawer", lambda c: open_container.open_container(c, drawer_id))
 
     def open(self, place_id: str) -> ActionResult:
         """Open the box or drawer `place_id`: the backend-neutral `executor/action/open`."""
         self.furniture(place_id, "box/drawer", lambda t: t.opens)
-        return self._run("open", lambda: open_container.open_container(self, place_id))
+        return self._run("open", lambda c: open_container.open_container(c, place_id))
 
     def charge(self, place_id: str) -> ActionResult:
         """Charge the battery to full at the charger `place_id` (`executor/action/charge`); the
@@ -388,7 +342,7 @@ class Executor:
             raise ExecutorError("this robot has no battery ([robot.battery] in the scene)")
         battery = self.battery
 
-        def body() -> tuple[str, dict[str, Any]]:
+        def body(context: ActionContext) -> Outcome:
             placed = self.world.composed.furniture[place_id]
             x, y, _ = self.robot.base_pose()
             hx, hy, _ = placed.half_size_m
@@ -402,7 +356,7 @@ class Executor:
             before = battery.level_pct
             self.robot.wait(battery.charge_s())
             battery.level_pct = 100.0
-            return f"charged at {place_id}", {"battery_before_pct": before}
+            return context.unchanged(f"charged at {place_id}", {"battery_before_pct": before})
 
         return self._run("charge", body)
 
@@ -410,4 +364,4 @@ class Executor:
         """Close the box or drawer `place_id` (`executor/action/close`): the lid lowered by its
         handle back onto the rim, the drawer pushed in along its slide."""
         self.furniture(place_id, "box/drawer", lambda t: t.opens)
-        return self._run("close", lambda: open_container.close_container(self, place_id))
+        return self._run("close", lambda c: open_container.close_container(c, place_id))

@@ -4,7 +4,7 @@ floor plan and drive there with the arm in its carry pose."""
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from services.executor import navigation, standoffs
 from services.executor.actions.common import (
@@ -13,17 +13,15 @@ from services.executor.actions.common import (
     NAV_SPEED_M_S,
     ActionFailed,
 )
+from services.executor.actions.context import ActionContext, Outcome
+from services.executor.robot import Robot
 from simulator.world import World
-
-if TYPE_CHECKING:
-    from services.executor.actions.executor import Executor
-    from services.executor.robot import Robot
 
 
 def navigate(
-    ex: Executor, target: str | None, position_m: tuple[float, float, float] | None
-) -> tuple[str, dict[str, Any]]:
-    w, r = ex.world, ex.robot
+    ctx: ActionContext, target: str | None, position_m: tuple[float, float, float] | None
+) -> Outcome:
+    w, r = ctx.world, ctx.robot
     if target is not None:
         cands = standoffs.standoffs_for_entity(w.composed, target)
         what = target
@@ -31,8 +29,8 @@ def navigate(
         assert position_m is not None
         cands = standoffs.standoffs_for_point(w.composed, position_m)
         what = f"point ({position_m[0]:.2f}, {position_m[1]:.2f})"
-    plan = navigation.FloorPlan(w.composed, drawer_open_m(ex.world))
-    start = ex.robot.base_pose()
+    plan = navigation.FloorPlan(w.composed, drawer_open_m(w))
+    start = r.base_pose()
     tried = []
     free = []
     for cand in cands:
@@ -55,7 +53,7 @@ def navigate(
         r.drive(path[1:], speed_m_s=NAV_SPEED_M_S)
         r.wait(0.6)
         settle_on_goal(r, cand.pose)
-        x, y, yaw = ex.robot.base_pose()
+        x, y, yaw = r.base_pose()
         err = math.hypot(x - cand.pose[0], y - cand.pose[1])
         yaw_err = abs(navigation._wrap(yaw - cand.pose[2]))
         details: dict[str, Any] = {
@@ -76,7 +74,7 @@ def navigate(
                 f"{cand.note}" + (f" (touching {', '.join(hits)})" if hits else ""),
                 **details,
             )
-        return f"at {what} ({cand.note})", details
+        return ctx.unchanged(f"at {what} ({cand.note})", details)
     raise ActionFailed(
         "no_path", f"no reachable collision-free stand-off pose for {what}", tried=tried
     )

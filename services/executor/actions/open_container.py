@@ -7,7 +7,6 @@ slide."""
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -20,24 +19,23 @@ from services.executor.actions.common import (
     ActionFailed,
     concat,
 )
-from services.executor.robot import MotionTimeoutError, Waypoint
+from services.executor.actions.context import ActionContext, Outcome
+from services.executor.robot import MotionTimeoutError, Robot, Waypoint
 from simulator import arm
-
-if TYPE_CHECKING:
-    from services.executor.actions.executor import Executor
-
+from simulator.ids import Articulation
+from simulator.world import World
 
 HANDLE_GRIP_FORCE_N = 5.0
 """Each pad's push on a handle: the pinch lets the handle pivot between the pads as the lid
 swings or the drawer slides (the `connect` holds it; a hard squeeze would lock the pivot)."""
 
 
-def open_container(ex: Executor, cid: str) -> tuple[str, dict[str, Any]]:
-    return move_container(ex, cid, opening=True)
+def open_container(ctx: ActionContext, cid: str) -> Outcome:
+    return move_container(ctx, cid, opening=True)
 
 
-def close_container(ex: Executor, cid: str) -> tuple[str, dict[str, Any]]:
-    return move_container(ex, cid, opening=False)
+def close_container(ctx: ActionContext, cid: str) -> Outcome:
+    return move_container(ctx, cid, opening=False)
 
 
 PITCH_SCHEDULES = (
@@ -49,24 +47,63 @@ PITCH_SCHEDULES = (
 swings up and over, and the wrist follows it as far as the arm allows."""
 
 
-def move_container(ex: Executor, cid: str, opening: bool) -> tuple[str, dict[str, Any]]:
-    w, r = ex.world, ex.robot
+def move_container(ctx: ActionContext, cid: str, opening: bool) -> Outcome:
+    w, r = ctx.world, ctx.robot
     art = w.ids.articulations[cid]
     frac0 = w.articulation_fraction(cid)
     if opening and frac0 >= OPEN_SUCCESS_FRACTION:
-        return f"{cid} was already open", {"fraction": frac0}
+        return ctx.unchanged(f"{cid} was already open", {"fraction": frac0})
     if not opening and frac0 <= CLOSED_SUCCESS_FRACTION:
-        return f"{cid} was already closed", {"fraction": frac0}
+        return ctx.unchanged(f"{cid} was already closed", {"fraction": frac0})
     verb = "open" if opening else "close"
     if w.hand_busy():
         raise ActionFailed(
             "hands_full", f"cannot {verb} {cid} while holding {w.held_object() or 'something'}"
         )
+    handle, pts, u = _handle_track(w, cid, opening)
+    dist = float(np.linalg.norm(handle[:2] - np.array(r.base_pose()[:2])))
+    plan = _plan_handle_moves(r, handle, pts, u, opening)
+    if plan is None:
+        raise ActionFailed(
+            "not_reachable",
+            f"the handle of {cid} is out of the arm's reach from here ({dist:.2f} m from "
+            f"the base centre); navigate to {cid} first",
+            distance_from_base_m=dist,
+        )
+    pre, at, moving, end, pitches = plan
+    retreat = _plan_retreat(r, end, u, art.kind == "lid")
+    if retreat is None:
+        raise ActionFailed("not_reachable", f"no way back from the handle of {cid}")
+    _take_handle(r, cid, art, pre, at)
+    r.follow(moving, settle=False)
+    r.wait(0.3)
+    r.open_gripper(0.03)
+    r.follow(retreat)
+    r.wait(0.8)
+    frac = w.articulation_fraction(cid)
+    details = {
+        "fraction": frac,
+        "fraction_before": frac0,
+        "pitch_schedule": list(pitches),
+    }
+    if opening and frac < OPEN_SUCCESS_FRACTION:
+        raise ActionFailed("not_open", f"{cid} is only {100 * frac:.0f} % open", details)
+    if not opening and frac > CLOSED_SUCCESS_FRACTION:
+        raise ActionFailed("not_closed", f"{cid} is still {100 * frac:.0f} % open", details)
+    return ctx.unchanged(f"{cid} is {100 * frac:.0f} % open", details)
+
+
+def _handle_track(
+    w: World, cid: str, opening: bool
+) -> tuple[np.ndarray, list[np.ndarray], np.ndarray]:
+    """Where the handle of `cid` is, the points it passes on its way open (or closed) along the
+    hinge arc or the slide, and the horizontal direction the gripper comes at it from (the
+    container's +x, from the robot's side)."""
+    art = w.ids.articulations[cid]
     jnt = int(w.model.dof_jntid[art.dof_adr])
     anchor = np.array(w.data.xanchor[jnt])
     axis = np.array(w.data.xaxis[jnt])
     handle = np.array(w.data.site_xpos[art.handle_site])
-    # the gripper comes horizontally from the robot's side, along the container's +x
     placed = w.composed.furniture[cid]
     yaw = placed.yaw_rad
     if placed.template.is_drawer and placed.spec.parent is not None:
@@ -80,30 +117,30 @@ def move_container(ex: Executor, cid: str, opening: bool) -> tuple[str, dict[str
         travel = art.range_max - art.range_min
         target_q = art.range_min + (DRAWER_TARGET_FRACTION * travel if opening else 0.0)
         pts = [handle + axis * (target_q - q0) * k / 6 for k in range(1, 7)]
-    dist = float(np.linalg.norm(handle[:2] - np.array(ex.robot.base_pose()[:2])))
-    plan = _plan_handle_moves(ex, handle, pts, u, opening)
-    if plan is None:
-        raise ActionFailed(
-            "not_reachable",
-            f"the handle of {cid} is out of the arm's reach from here ({dist:.2f} m from "
-            f"the base centre); navigate to {cid} first",
-            distance_from_base_m=dist,
-        )
-    pre, at, moving, end, pitches = plan
-    # let go, then back off: from a lid towards the robot, from a drawer's fin straight up
+    return handle, pts, u
+
+
+def _plan_retreat(
+    r: Robot, end: Waypoint, u: np.ndarray, lid: bool
+) -> list[tuple[float, ...]] | None:
+    """Once the gripper let go at `end`, back off (from a lid towards the robot, from a
+    drawer's fin straight up) and to the carry pose; None when the arm cannot."""
     retreat_pt = np.array(end.point_m)
-    if art.kind == "lid":
+    if lid:
         retreat_pt += HANDLE_PRE_M * -u
         retreat_pt[2] += 0.05
     else:
         retreat_pt[2] += 0.08
     retreat_wp = Waypoint(tuple(float(v) for v in retreat_pt), end.pitch_rad)  # type: ignore[arg-type]
     away = r.plan_path([retreat_wp], start=end)
-    retreat = concat(
+    return concat(
         away, lambda: r.plan_joint(r.carry_waypoint(), start_q=away[-1]) if away else None
     )
-    if retreat is None:
-        raise ActionFailed("not_reachable", f"no way back from the handle of {cid}")
+
+
+def _take_handle(r: Robot, cid: str, art: Articulation, pre: Waypoint, at: Waypoint) -> None:
+    """Come at the handle from `pre` and pinch it; raises `handle_missed` (the arm back at
+    carry) unless both fingers touch it."""
     r.open_gripper(0.03)
     if not r.arrive(pre) or not r.follow(r.plan_path([at], start=pre) or []):
         raise MotionTimeoutError(f"arm did not reach the handle of {cid}")
@@ -120,26 +157,10 @@ def move_container(ex: Executor, cid: str, opening: bool) -> tuple[str, dict[str
             left_touching=left,
             right_touching=right,
         )
-    r.follow(moving, settle=False)
-    r.wait(0.3)
-    r.open_gripper(0.03)
-    r.follow(retreat)
-    r.wait(0.8)
-    frac = w.articulation_fraction(cid)
-    details = {
-        "fraction": frac,
-        "fraction_before": frac0,
-        "pitch_schedule": list(pitches),
-    }
-    if opening and frac < OPEN_SUCCESS_FRACTION:
-        raise ActionFailed("not_open", f"{cid} is only {100 * frac:.0f} % open", details)
-    if not opening and frac > CLOSED_SUCCESS_FRACTION:
-        raise ActionFailed("not_closed", f"{cid} is still {100 * frac:.0f} % open", details)
-    return f"{cid} is {100 * frac:.0f} % open", details
 
 
 def _plan_handle_moves(
-    ex: Executor,
+    r: Robot,
     handle: np.ndarray,
     pts: list[np.ndarray],
     u: np.ndarray,
@@ -149,7 +170,6 @@ def _plan_handle_moves(
     that carries it through `pts`, under the first pitch schedule the arm can follow; None when
     none fits. Closing takes the handle pitched as an opening would have left it, and brings
     the pitch back to forward along the way."""
-    r = ex.robot
     for schedule in PITCH_SCHEDULES:
         start_pitch, end_pitch = schedule if opening else schedule[::-1]
         # the gripper points along sin(pitch) u + cos(pitch) z (pitch from vertical-up)

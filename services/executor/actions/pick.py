@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -29,11 +29,9 @@ from services.executor.actions.common import (
     clear_height_m,
     radial_unit,
 )
+from services.executor.actions.context import ActionContext, Outcome
 from services.executor.robot import MotionTimeoutError, Waypoint
 from simulator import arm
-
-if TYPE_CHECKING:
-    from services.executor.actions.executor import Executor
 
 
 @dataclass(frozen=True)
@@ -51,14 +49,39 @@ class _PickPlan:
     back: list[tuple[float, ...]]
 
 
+@dataclass
+class _Aim:
+    """Where a pick-up grasps: perception's point, and the grasp point (at the grasp's height
+    offset) as the corrections by touch moved it."""
+
+    requested_m: list[float]
+    x_m: float
+    y_m: float
+    z_m: float
+    corrections_m: list[list[float]]
+
+    @property
+    def grasp_point_m(self) -> list[float]:
+        return [self.x_m, self.y_m, self.z_m]
+
+
+@dataclass(frozen=True)
+class _Pinch:
+    """The object both pads pinch once the gripper closed."""
+
+    body: int
+    object_id: str
+    closed_at_s: float
+
+
 def pick_up(
-    ex: Executor,
+    ctx: ActionContext,
     position_m: tuple[float, float, float],
     params: GraspParams,
     object_size_m: tuple[float, float, float] | None = None,
     hold_s: float = 0.0,
-) -> tuple[str, dict[str, Any]]:
-    w, r = ex.world, ex.robot
+) -> Outcome:
+    w, r = ctx.world, ctx.robot
     if params.arms > r.arms:
         raise ActionFailed(
             "not_capable",
@@ -67,20 +90,41 @@ def pick_up(
     if w.hand_busy():
         raise ActionFailed("hands_full", f"already holding {w.held_object() or 'a handle'}")
     if params.arms > 1:
-        return two_arm.pick_up_two_arms(ex, position_m, params, object_size_m, hold_s)
-    side = params.approach == "side"
+        return two_arm.pick_up_two_arms(ctx, position_m, params, object_size_m, hold_s)
     px, py, pz = position_m
-    requested = [px, py, pz]
-    gz = pz + params.grasp_height_offset_m
-    base_xy = np.array(ex.robot.base_pose()[:2])
+    aim = _Aim([px, py, pz], px, py, pz + params.grasp_height_offset_m, [])
+    half_h = float(object_size_m[2]) / 2 if object_size_m is not None else None
+    top_above_grasp = half_h - params.grasp_height_offset_m if half_h is not None else None
+    plan = _plan_in_reach(ctx, aim, params, top_above_grasp)
+    r.open_gripper(min(max(params.opening_m / 2, 0.01), FINGER_MAX_EACH_M))
+    plan = _come_down(ctx, plan, aim, params, top_above_grasp)
+    pinch = _close_on_object(ctx, params, aim)
+    details = _lift(ctx, plan, pinch, aim, hold_s)
+    pitch = plan.pre.pitch_rad
+    if object_size_m is not None:
+        held = HeldBelief(
+            -params.grasp_height_offset_m, float(object_size_m[2]), "perception", pitch
+        )
+    else:  # the fingers' gap is the object's width; take it for its height too
+        held = HeldBelief(-params.grasp_height_offset_m, w.gripper_opening_m(), "fingers", pitch)
+    details["held_belief"] = dataclasses.asdict(held)
+    message = f"holding {pinch.object_id}, {details['lifted_m']:.2f} m above where it lay"
+    return Outcome(held, message, details)
+
+
+def _plan_in_reach(
+    ctx: ActionContext, aim: _Aim, params: GraspParams, top_above_grasp_m: float | None
+) -> _PickPlan:
+    """The pick-up's path from where the base stands; raises `not_reachable` without moving."""
+    px, py, pz = aim.requested_m
+    base_xy = np.array(ctx.robot.base_pose()[:2])
     horiz = float(np.linalg.norm(np.array([px, py]) - base_xy))
     # the workspace is the one model of reach (the knowledge base's withinReach is the same
     # table); the IK of the whole path below is the backstop
     # a side grasp's reach is its path's IK alone (the table is for grasps from above)
-    inside = side or ex.workspace.reaches_world((px, py, gz), ex.robot.base_pose())
-    half_h = float(object_size_m[2]) / 2 if object_size_m is not None else None
-    top_above_grasp = half_h - params.grasp_height_offset_m if half_h is not None else None
-    plan = plan_pick(ex, px, py, gz, params, top_above_grasp) if inside else None
+    side = params.approach == "side"
+    inside = side or ctx.workspace.reaches_world((px, py, aim.z_m), ctx.robot.base_pose())
+    plan = plan_pick(ctx, px, py, aim.z_m, params, top_above_grasp_m) if inside else None
     if plan is None:
         raise ActionFailed(
             "not_reachable",
@@ -88,21 +132,46 @@ def pick_up(
             f"({horiz:.2f} m from the base centre)",
             distance_from_base_m=horiz,
         )
-    opening_each = min(max(params.opening_m / 2, 0.01), FINGER_MAX_EACH_M)
-    r.open_gripper(opening_each)
-    corrections: list[list[float]] = []
-    step_m = GRASP_CORRECTION_M
+    return plan
+
+
+def _come_down(
+    ctx: ActionContext,
+    plan: _PickPlan,
+    aim: _Aim,
+    params: GraspParams,
+    top_above_grasp_m: float | None,
+) -> _PickPlan:
+    """To the pre-grasp pose, then to the grasp point: in horizontally for a side grasp, down
+    with the tactile correction for one from above. The plan it ends on."""
+    r = ctx.robot
+    side = params.approach == "side"
     if side:
         if not r.follow(plan.transit):
             raise MotionTimeoutError("arm did not reach the pre-grasp pose")
     elif not r.arrive(plan.pre):
         raise MotionTimeoutError("arm did not reach the pre-grasp pose")
     # from where the base stands now
-    plan = plan_pick(ex, px, py, gz, params, top_above_grasp) or plan
-    while not side:
-        touch = r.follow_until(plan.down, lambda: fingertip_touch(ex, gz))
+    plan = plan_pick(ctx, aim.x_m, aim.y_m, aim.z_m, params, top_above_grasp_m) or plan
+    if not side:
+        return _descend_by_touch(ctx, plan, aim, params)
+    if not r.follow(plan.down):  # in horizontally: the pads pass either side of it
+        raise MotionTimeoutError("arm did not reach the side grasp point")
+    return plan
+
+
+def _descend_by_touch(
+    ctx: ActionContext, plan: _PickPlan, aim: _Aim, params: GraspParams
+) -> _PickPlan:
+    """Down to the grasp point; where a fingertip lands on something first, back up and shift
+    the grasp (`aim`) towards that finger or away from a rim, and try again."""
+    r = ctx.robot
+    step_m = GRASP_CORRECTION_M
+    corrections = aim.corrections_m
+    while True:
+        touch = r.follow_until(plan.down, lambda: fingertip_touch(ctx, aim.z_m))
         if touch is None or touch.surface:
-            break  # reached the grasp point, or both tips rest on the support: grasp here
+            return plan  # reached the grasp point, or both tips rest on the support: grasp here
         # a fingertip landed on something: the object lies under that finger, not between
         # the fingers; back up and shift the grasp towards that finger (tactile correction)
         if len(corrections) >= MAX_GRASP_CORRECTIONS:
@@ -112,7 +181,7 @@ def pick_up(
                 "nothing_grasped",
                 "a fingertip kept landing on the object: the position estimate is off by more "
                 "than the gripper can correct",
-                requested_position_m=requested,
+                requested_position_m=aim.requested_m,
                 corrections_m=corrections,
             )
         # a tip on the far side after a shift: the shift overshot; halve it (bisection)
@@ -121,21 +190,24 @@ def pick_up(
         shift = touch.direction * step_m
         corrections.append([float(v) for v in shift])
         r.follow(r.plan_path([plan.pre]) or [])
-        px, py = px + float(shift[0]), py + float(shift[1])
-        new_plan = plan_pick(ex, px, py, gz, params)
+        aim.x_m, aim.y_m = aim.x_m + float(shift[0]), aim.y_m + float(shift[1])
+        new_plan = plan_pick(ctx, aim.x_m, aim.y_m, aim.z_m, params)
         if new_plan is None:
             r.go_carry()
             raise ActionFailed(
                 "not_reachable",
                 "the corrected grasp point is out of reach",
-                position_m=[px, py, gz],
+                position_m=aim.grasp_point_m,
             )
         plan = new_plan
         if not r.follow(r.plan_path([plan.pre]) or []):
             raise MotionTimeoutError("arm did not reach the corrected pre-grasp pose")
-    if side and not r.follow(plan.down):  # in horizontally: the pads pass either side of it
-        raise MotionTimeoutError("arm did not reach the side grasp point")
-    lift, back = plan.lift, plan.back
+
+
+def _close_on_object(ctx: ActionContext, params: GraspParams, aim: _Aim) -> _Pinch:
+    """Close the gripper with the grasp's force; raises `nothing_grasped` (the gripper opened
+    again, the arm at carry) unless both pads pinch the same object."""
+    w, r = ctx.world, ctx.robot
     r.close_gripper(force_n=params.grasp_force_n)
     closed_at_s = w.time_s
     left, right = w.finger_contacts()
@@ -150,17 +222,27 @@ def pick_up(
         touched = sorted({w.entity_of_body(b) or w.body_name(b) for b in bodies_l | bodies_r})
         raise ActionFailed(
             "nothing_grasped",
-            f"the fingers closed on nothing graspable at ({px:.3f}, {py:.3f}, {pz:.3f})",
+            f"the fingers closed on nothing graspable at ({aim.x_m:.3f}, {aim.y_m:.3f}, "
+            f"{aim.requested_m[2]:.3f})",
             touched=touched,
             gripper_opening_m=w.gripper_opening_m(),
-            requested_position_m=requested,
-            grasp_point_m=[px, py, gz],
-            corrections_m=corrections,
+            requested_position_m=aim.requested_m,
+            grasp_point_m=aim.grasp_point_m,
+            corrections_m=aim.corrections_m,
         )
     body = min(pinched)
-    obj = w.entity_of_body(body) or w.body_name(body)
+    return _Pinch(body, w.entity_of_body(body) or w.body_name(body), closed_at_s)
+
+
+def _lift(
+    ctx: ActionContext, plan: _PickPlan, pinch: _Pinch, aim: _Aim, hold_s: float
+) -> dict[str, Any]:
+    """Lift the pinched object, hold it there `hold_s`, then to the carry pose; the details of a
+    lift that held, else raises `slipped` (a scene's slip fault strikes during the lift)."""
+    w, r = ctx.world, ctx.robot
+    body, obj = pinch.body, pinch.object_id
     z_rest = float(w.xpos_z(body))
-    fault = ex.take_scene_fault("pick_up", obj)
+    fault = ctx.scene_faults.take("pick_up", obj)
     struck = {"done": False}
 
     def during(i: int, n: int) -> None:
@@ -170,19 +252,19 @@ def pick_up(
             r.set_fingers(w.gripper_opening_m() / 2 + 0.015)
 
     r.carry_pitch_rad = plan.pre.pitch_rad
-    r.follow(lift, during)
+    r.follow(plan.lift, during)
     r.wait(0.3 + max(hold_s, 0.0))
     z_now = float(w.xpos_z(body))
     held = w.held_object() == obj and all(r.touching(w.geoms_of_body(body)))
     details: dict[str, Any] = {
         "object": obj,
-        "requested_position_m": requested,
-        "grasp_point_m": [px, py, gz],
-        "corrections_m": corrections,
+        "requested_position_m": aim.requested_m,
+        "grasp_point_m": aim.grasp_point_m,
+        "corrections_m": aim.corrections_m,
         "lifted_m": z_now - z_rest,
         "gripper_opening_m": w.gripper_opening_m(),
         "held_s": max(hold_s, 0.0),
-        "closed_at_s": closed_at_s,
+        "closed_at_s": pinch.closed_at_s,
     }
     if not held or z_now - z_rest < LIFT_SUCCESS_M:
         r.open_gripper()
@@ -196,23 +278,15 @@ def pick_up(
             f"{obj} slipped out of the gripper during the lift",
             **details,
         )
-    r.follow(back)
+    r.follow(plan.back)
     if w.held_object() != obj:
         raise ActionFailed("slipped", f"{obj} slipped out while moving to carry", **details)
     details["lifted_m"] = float(w.xpos_z(body)) - z_rest
-    pitch = plan.pre.pitch_rad
-    if object_size_m is not None:
-        ex.held = HeldBelief(
-            -params.grasp_height_offset_m, float(object_size_m[2]), "perception", pitch
-        )
-    else:  # the fingers' gap is the object's width; take it for its height too
-        ex.held = HeldBelief(-params.grasp_height_offset_m, w.gripper_opening_m(), "fingers", pitch)
-    details["held_belief"] = dataclasses.asdict(ex.held)
-    return f"holding {obj}, {details['lifted_m']:.2f} m above where it lay", details
+    return details
 
 
 def plan_pick(
-    ex: Executor,
+    ctx: ActionContext,
     px: float,
     py: float,
     gz: float,
@@ -221,9 +295,9 @@ def plan_pick(
 ) -> _PickPlan | None:
     """The whole pick-up path for a grasp point, or None when any of it is out of reach."""
     if params.approach == "side":
-        return plan_side_pick(ex, (px, py, gz), params, half_height_m)
-    r = ex.robot
-    rim = clear_height_m(ex.world, px, py)
+        return plan_side_pick(ctx, (px, py, gz), params, half_height_m)
+    r = ctx.robot
+    rim = clear_height_m(ctx.world, px, py)
     # fingertips (3 cm below the grasp point) clear a container's rim on the way in; the
     # object's bottom (assumed within 5 cm of the grasp point) clears it on the way out
     pre_z = max(gz + params.approach_height_m, rim + 0.05)
@@ -241,19 +315,22 @@ def plan_pick(
 
 
 def plan_side_pick(
-    ex: Executor, grasp_m: tuple[float, float, float], params: GraspParams, top_m: float | None
+    ctx: ActionContext,
+    grasp_m: tuple[float, float, float],
+    params: GraspParams,
+    top_m: float | None,
 ) -> _PickPlan | None:
     """A side grasp's path: above the point `SIDE_PRE_M` before the grasp point (on the line
     from the arm's yaw axis through it), down to it, in horizontally to the grasp point, up by
     the lift height, to the carry pose with the gripper still horizontal. `top_m`: how far the
     object's top is above the grasp point, if known."""
     px, py, gz = grasp_m
-    r = ex.robot
-    u = radial_unit(ex, px, py)
+    r = ctx.robot
+    u = radial_unit(r, px, py)
     if u is None:
         return None
     ux, uy = u
-    rim = clear_height_m(ex.world, px, py)
+    rim = clear_height_m(ctx.world, px, py)
     pre_pt = (px - ux * SIDE_PRE_M, py - uy * SIDE_PRE_M, gz)
     top_z = gz + (top_m if top_m is not None else SIDE_ABOVE_M)
     above_z = max(gz + SIDE_ABOVE_M, top_z + 0.05, rim + 0.05)
@@ -278,7 +355,7 @@ def plan_side_pick(
     return _PickPlan(above_wp, transit, down, lift, back)
 
 
-def fingertip_touch(ex: Executor, object_z_m: float) -> _Touch | None:
+def fingertip_touch(ctx: ActionContext, object_z_m: float) -> _Touch | None:
     """What the fingertips rest on when a descent is held up, from contacts alone (the
     robot's touch).
 
@@ -286,8 +363,8 @@ def fingertip_touch(ex: Executor, object_z_m: float) -> _Touch | None:
     object's estimated top: the object lies under that finger (shift towards it). One tip on
     something higher: a rim or a wall (shift away). Contacts on the pads' inner faces (an
     object between the fingers) do not count."""
-    w = ex.world
-    commanded_z = ex.robot.kin.forward(tuple(ex.robot.arm_target()))[2]
+    w = ctx.world
+    commanded_z = ctx.robot.kin.forward(tuple(ctx.robot.arm_target()))[2]
     if w.grasp_site_m()[2] - commanded_z < DESCENT_BLOCKED_M:
         return None  # still following: a tip sliding down a flank centres the object itself
     rot = w.data.xmat[w.ids.gripper_body].reshape(3, 3)

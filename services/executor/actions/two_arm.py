@@ -16,20 +16,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from schemas.executor import GraspParams
 from services.executor.actions.common import LIFT_SUCCESS_M, ActionFailed, HeldBelief
+from services.executor.actions.context import ActionContext, Outcome, after_letting_go
+from services.executor.actions.placing import rests_on
 from services.executor.hold import HAND_GAP_M, NARROW_EACH_M, hand_rotation
-from services.executor.robot import JOINT_SPEED_RAD_S, MotionTimeoutError
+from services.executor.robot import JOINT_SPEED_RAD_S, MotionTimeoutError, Robot
 from simulator import arm
-
-if TYPE_CHECKING:
-    from services.executor.actions.executor import Executor
-    from services.executor.robot import Robot
-    from simulator.compose import Placed
+from simulator.compose import Placed
+from simulator.world import World
 
 SQUEEZE_BELOW_CENTRE_M = 0.01
 """The grasp sites come down to this far below the object's centre: the pads (3 cm below the
@@ -114,11 +113,11 @@ def _follow(r: Robot, paths: list[list[tuple[float, ...]]]) -> None:
 
 
 def _hand_poses(
-    ex: Executor, centre_m: tuple[float, float, float], z_m: float, reach_m: float
+    r: Robot, centre_m: tuple[float, float, float], z_m: float, reach_m: float
 ) -> list[HandPose]:
     """Both hands beside a centre, on the line across the robot's view of it (right arm on the
     right), their grasp points at height `z_m`, `reach_m` from the centre."""
-    bx, by, _ = ex.robot.base_pose()
+    bx, by, _ = r.base_pose()
     fx, fy = centre_m[0] - bx, centre_m[1] - by
     n = math.hypot(fx, fy) or 1.0
     lx, ly = -fy / n, fx / n  # left of the line from the base to the object
@@ -129,14 +128,33 @@ def _hand_poses(
     ]
 
 
-def pick_up_two_arms(
-    ex: Executor,
+def _raised(poses: list[HandPose], z_m: float) -> list[HandPose]:
+    """The same hands with their grasp points at height `z_m`."""
+    return [HandPose((p.point_m[0], p.point_m[1], z_m), p.finger_yaw_rad) for p in poses]
+
+
+@dataclass(frozen=True)
+class _TwoArmPlan:
+    """A two-arm pick-up's hand poses (beside the object, above it, lifted) and paths."""
+
+    radius_m: float
+    reach_m: float
+    at: list[HandPose]
+    above: list[HandPose]
+    lifted: list[HandPose]
+    above_q: list[tuple[float, ...]]
+    down: list[list[tuple[float, ...]]]
+    up: list[list[tuple[float, ...]]]
+
+
+def _plan_two_arm_pick(
+    r: Robot,
     position_m: tuple[float, float, float],
     params: GraspParams,
     object_size_m: tuple[float, float, float] | None,
-    hold_s: float,
-) -> tuple[str, dict[str, Any]]:
-    w, r = ex.world, ex.robot
+) -> _TwoArmPlan:
+    """Both hands beside the object at perception's size; raises `not_reachable` without
+    moving when either arm cannot follow."""
     radius = (
         (float(object_size_m[0]) + float(object_size_m[1])) / 4
         if object_size_m is not None
@@ -147,9 +165,9 @@ def pick_up_two_arms(
     grasp_z = cz - SQUEEZE_BELOW_CENTRE_M
     # the inner pads come down outside the object's widest circle: no need to pass above it
     above_z = grasp_z + params.approach_height_m
-    at = _hand_poses(ex, position_m, grasp_z, reach)
-    above = _hand_poses(ex, position_m, above_z, reach)
-    lifted = _hand_poses(ex, position_m, grasp_z + params.lift_height_m, reach)
+    at = _hand_poses(r, position_m, grasp_z, reach)
+    above = _hand_poses(r, position_m, above_z, reach)
+    lifted = _hand_poses(r, position_m, grasp_z + params.lift_height_m, reach)
     above_q = [_solve(r, k, p) for k, p in enumerate(above)]
     down = _line(r, above, at)
     up = _line(r, at, lifted)
@@ -161,19 +179,33 @@ def pick_up_two_arms(
             f"({horiz:.2f} m from the base centre)",
             distance_from_base_m=horiz,
         )
+    solved = [q for q in above_q if q is not None]
+    return _TwoArmPlan(radius, reach, at, above, lifted, solved, down, up)
+
+
+def pick_up_two_arms(
+    ctx: ActionContext,
+    position_m: tuple[float, float, float],
+    params: GraspParams,
+    object_size_m: tuple[float, float, float] | None,
+    hold_s: float,
+) -> Outcome:
+    w, r = ctx.world, ctx.robot
+    plan = _plan_two_arm_pick(r, position_m, params, object_size_m)
+    cx, cy, cz = position_m
     for k in range(r.arms):
         r.set_fingers_of(k, NARROW_EACH_M)
-    _follow(r, _joints(r, [q for q in above_q if q is not None]))
-    _follow(r, down)
+    _follow(r, _joints(r, plan.above_q))
+    _follow(r, plan.down)
     # open against it: each inner pad pushes with the grasp's force
     for k in range(r.arms):
         r.set_grip_force_of(k, params.grasp_force_n)
         r.set_fingers_of(k, 0.07)
     r.wait(0.6)
     closed_at_s = w.time_s
-    obj = _touched_by_both(ex)
+    obj = _touched_by_both(w, r)
     if obj is None:
-        _release(ex, at, above)
+        _release(r, plan.at, plan.above)
         raise ActionFailed(
             "nothing_grasped",
             f"the hands closed on nothing at ({cx:.3f}, {cy:.3f}, {cz:.3f})",
@@ -181,13 +213,13 @@ def pick_up_two_arms(
         )
     body = w.ids.object_body[obj]
     z_rest = w.xpos_z(body)
-    _follow(r, up)
+    _follow(r, plan.up)
     r.wait(0.3 + max(hold_s, 0.0))
     lifted_m = w.xpos_z(body) - z_rest
     details: dict[str, Any] = {
         "object": obj,
         "requested_position_m": [cx, cy, cz],
-        "grasp_point_m": [list(p.point_m) for p in at],
+        "grasp_point_m": [list(p.point_m) for p in plan.at],
         "arms": 2,
         "lifted_m": lifted_m,
         "held_s": max(hold_s, 0.0),
@@ -195,30 +227,42 @@ def pick_up_two_arms(
         "corrections_m": [],
     }
     if w.held_object() != obj or lifted_m < LIFT_SUCCESS_M:
-        _release(
-            ex,
-            lifted,
-            [
-                HandPose((p.point_m[0], p.point_m[1], above_z + 0.1), p.finger_yaw_rad)
-                for p in lifted
-            ],
-        )
+        _release(r, plan.lifted, _raised(plan.lifted, plan.above[0].point_m[2] + 0.1))
         details["object_position_m"] = [float(v) for v in w.object_position_m(obj)]
         raise ActionFailed("slipped", f"{obj} slipped out from between the hands", **details)
-    # carried high and close, over what stands on the table and the furniture it drives past
+    _to_carry(w, r, obj, plan, params, details)
+    r.holding_with_arms = 2
+    held = HeldBelief(
+        SQUEEZE_BELOW_CENTRE_M,
+        2 * plan.radius_m,
+        "perception" if object_size_m is not None else "fingers",
+        arm.PITCH_DOWN,
+        arms=2,
+        hand_reach_m=plan.reach_m,
+    )
+    message = f"holding {obj} with both arms, {lifted_m:.2f} m above where it lay"
+    return Outcome(held, message, details)
+
+
+def _to_carry(
+    w: World, r: Robot, obj: str, plan: _TwoArmPlan, params: GraspParams, details: dict[str, Any]
+) -> None:
+    """Carry the lifted object high and close, over what stands on the table and the furniture
+    the base drives past; raises `slipped` (the hands let go) when it fell out on the way."""
     bx, by, yaw = r.base_pose()
+    grasp_z = plan.at[0].point_m[2]
     cx_b, cz_b = CARRY_AHEAD_M, max(grasp_z + params.lift_height_m, CARRY_HEIGHT_M)
     carry_centre = (bx + cx_b * math.cos(yaw), by + cx_b * math.sin(yaw), cz_b)
     carry = [
         HandPose(p.point_m, h.finger_yaw_rad)
-        for p, h in zip(_hand_poses(ex, carry_centre, cz_b, reach), lifted, strict=True)
+        for p, h in zip(_hand_poses(r, carry_centre, cz_b, plan.reach_m), plan.lifted, strict=True)
     ]
-    to_carry = _line(r, lifted, carry)
+    to_carry = _line(r, plan.lifted, carry)
     if to_carry is not None:
         _follow(r, to_carry)
     if w.held_object() != obj:
         _release(
-            ex,
+            r,
             carry,
             [
                 HandPose((p.point_m[0], p.point_m[1], p.point_m[2] + 0.1), p.finger_yaw_rad)
@@ -226,24 +270,13 @@ def pick_up_two_arms(
             ],
         )
         raise ActionFailed("slipped", f"{obj} slipped out while moving to carry", **details)
-    r.holding_with_arms = 2
-    ex.held = HeldBelief(
-        SQUEEZE_BELOW_CENTRE_M,
-        2 * radius,
-        "perception" if object_size_m is not None else "fingers",
-        arm.PITCH_DOWN,
-        arms=2,
-        hand_reach_m=reach,
-    )
-    return f"holding {obj} with both arms, {lifted_m:.2f} m above where it lay", details
 
 
-def _touched_by_both(ex: Executor) -> str | None:
+def _touched_by_both(w: World, r: Robot) -> str | None:
     """The object a pad of each hand touches (the robot's touch)."""
-    w = ex.world
     gb = w.model.geom_bodyid
     touched = []
-    for k in range(ex.robot.arms):
+    for k in range(r.arms):
         left, right = w.finger_contacts(k)
         touched.append({int(gb[g]) for g in left | right})
     both = touched[0] & touched[1]
@@ -253,9 +286,8 @@ def _touched_by_both(ex: Executor) -> str | None:
     return None
 
 
-def _release(ex: Executor, at: list[HandPose], away: list[HandPose]) -> None:
+def _release(r: Robot, at: list[HandPose], away: list[HandPose]) -> None:
     """Narrow the fingers (the inner pads draw back), lift the hands away, fold them."""
-    r = ex.robot
     r.holding_with_arms = 1
     for k in range(r.arms):
         r.set_fingers_of(k, NARROW_EACH_M)
@@ -271,12 +303,12 @@ def _release(ex: Executor, at: list[HandPose], away: list[HandPose]) -> None:
 
 
 def put_down_two_arms(
-    ex: Executor, surface_m: tuple[float, float, float], where: str, place: Placed | None
-) -> tuple[str, dict[str, Any]]:
+    ctx: ActionContext, surface_m: tuple[float, float, float], where: str, place: Placed | None
+) -> Outcome:
     """Lower the object held between the hands onto a surface point (of `place`, if given) and
     let go."""
-    w, r = ex.world, ex.robot
-    belief = ex.held
+    w, r = ctx.world, ctx.robot
+    belief = ctx.held
     assert belief is not None and belief.arms == 2
     obj = w.held_object()
     if obj is None:
@@ -290,9 +322,9 @@ def put_down_two_arms(
     ]
     # from the carry pose straight to just above the spot (as high as a pick-up lifts): a
     # far spot is out of reach at the carry pose's height
-    carried_over = _hand_poses(ex, centre, z + SET_DOWN_FROM_M, belief.hand_reach_m)
+    carried_over = _hand_poses(r, centre, z + SET_DOWN_FROM_M, belief.hand_reach_m)
     now = [HandPose(p.point_m, c.finger_yaw_rad) for p, c in zip(now, carried_over, strict=True)]
-    set_down = _hand_poses(ex, centre, z, belief.hand_reach_m)
+    set_down = _hand_poses(r, centre, z, belief.hand_reach_m)
     over = _line(r, now, carried_over)
     down = _line(r, carried_over, set_down)
     if over is None or down is None:
@@ -301,24 +333,27 @@ def put_down_two_arms(
         )
     _follow(r, over)
     _follow(r, down)
-    ex.held = None
-    away = [
-        HandPose((p.point_m[0], p.point_m[1], p.point_m[2] + 2 * radius + 0.1), p.finger_yaw_rad)
-        for p in set_down
-    ]
-    _release(ex, set_down, away)
-    r.wait(0.5)
-    pos = w.object_position_m(obj)
-    details: dict[str, Any] = {
-        "object": obj,
-        "object_position_m": [float(v) for v in pos],
-        "arms": 2,
-    }
-    if w.held_object() is not None:
-        raise ActionFailed("timeout", f"{obj} is still between the hands", **details)
-    from services.executor.actions.put_down import rests_on
 
-    on_place = place is None or rests_on(w, obj, place)
-    if not on_place or w.object_speed_m_s(obj) > 0.05:
-        raise ActionFailed("not_placed", f"{obj} did not come to rest on {where}", **details)
-    return f"{obj} rests on {where}", details
+    def let_go() -> Outcome:
+        away = [
+            HandPose(
+                (p.point_m[0], p.point_m[1], p.point_m[2] + 2 * radius + 0.1), p.finger_yaw_rad
+            )
+            for p in set_down
+        ]
+        _release(r, set_down, away)
+        r.wait(0.5)
+        pos = w.object_position_m(obj)
+        details: dict[str, Any] = {
+            "object": obj,
+            "object_position_m": [float(v) for v in pos],
+            "arms": 2,
+        }
+        if w.held_object() is not None:
+            raise ActionFailed("timeout", f"{obj} is still between the hands", **details)
+        on_place = place is None or rests_on(w, obj, place)
+        if not on_place or w.object_speed_m_s(obj) > 0.05:
+            raise ActionFailed("not_placed", f"{obj} did not come to rest on {where}", **details)
+        return Outcome(None, f"{obj} rests on {where}", details)
+
+    return after_letting_go(let_go)
