@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import mujoco
@@ -13,7 +14,7 @@ from simulator import names
 from simulator.compose import compose
 from simulator.errors import SceneError
 from simulator.ids import resolve_ids
-from simulator.scene import load_scene, scene_path
+from simulator.scene import SCENES_DIR, load_scene, scene_path
 from simulator.world import World
 
 MAP_CLASSES = {
@@ -131,7 +132,7 @@ def test_a_user_scene_with_table4_objects_needs_no_python(tmp_path: Path) -> Non
             ("cup", "Cup"),
             ("milk_bottle", "MilkBottle"),
             ("football", "Football"),
-            ("water_bottle", "Waterbottle"),
+            ("water_bottle", "WaterBottle"),
             ("watermelon", "Watermelon"),
             ("banana", "Banana"),
         ]
@@ -153,3 +154,23 @@ def test_a_user_scene_with_table4_objects_needs_no_python(tmp_path: Path) -> Non
     assert data.xmat[milk][8] > 0.99, "the milk bottle fell over"
     # a cup is held by friction: no grasp constraint is made for it
     assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, names.grasp_eq("cup_1")) == -1
+
+
+def test_every_shipped_scene_names_classes_of_the_ontology() -> None:
+    """A scene's classes are the ontology's names (the labels perception trains on, the classes
+    of the semantic map): a misspelt one (`Waterbottle`) names nothing the knowledge base knows."""
+    repo = Path(__file__).resolve().parents[2]
+    known = {
+        name
+        for ttl in (repo / "ontology").glob("*.ttl")
+        for name in re.findall(r"^ap:(\w+) a owl:Class", ttl.read_text(), re.MULTILINE)
+    }
+    scenes = [*SCENES_DIR.glob("*.toml"), *(repo / "services/perception/scenes").glob("*.toml")]
+    assert len(scenes) > 5
+    unknown = [
+        f"{path.name}: {entity.cls}"
+        for path in scenes
+        for entity in (*load_scene(path).furniture, *load_scene(path).objects)
+        if entity.cls not in known
+    ]
+    assert unknown == []
