@@ -11,6 +11,7 @@ from bench.tables.common import (
     ROOT,
     Row,
     X,
+    joined,
     load,
     met,
     pct,
@@ -25,7 +26,31 @@ def executor_rows() -> list[Row]:
     r = suite("executor")
     svc = r["service"]
     ratio = r["service_x_real_time"]
+    fps = r["frames_per_s"]
+    acts = r["actions"]
     return [
+        Row(
+            "executor physics, scene 4 (2 ms steps, no rendering)",
+            f"{r['physics_steps_per_s']:,.0f} steps/s = {r['physics_steps_per_s'] * 0.002:.0f}"
+            f"{X} real time",
+            "—",
+            suite_provenance(),
+        ),
+        Row(
+            f"executor RGB-D renders at 320{X}240, one pass per camera",
+            f"{fps['rgbd_robot_cam']:.0f}/s robot_cam, {fps['rgbd_overview_cam']:.0f}/s "
+            f"overview_cam",
+            f"baseline: mujoco.Renderer, RGB then depth in a second pass: "
+            f"{fps['baseline_two_pass_robot_cam']:.0f}/s robot_cam",
+            suite_provenance(),
+        ),
+        Row(
+            f"executor primitive actions, sim core, no frames ({' / '.join(acts)})",
+            f"{joined([a['wall_s'] for a in acts.values()])} s wall for "
+            f"{joined([a['sim_s'] for a in acts.values()], '.1f')} s simulated",
+            "—",
+            suite_provenance(),
+        ),
         Row(
             "executor, scene 4, two cameras at 10 Hz (frames through the camera model)",
             f"{ratio:.1f}{X} real time ({svc['published']:.0f} frames published, "
@@ -34,7 +59,7 @@ def executor_rows() -> list[Row]:
             f"target ≥ 5{X}: {met(ratio >= 5)}; the two-pass renderer "
             f"{r['one_pass_over_two_pass']:.1f}{X} slower",
             suite_provenance(),
-        )
+        ),
     ]
 
 
