@@ -9,15 +9,13 @@ one thread owns an instance.
 
 from __future__ import annotations
 
-import math
-import zlib
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pyrobosim.core import Hallway, Object, ObjectSpawn, Room, WorldYamlLoader
-from pyrobosim.planning.actions import ExecutionResult, ExecutionStatus
+from pyrobosim.core import Hallway, ObjectSpawn, Room, WorldYamlLoader
+from pyrobosim.planning.actions import ExecutionStatus
 from pyrobosim.utils.pose import Pose
 from shapely.geometry import Point
 
@@ -35,45 +33,23 @@ from schemas.executor import (
     WorldState,
 )
 from schemas.knowledge import SemanticMap
-from schemas.perception import Detection, DetectionBatch, DetectRequest
+from schemas.perception import DetectionBatch, DetectRequest
 from services.backend import ActionFailed, ArmedFaults, run_action
 from services.events import EventSchedule
-from services.pyrobosim.choices import packed_pose, path_within_charge
 from services.pyrobosim.errors import PyRoboSimError, UnknownNameError, WorldFileError
 from services.pyrobosim.events import apply_event, check_events
+from services.pyrobosim.manipulation import open_or_close_here, pick_nearest, place_held
 from services.pyrobosim.mapping import DEFAULT_MAPPING, load_mapping
-from services.pyrobosim.semantic_map import battery_use, build_semantic_map, trail_states
+from services.pyrobosim.navigation import SNAP_RADIUS_M, drivable_path, spawn_at
+from services.pyrobosim.outcomes import by_chance, message, seed_action_outcomes
+from services.pyrobosim.semantic_map import build_semantic_map, trail_states
+from services.pyrobosim.sensing import detected_objects
 
 ROBOT_CLASS = "PyRoboSimRobot"
 CAMERA = "pyrobosim"
-PICK_RADIUS_M = 0.25
-"""A pick takes the object nearest the requested point in x, y, if it is this close."""
-SNAP_RADIUS_M = 0.5
-"""A point outside every spawn navigates to the nearest spawn this close to it."""
 MANIPULATION_S = 1.0
 """Sim time one pick, place or open takes."""
 FULL = (0.0, 1.0)
-
-
-def _message(result: ExecutionResult, fallback: str) -> str:
-    return str(result.message) if result.message else fallback
-
-
-def _by_chance(result: ExecutionResult) -> bool:
-    """PyRoboSim's own simulated failure (an action's `success_probability` drew a failure):
-    the world says the try failed by chance, not why it cannot work."""
-    return result.status == ExecutionStatus.EXECUTION_FAILURE and _message(result, "").startswith(
-        "Simulated"
-    )
-
-
-def seed_action_outcomes(robot: Any, seed: int) -> None:
-    """Seed the draws of the robot's simulated action outcomes (`action_execution_options`: a
-    success probability per action) from the world's seed, one stream per action, so that a run
-    with the same seed fails and succeeds the same way (a seed the world file gives is replaced:
-    `--seed` decides)."""
-    for name, options in sorted(getattr(robot, "action_execution_options", {}).items()):
-        options.rng = np.random.default_rng([seed, zlib.crc32(name.encode())])
 
 
 class PyRoboSimWorld:
@@ -198,18 +174,6 @@ class PyRoboSimWorld:
                 return table[target]
         raise UnknownNameError("place", target, [*self.spawns, *self.hallways, *self.rooms])
 
-    def spawn_at(self, position_m: tuple[float, float, float]) -> ObjectSpawn | None:
-        """The spawn whose polygon holds the point (x, y), else the nearest within 0.5 m."""
-        point = Point(position_m[0], position_m[1])
-        best: tuple[float, ObjectSpawn] | None = None
-        for spawn in self.spawns.values():
-            d = float(spawn.polygon.distance(point))
-            if d == 0.0:
-                return spawn
-            if d <= SNAP_RADIUS_M and (best is None or d < best[0]):
-                best = (d, spawn)
-        return best[1] if best is not None else None
-
     def navigate_to(self, req: NavigateToRequest) -> ActionResult:
         """Drive to a spawn, hallway or room by id, or to the spawn at a world point."""
         if (req.target is None) == (req.position_m is None):
@@ -218,7 +182,7 @@ class PyRoboSimWorld:
             goal = self._target_entity(req.target)
         else:
             assert req.position_m is not None
-            goal = self.spawn_at(req.position_m)
+            goal = spawn_at(self.spawns.values(), req.position_m)
         return self._run("navigate_to", lambda: self._navigate(goal, req.position_m))
 
     def _navigate(
@@ -233,28 +197,7 @@ class PyRoboSimWorld:
                 f"surface and none is within {SNAP_RADIUS_M} m",
                 {"position_m": list(position_m)},
             )
-        context: dict[str, Any] = {"from": start, "goal": goal.name}
-        per_m = battery_use(self.robot, "navigate")
-        path, planned = path_within_charge(self.robot, goal, per_m)
-        if planned > 1:
-            context["paths_planned"] = planned
-        if path is None or path.num_poses == 0:
-            closed = sorted(h.name for h in self.sim.hallways if not h.is_open)
-            raise ActionFailed(
-                "no_path",
-                f"Failed to plan a path. (from {start or 'here'} to {goal.name}; closed doors: "
-                f"{', '.join(closed) or 'none'})",
-                {**context, "closed_doors": closed},
-            )
-        use = float(path.length) * per_m
-        if per_m > 0.0 and use >= float(self.robot.battery_level):
-            raise ActionFailed(
-                "out_of_battery",
-                f"the shortest of {planned} paths to {goal.name} ({path.length:.1f} m) would use "
-                f"{use:.1f} % of the battery, which has {self.robot.battery_level:.1f} %: not "
-                "driving into an empty battery",
-                {**context, "path_length_m": float(path.length), "use_pct": use},
-            )
+        path, context = drivable_path(self.robot, self.sim.hallways, goal, start)
         result = self.robot.navigate(path=path, realtime_factor=-1)
         speed = float(getattr(self.robot.path_executor, "linear_velocity", 1.0) or 1.0)
         self._record_trail(path.poses, speed)
@@ -262,9 +205,9 @@ class PyRoboSimWorld:
         context["path_length_m"] = float(path.length)
         if not result.is_success():
             code = "no_path" if result.status == ExecutionStatus.PLANNING_FAILURE else "blocked"
-            code = "chance" if _by_chance(result) else code
+            code = "chance" if by_chance(result) else code
             raise ActionFailed(
-                code, f"{_message(result, 'navigation failed')} (to {goal.name})", context
+                code, f"{message(result, 'navigation failed')} (to {goal.name})", context
             )
         return f"at {self._location_name()}", context
 
@@ -283,34 +226,11 @@ class PyRoboSimWorld:
         r = self.robot
         if r.manipulated_object is not None:
             result = r.pick_object(None)  # PyRoboSim checks this first and says what is held
-            raise ActionFailed(
-                "hands_full", _message(result, "the gripper already holds something")
-            )
+            raise ActionFailed("hands_full", message(result, "the gripper already holds something"))
         spawn = self._spawn_here("picking up")
-        if not spawn.is_open:
-            raise ActionFailed("not_open", f"{spawn.parent.name} is not open. Cannot pick object.")
-        near: list[tuple[float, Object]] = []
-        for obj in spawn.children:
-            d = math.hypot(obj.pose.x - position_m[0], obj.pose.y - position_m[1])
-            near.append((d, obj))
-        near.sort(key=lambda pair: pair[0])
-        if not near or near[0][0] > PICK_RADIUS_M:
-            closest = f"; the nearest is {near[0][0]:.2f} m away" if near else ""
-            raise ActionFailed(
-                "nothing_grasped",
-                f"no object within {PICK_RADIUS_M} m of ({position_m[0]:.2f}, "
-                f"{position_m[1]:.2f}) at {spawn.name}{closest}",
-            )
-        distance, obj = near[0]
-        result = r.pick_object(obj)
-        details = {"object": obj.name, "distance_m": distance}
-        if not result.is_success():
-            message = _message(result, "pick failed")
-            code = "not_open" if "not open" in message else "nothing_grasped"
-            code = "chance" if _by_chance(result) else code
-            raise ActionFailed(code, f"{message} ({obj.name} at {spawn.name})", details)
+        summary, details = pick_nearest(r, spawn, position_m)
         self.time_s += MANIPULATION_S
-        return f"holding {obj.name}", details
+        return summary, details
 
     def put_down(self, req: PutDownRequest) -> ActionResult:
         """Place the held object at the current spawn (`target`), or at a point on it."""
@@ -326,7 +246,7 @@ class PyRoboSimWorld:
         r = self.robot
         if r.manipulated_object is None:
             result = r.place_object()  # "No manipulated object. Cannot place."
-            raise ActionFailed("not_holding", _message(result, "the gripper holds nothing"))
+            raise ActionFailed("not_holding", message(result, "the gripper holds nothing"))
         spawn = self._spawn_here("putting down")
         if target is not None and target != spawn.name:
             raise ActionFailed(
@@ -334,32 +254,9 @@ class PyRoboSimWorld:
                 f"the robot is at {spawn.name}, not at {target}; navigate there first",
                 {"target": target},
             )
-        obj = r.manipulated_object
-        pose = None
-        if position_m is not None:
-            if not spawn.polygon.contains(Point(position_m[0], position_m[1])):
-                raise ActionFailed(
-                    "not_reachable",
-                    f"({position_m[0]:.2f}, {position_m[1]:.2f}) is not on {spawn.name}, where "
-                    "the robot is",
-                    {"position_m": list(position_m)},
-                )
-            pose = Pose(x=position_m[0], y=position_m[1], z=0.0)
-        sampled = pose is None
-        if pose is None:  # pack it against the edge and the others, so that more fits
-            pose = packed_pose(obj, spawn)
-        result = r.place_object(pose)
-        if not result.is_success() and not sampled and "collision" in _message(result, ""):
-            result, sampled = r.place_object(), True  # the point is taken: anywhere on the spawn
-        details: dict[str, Any] = {"object": obj.name, "place": spawn.name, "sampled": sampled}
-        if not result.is_success():
-            message = _message(result, "place failed")
-            code = "not_open" if "not open" in message else "not_placed"
-            code = "chance" if _by_chance(result) else code
-            raise ActionFailed(code, f"{message} (holding {obj.name})", details)
+        summary, details = place_held(r, spawn, position_m)
         self.time_s += MANIPULATION_S
-        details["position_m"] = [float(obj.pose.x), float(obj.pose.y), float(obj.pose.z)]
-        return f"{obj.name} put down on {spawn.name}", details
+        return summary, details
 
     def open(self, req: OpenRequest) -> ActionResult:
         """Open the storage spawn or door (hallway) the robot stands at."""
@@ -411,15 +308,9 @@ class PyRoboSimWorld:
                     f"the robot is at {here or 'no named place'}, not at {place}; navigate there "
                     "first",
                 )
-            act = self.robot.open_location if state == "open" else self.robot.close_location
-            result = act()
-            if not result.is_success():
-                message = _message(result, f"{'open' if state == 'open' else 'close'} failed")
-                code = "hands_full" if "holding" in message else "blocked"
-                code = "chance" if _by_chance(result) else code
-                raise ActionFailed(code, f"{message} ({place})")
+            summary, details = open_or_close_here(self.robot, place, state)
             self.time_s += MANIPULATION_S
-            return _message(result, f"{place} is {state}"), {"state": state}
+            return summary, details
 
         return body
 
@@ -427,28 +318,14 @@ class PyRoboSimWorld:
 
     def detect(self, req: DetectRequest | None = None) -> DetectionBatch:
         """PyRoboSim's detect at the current spawn: every object lying there, by class."""
-        r = self.robot
-        result = r.detect_objects()
-        detections: list[Detection] = []
-        observed: list[str] = []
-        if result.is_success():
-            observed = [self._location_name()]
-            for obj in sorted(r.last_detected_objects, key=lambda o: o.name):
-                label = self.mapping.object_class(obj.category)
-                if req is not None and req.class_filter and label != req.class_filter:
-                    continue
-                dx, dy, dz = (float(v) for v in obj.cuboid_dims)
-                detections.append(
-                    Detection(
-                        label=label,
-                        score=1.0,
-                        box_px=(0.0, 0.0, 0.0, 0.0),
-                        position_m=(float(obj.pose.x), float(obj.pose.y), float(obj.pose.z)),
-                        size_m=(max(dx, dy), min(dx, dy), dz),
-                    )
-                )
+        class_filter = req.class_filter if req is not None else None
+        detections = detected_objects(self.robot, self.mapping, class_filter)
+        observed = [self._location_name()] if detections is not None else []
         return DetectionBatch(
-            stamp_s=self.time_s, camera=CAMERA, detections=detections, observed_places=observed
+            stamp_s=self.time_s,
+            camera=CAMERA,
+            detections=detections or [],
+            observed_places=observed,
         )
 
     # ----------------------------------------------------------------- state, map, truth

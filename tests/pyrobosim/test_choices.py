@@ -12,7 +12,7 @@ from pyrobosim.utils.polygon import sample_from_polygon, transform_polygon
 from pyrobosim.utils.pose import Pose
 
 from schemas.executor import NavigateToRequest, OpenRequest, PickUpRequest, PutDownRequest
-from services.pyrobosim import world as world_module
+from services.pyrobosim import manipulation
 from services.pyrobosim.variants import variant
 from services.pyrobosim.world import PyRoboSimWorld
 
@@ -63,7 +63,7 @@ def test_an_object_is_set_down_where_it_leaves_the_most_room_for_another(
     # test_world.yaml that often leaves no room for a second apple beside fuji
     seeds = range(6)
     packed = [apple_into_the_can(s) for s in seeds]
-    monkeypatch.setattr(world_module, "packed_pose", lambda obj, spawn: None)
+    monkeypatch.setattr(manipulation, "packed_pose", lambda obj, spawn: None)
     first_free = [apple_into_the_can(s) for s in seeds]
     assert sum(packed) >= 2.0 * sum(first_free) > 0.0
     assert sum(r > 0 for r in packed) >= sum(r > 0 for r in first_free)
