@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -14,46 +14,35 @@ app = typer.Typer(
 )
 
 
-@app.command()
-def train(
-    seed: Annotated[int, typer.Option(help="dataset and initialisation seed")] = 1,
-    images: Annotated[int, typer.Option(help="training renders")] = 6000,
-    epochs: Annotated[int, typer.Option()] = 30,
-    threads: Annotated[int, typer.Option(help="torch CPU threads and render processes")] = 2,
-    out: Annotated[
-        Path, typer.Option(help="weights file (.pt; .json beside it)")
-    ] = DEFAULT_WEIGHTS,
-) -> None:
-    """Render a randomised dataset and train the CenterNet from scratch (progress bars).
+FLAGS_OF_A_CONFIG: dict[str, Any] = {
+    "allow_extra_args": True,
+    "ignore_unknown_options": True,
+}
+"""A command whose flags are its config struct's fields: typer passes every argument (`--help`
+too) to the module's parser, derived from the struct by `core.flags`."""
 
-    The defaults are the recipe of the committed weights.
+
+@app.command(context_settings=FLAGS_OF_A_CONFIG, add_help_option=False)
+def train(ctx: typer.Context) -> None:
+    """Render a randomised dataset and train the CenterNet: a flag per TrainConfig field.
+
+    `--help` lists them. The defaults are the committed weights' first stage (which saw no
+    camera model: `--sensor '{"enabled": false}'`); their JSON's `rebuild` is the last stage's
+    command.
     """
     from services.perception import train as tr
 
-    config = tr.TrainConfig(seed=seed, images=images, epochs=epochs, threads=threads)
-    meta = tr.train(config, out, tr.DEFAULT_CACHE)
-    typer.echo(
-        f"wrote {out} ({meta['parameters']} parameters, render {meta['render_s']} s, "
-        f"train {meta['train_s']} s)"
-    )
+    raise typer.Exit(tr.main(ctx.args))
 
 
-@app.command("eval")
-def evaluate(
-    weights: Annotated[Path, typer.Option()] = DEFAULT_WEIGHTS,
-    seed: Annotated[int, typer.Option(help="first held-out seed")] = 1000,
-    frames: Annotated[int, typer.Option(help="held-out renders")] = 1000,
-    sets: Annotated[int, typer.Option(help="held-out sets (seeds 1000, 2000, ...)")] = 1,
-    threads: Annotated[int, typer.Option()] = 2,
-    write: Annotated[bool, typer.Option(help="store the figures in the weights' JSON")] = False,
-) -> None:
-    """mAP@0.5 per class, size and position errors, latency on held-out renders."""
+@app.command("eval", context_settings=FLAGS_OF_A_CONFIG, add_help_option=False)
+def evaluate(ctx: typer.Context) -> None:
+    """mAP@0.5, size and position errors, latency on held-out renders: a flag per EvalConfig field.
+
+    `--help` lists them."""
     from services.perception import evaluate as ev
 
-    args = ["--weights", str(weights), "--seed", str(seed), "--frames", str(frames)]
-    args += ["--sets", str(sets)]
-    args += ["--threads", str(threads)] + (["--write"] if write else [])
-    raise typer.Exit(ev.main(args))
+    raise typer.Exit(ev.main(ctx.args))
 
 
 @app.command("export-onnx")

@@ -1,9 +1,9 @@
-"""`python -m services.perception.evaluate`: accuracy on held-out renders (seeds never trained on).
+"""`artprof perception eval`: accuracy on held-out renders (seeds never trained on).
 
 Prints mAP@0.5 per class and overall (VOC all-point AP), the median size error per dimension and
 the median 3D position error of detections matched to ground truth, and the per-frame latency of
 the service's perceiver split into inference and geometry. `--write` stores the figures in the
-weights' JSON.
+weights' JSON. Its flags are `EvalConfig`'s fields (`core/flags.py`).
 """
 
 from __future__ import annotations
@@ -11,20 +11,27 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import sys
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+import msgspec
 import numpy as np
 from tqdm import tqdm
 
-from services.perception.detector import DEFAULT_WEIGHTS, Detector, TorchDetector
-from services.perception.geometry import box_iou
+from core import flags
+from schemas.perception import DetectionBatch
+from services.perception.detector import DEFAULT_WEIGHTS, Box2D, Detector, TorchDetector
 from services.perception.labels import OBJECT_CLASSES
 from services.perception.pipeline import RGBD, Perceiver
+from services.perception.voc import average_precision, voc_match
+from simulator.catalog import load_catalog
 from simulator.sensor import PoseModel, SensorModel
+
+if TYPE_CHECKING:
+    from services.perception.synth_labels import Sample
 
 EVAL_SEED = 11000
 """Evaluation renders start at this seed; training draws from generators seeded "seed:chunk".
@@ -33,62 +40,33 @@ while it was developed, so they are not held out any more."""
 SET_SEED_STEP = 1000
 """`--sets N` measures seeds EVAL_SEED, EVAL_SEED + 1000, ..."""
 
-Box = tuple[float, float, float, float]
-VOC_IOU = 0.5
-"""A detection is right when its IoU with a ground truth is above this (VOC: strictly)."""
 MIN_VISIBLE_PX = 150
 """The headline AP counts every instance with at least this many visible pixels (about 12 x 12,
 an apple 1.1 m away); smaller ones are `difficult` (a detection of one is neither right nor
 wrong). The border does not matter: an object cut by it counts when enough of it shows."""
 
 
-def average_precision(scored: list[tuple[float, bool]], n_gt: int) -> float:
-    """VOC all-point AP of (score, is true positive) detections against `n_gt` objects."""
-    if n_gt == 0:
-        return float("nan")
-    scored = sorted(scored, key=lambda s: -s[0])
-    tp = np.cumsum([1.0 if t else 0.0 for _, t in scored])
-    fp = np.cumsum([0.0 if t else 1.0 for _, t in scored])
-    if len(scored) == 0:
-        return 0.0
-    recall = np.concatenate([[0.0], tp / n_gt, [1.0]])
-    precision = np.concatenate([[1.0], tp / np.maximum(tp + fp, 1e-9), [0.0]])
-    for i in range(len(precision) - 2, -1, -1):
-        precision[i] = max(precision[i], precision[i + 1])
-    steps = np.nonzero(recall[1:] != recall[:-1])[0]
-    return float(np.sum((recall[steps + 1] - recall[steps]) * precision[steps + 1]))
+class EvalConfig(msgspec.Struct, forbid_unknown_fields=True):
+    """What `artprof perception eval` measures; each field is a flag."""
 
-
-def voc_match(
-    dets: list[tuple[str, float, Box]], gts: list[tuple[str, Box]], difficult: list[bool]
-) -> list[tuple[int, int | None, str]]:
-    """The PASCAL VOC devkit's matching in one image: detections in order of score, each
-    compared with its best-IoU ground truth of the same label only. IoU > 0.5 with that ground
-    truth: `tp` if it is not taken yet (it is taken now), `fp` if it is (a duplicate), `ignored`
-    if it is difficult (neither right nor wrong). Otherwise `fp`. Returns (detection index,
-    ground-truth index or None, outcome) in score order. Boxes are continuous pixel coordinates,
-    so IoU has none of the devkit's +1 for pixel-inclusive corners."""
-    taken: set[int] = set()
-    out: list[tuple[int, int | None, str]] = []
-    for di in sorted(range(len(dets)), key=lambda i: -dets[i][1]):
-        label, _, box = dets[di]
-        best, best_iou = None, -1.0
-        for gi, (gl, gb) in enumerate(gts):
-            if gl != label:
-                continue
-            v = box_iou(box, gb)
-            if v > best_iou:
-                best, best_iou = gi, v
-        if best is None or best_iou <= VOC_IOU:
-            out.append((di, None, "fp"))
-        elif difficult[best]:
-            out.append((di, best, "ignored"))
-        elif best in taken:
-            out.append((di, None, "fp"))
-        else:
-            taken.add(best)
-            out.append((di, best, "tp"))
-    return out
+    weights: str = str(DEFAULT_WEIGHTS)
+    """The detector's weights (.pt); `--write` stores the figures in the JSON beside them."""
+    seed: int = EVAL_SEED
+    """First held-out seed."""
+    frames: int = 1000
+    """Held-out renders per set."""
+    sets: int = 1
+    """Held-out sets to measure: seeds SEED, SEED + 1000, ... (one AP is noisy)."""
+    threads: int = 2
+    """torch CPU threads."""
+    exact_camera: bool = False
+    """Exact renders and the simulator's camera pose (off: the camera model and the pose the
+    robot believes, as the robot senses)."""
+    robot: str = "youbot"
+    """Whose camera: youbot (mast) or redbot (head, both arms in view)."""
+    write: bool = False
+    """Store the figures in the weights' JSON (keys `eval`, `eval_sets`, suffixed
+    `_exact_camera` and `_<robot>` where those differ from the defaults)."""
 
 
 @dataclass
@@ -148,40 +126,72 @@ def evaluate(
         seed, frames, sensor=sensor, pose_model=pose_model, robot_model=robot_model
     )
     perceiver = Perceiver(detector, score_threshold)
-    labels = list(detector.labels)
-    scored: dict[str, list[tuple[float, bool]]] = {c: [] for c in labels}
-    n_gt = dict.fromkeys(labels, 0)
-    clear_scored: dict[str, list[tuple[float, bool]]] = {c: [] for c in labels}
-    clear_gt = dict.fromkeys(labels, 0)
-    size_err: dict[str, list[np.ndarray]] = {}
-    pos_err: dict[str, list[float]] = {}
-    cam_err: list[float] = []
-    total_ms: list[float] = []
-    infer_ms: list[float] = []
-    geom_ms: list[float] = []
+    tally = _Tally(list(detector.labels))
     for s in tqdm(samples, desc="evaluate", unit="frame"):
-        gts = [(i.label, i.box_px) for i in s.instances]
-        for label, _ in gts:
-            n_gt[label] = n_gt.get(label, 0) + 1
+        tally.count_truth(s)
         # AP over all scores; the service's share (above its threshold) is measured from depth
         t0 = time.perf_counter()
         boxes = detector.detect(s.rgb, 0.05)
         t1 = time.perf_counter()
-        dets = [(b.label, b.score, b.box_px) for b in boxes]
-        h, w = s.depth_m.shape
-        clear = [i.visible_px >= MIN_VISIBLE_PX for i in s.instances]
-        for di, _, outcome in voc_match(dets, gts, [False] * len(gts)):
-            scored.setdefault(dets[di][0], []).append((dets[di][1], outcome == "tp"))
-        for di, _, outcome in voc_match(dets, gts, [not c for c in clear]):
-            if outcome != "ignored":
-                clear_scored.setdefault(dets[di][0], []).append((dets[di][1], outcome == "tp"))
-        for (label, _), c in zip(gts, clear, strict=True):
-            clear_gt[label] = clear_gt.get(label, 0) + int(c)
+        tally.count_boxes(s, boxes)
         frame = RGBD("robot_cam", 0.0, s.rgb, s.depth_m, s.intrinsics, s.world_T_camera)
         batch = perceiver.measure(frame, [b for b in boxes if b.score >= score_threshold])
-        infer_ms.append((t1 - t0) * 1000)
-        geom_ms.append(perceiver.last.geometry_s * 1000)
-        total_ms.append(infer_ms[-1] + geom_ms[-1])
+        tally.infer_ms.append((t1 - t0) * 1000)
+        tally.geom_ms.append(perceiver.last.geometry_s * 1000)
+        tally.total_ms.append(tally.infer_ms[-1] + tally.geom_ms[-1])
+        tally.count_measurements(s, batch)
+    return tally.report(len(samples), sensor, pose_model)
+
+
+@dataclass
+class _Tally:
+    """What `evaluate` counts frame by frame, per label."""
+
+    labels: list[str]
+    scored: dict[str, list[tuple[float, bool]]] = field(default_factory=dict)
+    """(score, true positive) of every detection, against every instance."""
+    n_gt: dict[str, int] = field(default_factory=dict)
+    clear_scored: dict[str, list[tuple[float, bool]]] = field(default_factory=dict)
+    """The same where instances under MIN_VISIBLE_PX visible pixels are difficult."""
+    clear_gt: dict[str, int] = field(default_factory=dict)
+    size_err: dict[str, list[np.ndarray]] = field(default_factory=dict)
+    pos_err: dict[str, list[float]] = field(default_factory=dict)
+    cam_err: list[float] = field(default_factory=list)
+    """Objects' position errors through the true camera pose (cm)."""
+    total_ms: list[float] = field(default_factory=list)
+    infer_ms: list[float] = field(default_factory=list)
+    geom_ms: list[float] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.scored = {c: [] for c in self.labels}
+        self.n_gt = dict.fromkeys(self.labels, 0)
+        self.clear_scored = {c: [] for c in self.labels}
+        self.clear_gt = dict.fromkeys(self.labels, 0)
+
+    def count_truth(self, s: Sample) -> None:
+        """The frame's ground-truth instances."""
+        for i in s.instances:
+            self.n_gt[i.label] = self.n_gt.get(i.label, 0) + 1
+
+    def count_boxes(self, s: Sample, boxes: list[Box2D]) -> None:
+        """The detector's boxes of the frame matched VOC's way, with and without the
+        difficult instances."""
+        gts = [(i.label, i.box_px) for i in s.instances]
+        dets = [(b.label, b.score, b.box_px) for b in boxes]
+        clear = [i.visible_px >= MIN_VISIBLE_PX for i in s.instances]
+        for di, _, outcome in voc_match(dets, gts, [False] * len(gts)):
+            self.scored.setdefault(dets[di][0], []).append((dets[di][1], outcome == "tp"))
+        for di, _, outcome in voc_match(dets, gts, [not c for c in clear]):
+            if outcome != "ignored":
+                self.clear_scored.setdefault(dets[di][0], []).append((dets[di][1], outcome == "tp"))
+        for (label, _), c in zip(gts, clear, strict=True):
+            self.clear_gt[label] = self.clear_gt.get(label, 0) + int(c)
+
+    def count_measurements(self, s: Sample, batch: DetectionBatch) -> None:
+        """Size and position errors of the measured detections matched to an instance the
+        image border does not cut."""
+        gts = [(i.label, i.box_px) for i in s.instances]
+        h, w = s.depth_m.shape
         sdets = [(d.label, d.score, d.box_px) for d in batch.detections]
         for di, gi, _ in voc_match(sdets, gts, [False] * len(gts)):
             d = batch.detections[di]
@@ -191,10 +201,10 @@ def evaluate(
             x0, y0, x1, y1 = inst.box_px
             if x0 <= 0 or y0 <= 0 or x1 >= w or y1 >= h:
                 continue  # cut by the image border: its far side was never in view
-            size_err.setdefault(d.label, []).append(
+            self.size_err.setdefault(d.label, []).append(
                 np.abs(np.array(d.size_m) - np.array(inst.size_m)) * 100
             )
-            pos_err.setdefault(d.label, []).append(
+            self.pos_err.setdefault(d.label, []).append(
                 float(np.linalg.norm(np.array(d.position_m) - np.array(inst.position_m))) * 100
             )
             if d.label in OBJECT_CLASSES:
@@ -202,40 +212,49 @@ def evaluate(
                 p = np.append(np.array(d.position_m), 1.0)
                 if true_t is not None:
                     p = true_t @ np.linalg.inv(s.world_T_camera) @ p
-                cam_err.append(float(np.linalg.norm(p[:3] - np.array(inst.position_m))) * 100)
-    ap = {c: average_precision(scored[c], n_gt[c]) for c in labels if n_gt[c] > 0}
-    clear_ap = {
-        c: average_precision(clear_scored[c], clear_gt[c]) for c in labels if clear_gt[c] > 0
-    }
-    report = Report(
-        frames=len(samples),
-        ap=ap,
-        map50=float(np.mean(list(ap.values()))),
-        clear_ap=clear_ap,
-        clear_map50=float(np.mean(list(clear_ap.values()))),
-        instances=n_gt,
-        clear_instances=clear_gt,
-    )
-    for label, errs in size_err.items():
-        report.size_error_cm[label] = [float(v) for v in np.median(np.stack(errs), axis=0)]
-        report.position_error_cm[label] = statistics.median(pos_err[label])
-    obj_size = [e for c in OBJECT_CLASSES for e in size_err.get(c, [])]
-    obj_pos = [e for c in OBJECT_CLASSES for e in pos_err.get(c, [])]
-    if obj_size:
-        report.object_size_error_cm = [float(v) for v in np.median(np.stack(obj_size), axis=0)]
-        report.object_position_error_cm = statistics.median(obj_pos)
-        report.object_position_error_camera_cm = statistics.median(cam_err)
-        report.matched_objects = len(obj_size)
-    report.sensor_model = sensor.as_json() if sensor is not None else None
-    report.pose_model = pose_model.as_json() if pose_model is not None else None
-    report.latency_ms = {
-        "p50_total": float(np.percentile(total_ms, 50)),
-        "p90_total": float(np.percentile(total_ms, 90)),
-        "p50_inference": float(np.percentile(infer_ms, 50)),
-        "p50_geometry": float(np.percentile(geom_ms, 50)),
-    }
-    report.ap = {c: ap.get(c, float("nan")) for c in labels}
-    return report
+                self.cam_err.append(float(np.linalg.norm(p[:3] - np.array(inst.position_m))) * 100)
+
+    def report(
+        self, frames: int, sensor: SensorModel | None, pose_model: PoseModel | None
+    ) -> Report:
+        """The figures of every frame counted."""
+        labels, n_gt, clear_gt = self.labels, self.n_gt, self.clear_gt
+        ap = {c: average_precision(self.scored[c], n_gt[c]) for c in labels if n_gt[c] > 0}
+        clear_ap = {
+            c: average_precision(self.clear_scored[c], clear_gt[c])
+            for c in labels
+            if clear_gt[c] > 0
+        }
+        report = Report(
+            frames=frames,
+            ap=ap,
+            map50=float(np.mean(list(ap.values()))),
+            clear_ap=clear_ap,
+            clear_map50=float(np.mean(list(clear_ap.values()))),
+            instances=n_gt,
+            clear_instances=clear_gt,
+        )
+        size_err, pos_err = self.size_err, self.pos_err
+        for label, errs in size_err.items():
+            report.size_error_cm[label] = [float(v) for v in np.median(np.stack(errs), axis=0)]
+            report.position_error_cm[label] = statistics.median(pos_err[label])
+        obj_size = [e for c in OBJECT_CLASSES for e in size_err.get(c, [])]
+        obj_pos = [e for c in OBJECT_CLASSES for e in pos_err.get(c, [])]
+        if obj_size:
+            report.object_size_error_cm = [float(v) for v in np.median(np.stack(obj_size), axis=0)]
+            report.object_position_error_cm = statistics.median(obj_pos)
+            report.object_position_error_camera_cm = statistics.median(self.cam_err)
+            report.matched_objects = len(obj_size)
+        report.sensor_model = sensor.as_json() if sensor is not None else None
+        report.pose_model = pose_model.as_json() if pose_model is not None else None
+        report.latency_ms = {
+            "p50_total": float(np.percentile(self.total_ms, 50)),
+            "p90_total": float(np.percentile(self.total_ms, 90)),
+            "p50_inference": float(np.percentile(self.infer_ms, 50)),
+            "p50_geometry": float(np.percentile(self.geom_ms, 50)),
+        }
+        report.ap = {c: ap.get(c, float("nan")) for c in labels}
+        return report
 
 
 def print_report(report: Report, n_gt_note: str = "") -> None:
@@ -280,70 +299,65 @@ def print_report(report: Report, n_gt_note: str = "") -> None:
     )
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="python -m services.perception.evaluate", description=__doc__
-    )
-    parser.add_argument("--weights", type=Path, default=DEFAULT_WEIGHTS)
-    parser.add_argument("--seed", type=int, default=EVAL_SEED)
-    parser.add_argument("--frames", type=int, default=1000)
-    parser.add_argument(
-        "--sets",
-        type=int,
-        default=1,
-        help="held-out sets to measure: seeds SEED, SEED + 1000, ... (one AP is noisy)",
-    )
-    parser.add_argument("--threads", type=int, default=2)
-    parser.add_argument(
-        "--exact-camera",
-        action="store_true",
-        help="exact renders and the simulator's camera pose (default: as the robot senses)",
-    )
-    parser.add_argument(
-        "--robot",
-        default="youbot",
-        help="whose camera: youbot (mast) or redbot (head, both arms in view)",
-    )
-    parser.add_argument("--write", action="store_true", help="store the figures in the JSON")
-    ns = parser.parse_args(argv)
-    detector = TorchDetector(ns.weights, ns.threads)
+def parse(argv: Sequence[str] | None = None) -> EvalConfig:
+    """`artprof perception eval`'s flags (one per `EvalConfig` field) into an `EvalConfig`."""
+    parser = argparse.ArgumentParser(prog="artprof perception eval", description=__doc__)
+    robots = sorted(load_catalog().robots)
+    flags.add_config_arguments(parser, EvalConfig, choices={"robot": robots})
+    return EvalConfig(**flags.config_values(EvalConfig, parser.parse_args(argv)))
+
+
+def run(config: EvalConfig) -> list[tuple[int, Report]]:
+    """Measure every held-out set `config` asks for, print each report (and write them into
+    the weights' JSON with `write`); the seeds and reports."""
+    detector = TorchDetector(Path(config.weights), config.threads)
     reports: list[tuple[int, Report]] = []
-    for k in range(ns.sets):
-        seed = ns.seed + SET_SEED_STEP * k
-        if ns.exact_camera:
-            report = evaluate(detector, seed, ns.frames, robot_model=ns.robot)
+    for k in range(config.sets):
+        seed = config.seed + SET_SEED_STEP * k
+        if config.exact_camera:
+            report = evaluate(detector, seed, config.frames, robot_model=config.robot)
         else:
-            report = evaluate(detector, seed, ns.frames, 0.3, SensorModel(), PoseModel(), ns.robot)
+            sensor, pose = SensorModel(), PoseModel()
+            report = evaluate(detector, seed, config.frames, 0.3, sensor, pose, config.robot)
         print_report(report, f"(seed {seed})")
         reports.append((seed, report))
     if len(reports) > 1:
         print("mAP@0.5 per held-out set (every instance / clear):")
         for seed, r in reports:
             print(f"  seed {seed}: {r.map50:.3f} / {r.clear_map50:.3f}")
-    if ns.write:
-        meta_path = ns.weights.with_suffix(".json")
-        meta = json.loads(meta_path.read_text())
-        seed, first = reports[0]
-        suffix = ("_exact_camera" if ns.exact_camera else "") + (
-            f"_{ns.robot}" if ns.robot != "youbot" else ""
-        )
-        meta["eval" + suffix] = {"seed": seed, **first.as_json()}
-        meta["eval_sets" + suffix] = [
-            {
-                "seed": s,
-                "frames": r.frames,
-                "map50": r.map50,
-                "clear_map50": r.clear_map50,
-                "object_size_error_cm": r.object_size_error_cm,
-                "object_position_error_cm": r.object_position_error_cm,
-                "object_position_error_camera_cm": r.object_position_error_camera_cm,
-            }
-            for s, r in reports
-        ]
-        meta_path.write_text(json.dumps(meta, indent=2) + "\n")
+    if config.write:
+        meta_path = write_figures(config, reports)
         print(f"wrote metrics into {meta_path}")
+    return reports
+
+
+def write_figures(config: EvalConfig, reports: list[tuple[int, Report]]) -> Path:
+    """Store the first set's report and every set's headline figures in the weights' JSON;
+    its path."""
+    meta_path = Path(config.weights).with_suffix(".json")
+    meta = json.loads(meta_path.read_text())
+    seed, first = reports[0]
+    suffix = ("_exact_camera" if config.exact_camera else "") + (
+        f"_{config.robot}" if config.robot != "youbot" else ""
+    )
+    meta["eval" + suffix] = {"seed": seed, **first.as_json()}
+    meta["eval_sets" + suffix] = [
+        {
+            "seed": s,
+            "frames": r.frames,
+            "map50": r.map50,
+            "clear_map50": r.clear_map50,
+            "object_size_error_cm": r.object_size_error_cm,
+            "object_position_error_cm": r.object_position_error_cm,
+            "object_position_error_camera_cm": r.object_position_error_camera_cm,
+        }
+        for s, r in reports
+    ]
+    meta_path.write_text(json.dumps(meta, indent=2) + "\n")
+    return meta_path
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """`artprof perception eval ARGS`: parse, measure, report; the exit code."""
+    run(parse(argv))
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

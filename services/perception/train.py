@@ -1,23 +1,22 @@
-"""`python -m services.perception.train`: rebuild the committed detector weights from a seed.
+"""`artprof perception train`: rebuild the committed detector weights from a seed.
 
-Renders a domain-randomised dataset (services/perception/synth.py, in parallel worker processes),
-trains the CenterNet from scratch on CPU and writes `<out>.pt` (state dict) and `<out>.json`
-(classes, input size, dataset seed, training settings, losses; `evaluate --write` adds metrics).
-Same seed, same renders; torch's CPU kernels make the weights close to, not bit-equal with, the
-committed ones.
+Renders a domain-randomised dataset (`dataset`, in parallel worker processes), trains the
+CenterNet from scratch (or on from earlier weights) on CPU and writes `<out>.pt` (state dict)
+and `<out>.json` (classes, input size, dataset seed, training settings, losses, the command that
+rebuilds it; `artprof perception eval --write` adds metrics). Its flags are `TrainConfig`'s
+fields (`core/flags.py`; the backbone's `--widths` and the camera model's `--sensor` by hand),
+plus `--out` and `--cache`. Same seed, same renders; torch's CPU kernels make the weights close
+to, not bit-equal with, the committed ones.
 """
 
 from __future__ import annotations
 
 import argparse
 import copy
-import hashlib
 import json
-import multiprocessing
-import random
-import sys
+import shlex
 import time
-from collections.abc import Iterator
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -30,17 +29,13 @@ from tqdm import tqdm
 
 from core import flags
 from services.perception import model as cn
+from services.perception.dataset import DEFAULT_CACHE, Boxes, render_dataset
+from services.perception.detector import DEFAULT_WEIGHTS
 from services.perception.labels import CLASSES
 from simulator.sensor import SensorModel
 
-WEIGHTS_DIR = Path(__file__).parent / "weights"
-DEFAULT_WEIGHTS = WEIGHTS_DIR / "centernet.pt"
-DEFAULT_CACHE = Path.home() / ".cache" / "artprof" / "perception"
-"""Rendered training sets are kept here between runs (delete it to render again)."""
-
-CHUNK_IMAGES = 64
-"""Renders per worker task; chunk k of seed s draws from its own generator seeded "s:k", so the
-dataset is the same whatever the number of workers (and never meets the evaluation's seeds)."""
+PROG = "artprof perception train"
+"""The command's name, as help and the rebuild command state it."""
 
 
 class TrainConfig(msgspec.Struct, forbid_unknown_fields=True):
@@ -48,7 +43,8 @@ class TrainConfig(msgspec.Struct, forbid_unknown_fields=True):
 
     seed: int = 1
     """Dataset and initialisation seed (evaluation renders come from other generators).
-    The defaults are the recipe of the committed weights."""
+    The defaults are the committed weights' first stage (but for `sensor`: it saw exact
+    renders)."""
     images: int = 6000
     """Training renders."""
     epochs: int = 30
@@ -60,18 +56,22 @@ class TrainConfig(msgspec.Struct, forbid_unknown_fields=True):
     threads: int = 2
     """torch CPU threads (and render worker processes)."""
     width_px: int = 320
+    """Frame width the detector runs at (the JSON's input size)."""
     height_px: int = 240
-    """Frame size the detector runs at (the JSON's input size)."""
+    """Frame height the detector runs at (the JSON's input size)."""
     crop_width_px: int = 192
+    """Width of the random crops training sees (with the height a third of the frame: three
+    times the steps per minute; the network is fully convolutional, so it runs on whole
+    frames)."""
     crop_height_px: int = 144
-    """Training sees random crops this big (a third of the frame: three times the steps per
-    minute; the network is fully convolutional, so it runs on whole frames)."""
+    """Height of the random crops training sees."""
     object_crop_p: float = 0.8
     """Share of crops placed around a random labelled instance (most of a mast-camera frame is
     the robot itself and the floor)."""
     scale_min: float = 0.8
+    """Smallest random zoom of the frame before cropping."""
     scale_max: float = 1.4
-    """Random zoom of the frame before cropping."""
+    """Largest random zoom of the frame before cropping."""
     widths: tuple[int, ...] = cn.WIDTHS
     """The backbone's stage widths (the JSON keeps them: the detector builds the same net)."""
     head_width: int = cn.HEAD_WIDTH
@@ -85,10 +85,6 @@ class TrainConfig(msgspec.Struct, forbid_unknown_fields=True):
     sensor: SensorModel = msgspec.field(default_factory=SensorModel)
     """The camera model the training renders are seen through (`simulator.sensor`: exposure
     and pixel noise on RGB; the detector sees no depth). The JSON records it."""
-
-
-Boxes = list[tuple[int, tuple[float, float, float, float]]]
-Dataset = list[tuple[npt.NDArray[np.uint8], Boxes]]
 
 
 def _augment(
@@ -127,114 +123,6 @@ def _augment(
     out += bias + rng.standard_normal(out.shape, dtype=np.float32) * rng.uniform(0.0, 4.0)
     np.clip(out, 0, 255, out=out)
     return out, cropped
-
-
-def _render_chunk(job: tuple[int, int, int, dict[str, Any], float]) -> Dataset:
-    """Renders `count` training samples of chunk `k` of `seed` through the camera model
-    `sensor`, a share `redbot_share` of its scenes from the RedBot's head camera (runs in a
-    worker process)."""
-    from services.perception import synth
-
-    seed, k, count, sensor_fields, redbot_share = job
-    sensor = msgspec.convert(sensor_fields, SensorModel)
-    rng = random.Random(f"{seed}:{k}")
-    # its own generator: with no RedBot share, the renders are those of earlier recipes
-    robot_rng = random.Random(f"{seed}:{k}:robot")
-    noise = np.random.default_rng([seed, k, 3301])
-    catalog = synth.training_catalog()
-    out: Dataset = []
-    while len(out) < count:
-        robot = "redbot" if redbot_share > 0 and robot_rng.random() < redbot_share else "youbot"
-        scene = synth.SceneRenderer(rng, catalog, robot)
-        try:
-            for _ in range(min(4, count - len(out))):
-                scene.randomise()
-                s = scene.render(with_depth=False, sensor=sensor, noise=noise)
-                out.append((s.rgb, [(CLASSES.index(i.label), i.box_px) for i in s.instances]))
-        finally:
-            scene.close()
-    return out
-
-
-def _chunks(
-    seed: int, images: int, sensor: SensorModel, redbot_share: float = 0.0
-) -> Iterator[tuple[int, int, int, dict[str, Any], float]]:
-    for k, start in enumerate(range(0, images, CHUNK_IMAGES)):
-        yield seed, k, min(CHUNK_IMAGES, images - start), sensor.as_json(), redbot_share
-
-
-def _world_digest() -> str:
-    """A digest of what the renders depend on (the renderer, the simulator's scene composer and
-    its assets), so a cached dataset of an older world is never reused."""
-    from services.perception import synth, synth_labels, synth_layout
-    from simulator import arm, camera, catalog, compose, ids, names, scene, sensor, still
-
-    digest = hashlib.sha256()
-    # the renderer, its layouts and labels, and the simulator modules it builds on
-    modules = (
-        synth,
-        synth_layout,
-        synth_labels,
-        catalog,
-        scene,
-        compose,
-        ids,
-        still,
-        camera,
-        sensor,
-    )
-    for module in (*modules, arm, names):
-        digest.update(Path(module.__file__ or "").read_bytes())
-    for path in sorted(catalog.ASSETS_DIR.iterdir()):
-        digest.update(path.name.encode() + path.read_bytes())
-    return digest.hexdigest()[:12]
-
-
-def render_dataset(
-    seed: int,
-    images: int,
-    cache_dir: Path | None = None,
-    workers: int = 2,
-    sensor: SensorModel | None = None,
-    redbot_share: float = 0.0,
-) -> Dataset:
-    """The training renders of `seed` (from the cache when an earlier run left them there)."""
-    sensor = sensor if sensor is not None else SensorModel()
-    tag = hashlib.sha256(msgspec.json.encode(sensor)).hexdigest()[:8]
-    robots = f"_redbot{redbot_share:.2f}" if redbot_share > 0 else ""
-    name = f"train_{_world_digest()}_{tag}{robots}_seed{seed}_n{images}.npz"
-    cache = cache_dir / name if cache_dir else None
-    if cache is not None and cache.exists():
-        data = np.load(cache, allow_pickle=False)
-        rgb, labels = data["rgb"], data["labels"]
-        per_image: list[Boxes] = [[] for _ in range(len(rgb))]
-        for n, c, a, b, x, y in labels:
-            per_image[int(n)].append((int(c), (float(a), float(b), float(x), float(y))))
-        return [(rgb[i], per_image[i]) for i in range(len(rgb))]
-    samples: Dataset = []
-    bar = tqdm(total=images, desc="render", unit="img")
-    jobs = list(_chunks(seed, images, sensor, redbot_share))
-    if workers > 1:
-        # spawned, not forked: each worker opens its own EGL context
-        with multiprocessing.get_context("spawn").Pool(workers) as pool:
-            for chunk in pool.imap(_render_chunk, jobs):
-                samples.extend(chunk)
-                bar.update(len(chunk))
-    else:
-        for job in jobs:
-            chunk = _render_chunk(job)
-            samples.extend(chunk)
-            bar.update(len(chunk))
-    bar.close()
-    if cache is not None:
-        cache.parent.mkdir(parents=True, exist_ok=True)
-        rows = [(n, c, *b) for n, (_, bx) in enumerate(samples) for c, b in bx]
-        np.savez(
-            cache,
-            rgb=np.stack([r for r, _ in samples]),
-            labels=np.array(rows, dtype=np.float64).reshape(-1, 6),
-        )
-    return samples
 
 
 def train(config: TrainConfig, out: Path, cache_dir: Path | None = None) -> dict[str, object]:
@@ -350,58 +238,112 @@ def _save(
     return meta
 
 
-CLI_FIELDS = (
-    "seed",
-    "images",
-    "epochs",
-    "batch",
-    "lr",
-    "object_crop_p",
-    "head_width",
-    "init_from",
-    "redbot_share",
-)
-"""The TrainConfig fields the rebuild command states (`--object-crop-p` for object_crop_p)."""
-NO_FLAG_FIELDS = tuple(
-    name for name in TrainConfig.__struct_fields__ if name not in (*CLI_FIELDS, "threads")
-)
-"""The TrainConfig fields `main` takes no flag for: `main`'s flags are CLI_FIELDS and
-`--threads` (which changes the speed, not the weights), derived by `core.flags`."""
+BY_HAND = ("widths", "sensor")
+"""The TrainConfig fields whose flags `add_by_hand_arguments` adds: `--widths 16 32 ...` (the
+tuple) and `--sensor JSON` (the nested camera model)."""
+ALWAYS_STATED = ("seed", "images", "epochs")
+"""Fields the rebuild command states even at their defaults."""
+NOT_STATED = ("threads",)
+"""Fields the rebuild command leaves out: they change the speed, not the weights."""
 
 
-def rebuild_command(config: TrainConfig) -> str:
-    """The command that trains `config` again: seed, images and epochs always, the other
-    flags where they differ from the defaults."""
+def _sensor_json(text: str) -> SensorModel:
+    """`--sensor`'s value: a JSON object of `SensorModel` fields, the others at their defaults."""
+    try:
+        return msgspec.json.decode(text, type=SensorModel)
+    except (msgspec.ValidationError, msgspec.DecodeError) as exc:
+        raise argparse.ArgumentTypeError(f"not a camera model: {exc}") from exc
+
+
+def add_by_hand_arguments(parser: argparse.ArgumentParser) -> None:
+    """The flags of the BY_HAND fields, their help the fields' docstrings."""
+    docs = flags.field_docs(TrainConfig)
     default = TrainConfig()
-    flags = [
-        f"{flags.flag_name(name)} {getattr(config, name)}"
-        for name in CLI_FIELDS
-        if name in ("seed", "images", "epochs") or getattr(config, name) != getattr(default, name)
-    ]
-    return "MUJOCO_GL=egl python -m services.perception.train " + " ".join(flags)
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="python -m services.perception.train", description=__doc__
+    widths = " ".join(str(w) for w in default.widths)
+    parser.add_argument(
+        flags.flag_name("widths"),
+        type=int,
+        nargs="+",
+        default=None,
+        metavar="W",
+        help=f"{docs['widths']} (default: {widths})".replace("%", "%%"),
     )
-    flags.add_config_arguments(parser, TrainConfig, by_hand=NO_FLAG_FIELDS)
-    parser.add_argument("--out", type=Path, default=DEFAULT_WEIGHTS)
+    parser.add_argument(
+        flags.flag_name("sensor"),
+        type=_sensor_json,
+        default=None,
+        metavar="JSON",
+        help=(
+            f"{docs['sensor']} A JSON object of its fields, the others at their defaults: "
+            """'{"enabled": false}' renders exact (default: the D435i-class model)"""
+        ).replace("%", "%%"),
+    )
+
+
+def parser() -> argparse.ArgumentParser:
+    """`artprof perception train`'s flags: one per TrainConfig field, `--out` and `--cache`."""
+    parser = argparse.ArgumentParser(prog=PROG, description=__doc__)
+    flags.add_config_arguments(parser, TrainConfig, by_hand=BY_HAND)
+    add_by_hand_arguments(parser)
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=DEFAULT_WEIGHTS,
+        help="the weights file to write (.pt; its .json beside it) (default: the committed one)",
+    )
     parser.add_argument(
         "--cache",
         type=Path,
         default=DEFAULT_CACHE,
-        help="where rendered training sets are kept between runs",
+        help=f"where rendered training sets are kept between runs (default: {DEFAULT_CACHE})",
     )
-    ns = parser.parse_args(argv)
-    config = TrainConfig(**flags.config_values(TrainConfig, ns, NO_FLAG_FIELDS))
-    meta = train(config, ns.out, ns.cache)
+    return parser
+
+
+def parse(argv: Sequence[str] | None = None) -> tuple[TrainConfig, Path, Path]:
+    """The config, the weights file and the render cache from the flags."""
+    ns = parser().parse_args(argv)
+    values = flags.config_values(TrainConfig, ns, BY_HAND)
+    if ns.widths is not None:
+        values["widths"] = tuple(ns.widths)
+    if ns.sensor is not None:
+        values["sensor"] = ns.sensor
+    return TrainConfig(**values), ns.out, ns.cache
+
+
+def _flag_words(name: str, value: Any) -> list[str]:
+    """A field's value as the flag words that set it."""
+    if isinstance(value, bool):
+        return [flags.flag_name(name) if value else "--no-" + name.replace("_", "-")]
+    if isinstance(value, tuple):
+        return [flags.flag_name(name), *(str(v) for v in value)]
+    if isinstance(value, SensorModel):
+        default = msgspec.to_builtins(SensorModel())
+        changed = {k: v for k, v in msgspec.to_builtins(value).items() if default[k] != v}
+        return [flags.flag_name(name), shlex.quote(json.dumps(changed))]
+    return [flags.flag_name(name), shlex.quote(str(value))]
+
+
+def rebuild_command(config: TrainConfig) -> str:
+    """The command that trains `config` again: seed, images and epochs always, every other field
+    that differs from its default (threads never)."""
+    default = TrainConfig()
+    words = [
+        word
+        for name in TrainConfig.__struct_fields__
+        if name not in NOT_STATED
+        and (name in ALWAYS_STATED or getattr(config, name) != getattr(default, name))
+        for word in _flag_words(name, getattr(config, name))
+    ]
+    return f"MUJOCO_GL=egl {PROG} " + " ".join(words)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """`artprof perception train ARGS`: parse, train, say what was written; the exit code."""
+    config, out, cache = parse(argv)
+    meta = train(config, out, cache)
     print(
-        f"wrote {ns.out} ({meta['parameters']} parameters, render {meta['render_s']} s, "
+        f"wrote {out} ({meta['parameters']} parameters, render {meta['render_s']} s, "
         f"train {meta['train_s']} s)"
     )
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,4 +1,4 @@
-"""The training command: deterministic parallel renders, and weights the detector loads."""
+"""Training: deterministic parallel renders, and weights the detector loads."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from services.perception import train
+from services.perception import dataset, train
 from services.perception.detector import TorchDetector
 from services.perception.labels import CLASSES
 
@@ -16,15 +16,15 @@ from services.perception.labels import CLASSES
 def test_renders_are_the_same_whatever_the_number_of_workers(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    monkeypatch.setattr(train, "CHUNK_IMAGES", 3)  # 7 images: chunks of 3, 3 and 1
-    serial = train.render_dataset(seed=7, images=7, workers=1)
-    parallel = train.render_dataset(seed=7, images=7, workers=2)
+    monkeypatch.setattr(dataset, "CHUNK_IMAGES", 3)  # 7 images: chunks of 3, 3 and 1
+    serial = dataset.render_dataset(seed=7, images=7, workers=1)
+    parallel = dataset.render_dataset(seed=7, images=7, workers=2)
     assert len(serial) == len(parallel) == 7
     for (rgb_a, boxes_a), (rgb_b, boxes_b) in zip(serial, parallel, strict=True):
         np.testing.assert_array_equal(rgb_a, rgb_b)
         assert boxes_a == boxes_b
     assert any(boxes for _, boxes in serial), "seven random scenes and not one labelled object"
-    other = train.render_dataset(seed=8, images=3, workers=1)
+    other = dataset.render_dataset(seed=8, images=3, workers=1)
     assert not np.array_equal(other[0][0], serial[0][0])
 
 
@@ -46,26 +46,5 @@ def test_a_short_training_run_writes_weights_the_detector_loads(tmp_path: Path) 
     assert detector.net.head[0].out_channels == config.head_width
     assert detector.detect(np.zeros((240, 320, 3), np.uint8), 0.99) == []
     # the second call reads the cached renders instead of rendering again
-    again = train.render_dataset(5, 8, tmp_path / "cache")
+    again = dataset.render_dataset(5, 8, tmp_path / "cache")
     assert len(again) == 8
-
-
-def test_the_command_line_takes_the_rebuild_flags_and_threads(
-    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
-) -> None:
-    seen: list[train.TrainConfig] = []
-
-    def fake_train(
-        config: train.TrainConfig, out: Path, cache_dir: Path | None = None
-    ) -> dict[str, object]:
-        seen.append(config)
-        return {"parameters": 0, "render_s": 0.0, "train_s": 0.0}
-
-    monkeypatch.setattr(train, "train", fake_train)
-    argv = ["--seed", "5", "--images", "8", "--lr", "0.01", "--threads", "1"]
-    assert train.main([*argv, "--init-from", "a.pt", "--out", str(tmp_path / "w.pt")]) == 0
-    assert seen == [train.TrainConfig(seed=5, images=8, lr=0.01, threads=1, init_from="a.pt")]
-    rebuild = train.rebuild_command(seen[0])
-    assert rebuild.endswith("--seed 5 --images 8 --epochs 30 --lr 0.01 --init-from a.pt")
-    with pytest.raises(SystemExit):
-        train.main(["--widths", "8"])  # the net's shape is no flag

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from services.perception.evaluate import average_precision, voc_match
+from services.perception.voc import average_precision, voc_match
 
 A = (0.0, 0.0, 10.0, 10.0)
 B = (20.0, 0.0, 30.0, 10.0)
