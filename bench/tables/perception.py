@@ -69,7 +69,7 @@ def accuracy_rows() -> list[Row]:
         if exact
         else ""
     )
-    command = f"python -m services.perception.evaluate --sets {len(sets)} --write"
+    command = f"artprof perception eval --sets {len(sets)} --write"
     return [
         Row(
             f"perception accuracy under the D435i-class camera model and the pose the robot "
@@ -98,7 +98,7 @@ def redbot_accuracy_rows(meta: dict[str, Any]) -> list[Row]:
     seeds = [s["seed"] for s in sets]
     clear = [s["clear_map50"] for s in sets]
     beside = [youbot[s["seed"]]["clear_map50"] for s in sets if s["seed"] in youbot]
-    command = f"python -m services.perception.evaluate --robot redbot --sets {len(sets)} --write"
+    command = f"artprof perception eval --robot redbot --sets {len(sets)} --write"
     as_well = bool(beside) and min(clear) >= min(beside) - 0.01
     return [
         Row(
