@@ -42,8 +42,9 @@ from core import zenoh_helper as zh
 from schemas import executor as ex
 from schemas import knowledge as kn
 from schemas.common import full_key
+from simulator.scene import SCENES_DIR
 
-TABLE4_SCENE = Path(__file__).resolve().parents[1] / "simulator" / "scenes" / "table4.toml"
+TABLE4_SCENE = SCENES_DIR / "table4.toml"
 EXPERIMENT1_SCENES = {
     "youbot": TABLE4_SCENE,
     "redbot": TABLE4_SCENE.with_name("experiment1_redbot.toml"),
