@@ -11,16 +11,16 @@ from __future__ import annotations
 
 import math
 
-from services.executor.navigation import (
+from services.executor.floor import (
     CLEARANCE_M,
     ROBOT_HALF_LENGTH_M,
     ROBOT_HALF_WIDTH_M,
-    FloorPlan,
     Pose,
     Rect,
     rects_overlap,
     robot_rect,
 )
+from services.executor.navigation import FloorPlan
 from services.executor.standoffs import Standoff, standoffs_for_entity, standoffs_for_point
 from simulator.compose import ComposedScene
 from simulator.errors import SceneError

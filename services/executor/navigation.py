@@ -5,95 +5,32 @@ footprint growing as it opens). Paths come from A* on a 5 cm grid with the robot
 its half-width, then shortcut and checked exactly with the robot's oriented rectangle along the
 way (its yaw turning as it drives). Where that path cannot be followed with the real rectangle
 (out of a corner, along a table it stands square to), A* over poses with the exact footprint
-finds one (`FloorPlan.lattice_path`). No pose or path: the caller fails honestly.
+finds one (`FloorPlan.lattice_path`, `lattice.py`). No pose or path: the caller fails honestly.
 """
 
 from __future__ import annotations
 
-import functools
 import heapq
 import itertools
 import math
-from dataclasses import dataclass
-from typing import TypeVar
 
+from services.executor.floor import (
+    CLEARANCE_M,
+    GRID_M,
+    ROBOT_HALF_LENGTH_M,
+    ROBOT_HALF_WIDTH_M,
+    Pose,
+    Rect,
+    rects_overlap,
+    robot_rect,
+    trace,
+    wrap_angle_rad,
+)
+from services.executor.lattice import PoseLattice
 from simulator.compose import ComposedScene
 
-ROBOT_HALF_LENGTH_M = 0.30
-"""Base half length (x) with bumper margin; the arm's carry pose stays inside it."""
-ROBOT_HALF_WIDTH_M = 0.22
-"""Base half width (y) including a carried object at the carry pose."""
-CLEARANCE_M = 0.03
-"""Minimum gap between the robot and furniture along a path."""
-GRID_M = 0.05
-LATTICE_YAW_BINS = 16
-"""Yaw steps (22.5 deg) of the fallback planner over poses."""
-TURN_COST_CELLS_PER_RAD = 4.0
-"""Cost of turning in place, in grid cells per radian (20 cm of driving per radian)."""
-LATTICE_MAX_STATES = 60_000
 CHECK_STEP_M = 0.04
 YAW_CHECK_STEP_RAD = 0.1
-
-Pose = tuple[float, float, float]
-_K = TypeVar("_K")
-
-
-@dataclass(frozen=True)
-class Rect:
-    """An oriented rectangle on the floor."""
-
-    cx: float
-    cy: float
-    hx: float
-    hy: float
-    yaw: float
-
-    @functools.cached_property
-    def radius(self) -> float:
-        """Of the circle around it (a quick no-overlap test)."""
-        return math.hypot(self.hx, self.hy)
-
-    @functools.cached_property
-    def corners_cached(self) -> list[tuple[float, float]]:
-        return self.corners()
-
-    def corners(self) -> list[tuple[float, float]]:
-        c, s = math.cos(self.yaw), math.sin(self.yaw)
-        out = []
-        for sx, sy in ((1, 1), (1, -1), (-1, -1), (-1, 1)):
-            lx, ly = sx * self.hx, sy * self.hy
-            out.append((self.cx + c * lx - s * ly, self.cy + s * lx + c * ly))
-        return out
-
-    def axes(self) -> list[tuple[float, float]]:
-        c, s = math.cos(self.yaw), math.sin(self.yaw)
-        return [(c, s), (-s, c)]
-
-    def distance_to_point(self, x: float, y: float) -> float:
-        c, s = math.cos(self.yaw), math.sin(self.yaw)
-        dx, dy = x - self.cx, y - self.cy
-        lx, ly = c * dx + s * dy, -s * dx + c * dy
-        ex, ey = max(abs(lx) - self.hx, 0.0), max(abs(ly) - self.hy, 0.0)
-        return math.hypot(ex, ey)
-
-
-def rects_overlap(a: Rect, b: Rect) -> bool:
-    """Separating-axis test of two oriented rectangles."""
-    if math.hypot(a.cx - b.cx, a.cy - b.cy) > a.radius + b.radius:
-        return False
-    ca, cb = a.corners_cached, b.corners_cached
-    for ax, ay in [*a.axes(), *b.axes()]:
-        pa = [ax * x + ay * y for x, y in ca]
-        pb = [ax * x + ay * y for x, y in cb]
-        if max(pa) < min(pb) or max(pb) < min(pa):
-            return False
-    return True
-
-
-def robot_rect(pose: Pose, margin_m: float = CLEARANCE_M) -> Rect:
-    return Rect(
-        pose[0], pose[1], ROBOT_HALF_LENGTH_M + margin_m, ROBOT_HALF_WIDTH_M + margin_m, pose[2]
-    )
 
 
 class FloorPlan:
@@ -147,7 +84,7 @@ class FloorPlan:
         """Every pose along a->b is free; near `start` (where the robot already stands, maybe
         closer than the clearance to a table) a 5 mm margin is enough."""
         dist = math.hypot(b[0] - a[0], b[1] - a[1])
-        dyaw = _wrap(b[2] - a[2])
+        dyaw = wrap_angle_rad(b[2] - a[2])
         n = max(1, math.ceil(max(dist / CHECK_STEP_M, abs(dyaw) / YAW_CHECK_STEP_RAD)))
         for i in range(n + 1):
             s = i / n
@@ -203,7 +140,7 @@ class FloorPlan:
         while open_heap:
             _, cur = heapq.heappop(open_heap)
             if cur == g:
-                pts = [center(c) for c in _trace(came, cur)]
+                pts = [center(c) for c in trace(came, cur)]
                 pts[0] = (start[0], start[1])
                 pts[-1] = (goal[0], goal[1])
                 return pts
@@ -236,7 +173,7 @@ class FloorPlan:
         pts = self.grid_path(start, goal)
         if pts is None:
             return None
-        dyaw = _wrap(goal[2] - start[2])
+        dyaw = wrap_angle_rad(goal[2] - start[2])
         radius_far = (
             math.hypot(ROBOT_HALF_LENGTH_M + CLEARANCE_M, ROBOT_HALF_WIDTH_M + CLEARANCE_M) + 0.01
         )
@@ -268,93 +205,12 @@ class FloorPlan:
         return None if poses is None else self._greedy_shortcut(poses, start)
 
     def lattice_path(self, start: Pose, goal: Pose) -> list[Pose] | None:
-        """A* over poses (x, y on the grid, yaw in `LATTICE_YAW_BINS` steps) with the exact
-        footprint: the holonomic base slides in eight directions or turns in place one step.
-        The fallback where the disk grid's path cannot be followed with the real rectangle
-        (backing out of a corner before sliding along a table, turning where it fits)."""
+        """A* over poses with the exact footprint (`lattice.PoseLattice`): the fallback where
+        the disk grid's path cannot be followed with the real rectangle."""
         # the rectangle holds a disk of its half width: where that disk cannot pass, nothing can
         if self.grid_path(start, goal, radius_m=ROBOT_HALF_WIDTH_M + 0.005) is None:
             return None
-        x0, _, y0, _ = self.bounds
-        step_yaw = 2 * math.pi / LATTICE_YAW_BINS
-
-        def key(p: Pose) -> tuple[int, int, int]:
-            return (
-                round((p[0] - x0) / GRID_M),
-                round((p[1] - y0) / GRID_M),
-                round(p[2] / step_yaw) % LATTICE_YAW_BINS,
-            )
-
-        def pose(k: tuple[int, int, int]) -> Pose:
-            return (x0 + k[0] * GRID_M, y0 + k[1] * GRID_M, _wrap(k[2] * step_yaw))
-
-        valid: dict[tuple[int, int, int], bool] = {}
-
-        def ok(k: tuple[int, int, int]) -> bool:
-            v = valid.get(k)
-            if v is None:
-                p = pose(k)
-                near_start = math.hypot(p[0] - start[0], p[1] - start[1]) < 0.3
-                v = self.pose_free(p, margin_m=0.005 if near_start else CLEARANCE_M)
-                valid[k] = v
-            return v
-
-        def attach(p: Pose, to_lattice: bool) -> tuple[int, int, int] | None:
-            """The nearest free lattice state (within 10 cm, the nearest yaw step) joined to the
-            exact pose by a free straight move: a stand-off at the clearance's edge snaps to a
-            cell a little inside it."""
-            k0 = key(p)
-            near = sorted(
-                ((k0[0] + dx, k0[1] + dy, k0[2]) for dx in range(-2, 3) for dy in range(-2, 3)),
-                key=lambda k: math.hypot(pose(k)[0] - p[0], pose(k)[1] - p[1]),
-            )
-            for k in near:
-                a, b = (p, pose(k)) if to_lattice else (pose(k), p)
-                if ok(k) and self.segment_free(a, b, start):
-                    return k
-            return None
-
-        def ok_between(a: tuple[int, int, int], b: tuple[int, int, int]) -> bool:
-            pa, pb = pose(a), pose(b)
-            mid = ((pa[0] + pb[0]) / 2, (pa[1] + pb[1]) / 2, pa[2])
-            near_start = math.hypot(mid[0] - start[0], mid[1] - start[1]) < 0.3
-            return self.pose_free(mid, margin_m=0.005 if near_start else CLEARANCE_M)
-
-        s_attached, g_attached = attach(start, True), attach(goal, False)
-        if s_attached is None or g_attached is None:
-            return None
-        s_key, g_key = s_attached, g_attached
-        gx, gy = g_key[0], g_key[1]
-
-        def h(k: tuple[int, int, int]) -> float:
-            dyaw = min((k[2] - g_key[2]) % LATTICE_YAW_BINS, (g_key[2] - k[2]) % LATTICE_YAW_BINS)
-            return math.hypot(gx - k[0], gy - k[1]) + dyaw * step_yaw * TURN_COST_CELLS_PER_RAD
-
-        moves = [(dx, dy, 0) for dx in (-1, 0, 1) for dy in (-1, 0, 1) if dx or dy]
-        moves += [(0, 0, 1), (0, 0, -1)]
-        cost = {s_key: 0.0}
-        came: dict[tuple[int, int, int], tuple[int, int, int]] = {}
-        heap: list[tuple[float, tuple[int, int, int]]] = [(h(s_key), s_key)]
-        while heap:
-            _, cur = heapq.heappop(heap)
-            if cur == g_key:
-                return [start, *(pose(k) for k in _trace(came, cur)), goal]
-            if len(cost) > LATTICE_MAX_STATES:
-                return None
-            for dx, dy, dyaw in moves:
-                nxt = (cur[0] + dx, cur[1] + dy, (cur[2] + dyaw) % LATTICE_YAW_BINS)
-                if not ok(nxt):
-                    continue
-                if dyaw and not self.segment_free(pose(cur), pose(nxt), start):
-                    continue  # the corners sweep while turning
-                if not dyaw and dx and dy and not ok_between(cur, nxt):
-                    continue  # a diagonal slide between two free poses can clip a corner
-                c = cost[cur] + (step_yaw * TURN_COST_CELLS_PER_RAD if dyaw else math.hypot(dx, dy))
-                if c < cost.get(nxt, math.inf):
-                    cost[nxt] = c
-                    came[nxt] = cur
-                    heapq.heappush(heap, (c + h(nxt), nxt))
-        return None
+        return PoseLattice(self, start).path(goal)
 
     def _greedy_shortcut(self, poses: list[Pose], start: Pose) -> list[Pose] | None:
         """The fewest straight segments through `poses`, each checked exactly."""
@@ -389,19 +245,3 @@ class FloorPlan:
             if not self.segment_free(a, b, start):
                 return None
         return self._greedy_shortcut(poses, start)
-
-
-# ---------------------------------------------------------------------- stand-off poses
-
-
-def _trace(came: dict[_K, _K], end: _K) -> list[_K]:
-    """An A* search's nodes from its start to `end`, by the `came` links."""
-    out = [end]
-    while out[-1] in came:
-        out.append(came[out[-1]])
-    out.reverse()
-    return out
-
-
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2 * math.pi) - math.pi

@@ -8,7 +8,7 @@ import math
 from dataclasses import dataclass
 
 from services.executor import workspace
-from services.executor.navigation import Pose, Rect
+from services.executor.floor import Pose, Rect
 from simulator import arm
 from simulator.compose import ComposedScene, Placed
 

@@ -9,7 +9,7 @@ import math
 import mujoco
 import numpy as np
 
-from services.executor import navigation, standoffs
+from services.executor import floor, standoffs
 from services.executor.actions import Executor
 from simulator import arm
 from simulator.world import World
@@ -92,7 +92,7 @@ def test_the_swing_to_the_stowed_pose_stays_over_the_base(scene1: Executor) -> N
             x, y, z, front = arm_extent_in_base(w)
             worst = [max(worst[0], x), max(worst[1], y), min(worst[2], z), max(worst[3], front)]
     # within 2 cm of the footprint the planner keeps 3 cm clear around, above the deck
-    assert worst[0] <= navigation.ROBOT_HALF_LENGTH_M + 0.02, worst
-    assert worst[1] <= navigation.ROBOT_HALF_WIDTH_M + 0.02, worst
+    assert worst[0] <= floor.ROBOT_HALF_LENGTH_M + 0.02, worst
+    assert worst[1] <= floor.ROBOT_HALF_WIDTH_M + 0.02, worst
     assert worst[2] >= 0.13, worst
     assert worst[3] < standoffs.EDGE_STANDOFF_M, "never over a table the robot stands at"

@@ -8,8 +8,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from services import backend
-from services.executor import navigation
 from services.executor.errors import ExecutorError
+from services.executor.floor import Rect
 from services.executor.robot import Robot
 from simulator import arm
 from simulator.world import World
@@ -51,11 +51,6 @@ each time the other tip lands after a shift (the object lies between the two tri
 friction cones stiff enough to hold an object, a tip no longer slides down a sphere's flank to
 centre it, so the correction must converge by itself."""
 MAX_GRASP_CORRECTIONS = 3
-DESCENT_BLOCKED_M = 0.012
-"""A descent counts as held up when the grasp point lags its setpoint by this much."""
-FINGERTIP_ZONE_M = 0.18
-"""Contacts farther than this from the wrist along the gripper are on the fingertips (the pads
-end at 0.19 m)."""
 NAV_GOAL_TOL_M = 0.03
 NAV_GOAL_TOL_RAD = math.radians(3.0)
 NAV_SPEED_M_S = 0.5
@@ -91,7 +86,7 @@ def clear_height_m(world: World, x: float, y: float) -> float:
     top = 0.0
     for p in world.composed.furniture.values():
         hx, hy, h = p.half_size_m
-        rect = navigation.Rect(p.x_m, p.y_m, hx + 0.05, hy + 0.05, p.yaw_rad)
+        rect = Rect(p.x_m, p.y_m, hx + 0.05, hy + 0.05, p.yaw_rad)
         if rect.distance_to_point(x, y) == 0.0 and p.template.opens:
             top = max(top, p.z_m + h)
     return top

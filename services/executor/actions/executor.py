@@ -4,7 +4,8 @@ It owns what every action shares: its world's layout check (`layout.check_layout
 robot cannot work in is refused at load and at every reset), the busy guard (a second request
 while one runs raises `BusyError`), armed and scene faults, the stow after an action, the
 queries (snapshot, ground truth, semantic map) and the lookup of map ids (`UnknownNameError`
-lists the known ones). Each action's motion lives in its own module of this package.
+lists the known ones). Each action's motion lives in its own module of this package: it gets an
+`ActionContext` and returns an `Outcome`, and the Executor keeps what the outcome says is held.
 """
 
 from __future__ import annotations

@@ -14,6 +14,7 @@ from services.executor.actions.common import (
     ActionFailed,
 )
 from services.executor.actions.context import ActionContext, Outcome
+from services.executor.floor import wrap_angle_rad
 from services.executor.robot import Robot
 from simulator.world import World
 
@@ -55,7 +56,7 @@ def navigate(
         settle_on_goal(r, cand.pose)
         x, y, yaw = r.base_pose()
         err = math.hypot(x - cand.pose[0], y - cand.pose[1])
-        yaw_err = abs(navigation._wrap(yaw - cand.pose[2]))
+        yaw_err = abs(wrap_angle_rad(yaw - cand.pose[2]))
         details: dict[str, Any] = {
             "goal": list(cand.pose),
             "base_pose": [x, y, yaw],
@@ -102,7 +103,7 @@ def settle_on_goal(r: Robot, goal: tuple[float, float, float]) -> None:
         x, y, yaw = r.base_pose()
         if (
             math.hypot(x - goal[0], y - goal[1]) <= SETTLE_TOL_M
-            and abs(navigation._wrap(yaw - goal[2])) <= SETTLE_TOL_RAD
+            and abs(wrap_angle_rad(yaw - goal[2])) <= SETTLE_TOL_RAD
         ):
             return
         r.drive([goal], speed_m_s=NAV_SPEED_M_S)

@@ -14,9 +14,7 @@ import numpy as np
 from schemas.executor import GraspParams
 from services.executor.actions import two_arm
 from services.executor.actions.common import (
-    DESCENT_BLOCKED_M,
     FINGER_MAX_EACH_M,
-    FINGERTIP_ZONE_M,
     GRASP_CORRECTION_M,
     LIFT_SUCCESS_M,
     MAX_GRASP_CORRECTIONS,
@@ -30,14 +28,9 @@ from services.executor.actions.common import (
     radial_unit,
 )
 from services.executor.actions.context import ActionContext, Outcome
+from services.executor.actions.touch import fingertip_touch
 from services.executor.robot import MotionTimeoutError, Waypoint
 from simulator import arm
-
-
-@dataclass(frozen=True)
-class _Touch:
-    surface: bool
-    direction: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -169,7 +162,7 @@ def _descend_by_touch(
     step_m = GRASP_CORRECTION_M
     corrections = aim.corrections_m
     while True:
-        touch = r.follow_until(plan.down, lambda: fingertip_touch(ctx, aim.z_m))
+        touch = r.follow_until(plan.down, lambda: fingertip_touch(ctx.world, ctx.robot, aim.z_m))
         if touch is None or touch.surface:
             return plan  # reached the grasp point, or both tips rest on the support: grasp here
         # a fingertip landed on something: the object lies under that finger, not between
@@ -353,47 +346,3 @@ def plan_side_pick(
     if transit is None or down is None or lift is None or back is None:
         return None
     return _PickPlan(above_wp, transit, down, lift, back)
-
-
-def fingertip_touch(ctx: ActionContext, object_z_m: float) -> _Touch | None:
-    """What the fingertips rest on when a descent is held up, from contacts alone (the
-    robot's touch).
-
-    Both tips down: a surface (stop and grasp here). One tip on something no higher than the
-    object's estimated top: the object lies under that finger (shift towards it). One tip on
-    something higher: a rim or a wall (shift away). Contacts on the pads' inner faces (an
-    object between the fingers) do not count."""
-    w = ctx.world
-    commanded_z = ctx.robot.kin.forward(tuple(ctx.robot.arm_target()))[2]
-    if w.grasp_site_m()[2] - commanded_z < DESCENT_BLOCKED_M:
-        return None  # still following: a tip sliding down a flank centres the object itself
-    rot = w.data.xmat[w.ids.gripper_body].reshape(3, 3)
-    origin = w.data.xpos[w.ids.gripper_body]
-    robot = w.ids.robot_bodies
-    gb = w.model.geom_bodyid
-    fl, fr = w.ids.finger_geoms
-    tips: dict[float, float] = {}
-    for k in range(w.data.ncon):
-        c = w.data.contact[k]
-        g1, g2 = int(c.geom1), int(c.geom2)
-        for finger, sign in ((fl, 1.0), (fr, -1.0)):
-            if finger not in (g1, g2):
-                continue
-            other = g2 if g1 == finger else g1
-            if int(gb[other]) in robot:
-                continue
-            local = rot.T @ (np.array(c.pos) - origin)
-            if local[2] > FINGERTIP_ZONE_M:
-                tips[sign] = max(tips.get(sign, -1.0), float(c.pos[2]))
-    if not tips:
-        return None
-    if len(tips) == 2:
-        return _Touch(surface=True, direction=np.zeros(3))
-    sign, z = next(iter(tips.items()))
-    y = rot[:, 1] * sign
-    y[2] = 0.0
-    n = float(np.linalg.norm(y))
-    if n < 1e-6:
-        return None
-    toward = y / n
-    return _Touch(surface=False, direction=toward if z <= object_z_m + 0.07 else -toward)

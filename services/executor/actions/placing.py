@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import math
 
-from services.executor import navigation
 from services.executor.errors import ExecutorError
+from services.executor.floor import Rect
 from services.executor.robot import Robot
 from simulator.compose import Placed
 from simulator.world import World
@@ -48,10 +48,10 @@ def rests_on(world: World, obj: str, place: Placed) -> bool:
     if place.id not in touching:
         return False
     hx, hy, _ = place.half_size_m
-    rect = navigation.Rect(place.x_m, place.y_m, hx, hy, place.yaw_rad)
+    rect = Rect(place.x_m, place.y_m, hx, hy, place.yaw_rad)
     if place.template.is_drawer:
         art = w.ids.articulations[place.id]
         out = float(w.data.qpos[art.qpos_adr])
         cx, cy = place.to_world_xy(-out, 0.0)
-        rect = navigation.Rect(cx, cy, hx, hy, place.yaw_rad)
+        rect = Rect(cx, cy, hx, hy, place.yaw_rad)
     return rect.distance_to_point(float(pos[0]), float(pos[1])) == 0.0
