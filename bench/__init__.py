@@ -1,3 +1,3 @@
 """Benchmarks: one script per concern, each printing ratios against a baseline run beside it;
-`all.py` runs them all, `table.py` writes the README rows from their results.
+`all.py` runs them all, `table.py` writes the tables of `docs/benchmarks.md` from their results.
 """

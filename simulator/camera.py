@@ -6,45 +6,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from core.frames import RGBD, Intrinsics
 from simulator.errors import UnknownNameError
 
 FloatArray = npt.NDArray[np.float64]
-
-
-@dataclass(frozen=True)
-class Intrinsics:
-    """Pinhole intrinsics of a rendered image, pixels (square pixels, centred principal point)."""
-
-    fx: float
-    fy: float
-    cx: float
-    cy: float
-    width: int
-    height: int
-
-
-@dataclass(frozen=True)
-class Frame:
-    """One RGB-D frame of a camera."""
-
-    camera: str
-    stamp_s: float
-    rgb: npt.NDArray[np.uint8]
-    """H x W x 3."""
-    depth_m: npt.NDArray[np.float32]
-    """H x W, metres along the optical axis."""
-    intrinsics: Intrinsics
-    world_T_camera: FloatArray
-    """4 x 4, OpenCV optical frame (x right, y down, z forward) in the world."""
-    self_mask: npt.NDArray[np.bool_] | None = None
-    """H x W, True where the robot sees its own body (see `Cameras.render_self_mask`); None
-    when not computed."""
 
 
 class Cameras:
@@ -154,7 +124,7 @@ class Cameras:
             mask = grown
         return np.asarray(mask, dtype=bool)
 
-    def render(self, camera: str, width: int = 320, height: int = 240, depth: bool = True) -> Frame:
+    def render(self, camera: str, width: int = 320, height: int = 240, depth: bool = True) -> RGBD:
         """Render one RGB(-D) frame with its intrinsics and camera pose."""
         cam = self.camera_id(camera)
         r = self._renderer(width, height, segmentation=False)
@@ -164,7 +134,7 @@ class Cameras:
         else:
             rgb = np.array(r.render(), dtype=np.uint8)
             dep = np.zeros((height, width), dtype=np.float32)
-        return Frame(
+        return RGBD(
             camera=camera,
             stamp_s=float(self._data.time),
             rgb=rgb,

@@ -18,7 +18,8 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from simulator.camera import Cameras, Intrinsics
+from core.frames import Intrinsics
+from simulator.camera import Cameras
 from simulator.compose import ComposedScene
 from simulator.errors import UnknownNameError
 from simulator.ids import entity_of_body, resolve_ids

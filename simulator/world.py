@@ -18,8 +18,9 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from core.frames import RGBD, Intrinsics
 from simulator import kinematics
-from simulator.camera import Cameras, Frame, Intrinsics
+from simulator.camera import Cameras
 from simulator.compose import ComposedScene, compose
 from simulator.errors import UnknownNameError
 from simulator.ids import entity_of_body, resolve_ids
@@ -334,6 +335,6 @@ class World:
         """Where `camera` sees the robot's own body (`Cameras.render_self_mask`)."""
         return self.cameras.render_self_mask(camera, width, height)
 
-    def render(self, camera: str, width: int = 320, height: int = 240, depth: bool = True) -> Frame:
+    def render(self, camera: str, width: int = 320, height: int = 240, depth: bool = True) -> RGBD:
         """Render one RGB(-D) frame with its intrinsics and camera pose."""
         return self.cameras.render(camera, width, height, depth)

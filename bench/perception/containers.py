@@ -33,7 +33,7 @@ from services.executor.generate import WALL_GAP_M  # noqa: E402
 from services.executor.robot import Robot  # noqa: E402
 from services.executor.standoffs import standoffs_for_entity  # noqa: E402
 from services.perception.detector import build_detector  # noqa: E402
-from services.perception.pipeline import RGBD, Perceiver  # noqa: E402
+from services.perception.pipeline import Perceiver  # noqa: E402
 from services.perception.synth_layout import entity  # noqa: E402
 from simulator.catalog import load_catalog  # noqa: E402
 from simulator.compose import compose  # noqa: E402
@@ -111,15 +111,7 @@ def main(argv: list[str] | None = None) -> int:
                 try:
                     if ns.arm == "stowed" and not Robot(w).go_stow():
                         raise RuntimeError("the empty arm could not stow")
-                    f = w.render("robot_cam")
-                    frame = RGBD(
-                        f.camera,
-                        f.stamp_s,
-                        f.rgb,
-                        f.depth_m,
-                        (f.intrinsics.fx, f.intrinsics.fy, f.intrinsics.cx, f.intrinsics.cy),
-                        f.world_T_camera,
-                    )
+                    frame = w.render("robot_cam")
                     truth = w.object_position_m("apple_1")
                     batch = perceiver.perceive(frame)
                     hit = any(

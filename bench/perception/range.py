@@ -20,7 +20,6 @@ import random
 import sys
 import tempfile
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -32,19 +31,13 @@ from bench.common import write_results  # noqa: E402
 from services.executor.actions import Executor  # noqa: E402
 from services.executor.generate import generate_room, to_toml  # noqa: E402
 from services.perception.detector import build_detector  # noqa: E402
-from services.perception.pipeline import RGBD, Perceiver  # noqa: E402
+from services.perception.pipeline import Perceiver  # noqa: E402
 from simulator.world import World  # noqa: E402
 
 FOUND_WITHIN_M = 0.08
 STEP_M = 0.2
 STEPS = 13
 BIN_M = 0.25
-
-
-def _frame(world: World) -> tuple[RGBD, Any]:
-    f = world.render("robot_cam")
-    intr = (f.intrinsics.fx, f.intrinsics.fy, f.intrinsics.cx, f.intrinsics.cy)
-    return RGBD(f.camera, f.stamp_s, f.rgb, f.depth_m, intr, f.world_T_camera), f
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -78,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
                         goal = (x - d * math.cos(yaw), y - d * math.sin(yaw), yaw)
                         ex.robot.drive([goal], speed_m_s=0.5)
                         ex.robot.wait(0.4)
-                    frame, f = _frame(ex.world)
+                    f = ex.world.render("robot_cam")
                     truth = ex.world.object_position_m("apple_1")
                     cam = np.linalg.inv(np.array(f.world_T_camera).reshape(4, 4))
                     p = cam @ np.array([*truth, 1.0])
@@ -93,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
                         d.label == "Apple"
                         and d.position_m is not None
                         and math.dist(d.position_m, truth) <= FOUND_WITHIN_M
-                        for d in perceiver.perceive(frame).detections
+                        for d in perceiver.perceive(f).detections
                     )
                     cell = bins.setdefault(
                         math.floor(dist / BIN_M) * BIN_M, {"in_frame": 0, "found": 0}

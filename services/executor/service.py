@@ -21,6 +21,7 @@ import numpy as np
 import zenoh
 
 from core import zenoh_helper as zh
+from core.frames import RGBD
 from core.service_base import ServiceBase
 from schemas.common import Ping, Pong
 from schemas.events import load_events
@@ -67,7 +68,6 @@ from schemas.executor import (
 from services import backend
 from services.executor.actions import Executor
 from services.executor.viz import body_poses, moving_bodies, scene_geometry
-from simulator.camera import Frame
 from simulator.world import World
 
 log = logging.getLogger(__name__)
@@ -117,7 +117,7 @@ class ExecutorConfig(msgspec.Struct, forbid_unknown_fields=True):
     every action are always published."""
 
 
-def camera_frame(frame: Frame) -> CameraFrame:
+def camera_frame(frame: RGBD) -> CameraFrame:
     """The message of a rendered frame: intrinsics, pose and raw image bytes."""
     k = frame.intrinsics
     return CameraFrame(

@@ -22,10 +22,11 @@ import numpy as np
 from tqdm import tqdm
 
 from core import flags
+from core.frames import RGBD, Intrinsics
 from schemas.perception import DetectionBatch
 from services.perception.detector import DEFAULT_WEIGHTS, Box2D, Detector, TorchDetector
 from services.perception.labels import OBJECT_CLASSES
-from services.perception.pipeline import RGBD, Perceiver
+from services.perception.pipeline import Perceiver
 from services.perception.voc import average_precision, voc_match
 from simulator.catalog import load_catalog
 from simulator.sensor import PoseModel, SensorModel
@@ -134,7 +135,10 @@ def evaluate(
         boxes = detector.detect(s.rgb, 0.05)
         t1 = time.perf_counter()
         tally.count_boxes(s, boxes)
-        frame = RGBD("robot_cam", 0.0, s.rgb, s.depth_m, s.intrinsics, s.world_T_camera)
+        height, width = s.depth_m.shape
+        fx, fy, cx, cy = s.intrinsics
+        k = Intrinsics(fx, fy, cx, cy, width, height)
+        frame = RGBD("robot_cam", 0.0, s.rgb, s.depth_m, k, s.world_T_camera)
         batch = perceiver.measure(frame, [b for b in boxes if b.score >= score_threshold])
         tally.infer_ms.append((t1 - t0) * 1000)
         tally.geom_ms.append(perceiver.last.geometry_s * 1000)

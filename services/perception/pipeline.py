@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
+from core.frames import RGBD, Intrinsics
 from schemas.executor import CameraFrame
 from schemas.perception import Detection, DetectionBatch
 from services.perception import geometry, pinhole
@@ -17,28 +18,6 @@ from services.perception.labels import SEE_THROUGH, shape_of
 
 class FrameError(Exception):
     """A published frame that cannot be used (wrong dimensions or encoding)."""
-
-
-@dataclass(frozen=True)
-class RGBD:
-    """A decoded camera frame."""
-
-    camera: str
-    stamp_s: float
-    rgb: npt.NDArray[np.uint8]
-    """H x W x 3."""
-    depth_m: npt.NDArray[np.float32]
-    """H x W, metres along the optical axis."""
-    intrinsics: tuple[float, float, float, float]
-    """fx, fy, cx, cy in pixels."""
-    world_T_camera: npt.NDArray[np.float64]
-    """4 x 4, OpenCV optical frame in the world."""
-    frame_id: int = 0
-    received_s: float = 0.0
-    """Monotonic time this process received it (for `fresh`)."""
-    self_mask: npt.NDArray[np.bool_] | None = None
-    """H x W, True where the camera sees the robot itself (the sender's self-filter); None when
-    the sender has none."""
 
 
 MAX_SIDE_PX = 4096
@@ -74,7 +53,7 @@ def decode_frame(msg: CameraFrame, frame_id: int = 0) -> RGBD:
         stamp_s=msg.stamp_s,
         rgb=rgb,
         depth_m=depth,
-        intrinsics=(msg.fx, msg.fy, msg.cx, msg.cy),
+        intrinsics=Intrinsics(msg.fx, msg.fy, msg.cx, msg.cy, w, h),
         world_T_camera=pose,
         self_mask=self_mask,
         frame_id=frame_id,
@@ -118,8 +97,8 @@ class Perceiver:
         t1 = time.perf_counter()
         if frame.self_mask is not None:
             boxes = [b for b in boxes if _self_share(frame.self_mask, b.box_px) <= SELF_SHARE_MAX]
-        fx, fy, cx, cy = frame.intrinsics
-        camera = pinhole.Camera(fx, fy, cx, cy, frame.world_T_camera)
+        k = frame.intrinsics
+        camera = pinhole.Camera(k.fx, k.fy, k.cx, k.cy, frame.world_T_camera)
         detections = [self._measure(frame, camera, b, boxes) for b in boxes]
         self.last = Timings(inference_s=0.0, geometry_s=time.perf_counter() - t1)
         h, w = frame.depth_m.shape
@@ -130,7 +109,7 @@ class Perceiver:
             frame_id=frame.frame_id,
             width_px=w,
             height_px=h,
-            intrinsics=frame.intrinsics,
+            intrinsics=frame.intrinsics.pinhole,
             world_T_camera=[float(v) for v in frame.world_T_camera.reshape(-1)],
             occluded_px=[] if frame.self_mask is None else occluded_boxes(frame.self_mask),
         )

@@ -8,6 +8,7 @@ a fresher) frame; `perception/detections` carries a batch per new frame at a con
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import os
 import threading
@@ -17,12 +18,13 @@ import msgspec
 import zenoh
 
 from core import zenoh_helper as zh
+from core.frames import RGBD
 from core.service_base import ServiceBase
 from schemas.common import Ping, Pong
 from schemas.executor import CAMERA_NAMES, FRAME_KEY, CameraFrame
 from schemas.perception import DETECT_KEY, DETECTIONS_KEY, PING_KEY, DetectionBatch, DetectRequest
 from services.perception.detector import Detector, build_detector
-from services.perception.pipeline import RGBD, FrameError, Perceiver, decode_frame
+from services.perception.pipeline import FrameError, Perceiver, decode_frame
 
 log = logging.getLogger(__name__)
 
@@ -146,15 +148,8 @@ class PerceptionService(ServiceBase):
         with self._frames_changed:
             count = self._frame_counts.get(frame.camera, 0) + 1
             self._frame_counts[frame.camera] = count
-            self._frames[frame.camera] = RGBD(
-                frame.camera,
-                frame.stamp_s,
-                frame.rgb,
-                frame.depth_m,
-                frame.intrinsics,
-                frame.world_T_camera,
-                count,
-                time.monotonic(),
+            self._frames[frame.camera] = dataclasses.replace(
+                frame, frame_id=count, received_s=time.monotonic()
             )
             self._frames_changed.notify_all()
 

@@ -59,7 +59,7 @@ def main() -> int:
         depth_mm.append(np.rint(frame.depth_m[y0:y1, x0:x1] * 1000).astype(np.uint16))
         poses.append(frame.world_T_camera)
         boxes.append((bx0 - x0, by0 - y0, bx1 - x0, by1 - y0))
-        fx, fy, cx, cy = frame.intrinsics
+        fx, fy, cx, cy = frame.intrinsics.pinhole
     ex.world.close()
     out = Path(__file__).with_name("drawer_apple_frames.npz")
     np.savez_compressed(

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from core.frames import RGBD
 from services.perception.detector import (
     DEFAULT_WEIGHTS,
     DetectorError,
@@ -17,7 +18,7 @@ from services.perception.detector import (
     export_onnx,
 )
 from services.perception.labels import CLASSES
-from services.perception.pipeline import RGBD, Perceiver
+from services.perception.pipeline import Perceiver
 
 SCENES = Path(__file__).resolve().parents[2] / "services" / "perception" / "scenes"
 
@@ -31,12 +32,9 @@ def render(scene: Path) -> RGBD:
     from simulator.world import World
 
     world = World(scene, seed=0)
-    f = world.render("robot_cam", 320, 240)
+    frame = world.render("robot_cam", 320, 240)
     world.close()
-    k = f.intrinsics
-    return RGBD(
-        "robot_cam", f.stamp_s, f.rgb, f.depth_m, (k.fx, k.fy, k.cx, k.cy), f.world_T_camera
-    )
+    return frame
 
 
 def test_committed_weights_carry_their_label_map_and_seed() -> None:

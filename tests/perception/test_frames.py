@@ -32,7 +32,8 @@ def test_a_good_frame_becomes_arrays() -> None:
     f = decode_frame(frame(), frame_id=3)
     assert f.rgb.shape == (6, 8, 3) and f.rgb[0, 0, 0] == 7
     assert f.depth_m.shape == (6, 8) and f.depth_m[2, 2] == pytest.approx(1.25)
-    assert f.intrinsics == (10.0, 10.0, 4.0, 3.0)
+    assert f.intrinsics.pinhole == (10.0, 10.0, 4.0, 3.0)
+    assert (f.intrinsics.width, f.intrinsics.height) == (8, 6)
     assert f.frame_id == 3
 
 

@@ -7,9 +7,10 @@ import numpy.typing as npt
 import pytest
 
 from core import zenoh_helper as zh
+from core.frames import RGBD, Intrinsics
 from schemas.perception import DetectRequest
 from services.perception.detector import Box2D
-from services.perception.pipeline import RGBD, Perceiver
+from services.perception.pipeline import Perceiver
 from services.perception.service import PerceptionConfig, PerceptionService
 from tests.helpers import raycast as rc
 
@@ -36,7 +37,8 @@ def apple_frame() -> tuple[RGBD, tuple[float, float, float, float]]:
     cam = rc.look_at((-0.25, -0.1, 1.05), (0.6, 0.0, 0.4))
     depth, mask = rc.scene(rc.plane(cam, 0.4), rc.sphere(cam, (0.55, 0.05, 0.44), 0.04))
     rgb = np.zeros((rc.HEIGHT, rc.WIDTH, 3), np.uint8)
-    frame = RGBD("robot_cam", 2.0, rgb, depth, (cam.fx, cam.fy, cam.cx, cam.cy), cam.world_T_camera)
+    k = Intrinsics(cam.fx, cam.fy, cam.cx, cam.cy, rc.WIDTH, rc.HEIGHT)
+    frame = RGBD("robot_cam", 2.0, rgb, depth, k, cam.world_T_camera)
     return frame, rc.box_of(mask)
 
 
@@ -47,7 +49,7 @@ def test_detect_measures_what_the_detector_found() -> None:
     batch = svc.on_detect(DetectRequest())
     assert batch.camera == "robot_cam"
     assert (batch.width_px, batch.height_px) == (rc.WIDTH, rc.HEIGHT)
-    assert batch.intrinsics == frame.intrinsics
+    assert batch.intrinsics == frame.intrinsics.pinhole
     assert batch.world_T_camera is not None and len(batch.world_T_camera) == 16
     (d,) = batch.detections
     assert d.label == "Apple"

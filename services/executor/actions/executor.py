@@ -18,6 +18,7 @@ from typing import Any
 
 import msgspec
 
+from core.frames import RGBD
 from schemas.events import Event, EventError, check_shape
 from schemas.executor import (
     ActionResult,
@@ -40,7 +41,6 @@ from services.executor.events import WorldEvents, check_events
 from services.executor.layout import check_layout
 from services.executor.robot import MotionTimeoutError, Robot
 from simulator import names
-from simulator.camera import Frame
 from simulator.catalog import TemplateSpec
 from simulator.compose import Placed
 from simulator.errors import UnknownNameError
@@ -204,7 +204,7 @@ class Executor:
             battery_pct=self.battery.level_pct if self.battery is not None else None,
         )
 
-    def sense(self, camera: str, width: int = 320, height: int = 240) -> Frame:
+    def sense(self, camera: str, width: int = 320, height: int = 240) -> RGBD:
         """A frame as the robot's sensors deliver it: the scene's camera model on the render
         (`[sensor.camera]`) and, for the robot's own camera, the pose the robot believes it at
         (its odometry's base pose and its calibrated mount, `[sensor.pose]`). The overview
