@@ -13,11 +13,12 @@ service (`run_service`). What it owns:
   item); the struct's default applies when the flag is absent.
 - `ServiceCli`: the config type plus what its fields alone do not say: choices, and the
   fields a service maps by hand (tuples, nested structs, a computed default, one flag for two
-  fields) through its `add_arguments` and `finish` hooks. One name per flag: no aliases, and
-  no abbreviations (`allow_abbrev=False`).
+  fields) as one `ByHand` (the fields, the `add_arguments` hook that adds their flags, the
+  `finish` hook that gives their values). One name per flag: no aliases, and no abbreviations
+  (`allow_abbrev=False`).
 - `run_service`: parse, build the service, `zenoh_helper.serve_until_signalled`; the exit code.
-  `ServiceCli.main` makes it a service's `main(argv=None)`, and `ServiceCli.parse` is its
-  `parse_args(argv=None)`.
+  `ServiceCli.main` makes it a service's `main(argv=None)`; `ServiceCli.parse` parses a command
+  line into the config (what the tests call).
 
 The `zenoh: ZenohOptions` field takes the shared flags of `zenoh_helper.add_zenoh_arguments`
 (`--mode --connect --listen --config --prefix`), and every service takes `--log-level`.
@@ -200,6 +201,18 @@ def config_values(
 
 
 @dataclass(frozen=True)
+class ByHand:
+    """What a service's fields alone do not say: fields with no derived flag (a tuple, a
+    computed default, one flag for two fields), the flags `add_arguments` adds for them, and
+    `finish`, which turns the parsed flags into those fields' values (it may also check or
+    resolve a derived field's value, e.g. a file name)."""
+
+    fields: Sequence[str]
+    finish: FinishHook
+    add_arguments: ParserHook | None = None
+
+
+@dataclass(frozen=True)
 class ServiceCli(Generic[C]):
     """A service's command line: its config type plus what the fields alone do not say."""
 
@@ -209,20 +222,22 @@ class ServiceCli(Generic[C]):
     description: str | None = None
     choices: Mapping[str, Sequence[str]] = field(default_factory=dict)
     """The values a `str` field's flag accepts, by field."""
-    by_hand: Sequence[str] = ()
-    """Fields with no derived flag: `add_arguments` adds their flags, `finish` their values."""
-    add_arguments: ParserHook | None = None
-    finish: FinishHook | None = None
+    by_hand: ByHand | None = None
+    """The fields the service maps by hand, with their flags and values."""
 
     def __post_init__(self) -> None:
         known = set(self.config_type.__struct_fields__)
         for what, names in (
             ("choices", self.choices),
-            ("by_hand", self.by_hand),
+            ("by_hand", self.by_hand.fields if self.by_hand else ()),
         ):
             unknown = sorted(set(names) - known)
             if unknown:
                 raise ValueError(f"{what}: no field {unknown} in {self.config_type.__name__}")
+
+    @property
+    def _hand_fields(self) -> Sequence[str]:
+        return self.by_hand.fields if self.by_hand is not None else ()
 
     def parser(self) -> argparse.ArgumentParser:
         """Zenoh flags, one flag per field, the by-hand flags, `--log-level`."""
@@ -234,10 +249,10 @@ class ServiceCli(Generic[C]):
             parser,
             self.config_type,
             choices=self.choices,
-            by_hand=self.by_hand,
+            by_hand=self._hand_fields,
         )
-        if self.add_arguments is not None:
-            self.add_arguments(parser)
+        if self.by_hand is not None and self.by_hand.add_arguments is not None:
+            self.by_hand.add_arguments(parser)
         parser.add_argument("--log-level", default="INFO", help="logging level (default: INFO)")
         return parser
 
@@ -246,9 +261,9 @@ class ServiceCli(Generic[C]):
         parser = self.parser()
         ns = parser.parse_args(argv)
         zh.configure_logging(ns.log_level)
-        values = config_values(self.config_type, ns, self.by_hand)
-        if self.finish is not None:
-            values.update(self.finish(ns, parser))
+        values = config_values(self.config_type, ns, self._hand_fields)
+        if self.by_hand is not None:
+            values.update(self.by_hand.finish(ns, parser))
         return self.config_type(**values)
 
     def main(self, service_factory: Callable[[C], zh.Service], *, name: str) -> ServiceMain[C]:

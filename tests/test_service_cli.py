@@ -12,7 +12,7 @@ import msgspec
 import pytest
 
 from core import zenoh_helper as zh
-from core.flags import ServiceCli, add_config_arguments, field_docs, flag_name
+from core.flags import ByHand, ServiceCli, add_config_arguments, field_docs, flag_name
 from schemas.common import DEFAULT_PREFIX
 from services.executor import __main__ as executor_main
 from services.executor.service import ExecutorConfig
@@ -64,9 +64,7 @@ SAMPLE_CLI = ServiceCli(
     Sample,
     prog="sample",
     choices={"backend": ["torch", "onnx"]},
-    by_hand=["start_xy_m"],
-    add_arguments=add_start,
-    finish=start_value,
+    by_hand=ByHand(["start_xy_m"], start_value, add_start),
 )
 
 
@@ -153,16 +151,16 @@ def test_a_misspelt_field_name_is_refused() -> None:
 
 
 def test_planner_defaults_and_flags() -> None:
-    assert planner_main.parse_args([]) == PlannerConfig()
-    config = planner_main.parse_args(
+    assert planner_main.CLI.parse([]) == PlannerConfig()
+    config = planner_main.CLI.parse(
         ["--query-timeout-s", "5", "--action-timeout-s", "60", "--service-wait-s", "30"]
     )
     assert (config.query_timeout_s, config.action_timeout_s, config.service_wait_s) == (5, 60, 30)
 
 
 def test_perception_defaults_and_flags() -> None:
-    assert perception_main.parse_args([]) == PerceptionConfig()
-    config = perception_main.parse_args(
+    assert perception_main.CLI.parse([]) == PerceptionConfig()
+    config = perception_main.CLI.parse(
         [
             *["--backend", "onnx", "--model-path", "m.onnx", "--label-map-path", "m.json"],
             *["--threads", "1", "--score-threshold", "0.5", "--labels", "apple,plate"],
@@ -181,7 +179,7 @@ def test_perception_defaults_and_flags() -> None:
         stream_rate_hz=0.0,
         fresh_timeout_s=1.5,
     )
-    new = perception_main.parse_args(["--stream-rate-hz", "4", "--fresh-timeout-s", "3"])
+    new = perception_main.CLI.parse(["--stream-rate-hz", "4", "--fresh-timeout-s", "3"])
     assert (new.stream_rate_hz, new.fresh_timeout_s) == (4.0, 3.0)
 
 
@@ -190,8 +188,8 @@ def test_knowledge_defaults_and_flags(monkeypatch: pytest.MonkeyPatch, tmp_path:
     journal = str(knowledge_main.default_journal_path(DEFAULT_PREFIX))
     assert journal == str(tmp_path / "artprof" / DEFAULT_PREFIX / "abox.jsonl")
     expected = msgspec.structs.replace(KnowledgeConfig(), journal_path=journal)
-    assert knowledge_main.parse_args([]) == expected
-    config = knowledge_main.parse_args(
+    assert knowledge_main.CLI.parse([]) == expected
+    config = knowledge_main.CLI.parse(
         [
             *["--journal-path", "j.jsonl", "--journal-fsync", "--no-subscribe"],
             *["--ontology-paths", "a.owl"],
@@ -199,16 +197,16 @@ def test_knowledge_defaults_and_flags(monkeypatch: pytest.MonkeyPatch, tmp_path:
     )
     assert (config.journal_path, config.journal_fsync, config.subscribe) == ("j.jsonl", True, False)
     assert config.ontology_paths == ["a.owl"]
-    assert knowledge_main.parse_args(["--no-journal"]).journal_path is None
+    assert knowledge_main.CLI.parse(["--no-journal"]).journal_path is None
     for old in ("--journal", "--fsync", "--ontology"):
         with pytest.raises(SystemExit):
-            knowledge_main.parse_args([old, "x"])
-    assert knowledge_main.parse_args(["--detect-timeout-s", "1"]).detect_timeout_s == 1.0
+            knowledge_main.CLI.parse([old, "x"])
+    assert knowledge_main.CLI.parse(["--detect-timeout-s", "1"]).detect_timeout_s == 1.0
 
 
 def test_executor_defaults_and_flags(tmp_path: Path) -> None:
-    assert executor_main.parse_args([]) == ExecutorConfig(scene_file=str(scene_path(1)))
-    config = executor_main.parse_args(
+    assert executor_main.CLI.parse([]) == ExecutorConfig(scene_file=str(scene_path(1)))
+    config = executor_main.CLI.parse(
         [
             *["--scene", "2", "--seed", "3", "--frame-rate-hz", "0", "--state-rate-hz", "5"],
             *["--state-max-wall-hz", "0", "--viz-rate-hz", "1", "--viz-max-wall-hz", "2"],
@@ -229,11 +227,11 @@ def test_executor_defaults_and_flags(tmp_path: Path) -> None:
         ground_truth=False,
     )
     own = tmp_path / "room.toml"
-    assert executor_main.parse_args(["--scene-file", str(own)]).scene_file == str(own)
+    assert executor_main.CLI.parse(["--scene-file", str(own)]).scene_file == str(own)
 
     # the simulator's truth is served only when asked for (tests and evaluation)
-    assert executor_main.parse_args([]).ground_truth is False
-    assert executor_main.parse_args(["--ground-truth"]).ground_truth is True
+    assert executor_main.CLI.parse([]).ground_truth is False
+    assert executor_main.CLI.parse(["--ground-truth"]).ground_truth is True
 
 
 @pytest.mark.parametrize(
@@ -246,7 +244,7 @@ def test_executor_defaults_and_flags(tmp_path: Path) -> None:
 )
 def test_executor_usage_errors(argv: list[str]) -> None:
     with pytest.raises(SystemExit) as exc:
-        executor_main.parse_args(argv)
+        executor_main.CLI.parse(argv)
     assert exc.value.code == 2
 
 
@@ -256,8 +254,8 @@ def test_pyrobosim_defaults_and_flags() -> None:
     from services.pyrobosim.service import PyRoboSimConfig
 
     world = str(world_path("test_world.yaml"))
-    assert pyrobosim_main.parse_args(["--world-file", "test_world.yaml"]) == PyRoboSimConfig(world)
-    config = pyrobosim_main.parse_args(
+    assert pyrobosim_main.CLI.parse(["--world-file", "test_world.yaml"]) == PyRoboSimConfig(world)
+    config = pyrobosim_main.CLI.parse(
         [
             *["--world-file", world, "--mapping-file", str(DEFAULT_MAPPING), "--seed", "2"],
             *["--state-rate-hz", "1", "--no-ground-truth"],
@@ -265,7 +263,7 @@ def test_pyrobosim_defaults_and_flags() -> None:
     )
     assert config == PyRoboSimConfig(world, seed=2, state_rate_hz=1.0, ground_truth=False)
     with pytest.raises(SystemExit):
-        pyrobosim_main.parse_args([])
+        pyrobosim_main.CLI.parse([])
 
 
 @pytest.mark.parametrize("module", [planner_main, perception_main, knowledge_main, executor_main])

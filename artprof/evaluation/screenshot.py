@@ -149,21 +149,23 @@ def _extent(probe: PageProbe) -> tuple[TimelineInfo, ...] | None:
     return None if probe.state is None else probe.state.timelines
 
 
-def screenshot(
-    url: str,
-    out_png: Path,
-    width: int = DEFAULT_WIDTH,
-    height: int = DEFAULT_HEIGHT,
-    timeout_s: float = DEFAULT_LOAD_TIMEOUT_S,
-    *,
-    time_cursor: TimeCursor = "end",
-    expect_views: int | None = None,
-    poll_s: float = 2.0,
-    settle_changed_fraction: float = 0.002,
-    load_viewport: tuple[int, int] = LOAD_VIEWPORT,
-) -> Screenshot:
+@dataclass(frozen=True)
+class Shot:
+    """What picture `screenshot` takes, and how it waits for the viewer."""
+
+    width: int = DEFAULT_WIDTH
+    height: int = DEFAULT_HEIGHT
+    timeout_s: float = DEFAULT_LOAD_TIMEOUT_S
+    time_cursor: TimeCursor = "end"
+    expect_views: int | None = None
+    poll_s: float = 2.0
+    settle_changed_fraction: float = 0.002
+    load_viewport: tuple[int, int] = LOAD_VIEWPORT
+
+
+def screenshot(url: str, out_png: Path, shot: Shot = Shot()) -> Screenshot:
     """Open the web viewer at `url` (see `serve_web`) in headless Chromium and write a
-    `width` x `height` PNG of it to `out_png` once it shows the recording.
+    `width` x `height` PNG of it to `out_png` once it shows the recording (`shot`'s fields).
 
     It polls every `poll_s`. First, with the page at `load_viewport`, until the viewer's app
     has started, a recording is active, nothing is left loading, the blueprint has its views
@@ -179,7 +181,7 @@ def screenshot(
     exe = chromium_executable()
     if exe is None:
         raise ViewerError("no Chromium found (apt-get install chromium, or set ARTPROF_CHROMIUM)")
-    deadline = time.monotonic() + timeout_s
+    deadline = time.monotonic() + shot.timeout_s
     with contextlib.ExitStack() as stack:
         tmp = Path(
             stack.enter_context(
@@ -190,22 +192,18 @@ def screenshot(
         user_data_dir.mkdir()
         log_path = tmp / "chromium.log"
         log = stack.enter_context(log_path.open("wb"))
-        proc = spawn(chromium_command(exe, user_data_dir, *load_viewport), log)
+        proc = spawn(chromium_command(exe, user_data_dir, *shot.load_viewport), log)
         stack.callback(kill_group, proc)
         poller: _Poller | None = None
         try:
             ws_url = devtools_page(user_data_dir, proc, min(deadline, time.monotonic() + 60))
-            devtools = stack.enter_context(DevTools(ws_url, timeout_s=min(60.0, timeout_s)))
-            devtools.set_viewport(*load_viewport)
+            devtools = stack.enter_context(DevTools(ws_url, timeout_s=min(60.0, shot.timeout_s)))
+            devtools.set_viewport(*shot.load_viewport)
             devtools.call("Page.navigate", url=url)
-            poller = _Poller(devtools, deadline, poll_s)
-            return _load_and_capture(
-                poller, out_png, width, height, time_cursor, expect_views, settle_changed_fraction
-            )
+            poller = _Poller(devtools, deadline, shot.poll_s)
+            return _load_and_capture(poller, out_png, shot)
         except Exception as e:  # whatever failed (a crashed browser too): say what was seen
-            raise ViewerError(
-                _failure(e, url, out_png, width, height, poller, proc, log_path)
-            ) from e
+            raise ViewerError(_failure(e, url, out_png, shot, poller, proc, log_path)) from e
     raise AssertionError("unreachable")  # pragma: no cover  (for mypy: the with returns)
 
 
@@ -213,8 +211,7 @@ def _failure(
     error: Exception,
     url: str,
     out_png: Path,
-    width: int,
-    height: int,
+    shot: Shot,
     poller: _Poller | None,
     proc: subprocess.Popen[bytes],
     log_path: Path,
@@ -225,7 +222,7 @@ def _failure(
     last_png = None if poller is None else poller.last_png
     if poller is not None and proc.poll() is None:
         with contextlib.suppress(Exception):
-            poller.devtools.set_viewport(width, height)
+            poller.devtools.set_viewport(shot.width, shot.height)
             last_png = poller.devtools.capture_png(timeout_s=20)
     if last_png is not None:
         last_path = out_png.with_suffix(".last.png")
@@ -243,16 +240,9 @@ def _failure(
     return "\n".join(lines)
 
 
-def _load_and_capture(
-    poller: _Poller,
-    out_png: Path,
-    width: int,
-    height: int,
-    time_cursor: TimeCursor,
-    expect_views: int | None,
-    settle_changed_fraction: float,
-) -> Screenshot:
+def _load_and_capture(poller: _Poller, out_png: Path, shot: Shot) -> Screenshot:
     devtools = poller.devtools
+    width, height, expect_views = shot.width, shot.height, shot.expect_views
     # 1. The recording loads, in a small page.
     previous_extent: tuple[TimelineInfo, ...] | None = None
     while True:
@@ -274,7 +264,7 @@ def _load_and_capture(
         poller.wait()
 
     # 2. The time cursor to the end; the page to its final size.
-    if time_cursor == "end" and poller.probe.state is not None:
+    if shot.time_cursor == "end" and poller.probe.state is not None:
         try:
             devtools.viewer_control(
                 run_command_request("recording.seek_to_end_and_follow"), poller.left()
@@ -301,7 +291,7 @@ def _load_and_capture(
         if (
             img.shape[:2] == (height, width)
             and not looks_like_loading_screen(img)
-            and changed <= settle_changed_fraction
+            and changed <= shot.settle_changed_fraction
             and _extent(probe) == previous_extent
         ):
             out_png.write_bytes(png)
@@ -319,28 +309,11 @@ def _load_and_capture(
 
 
 def screenshot_rrd(
-    rrd: Path,
-    out_png: Path,
-    width: int = DEFAULT_WIDTH,
-    height: int = DEFAULT_HEIGHT,
-    timeout_s: float = DEFAULT_LOAD_TIMEOUT_S,
-    *,
-    theme: Theme | None = None,
-    via: Via = "http",
-    time_cursor: TimeCursor = "end",
-    expect_views: int | None = None,
+    rrd: Path, out_png: Path, shot: Shot = Shot(), *, theme: Theme | None = None, via: Via = "http"
 ) -> Screenshot:
     """`serve_web` + `screenshot`: a picture of the recording `rrd` in the web viewer."""
     with serve_web(Path(rrd), via=via, theme=theme) as url:
-        return screenshot(
-            url,
-            out_png,
-            width,
-            height,
-            timeout_s,
-            time_cursor=time_cursor,
-            expect_views=expect_views,
-        )
+        return screenshot(url, out_png, shot)
 
 
 # --------------------------------------------------------------------------- CLI
@@ -364,16 +337,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     shot.add_argument("-v", "--verbose", action="store_true", help="print each poll")
     args = parser.parse_args(argv)
     try:
-        result = screenshot_rrd(
-            args.rrd,
-            args.out_png,
-            args.width,
-            args.height,
-            args.timeout,
-            theme=args.theme,
-            via=args.via,
-            time_cursor=args.time_cursor,
-        )
+        picture = Shot(args.width, args.height, args.timeout, time_cursor=args.time_cursor)
+        result = screenshot_rrd(args.rrd, args.out_png, picture, theme=args.theme, via=args.via)
     except ViewerError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1

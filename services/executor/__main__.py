@@ -17,7 +17,7 @@ from typing import Any
 import msgspec
 
 from core import zenoh_helper as zh
-from core.flags import ServiceCli
+from core.flags import ByHand, ServiceCli
 from services.executor.errors import ExecutorError
 from services.executor.service import ExecutorConfig, ExecutorService
 from simulator.errors import SimulatorError
@@ -76,18 +76,16 @@ CLI = ServiceCli(
     ExecutorConfig,
     prog="python -m services.executor",
     description="MuJoCo executor service.",
-    by_hand=["scene_file", "frame_width", "frame_height"],
-    add_arguments=add_scene_and_frame_size,
-    finish=scene_and_frame_size,
+    by_hand=ByHand(
+        ["scene_file", "frame_width", "frame_height"],
+        scene_and_frame_size,
+        add_scene_and_frame_size,
+    ),
 )
 
 
-parse_args = CLI.parse
-"""Flags (the shared Zenoh ones plus the executor's) into an `ExecutorConfig`."""
-
-
 def main(argv: Sequence[str] | None = None) -> int:
-    config = parse_args(argv)
+    config = CLI.parse(argv)
     try:
         service = ExecutorService(config)
     except (ExecutorError, SimulatorError) as exc:

@@ -11,15 +11,7 @@ from __future__ import annotations
 
 import math
 
-from services.executor.floor import (
-    CLEARANCE_M,
-    ROBOT_HALF_LENGTH_M,
-    ROBOT_HALF_WIDTH_M,
-    Pose,
-    Rect,
-    rects_overlap,
-    robot_rect,
-)
+from services.executor import floor
 from services.executor.navigation import FloorPlan
 from services.executor.standoffs import Standoff, standoffs_for_entity, standoffs_for_point
 from simulator.compose import ComposedScene
@@ -58,26 +50,26 @@ def jitter_slack_m(composed: ComposedScene, half_x_m: float, half_y_m: float, ro
     return math.sqrt(2.0) * pos + math.hypot(half_x_m, half_y_m) * math.radians(yaw_deg)
 
 
-def _footprints(composed: ComposedScene, any_jitter: bool = False) -> dict[str, Rect]:
+def _footprints(composed: ComposedScene, any_jitter: bool = False) -> dict[str, floor.Rect]:
     """Furniture footprints as the scene starts (a drawer it opens sticks out of its cabinet),
     grown by their jitter slack with `any_jitter`."""
     rects = FloorPlan(composed, drawer_openings_m(composed)).obstacles
     if not any_jitter:
         return rects
     return {
-        k: Rect(
+        k: floor.Rect(
             r.cx, r.cy, r.hx + (m := jitter_slack_m(composed, r.hx, r.hy, False)), r.hy + m, r.yaw
         )
         for k, r in rects.items()
     }
 
 
-def _overlaps(composed: ComposedScene, rects: dict[str, Rect]) -> list[str]:
+def _overlaps(composed: ComposedScene, rects: dict[str, floor.Rect]) -> list[str]:
     ids = sorted(rects)
     out = []
     for i, a in enumerate(ids):
         for b in ids[i + 1 :]:
-            if rects_overlap(rects[a], rects[b]):
+            if floor.rects_overlap(rects[a], rects[b]):
                 out.append(f"{a} and {b} overlap")
     plan = FloorPlan(composed)
     x0, x1, y0, y1 = plan.bounds
@@ -87,12 +79,14 @@ def _overlaps(composed: ComposedScene, rects: dict[str, Rect]) -> list[str]:
     return out
 
 
-def _robot_start(composed: ComposedScene, rects: dict[str, Rect], any_jitter: bool) -> list[str]:
-    body = robot_rect(composed.robot_start, margin_m=0.0)  # the chassis itself, no clearance
+def _robot_start(
+    composed: ComposedScene, rects: dict[str, floor.Rect], any_jitter: bool
+) -> list[str]:
+    body = floor.robot_rect(composed.robot_start, margin_m=0.0)  # the chassis itself, no clearance
     if any_jitter:
         m = jitter_slack_m(composed, body.hx, body.hy, True)
-        body = Rect(body.cx, body.cy, body.hx + m, body.hy + m, body.yaw)
-    hit = sorted(oid for oid, rect in rects.items() if rects_overlap(body, rect))
+        body = floor.Rect(body.cx, body.cy, body.hx + m, body.hy + m, body.yaw)
+    hit = sorted(oid for oid, rect in rects.items() if floor.rects_overlap(body, rect))
     return [f"the robot starts inside {', '.join(hit)}"] if hit else []
 
 
@@ -105,7 +99,7 @@ def _off_support(composed: ComposedScene) -> list[str]:
             continue
         hx, hy, _ = support.half_size_m
         r = obj.template.radius_m
-        edge = Rect(
+        edge = floor.Rect(
             support.x_m,
             support.y_m,
             max(hx - r, 0.0) + ON_TOP_MARGIN_M,
@@ -165,29 +159,29 @@ def _no_standoff(composed: ComposedScene, any_jitter: bool) -> list[str]:
     return out
 
 
-def _standoff_slack_m(composed: ComposedScene, piece: Rect, pose: Pose) -> float:
+def _standoff_slack_m(composed: ComposedScene, piece: floor.Rect, pose: floor.Pose) -> float:
     """How far the scene's jitter can move an edge of the robot standing at `pose`, a pose that
     moves with its piece: the piece's position jitter, and its yaw jitter swinging the pose
     about the piece's centre (a box's stand-off is 0.8 m out) and the robot's corners about the
     pose."""
     j = composed.scene.jitter
     lever_m = math.hypot(pose[0] - piece.cx, pose[1] - piece.cy) + math.hypot(
-        ROBOT_HALF_LENGTH_M + CLEARANCE_M, ROBOT_HALF_WIDTH_M + CLEARANCE_M
+        floor.ROBOT_HALF_LENGTH_M + floor.CLEARANCE_M, floor.ROBOT_HALF_WIDTH_M + floor.CLEARANCE_M
     )
     return math.sqrt(2.0) * j.furniture_position_m + lever_m * math.radians(j.furniture_yaw_deg)
 
 
 def _standoff_free(
-    exact: FloorPlan, grown: dict[str, Rect], own: str, slack_m: float, pose: Pose
+    exact: FloorPlan, grown: dict[str, floor.Rect], own: str, slack_m: float, pose: floor.Pose
 ) -> bool:
     if not exact.pose_free(pose, ignore=frozenset(exact.obstacles) - {own}):
         return False  # the walls, or its own footprint (the pose moves with it)
     if slack_m and not exact.pose_free(
-        pose, ignore=frozenset(exact.obstacles), margin_m=CLEARANCE_M + slack_m
+        pose, ignore=frozenset(exact.obstacles), margin_m=floor.CLEARANCE_M + slack_m
     ):
         return False  # the walls, once the jitter has moved the pose
-    body = robot_rect(pose, CLEARANCE_M + slack_m)
-    return not any(rects_overlap(body, r) for k, r in grown.items() if k != own)
+    body = floor.robot_rect(pose, floor.CLEARANCE_M + slack_m)
+    return not any(floor.rects_overlap(body, r) for k, r in grown.items() if k != own)
 
 
 def drawer_openings_m(composed: ComposedScene, fraction: float | None = None) -> dict[str, float]:

@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from core.flags import ServiceCli
+from core.flags import ByHand, ServiceCli
 from services.knowledge.service import KnowledgeConfig, KnowledgeService
 
 
@@ -45,13 +45,9 @@ CLI = ServiceCli(
     KnowledgeConfig,
     prog="python -m services.knowledge",
     description=__doc__,
-    by_hand=["journal_path"],
-    add_arguments=add_journal_arguments,
-    finish=journal_value,
+    by_hand=ByHand(["journal_path"], journal_value, add_journal_arguments),
 )
 
-parse_args = CLI.parse
-"""Flags (the shared Zenoh ones plus `KnowledgeConfig`'s) into a `KnowledgeConfig`."""
 main = CLI.main(KnowledgeService, name="knowledge service")
 
 

@@ -10,7 +10,7 @@ import argparse
 import sys
 from typing import Any
 
-from core.flags import ServiceCli
+from core.flags import ByHand, ServiceCli
 from services.perception.service import PerceptionConfig, PerceptionService
 
 BACKENDS = ("torch", "onnx")
@@ -37,13 +37,9 @@ CLI = ServiceCli(
     prog="python -m services.perception",
     description=__doc__,
     choices={"backend": BACKENDS},
-    by_hand=["labels"],
-    add_arguments=add_labels_argument,
-    finish=labels_value,
+    by_hand=ByHand(["labels"], labels_value, add_labels_argument),
 )
 
-parse_args = CLI.parse
-"""Flags (the shared Zenoh ones plus `PerceptionConfig`'s) into a `PerceptionConfig`."""
 main = CLI.main(PerceptionService, name="perception service")
 
 

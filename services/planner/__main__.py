@@ -12,8 +12,6 @@ from services.planner.service import PlannerConfig, PlannerService
 
 CLI = ServiceCli(PlannerConfig, prog="python -m services.planner", description=__doc__)
 
-parse_args = CLI.parse
-"""Flags (the shared Zenoh ones plus `PlannerConfig`'s) into a `PlannerConfig`."""
 main = CLI.main(PlannerService, name="planner service")
 
 

@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from core.flags import ServiceCli
+from core.flags import ByHand, ServiceCli
 from services.pyrobosim.errors import PyRoboSimError
 from services.pyrobosim.mapping import world_path
 from services.pyrobosim.service import PyRoboSimConfig, PyRoboSimService
@@ -37,11 +37,9 @@ CLI = ServiceCli(
     PyRoboSimConfig,
     prog="python -m services.pyrobosim",
     description="PyRoboSim backend: executor actions and perception's detect.",
-    finish=resolved_files,
+    by_hand=ByHand([], resolved_files),
 )
 
-parse_args = CLI.parse
-"""Flags (the shared Zenoh ones plus the backend's) into a `PyRoboSimConfig`."""
 main = CLI.main(PyRoboSimService, name="pyrobosim")
 
 

@@ -41,7 +41,9 @@ def test_a_run_recording_shows_the_robot_in_the_layout(tmp_path: Path) -> None:
         dump_logs(tmp_path / "logs")
     assert summary["success"], summary["reason"]
     out = tmp_path / "scene1.png"
-    shot = screenshot.screenshot_rrd(rrd, out, WIDTH, HEIGHT, timeout_s=300, expect_views=7)
+    shot = screenshot.screenshot_rrd(
+        rrd, out, screenshot.Shot(WIDTH, HEIGHT, timeout_s=300, expect_views=7)
+    )
     img = pixels.read_png(out)
     assert img.shape[:2] == (HEIGHT, WIDTH)
     assert not pixels.looks_like_loading_screen(img), f"{out} is the loading screen"

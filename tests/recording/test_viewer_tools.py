@@ -68,7 +68,9 @@ def test_recording_shows_in_web_viewer(tmp_path: Path, via: viewer.Via) -> None:
     out = tmp_path / "viewer.png"
 
     with viewer.serve_web(rrd, via=via) as url:
-        shot = screenshot.screenshot(url, out, WIDTH, HEIGHT, timeout_s=240, expect_views=2)
+        shot = screenshot.screenshot(
+            url, out, screenshot.Shot(WIDTH, HEIGHT, timeout_s=240, expect_views=2)
+        )
 
     log = "\n".join(shot.history)
     img = pixels.read_png(out)
