@@ -87,8 +87,9 @@ def layer_of(name: str) -> tuple[int, str] | None:
 
 def test_every_product_module_has_a_layer() -> None:
     loose = [
-        name for name in graph() if name.split(".")[0] in PRODUCT and name != "artprof"
-        and layer_of(name) is None
+        name
+        for name in graph()
+        if name.split(".")[0] in PRODUCT and name != "artprof" and layer_of(name) is None
     ]
     assert not loose, f"modules outside every layer: {loose}"
 

@@ -57,8 +57,7 @@ def test_a_world_and_a_scene_together_are_refused() -> None:
 def test_up_world_serves_the_world_until_interrupted() -> None:
     port = zh.free_port()
     child = subprocess.Popen(
-        [sys.executable, "-m", "artprof.cli", "up", "--port", str(port),
-         "--world", "test_world"],
+        [sys.executable, "-m", "artprof.cli", "up", "--port", str(port), "--world", "test_world"],
         cwd=REPO,
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
