@@ -124,6 +124,11 @@ class PickUpRequest(msgspec.Struct, forbid_unknown_fields=True):
     by this height later. None: it uses the gap its fingers closed to."""
     object_id: str | None = None
     """What the caller believes it is (echoed in the result; the executor does not use it)."""
+    object_class: str | None = None
+    """The ontology class the caller believes the object is (`Banana`). An executor that knows
+    what it grasps takes only an object of this class and fails `nothing_grasped` otherwise
+    (PyRoboSim, whose sensor names each object's category); one that grasps at a point (the
+    MuJoCo executor) does not use it. None: whatever is there."""
     operator: str | None = None
     """The knowledge base's operator that chose the grasp (echoed)."""
     hold_s: float = 0.0

@@ -146,6 +146,8 @@ class Binding(msgspec.Struct):
     size_m: tuple[float, float, float] | None = None
     source: str | None = None
     """`map` or `perception`."""
+    cls: str | None = msgspec.field(default=None, name="class")
+    """The entity's most specific class (`Banana`), None when nothing matches yet."""
     spot_xy_m: tuple[float, float] | None = None
     """A place a put-down sets its object on, when other things already stand there (a
     plate): the free spot beside them (world x, y), which the put-down request carries."""

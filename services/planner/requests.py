@@ -11,6 +11,7 @@ are filled by name from the action's roles, the same way for every action and sc
   object, else the place it goes to: a charger);
 - `grasp`: the operator's parameters (`opening_m`, ...) that the grasp type has;
 - `object_size_m`: the object's size as the knowledge base knows it (perception's measurement);
+- `object_class`: the object's class, for an executor that knows what it grasps;
 - `object_id`, `operator`: for the record.
 """
 
@@ -65,6 +66,8 @@ def build_request(resolved: kp.ResolveReply) -> dict[str, Any]:
         request["object_size_m"] = list(obj.size_m)
     if "object_id" in fields and obj is not None and obj.entity:
         request["object_id"] = obj.entity
+    if "object_class" in fields and obj is not None and obj.cls:
+        request["object_class"] = obj.cls
     if "operator" in fields:
         request["operator"] = operator.operator
     if "grasp" in fields and operator.parameters:

@@ -18,6 +18,7 @@ from shapely.geometry import Point
 
 from services.backend import ActionFailed
 from services.pyrobosim.choices import packed_pose
+from services.pyrobosim.mapping import Mapping
 from services.pyrobosim.outcomes import by_chance, message
 
 PICK_RADIUS_M = 0.25
@@ -25,9 +26,15 @@ PICK_RADIUS_M = 0.25
 
 
 def pick_nearest(
-    robot: Any, spawn: ObjectSpawn, position_m: tuple[float, float, float]
+    robot: Any,
+    spawn: ObjectSpawn,
+    position_m: tuple[float, float, float],
+    cls: str | None = None,
+    mapping: Mapping | None = None,
 ) -> tuple[str, dict[str, Any]]:
-    """Pick the object on `spawn` nearest `position_m` in x, y (within PICK_RADIUS_M)."""
+    """Pick the object on `spawn` nearest `position_m` in x, y (within PICK_RADIUS_M), of the
+    class `cls` when given: the robot's sensor names each object's category (`mapping` gives
+    its class), so it grasps only what it was sent for."""
     if not spawn.is_open:
         raise ActionFailed("not_open", f"{spawn.parent.name} is not open. Cannot pick object.")
     near: list[tuple[float, Object]] = []
@@ -35,13 +42,20 @@ def pick_nearest(
         d = math.hypot(obj.pose.x - position_m[0], obj.pose.y - position_m[1])
         near.append((d, obj))
     near.sort(key=lambda pair: pair[0])
-    if not near or near[0][0] > PICK_RADIUS_M:
-        closest = f"; the nearest is {near[0][0]:.2f} m away" if near else ""
+    wanted = near
+    if cls is not None and mapping is not None:
+        wanted = [(d, o) for d, o in near if mapping.object_class(o.category) == cls]
+    if not wanted or wanted[0][0] > PICK_RADIUS_M:
+        what = "object" if cls is None else cls
+        closest = f"; the nearest is {wanted[0][0]:.2f} m away" if wanted else ""
+        other = next(((d, o) for d, o in near if d <= PICK_RADIUS_M), None)
+        besides = "" if other is None or cls is None else f" ({other[1].name} lies there)"
         raise ActionFailed(
             "nothing_grasped",
-            f"no object within {PICK_RADIUS_M} m of ({position_m[0]:.2f}, "
-            f"{position_m[1]:.2f}) at {spawn.name}{closest}",
+            f"no {what} within {PICK_RADIUS_M} m of ({position_m[0]:.2f}, "
+            f"{position_m[1]:.2f}) at {spawn.name}{closest}{besides}",
         )
+    near = wanted
     distance, obj = near[0]
     result = robot.pick_object(obj)
     details = {"object": obj.name, "distance_m": distance}

@@ -50,6 +50,7 @@ CAMERA = "pyrobosim"
 MANIPULATION_S = 1.0
 """Sim time one pick, place or open takes."""
 FULL = (0.0, 1.0)
+Point3 = tuple[float, float, float]
 
 
 class PyRoboSimWorld:
@@ -185,9 +186,7 @@ class PyRoboSimWorld:
             goal = spawn_at(self.spawns.values(), req.position_m)
         return self._run("navigate_to", lambda: self._navigate(goal, req.position_m))
 
-    def _navigate(
-        self, goal: Any, position_m: tuple[float, float, float] | None
-    ) -> tuple[str, dict[str, Any]]:
+    def _navigate(self, goal: Any, position_m: Point3 | None) -> tuple[str, dict[str, Any]]:
         start = self._location_name()
         if goal is None:
             assert position_m is not None
@@ -214,21 +213,22 @@ class PyRoboSimWorld:
     # ----------------------------------------------------------------- pick, place, open
 
     def pick_up(self, req: PickUpRequest) -> ActionResult:
-        """Pick the object at the current spawn nearest `position_m` in x, y (within 0.25 m)."""
-        result = self._run("pick_up", lambda: self._pick(req.position_m))
+        """Pick the object at the current spawn nearest `position_m` in x, y (within 0.25 m),
+        of `object_class` when the request names one."""
+        result = self._run("pick_up", lambda: self._pick(req.position_m, req.object_class))
         if req.object_id is not None:
             result.details["requested_object"] = req.object_id
         if req.operator is not None:
             result.details["operator"] = req.operator
         return result
 
-    def _pick(self, position_m: tuple[float, float, float]) -> tuple[str, dict[str, Any]]:
+    def _pick(self, position_m: Point3, cls: str | None) -> tuple[str, dict[str, Any]]:
         r = self.robot
         if r.manipulated_object is not None:
             result = r.pick_object(None)  # PyRoboSim checks this first and says what is held
             raise ActionFailed("hands_full", message(result, "the gripper already holds something"))
         spawn = self._spawn_here("picking up")
-        summary, details = pick_nearest(r, spawn, position_m)
+        summary, details = pick_nearest(r, spawn, position_m, cls, self.mapping)
         self.time_s += MANIPULATION_S
         return summary, details
 
@@ -240,9 +240,7 @@ class PyRoboSimWorld:
             raise UnknownNameError("place to put down on", req.target, list(self.spawns))
         return self._run("put_down", lambda: self._place(req.target, req.position_m))
 
-    def _place(
-        self, target: str | None, position_m: tuple[float, float, float] | None
-    ) -> tuple[str, dict[str, Any]]:
+    def _place(self, target: str | None, position_m: Point3 | None) -> tuple[str, dict[str, Any]]:
         r = self.robot
         if r.manipulated_object is None:
             result = r.place_object()  # "No manipulated object. Cannot place."

@@ -787,11 +787,13 @@ def test_resolve_names_the_entity_its_position_and_the_operator(world: KB) -> No
     resolved = world("resolve", {"action": pick["id"]})
     apple = resolved["roles"]["objectActedOn"]
     assert (apple["value"], apple["entity"], apple["source"]) == ("Apple", "apple_1", "perception")
+    assert apple["class"] == "Apple"
     assert apple["position_m"] == pytest.approx([0.5, 0.0, 0.45])
     assert resolved["operator"]["operator"] == "pickingUpOrange"
     assert resolved["operator"]["parameters"]["opening_m"] == pytest.approx(0.10)
     place = world("resolve", {"action": put["id"]})["roles"]["toLocation"]
     assert (place["value"], place["entity"], place["source"]) == ("Plate", "plate_1", "map")
+    assert place["class"] == "Plate"
 
 
 def test_a_detection_of_a_map_entity_is_that_entity_seen_its_pose_stays_the_maps(world: KB) -> None:

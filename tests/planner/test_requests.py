@@ -56,9 +56,11 @@ def test_a_pick_up_carries_the_objects_size_the_knowledge_base_has() -> None:
         position_m=(1.0, 0.0, 0.45),
         size_m=(0.08, 0.08, 0.081),
         source="perception",
+        cls="Apple",
     )
     resolved = resolved_pick_up(apple, "pickingUpApple")
     request = msgspec.convert(build_request(resolved), ex.PickUpRequest)
+    assert request.object_class == "Apple"
     assert request.position_m == (1.0, 0.0, 0.45)
     assert request.object_size_m == (0.08, 0.08, 0.081)
     assert request.object_id == "apple_1"

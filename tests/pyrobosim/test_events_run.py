@@ -36,7 +36,7 @@ def test_the_banana_moved_away_before_the_pick_is_found_where_it_went(tmp_path: 
     done = [(a["class"], a["target"] or a["object"], a["result"]) for a in summary["actions"]]
     picks = [i for i, (cls, _, _) in enumerate(done) if cls == "PickingUpAnObject"]
     assert len(picks) == 2
-    assert done[picks[0]][2].startswith("failed: no object within")  # closed on nothing
+    assert done[picks[0]][2].startswith("failed: no Banana within")  # closed on nothing
     assert ("LookingAt", "my_desk_desktop", "succeeded") in done[picks[0] : picks[1]]
 
 

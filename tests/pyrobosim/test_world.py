@@ -7,6 +7,7 @@ Kitchen: `table0_tabletop` (banana0, gala), `trash_top` (closed, fuji inside); b
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
@@ -145,6 +146,20 @@ def test_pick_takes_the_object_nearest_the_position(world: PyRoboSimWorld) -> No
     again = world.pick_up(PickUpRequest(position_m=position(world, "banana0")))
     assert (again.success, again.code) == (False, "hands_full")
     assert "already holding gala" in again.reason
+
+
+def test_a_pick_for_a_class_takes_only_an_object_of_that_class(world: PyRoboSimWorld) -> None:
+    """The banana taken away, an apple where it lay: a pick sent for the banana grasps nothing."""
+    go(world, "table0_tabletop")
+    gala, banana = position(world, "gala"), position(world, "banana0")
+    wrong = world.pick_up(PickUpRequest(position_m=gala, object_class="Banana"))
+    assert (wrong.success, wrong.code) == (False, "nothing_grasped")
+    assert "no Banana within 0.25 m" in wrong.reason and "gala lies there" in wrong.reason
+    assert not world.state().gripper_holding
+    between = tuple(g + 0.45 * (b - g) for g, b in zip(gala, banana, strict=True))
+    assert math.dist(between[:2], gala[:2]) < math.dist(between[:2], banana[:2]) < 0.25
+    picked = world.pick_up(PickUpRequest(position_m=between, object_class="Banana"))
+    assert picked.success and picked.details["object"] == "banana0", picked
 
 
 def test_put_down_on_the_closed_trash_fails_and_opening_needs_free_hands(

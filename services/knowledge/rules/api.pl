@@ -226,15 +226,17 @@ goal_status_json(st(Text, Holds, Reason, Pending, Left),
     maplist(iri_name, Left, LNs),
     ( Left == [] -> Searched = true ; Searched = false ).
 
-%   What a role names and what it resolves to now (the entity, where it is, how big).
-binding_json(V, E, _{value: VN, entity: EN, position_m: Pos, size_m: Size, source: Src}) :-
+%   What a role names and what it resolves to now (the entity, its class, where it is, how big).
+binding_json(V, E, _{value: VN, entity: EN, class: CN, position_m: Pos, size_m: Size,
+                     source: Src}) :-
     iri_name(V, VN),
     (   E \== none
     ->  iri_name(E, EN),
+        ( most_specific_type(E, T) -> iri_name(T, CN) ; CN = null ),
         ( position_of(E, X-Y-Z) -> Pos = [X, Y, Z] ; Pos = null ),
         ( size_of(E, L-W-H) -> Size = [L, W, H] ; Size = null ),
         ( value_of(E, ap:knowledgeSource, S0) -> atom_string(S0, Src) ; Src = null )
-    ;   EN = null, Pos = null, Size = null, Src = null
+    ;   EN = null, CN = null, Pos = null, Size = null, Src = null
     ).
 
 %   A place to put the action's object on gets the free spot beside what stands there.
