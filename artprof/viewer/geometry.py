@@ -1,6 +1,6 @@
 """The world as Rerun draws it: MuJoCo geoms as Rerun shapes, and depth as a coloured point cloud.
 
-The executor describes its bodies once (`schemas.executor.SceneGeometry`) and streams the poses
+The executor describes its bodies once (`schemas.viz.SceneGeometry`) and streams the poses
 of the moving ones (`BodyPoses`); each body becomes one entity whose `Transform3D` follows its
 pose, with its geoms batched per shape in the body's frame.
 """
@@ -14,7 +14,7 @@ import numpy as np
 import numpy.typing as npt
 import rerun as rr
 
-from schemas.executor import BodyPoses, SceneGeometry, VizBody, VizGeom
+from schemas.viz import BodyPoses, SceneGeometry, VizBody, VizGeom
 
 SCENE_ROOT = "world/scene"
 PLANE_HALF_EXTENT_M = 5.0

@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 import rerun.blueprint as rrb
 
-from schemas.executor import CAMERA_NAMES, SceneGeometry
+from schemas.executor import CAMERA_NAMES
+from schemas.viz import SceneGeometry
 
 ROBOT_CAMERA_ROOT = "world/cameras/robot_cam"
 OVERVIEW_CAMERA_ROOT = "world/cameras/overview_cam"

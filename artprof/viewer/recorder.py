@@ -28,20 +28,16 @@ from artprof.viewer.plan import PlanPages
 from core import zenoh_helper as zh
 from schemas import knowledge as kn
 from schemas.common import full_key
-from schemas.executor import (
-    CAMERA_NAMES,
-    STATE_KEY,
+from schemas.executor import CAMERA_NAMES, STATE_KEY, CameraFrame, WorldState, frame_key
+from schemas.perception import DETECTIONS_KEY, DetectionBatch
+from schemas.planner import EVENTS_KEY, PlanEvent
+from schemas.viz import (
     VIZ_GEOMETRY_KEY,
     VIZ_POSES_KEY,
     BodyPoses,
-    CameraFrame,
     SceneGeometry,
     VizGeometryRequest,
-    WorldState,
-    frame_key,
 )
-from schemas.perception import DETECTIONS_KEY, DetectionBatch
-from schemas.planner import EVENTS_KEY, PlanEvent
 
 log = logging.getLogger(__name__)
 

@@ -42,8 +42,6 @@ from schemas.executor import (
     SEMANTIC_MAP_KEY,
     SNAPSHOT_KEY,
     STATE_KEY,
-    VIZ_GEOMETRY_KEY,
-    VIZ_POSES_KEY,
     ActionResult,
     CameraFrame,
     ChargeRequest,
@@ -58,13 +56,12 @@ from schemas.executor import (
     PickUpRequest,
     PutDownRequest,
     ResetRequest,
-    SceneGeometry,
     SemanticMapRequest,
     SnapshotRequest,
-    VizGeometryRequest,
     WorldState,
     frame_key,
 )
+from schemas.viz import VIZ_GEOMETRY_KEY, VIZ_POSES_KEY, SceneGeometry, VizGeometryRequest
 from services import backend
 from services.executor.actions import Executor
 from services.executor.viz import body_poses, moving_bodies, scene_geometry

@@ -6,7 +6,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from schemas.executor import BodyPoses, SceneGeometry, VizBody, VizGeom
+from schemas.viz import BodyPoses, SceneGeometry, VizBody, VizGeom
 from simulator.world import World
 
 _SHAPES = {

@@ -23,6 +23,7 @@ import zenoh
 from artprof.system.launcher import LaunchConfig, Launcher
 from core import zenoh_helper as zh
 from schemas import executor as ex
+from schemas import viz
 from schemas.common import full_key
 from tests.helpers.deploy import (
     REPO,
@@ -133,19 +134,19 @@ def test_the_ground_truth_is_refused_to_every_service_login(secured: Launcher) -
 
 
 def test_the_viewer_geometry_is_the_operators_not_a_services(secured: Launcher) -> None:
-    key = full_key(PREFIX, ex.VIZ_GEOMETRY_KEY)
+    key = full_key(PREFIX, viz.VIZ_GEOMETRY_KEY)
     for user in ("knowledge", "perception", "planner"):
         with open_client(secured.config.port, user) as session, pytest.raises(zh.NoReplyError):
-            zh.call(session, key, ex.VizGeometryRequest(), ex.SceneGeometry, REFUSED_TIMEOUT_S)
+            zh.call(session, key, viz.VizGeometryRequest(), viz.SceneGeometry, REFUSED_TIMEOUT_S)
     assert secured.session is not None  # logged in as the operator (the recorder's login)
-    geometry = zh.call(secured.session, key, ex.VizGeometryRequest(), ex.SceneGeometry, 10)
+    geometry = zh.call(secured.session, key, viz.VizGeometryRequest(), viz.SceneGeometry, 10)
     assert any(body.entity == "robot" for body in geometry.bodies)
     refused: list[zenoh.Sample] = []
     allowed: list[zenoh.Sample] = []
     with open_client(secured.config.port, "planner") as session:
-        sub = session.declare_subscriber(full_key(PREFIX, ex.VIZ_POSES_KEY), refused.append)
+        sub = session.declare_subscriber(full_key(PREFIX, viz.VIZ_POSES_KEY), refused.append)
         seen = secured.session.declare_subscriber(
-            full_key(PREFIX, ex.VIZ_POSES_KEY), allowed.append
+            full_key(PREFIX, viz.VIZ_POSES_KEY), allowed.append
         )
         # declared after the planner's: five poses here would have reached the planner too
         assert wait_until(lambda: len(allowed) >= 5), "no poses from the executor"

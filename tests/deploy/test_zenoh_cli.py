@@ -23,6 +23,7 @@ from artprof.system.launcher import Launcher
 from schemas import executor as ex
 from schemas import knowledge as kn
 from schemas import knowledge_planning as kp
+from schemas import viz
 from schemas.common import Error, Pong, full_key
 from tests.helpers.deploy import REPO, run_zenoh_cli, zenoh_cli
 from tests.helpers.processes import running
@@ -49,7 +50,7 @@ REPLY_TYPES: dict[str, type[Any]] = {
     ex.RESET_KEY: ex.WorldState,
     ex.PING_KEY: Pong,
     ex.GROUND_TRUTH_KEY: ex.GroundTruth,
-    ex.VIZ_GEOMETRY_KEY: ex.SceneGeometry,
+    viz.VIZ_GEOMETRY_KEY: viz.SceneGeometry,
 }
 """Key suffix -> the type its reply must decode to."""
 NOT_RUNNING = ("perception/", "planner/", ex.CLOSE_KEY, ex.CHARGE_KEY)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from artprof.viewer import geometry as rr_geometry
-from schemas.executor import VizBody, VizGeom
+from schemas.viz import VizBody, VizGeom
 from services.executor.actions import Executor
 from services.executor.viz import body_poses, moving_bodies, scene_geometry
 from simulator.scene import scene_path

@@ -14,7 +14,8 @@ from artprof.viewer.plan import PlanPages
 from artprof.viewer.recorder import Recorder
 from core import zenoh_helper as zh
 from schemas.common import full_key, to_json
-from schemas.executor import (
+from schemas.planner import EVENTS_KEY, PlanEvent
+from schemas.viz import (
     VIZ_GEOMETRY_KEY,
     VIZ_POSES_KEY,
     BodyPoses,
@@ -23,7 +24,6 @@ from schemas.executor import (
     VizGeom,
     VizGeometryRequest,
 )
-from schemas.planner import EVENTS_KEY, PlanEvent
 from tests.helpers.processes import wait_until
 
 PREFIX = "artprof"
