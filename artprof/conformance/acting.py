@@ -16,7 +16,14 @@ import time
 
 import msgspec
 
-from artprof.conformance.probe import CheckFailed, CheckSkipped, Probe, base_moved_m, expect
+from artprof.conformance.probe import (
+    CheckFailed,
+    CheckSkipped,
+    Probe,
+    Reply,
+    base_moved_m,
+    expect,
+)
 from schemas import executor as ex
 from schemas.knowledge import MapEntity
 
@@ -89,6 +96,27 @@ def actions(p: Probe) -> str:
     raise CheckFailed(f"navigate_to failed for every place of the map: {'; '.join(errors)}")
 
 
+def ran_beside(put: Reply, drive: ex.ActionResult, after: ex.WorldState) -> bool:
+    """Whether a put_down that was not refused `busy` ran while the drive did.
+
+    The drive's reply may reach the probe a moment after the put_down's (the executor ends the
+    drive, then replies), so a put_down answered before it is no breach by itself. It is one
+    when the snapshot taken after its reply still shows the drive running, or when both results
+    carry stamps and the put_down began before the drive ended.
+    """
+    if put.kind != "ok":
+        return True  # an error other than busy, or no reply within 5 s
+    if after.busy and after.current_action == "navigate_to":
+        return True
+    try:
+        result = msgspec.json.decode(put.payload, type=ex.ActionResult)
+    except msgspec.MsgspecError:
+        return True
+    if result.stamp_s and drive.stamp_s:
+        return result.stamp_s - result.sim_time_s < drive.stamp_s - 1e-9
+    return False
+
+
 def busy(p: Probe) -> str:
     """A second action while one runs is refused `busy` at once, and never runs beside it."""
     tries: list[str] = []
@@ -117,20 +145,24 @@ def busy(p: Probe) -> str:
             reply = p.raw(
                 ex.PUT_DOWN_KEY, msgspec.json.encode(ex.PutDownRequest(target=target.id)), 5.0
             )
-            if drive.is_alive() or reply.kind == "err":
-                error = reply.error()
-                expect(
-                    error is not None and error.code == "busy",
-                    f"put_down while navigate_to ran: {reply.kind} {reply.payload[:200]!r}",
-                )
+            after = p.snapshot()
+            error = reply.error()
+            if error is not None and error.code == "busy":
                 drive.join(p.action_timeout_s)
                 expect(done, "navigate_to never replied")
-                message = error.message if error else ""
-                return f"put_down during navigate_to to {target.id}: busy ({message})"
+                return f"put_down during navigate_to to {target.id}: busy ({error.message})"
+            drive.join(p.action_timeout_s)
+            expect(done, "navigate_to never replied")
+            expect(
+                not ran_beside(reply, done[0], after),
+                f"put_down while navigate_to ran: {reply.kind} {reply.payload[:200]!r}",
+            )
+            break  # the drive ended before the put_down began: try a longer one
         drive.join(p.action_timeout_s)
         tries.append(f"{target.id} in {done[0].duration_s if done else 0:.3f} s")
     raise CheckSkipped(
-        f"no drive could be caught running (snapshot never said busy): {', '.join(tries)}"
+        "no drive could be caught running (the snapshot never said busy, or the drive ended "
+        f"before the put_down began): {', '.join(tries)}"
     )
 
 

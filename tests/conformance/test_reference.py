@@ -123,7 +123,8 @@ def test_the_reference_executor_passes_the_conformance_suite(reference_system: s
     status = {check.name: check.status for check in report}
     for optional in ("reset", "inject_fault", "ground_truth", "charging"):  # it has no battery
         assert status.pop(optional) == "skip", lines(report)
-    assert set(status.values()) == {"pass"}, lines(report)
+    failed = [line for line in lines(report) if line.startswith("FAIL")]
+    assert set(status.values()) == {"pass"}, failed
     fetch = next(check for check in report if check.name == "fetch")
     assert "started knowledge, planner" in fetch.detail
     assert "PickingUpAnObject(bread_1)" in fetch.detail
