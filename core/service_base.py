@@ -116,11 +116,12 @@ class ServiceBase(Lifecycle):
         admit: zh.Admit | None = None,
         finish: Callable[[], None] | None = None,
         errors: zh.ErrorMapper | None = None,
+        msgpack: bool = False,
     ) -> zh.Served:
         """Answer decoded `request_type` queries on `suffix` one at a time, in arrival order,
         on a thread of their own or through `dispatch`; `admit` may refuse one at once (busy),
         `finish` runs after the handler and before the reply, `errors` maps what it raised to
-        its `Error` (see `zh.Served`)."""
+        its `Error`, `msgpack` replies in msgpack (see `zh.Served`)."""
         served = zh.Served(
             self.session,
             self.key(suffix),
@@ -130,6 +131,7 @@ class ServiceBase(Lifecycle):
             admit=admit,
             finish=finish,
             errors=errors,
+            msgpack=msgpack,
         )
         self._served.append(served)
         return served

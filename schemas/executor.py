@@ -301,8 +301,18 @@ class WorldState(msgspec.Struct, forbid_unknown_fields=True):
 
 
 FRAME_KEY: Final = "executor/frames/{camera}"
-"""Publication: `CameraFrame` (msgpack) per camera: `robot_cam`, `overview_cam`."""
+"""Publication: `CameraFrame` (msgpack) per camera: `robot_cam`, `overview_cam`, at the camera's
+rate in simulated time, rendered only while someone subscribes."""
 CAMERA_NAMES: Final = ("robot_cam", "overview_cam")
+FRAME_REQUEST_KEY: Final = "executor/frame"
+"""Query: `FrameRequest` → `CameraFrame` (msgpack), rendered for this request at the next
+physics step (the world as it is once the request arrived)."""
+
+
+class FrameRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """Ask for one frame of a camera, rendered now."""
+
+    camera: str = "robot_cam"
 
 
 class CameraFrame(msgspec.Struct):

@@ -102,7 +102,10 @@ def stream_rate(frames: list[bytes], seconds: float, threads: int) -> tuple[floa
 
     with zh.embedded_router(port):
         config = PerceptionConfig(
-            zenoh=zh.client_options(port), stream_rate_hz=1000.0, threads=threads
+            zenoh=zh.client_options(port),
+            stream_rate_hz=1000.0,
+            threads=threads,
+            frames="stream",
         )
         with PerceptionService(config) as _service:
             session = zh.open_session(zh.client_options(port))

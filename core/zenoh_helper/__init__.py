@@ -6,7 +6,7 @@ This package re-exports its three modules, one concept each, so that callers use
   config, router and client options, `free_port`, `configure_logging`);
 - `query`: typed requests and replies (`decode_request`, `answer`, `Served` with its `Dispatch`,
   `inline`, `Admit` and `ErrorMapper`, `call`, `call_raw`, `RequestError`, `RemoteError`,
-  `NoReplyError`, `publish_json`, `decode_sample`);
+  `NoReplyError`, `publish_json`, `decode_sample`, `has_subscribers`, `MSGPACK`);
 - `lifecycle`: sessions and readiness (`open_session`, `NotConnectedError`, `embedded_router`,
   liveliness tokens, `wait_alive`, `serve_until_signalled`).
 
@@ -42,6 +42,7 @@ from core.zenoh_helper.options import (
 )
 from core.zenoh_helper.query import (
     MAX_REQUEST_BYTES,
+    MSGPACK,
     Admit,
     Dispatch,
     ErrorMapper,
@@ -57,6 +58,7 @@ from core.zenoh_helper.query import (
     call_raw,
     decode_request,
     decode_sample,
+    has_subscribers,
     inline,
     publish_json,
     query_parameters,
@@ -68,6 +70,7 @@ __all__ = [
     "DEFAULT_ROUTER_ENDPOINT",
     "DEFAULT_ROUTER_PORT",
     "MAX_REQUEST_BYTES",
+    "MSGPACK",
     "Admit",
     "Dispatch",
     "ErrorMapper",
@@ -94,6 +97,7 @@ __all__ = [
     "decode_sample",
     "embedded_router",
     "free_port",
+    "has_subscribers",
     "inline",
     "make_config",
     "open_session",

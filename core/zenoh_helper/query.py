@@ -27,6 +27,8 @@ from schemas.common import Error, to_json
 log = logging.getLogger("core.zenoh_helper")
 """One logger for the whole helper, named as before it was split into modules."""
 
+MSGPACK = zenoh.Encoding("application/msgpack")
+"""The encoding of bulky messages (camera frames with raw image bytes)."""
 MAX_REQUEST_BYTES = 1 << 20
 """Requests above this size are refused with an Error before decoding (1 MiB)."""
 
@@ -188,12 +190,15 @@ def _respond(
     handler: Callable[[Any], Any],
     errors: ErrorMapper | None = None,
     finish: Callable[[], None] | None = None,
+    msgpack: bool = False,
 ) -> None:
-    """Handle a decoded request, run `finish`, then reply: the result as JSON or an `Error`."""
+    """Handle a decoded request, run `finish`, then reply: the result as JSON (msgpack with
+    `msgpack`, for raw image bytes) or an `Error` (JSON, always)."""
     payload = b""
     error: Error | None = None
     try:
-        payload = to_json(handler(request))
+        result = handler(request)
+        payload = msgspec.msgpack.encode(result) if msgpack else to_json(result)
     except Exception as exc:  # a handler bug must still answer and keep the service running
         error = _error_of(query.key_expr, exc, errors)
     if finish is not None:
@@ -206,7 +211,8 @@ def _respond(
     if error is not None:
         reply_error(query, error)
     else:
-        query.reply(query.key_expr, payload, encoding=zenoh.Encoding.APPLICATION_JSON)
+        encoding = MSGPACK if msgpack else zenoh.Encoding.APPLICATION_JSON
+        query.reply(query.key_expr, payload, encoding=encoding)
 
 
 def answer(query: zenoh.Query, request_type: type[Req], handler: Callable[[Req], Any]) -> None:
@@ -238,8 +244,9 @@ class Served:
     it (the knowledge service answers on its Prolog thread, saving a thread hop; an executor on
     its simulation thread). There `handler` runs, then `finish` (whatever the handler did: an
     executor publishes the action's end state and clears busy), then the reply leaves; `errors`
-    maps what the handler raised to its `Error`. Nothing received is dropped: the queue is
-    unbounded, and every query is dropped (its reply stream finalised) once answered.
+    maps what the handler raised to its `Error`; `msgpack` sends the result as msgpack (a
+    camera frame's raw bytes). Nothing received is dropped: the queue is unbounded, and every
+    query is dropped (its reply stream finalised) once answered.
     """
 
     def __init__(
@@ -253,8 +260,10 @@ class Served:
         admit: Admit | None = None,
         finish: Callable[[], None] | None = None,
         errors: ErrorMapper | None = None,
+        msgpack: bool = False,
     ) -> None:
         self.key = key
+        self._msgpack = msgpack
         self._request_type = request_type
         self._handler = handler
         self._admit = admit
@@ -285,7 +294,7 @@ class Served:
 
     def _answer(self, query: zenoh.Query, request: Any) -> None:
         try:
-            _respond(query, request, self._handler, self._errors, self._finish)
+            _respond(query, request, self._handler, self._errors, self._finish, self._msgpack)
         finally:
             query.drop()  # finalises the reply stream at once, not at garbage collection
 
@@ -312,14 +321,18 @@ def call(
     reply_type: type[Rep],
     timeout_s: float = 5.0,
 ) -> Rep:
-    """Send one typed request and return the typed reply; raises `RemoteError` or `NoReplyError`."""
+    """Send one typed request and return the typed reply (JSON, or msgpack where the reply says
+    so); raises `RemoteError` or `NoReplyError`."""
     payload = to_json(request) if request is not None else b""
     replies = session.get(
         key, payload=payload, encoding=zenoh.Encoding.APPLICATION_JSON, timeout=timeout_s
     )
     for reply in replies:
         if reply.ok is not None:
-            return msgspec.json.decode(reply.ok.payload.to_bytes(), type=reply_type)
+            raw = reply.ok.payload.to_bytes()
+            if str(reply.ok.encoding).startswith("application/msgpack"):
+                return msgspec.msgpack.decode(raw, type=reply_type)
+            return msgspec.json.decode(raw, type=reply_type)
         if reply.err is not None:
             raw = reply.err.payload.to_bytes()
             try:
@@ -361,3 +374,10 @@ def decode_sample(sample: zenoh.Sample, message_type: type[Rep]) -> Rep:
 def publish_json(publisher: zenoh.Publisher, message: Any) -> None:
     """Publish a message as JSON."""
     publisher.put(to_json(message), encoding=zenoh.Encoding.APPLICATION_JSON)
+
+
+def has_subscribers(publisher: zenoh.Publisher) -> bool:
+    """Whether a subscriber matches the publication now (Zenoh's matching status; cheap, about
+    2 µs): a sender of costly data (a rendered frame) renders only for someone."""
+    status: Any = publisher.matching_status  # a MatchingStatus; the stubs say bool
+    return bool(status.matching)

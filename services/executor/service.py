@@ -23,12 +23,13 @@ import zenoh
 from core import zenoh_helper as zh
 from core.frames import RGBD
 from core.service_base import ServiceBase
-from schemas.common import Ping, Pong
+from schemas.common import Error, Ping, Pong
 from schemas.events import load_events
 from schemas.executor import (
     CAMERA_NAMES,
     CHARGE_KEY,
     CLOSE_KEY,
+    FRAME_REQUEST_KEY,
     GROUND_TRUTH_KEY,
     INJECT_FAULT_KEY,
     NAVIGATE_TO_KEY,
@@ -46,6 +47,7 @@ from schemas.executor import (
     CameraFrame,
     ChargeRequest,
     CloseRequest,
+    FrameRequest,
     GroundTruthRequest,
     InjectFaultReply,
     InjectFaultRequest,
@@ -70,7 +72,6 @@ from simulator.world import World
 log = logging.getLogger(__name__)
 
 SERVICE_NAME = "executor"
-MSGPACK = zenoh.Encoding("application/msgpack")
 
 
 class ExecutorConfig(msgspec.Struct, forbid_unknown_fields=True):
@@ -152,6 +153,11 @@ class ExecutorService(ServiceBase):
         self._generation = 0
         self._moving: list[int] = []
         self.frames_published = 0
+        """Frames rendered for subscribers of `executor/frames/{camera}`."""
+        self.frames_requested = 0
+        """Frames rendered for `executor/frame` queries."""
+        self._frame_jobs: queue.SimpleQueue[Callable[[], None]] = queue.SimpleQueue()
+        """Frame requests for the sim thread, rendered at the next physics step."""
 
     # ----------------------------------------------------------------- lifecycle
 
@@ -159,7 +165,7 @@ class ExecutorService(ServiceBase):
         """Load the world, declare queryables and publishers, then declare readiness."""
         self.open_session()
         for cam in self.config.cameras:
-            self.publisher(frame_key(cam), encoding=MSGPACK)
+            self.publisher(frame_key(cam), encoding=zh.MSGPACK)
         for suffix in (STATE_KEY, VIZ_GEOMETRY_KEY, VIZ_POSES_KEY):
             self.publisher(suffix, encoding=zenoh.Encoding.APPLICATION_JSON)
         self._worker.start()
@@ -185,6 +191,14 @@ class ExecutorService(ServiceBase):
         if self.config.ground_truth:
             quick.append((GROUND_TRUTH_KEY, GroundTruthRequest, self._cache.ground_truth))
         backend.serve_queries(self, quick, zh.inline)  # from caches, in the Zenoh callback
+        self.serve(
+            FRAME_REQUEST_KEY,
+            FrameRequest,
+            self._frame_now,
+            self._frame_jobs.put,
+            admit=self._known_camera,
+            msgpack=True,
+        )
         self.declare_alive(SERVICE_NAME)
         log.info(
             "executor ready: scene %s, prefix %s", self.config.scene_file, self.config.zenoh.prefix
@@ -217,6 +231,8 @@ class ExecutorService(ServiceBase):
             if work is None:
                 if self.config.idle_realtime and not self._stop.is_set():
                     ex.robot.tick()  # the world lives on at wall-clock pace between actions
+                else:
+                    self._serve_frames(ex.world)  # a paused world still answers frame requests
                 continue
             ex.world.set_realtime(self.config.realtime)
             try:
@@ -241,6 +257,7 @@ class ExecutorService(ServiceBase):
     def _install_observers(self, world: World) -> None:
         """Stream frames, state and viewer poses of a (re)loaded world; publish its geometry."""
         world.clear_observers()
+        world.add_observer(0.0, self._serve_frames)  # after every physics step chunk
         if self.config.frame_rate_hz > 0:
             world.add_observer(1.0 / self.config.frame_rate_hz, self._publish_frames)
         if self.config.state_rate_hz > 0:
@@ -264,12 +281,36 @@ class ExecutorService(ServiceBase):
         poses = body_poses(world, self._generation, self._moving)
         zh.publish_json(self._publishers[VIZ_POSES_KEY], poses)
 
+    def _serve_frames(self, _world: World) -> None:
+        """Answer the frame requests that came since the last step (on the sim thread)."""
+        while True:
+            try:
+                self._frame_jobs.get_nowait()()
+            except queue.Empty:
+                return
+
+    def _known_camera(self, req: FrameRequest) -> Error | None:
+        if req.camera in self.config.cameras:
+            return None
+        known = ", ".join(self.config.cameras)
+        return Error("unknown_name", f"no camera {req.camera!r} streams here", f"known: {known}")
+
+    def _frame_now(self, req: FrameRequest) -> CameraFrame:
+        frame = self._ex().sense(req.camera, self.config.frame_width, self.config.frame_height)
+        self.frames_requested += 1
+        return camera_frame(frame)
+
     def _publish_frames(self, world: World) -> None:
+        """The periodic frames of each camera someone subscribes to (Zenoh's matching status):
+        no subscriber, no render."""
         for cam in self.config.cameras:
+            publisher = self._publishers[frame_key(cam)]
+            if not zh.has_subscribers(publisher):
+                continue
             assert self._executor is not None
             frame = self._executor.sense(cam, self.config.frame_width, self.config.frame_height)
             msg = camera_frame(frame)
-            self._publishers[frame_key(cam)].put(msgspec.msgpack.encode(msg), encoding=MSGPACK)
+            publisher.put(msgspec.msgpack.encode(msg), encoding=zh.MSGPACK)
             self.frames_published += 1
 
     def _publish_state(self, world: World) -> None:

@@ -15,6 +15,8 @@ from services.perception.service import PerceptionConfig, PerceptionService
 
 BACKENDS = ("torch", "onnx")
 """Values of `--backend`."""
+FRAME_SOURCES = ("request", "stream")
+"""Values of `--frames`."""
 
 
 def add_labels_argument(parser: argparse.ArgumentParser) -> None:
@@ -36,7 +38,7 @@ CLI = ServiceCli(
     PerceptionConfig,
     prog="python -m services.perception",
     description=__doc__,
-    choices={"backend": BACKENDS},
+    choices={"backend": BACKENDS, "frames": FRAME_SOURCES},
     by_hand=ByHand(["labels"], labels_value, add_labels_argument),
 )
 

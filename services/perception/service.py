@@ -1,9 +1,13 @@
 """The perception service: detections from the executor's RGB-D frames, on request and as a stream.
 
-Subscribes to `executor/frames/*` (msgpack `CameraFrame`s) and keeps the newest frame per
-camera. `perception/detect` answers a `DetectRequest` with the `DetectionBatch` of the newest (or
-a fresher) frame; `perception/detections` carries a batch per new frame at a configurable rate
-(the paper's `object_detect_listener`). Detections come from pixels and depth only.
+Frames come one of two ways (`frames`). `request`, the default: each frame perception uses is
+asked of the executor (`executor/frame`), rendered for it at the next physics step, so the
+camera renders only what is perceived and a detect sees the world as it is once asked (never a
+frame from before the action that just ended). `stream`: it subscribes to
+`executor/frames/<camera>` for its cameras and keeps the newest frame of each, for a robot that
+only publishes frames. `perception/detect` answers a `DetectRequest` with the `DetectionBatch` of
+that frame; `perception/detections` carries a batch per new frame at a configurable rate (the
+paper's `object_detect_listener`). Detections come from pixels and depth only.
 """
 
 from __future__ import annotations
@@ -21,7 +25,14 @@ from core import zenoh_helper as zh
 from core.frames import RGBD
 from core.service_base import ServiceBase
 from schemas.common import Ping, Pong
-from schemas.executor import CAMERA_NAMES, FRAME_KEY, CameraFrame
+from schemas.executor import (
+    CAMERA_NAMES,
+    FRAME_KEY,
+    FRAME_REQUEST_KEY,
+    CameraFrame,
+    FrameRequest,
+    frame_key,
+)
 from schemas.perception import DETECT_KEY, DETECTIONS_KEY, PING_KEY, DetectionBatch, DetectRequest
 from services.perception.detector import Detector, build_detector
 from services.perception.pipeline import FrameError, Perceiver, decode_frame
@@ -56,7 +67,10 @@ class PerceptionConfig(msgspec.Struct, forbid_unknown_fields=True):
     stream_rate_hz: float = 2.0
     """Most batches per second on `perception/detections`; 0 turns the stream off."""
     fresh_timeout_s: float = 2.0
-    """How long a `fresh` request waits for a frame newer than itself."""
+    """How long a detect waits for its frame (`fresh` in `stream`, every one in `request`)."""
+    frames: str = "request"
+    """`request`: ask the executor for each frame used (`executor/frame`), rendered then;
+    `stream`: subscribe to `executor/frames/<camera>` and use the newest held."""
 
 
 class PerceptionService(ServiceBase):
@@ -95,7 +109,9 @@ class PerceptionService(ServiceBase):
             )
         self.perceiver = Perceiver(detector, self.config.score_threshold)
         self.open_session()
-        self.subscribe(FRAME_KEY.format(camera="*"), self._on_frame)
+        if self.config.frames == "stream":
+            for camera in self.config.cameras:
+                self.subscribe(frame_key(camera), self._on_frame)
         self.serve(DETECT_KEY, DetectRequest, self.on_detect)
         self.serve(PING_KEY, Ping, self.on_ping)
         if self.config.stream_rate_hz > 0:
@@ -165,8 +181,36 @@ class PerceptionService(ServiceBase):
             hint=f"cameras: {', '.join(self.config.cameras)}",
         )
 
+    def request_frame(self, camera: str, timeout_s: float) -> RGBD:
+        """A frame of `camera` rendered for this call (`executor/frame`); kept as the newest."""
+        try:
+            msg = zh.call(
+                self.session,
+                self.key(FRAME_REQUEST_KEY),
+                FrameRequest(camera=camera),
+                CameraFrame,
+                timeout_s,
+            )
+            with self._frames_changed:
+                count = self._frame_counts.get(camera, 0) + 1
+                frame = decode_frame(msg, frame_id=count)
+                self._frame_counts[camera] = count
+                self._frames[camera] = frame
+                self._frames_changed.notify_all()
+            return frame
+        except (zh.NoReplyError, zh.RemoteError, msgspec.MsgspecError, FrameError) as exc:
+            raise zh.RequestError(
+                "no_frame",
+                f"no frame of {camera} from {FRAME_REQUEST_KEY}: {exc}",
+                hint="is an executor serving it? perception --frames stream subscribes to "
+                f"{frame_key(camera)} instead",
+            ) from exc
+
     def frame(self, camera: str, newer_than_s: float | None, timeout_s: float) -> RGBD:
-        """The newest frame of `camera`, waiting for one received after `newer_than_s`."""
+        """The newest frame of `camera`, waiting for one received after `newer_than_s`; with
+        `frames = request`, one rendered for this call."""
+        if self.config.frames == "request":
+            return self.request_frame(camera, timeout_s)
         deadline = time.monotonic() + timeout_s
         with self._frames_changed:
             while True:
@@ -239,6 +283,13 @@ class PerceptionService(ServiceBase):
         camera = self.config.stream_camera
         while not self._stop.is_set():
             started = time.monotonic()
+            if self.config.frames == "request":
+                try:
+                    self.request_frame(camera, self.config.fresh_timeout_s)
+                except zh.RequestError as exc:
+                    log.debug("stream: %s", exc)
+                    self._stop.wait(period_s)
+                    continue
             with self._frames_changed:
                 frame = self._frames.get(camera)
                 if frame is None or frame.frame_id == last_id:

@@ -62,10 +62,10 @@ def truth(launcher: Launcher) -> GroundTruth:
     return call(launcher, GROUND_TRUTH_KEY, GroundTruthRequest(), GroundTruth)
 
 
-def system(tmp: Path, scene: str, stream_rate_hz: float) -> Iterator[Launcher]:
+def system(tmp: Path, scene: str, stream_rate_hz: float, frames: str) -> Iterator[Launcher]:
     args = {
         "executor": ["--scene-file", str(SCENES / scene), "--frame-rate-hz", "5", "--ground-truth"],
-        "perception": ["--stream-rate-hz", str(stream_rate_hz)],
+        "perception": ["--stream-rate-hz", str(stream_rate_hz), "--frames", frames],
         "knowledge": ["--journal-path", str(tmp / "abox.jsonl")],
     }
     with running(tmp, ["executor", "perception", "knowledge"], args, prefix=PREFIX) as launcher:
@@ -74,14 +74,17 @@ def system(tmp: Path, scene: str, stream_rate_hz: float) -> Iterator[Launcher]:
 
 @pytest.fixture(scope="module")
 def figure8(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Launcher]:
-    """Synchronous mode only: nothing is perceived until somebody asks."""
-    yield from system(tmp_path_factory.mktemp("figure8"), "figure8.toml", 0.0)
+    """Synchronous mode only: nothing is perceived until somebody asks. Perception takes the
+    frames the executor streams (`--frames stream`), the way a robot that only publishes them
+    is served."""
+    yield from system(tmp_path_factory.mktemp("figure8"), "figure8.toml", 0.0, "stream")
 
 
 @pytest.fixture(scope="module")
 def table4(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Launcher]:
-    """Asynchronous mode: perception publishes detections, knowledge listens."""
-    yield from system(tmp_path_factory.mktemp("table4"), "table4.toml", 2.0)
+    """Asynchronous mode: perception publishes detections, knowledge listens. Perception asks
+    the executor for each frame it perceives (`--frames request`, the default)."""
+    yield from system(tmp_path_factory.mktemp("table4"), "table4.toml", 2.0, "request")
 
 
 # ----------------------------------------------------------------------------- Figure 8

@@ -28,7 +28,9 @@ class FakeDetector:
 
 
 def service(boxes: list[Box2D]) -> PerceptionService:
-    svc = PerceptionService(PerceptionConfig(fresh_timeout_s=0.2), detector=FakeDetector(boxes))
+    svc = PerceptionService(
+        PerceptionConfig(fresh_timeout_s=0.2, frames="stream"), detector=FakeDetector(boxes)
+    )
     svc.perceiver = Perceiver(FakeDetector(boxes))
     return svc
 
@@ -100,7 +102,7 @@ def test_fresh_waits_for_a_newer_frame_and_says_when_none_came() -> None:
 
 def test_configured_labels_limit_what_is_reported() -> None:
     frame, box = apple_frame()
-    svc = PerceptionService(PerceptionConfig(labels=["Box"]))
+    svc = PerceptionService(PerceptionConfig(labels=["Box"], frames="stream"))
     svc.perceiver = Perceiver(FakeDetector([Box2D("Apple", 0.9, box)]))
     svc.add_frame(frame)
     assert svc.on_detect(DetectRequest()).detections == []
