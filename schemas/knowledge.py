@@ -84,7 +84,8 @@ class InstancesReply(msgspec.Struct):
     cls: str = msgspec.field(name="class")
     instances: list[Instance]
     detect: str = "not_requested"
-    """`not_requested`, `ok` (perception answered) or `unavailable: <why>`."""
+    """`not_requested`, `ok` (perception answered) or `unavailable: <service>: <why>`, the
+    service that was away: `perception`, or `executor` when perception got no frame."""
 
 
 # --------------------------------------------------------------------------- operator, similarity

@@ -89,6 +89,7 @@ class PreconditionsReply(msgspec.Struct):
     holds: bool
     conditions: list[ConditionStatus]
     detect: str = "not_requested"
+    """As `InstancesReply.detect`: `unavailable: <service>: <why>` names who was away."""
     detect_s: float = 0.0
     """Wall time the synchronous detect took (perception), seconds."""
     achieved: bool = False

@@ -157,9 +157,12 @@ class KnowledgeService(ServiceBase):
                     timeout_s=self.config.detect_timeout_s,
                 )
             except zh.NoReplyError as exc:
-                return f"unavailable: {exc}"
+                return f"unavailable: perception: {exc}"
             except zh.RemoteError as exc:
-                return f"unavailable: {exc}"
+                away = (
+                    "executor" if exc.error.code in ("no_frame", "no_fresh_frame") else "perception"
+                )
+                return f"unavailable: {away}: {exc}"
             self.kb_raw("ingest", batch)
             return "ok"
 

@@ -55,31 +55,55 @@ class _Calls:
         self.prefix = config.zenoh.prefix
         self.emit = emit
 
-    def call(self, suffix: str, request: Any, reply_type: type[Rep], timeout_s: float) -> Rep:
+    def call(
+        self,
+        suffix: str,
+        request: Any,
+        reply_type: type[Rep],
+        timeout_s: float,
+        away: Callable[[Rep], str | None] | None = None,
+    ) -> Rep:
+        """The reply to one query, asked again with back-off while its service does not answer
+        or while `away` names a service the reply says was away (a precondition check whose
+        detect found perception gone), up to `service_wait_s`."""
         deadline = time.monotonic() + self.config.service_wait_s
         delay_s = 0.2
-        service = suffix.split("/", 1)[0]
         while True:
+            service = suffix.split("/", 1)[0]
             try:
-                return zh.call(
+                reply = zh.call(
                     self.session, full_key(self.prefix, suffix), request, reply_type, timeout_s
                 )
+                missing = away(reply) if away is not None else None
+                if missing is None:
+                    return reply
+                service = missing
+                error: Exception | None = None
             except zh.NoReplyError as exc:
-                if time.monotonic() + delay_s > deadline:
-                    raise ServiceUnavailableError(
-                        f"the {service} service did not answer {suffix} for "
-                        f"{self.config.service_wait_s:.0f} s"
-                    ) from exc
-                self.emit(
-                    PlanEvent(
-                        kind="waiting",
-                        message=f"waiting for the {service} service",
-                        details={"key": suffix, "retry_in_s": delay_s},
-                    )
+                error = exc
+            if time.monotonic() + delay_s > deadline:
+                raise ServiceUnavailableError(
+                    f"the {service} service did not answer {suffix} for "
+                    f"{self.config.service_wait_s:.0f} s"
+                ) from error
+            self.emit(
+                PlanEvent(
+                    kind="waiting",
+                    message=f"waiting for the {service} service",
+                    details={"key": suffix, "retry_in_s": delay_s},
                 )
-                log.warning("no reply on %s; retrying in %.1f s", suffix, delay_s)
-                time.sleep(delay_s)  # back-off between retries of a query that got no answer
-                delay_s = min(delay_s * 2, 3.0)
+            )
+            log.warning("%s is away (%s); retrying in %.1f s", service, suffix, delay_s)
+            time.sleep(delay_s)  # back-off between retries of a query that got no answer
+            delay_s = min(delay_s * 2, 3.0)
+
+
+def away_service(reply: kp.PreconditionsReply) -> str | None:
+    """Who was away when the check's detect failed (`unavailable: <service>: <why>`)."""
+    if not reply.detect.startswith("unavailable"):
+        return None
+    parts = reply.detect.split(":", 2)
+    return parts[1].strip() if len(parts) > 2 and parts[1].strip() else "perception"
 
 
 class ZenohKnowledge:
@@ -106,8 +130,14 @@ class ZenohKnowledge:
         return self._refusable("goal", kp.GOAL_KEY, request, kp.GoalReply)
 
     def preconditions(self, action: str) -> kp.PreconditionsReply:
-        return self._q(
-            kp.PRECONDITIONS_KEY, kp.ConditionRequest(action, detect=True), kp.PreconditionsReply
+        """The check with a fresh look; while perception is away it waits for it (a check
+        without the look would judge by what was seen before)."""
+        return self.calls.call(
+            kp.PRECONDITIONS_KEY,
+            kp.ConditionRequest(action, detect=True),
+            kp.PreconditionsReply,
+            self.calls.config.query_timeout_s,
+            away=away_service,
         )
 
     def alternatives(self, action: str) -> kp.AlternativesReply:
