@@ -53,6 +53,8 @@ class ExecutedAction(msgspec.Struct):
     success: bool = False
     reason: str = ""
     duration_s: float = 0.0
+    sim_time_s: float = 0.0
+    """Simulated (or robot) time the action took, from its `ActionResult`."""
 
 
 class GoalOutcome(msgspec.Struct):
@@ -86,6 +88,9 @@ class RunReply(msgspec.Struct):
     the knowledge base (detects included) and the messages between them (`wall_s -
     executor_s`); divided by the actions executed, the decision time per action."""
     wall_s: float = 0.0
+    sim_s: float = 0.0
+    """Simulated time the executed actions took, summed (`ExecutedAction.sim_time_s`): beside
+    `wall_s`, how much faster than real time the run went."""
     goals: list[GoalOutcome] = []
     """For a goal: each condition, whether it holds at the end, and what achieved it."""
 

@@ -245,6 +245,7 @@ def run_summary(
         "wall_s": round(wall_s, 3),
         "startup_s": round(startup_s, 3),
         "run_s": round(reply.wall_s, 3),
+        "sim_s": round(reply.sim_s, 3),
         "knowledge_s": round(reply.knowledge_s, 3),
         "executor_s": round(reply.executor_s, 3),
         "perception_s": round(reply.perception_s, 3),

@@ -34,6 +34,7 @@ def one_run(scene: int, seed: int, record: Path | None) -> dict[str, Any]:
             "wall_s",
             "startup_s",
             "run_s",
+            "sim_s",
             "knowledge_s",
             "executor_s",
             "perception_s",
@@ -67,7 +68,9 @@ def main(argv: list[str] | None = None) -> int:
             f"{r['knowledge_s']:.2f} s = {100 * r['knowledge_s'] / run_s:.1f} % "
             f"(detects it triggered {r['perception_s']:.2f} s = "
             f"{100 * r['perception_s'] / run_s:.1f} %)  actions {r['executor_s']:.1f} s  "
-            f"[{r['actions']} actions]"
+            f"[{r['actions']} actions]  simulated {r['sim_s']:.1f} s: "
+            f"{r['sim_s'] / max(r['wall_s'], 1e-9):.1f}x real time start-up included, actions "
+            f"{r['sim_s'] / max(r['executor_s'], 1e-9):.1f}x"
         )
     if not ns.no_recording_check:
         scene = ns.scenes[-1]

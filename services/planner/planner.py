@@ -102,6 +102,7 @@ class DynamicPlanner:
             perception_s=timing.perception_s,
             decision_s=max(0.0, wall_s - timing.executor_s),
             wall_s=wall_s,
+            sim_s=sum(a.sim_time_s for a in run.executed),
             goals=outcomes,
         )
 
@@ -338,6 +339,7 @@ class DynamicPlanner:
         executed.success = result.success
         executed.reason = result.reason
         executed.duration_s = result.duration_s
+        executed.sim_time_s = result.sim_time_s
         run.executed.append(executed)
         run.event(
             "action_result",
