@@ -22,10 +22,13 @@ import msgspec
 import numpy as np
 import numpy.typing as npt
 
-from services.perception import model as cn
+from services.perception import heatmap
 from services.perception.geometry import Box, box_iou
 
 DEFAULT_WEIGHTS = Path(__file__).parent / "weights" / "centernet.pt"
+DEFAULT_ONNX = DEFAULT_WEIGHTS.with_suffix(".onnx")
+"""The committed weights exported to ONNX (`artprof perception train` writes both; the label map
+is the weights' JSON): what the default `onnx` backend runs."""
 LEGACY_WIDTHS = (16, 24, 48, 64, 96)
 LEGACY_HEAD_WIDTH = 24
 """Stage and head widths of weights whose JSON predates its `widths` and `head_width` keys."""
@@ -119,7 +122,7 @@ class _HeatmapDetector:
         heat_logits, box = self._run(x)
         heat = 1.0 / (1.0 + np.exp(-heat_logits[0]))
         out: list[Box2D] = []
-        for d in cn.decode(heat, box[0], score_threshold):  # best first
+        for d in heatmap.decode(heat, box[0], score_threshold):  # best first
             x0, y0, x1, y1 = d.box_px
             box_px = (x0 * sx, y0 * sy, x1 * sx, y1 * sy)
             # CenterNet's peaks need no suppression within a class
@@ -149,6 +152,8 @@ class TorchDetector(_HeatmapDetector):
         torch.set_num_threads(threads)
         self._torch = torch
         try:
+            from services.perception import model as cn  # torch: imported by this backend only
+
             self.net = cn.CenterNet(len(self.labels), meta.widths, meta.head_width)
             state = torch.load(weights, map_location="cpu", weights_only=True)
             self.net.load_state_dict(state)
@@ -197,8 +202,9 @@ class OnnxDetector(_HeatmapDetector):
         return np.asarray(heat, np.float32), np.asarray(box, np.float32)
 
 
-def export_onnx(detector: TorchDetector, path: Path) -> None:
-    """Write the torch model as ONNX (outputs `heat`, `box`) with its label map beside it."""
+def export_onnx(detector: TorchDetector, path: Path, label_map: bool = True) -> None:
+    """Write the torch model as ONNX (outputs `heat`, `box`) with its label map beside it (not
+    with `label_map=False`: beside the weights, their JSON is the label map already)."""
     import torch
 
     w, h = detector.input_size
@@ -215,6 +221,8 @@ def export_onnx(detector: TorchDetector, path: Path) -> None:
             opset_version=17,
             dynamo=False,
         )
+    if not label_map:
+        return
     meta: dict[str, Any] = {
         "classes": list(detector.labels),
         "input_width_px": w,
@@ -248,11 +256,11 @@ def _without_onnx_package() -> Iterator[None]:
 def build_detector(
     backend: str, model_path: str | None, label_map: str | None, threads: int
 ) -> Detector:
-    """The detector a config names: `torch` (default weights unless `model_path`) or `onnx`."""
+    """The detector a config names: `torch` or `onnx`, the committed weights (`.pt`, `.onnx`)
+    unless `model_path`."""
     if backend == "torch":
         return TorchDetector(Path(model_path) if model_path else DEFAULT_WEIGHTS, threads)
     if backend == "onnx":
-        if not model_path:
-            raise DetectorError("the onnx backend needs a model path (--model-path)")
-        return OnnxDetector(Path(model_path), Path(label_map) if label_map else None, threads)
+        path = Path(model_path) if model_path else DEFAULT_ONNX
+        return OnnxDetector(path, Path(label_map) if label_map else None, threads)
     raise DetectorError(f"unknown detector backend {backend!r}; backends: torch, onnx")

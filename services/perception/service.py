@@ -47,10 +47,11 @@ class PerceptionConfig(msgspec.Struct, forbid_unknown_fields=True):
 
     zenoh: zh.ZenohOptions = msgspec.field(default_factory=zh.ZenohOptions)
     """How to join the Zenoh network, and the key prefix."""
-    backend: str = "torch"
-    """Detector backend: `torch` (the committed CenterNet) or `onnx` (onnxruntime)."""
+    backend: str = "onnx"
+    """Detector backend: `onnx` (onnxruntime: the committed CenterNet exported, `weights/
+    centernet.onnx`, the same boxes as torch and faster on a CPU) or `torch`."""
     model_path: str | None = None
-    """Weights (`.pt`) or ONNX model; None is the committed `weights/centernet.pt`."""
+    """ONNX model or weights (`.pt`); None is the committed `weights/centernet.onnx` (`.pt`)."""
     label_map_path: str | None = None
     """JSON label map of an ONNX model; None looks beside the model (`<model>.json`)."""
     threads: int = 2

@@ -30,7 +30,7 @@ from tqdm import tqdm
 from core import flags
 from services.perception import model as cn
 from services.perception.dataset import DEFAULT_CACHE, Boxes, render_dataset
-from services.perception.detector import DEFAULT_WEIGHTS
+from services.perception.detector import DEFAULT_WEIGHTS, TorchDetector, export_onnx
 from services.perception.labels import CLASSES
 from simulator.sensor import SensorModel
 
@@ -190,7 +190,13 @@ def train(config: TrainConfig, out: Path, cache_dir: Path | None = None) -> dict
         history.append({k: round(v / steps_per_epoch, 4) for k, v in totals.items()})
         train_s = time.monotonic() - started - render_s
         meta = _save(ema, out, config, render_s, train_s, history, earlier)
+    _export(out)
     return meta
+
+
+def _export(weights: Path) -> None:
+    """The trained weights as ONNX beside them, for the default `onnx` backend."""
+    export_onnx(TorchDetector(weights, threads=1), weights.with_suffix(".onnx"), label_map=False)
 
 
 def _update_ema(ema: cn.CenterNet, net: cn.CenterNet, step: int) -> None:

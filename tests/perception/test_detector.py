@@ -54,6 +54,22 @@ def test_scene1_apple_is_found_and_measured(torch_detector: TorchDetector) -> No
     np.testing.assert_allclose(apples[0].size_m, (0.08, 0.08, 0.08), atol=0.01)
 
 
+def test_the_committed_onnx_model_is_the_committed_weights(torch_detector: TorchDetector) -> None:
+    """The default backend runs weights/centernet.onnx: it must be the .pt beside it, exported
+    (`artprof perception train` writes both), and give its boxes on a render."""
+    onnx = build_detector("onnx", None, None, threads=1)
+    assert isinstance(onnx, OnnxDetector)
+    assert onnx.labels == torch_detector.labels == tuple(CLASSES)
+    for scene in (SCENES / "table4.toml", SCENES / "figure8.toml"):
+        rgb = render(scene).rgb
+        want = torch_detector.detect(rgb, 0.3)
+        got = onnx.detect(rgb, 0.3)
+        assert want and [b.label for b in got] == [b.label for b in want]
+        for g, w in zip(got, want, strict=True):
+            assert g.score == pytest.approx(w.score, abs=1e-3)
+            np.testing.assert_allclose(g.box_px, w.box_px, atol=0.05)
+
+
 def test_onnx_backend_gives_the_torch_boxes(torch_detector: TorchDetector, tmp_path: Path) -> None:
     path = tmp_path / "centernet.onnx"
     export_onnx(torch_detector, path)
@@ -83,8 +99,8 @@ def test_onnx_backend_takes_another_label_map(
 def test_bad_detector_configs_say_what_is_wrong(tmp_path: Path) -> None:
     with pytest.raises(DetectorError, match="backends: torch, onnx"):
         build_detector("yolo", None, None, 1)
-    with pytest.raises(DetectorError, match="needs a model path"):
-        build_detector("onnx", None, None, 1)
+    with pytest.raises(DetectorError, match=r"missing\.(onnx|json)"):
+        build_detector("onnx", str(tmp_path / "missing.onnx"), None, 1)
     bad = tmp_path / "bad.onnx"
     bad.write_bytes(b"not a model")
     (tmp_path / "bad.json").write_text(json.dumps({"classes": ["Apple"]}))
