@@ -21,7 +21,6 @@ from artprof.system.launcher import (
     StartupError,
     world_launch,
 )
-from artprof.viewer.recorder import Recorder
 from core import zenoh_helper as zh
 from schemas import knowledge as kn
 from schemas.common import full_key
@@ -156,6 +155,8 @@ def _run_in(options: RunOptions, run_dir: Path, started: float) -> dict[str, Any
         semantic_map = load_map(session, options.prefix) if load else None
         recorder = None
         if options.record is not None:
+            from artprof.viewer.recorder import Recorder  # rerun: half a second, when recording
+
             recorder = Recorder(session, options.prefix, options.record)
             recorder.start()
             if semantic_map is not None:
