@@ -30,7 +30,7 @@ def benches(quick: bool, tmp: Path) -> list[tuple[str, list[str]]]:
         ("soak", "bench/load/run.py", ["soak", "--minutes", "0.25"], ["soak", "--minutes", "10"]),
         ("executor", "bench/executor/run.py", ["--quick"], []),
         ("perception", "bench/perception/run.py", ["--frames", "10", "--stream-seconds", "3"], []),
-        ("run", "bench/run/run.py", ["--scenes", "4"], ["--repeats", "2"]),
+        ("run", "bench/run/run.py", ["--scenes", "4", "--no-baseline"], ["--repeats", "2"]),
         ("generalization", "bench/generalization/run.py", ["--rooms", "1"], ["--rooms", "20"]),
         ("pyrobosim", "bench/pyrobosim/run.py", ["--quick"], []),
         ("containers", "bench/perception/containers.py", ["--per-cell", "1"], ["--per-cell", "25"]),

@@ -32,6 +32,16 @@ SCENE = kn.SemanticMap(
 """A semantic map like scene 4's, for benchmarks that need no simulator."""
 
 
+PIPELINE_BEFORE_28: dict[str, list[str]] = {
+    "perception": ["--frames", "stream", "--backend", "torch"]
+}
+"""Service flags that bring back the frame pipeline before issue 28, the baseline its ratios are
+measured against in the same benchmark run: perception subscribes to both cameras' frames (so
+the executor renders both at 10 Hz of simulated time through the camera model, as it did for
+everyone) and runs torch. Not brought back: the CLI's and perception's start-up imports of
+torch, so the baseline starts about 2 s sooner than the code before did."""
+
+
 def percentiles_ms(samples_s: list[float]) -> dict[str, float]:
     """p50 and p99 in milliseconds of samples in seconds."""
     ordered = sorted(samples_s)

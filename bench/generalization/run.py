@@ -1,6 +1,7 @@
 """Random-room benchmark: how the system does in rooms nobody wrote.
 
-    .venv/bin/python bench/generalization/run.py [--rooms 20] [--seeds 0] [--out results.json]
+    .venv/bin/python bench/generalization/run.py [--rooms 20] [--seeds 0] [--baseline]
+        [--out results.json]
 
 Rooms come from `services/executor/generate.py` (`artprof scenes generate`), drawn from
 `--room-seed`. Each room runs twice per seed:
@@ -14,7 +15,10 @@ Rooms come from `services/executor/generate.py` (`artprof scenes generate`), dra
 - the **system** from pixels, `artprof run --scene-file` as a user types it.
 
 It prints rooms feasible, success over feasible rooms, executed actions against the oracle's,
-and the failures grouped by reason. Nothing here asserts a time or a rate.
+the failures grouped by reason, and runs per hour (the oracle's and the system's wall time
+together, start-ups included). `--baseline` runs the system a second time in every room with
+the frame pipeline before issue 28 (`bench.common.PIPELINE_BEFORE_28`) and prints the ratio of
+runs per hour, and the baseline's own success. Nothing here asserts a time or a rate.
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ import re
 import statistics
 import sys
 import tempfile
+import time
 from collections import Counter
 from pathlib import Path
 from typing import Any
@@ -32,7 +37,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from artprof.system.runner import RunOptions, run_task  # noqa: E402
-from bench.common import head_commit, write_results  # noqa: E402
+from bench.common import PIPELINE_BEFORE_28, head_commit, write_results  # noqa: E402
 from schemas.executor import ActionResult  # noqa: E402
 from services.executor.actions import Executor  # noqa: E402
 from services.executor.generate import write_rooms  # noqa: E402
@@ -96,6 +101,30 @@ def reason_kind(reason: str) -> str:
     return text[:140]
 
 
+def system_run(path: Path, seed: int, extra: dict[str, list[str]] | None) -> dict[str, Any]:
+    """`artprof run --scene-file` in the room, its wall time (start-up included) beside."""
+    t0 = time.monotonic()
+    ran = run_task(RunOptions(scene_file=path, seed=seed, echo=None, extra_args=extra))
+    return ran | {"wall_s": round(time.monotonic() - t0, 3)}
+
+
+def failed_to_load(why: str) -> dict[str, Any]:
+    return {"success": False, "actions": [], "reason": why, "run_s": 0.0, "wall_s": 0.0}
+
+
+def pace(rows: list[dict[str, Any]], baseline: bool) -> dict[str, Any]:
+    """Runs per hour of this benchmark (oracle and system wall time), and of the baseline."""
+    oracle_s = sum(r["oracle_wall_s"] for r in rows)
+    hours = (oracle_s + sum(r["wall_s"] for r in rows)) / 3600
+    out: dict[str, Any] = {"runs_per_hour": len(rows) / hours if hours else None}
+    if baseline:
+        base_hours = (oracle_s + sum(r["baseline_wall_s"] for r in rows)) / 3600
+        out["baseline_runs_per_hour"] = len(rows) / base_hours if base_hours else None
+        out["runs_per_hour_ratio"] = base_hours / hours if hours else None
+        out["baseline_done"] = sum(1 for r in rows if r["feasible"] and r["baseline_success"])
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawTextHelpFormatter
@@ -103,6 +132,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rooms", type=int, default=20)
     parser.add_argument("--room-seed", type=int, default=2026, help="draws the rooms")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0], help="jitter seeds")
+    parser.add_argument(
+        "--baseline", action="store_true", help="also run the frame pipeline before issue 28"
+    )
     parser.add_argument("--out", type=Path, default=None)
     ns = parser.parse_args(argv)
     rows: list[dict[str, Any]] = []
@@ -111,12 +143,14 @@ def main(argv: list[str] | None = None) -> int:
         for room in index:
             path = Path(tmp) / room["file"]
             for seed in ns.seeds:
+                t0 = time.monotonic()
                 possible, oracle_n, why = oracle(path, seed, room)
-                if why.startswith("the scene does not load"):  # no system to start either
-                    ran: dict[str, Any] = {"success": False, "actions": [], "reason": why}
-                    ran["run_s"] = 0.0
-                else:
-                    ran = run_task(RunOptions(scene_file=path, seed=seed, echo=None))
+                oracle_wall_s = time.monotonic() - t0
+                loads = not why.startswith("the scene does not load")  # else no system either
+                ran = system_run(path, seed, None) if loads else failed_to_load(why)
+                base = None
+                if ns.baseline:
+                    base = system_run(path, seed, PIPELINE_BEFORE_28) if loads else ran
                 row = {
                     "room": room["scene"],
                     "seed": seed,
@@ -128,7 +162,14 @@ def main(argv: list[str] | None = None) -> int:
                     "executed_actions": len(ran["actions"]),
                     "reason": ran["reason"],
                     "run_s": ran["run_s"],
+                    "wall_s": ran["wall_s"],
+                    "oracle_wall_s": round(oracle_wall_s, 3),
                 }
+                if base is not None:
+                    row |= {
+                        "baseline_success": bool(base["success"]),
+                        "baseline_wall_s": base["wall_s"],
+                    }
                 rows.append(row)
                 print(
                     f"{room['scene']} seed {seed} apple {row['apple']}: oracle "
@@ -150,11 +191,20 @@ def main(argv: list[str] | None = None) -> int:
         "mean_ratio": statistics.fmean(ratios) if ratios else None,
         "failures_by_reason": dict(failures.most_common()),
         "infeasible_by_reason": dict(infeasible.most_common()),
+        **pace(rows, ns.baseline),
     }
     print(
         f"rooms feasible {len(feasible)}/{len(rows)}; done {len(done)}/{len(feasible)} feasible; "
         + (f"executed/oracle actions mean {summary['mean_ratio']:.2f}x" if ratios else "")
     )
+    print(f"runs per hour {summary['runs_per_hour']:.0f}", end="")
+    if ns.baseline:
+        print(
+            f"; with the frame pipeline before issue 28 {summary['baseline_runs_per_hour']:.0f}: "
+            f"{summary['runs_per_hour_ratio']:.2f}x (baseline done {summary['baseline_done']})"
+        )
+    else:
+        print()
     for reason, n in failures.most_common():
         print(f"  system failed {n}x: {reason}")
     for reason, n in infeasible.most_common():

@@ -5,8 +5,11 @@
 For each scene: wall time including start-up, and the shares of the run (start-up excluded) spent
 deciding (everything but executing actions: the planner's work and every wait on the knowledge
 base), within it in knowledge queries (the detects they trigger included) and in those detects
-alone, and the decision time per executed action. Then scene 4 with and without a Rerun
-recording, to show the recording's overhead as a ratio. Nothing here asserts an absolute time.
+alone, the decision time per executed action, and the simulated seconds the actions took per
+wall second (the whole run, start-up included, and the actions alone). Then the last scene again
+with the frame pipeline before issue 28 (`bench.common.PIPELINE_BEFORE_28`), for those ratios
+against a baseline measured in this run, and the last scene with and without a Rerun recording,
+to show the recording's overhead as a ratio. Nothing here asserts an absolute time.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ import argparse
 import statistics
 import sys
 import tempfile
+import time
 from pathlib import Path
 from typing import Any
 
@@ -22,11 +26,19 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from artprof.system.runner import RunOptions, run_task  # noqa: E402
-from bench.common import write_results  # noqa: E402
+from bench.common import PIPELINE_BEFORE_28, write_results  # noqa: E402
 
 
-def one_run(scene: int, seed: int, record: Path | None) -> dict[str, Any]:
-    summary = run_task(RunOptions(scene=scene, seed=seed, record=record, echo=None))
+def one_run(
+    scene: int, seed: int, record: Path | None, extra: dict[str, list[str]] | None = None
+) -> dict[str, Any]:
+    options = RunOptions(scene=scene, seed=seed, record=record, echo=None, extra_args=extra)
+    t0 = time.monotonic()
+    summary = run_task(options)
+    process_s = time.monotonic() - t0  # the run as `artprof run` costs it, start-up and stop
+    summary["sim_per_wall"] = summary["sim_s"] / max(process_s, 1e-9)
+    summary["sim_per_action_s"] = summary["sim_s"] / max(summary["executor_s"], 1e-9)
+    summary["process_s"] = process_s
     return {
         k: summary[k]
         for k in (
@@ -40,6 +52,9 @@ def one_run(scene: int, seed: int, record: Path | None) -> dict[str, Any]:
             "perception_s",
             "decision_s",
             "decision_per_action_s",
+            "process_s",
+            "sim_per_wall",
+            "sim_per_action_s",
         )
     } | {"actions": len(summary["actions"])}
 
@@ -52,6 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=1)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--no-recording-check", action="store_true")
+    parser.add_argument("--no-baseline", action="store_true", help="skip the pre-28 pipeline")
     parser.add_argument("--out", type=Path, default=None)
     ns = parser.parse_args(argv)
     results: dict[str, Any] = {"scenes": {}}
@@ -69,8 +85,27 @@ def main(argv: list[str] | None = None) -> int:
             f"(detects it triggered {r['perception_s']:.2f} s = "
             f"{100 * r['perception_s'] / run_s:.1f} %)  actions {r['executor_s']:.1f} s  "
             f"[{r['actions']} actions]  simulated {r['sim_s']:.1f} s: "
-            f"{r['sim_s'] / max(r['wall_s'], 1e-9):.1f}x real time start-up included, actions "
-            f"{r['sim_s'] / max(r['executor_s'], 1e-9):.1f}x"
+            f"{r['sim_per_wall']:.1f}x real time start-up included, actions "
+            f"{r['sim_per_action_s']:.1f}x"
+        )
+    if not ns.no_baseline:
+        scene = ns.scenes[-1]
+        base = [one_run(scene, ns.seed, None, PIPELINE_BEFORE_28) for _ in range(ns.repeats)]
+        new = results["scenes"][str(scene)]
+        b, n = base[-1], new[-1]
+        results["baseline_before_28"] = {
+            "scene": scene,
+            "runs": base,
+            "sim_per_wall_ratio": n["sim_per_wall"] / b["sim_per_wall"],
+            "sim_per_action_s_ratio": n["sim_per_action_s"] / b["sim_per_action_s"],
+            "decision_s_ratio": n["decision_s"] / max(b["decision_s"], 1e-9),
+        }
+        print(
+            f"scene {scene} with the frame pipeline before issue 28: "
+            f"{b['sim_per_wall']:.1f}x real time start-up included (now {n['sim_per_wall']:.1f}x: "
+            f"{results['baseline_before_28']['sim_per_wall_ratio']:.2f}x), actions "
+            f"{b['sim_per_action_s']:.1f}x (now {n['sim_per_action_s']:.1f}x), deciding "
+            f"{b['decision_s']:.2f} s (now {n['decision_s']:.2f} s)"
         )
     if not ns.no_recording_check:
         scene = ns.scenes[-1]
