@@ -1,12 +1,17 @@
 """One run, one Rerun recording: everything the services publish, on one shared timeline.
 
-The recorder is a Zenoh subscriber like any other client: the world as the executor's viewer
+The recorder is a Zenoh client like any other: the world as the executor's viewer
 geometry with every moving body's pose over time (robot links, lids, drawers, objects), camera
 frames (RGB, depth, pinhole and pose, and the robot camera's depth as a coloured point cloud in
 the world), detections (2D boxes on the image, 3D boxes in the world), the prior map, the
 planner's reasoning as one markdown page per action, plan events and knowledge-base changes.
 Every entry carries the `wall_time` timeline (one clock for all services) and, where the message
 has one, the `sim_time` timeline; the file opens with the layout of `rr_layout.blueprint()`.
+
+Camera frames are asked for at the recorder's own rate (`executor/frame`, `max_frame_rate_hz` a
+camera, wall clock), so the executor renders what is recorded and no more; an executor that does
+not serve frame queries has its published frames (`executor/frames/{camera}`) recorded instead,
+at most at that rate. RGB is stored as JPEG.
 """
 
 from __future__ import annotations
@@ -28,7 +33,15 @@ from artprof.viewer.plan import PlanPages
 from core import zenoh_helper as zh
 from schemas import knowledge as kn
 from schemas.common import full_key
-from schemas.executor import CAMERA_NAMES, STATE_KEY, CameraFrame, WorldState, frame_key
+from schemas.executor import (
+    CAMERA_NAMES,
+    FRAME_REQUEST_KEY,
+    STATE_KEY,
+    CameraFrame,
+    FrameRequest,
+    WorldState,
+    frame_key,
+)
 from schemas.perception import DETECTIONS_KEY, DetectionBatch
 from schemas.planner import EVENTS_KEY, PlanEvent
 from schemas.viz import (
@@ -47,6 +60,8 @@ POINT_CLOUD_CAMERAS = ("robot_cam",)
 POINT_CLOUD_STRIDE = 3
 """Every third pixel of each row and column: 8,500 points of a 320 x 240 frame, 3 ms a frame to
 back-project and log (every second pixel: 9 ms)."""
+JPEG_QUALITY = 90
+"""RGB images are stored as JPEG at this quality: a tenth of the raw size, no visible loss."""
 
 
 class Recorder:
@@ -68,6 +83,8 @@ class Recorder:
         publishes 10 Hz of sim time, which at several times real time is far more images than a
         recording needs, and encoding them all would slow the run."""
         self._last_frame_s: dict[str, float] = {}
+        self._stop = threading.Event()
+        self._frames_thread: threading.Thread | None = None
         self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
         self._subscribers: list[Any] = []
         self._lock = threading.Lock()
@@ -92,9 +109,6 @@ class Recorder:
         if geometry is not None:
             self.log_geometry(geometry)
         subscriptions = [
-            (full_key(self.prefix, frame_key(c)), self._on_frame) for c in CAMERA_NAMES
-        ]
-        subscriptions += [
             (full_key(self.prefix, VIZ_GEOMETRY_KEY), self._on_geometry),  # after a reset
             (full_key(self.prefix, VIZ_POSES_KEY), self._on_poses),
             (full_key(self.prefix, STATE_KEY), self._on_state),
@@ -104,6 +118,46 @@ class Recorder:
         ]
         for key, callback in subscriptions:
             self._subscribers.append(self.session.declare_subscriber(key, _guarded(callback)))
+        self._frames_thread = threading.Thread(
+            target=self._ask_frames, name="recorder-frames", daemon=True
+        )
+        self._frames_thread.start()
+
+    def _ask_frames(self) -> None:
+        """Each camera's frame at the recorder's rate, asked of `executor/frame`; where nobody
+        serves it, the published frames are subscribed to instead."""
+        period_s = self.min_frame_period_s or 0.2
+        served = False
+        while not self._stop.is_set():
+            started = time.monotonic()
+            for camera in CAMERA_NAMES:
+                try:
+                    frame = zh.call(
+                        self.session,
+                        full_key(self.prefix, FRAME_REQUEST_KEY),
+                        FrameRequest(camera=camera),
+                        CameraFrame,
+                        timeout_s=5.0,
+                    )
+                except zh.RemoteError:
+                    served = True  # served, but not this camera (an executor with one)
+                    continue
+                except zh.NoReplyError:
+                    if served:
+                        continue  # the executor is away for a moment
+                    self._subscribe_to_frames()
+                    return
+                served = True
+                self._log_frame(frame)
+            self._stop.wait(max(0.0, period_s - (time.monotonic() - started)))
+
+    def _subscribe_to_frames(self) -> None:
+        log.info("%s is not served: recording the published frames", FRAME_REQUEST_KEY)
+        with self._lock:
+            for camera in CAMERA_NAMES:
+                key = full_key(self.prefix, frame_key(camera))
+                sub = self.session.declare_subscriber(key, _guarded(self._on_frame))
+                self._subscribers.append(sub)
 
     def _fetch_geometry(self) -> SceneGeometry | None:
         """The world as it is now, asked once: its geometry is published only when it changes."""
@@ -121,6 +175,9 @@ class Recorder:
             return None
 
     def close(self) -> None:
+        self._stop.set()
+        if self._frames_thread is not None:
+            self._frames_thread.join(timeout=10.0)
         for sub in self._subscribers:
             sub.undeclare()
         self._subscribers.clear()
@@ -188,7 +245,9 @@ class Recorder:
         if now - self._last_frame_s.get(camera_key, -1e9) < self.min_frame_period_s:
             return  # decided before decoding: a skipped frame costs nothing
         self._last_frame_s[camera_key] = now
-        frame = zh.decode_sample(sample, CameraFrame)
+        self._log_frame(zh.decode_sample(sample, CameraFrame))
+
+    def _log_frame(self, frame: CameraFrame) -> None:
         rgb = np.frombuffer(frame.rgb, dtype=np.uint8).reshape(frame.height, frame.width, 3)
         depth = np.frombuffer(frame.depth_m, dtype="<f4").reshape(frame.height, frame.width)
         pose = np.asarray(frame.world_T_camera, dtype=np.float64).reshape(4, 4)
@@ -205,7 +264,7 @@ class Recorder:
                 camera_xyz=rr.ViewCoordinates.RDF,
             ),
         )
-        self.rec.log(f"{base}/rgb", rr.Image(rgb))
+        self.rec.log(f"{base}/rgb", rr.Image(rgb).compress(jpeg_quality=JPEG_QUALITY))
         self.rec.log(f"{base}/depth", rr.DepthImage(depth, meter=1.0))
         if frame.camera in POINT_CLOUD_CAMERAS:
             points, colours = rr_geometry.depth_points(

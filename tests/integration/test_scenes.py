@@ -87,7 +87,7 @@ def test_scene_produces_the_paper_sequence(tmp_path: Path, scene: int) -> None:
         rows = recording_rows(tmp_path / "run.rrd")
         kinds = {key.split("|")[1] for key in rows}
         assert {
-            "Image",
+            "EncodedImage",  # RGB as JPEG
             "DepthImage",
             "Pinhole",
             "Boxes2D",
@@ -95,8 +95,8 @@ def test_scene_produces_the_paper_sequence(tmp_path: Path, scene: int) -> None:
             "Transform3D",
             "TextLog",
         } <= kinds
-        assert rows["/world/cameras/robot_cam/rgb|Image"] > 10
-        assert rows["/world/cameras/overview_cam/rgb|Image"] > 10
+        assert rows["/world/cameras/robot_cam/rgb|EncodedImage"] > 10
+        assert rows["/world/cameras/overview_cam/rgb|EncodedImage"] > 10
         assert rows["/world/cameras/robot_cam/rgb/detections|Boxes2D"] > 0
         assert rows["/world/detections|Boxes3D"] > 0
         # the robot drawn as its links, moving over time; the furniture and the apple as shapes
