@@ -13,6 +13,7 @@ from bench.tables.goals import goals_events_rows, goals_rows
 from bench.tables.grasp import friction_rows, grasp_rows
 from bench.tables.knowledge import knowledge_rows, load_rows, soak_rows
 from bench.tables.perception import accuracy_rows, perception_rows, training_rows
+from bench.tables.profile import profile_rows
 from bench.tables.runs import (
     executor_rows,
     generalization_rows,
@@ -26,6 +27,7 @@ TABLES: dict[str, list[Callable[[], list[Row]]]] = {
     "knowledge": [knowledge_rows, load_rows, soak_rows],
     "perception": [executor_rows, perception_rows, accuracy_rows, training_rows],
     "runs": [run_rows, recording_rows, planner_rows, pyrobosim_rows],
+    "profile": [profile_rows],
     "random-rooms": [generalization_rows],
     "grasps": [grasp_rows, friction_rows],
     "goals": [goals_rows, goals_events_rows],
