@@ -125,6 +125,38 @@ def pace(rows: list[dict[str, Any]], baseline: bool) -> dict[str, Any]:
     return out
 
 
+def one_room(path: Path, seed: int, room: dict[str, Any], baseline: bool) -> dict[str, Any]:
+    """The oracle and the system (and, with `baseline`, the pre-28 pipeline) in one room."""
+    t0 = time.monotonic()
+    possible, oracle_n, why = oracle(path, seed, room)
+    oracle_wall_s = time.monotonic() - t0
+    loads = not why.startswith("the scene does not load")  # else no system either
+    ran = system_run(path, seed, None) if loads else failed_to_load(why)
+    base = None
+    if baseline:
+        base = system_run(path, seed, PIPELINE_BEFORE_28) if loads else ran
+    row = {
+        "room": room["scene"],
+        "seed": seed,
+        "apple": f"{room['kind']} {'open' if room['open'] else 'closed'}",
+        "feasible": possible,
+        "oracle_actions": oracle_n if possible else None,
+        "oracle_failure": why,
+        "success": bool(ran["success"]),
+        "executed_actions": len(ran["actions"]),
+        "reason": ran["reason"],
+        "run_s": ran["run_s"],
+        "wall_s": ran["wall_s"],
+        "oracle_wall_s": round(oracle_wall_s, 3),
+    }
+    if base is not None:
+        row |= {
+            "baseline_success": bool(base["success"]),
+            "baseline_wall_s": base["wall_s"],
+        }
+    return row
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawTextHelpFormatter
@@ -143,37 +175,15 @@ def main(argv: list[str] | None = None) -> int:
         for room in index:
             path = Path(tmp) / room["file"]
             for seed in ns.seeds:
-                t0 = time.monotonic()
-                possible, oracle_n, why = oracle(path, seed, room)
-                oracle_wall_s = time.monotonic() - t0
-                loads = not why.startswith("the scene does not load")  # else no system either
-                ran = system_run(path, seed, None) if loads else failed_to_load(why)
-                base = None
-                if ns.baseline:
-                    base = system_run(path, seed, PIPELINE_BEFORE_28) if loads else ran
-                row = {
-                    "room": room["scene"],
-                    "seed": seed,
-                    "apple": f"{room['kind']} {'open' if room['open'] else 'closed'}",
-                    "feasible": possible,
-                    "oracle_actions": oracle_n if possible else None,
-                    "oracle_failure": why,
-                    "success": bool(ran["success"]),
-                    "executed_actions": len(ran["actions"]),
-                    "reason": ran["reason"],
-                    "run_s": ran["run_s"],
-                    "wall_s": ran["wall_s"],
-                    "oracle_wall_s": round(oracle_wall_s, 3),
-                }
-                if base is not None:
-                    row |= {
-                        "baseline_success": bool(base["success"]),
-                        "baseline_wall_s": base["wall_s"],
-                    }
+                row = one_room(path, seed, room, ns.baseline)
                 rows.append(row)
+                verdict = (
+                    f"ok {row['oracle_actions']}"
+                    if row["feasible"]
+                    else f"infeasible ({row['oracle_failure'][:70]})"
+                )
                 print(
-                    f"{room['scene']} seed {seed} apple {row['apple']}: oracle "
-                    f"{'ok ' + str(oracle_n) if possible else 'infeasible (' + why[:70] + ')'}; "
+                    f"{room['scene']} seed {seed} apple {row['apple']}: oracle {verdict}; "
                     f"system {'done' if row['success'] else 'FAILED'} "
                     f"{row['executed_actions']} actions"
                 )
