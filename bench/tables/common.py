@@ -25,12 +25,11 @@ run longer on their own, each into its own file)."""
 SUITE_CMD = "bench/all.py --only " + " ".join(SUITE_BENCHES)
 
 NOTES = {
-    "bench/results.json": (
-        "2026-12-20, commit 5766b72, the whole machine to itself; before the friction grasps "
-        "(2db9974, 2026-12-21)"
-    ),
+    "bench/results.json": "2026-12-24, commit eed9ff5, the whole machine to itself",
     "bench/load/soak_30min.json": "2026-12-20, beside an earlier random-room draw",
-    "bench/generalization/results.json": "beside a perception evaluation",
+    "bench/generalization/results.json": "2026-12-24, the whole machine to itself",
+    "bench/generalization/results_room_seed_9103.json": "beside a perception evaluation",
+    "bench/profile/results.json": "2026-12-24, the whole machine to itself",
     "bench/grasp/results.json": (
         "commit 3aa66d3, beside two stray idle executors: its seconds are inflated (the rates "
         "are not times)"

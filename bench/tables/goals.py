@@ -43,8 +43,9 @@ def _command(r: dict[str, Any], name: str) -> str:
 def _earlier(path: Path, what: str) -> Row:
     d = load(path)
     e = d["overall"]
+    dev = " (development)" if "dev" in path.name else ""
     return Row(
-        f"{what}, earlier draw (development): seeds {seeds_text(d['seeds'])}",
+        f"{what}, earlier draw{dev}: seeds {seeds_text(d['seeds'])}",
         f"{e['true_in_world']}/{e['feasible']} true, {e['mean_ratio']:.2f}{X}, "
         f"{e['battery_empty']} empty battery, said done but not true: "
         f"{e['said_done_but_not_true']}",
@@ -72,7 +73,8 @@ def goals_rows() -> list[Row]:
         f"{TARGETS}: {_verdicts(o)}; {ORACLE}",
         provenance(path, _command(r, path.name), r["commit"]),
     )
-    return [row, *(_earlier(p, what) for p in sorted(GOALS.glob("results_dev_*.json")))]
+    earlier = sorted(GOALS.glob("results_seeds_*.json")) + sorted(GOALS.glob("results_dev_*.json"))
+    return [row, *(_earlier(p, what) for p in earlier)]
 
 
 def goals_events_rows() -> list[Row]:

@@ -100,6 +100,30 @@ def run_rows() -> list[Row]:
             f"target < 5 %: {met(max(decide) < 0.05)}",
             src,
         ),
+        *_pace_rows(r, s4, src),
+    ]
+
+
+def _pace_rows(r: dict[str, Any], s4: dict[str, Any] | None, src: str) -> list[Row]:
+    """Scene 4's simulated seconds per wall second, against the pre-28 pipeline's."""
+    base = r.get("baseline_before_28")
+    if s4 is None or base is None:
+        return []
+    b = base["runs"][-1]
+    return [
+        Row(
+            "scene 4, simulated seconds per wall second: the whole `artprof run` (start-up and "
+            "stop included) / the executor's actions alone",
+            f"{s4['sim_per_wall']:.1f}{X} / {s4['sim_per_action_s']:.1f}{X} ({s4['sim_s']:.1f} s "
+            f"simulated; {s4['process_s']:.1f} s the whole run, {s4['executor_s']:.2f} s of "
+            f"actions, deciding {s4['decision_s']:.2f} s)",
+            f"targets ≥ 6{X}: {met(s4['sim_per_wall'] >= 6)} / ≥ 8{X}: "
+            f"{met(s4['sim_per_action_s'] >= 8)}; baseline, the frame pipeline before issue 28 "
+            f"in the same run: {b['sim_per_wall']:.1f}{X} / {b['sim_per_action_s']:.1f}{X} "
+            f"({b['process_s']:.1f} s, deciding {b['decision_s']:.2f} s): "
+            f"{base['sim_per_wall_ratio']:.1f}{X} / {base['sim_per_action_s_ratio']:.1f}{X} faster",
+            src,
+        )
     ]
 
 
@@ -111,7 +135,8 @@ def recording_rows() -> list[Row]:
         Row(
             "Rerun recording of scene 4 (3D geometry, point cloud, plan pages, layout)",
             f"{rec['ratio']:.2f}{X} the run time without it ({rec['rrd_mb']:.1f} MB)",
-            f"target ≤ 1.10{X}: {met(rec['ratio'] <= 1.10)}",
+            f"target ≤ 1.10{X}: {met(rec['ratio'] <= 1.10)}; issue 28: ≤ 15 MB "
+            f"{met(rec['rrd_mb'] <= 15)}",
             suite_provenance(),
         )
     ]
@@ -173,6 +198,21 @@ def _rooms_verdict(s: dict[str, Any]) -> str:
     )
 
 
+def _rooms_pace(s: dict[str, Any]) -> tuple[str, str]:
+    """Runs per hour (figure, verdict), against the pre-28 pipeline where the draw ran it."""
+    if "runs_per_hour" not in s:
+        return "", ""
+    figure = f"; {s['runs_per_hour']:.0f} runs an hour (oracle and system, start-ups included)"
+    if "baseline_runs_per_hour" not in s:
+        return figure, ""
+    figure += (
+        f" against {s['baseline_runs_per_hour']:.0f} with the frame pipeline before issue 28 in "
+        f"the same run ({s['runs_per_hour_ratio']:.2f}{X}; it did {s['baseline_done']} of "
+        f"{s['feasible']} feasible runs)"
+    )
+    return figure, f"; issue 28: runs per hour doubled {met(s['runs_per_hour_ratio'] >= 2)}"
+
+
 def generalization_rows() -> list[Row]:
     path = GENERALIZATION / "results.json"
     r = load(path)
@@ -181,8 +221,10 @@ def generalization_rows() -> list[Row]:
     rooms = s["runs"] // len(seeds)
     command = (
         f"bench/generalization/run.py --rooms {rooms} --room-seed {r['room_seed']} --seeds "
-        f"{seeds_text(seeds, ' ')} --out bench/generalization/results.json"
+        f"{seeds_text(seeds, ' ')}{' --baseline' if 'baseline_done' in s else ''} --out "
+        "bench/generalization/results.json"
     )
+    pace, pace_verdict = _rooms_pace(s)
     failures = "; ".join(f'{n}{X} "{why}"' for why, n in s["failures_by_reason"].items())
     infeasible = "; ".join(f'{n}{X} "{why}"' for why, n in s["infeasible_by_reason"].items())
     row = Row(
@@ -192,9 +234,9 @@ def generalization_rows() -> list[Row]:
         f"{s['feasible']} of {s['runs']} runs feasible for a full-knowledge oracle "
         f"({pct(s['feasible_share'])}); {s['done_of_feasible']} of {s['feasible']} feasible runs "
         f"done from pixels ({pct(s['success_rate'])}); executed actions {s['mean_ratio']:.2f}{X} "
-        f"the oracle's on average. System failures: {failures or 'none'}. Oracle infeasible: "
-        f"{infeasible or 'none'}",
-        _rooms_verdict(s),
+        f"the oracle's on average{pace}. System failures: {failures or 'none'}. Oracle "
+        f"infeasible: {infeasible or 'none'}",
+        _rooms_verdict(s) + pace_verdict,
         provenance(path, command, r.get("commit")),
     )
     earlier = [
