@@ -111,6 +111,11 @@ class NavigateToRequest(msgspec.Struct, forbid_unknown_fields=True):
     """Map id (`table_1`, `plate_1`, `box_1`, `cabinet_1`, `drawer_1`)."""
     position_m: tuple[float, float, float] | None = None
     """A world point (e.g. a perceived object) to stand within the arm's reach of."""
+    view_xy_m: tuple[float, float] | None = None
+    """With `target`, a surface: the part of it the robot's camera is to see (world x, y; the
+    knowledge base's choice when an earlier look left that part uncovered). The executor stands
+    at the side of the target nearest this point. An executor with one stand-off per place may
+    ignore it (PyRoboSim)."""
 
 
 class PickUpRequest(msgspec.Struct, forbid_unknown_fields=True):

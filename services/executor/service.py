@@ -339,7 +339,9 @@ class ExecutorService(ServiceBase):
         return self._executor
 
     def _navigate_to(self, req: NavigateToRequest) -> ActionResult:
-        return self._ex().navigate_to(target=req.target, position_m=req.position_m)
+        return self._ex().navigate_to(
+            target=req.target, position_m=req.position_m, view_xy_m=req.view_xy_m
+        )
 
     def _pick_up(self, req: PickUpRequest) -> ActionResult:
         result = self._ex().pick_up(req.position_m, req.grasp, req.object_size_m, req.hold_s)

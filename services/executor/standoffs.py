@@ -17,6 +17,9 @@ EDGE_STANDOFF_M = 0.345
 STANDOFF_MARGIN_M = 0.04
 """A stand-off at a table is offered only when the point lies this far inside the arm's
 workspace (perception's position error and the base's stopping error stay inside it)."""
+VIEW_BACKOFFS_M = (0.0, 0.15, 0.3, 0.45)
+"""How far back from a table's edge stand-offs to look at it are offered (beyond
+`EDGE_STANDOFF_M`)."""
 EDGE_SHIFTS_M = (0.0, 0.15, -0.15, 0.3, -0.3)
 """Shifts of the base along a table's edge from level with the point, tried in this order
 when the pose level with it is blocked or out of reach."""
@@ -58,11 +61,25 @@ def _front_standoff(placed: Placed, standoff_m: float) -> Standoff:
     return Standoff((x, y, placed.yaw_rad), standoff_m + hx, f"in front of {placed.id}")
 
 
+def view_standoffs(composed: ComposedScene, support_id: str) -> list[Standoff]:
+    """Poses from which to look at a surface: at each of its sides and shifts along them, at
+    the edge and backed off from it by `VIEW_BACKOFFS_M` (a farther stand widens what the
+    camera covers), in no particular order: the caller ranks them by what its camera would
+    see from each (`services/executor/viewing.py`)."""
+    support = composed.furniture[support_id]
+    point = (support.x_m, support.y_m, support.support_z_m)
+    out: list[Standoff] = []
+    for back in VIEW_BACKOFFS_M:
+        out += standoffs_for_point(composed, point, support=support, reach=False, backoff_m=back)
+    return out
+
+
 def standoffs_for_point(
     composed: ComposedScene,
     point_m: tuple[float, float, float],
     support: Placed | None = None,
     reach: bool = True,
+    backoff_m: float = 0.0,
 ) -> list[Standoff]:
     """Candidate poses to reach a point, best first: at each side of the furniture it lies on,
     square to that side and level with the point or shifted along the edge (the arm reaching
@@ -106,10 +123,11 @@ def standoffs_for_point(
         for shift in EDGE_SHIFTS_M:
             # base centre: outside the edge along the side's normal, level with the point
             # (shifted along the edge), facing the table
+            off = EDGE_STANDOFF_M + backoff_m
             if nx != 0.0:
-                bx_l, by_l = nx * (hx + EDGE_STANDOFF_M), ly + shift
+                bx_l, by_l = nx * (hx + off), ly + shift
             else:
-                bx_l, by_l = lx + shift, ny * (hy + EDGE_STANDOFF_M)
+                bx_l, by_l = lx + shift, ny * (hy + off)
             wx = support.x_m + c * bx_l - s * by_l
             wy = support.y_m + s * bx_l + c * by_l
             yaw = math.atan2(-(s * nx + c * ny), -(c * nx - s * ny))
@@ -119,8 +137,11 @@ def standoffs_for_point(
             if reach and not ws.reaches(point_base, STANDOFF_MARGIN_M):
                 continue
             note = f"at the {side} side of {support.id}"
+            if backoff_m:
+                note += f", {backoff_m:.2f} m back"
             if shift:
                 note += f", {shift:+.2f} m along it"
             scored.append((abs(shift), r_m, Standoff(pose, r_m, note)))
-    scored.sort(key=lambda t: (t[0], t[1]))
+    # to reach: level with the point first (the arm straight ahead); to see: nearest first
+    scored.sort(key=lambda t: (t[0], t[1]) if reach else (t[1], t[0]))
     return [st for _, _, st in scored]

@@ -278,11 +278,19 @@ class Executor:
     # ----------------------------------------------------------------- navigate_to
 
     def navigate_to(
-        self, target: str | None = None, position_m: tuple[float, float, float] | None = None
+        self,
+        target: str | None = None,
+        position_m: tuple[float, float, float] | None = None,
+        view_xy_m: tuple[float, float] | None = None,
     ) -> ActionResult:
-        """Drive to a stand-off pose near `target` (map id) or `position_m`."""
+        """Drive to a stand-off pose near `target` (map id) or `position_m`; with `view_xy_m`
+        and a surface `target`, at the side of it nearest that point."""
         self._check_destination("navigate_to", target, position_m)
-        return self._run("navigate_to", lambda c: navigate.navigate(c, target, position_m))
+        if view_xy_m is not None and target is None:
+            raise ExecutorError("navigate_to takes view_xy_m only with a target")
+        return self._run(
+            "navigate_to", lambda c: navigate.navigate(c, target, position_m, view_xy_m)
+        )
 
     # ----------------------------------------------------------------- pick_up
 

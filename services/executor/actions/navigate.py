@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from services.executor import navigation, standoffs
+from services.executor import navigation, standoffs, viewing
 from services.executor.actions.common import (
     NAV_GOAL_TOL_M,
     NAV_GOAL_TOL_RAD,
@@ -20,10 +20,23 @@ from simulator.world import World
 
 
 def navigate(
-    ctx: ActionContext, target: str | None, position_m: tuple[float, float, float] | None
+    ctx: ActionContext,
+    target: str | None,
+    position_m: tuple[float, float, float] | None,
+    view_xy_m: tuple[float, float] | None = None,
 ) -> Outcome:
     w, r = ctx.world, ctx.robot
-    if target is not None:
+    placed = w.composed.furniture.get(target) if target is not None else None
+    if placed is not None and view_xy_m is not None and placed.template.support_surface:
+        # a look at a surface: where the camera covers its top, nearest the part to see; the
+        # arm in its carry pose first, as it drives and looks (it hides part of the image)
+        if not r.go_carry():
+            raise ActionFailed("timeout", "arm cannot reach its carry pose")
+        cands = viewing.rank_for_view(
+            w, r.base_pose(), standoffs.view_standoffs(w.composed, placed.id), placed, view_xy_m
+        )
+        what = str(target)
+    elif target is not None:
         cands = standoffs.standoffs_for_entity(w.composed, target)
         what = target
     else:

@@ -1,0 +1,117 @@
+"""Where to stand to look at a surface: the stand-offs ranked by how much of its top the robot's
+camera would cover from each (a look, `navigate_to` with `view_xy_m`).
+
+The camera rides on the base, so its pose at a candidate base pose is the base pose times where
+it sits on the base now, and the arm in its carry pose hides the same part of the image from
+every pose (the robot's self-filter drawn now, in cells of `HIDDEN_CELL_PX` as perception
+reports it). A point of the top counts as covered when it projects into the image in front of
+the camera, not where the arm is, and lies within `VIEW_RANGE_M`. The stand-offs that cover
+most of the part to see (the top within `PART_RADIUS_M` of `view_xy_m`) come first, of those
+the ones that cover most of the whole top, then the nearest. The
+knowledge base still judges coverage from the frames themselves.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from services.executor.floor import Pose
+from services.executor.standoffs import Standoff
+from simulator import names
+from simulator.compose import Placed
+from simulator.world import World
+
+VIEW_RANGE_M = 1.4
+"""Farthest a covered point may be from the camera: a little inside the detection range the
+knowledge base credits the robot's camera with (the ontology's detectionRangeM, 1.5 m), so
+what the executor plans to see, the knowledge base counts as seen."""
+PART_RADIUS_M = 0.25
+"""The part of the top a look is for: within this of its view point (at least the grid point
+nearest it)."""
+GRID = 5
+"""Points per side of the grid over the top that is checked for coverage."""
+INSET_M = 0.03
+"""The grid keeps this far inside the top's edges (as the knowledge base's cells do)."""
+WIDTH_PX, HEIGHT_PX = 320, 240
+HIDDEN_CELL_PX = 16
+HIDDEN_SHARE = 0.25
+"""A cell of the image counts as hidden by the arm when this share of it is the robot (as
+perception's self-filter reports occlusion, `services/perception/pipeline.py`)."""
+
+
+def rank_for_view(
+    world: World,
+    base_pose: Pose,
+    cands: list[Standoff],
+    support: Placed,
+    view_xy_m: tuple[float, float],
+) -> list[Standoff]:
+    """`cands`, best first to see the top of `support` around `view_xy_m`; `base_pose`: where
+    the base is now (the camera's pose on it is read from the world)."""
+    base_t_cam = np.linalg.inv(_world_t(base_pose)) @ world.world_T_camera(names.ROBOT_CAMERA)
+    intr = world.intrinsics(names.ROBOT_CAMERA, WIDTH_PX, HEIGHT_PX)
+    hidden = _hidden_cells(world.render_self_mask(names.ROBOT_CAMERA, WIDTH_PX, HEIGHT_PX))
+    points = _top_grid(support)
+
+    gap = np.hypot(points[:, 0] - view_xy_m[0], points[:, 1] - view_xy_m[1])
+    part = points[gap <= max(PART_RADIUS_M, float(gap.min()))]
+
+    def key(c: Standoff) -> tuple[float, float, float]:
+        world_t_cam = _world_t(c.pose) @ base_t_cam
+        of_part = _covered_share(world_t_cam, intr.pinhole, part, hidden)
+        of_all = _covered_share(world_t_cam, intr.pinhole, points, hidden)
+        near = math.hypot(c.pose[0] - view_xy_m[0], c.pose[1] - view_xy_m[1])
+        return (1.0 - of_part, 1.0 - of_all, near)
+
+    return sorted(cands, key=key)
+
+
+def _world_t(pose: Pose) -> np.ndarray:
+    x, y, yaw = pose
+    c, s = math.cos(yaw), math.sin(yaw)
+    out = np.eye(4)
+    out[:2, :2] = [[c, -s], [s, c]]
+    out[:2, 3] = (x, y)
+    return out
+
+
+def _top_grid(support: Placed) -> np.ndarray:
+    hx = max(support.half_size_m[0] - INSET_M, 0.01)
+    hy = max(support.half_size_m[1] - INSET_M, 0.01)
+    pts = []
+    for u in np.linspace(-hx, hx, GRID):
+        for v in np.linspace(-hy, hy, GRID):
+            x, y = support.to_world_xy(float(u), float(v))
+            pts.append((x, y, support.support_z_m))
+    return np.array(pts)
+
+
+def _hidden_cells(mask: np.ndarray) -> np.ndarray:
+    c = HIDDEN_CELL_PX
+    rows, cols = -(-mask.shape[0] // c), -(-mask.shape[1] // c)
+    padded = np.zeros((rows * c, cols * c), dtype=np.float32)
+    padded[: mask.shape[0], : mask.shape[1]] = mask
+    return np.asarray(padded.reshape(rows, c, cols, c).mean(axis=(1, 3)) >= HIDDEN_SHARE)
+
+
+def _covered_share(
+    world_t_cam: np.ndarray,
+    pinhole: tuple[float, float, float, float],
+    points: np.ndarray,
+    hidden: np.ndarray,
+) -> float:
+    fx, fy, cx, cy = pinhole
+    d = points - world_t_cam[:3, 3]
+    c = d @ world_t_cam[:3, :3]  # camera-frame coordinates (x right, y down, z forward)
+    z = c[:, 2]
+    ahead = z > 0.05
+    u = np.where(ahead, fx * c[:, 0] / np.where(ahead, z, 1.0) + cx, -1.0)
+    v = np.where(ahead, fy * c[:, 1] / np.where(ahead, z, 1.0) + cy, -1.0)
+    inside = ahead & (u >= 0) & (u < WIDTH_PX) & (v >= 0) & (v < HEIGHT_PX)
+    rows = np.clip(v // HIDDEN_CELL_PX, 0, hidden.shape[0] - 1).astype(int)
+    cols = np.clip(u // HIDDEN_CELL_PX, 0, hidden.shape[1] - 1).astype(int)
+    seen = inside & ~hidden[rows, cols]
+    near = np.linalg.norm(d, axis=1) <= VIEW_RANGE_M
+    return float(np.mean(seen & near))

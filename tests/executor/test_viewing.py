@@ -1,0 +1,73 @@
+"""A look at a table stands where the head camera covers its top (`navigate_to` with
+`view_xy_m`, services/executor/viewing.py): checked on the frame the robot then senses."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from services.executor.actions import Executor
+from services.executor.viewing import VIEW_RANGE_M
+from services.perception.pipeline import occluded_boxes
+from simulator import names
+from simulator.world import World
+
+SCENE4 = Path("simulator/scenes/scene4.toml")
+
+
+def _uncovered(ex: Executor, table: str) -> list[tuple[float, float]]:
+    """Points of the table's top (a 7 x 7 grid, 3 cm inside its edges) that the robot's frame
+    does not show: out of the image, farther than the range, or behind its own arm."""
+    frame = ex.sense(names.ROBOT_CAMERA)
+    t = frame.world_T_camera
+    fx, fy, cx, cy = frame.intrinsics.pinhole
+    assert frame.self_mask is not None
+    boxes = occluded_boxes(frame.self_mask)
+    top = ex.world.composed.furniture[table]
+    hx, hy = top.half_size_m[0] - 0.03, top.half_size_m[1] - 0.03
+    missed = []
+    for u in np.linspace(-hx, hx, 7):
+        for v in np.linspace(-hy, hy, 7):
+            x, y = top.to_world_xy(float(u), float(v))
+            d = np.array([x, y, top.support_z_m]) - t[:3, 3]
+            c = t[:3, :3].T @ d
+            px, py = fx * c[0] / c[2] + cx, fy * c[1] / c[2] + cy
+            shown = (
+                c[2] > 0.05
+                and np.linalg.norm(d) <= VIEW_RANGE_M + 0.1
+                and 0 <= px < frame.intrinsics.width
+                and 0 <= py < frame.intrinsics.height
+                and not any(x0 <= px < x1 and y0 <= py < y1 for x0, y0, x1, y1 in boxes)
+            )
+            if not shown:
+                missed.append((x, y))
+    return missed
+
+
+@pytest.mark.slow  # drives in a MuJoCo world: seconds
+def test_a_look_at_a_table_stands_where_the_camera_covers_its_whole_top() -> None:
+    ex = Executor(World(SCENE4, seed=0))
+    try:
+        top = ex.world.composed.furniture["table_2"]
+        result = ex.navigate_to(target="table_2", view_xy_m=(top.x_m, top.y_m))
+        assert result.success, result.reason
+        assert _uncovered(ex, "table_2") == []
+        # a look for one corner of it: the stand-off nearest that corner that shows it
+        corner = top.to_world_xy(top.half_size_m[0] - 0.05, top.half_size_m[1] - 0.05)
+        assert ex.navigate_to(target="table_2", view_xy_m=corner).success
+        assert not any(
+            np.hypot(x - corner[0], y - corner[1]) < 0.1 for x, y in _uncovered(ex, "table_2")
+        )
+    finally:
+        ex.world.close()
+
+
+def test_view_xy_m_needs_a_target() -> None:
+    ex = Executor(World(SCENE4, seed=0))
+    try:
+        with pytest.raises(Exception, match="view_xy_m only with a target"):
+            ex.navigate_to(position_m=(0.0, 0.0, 0.0), view_xy_m=(0.0, 0.0))
+    finally:
+        ex.world.close()
