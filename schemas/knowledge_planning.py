@@ -104,7 +104,7 @@ ALTERNATIVES_KEY: Final = "knowledge/alternatives"
 
 class AlternativeScore(msgspec.Struct):
     """What ranked one pre-action sequence: the condition it makes hold (conditions in ontology
-    order), then the storage-habit likelihood (higher first), then the distance (nearer first)."""
+    order), then, for a search, the expected cost over the habit's likelihood (lower first)."""
 
     addresses: str
     """The unmet condition's predicate it makes hold: perceived, withinReach, open, ..."""
@@ -117,6 +117,10 @@ class AlternativeScore(msgspec.Struct):
     sequence opens; None when no habit ranks it."""
     distance_m: float | None = None
     """Distance from the robot's base to the entity the sequence ends acting on."""
+    cost_s: float | None = None
+    """What the sequence is expected to take: the drive there at the robot's driving speed and
+    each action's expected duration (the ontology's `expectedDurationS`). A search ranks its
+    steps by this over the habit's likelihood."""
 
 
 class AlternativesReply(msgspec.Struct):
@@ -152,6 +156,9 @@ class Binding(msgspec.Struct):
     spot_xy_m: tuple[float, float] | None = None
     """A place a put-down sets its object on, when other things already stand there (a
     plate): the free spot beside them (world x, y), which the put-down request carries."""
+    view_xy_m: tuple[float, float] | None = None
+    """A surface a look goes to, when earlier looks covered only part of it: the centre of the
+    part not covered yet (world x, y), which the drive's request carries."""
 
 
 class ResolveRequest(msgspec.Struct, forbid_unknown_fields=True):

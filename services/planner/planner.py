@@ -29,6 +29,7 @@ from services.planner.record import RunRecord
 from services.planner.replies import (
     addressed,
     checked,
+    keep_order,
     ranked,
     sequence_text,
     unmet_conditions,
@@ -167,55 +168,88 @@ class DynamicPlanner:
             )
             return False
         tried: list[str] = []
-        # Algorithm 1 tries the alternatives it was given; when trying them changed which
-        # preconditions fail (the world moved under the robot: a restarted simulator), the
-        # knowledge base is asked again, at most max_attempts rounds.
-        for _round in range(self._request.max_attempts):
-            unmet_before = unmet_conditions(pre)
-            alts = self.knowledge.alternatives(action.id)
+        # Algorithm 1 tries the alternatives it was given; the knowledge base is asked again
+        # after each that ran (it changed what the robot knows): what it proposes anew comes
+        # first, else the order chosen stays (`keep_order`). An alternative that failed is not
+        # tried again while the unmet conditions are what they were when it failed.
+        tried_when: dict[str, set[tuple[str, str | None]]] = {}
+        order: list[str] | None = None
+        budget: int | None = None
+        rounds = 0
+        while True:
+            alts = keep_order(self.knowledge.alternatives(action.id), order)
+            order = [sequence_text(seq) for seq in alts.sequences]
             if not alts.sequences:
                 run.failure = (
                     f"{action.cls} {action.id} cannot execute: "
                     f"{alts.explanation or unmet_text(pre)}"
+                    + ("; tried " + "; ".join(f"[{t}]" for t in tried) if tried else "")
                 )
                 return False
+            if budget is None:  # every first-ranked alternative twice (a search may start
+                # over once), and a few rounds beyond
+                budget = 2 * len(alts.sequences) + self._request.max_attempts
             run.event(
                 "alternatives_ranked",
                 action,
                 message=f"{len(alts.sequences)} alternative(s)",
                 details={"depth": depth, "alternatives": ranked(alts)},
             )
-            for number, sequence in enumerate(alts.sequences, start=1):
-                made_hold = addressed(alts, number)
-                if made_hold is not None and made_hold not in unmet_predicates(pre):
-                    # an earlier alternative made the condition this one is for hold already
-                    run.event(
-                        "alternative_skipped",
-                        action,
-                        message=sequence_text(sequence),
-                        details={"alternative": number, "depth": depth, "holds": made_hold[0]},
-                    )
-                    continue
-                run.event(
-                    "alternative_chosen",
-                    action,
-                    message=sequence_text(sequence),
-                    details={"alternative": number, "of": len(alts.sequences), "depth": depth},
-                )
-                tried.append(sequence_text(sequence))
-                if not all(self._achieve(run, step, depth + 1) for step in sequence):
-                    continue
-                pre = self.knowledge.preconditions(action.id)
-                if pre.holds:
-                    return self._execute(run, action, depth, pre)
-                run.unmet_event(action, pre, depth, after_alternative=number)
-            if unmet_conditions(pre) == unmet_before:
+            outcome = self._try_alternatives(run, action, depth, pre, alts, tried, tried_when)
+            if isinstance(outcome, bool):
+                return outcome
+            if outcome is None:
+                break
+            pre = outcome
+            rounds += 1
+            if rounds >= budget:
                 break
         run.failure = (
             f"{action.cls} {action.id} cannot execute ({unmet_text(pre)}); tried "
             + "; ".join(f"[{t}]" for t in tried)
         )
         return False
+
+    def _try_alternatives(
+        self,
+        run: RunRecord,
+        action: kp.ActionInstance,
+        depth: int,
+        pre: kp.PreconditionsReply,
+        alts: kp.AlternativesReply,
+        tried: list[str],
+        tried_when: dict[str, set[tuple[str, str | None]]],
+    ) -> bool | kp.PreconditionsReply | None:
+        """Try the ranked alternatives until one runs: the action's result once it could run
+        after one; the preconditions as they are after an alternative that ran but left them
+        unmet (to rank again); None when none could run."""
+        for number, sequence in enumerate(alts.sequences, start=1):
+            made_hold = addressed(alts, number)
+            text = sequence_text(sequence)
+            stale = tried_when.get(text) == unmet_conditions(pre)
+            if stale or (made_hold is not None and made_hold not in unmet_predicates(pre)):
+                # tried already with nothing changed since, or an earlier alternative made the
+                # condition this one is for hold already
+                holds = made_hold[0] if made_hold and not stale else None
+                details = {"alternative": number, "depth": depth, "holds": holds, "tried": stale}
+                run.event("alternative_skipped", action, message=text, details=details)
+                continue
+            run.event(
+                "alternative_chosen",
+                action,
+                message=text,
+                details={"alternative": number, "of": len(alts.sequences), "depth": depth},
+            )
+            tried.append(text)
+            if not all(self._achieve(run, step, depth + 1) for step in sequence):
+                tried_when[text] = unmet_conditions(pre)
+                continue
+            pre = self.knowledge.preconditions(action.id)
+            if pre.holds:
+                return self._execute(run, action, depth, pre)
+            run.unmet_event(action, pre, depth, after_alternative=number)
+            return pre
+        return None
 
     def _resolve_settled(self, action_id: str) -> kp.ResolveReply:
         """What the action acts on, once perception has settled where it is. For an object

@@ -60,3 +60,22 @@ def ranked(alts: kp.AlternativesReply) -> list[dict[str, Any]]:
         }
         for rank, (sequence, score) in enumerate(zip(alts.sequences, scores, strict=False), 1)
     ]
+
+
+def keep_order(alts: kp.AlternativesReply, order: list[str] | None) -> kp.AlternativesReply:
+    """`alts` in the order of the earlier ranking `order` (sequence texts), when it proposes
+    nothing that ranking did not; else as the knowledge base ranked them now."""
+    if order is None:
+        return alts
+    texts = [sequence_text(seq) for seq in alts.sequences]
+    if any(t not in order for t in texts):
+        return alts
+    scores: list[kp.AlternativeScore | None] = list(alts.scores)
+    scores += [None] * (len(texts) - len(scores))
+    pairs = sorted(zip(texts, alts.sequences, scores, strict=True), key=lambda p: order.index(p[0]))
+    kept = [s for _, _, s in pairs]
+    return msgspec.structs.replace(
+        alts,
+        sequences=[seq for _, seq, _ in pairs],
+        scores=[s for s in kept if s is not None] if all(s is not None for s in kept) else [],
+    )

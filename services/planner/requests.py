@@ -6,6 +6,8 @@ are filled by name from the action's roles, the same way for every action and sc
 - `target`: the place the action goes to or puts onto, when it is a map entity (`plate_1`);
 - `spot_xy_m`: with `target`, the free spot on it the knowledge base chose beside what
   already stands there;
+- `view_xy_m`: with `target`, the part of a surface a look is to see (what earlier looks left
+  uncovered);
 - `position_m`: where the action's object is (or, with no object and no map target, its place);
 - `<something>_id` (`box_id`, `drawer_id`, `place_id`): the individual the action acts on (its
   object, else the place it goes to: a charger);
@@ -51,6 +53,8 @@ def build_request(resolved: kp.ResolveReply) -> dict[str, Any]:
         request["target"] = place.entity
     if "spot_xy_m" in fields and "target" in request and place and place.spot_xy_m:
         request["spot_xy_m"] = list(place.spot_xy_m)
+    if "view_xy_m" in fields and "target" in request and place and place.view_xy_m:
+        request["view_xy_m"] = list(place.view_xy_m)
     if "position_m" in fields and "target" not in request:
         located = obj if obj is not None and obj.position_m is not None else place
         if located is None or located.position_m is None:

@@ -60,3 +60,11 @@ def detection(
 
 def batch(*dets: dict[str, Any], stamp: float = 2.0, **extra: Any) -> dict[str, Any]:
     return {"stamp_s": stamp, "camera": "robot", "detections": list(dets), **extra}
+
+
+def seen(kb: Any, frame: dict[str, Any]) -> dict[str, Any]:
+    """Ingest `frame` and the same frame again 0.05 s later: what two frames of the same view
+    show (an instance is acted on only once seen in two frames, or by a place-level sensor)."""
+    kb("ingest", frame)
+    reply: dict[str, Any] = kb("ingest", {**frame, "stamp_s": frame["stamp_s"] + 0.05})
+    return reply

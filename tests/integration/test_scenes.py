@@ -160,11 +160,16 @@ def test_an_apple_in_neither_container_fails_cleanly_and_exits_non_zero() -> Non
         and "OpeningADrawer(drawer_1)" in summary["reason"]
     )
     # the search opens where apples are kept, then looks at every table the camera has not
-    # covered yet, then stops and says where it looked
+    # covered yet; having found nothing, it starts over once (someone may have put one where
+    # it looked before: it looks again, the containers being open now), then stops and says
+    # where it looked
     classes = [a["class"] for a in summary["actions"]]
     assert classes[:4] == ["NavigatingTo", "OpeningABox", "NavigatingTo", "OpeningADrawer"]
-    looks = summary["actions"][4:]
-    assert all(a["class"] == "LookingAt" and a["target"].startswith("table_") for a in looks)
+    looks = [a["target"] for a in summary["actions"][4:]]
+    assert all(a["class"] == "LookingAt" for a in summary["actions"][4:])
+    first = looks[: next(i for i, t in enumerate(looks) if not t.startswith("table_"))]
+    assert first and all(t.startswith("table_") for t in first)
+    assert all(looks.count(t) <= 2 for t in looks)
     looked = summary["reason"].split("places looked at: ")[1]
     assert {"box_1", "drawer_1", "table_1", "table_2"} <= set(looked.split(")")[0].split(", "))
 

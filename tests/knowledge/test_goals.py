@@ -10,7 +10,7 @@ import pytest
 from schemas.knowledge_planning import GoalError, parse_goal
 from services.knowledge.prolog import KnowledgeError
 from tests.helpers.kb import KB
-from tests.helpers.kb_world import SCENE_MAP, batch, detection, state
+from tests.helpers.kb_world import SCENE_MAP, batch, detection, seen, state
 
 
 @pytest.fixture()
@@ -45,7 +45,7 @@ def test_goal_text_parses_into_conditions_and_bad_text_says_how_to_write_it() ->
 
 
 def test_an_apple_put_on_the_plate_holds_there_and_not_on_the_table(world: KB) -> None:
-    world("ingest", batch(detection("Apple", (1.0, 0.1, 0.45))))
+    seen(world, batch(detection("Apple", (1.0, 0.1, 0.45))))
     reply = goal(world, "apple_1 on plate_1", "Apple on table_1", "apple_1 on Table")
     assert holds(reply) == [False, True, True]
     assert reply["holds"] is False
@@ -65,7 +65,7 @@ def test_an_apple_put_on_the_plate_holds_there_and_not_on_the_table(world: KB) -
 def test_every_apple_holds_only_once_none_is_elsewhere_and_nowhere_is_left_to_look(
     world: KB,
 ) -> None:
-    world("ingest", batch(detection("Apple", (1.0, 0.1, 0.45))))
+    seen(world, batch(detection("Apple", (1.0, 0.1, 0.45))))
     reply = goal(world, "every Apple on plate_1")["conditions"][0]
     assert (reply["holds"], reply["pending"]) == (False, ["apple_1"])
     assert reply["reason"] == "not on plate_1 yet: apple_1"
@@ -175,7 +175,7 @@ def set_down_target(world: KB, *more: str) -> str:
 
 
 def test_a_set_down_keeps_off_a_place_found_full_and_a_goals_place(world: KB) -> None:
-    world("ingest", batch(detection("Apple", (1.0, 0.1, 0.45))))
+    seen(world, batch(detection("Apple", (1.0, 0.1, 0.45))))
     pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
     world("outcome", {"action": pick["id"], "success": True})
     world("state", state(x=-2.55, y=2.0, holding=True))  # by the plate on table_2

@@ -9,7 +9,7 @@ import pytest
 
 from services.knowledge.prolog import KnowledgeError
 from tests.helpers.kb import KB
-from tests.helpers.kb_world import SCENE_MAP, batch, detection, state
+from tests.helpers.kb_world import SCENE_MAP, batch, detection, seen, state
 
 
 @pytest.fixture()
@@ -270,7 +270,7 @@ def test_an_apple_on_a_perceived_plate_is_an_apple_not_the_plate_mislabelled(wor
 
 def holding_the_apple(world: KB) -> dict[str, Any]:
     """The apple seen on table_1 and picked up; the task's put-down action."""
-    world("ingest", batch(detection("Apple", (0.9, 0.0, 0.45))))
+    seen(world, batch(detection("Apple", (0.9, 0.0, 0.45))))
     pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
     world("state", state(x=0.6, y=0.0, holding=True))
     world("outcome", {"action": pick["id"], "success": True})
@@ -289,7 +289,7 @@ def stamped(stamp_s: float, **kwargs: Any) -> dict[str, Any]:
 def test_a_state_sent_before_the_picks_end_does_not_release_the_apple(world: KB) -> None:
     """After a stalled link the pick's outcome can arrive before the states the executor sent
     while the fingers were closing ("empty"); those are older than the outcome and lose."""
-    world("ingest", batch(detection("Apple", (0.9, 0.0, 0.45))))
+    seen(world, batch(detection("Apple", (0.9, 0.0, 0.45))))
     pick, _put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
     world("state", stamped(10.0, x=0.6))
     world("outcome", {"action": pick["id"], "success": True, "stamp_s": 12.0})
@@ -359,7 +359,7 @@ def test_an_apple_seen_being_lifted_before_the_picks_outcome_is_still_itself(wor
 
 def test_a_pick_reports_about_the_apple_it_was_sent_for_though_the_hand_hid_it(world: KB) -> None:
     cam = _camera_looking_down_x()
-    world("ingest", batch(detection("Apple", (1.5, 0.0, 0.9)), **cam))
+    seen(world, batch(detection("Apple", (1.5, 0.0, 0.9)), **cam))
     pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
     acted_on = world("resolve", {"action": pick["id"]})["roles"]["objectActedOn"]["entity"]
     assert acted_on == "apple_1"
@@ -465,7 +465,7 @@ def conditions(kb: KB, action: str) -> dict[str, tuple[bool, str | None]]:
 
 
 def test_scene_1_pick_holds_then_put_down_needs_navigation(world: KB) -> None:
-    world("ingest", batch(detection("Apple", (0.5, 0.0, 0.45))))
+    seen(world, batch(detection("Apple", (0.5, 0.0, 0.45))))
     pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
     pre = world("preconditions", {"action": pick["id"]})
     assert pre["holds"] is True
@@ -504,13 +504,13 @@ def test_a_put_down_stays_bound_to_the_plate_it_chose_while_that_plate_is_there(
     """A class names the place: the put-down keeps the plate it first resolved to (the map's,
     across the room) when perception later reports another plate (a cup taken for one), and
     turns to another one only once the chosen one is no longer a candidate."""
-    world("ingest", batch(detection("Apple", (0.5, 0.0, 0.45))))
+    seen(world, batch(detection("Apple", (0.5, 0.0, 0.45))))
     pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
     world("outcome", {"action": pick["id"], "success": True})
     world("state", state(holding=True))
     assert conditions(world, put["id"])["TargetWithinReach"] == (False, "plate_1")
     # a perceived plate in front of the robot, newer than anything the map says
-    world("ingest", batch(detection("Plate", (1.5, -0.3, 0.9), (0.22, 0.22, 0.02)), stamp=3.0))
+    seen(world, batch(detection("Plate", (1.5, -0.3, 0.9), (0.22, 0.22, 0.02)), stamp=3.0))
     assert "plate_2" in ids(world("instances", {"class": "Plate"}))
     assert conditions(world, put["id"])["TargetWithinReach"] == (False, "plate_1")
     alts = world("alternatives", {"action": put["id"]})
@@ -525,7 +525,7 @@ def test_a_put_down_stays_bound_to_the_plate_it_chose_while_that_plate_is_there(
 
 
 def test_scene_2_a_failed_pick_changes_nothing(world: KB) -> None:
-    world("ingest", batch(detection("Apple", (0.5, 0.0, 0.45))))
+    seen(world, batch(detection("Apple", (0.5, 0.0, 0.45))))
     pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
     assert (
         world("outcome", {"action": pick["id"], "success": False, "reason": "grasp slipped"})[
@@ -536,22 +536,27 @@ def test_scene_2_a_failed_pick_changes_nothing(world: KB) -> None:
     assert world("preconditions", {"action": pick["id"]})["holds"] is True  # so it is repeated
 
 
-def test_scene_3_and_4_an_unseen_apple_is_looked_for_in_box_then_drawer(world: KB) -> None:
+def test_an_unseen_apple_is_looked_for_by_expected_cost_over_likelihood(world: KB) -> None:
     pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
     pre = conditions(world, pick["id"])
     assert pre["ObjectPerceived"] == (False, None)
     alts = world("alternatives", {"action": pick["id"]})
-    # storage habits first (fruit in a box 0.6, in a drawer 0.4), then the tables nobody has
-    # looked at yet (things are left on tables, 0.3), nearest first
-    assert [seq_names(s) for s in alts["sequences"]] == [
-        [("NavigatingTo", "box_1"), ("OpeningABox", "box_1")],
-        [("NavigatingTo", "drawer_1"), ("OpeningADrawer", "drawer_1")],
-        [("LookingAt", "table_1")],
-        [("LookingAt", "table_2")],
+    # the robot at (0, 0): table_1 1 m away, box_1 3.2 m, drawer_1 2.97 m, table_2 2.83 m. A
+    # look costs 3 s besides the drive at 0.5 m/s, opening a box 3 + 12 s, a drawer 3 + 10 s;
+    # fruit is in a box 0.6, in a drawer 0.4, things on a table 0.3 shared by the two tables
+    expected = [  # (sequence, seconds, likelihood): seconds / likelihood rising
+        ([("LookingAt", "table_1")], 1.0 / 0.5 + 3, 0.15),  # 33.3
+        ([("NavigatingTo", "box_1"), ("OpeningABox", "box_1")], 3.2016 / 0.5 + 15, 0.6),  # 35.7
+        ([("NavigatingTo", "drawer_1"), ("OpeningADrawer", "drawer_1")], 2.9732 / 0.5 + 13, 0.4),
+        ([("LookingAt", "table_2")], 2.8284 / 0.5 + 3, 0.15),  # 57.7
     ]
-    assert alts["sequences"][0][1]["service_name"] == "executor/action/open_box"
-    assert alts["sequences"][1][1]["service_name"] == "executor/action/open_drawer"
-    assert alts["sequences"][2][0]["service_name"] == "executor/action/navigate_to"
+    assert [seq_names(s) for s in alts["sequences"]] == [e[0] for e in expected]
+    for score, (_, cost_s, likelihood) in zip(alts["scores"], expected, strict=True):
+        assert score["cost_s"] == pytest.approx(cost_s, abs=1e-3)
+        assert score["habit_likelihood"] == pytest.approx(likelihood)
+    assert alts["sequences"][1][1]["service_name"] == "executor/action/open_box"
+    assert alts["sequences"][2][1]["service_name"] == "executor/action/open_drawer"
+    assert alts["sequences"][0][0]["service_name"] == "executor/action/navigate_to"
     # scene 4: the box is opened (its hinge reports open), the camera covers its inside and it
     # is empty; the tables were in view too
     world("state", state(x=2.0, y=2.0, box_1=1.0))
@@ -560,9 +565,14 @@ def test_scene_3_and_4_an_unseen_apple_is_looked_for_in_box_then_drawer(world: K
     assert [seq_names(s) for s in alts["sequences"]] == [
         [("NavigatingTo", "drawer_1"), ("OpeningADrawer", "drawer_1")]
     ]
-    # every place covered and nothing found: the reason says where the robot looked
+    # every place covered and nothing found: the search starts over once (someone may have put
+    # it where the robot looked before), from the places covered before the last reading
     world("state", state(x=2.0, y=2.0, box_1=1.0, drawer_1=1.0))
     world("ingest", batch(observed_places=["drawer_1"], stamp=3.0))
+    again = world("alternatives", {"action": pick["id"]})["sequences"]
+    assert sorted(seq_names(s)[-1][1] for s in again) == ["box_1", "table_1", "table_2"]
+    # covered again, nothing: the search ends, and the reason says where the robot looked
+    world("ingest", batch(observed_places=["box_1", "table_1", "table_2"], stamp=4.0))
     assert world("alternatives", {"action": pick["id"]})["sequences"] == []
     reason = next(
         c["reason"]
@@ -570,7 +580,7 @@ def test_scene_3_and_4_an_unseen_apple_is_looked_for_in_box_then_drawer(world: K
         if c["condition"] == "ObjectPerceived"
     )
     looked = reason.removeprefix("no visible instance of Apple (places looked at: ")
-    assert looked.endswith(", drawer_1)")  # in the order they were covered
+    assert looked.startswith("drawer_1, ")  # in the order they were last covered
     # the plate on table_2 was covered with its table
     assert sorted(looked.rstrip(")").split(", ")) == [
         "box_1",
@@ -586,8 +596,8 @@ def test_each_alternative_says_what_ranked_it(world: KB) -> None:
     alts = world("alternatives", {"action": pick["id"]})
     scores = alts["scores"]
     assert len(scores) == len(alts["sequences"]) == 4
-    box, drawer, table, _ = scores
-    assert table["habit_likelihood"] == pytest.approx(0.3)
+    table, box, drawer, _ = scores  # by expected cost over likelihood (the test above)
+    assert table["habit_likelihood"] == pytest.approx(0.3 / 2)  # left on one of two tables
     # the ontology's storage habits: fruit in a box 0.6, in a drawer 0.4; the robot is at 0, 0
     assert (box["addresses"], box["role"], box["steps"]) == ("perceived", "objectActedOn", 2)
     assert box["habit_likelihood"] == pytest.approx(0.6)
@@ -597,7 +607,7 @@ def test_each_alternative_says_what_ranked_it(world: KB) -> None:
 
 
 def test_a_navigation_alternative_has_no_habit_but_a_distance(world: KB) -> None:
-    world("ingest", batch(detection("Apple", (-2.0, -2.0, 0.45))))
+    seen(world, batch(detection("Apple", (-2.0, -2.0, 0.45))))
     pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
     (score,) = world("alternatives", {"action": pick["id"]})["scores"]
     assert score["addresses"] == "withinReach"
@@ -628,14 +638,14 @@ def test_apple_in_neither_container_has_no_alternatives_and_says_why(world: KB) 
 
 
 def test_a_perceived_but_distant_apple_needs_navigation(world: KB) -> None:
-    world("ingest", batch(detection("Apple", (-2.0, -2.0, 0.45))))
+    seen(world, batch(detection("Apple", (-2.0, -2.0, 0.45))))
     pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
     alts = world("alternatives", {"action": pick["id"]})
     assert [seq_names(s) for s in alts["sequences"]] == [[("NavigatingTo", "apple_1")]]
 
 
 def test_put_down_without_holding_regresses_to_a_pick_up(world: KB) -> None:
-    world("ingest", batch(detection("Apple", (0.5, 0.0, 0.45))))
+    seen(world, batch(detection("Apple", (0.5, 0.0, 0.45))))
     _, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
     world("state", state(x=-1.6, y=1.7))
     first = world("alternatives", {"action": put["id"]})["sequences"][0]
@@ -658,7 +668,7 @@ def test_reach_comes_from_the_ontology(world: KB) -> None:
     outer = float(rows[0]["R"]) + float(rows[0]["X"])  # from the base centre, straight ahead
     verdicts = []
     for dx in (-0.01, 0.01):
-        world("ingest", batch(detection("Apple", (outer + dx, 0.0, 0.44)), stamp=3.0 + dx))
+        seen(world, batch(detection("Apple", (outer + dx, 0.0, 0.44)), stamp=3.0 + dx))
         pick, _ = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
         verdicts.append(conditions(world, pick["id"])["ObjectWithinReach"][0])
         world("map", SCENE_MAP)
@@ -782,7 +792,7 @@ def test_bad_map_entities_are_refused(kb: KB) -> None:
 
 
 def test_resolve_names_the_entity_its_position_and_the_operator(world: KB) -> None:
-    world("ingest", batch(detection("Apple", (0.5, 0.0, 0.45))))
+    seen(world, batch(detection("Apple", (0.5, 0.0, 0.45))))
     pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
     resolved = world("resolve", {"action": pick["id"]})
     apple = resolved["roles"]["objectActedOn"]
@@ -885,7 +895,7 @@ def test_fingers_that_lose_touch_for_a_moment_still_hold_what_they_held(world: K
     lose touch with it for a state or two: the knowledge base lets go of it, and takes it as
     held again when the gripper senses an object within 5 s; later, an object sensed in an
     empty-believed gripper is not taken for the one let go of long ago."""
-    world("ingest", batch(detection("Apple", (1.0, 0.1, 0.45))))
+    seen(world, batch(detection("Apple", (1.0, 0.1, 0.45))))
     pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
     world("outcome", {"action": pick["id"], "success": True})
     world("state", {**state(holding=True), "stamp_s": 1.5})

@@ -4,7 +4,7 @@ was last seen, when it was missed, and every place looked at since (issue 27: so
 from __future__ import annotations
 
 from tests.helpers.kb import KB
-from tests.helpers.kb_world import SCENE_MAP, batch, detection, state
+from tests.helpers.kb_world import SCENE_MAP, batch, detection, seen, state
 from tests.knowledge.test_rules import _camera_looking_down, seq_names
 
 
@@ -36,7 +36,7 @@ def test_an_apple_seen_in_the_box_that_someone_then_shut_is_taken_after_opening_
     kb("state", state(box_1=1.0))
     box = next(e for e in SCENE_MAP["entities"] if e["id"] == "box_1")
     bx, by, bz = box["position_m"]
-    kb("ingest", batch(detection("Apple", (bx, by, bz))))
+    seen(kb, batch(detection("Apple", (bx, by, bz))))
     pick, _ = kb("task", {"task": "TakeAnAppleToPlate"})["actions"]
     accessible = [
         c for c in kb("preconditions", {"action": pick["id"]})["conditions"]

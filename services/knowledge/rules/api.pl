@@ -23,10 +23,11 @@ state, stats, load_ontology), and the checks of what `tell` may assert.
 :- use_module(operators, [action_operator/3, operator_json/2]).
 :- use_module(capability, [robot_operator/5]).
 :- use_module(reach, [free_spot/3]).
+:- use_module(places, [view_point/2]).
 :- use_module(tasks, [action_json/2, choose_action_operator/2, instantiate_task/5]).
 :- use_module(conditions, [
     action_conditions/2, apply_outcome/4, effect/2, effects_hold/1, failed_from_here/2,
-    learn_full/2,
+    learn_full/2, learn_nothing_there/2,
     learn_unreachable/2,
     pre_action_sequences/2, role_subject/4, status_json/2
 ]).
@@ -154,16 +155,10 @@ api(outcome, R, _{action: AN, asserted: As, failure_kind: FK, to_confirm: Cf}) :
     apply_outcome(A, S, Given, As),
     (   S == false, failed_from_here(A, R.get(code, "")) -> learn_unreachable(A, Given) ; true ),
     (   S == false, R.get(code, "") == "not_placed" -> learn_full(A, Given) ; true ),
+    (   S == false, R.get(code, "") == "nothing_grasped" -> learn_nothing_there(A, Given) ; true ),
     (   S == false -> failure_kind(R.get(code, ""), FK) ; FK = "" ),
     (   S == true -> sensed_effects(A, Cf) ; Cf = [] ),
     outcome_stamp(R.get(stamp_s, 0)).
-
-%   The effects of the action that only a reading afterwards shows (confirmedBySensing).
-sensed_effects(A, Names) :-
-    most_specific_type(A, AC),
-    findall(N, ( effect(AC, C), rdf(C, ap:confirmedBySensing, literal(type(_, true))),
-                 iri_name(C, N) ), Ns),
-    sort(Ns, Names).
 
 api(tell, R, _{asserted: N}) :-
     maplist(tell_triple_check, R.triples, Ts),
@@ -189,6 +184,13 @@ api(load_ontology, R, _{path: R.path, triples: N}) :-
     kb_load_ontology(R.path, N).
 
 % ---------------------------------------------------------------------------- helpers
+
+%   The effects of the action that only a reading afterwards shows (confirmedBySensing).
+sensed_effects(A, Names) :-
+    most_specific_type(A, AC),
+    findall(N, ( effect(AC, C), rdf(C, ap:confirmedBySensing, literal(type(_, true))),
+                 iri_name(C, N) ), Ns),
+    sort(Ns, Names).
 
 %   What a failure code says, by the ontology's failure kinds (ap:FailureKind individuals with
 %   their ap:failureCode values): ChanceFailure, ExplainedFailure, or UnexplainedFailure for a
@@ -245,6 +247,11 @@ with_spot(A, toLocation, P, J0, J) :-
     rdf(A, ap:objectActedOn, V), role_subject(A, objectActedOn, V, O), O \== none,
     free_spot(O, P, X-Y), !,
     J = J0.put(spot_xy_m, [X, Y]).
+%   A look at a surface says what to see of it: the whole, or the part earlier frames missed.
+with_spot(A, toLocation, P, J0, J) :-
+    P \== none, \+ rdf(A, ap:objectActedOn, _),
+    view_point(P, X-Y), !,
+    J = J0.put(view_xy_m, [X, Y]).
 with_spot(_, _, _, J, J).
 
 %   A role the outcome names: one the action has, filled with an individual the ABox knows.

@@ -10,6 +10,7 @@
     pre_action_sequences/2,
     learn_unreachable/2,
     learn_full/2,
+    learn_nothing_there/2,
     failed_from_here/2,
     apply_outcome/4,
     achiever/4
@@ -26,7 +27,7 @@ class with an operator whose effect has the same predicate, bound to the same su
 action's own unmet preconditions are regressed first (bounded depth). `perceived` of an object
 nobody sees is achieved by a search (places.pl): opening a closed container that hides its
 contents, or looking at a place not yet covered, where by a storage or placement habit things
-of the object's class are kept or left; most likely habit first, nearest next. `accessible`
+of the object's class are kept or left; by expected cost over likelihood (search_key/3). `accessible`
 (a place that takes objects) is achieved by opening it, `routeOpen` by opening a door, and an
 empty gripper by setting the held object down at the nearest place that takes it.
 */
@@ -37,14 +38,14 @@ empty gripper by setting the held object down at the nearest place that takes it
     class_feature/3, distance_to_robot/2, fresh_individual/3, instance_of/2, iri_name/2,
     is_class/1, most_specific_some/3, most_specific_type/2, number_of/3, position_of/2,
     robot/1, robot_class/1, robot_xy/2, role_property/2, set_number/4, set_string/4,
-    set_value/4, size_of/2, value_of/3, visible/1
+    set_value/4, size_of/2, value_of/3, visible/1, truthy/1, held/1, set_bool/4
 ]).
 :- use_module(operators, [has_operator/1]).
 :- use_module(reach, [workspace_holds/3]).
 :- use_module(places, [
     closed_around/2, doors_to_open/2, habit_place/3, map_place/1, observed/1,
     observed_places_text/1, place_of/2, place_reach/3, place_reach_robot/0, robot_place/1, routeopen_holds/2,
-    search_places/2
+    search_places/2, uncovered_share/2, restart_search/1
 ]).
 :- use_module(perception, [clear_released/1, move_to_cell_of/2]).
 :- use_module(vanished, [vanished_text/2]).
@@ -95,7 +96,8 @@ resolve_role_entity(C, Avoid, E) :-     % just let go of, not seen since (a put-
     max_member(_-E, Released).
 resolve_role_entity(C, Avoid, E) :-
     findall(S-I, ( instance_of(I, C), rdf(I, ap:knowledgeSource, literal(perception)),
-                   visible(I), ( number_of(I, ap:stampS, S0) -> S = S0 ; S = 0 ) ), Seen),
+                   visible(I), confirmed(I),
+                   ( number_of(I, ap:stampS, S0) -> S = S0 ; S = 0 ) ), Seen),
     Seen \== [],
     (   Avoid = only_elsewhere(P)
     ->  exclude({P}/[_-I]>>place_of(I, P), Seen, Elsewhere), Elsewhere \== [],
@@ -108,6 +110,21 @@ resolve_role_entity(C, Avoid, E) :-
 resolve_role_entity(C, Avoid, E) :-
     Avoid \= only_elsewhere(_),
     instance_of(E, C), rdf(E, ap:knowledgeSource, literal(map)), !.
+
+%!  confirmed(+Instance) is semidet.
+%   A perceived instance is acted on only once it is confirmed: seen in at least two frames, or
+%   by a place-level sensor (whose one reading names what is at the place). A one-frame phantom
+%   is never a target.
+confirmed(I) :- number_of(I, ap:detectionCount, N), N >= 2, !.
+confirmed(I) :- value_of(I, ap:seenByPlaceSensor, V), truthy(V), !.
+
+%   A visible instance of C seen in one frame only, the latest first: the robot goes to where it
+%   was seen, so that the frames there confirm it or miss it.
+unconfirmed_sighting(C, I) :-
+    findall(S-J, ( instance_of(J, C), rdf(J, ap:knowledgeSource, literal(perception)),
+                   visible(J), \+ confirmed(J), \+ held(J),
+                   ( number_of(J, ap:stampS, S0) -> S = S0 ; S = 0 ) ), Js),
+    Js \== [], max_member(_-I, Js).
 
 %!  role_subject(+Action, +Role, -Value, -Subject) is det.
 %   Value is what Action's Role names (for performedBy, the robot; none when unbound), Subject
@@ -204,7 +221,10 @@ condition_holds_(perceived, Value, Subject, R) :- !,
     (   Subject \== none, ( rdf(Subject, ap:knowledgeSource, literal(map)) ; visible(Subject) )
     ->  R = true
     ;   iri_name(Value, VN), observed_places_text(Looked),
-        (   is_class(Value), vanished_text(Value, Lost)
+        (   is_class(Value), unconfirmed_sighting(Value, I)
+        ->  iri_name(I, IN),
+            format(string(M), "no confirmed instance of ~w: ~w was seen in one frame only", [VN, IN])
+        ;   is_class(Value), vanished_text(Value, Lost)
         ->  format(string(M), "no visible instance of ~w: ~w", [VN, Lost])
         ;   format(string(M), "no visible instance of ~w (places looked at: ~w)", [VN, Looked])
         ),
@@ -303,7 +323,11 @@ pre_action_sequences(Action, alts(Unmet, Seqs, Scores, Expl)) :-
     (   Unmet == []
     ->  Seqs = [], Scores = [], Expl = "all preconditions hold"
     ;   regression_depth(D),
-        plan_unmet(Action, Unmet, D, Ranked),
+        plan_unmet(Action, Unmet, D, Ranked0),
+        (   Ranked0 == [], searched_class(Action, Unmet, C), restart_search(C)
+        ->  plan_unmet(Action, Unmet, D, Ranked)
+        ;   Ranked = Ranked0
+        ),
         (   Ranked == []
         ->  Seqs = [], Scores = [], unmet_reasons(Unmet, Rs),
             format(string(Expl), "no action sequence can make the preconditions hold: ~w", [Rs])
@@ -313,13 +337,18 @@ pre_action_sequences(Action, alts(Unmet, Seqs, Scores, Expl)) :-
         )
     ).
 
+%   The class an unmet perceived condition searches for.
+searched_class(Action, Unmet, C) :-
+    member(st(_, perceived, Role, none, false, _), Unmet),
+    role_subject(Action, Role, Value, _), is_class(Value), !, C = Value.
+
 %!  sequence_score(+Action, +Ranked, -Score) is det.
 %   What placed a step sequence where it stands in the ranking: the unmet condition it makes
 %   hold (conditions in ontology order), the storage-habit likelihood of the container it
 %   opens (for a search), and the distance from the robot to the entity it ends acting on.
 sequence_score(Action, goal(Pred, Role)-Steps,
                _{addresses: PredS, role: Role, habit_likelihood: L, distance_m: Dist,
-                 steps: N}) :-
+                 steps: N, cost_s: Cost}) :-
     atom_string(Pred, PredS),
     length(Steps, N),
     last(Steps, step(_, Binding)),
@@ -329,12 +358,57 @@ sequence_score(Action, goal(Pred, Role)-Steps,
     ->  L = L0
     ;   L = null
     ),
-    (   distance_to_robot(Target, D0) -> Dist = D0 ; Dist = null ).
+    (   distance_to_robot(Target, D0) -> Dist = D0 ; Dist = null ),
+    sequence_cost_s(Steps, Cost).
 
-%   The most likely storage or placement habit that puts things like Value at place K.
+search_steps(open(K), D, Steps) :- achieve(open, K, K, D, Steps).
+search_steps(look(P), D, Steps) :- achieve(observed, P, P, D, Steps).
+
+%!  search_key(+Value, +Steps, -Key) is det.
+%   The rank of one step of a search (lowest first): what it is expected to cost over how likely
+%   it is to find the thing, the order that finds it soonest on average when each place is
+%   tried once (Smith's rule). The cost is the drive from where the robot stands to the place
+%   at its driving speed and the expected duration of each action (sequence_cost_s/2); the
+%   likelihood is the most likely habit that puts things like Value there.
+search_key(Value, Steps, Key) :-
+    sequence_cost_s(Steps, Cost),
+    last(Steps, step(_, Binding)),
+    (   is_list(Binding) -> last(Binding, _-Target) ; Binding = _-Target ),
+    (   habit_likelihood(Value, Target, L), L > 0 -> Key is Cost / L ; Key is Cost * 1.0e6 ).
+
+%!  sequence_cost_s(+Steps, -Seconds) is det.
+%   What a sequence of steps at one place is expected to take: the drive there (the distance
+%   from the robot at its class's drivingSpeedMPerS) and each step's expectedDurationS (its
+%   class's or the nearest superclass's, 0 when none says).
+sequence_cost_s(Steps, Cost) :-
+    last(Steps, step(_, Binding)),
+    (   is_list(Binding) -> last(Binding, _-Target) ; Binding = _-Target ),
+    (   distance_to_robot(Target, Dist) -> true ; Dist = 0.0 ),
+    driving_speed(V),
+    foldl([step(AC, _), C0, C]>>(expected_duration_s(AC, S), C is C0 + S), Steps, 0.0, Work),
+    Cost is Dist / V + Work.
+
+expected_duration_s(AC, S) :-
+    (   rdfs_subclass_of(AC, Sup), number_of(Sup, ap:expectedDurationS, S0) -> S = S0 ; S = 0.0 ).
+
+driving_speed(V) :-
+    (   robot_class(RC), rdfs_subclass_of(RC, Sup), number_of(Sup, ap:drivingSpeedMPerS, V0),
+        V0 > 0
+    ->  V = V0
+    ;   V = 0.5
+    ).
+
+%   How likely place K holds a thing like Value: the most likely storage or placement habit
+%   that puts such things at places of K's class, its likelihood shared among the map's places
+%   of that class (the habit says a table holds it, not which), and, for a surface that frames
+%   covered in part, only the part not covered yet (what was seen there did not show it).
 habit_likelihood(Value, K, L) :-
     (   is_class(Value) -> OC = Value ; most_specific_type(Value, OC) ),
-    aggregate_all(max(L0), ( habit_place(OC, PC, L0), instance_of(K, PC) ), L).
+    aggregate_all(max(L0), ( habit_place(OC, PC, LH), instance_of(K, PC),
+                             aggregate_all(count, ( instance_of(Q, PC), map_place(Q) ), N),
+                             L0 is LH / max(N, 1) ),
+                  L1),
+    (   uncovered_share(K, F) -> L is L1 * F ; L = L1 ).
 
 unmet_reasons(Unmet, Text) :-
     findall(R, member(st(_, _, _, _, _, R), Unmet), Rs),
@@ -363,12 +437,19 @@ first_of_each_sequence([G-S|Rest], Seen, Out) :-
 %!  achieve(+Pred, +Value, +Subject, +Depth, -Steps) is nondet.
 %   Steps is a list of step(ActionClass, Role-Entity) that brings about Pred of Subject.
 achieve(_, _, _, D, _) :- D =< 0, !, fail.
+achieve(perceived, Value, _, D, Steps) :-        % seen once: go and look again first
+    is_class(Value), unconfirmed_sighting(Value, I),
+    (   closed_around(I, K)                         % shut in since: open it to look again
+    ->  achieve(open, K, K, D, Steps)
+    ;   achieve(withinReach, I, I, D, Steps)
+    ),
+    Steps \== [].
 achieve(perceived, Value, _, D, Steps) :- !,     % a search step is the achiever itself
     search_places(Value, Items),
-    member(Item, Items),
-    (   Item = open(K) -> achieve(open, K, K, D, Steps)
-    ;   Item = look(P), achieve(observed, P, P, D, Steps)
-    ).
+    findall(Key-S, ( member(Item, Items), search_steps(Item, D, S), search_key(Value, S, Key) ),
+            Pairs0),
+    keysort(Pairs0, Pairs),
+    member(_-Steps, Pairs).
 achieve(accessible, _, Subject, D, Steps) :- !,
     Subject \== none,
     ( closed_around(Subject, K) -> Target = K ; Target = Subject ),
@@ -495,6 +576,22 @@ instantiate_step(For, step(AC, Binding), Action) :-
 %!  learn_unreachable(+Action) is det.
 %   The reach radius is a model; the executor knows better. When it reports `not_reachable`,
 %   the subject is out of reach from this base pose (within 5 cm) until the robot moves.
+%!  learn_nothing_there(+Action, +Given) is det.
+%   A pick whose fingers closed on nothing (`nothing_grasped`) felt that the object is not where
+%   it was believed: a reading of the hand, like a frame that misses it. The object is believed
+%   there no more (not visible, missed now), so the preconditions fail at once and the search
+%   starts again (someone may have moved it) instead of the same grasp being tried again; a
+%   frame that shows it where it was brings it back.
+learn_nothing_there(Action, Given) :-
+    (   outcome_subject(Action, Given, objectActedOn, O), O \== none,
+        rdf(O, ap:knowledgeSource, literal(perception)), \+ held(O)
+    ->  robot(R), ( number_of(R, ap:stampS, T) -> true ; T = 0 ),
+        set_bool(O, ap:visible, false, perception),
+        set_number(O, ap:notSeenSinceS, T, perception),
+        rdf_retractall(_, ap:coveredCellsMask, _, perception)
+    ;   true
+    ).
+
 learn_unreachable(Action, Given) :-
     robot_xy(X, Y),
     forall(( member(Role, [objectActedOn, toLocation]),

@@ -57,6 +57,11 @@ ingest_batch(B, _{created: NC, updated: NU, unknown_labels: Unknown, unseen: NH}
     mark_unseen(B, Matched, Unseen0),
     mark_unseen_at_places(B, Matched, Unseen1),
     append(Unseen0, Unseen1, Unseen),
+    (   Unseen \== []   % something vanished: what frames covered before may hold it now
+    ->  rdf_retractall(_, ap:coveredCellsMask, _, perception),
+        mark_observed(B)
+    ;   true
+    ),
     length(Created, NC), length(Updated, NU), length(Unseen, NH),
     sort(Unk, Unknown).
 
@@ -85,6 +90,10 @@ ingest_detection(B, Pass, D, s(C0, U0, K0, L0), s(C, U, K, L)) :-
 
 record_perceived(I, B, D, Class, P) :-
     record_detection(I, B.stamp_s, B.camera, D, P, perception),
+    (   B.get(observed_places, []) \== []     % a place-level sensor: one reading confirms
+    ->  set_bool(I, ap:seenByPlaceSensor, true, perception)
+    ;   true
+    ),
     move_to_cell(Class, I, P),
     clear_released(I).
 

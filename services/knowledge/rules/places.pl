@@ -14,7 +14,10 @@
     in_view_within/3,
     mark_unseen_at_places/3,
     track_at_place/5,
-    closed_around/2
+    closed_around/2,
+    view_point/2,
+    uncovered_share/2,
+    restart_search/1
 ]).
 
 /** <module> Places, rooms and doors, and the search for what nobody has seen
@@ -197,10 +200,30 @@ habit_place(OC, PC, L) :-
 %   When the sensors lost an instance of the class (notSeenSinceS: it was not where they looked),
 %   someone may have put it anywhere since: only a reading after that moment covers a place for
 %   this search. Since = 0 when none was lost.
+%   A search that came up empty before anything was seen starts over once as well (from the
+%   moment it ended: restart_search/1).
 lost_since(OC, Since) :-
     findall(T, ( instance_of(I, OC), rdf(I, ap:knowledgeSource, literal(perception)),
-                 \+ visible(I), number_of(I, ap:notSeenSinceS, T) ), Ts),
+                 \+ visible(I), number_of(I, ap:notSeenSinceS, T) ), Ts0),
+    (   robot(R), number_of(R, ap:searchRestartedAtS, T0) -> Ts = [T0|Ts0] ; Ts = Ts0 ),
     ( Ts == [] -> Since = 0 ; max_list(Ts, Since) ).
+
+%!  restart_search(+Class) is semidet.
+%   The search for Class covered every place without a sight of one, and none was ever lost:
+%   in a world others change, it may have been put where the robot looked before (the box it
+%   saw empty). The first time, the search starts over: places count as covered only by
+%   readings from now on (searchRestartedAtS on the robot, the cells frames covered are
+%   forgotten). Fails when it started over already or an instance was lost (then the "nowhere"
+%   failure says where it was last seen).
+restart_search(C) :-
+    robot(R), \+ rdf(R, ap:searchRestartedAtS, _),
+    \+ ( instance_of(I, C), rdf(I, ap:knowledgeSource, literal(perception)),
+          number_of(I, ap:notSeenSinceS, _) ),
+    findall(S, ( number_of(R, ap:stampS, S) ; map_place(P), number_of(P, ap:observedAtS, S) ),
+            Ss),
+    max_list([0|Ss], T),    % what the last reading covered counts (the robot stands there)
+    set_number(R, ap:searchRestartedAtS, T, state),
+    rdf_retractall(_, ap:coveredCellsMask, _, perception).
 
 search_item(K, Since, Item) :-
     \+ ( number_of(K, ap:observedAtS, S), S >= Since ),
@@ -216,8 +239,11 @@ hides_contents(K) :-
 shut(P) :- hides_contents(P), rdf(P, ap:containerState, ap:'ClosedState').
 
 %!  observed(+Place) is semidet.
-%   A reading has covered Place (observedAtS).
-observed(P) :- number_of(P, ap:observedAtS, _).
+%   A reading has covered Place (observedAtS) since the last time the sensors missed anything
+%   where it was (before that, what it showed may have changed: someone moved things).
+observed(P) :-
+    number_of(P, ap:observedAtS, S),
+    rdf_global_id(ap:'Object', Thing), lost_since(Thing, Since), S >= Since.
 
 first_item_per_place([], _, []).
 first_item_per_place([I|Is], Seen, Out) :-
@@ -339,6 +365,33 @@ surface_cells(P, Cells) :-
             Cells).
 
 size_of(P, L, W, H) :- size_of(P, L-W-H).
+
+%!  uncovered_share(+Place, -Share) is semidet.
+%   A surface that frames covered only part of: the share of its cells not covered yet.
+uncovered_share(P, F) :-
+    number_of(P, ap:coveredCellsMask, M0), M is integer(M0), M =\= 0,
+    surface_cells(P, Cells), length(Cells, N),
+    aggregate_all(count, ( between(0, N, K), K < N, M /\ (1 << K) =:= 0 ), Left),
+    Left > 0, F is Left / N.
+
+%!  view_point(+Place, -XY) is semidet.
+%   Where on a surface a look is to see (NavigateToRequest.view_xy_m): the centre of the part
+%   earlier frames left uncovered, else the surface's centre. No view point for a container.
+view_point(P, XY) :- uncovered_centre(P, XY), !.
+view_point(P, X-Y) :- surface_cells(P, _), position_of(P, X-Y-_).
+
+%!  uncovered_centre(+Place, -XY) is semidet.
+%   A surface that frames covered only part of (coveredCellsMask, some cells but not all): the
+%   centre of the cells not covered yet, X-Y in the world frame. The next look at it goes to the
+%   side nearest this point (NavigateToRequest.view_xy_m) instead of where the last one stood.
+uncovered_centre(P, X-Y) :-
+    number_of(P, ap:coveredCellsMask, M0), M is integer(M0), M =\= 0,
+    surface_cells(P, Cells),
+    findall(CX-CY, ( nth0(K, Cells, Corners), M /\ (1 << K) =:= 0,
+                     cell_centre(Corners, CX-CY-_) ), Left),
+    Left \== [],
+    foldl([AX-AY, SX0-SY0, SX-SY]>>(SX is SX0 + AX, SY is SY0 + AY), Left, 0-0, TX-TY),
+    length(Left, N), X is TX / N, Y is TY / N.
 
 local_to_world(X-Y-Z, Co, Si, LX-LY, WX-WY-Z) :-
     WX is X + Co * LX - Si * LY,

@@ -1,0 +1,77 @@
+"""The search for what nobody has seen (issue 27, part 5): where a look goes, in what order."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+
+from tests.helpers.kb import KB
+from tests.helpers.kb_world import SCENE_MAP, batch, detection, state
+from tests.knowledge.test_rules import _camera_looking_down
+
+
+@pytest.fixture()
+def world(kb: KB) -> KB:
+    kb("map", SCENE_MAP)
+    kb("state", state())
+    return kb
+
+
+def _look_at(world: KB, place: str) -> dict[str, Any]:
+    """The resolved toLocation of the search's look at `place`."""
+    task = world("task", {"task": "TakeAnAppleToPlate"})
+    alts = world("alternatives", {"action": task["actions"][0]["id"]})
+    for seq in alts["sequences"]:
+        if [(a["class"], a["to_location"]) for a in seq] == [("LookingAt", place)]:
+            binding: dict[str, Any] = world("resolve", {"action": seq[0]["id"]})["roles"]
+            return binding["toLocation"]
+    raise AssertionError(f"no look at {place} among {alts['sequences']}")
+
+
+def test_a_look_at_a_table_seen_in_part_goes_to_see_the_rest(world: KB) -> None:
+    # table_1: top 0.8 x 0.6 m around (1.0, 0.0), cells of 3 x 2. From x = 0.6 the frame covers
+    # the near two thirds: the next look is to see the far third, centred at x 1.25
+    assert _look_at(world, "table_1")["view_xy_m"] == [1.0, 0.0]  # nothing seen yet: the whole
+    world("ingest", batch(**_camera_looking_down(0.6, 0.0, 1.6)))
+    view = _look_at(world, "table_1")["view_xy_m"]
+    assert view == pytest.approx([1.0 + 0.37 * 2 / 3, 0.0], abs=1e-6)
+    world("ingest", batch(stamp=3.0, **_camera_looking_down(1.4, 0.0, 1.6)))
+    tasks = world("task", {"task": "TakeAnAppleToPlate"})
+    alts = world("alternatives", {"action": tasks["actions"][0]["id"]})
+    looks = [a["to_location"] for seq in alts["sequences"] for a in seq]
+    assert "table_1" not in looks  # covered whole: no look at it is left
+
+
+def _mask(world: KB, place: str) -> int | None:
+    sols = world("ask", {"goal": f"rdf(ap:{place}, ap:coveredCellsMask, L), literal_value(L, M)"})
+    return int(sols["solutions"][0]["M"]) if sols["solutions"] else None
+
+
+def test_once_something_vanished_a_surface_is_covered_again_from_nothing(world: KB) -> None:
+    near, far = _camera_looking_down(0.6, 0.0, 1.6), _camera_looking_down(1.4, 0.0, 1.6)
+    world("ingest", batch(detection("Apple", (0.8, 0.0, 0.61)), **near))
+    world("ingest", batch(detection("Apple", (0.8, 0.0, 0.61)), stamp=2.5, **near))
+    world("ingest", batch(stamp=3.0, **far))
+    assert _mask(world, "table_1") == 0b111111  # every cell, over the two views
+    # the apple is not where it lay: missed twice in view, so it vanished; what was covered
+    # before it vanished no longer counts, and the frame that missed it covers anew
+    world("ingest", batch(stamp=4.0, **near))
+    world("ingest", batch(stamp=5.0, **near))
+    assert _mask(world, "table_1") == 0b001111  # the near two thirds only
+
+
+def test_a_search_that_found_nothing_starts_over_once(world: KB) -> None:
+    """Every place covered and no apple ever seen: in a world others change, it may have been
+    put where the robot looked before, so the search starts over once; then it ends."""
+    pick = world("task", {"task": "TakeAnAppleToPlate"})["actions"][0]
+    everywhere = ["box_1", "drawer_1", "table_1", "table_2", "plate_1"]
+    world("state", state(box_1=1.0, drawer_1=1.0))
+    world("ingest", batch(observed_places=everywhere, stamp=3.0))
+    world("ingest", batch(observed_places=["box_1"], stamp=4.0))  # where the robot stands now
+    again = world("alternatives", {"action": pick["id"]})["sequences"]
+    looked = {a["to_location"] or a["object_acted_on"] for seq in again for a in seq}
+    assert looked >= {"table_1", "table_2", "drawer_1"} and "box_1" not in looked
+    world("state", {**state(box_1=1.0, drawer_1=1.0), "stamp_s": 5.0})
+    world("ingest", batch(observed_places=everywhere, stamp=6.0))
+    assert world("alternatives", {"action": pick["id"]})["sequences"] == []
