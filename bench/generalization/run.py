@@ -1,7 +1,7 @@
 """Random-room benchmark: how the system does in rooms nobody wrote.
 
     .venv/bin/python bench/generalization/run.py [--rooms 20] [--seeds 0] [--baseline]
-        [--out results.json]
+        [--events] [--out results.json]
 
 Rooms come from `services/executor/generate.py` (`artprof scenes generate`), drawn from
 `--room-seed`. Each room runs twice per seed:
@@ -18,7 +18,9 @@ It prints rooms feasible, success over feasible rooms, executed actions against 
 the failures grouped by reason, and runs per hour (the oracle's and the system's wall time
 together, start-ups included). `--baseline` runs the system a second time in every room with
 the frame pipeline before issue 28 (`bench.common.PIPELINE_BEFORE_28`) and prints the ratio of
-runs per hour, and the baseline's own success. Nothing here asserts a time or a rate.
+runs per hour, and the baseline's own success. `--events` gives every room one or two events
+(someone moves, takes or shuts things: `events.py` says how those runs are judged). Nothing here
+asserts a time or a rate.
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ sys.path.insert(0, str(ROOT))
 
 from artprof.system.runner import RunOptions, run_task  # noqa: E402
 from bench.common import PIPELINE_BEFORE_28, head_commit, write_results  # noqa: E402
+from bench.generalization import events  # noqa: E402
 from schemas.executor import ActionResult  # noqa: E402
 from services.executor.actions import Executor  # noqa: E402
 from services.executor.generate import write_rooms  # noqa: E402
@@ -125,13 +128,26 @@ def pace(rows: list[dict[str, Any]], baseline: bool) -> dict[str, Any]:
     return out
 
 
-def one_room(path: Path, seed: int, room: dict[str, Any], baseline: bool) -> dict[str, Any]:
-    """The oracle and the system (and, with `baseline`, the pre-28 pipeline) in one room."""
+def one_room(
+    path: Path, seed: int, room: dict[str, Any], baseline: bool, with_events: bool = False
+) -> dict[str, Any]:
+    """The oracle and the system (and, with `baseline`, the pre-28 pipeline) in one room; with
+    `with_events`, the oracle in the room without its events and the system judged on the
+    world's truth (`events.py`)."""
     t0 = time.monotonic()
-    possible, oracle_n, why = oracle(path, seed, room)
+    calm = events.without_events(path, path.parent) if with_events else path
+    possible, oracle_n, why = oracle(calm, seed, room)
     oracle_wall_s = time.monotonic() - t0
     loads = not why.startswith("the scene does not load")  # else no system either
-    ran = system_run(path, seed, None) if loads else failed_to_load(why)
+    ran: dict[str, Any]
+    if not loads:
+        ran = failed_to_load(why) | {"truth": None}
+    elif with_events:
+        t1 = time.monotonic()
+        ran = events.system_run(path, seed) | {"wall_s": 0.0}
+        ran["wall_s"] = round(time.monotonic() - t1, 3)
+    else:
+        ran = system_run(path, seed, None)
     base = None
     if baseline:
         base = system_run(path, seed, PIPELINE_BEFORE_28) if loads else ran
@@ -154,7 +170,99 @@ def one_room(path: Path, seed: int, room: dict[str, Any], baseline: bool) -> dic
             "baseline_success": bool(base["success"]),
             "baseline_wall_s": base["wall_s"],
         }
+    if with_events:
+        row |= events.judge(room, ran) | {"executed_actions": len(ran["actions"])}
     return row
+
+
+def run_rooms(ns: argparse.Namespace) -> list[dict[str, Any]]:
+    """Every room of the draw, each seed: the oracle and the system (`one_room`)."""
+    rows: list[dict[str, Any]] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        index = write_rooms(ns.rooms, ns.room_seed, Path(tmp), events=ns.events)
+        for room in index:
+            path = Path(tmp) / room["file"]
+            for seed in ns.seeds:
+                row = one_room(path, seed, room, ns.baseline, ns.events)
+                rows.append(row)
+                verdict = (
+                    f"ok {row['oracle_actions']}"
+                    if row["feasible"]
+                    else f"infeasible ({row['oracle_failure'][:70]})"
+                )
+                extra = ""
+                if ns.events:
+                    extra = f"; events {'+'.join(row['event_kinds'])}: " + (
+                        ("true" if row["true_in_world"] else "NOT TRUE")
+                        if row["target_exists"]
+                        else ("nowhere" if row["nowhere"] else "NO NOWHERE FAILURE")
+                    )
+                print(
+                    f"{room['scene']} seed {seed} apple {row['apple']}: oracle {verdict}; "
+                    f"system {'done' if row['success'] else 'FAILED'} "
+                    f"{row['executed_actions']} actions{extra}"
+                )
+    return rows
+
+
+def summarise(rows: list[dict[str, Any]], ns: argparse.Namespace) -> dict[str, Any]:
+    """Rooms feasible, done, the actions against the oracle's (all, and by where the apple
+    is: the room's class), failures, pace; with events, the events' figures."""
+    feasible = [r for r in rows if r["feasible"] and r.get("target_exists", True)]
+    done = [r for r in feasible if (r["done"] if ns.events else r["success"])]
+    ratios = [r["executed_actions"] / r["oracle_actions"] for r in done if r["oracle_actions"]]
+    by_class: dict[str, list[float]] = {}
+    for r in done:
+        if r["oracle_actions"]:
+            by_class.setdefault(r["apple"], []).append(r["executed_actions"] / r["oracle_actions"])
+    failures = Counter(reason_kind(r["reason"]) for r in feasible if r not in done)
+    infeasible = Counter(reason_kind(r["oracle_failure"]) for r in rows if not r["feasible"])
+    summary = {
+        "runs": len(rows),
+        "feasible": len(feasible),
+        "feasible_share": len(feasible) / len(rows) if rows else None,
+        "done_of_feasible": len(done),
+        "success_rate": len(done) / len(feasible) if feasible else None,
+        "mean_ratio": statistics.fmean(ratios) if ratios else None,
+        "ratio_by_class": {k: statistics.fmean(v) for k, v in sorted(by_class.items())},
+        "failures_by_reason": dict(failures.most_common()),
+        "infeasible_by_reason": dict(infeasible.most_common()),
+        **pace(rows, ns.baseline),
+    }
+    if ns.events:
+        summary["events"] = events.summarise(rows)
+    return summary
+
+
+def report(summary: dict[str, Any], baseline: bool) -> None:
+    s = summary
+    print(
+        f"rooms feasible {s['feasible']}/{s['runs']}; done {s['done_of_feasible']}/"
+        f"{s['feasible']} feasible; "
+        + (f"executed/oracle actions mean {s['mean_ratio']:.2f}x" if s["mean_ratio"] else "")
+    )
+    for cls, ratio in s["ratio_by_class"].items():
+        print(f"  apple {cls}: {ratio:.2f}x the oracle's actions")
+    print(f"runs per hour {s['runs_per_hour']:.0f}", end="")
+    if baseline:
+        print(
+            f"; with the frame pipeline before issue 28 {s['baseline_runs_per_hour']:.0f}: "
+            f"{s['runs_per_hour_ratio']:.2f}x (baseline done {s['baseline_done']})"
+        )
+    else:
+        print()
+    if "events" in s:
+        e = s["events"]
+        print(
+            f"events: target still there {e['fetch_done']}/{e['fetch_runs']} done; target taken "
+            f"away {e['removed_answered']}/{e['removed_runs']} ended 'nowhere' within "
+            f"{events.NOWHERE_WITHIN} actions (most actions {e['removed_actions_max']}); "
+            f"said done but not true {e['said_done_not_true']}"
+        )
+    for reason, n in s["failures_by_reason"].items():
+        print(f"  system failed {n}x: {reason}")
+    for reason, n in s["infeasible_by_reason"].items():
+        print(f"  oracle failed {n}x: {reason}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -167,66 +275,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--baseline", action="store_true", help="also run the frame pipeline before issue 28"
     )
+    parser.add_argument(
+        "--events", action="store_true", help="one or two events in every room (events.py)"
+    )
     parser.add_argument("--out", type=Path, default=None)
     ns = parser.parse_args(argv)
-    rows: list[dict[str, Any]] = []
-    with tempfile.TemporaryDirectory() as tmp:
-        index = write_rooms(ns.rooms, ns.room_seed, Path(tmp))
-        for room in index:
-            path = Path(tmp) / room["file"]
-            for seed in ns.seeds:
-                row = one_room(path, seed, room, ns.baseline)
-                rows.append(row)
-                verdict = (
-                    f"ok {row['oracle_actions']}"
-                    if row["feasible"]
-                    else f"infeasible ({row['oracle_failure'][:70]})"
-                )
-                print(
-                    f"{room['scene']} seed {seed} apple {row['apple']}: oracle {verdict}; "
-                    f"system {'done' if row['success'] else 'FAILED'} "
-                    f"{row['executed_actions']} actions"
-                )
-    feasible = [r for r in rows if r["feasible"]]
-    done = [r for r in feasible if r["success"]]
-    ratios = [r["executed_actions"] / r["oracle_actions"] for r in done if r["oracle_actions"]]
-    failures = Counter(reason_kind(r["reason"]) for r in feasible if not r["success"])
-    infeasible = Counter(reason_kind(r["oracle_failure"]) for r in rows if not r["feasible"])
-    summary = {
-        "runs": len(rows),
-        "feasible": len(feasible),
-        "feasible_share": len(feasible) / len(rows) if rows else None,
-        "done_of_feasible": len(done),
-        "success_rate": len(done) / len(feasible) if feasible else None,
-        "mean_ratio": statistics.fmean(ratios) if ratios else None,
-        "failures_by_reason": dict(failures.most_common()),
-        "infeasible_by_reason": dict(infeasible.most_common()),
-        **pace(rows, ns.baseline),
-    }
-    print(
-        f"rooms feasible {len(feasible)}/{len(rows)}; done {len(done)}/{len(feasible)} feasible; "
-        + (f"executed/oracle actions mean {summary['mean_ratio']:.2f}x" if ratios else "")
-    )
-    print(f"runs per hour {summary['runs_per_hour']:.0f}", end="")
-    if ns.baseline:
-        print(
-            f"; with the frame pipeline before issue 28 {summary['baseline_runs_per_hour']:.0f}: "
-            f"{summary['runs_per_hour_ratio']:.2f}x (baseline done {summary['baseline_done']})"
-        )
-    else:
-        print()
-    for reason, n in failures.most_common():
-        print(f"  system failed {n}x: {reason}")
-    for reason, n in infeasible.most_common():
-        print(f"  oracle failed {n}x: {reason}")
-    commit = head_commit(ROOT)
+    rows = run_rooms(ns)
+    summary = summarise(rows, ns)
+    report(summary, ns.baseline)
     write_results(
         ns.out,
         {
             "room_seed": ns.room_seed,
             "seeds": ns.seeds,
-            "commit": commit or None,
+            "commit": head_commit(ROOT) or None,
             "sensing": SENSING,
+            "events": ns.events,
             "summary": summary,
             "runs": rows,
         },

@@ -14,6 +14,7 @@ from bench.tables.grasp import friction_rows, grasp_rows
 from bench.tables.knowledge import knowledge_rows, load_rows, soak_rows
 from bench.tables.perception import accuracy_rows, perception_rows, training_rows
 from bench.tables.profile import profile_rows
+from bench.tables.rooms import rooms_events_rows, search_rows
 from bench.tables.runs import (
     executor_rows,
     generalization_rows,
@@ -28,7 +29,7 @@ TABLES: dict[str, list[Callable[[], list[Row]]]] = {
     "perception": [executor_rows, perception_rows, accuracy_rows, training_rows],
     "runs": [run_rows, recording_rows, planner_rows, pyrobosim_rows],
     "profile": [profile_rows],
-    "random-rooms": [generalization_rows],
+    "random-rooms": [generalization_rows, search_rows, rooms_events_rows],
     "grasps": [grasp_rows, friction_rows],
     "goals": [goals_rows, goals_events_rows],
 }

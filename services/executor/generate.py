@@ -22,9 +22,13 @@ from __future__ import annotations
 import json
 import math
 import random
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import msgspec
+
+from services.executor.generate_events import draw_events
 from services.executor.layout import check_layout, check_reachable
 from simulator.catalog import load_catalog
 from simulator.compose import compose
@@ -215,6 +219,8 @@ def to_toml(scene: SceneFile) -> str:
             if not fields.get("open_fraction"):
                 fields.pop("open_fraction", None)
             lines += [f"[[{group}]]", *table(fields), ""]
+    for event in scene.events:
+        lines += ["[[events]]", *table(dict(event)), ""]
     return "\n".join(lines)
 
 
@@ -222,16 +228,57 @@ def _fields(struct: Any) -> dict[str, Any]:
     return {f: getattr(struct, f) for f in struct.__struct_fields__}
 
 
-def write_rooms(count: int, seed: int, out: Path) -> list[dict[str, Any]]:
-    """Write `count` rooms drawn from `seed` into `out`, with `index.json`; return the index."""
+def _spot_on(scene: SceneFile) -> Callable[[random.Random, str], tuple[float, float]]:
+    """Where on each table of `scene` the target may be left (`generate_events.SpotOn`): a spot
+    `_on_top` draws beside what already stands there, in world x, y."""
+    catalog = load_catalog()
+    # beyond the apple's own radius, what the room's jitter can move a spot near a table's edge
+    # (3 cm and 3 deg) and the event's own margin (2 cm), so the spot is on the table for every
+    # seed
+    radius = catalog.templates["apple"].footprint_m() + 0.06
+
+    def spot(rng: random.Random, table_id: str) -> tuple[float, float]:
+        table = next(f for f in scene.furniture if f.id == table_id)
+        assert table.size_m is not None
+        taken = []
+        for e in [*scene.furniture, *scene.objects]:
+            if e.parent == table_id and e.id != "apple_1":
+                template = catalog.templates[e.template]
+                r = (
+                    (template.half_size_m[0] + 0.01)
+                    if template.dish and template.half_size_m
+                    else template.footprint_m()
+                )
+                taken.append((e.x_m, e.y_m, r))
+        lx, ly = _on_top(rng, table.size_m[0] / 2, table.size_m[1] / 2, radius, taken)
+        c, s = math.cos(math.radians(table.yaw_deg)), math.sin(math.radians(table.yaw_deg))
+        return table.x_m + c * lx - s * ly, table.y_m + s * lx + c * ly
+
+    return spot
+
+
+def write_rooms(count: int, seed: int, out: Path, events: bool = False) -> list[dict[str, Any]]:
+    """Write `count` rooms drawn from `seed` into `out`, with `index.json`; return the index.
+    With `events`, each room also holds one or two events (`generate_events.draw_events`,
+    drawn from a generator of their own so the rooms are the same with or without), and its
+    index entry lists them and whether its target still exists at the end."""
     rng = random.Random(seed)
+    event_rng = random.Random(f"events {seed}")
     out.mkdir(parents=True, exist_ok=True)
     index = []
     for k in range(count):
         name = f"room_{seed}_{k:03d}"
         scene, target = generate_room(rng, name)
-        path = out / f"{name}.toml"
-        path.write_text(to_toml(scene))
-        index.append({"scene": name, "file": path.name, "target": "apple_1", **target})
+        entry = {"scene": name, "file": f"{name}.toml", "target": "apple_1", **target}
+        if events:
+            drawn, kinds = draw_events(event_rng, scene, entry, _spot_on(scene))
+            scene = msgspec.structs.replace(scene, events=[msgspec.to_builtins(e) for e in drawn])
+            entry |= {
+                "events": [msgspec.to_builtins(e) for e in drawn],
+                "event_kinds": kinds,
+                "target_exists": "removed" not in kinds,
+            }
+        (out / entry["file"]).write_text(to_toml(scene))
+        index.append(entry)
     (out / "index.json").write_text(json.dumps({"seed": seed, "rooms": index}, indent=2))
     return index

@@ -3,14 +3,20 @@
 from __future__ import annotations
 
 import json
+import random
 from pathlib import Path
 
+import msgspec
 import pytest
 
+from schemas.events import check_shape
+from services.executor.actions import Executor
 from services.executor.generate import WALL_GAP_M, write_rooms
+from services.executor.generate_events import draw_events
 from services.executor.layout import check_layout
 from simulator.compose import compose
 from simulator.scene import load_scene
+from simulator.world import World
 from tests.helpers.processes import artprof_cli
 
 
@@ -84,3 +90,50 @@ def test_the_cli_writes_rooms_and_says_what_it_wrote(tmp_path: Path) -> None:
         "room_4_000.toml",
         "room_4_001.toml",
     ]
+
+
+def test_drawn_events_are_one_or_two_never_two_about_the_target() -> None:
+    scene = load_scene(Path("simulator/scenes/scene4.toml"))
+    target = {"target": "apple_1", "kind": "drawer", "parent": "drawer_1", "open": False}
+    seen: set[str] = set()
+    rng = random.Random(4)
+    for _ in range(200):
+        drawn, kinds = draw_events(rng, scene, target, lambda _rng, table: (0.5, 0.25))
+        assert 1 <= len(drawn) == len(kinds) <= 2
+        assert not {"moved", "removed"} <= set(kinds)
+        check_shape(drawn, "drawn")
+        for event, kind in zip(drawn, kinds, strict=True):
+            effect, what = event.effect
+            assert {"moved": "move", "closed": "close", "removed": "remove"}[kind] == effect
+            if kind == "moved":
+                assert what == "apple_1" and event.onto not in (None, "drawer_1")
+                if event.onto.startswith("table_"):  # where a person would leave it on a table
+                    assert (event.x_m, event.y_m) == (0.5, 0.25)
+            if kind == "closed":  # the apple's drawer, shut just before the grasp
+                assert (what, event.before) == ("drawer_1", "pick_up")
+            if kind == "removed":  # only once the robot has seen it: before the grasp
+                assert (what, event.before) == ("apple_1", "pick_up")
+        seen |= set(kinds)
+    assert seen == {"moved", "closed", "removed"}
+
+
+@pytest.mark.slow  # writes several rooms and loads them: seconds each
+def test_rooms_with_events_are_the_same_rooms_and_their_events_load(tmp_path: Path) -> None:
+    plain = write_rooms(4, 11, tmp_path / "plain")
+    eventful = write_rooms(4, 11, tmp_path / "events", events=True)
+    assert json.loads((tmp_path / "events" / "index.json").read_text())["rooms"] == eventful
+    for a, b in zip(plain, eventful, strict=True):
+        assert {
+            k: v for k, v in b.items() if k not in ("events", "event_kinds", "target_exists")
+        } == a
+        assert b["target_exists"] == ("removed" not in b["event_kinds"])
+        scene = load_scene(tmp_path / "events" / b["file"])
+        assert scene.events == b["events"] and 1 <= len(scene.events) <= 2
+        assert msgspec.structs.replace(scene, events=[]) == load_scene(
+            tmp_path / "plain" / a["file"]
+        )
+        ex = Executor(World(tmp_path / "events" / b["file"], seed=0))  # refuses unknown ids
+        try:
+            assert len(ex.events.events) == len(scene.events)
+        finally:
+            ex.world.close()

@@ -1,0 +1,69 @@
+"""Random events for generated rooms (`artprof scenes generate --events`, issue 27 part 4).
+
+Each room gets one or two of the things a person does at home while the robot works:
+
+- **moved**: the target is carried to another table (a spot where the generator would have
+  left it: within the arm's reach of a free edge, clear of what stands there), into the box or
+  into the drawer (a free spot there), before the robot's first drive, its second, or its first
+  grasp;
+- **closed**: the box or the drawer is shut after the robot opened it: the one that holds the
+  target, just before the grasp (the robot opened it, or found it open), else one of the two
+  before the robot's third drive;
+- **removed**: the target is taken away just before the first grasp (so the robot has seen
+  it: taken away before it was ever seen, it is a room without one, whose search ends as any
+  search that finds nothing).
+
+Two events are never both about the target. The issue also asks for the plate moved: the MuJoCo
+events cannot move furniture yet (docs/events.md), so no room gets that event. The room's index
+entry lists its events and whether its target still exists at the end (no `removed`): a run in
+such a room is to fetch it, a run in the others to end with the "nowhere" failure.
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Callable
+from typing import Any
+
+from schemas.events import Event
+from simulator.scene import SceneFile
+
+KINDS = ("moved", "closed", "removed")
+ABOUT_TARGET = frozenset({"moved", "removed"})
+
+
+SpotOn = Callable[[random.Random, str], tuple[float, float]]
+"""Where on a table (by id) a person would leave the target: world x, y within the arm's reach
+of a free edge and clear of what stands there (the generator's own rule for things on tables)."""
+
+
+def draw_events(
+    rng: random.Random, scene: SceneFile, target: dict[str, Any], spot_on: SpotOn
+) -> tuple[list[Event], list[str]]:
+    """One or two events for a generated room and the kinds drawn, in order."""
+    first = rng.choice(KINDS)
+    kinds = [first]
+    if rng.random() < 0.5:
+        rest = [k for k in KINDS if k != first and not {k, first} <= ABOUT_TARGET]
+        kinds.append(rng.choice(rest))
+    return [_event(rng, kind, scene, target, spot_on) for kind in kinds], kinds
+
+
+def _event(
+    rng: random.Random, kind: str, scene: SceneFile, target: dict[str, Any], spot_on: SpotOn
+) -> Event:
+    tables = [f.id for f in scene.furniture if f.cls == "Table"]
+    apple = target["target"]
+    if kind == "moved":
+        places = [t for t in tables if t != target["parent"]] + ["box_1", "drawer_1"]
+        onto = rng.choice([p for p in places if p != target["parent"]])
+        trigger = rng.choice((("navigate_to", 1), ("navigate_to", 2), ("pick_up", 1)))
+        if onto in tables:  # where a person would leave it: within reach of a free edge
+            x, y = (round(v, 4) for v in spot_on(rng, onto))  # as the scene file writes it
+            return Event(before=trigger[0], nth=trigger[1], move=apple, onto=onto, x_m=x, y_m=y)
+        return Event(before=trigger[0], nth=trigger[1], move=apple, onto=onto)
+    if kind == "closed":
+        if target["kind"] in ("box", "drawer"):
+            return Event(before="pick_up", nth=1, close=target["parent"])
+        return Event(before="navigate_to", nth=3, close=rng.choice(("box_1", "drawer_1")))
+    return Event(before="pick_up", nth=1, remove=apple)
