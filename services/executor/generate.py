@@ -176,7 +176,10 @@ def _draw(rng: random.Random, name: str) -> tuple[SceneFile, dict[str, Any]]:
 def generate_room(rng: random.Random, name: str) -> tuple[SceneFile, dict[str, Any]]:
     """One valid random room and where its target is; raises SceneError after many tries."""
     for _ in range(MAX_TRIES):
-        scene, target = _draw(rng, name)
+        try:
+            scene, target = _draw(rng, name)
+        except SceneError:  # a table too full for what was drawn onto it: draw again
+            continue
         seeds = [None, *(rng.randrange(1 << 30) for _ in range(JITTER_CHECKS))]
         try:
             check_layout(compose(scene, None), any_jitter=True)  # lays out for every seed

@@ -26,6 +26,7 @@ from collections.abc import Callable
 from typing import Any
 
 from schemas.events import Event
+from simulator.errors import SceneError
 from simulator.scene import SceneFile
 
 KINDS = ("moved", "closed", "removed")
@@ -59,7 +60,10 @@ def _event(
         onto = rng.choice([p for p in places if p != target["parent"]])
         trigger = rng.choice((("navigate_to", 1), ("navigate_to", 2), ("pick_up", 1)))
         if onto in tables:  # where a person would leave it: within reach of a free edge
-            x, y = (round(v, 4) for v in spot_on(rng, onto))  # as the scene file writes it
+            try:
+                x, y = (round(v, 4) for v in spot_on(rng, onto))  # as the scene file writes it
+            except SceneError:  # that table is full: into the box instead
+                return Event(before=trigger[0], nth=trigger[1], move=apple, onto="box_1")
             return Event(before=trigger[0], nth=trigger[1], move=apple, onto=onto, x_m=x, y_m=y)
         return Event(before=trigger[0], nth=trigger[1], move=apple, onto=onto)
     if kind == "closed":
