@@ -179,6 +179,10 @@ class DynamicPlanner:
         while True:
             alts = keep_order(self.knowledge.alternatives(action.id), order)
             order = [sequence_text(seq) for seq in alts.sequences]
+            if not alts.sequences and not alts.unmet:  # they came to hold meanwhile (a frame)
+                pre = self.knowledge.preconditions(action.id)
+                if pre.holds:
+                    return self._execute(run, action, depth, pre)
             if not alts.sequences:
                 run.failure = (
                     f"{action.cls} {action.id} cannot execute: "
@@ -186,8 +190,7 @@ class DynamicPlanner:
                     + ("; tried " + "; ".join(f"[{t}]" for t in tried) if tried else "")
                 )
                 return False
-            if budget is None:  # every first-ranked alternative twice (a search may start
-                # over once), and a few rounds beyond
+            if budget is None:  # each first-ranked one twice (a search may start over once)
                 budget = 2 * len(alts.sequences) + self._request.max_attempts
             run.event(
                 "alternatives_ranked",

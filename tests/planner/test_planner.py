@@ -242,6 +242,34 @@ def test_an_object_that_vanished_between_its_check_and_the_pick_is_checked_again
     assert world.apple_in == "plate_1"
 
 
+class LateFrameKnowledge(SymbolicKnowledge):
+    """The check after the box opened comes before the frame that shows the apple in it; the
+    frame arrives before the alternatives are asked (as the stream's frames do)."""
+
+    late = 0
+
+    def preconditions(self, action: str) -> kp.PreconditionsReply:
+        if "box_1" in self.world.opened and not LateFrameKnowledge.late:
+            LateFrameKnowledge.late += 1
+            reply = self.worker.call("preconditions", {"action": action})
+            return msgspec.convert(reply, kp.PreconditionsReply)
+        return super().preconditions(action)
+
+    def alternatives(self, action: str) -> kp.AlternativesReply:
+        self.sense()
+        return super().alternatives(action)
+
+
+def test_preconditions_that_came_to_hold_before_the_alternatives_let_the_action_run(
+    worker: PrologWorker,
+) -> None:
+    world = SymbolicWorld(apple_in="box_1")
+    reply, _ = run_scene(worker, world, knowledge_type=LateFrameKnowledge)
+    assert LateFrameKnowledge.late == 1
+    assert reply.success, reply.reason
+    assert world.apple_in == "plate_1"
+
+
 class SlowDetectKnowledge(SymbolicKnowledge):
     """A precondition check that waits on a detect, as the knowledge service does (detect=True)."""
 
