@@ -28,6 +28,19 @@ NOTES = {
     "bench/results.json": "2026-12-24, commit eed9ff5, the whole machine to itself",
     "bench/load/soak_30min.json": "2026-12-20, beside an earlier random-room draw",
     "bench/generalization/results.json": "2026-12-24, the whole machine to itself",
+    "bench/generalization/results_room_seed_24122.json": (
+        "2026-12-24, commit eed9ff5, the whole machine to itself; the development draw of issue "
+        "27's search"
+    ),
+    "bench/generalization/results_events.json": "2026-12-24, the whole machine to itself",
+    "bench/generalization/results_events_room_seed_61224.json": (
+        "2026-12-24, the whole machine to itself; the first draw after development (its room 004 "
+        "led to commit 1cba884)"
+    ),
+    "bench/generalization/results_events_dev_room_seed_24122.json": (
+        "2026-12-24, the working tree before commit bfccab5 (the search's restart counted the "
+        "last reading 1 ms later), the development draw of issue 27's events"
+    ),
     "bench/generalization/results_room_seed_9103.json": "beside a perception evaluation",
     "bench/profile/results.json": "2026-12-24, the whole machine to itself",
     "bench/grasp/results.json": (

@@ -95,4 +95,7 @@ def goals_events_rows() -> list[Row]:
         f"both worlds; {TARGETS} for comparison: {_verdicts(o)}",
         provenance(path, _command(r, path.name), r["commit"]),
     )
-    return [row, *(_earlier(p, what) for p in sorted(GOALS.glob("results_events_dev_*.json")))]
+    earlier = sorted(GOALS.glob("results_events_seeds_*.json")) + sorted(
+        GOALS.glob("results_events_dev_*.json")
+    )
+    return [row, *(_earlier(p, what) for p in earlier)]

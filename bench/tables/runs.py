@@ -242,7 +242,7 @@ def generalization_rows() -> list[Row]:
     earlier = [
         _earlier_rooms(p)
         for p in sorted(GENERALIZATION.glob("results_*.json"))
-        if load(p)["room_seed"] != r["room_seed"]
+        if load(p)["room_seed"] != r["room_seed"] and not load(p).get("events")
     ]
     return [row, *earlier]
 
@@ -255,7 +255,7 @@ def _earlier_rooms(path: Path) -> Row:
         f"random rooms, earlier draw: room seed {r['room_seed']}{dev}, "
         f"{r.get('sensing', EXACT_SENSING)}",
         f"{s['feasible']}/{s['runs']} feasible, {s['done_of_feasible']}/{s['feasible']} done "
-        f"({pct(s['success_rate'])}), {s['mean_ratio']:.2f}{X}",
-        _rooms_verdict(s),
+        f"({pct(s['success_rate'])}), {s['mean_ratio']:.2f}{X}{_rooms_pace(s)[0]}",
+        _rooms_verdict(s) + _rooms_pace(s)[1],
         provenance(path, commit=r.get("commit")),
     )
