@@ -23,6 +23,7 @@ from simulator import arm
 from simulator.scene import EntitySpec, Jitter, RobotStart, SceneFile
 from simulator.world import World
 from tests.helpers.kb import KB
+from tests.helpers.kb_world import seen
 
 TABLE_X_M, TABLE_HALF_X_M, TABLE_HALF_Y_M = 1.0, 0.40, 0.50
 
@@ -94,7 +95,8 @@ def _kb_reaches(kb: KB, ex: Executor, position: tuple[float, float, float]) -> t
         "position_m": list(position),
         "size_m": [0.08, 0.08, 0.08],
     }
-    kb("ingest", {"stamp_s": ex.snapshot().stamp_s, "camera": "robot", "detections": [det]})
+    # two frames of it: an instance is acted on once confirmed
+    seen(kb, {"stamp_s": ex.snapshot().stamp_s, "camera": "robot", "detections": [det]})
     pick = kb("task", {"task": "PuttingSomethingSomewhere", "object": "Apple", "place": "table_1"})
     action = pick["actions"][0]["id"]
     conds = kb("preconditions", {"action": action})["conditions"]

@@ -92,9 +92,12 @@ def test_every_endpoint_answers(system: Launcher) -> None:
     alts = call(
         system, kp.ALTERNATIVES_KEY, kp.ConditionRequest(pick, detect=False), kp.AlternativesReply
     )
-    assert [a.cls for a in alts.sequences[0]] == ["OpeningABox"] or alts.sequences[0][
-        -1
-    ].cls == "OpeningABox"
+    # a search: each step ends opening a container or looking at a place, ranked by cost
+    assert alts.sequences and alts.scores[0].cost_s is not None
+    assert {seq[-1].cls for seq in alts.sequences} <= {"OpeningABox", "OpeningADrawer", "LookingAt"}
+    assert any(seq[-1].cls == "OpeningABox" for seq in alts.sequences)
+    costs = [s.cost_s / s.habit_likelihood for s in alts.scores if s.cost_s and s.habit_likelihood]
+    assert costs == sorted(costs)
     told = call(
         system,
         kn.TELL_KEY,
