@@ -11,8 +11,11 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+import zenoh
+
 from artprof.system.launcher import LaunchConfig, Launcher
 from core import zenoh_helper as zh
+from schemas import executor as ex
 from schemas import knowledge as kn
 from schemas.common import full_key
 
@@ -76,6 +79,13 @@ def knowledge_alone() -> Iterator[Launcher]:
             assert launcher.session is not None
             zh.call(launcher.session, full_key(PREFIX, kn.MAP_KEY), SCENE, kn.MapReply, 30)
             yield launcher
+
+
+def ground_truth(session: zenoh.Session, prefix: str = "artprof") -> ex.GroundTruth:
+    """Where everything really is, from the executor's evaluation key (a benchmark's judge and
+    its oracle read it; the system never does)."""
+    key = full_key(prefix, ex.GROUND_TRUTH_KEY)
+    return zh.call(session, key, ex.GroundTruthRequest(), ex.GroundTruth, timeout_s=30)
 
 
 def write_results(out: Path | None, results: object) -> None:

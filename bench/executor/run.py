@@ -12,24 +12,26 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
+import sys
 import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from core import zenoh_helper as zh
-from schemas.common import full_key
-from schemas.executor import (
-    GROUND_TRUTH_KEY,
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from bench.common import ground_truth  # noqa: E402
+from core import zenoh_helper as zh  # noqa: E402
+from schemas.common import full_key  # noqa: E402
+from schemas.executor import (  # noqa: E402
     NAVIGATE_TO_KEY,
     OPEN_BOX_KEY,
     OPEN_DRAWER_KEY,
     PICK_UP_KEY,
     PUT_DOWN_KEY,
     ActionResult,
-    GroundTruth,
-    GroundTruthRequest,
     NavigateToRequest,
     OpenBoxRequest,
     OpenDrawerRequest,
@@ -37,10 +39,10 @@ from schemas.executor import (
     PutDownRequest,
     frame_key,
 )
-from services.executor.actions import Executor  # first executor import sets MUJOCO_GL
-from services.executor.service import ExecutorConfig, ExecutorService
-from simulator.scene import scene_path
-from simulator.world import World
+from services.executor.actions import Executor  # noqa: E402 - first executor import sets MUJOCO_GL
+from services.executor.service import ExecutorConfig, ExecutorService  # noqa: E402
+from simulator.scene import scene_path  # noqa: E402
+from simulator.world import World  # noqa: E402
 
 SCENE4 = [
     ("navigate_to", "box_1"),
@@ -170,12 +172,7 @@ def bench_service(frame_rate_hz: float) -> dict[str, float]:
                 elif verb == "open_drawer":
                     req = OpenDrawerRequest(drawer_id=arg)
                 elif verb == "pick_up":
-                    truth = zh.call(
-                        client,
-                        full_key("artprof", GROUND_TRUTH_KEY),
-                        GroundTruthRequest(),
-                        GroundTruth,
-                    )
+                    truth = ground_truth(client)
                     req = PickUpRequest(position_m=truth.objects[arg].position_m)
                 else:
                     req = PutDownRequest(target=arg)

@@ -21,10 +21,9 @@ from typing import Any
 
 import zenoh
 
-import core.zenoh_helper as zh
 from artprof.system.runner import RunOptions, run_task
+from bench.common import ground_truth
 from schemas import executor as ex
-from schemas.common import full_key
 
 NOWHERE = "is nowhere the robot looked"
 NOWHERE_WITHIN = 20
@@ -52,10 +51,7 @@ def system_run(path: Path, seed: int) -> dict[str, Any]:
     read: dict[str, Any] = {}
 
     def read_truth(session: zenoh.Session) -> None:
-        read["truth"] = zh.call(
-            session, full_key("artprof", ex.GROUND_TRUTH_KEY), ex.GroundTruthRequest(),
-            ex.GroundTruth, timeout_s=30,
-        )  # fmt: skip
+        read["truth"] = ground_truth(session)
 
     ran = run_task(
         RunOptions(

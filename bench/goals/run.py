@@ -37,7 +37,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from artprof.system.runner import RunOptions, run_task  # noqa: E402
-from bench.common import head_commit, write_results  # noqa: E402
+from bench.common import ground_truth, head_commit, write_results  # noqa: E402
 from bench.goals.cases import CASES, EVENT_CASES, QUICK, Case  # noqa: E402
 from bench.goals.oracle import Condition, Layout, expected_tries, holds, shortest_plan  # noqa: E402
 from bench.pyrobosim import oracle as pyrobosim_oracle  # noqa: E402
@@ -206,10 +206,7 @@ def one_run(case: Case, seed: int, tmp: Path) -> dict[str, Any]:
     read: dict[str, Any] = {}
 
     def read_world(session: zenoh.Session) -> None:
-        read["truth"] = zh.call(
-            session, full_key("artprof", ex.GROUND_TRUTH_KEY), ex.GroundTruthRequest(),
-            ex.GroundTruth, timeout_s=30,
-        )  # fmt: skip
+        read["truth"] = ground_truth(session)
         read["state"] = zh.call(
             session, full_key("artprof", ex.SNAPSHOT_KEY), ex.SnapshotRequest(), ex.WorldState,
             timeout_s=30,
