@@ -125,13 +125,15 @@ class Names:
     world: str
     """`scene scene4`, `world test_world`."""
     objects: list[str]
-    """What `move` and `remove` may name."""
+    """What `remove` may name (and `move`, unless `movable` says more)."""
     supports: list[str]
     supports_are: str
     """`table, plate, box or drawer`."""
     openable: list[str]
     openable_are: str
     """`box or drawer`."""
+    movable: list[str] | None = None
+    """What `move` may name when more than the objects (MuJoCo: the plates as well)."""
 
 
 def check_names(events: list[Event], names: Names, where: str) -> None:
@@ -140,6 +142,8 @@ def check_names(events: list[Event], names: Names, where: str) -> None:
         kind, target = e.effect
         if kind in ("close", "open"):
             known, what = names.openable, names.openable_are
+        elif kind == "move" and names.movable is not None:
+            known, what = names.movable, "object or plate"
         else:
             known, what = names.objects, "object"
         checks = [(kind, target, known, what)]

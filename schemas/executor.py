@@ -269,6 +269,9 @@ class GroundTruth(msgspec.Struct):
     articulation_ranges: dict[str, tuple[float, float]]
     events: list[AppliedEvent] = []
     """The events that triggered since the reset, in order (none without an events file)."""
+    moved_furniture_m: dict[str, tuple[float, float, float]] = {}
+    """Furniture an event carried elsewhere (a plate): where its body stands now, world frame
+    (the rest stands where the scene put it)."""
 
 
 # ----------------------------------------------------------------------------- streams

@@ -107,4 +107,11 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         ),
         "removed_actions_max": max((r["executed_actions"] for r in gone), default=None),
         "said_done_not_true": sum(1 for r in rows if r["said_done_not_true"]),
+        "fetch_by_event_kind": {
+            kind: {
+                "runs": sum(1 for r in fetch if kind in r["event_kinds"]),
+                "done": sum(1 for r in done if kind in r["event_kinds"]),
+            }
+            for kind in sorted({k for r in fetch for k in r["event_kinds"]})
+        },
     }

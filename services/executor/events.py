@@ -5,8 +5,10 @@ hands would: an object moved is put down resting on its new support (just above 
 physics settles it), never out of the robot's hand; an object removed leaves the world (it is
 parked far away, without collisions or weight, and the ground truth no longer lists it); a box's
 lid or a drawer is closed or opened at once (what lies in a drawer goes along with it), never
-while the robot holds its handle. Only objects move; furniture (plates included) stays where the
-scene put it.
+while the robot holds its handle. A dish (a plate) may be moved as well, onto a table, with what
+lies on it: the one piece of furniture a person carries. Its body has no joint, so the event sets
+the body's place in the model, as a reset would; the executor's map keeps the scene's pose (what
+it was told before the run), so only its sensors show where the plate went.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import random
 
 import mujoco
 
-from schemas.events import Event, Names, check_names
+from schemas.events import Event, EventError, Names, check_names
 from simulator.compose import FRUIT_REST_GAP_M, Placed
 from simulator.world import World
 
@@ -38,11 +40,22 @@ def support_ids(world: World) -> list[str]:
     )
 
 
+def dish_ids(world: World) -> list[str]:
+    """Furniture a person carries about: plates (moved onto a table by an event)."""
+    return sorted(fid for fid, p in world.composed.furniture.items() if p.template.dish)
+
+
 def check_events(events: list[Event], world: World, where: str) -> None:
     """Refuse events that name what this world does not have, with the ids it has."""
+    for i, e in enumerate(events):
+        if e.move in dish_ids(world) and e.onto is not None:
+            onto = world.composed.furniture.get(e.onto)
+            if onto is None or not onto.template.support_surface:
+                raise EventError(f"{where}: event {i}: a dish moves onto a table, not {e.onto!r}")
     names = Names(
         world=f"scene {world.scene.name}",
         objects=sorted(world.composed.objects),
+        movable=sorted(world.composed.objects) + dish_ids(world),
         supports=support_ids(world),
         supports_are="table, plate, box or drawer",
         openable=sorted(world.ids.articulations),
@@ -57,6 +70,8 @@ class WorldEvents:
     def __init__(self, world: World, seed: int | None) -> None:
         self.world = world
         self.removed: set[str] = set()
+        self.moved_dishes: dict[str, tuple[float, float, float]] = {}
+        """Dishes an event moved: their body's world position now (the scene's no longer)."""
         self._rng = random.Random(seed)
 
     def apply(self, e: Event) -> tuple[bool, str]:
@@ -68,6 +83,8 @@ class WorldEvents:
                 return False, f"{target} is in the robot's hand"
         if kind == "move":
             assert e.onto is not None
+            if target in self.world.composed.furniture:
+                return self._move_dish(target, e.onto, e.x_m, e.y_m)
             return self._move(target, e.onto, e.x_m, e.y_m)
         if kind == "remove":
             self._park(target)
@@ -94,6 +111,48 @@ class WorldEvents:
         self._set_pose(oid, (x, y, z))
         return True, f"{oid} moved onto {onto} at ({x:.2f}, {y:.2f})"
 
+    def _move_dish(self, did: str, onto: str, x: float | None, y: float | None) -> tuple[bool, str]:
+        """Carry a plate, with what lies on it, to a free spot on a table (or x, y on it)."""
+        w = self.world
+        dish, support = w.composed.furniture[did], w.composed.furniture[onto]
+        body = mujoco.mj_name2id(w.model, mujoco.mjtObj.mjOBJ_BODY, did)
+        before = w.data.xpos[body].copy()
+        on_it = [o for o in self._objects_on_dish(did, before) if w.held_object() != o]
+        radius = min(dish.half_size_m[0], dish.half_size_m[1])
+        if x is None or y is None:
+            spot = self._free_spot(None, support, radius, (0.0, 0.0, 0.0), skip=set(on_it))
+            if spot is None:
+                return False, f"no free spot for {did} on {onto}"
+            x, y = spot
+        elif not self._inside(support, x, y, radius):
+            return False, f"({x:.2f}, {y:.2f}) is not on {onto}"
+        w.model.body_pos[body] = (x, y, support.support_z_m)
+        mujoco.mj_forward(w.model, w.data)
+        shift = w.data.xpos[body] - before
+        for oid in on_it:
+            q = w.ids.object_qpos[oid]
+            pos = w.data.qpos[q : q + 3] + shift
+            self._set_pose(oid, (float(pos[0]), float(pos[1]), float(pos[2])))
+        self.moved_dishes[did] = (float(x), float(y), float(support.support_z_m))
+        return True, f"{did} moved onto {onto} at ({x:.2f}, {y:.2f})"
+
+    def _objects_on_dish(self, did: str, centre: object) -> list[str]:
+        """Objects resting on the dish now (within its rim, at most 15 cm above it)."""
+        w = self.world
+        dish = w.composed.furniture[did]
+        c = w.data.xpos[mujoco.mj_name2id(w.model, mujoco.mjtObj.mjOBJ_BODY, did)]
+        rim = min(dish.half_size_m[0], dish.half_size_m[1])
+        out = []
+        for oid in w.ids.object_body:
+            if oid in self.removed:
+                continue
+            p = w.object_position_m(oid)
+            if math.hypot(float(p[0] - c[0]), float(p[1] - c[1])) <= rim and (
+                0.0 <= float(p[2] - c[2]) <= 0.15
+            ):
+                out.append(oid)
+        return out
+
     def _park(self, oid: str) -> None:
         w = self.world
         body = w.ids.object_body[oid]
@@ -117,14 +176,28 @@ class WorldEvents:
         mujoco.mj_forward(w.model, w.data)
 
     def _free_spot(
-        self, oid: str, support: Placed, radius: float, shift: tuple[float, float, float]
+        self,
+        oid: str | None,
+        support: Placed,
+        radius: float,
+        shift: tuple[float, float, float],
+        skip: set[str] | None = None,
     ) -> tuple[float, float] | None:
+        """A spot on `support` clear of every other object (each taken as `radius` wide) and
+        of every dish by its rim; `skip`: objects that go along (what lies on a moved plate)."""
         w = self.world
+        gone = self.removed | (skip or set()) | {oid}
         others = [
-            w.object_position_m(o)[:2]
+            (float(p[0]), float(p[1]), radius)
             for o in w.ids.object_body
-            if o != oid and o not in self.removed
+            if o not in gone
+            for p in [w.object_position_m(o)]
         ]
+        for did in dish_ids(w):
+            if did not in (oid, support.id):
+                c = w.data.xpos[mujoco.mj_name2id(w.model, mujoco.mjtObj.mjOBJ_BODY, did)]
+                d = w.composed.furniture[did]
+                others.append((float(c[0]), float(c[1]), min(d.half_size_m[0], d.half_size_m[1])))
         hx, hy = self._half_extent(support)
         for _ in range(SPOT_TRIES):
             lx, ly = self._rng.uniform(-hx, hx), self._rng.uniform(-hy, hy)
@@ -132,8 +205,9 @@ class WorldEvents:
                 continue
             x, y = support.to_world_xy(lx, ly)
             x, y = x + shift[0], y + shift[1]
-            near = 2 * radius + SPOT_CLEARANCE_M
-            if all(math.dist((x, y), (float(o[0]), float(o[1]))) >= near for o in others):
+            if all(
+                math.dist((x, y), (ox, oy)) >= radius + r + SPOT_CLEARANCE_M for ox, oy, r in others
+            ):
                 return x, y
         return None
 

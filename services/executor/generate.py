@@ -231,28 +231,30 @@ def _fields(struct: Any) -> dict[str, Any]:
     return {f: getattr(struct, f) for f in struct.__struct_fields__}
 
 
-def _spot_on(scene: SceneFile) -> Callable[[random.Random, str], tuple[float, float]]:
+def _spot_on(scene: SceneFile) -> Callable[[random.Random, str, str], tuple[float, float]]:
     """Where on each table of `scene` the target may be left (`generate_events.SpotOn`): a spot
     `_on_top` draws beside what already stands there, in world x, y."""
     catalog = load_catalog()
-    # beyond the apple's own radius, what the room's jitter can move a spot near a table's edge
-    # (3 cm and 3 deg) and the event's own margin (2 cm), so the spot is on the table for every
-    # seed
-    radius = catalog.templates["apple"].footprint_m() + 0.06
+    entities = {e.id: e for e in [*scene.furniture, *scene.objects]}
 
-    def spot(rng: random.Random, table_id: str) -> tuple[float, float]:
+    def radius_of(e: EntitySpec) -> float:
+        template = catalog.templates[e.template]
+        if template.dish and template.half_size_m:
+            return template.half_size_m[0] + 0.01
+        return template.footprint_m()
+
+    def spot(rng: random.Random, table_id: str, what: str) -> tuple[float, float]:
         table = next(f for f in scene.furniture if f.id == table_id)
         assert table.size_m is not None
-        taken = []
-        for e in [*scene.furniture, *scene.objects]:
-            if e.parent == table_id and e.id != "apple_1":
-                template = catalog.templates[e.template]
-                r = (
-                    (template.half_size_m[0] + 0.01)
-                    if template.dish and template.half_size_m
-                    else template.footprint_m()
-                )
-                taken.append((e.x_m, e.y_m, r))
+        taken = [
+            (e.x_m, e.y_m, radius_of(e))
+            for e in entities.values()
+            if e.parent == table_id and e.id != what
+        ]
+        # beyond the thing's own radius, what the room's jitter can move a spot near a table's
+        # edge (3 cm and 3 deg) and the event's own margin (2 cm), so the spot is on the table
+        # for every seed
+        radius = radius_of(entities[what]) + 0.06
         lx, ly = _on_top(rng, table.size_m[0] / 2, table.size_m[1] / 2, radius, taken)
         c, s = math.cos(math.radians(table.yaw_deg)), math.sin(math.radians(table.yaw_deg))
         return table.x_m + c * lx - s * ly, table.y_m + s * lx + c * ly

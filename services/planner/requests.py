@@ -9,6 +9,7 @@ are filled by name from the action's roles, the same way for every action and sc
 - `view_xy_m`: with `target`, the part of a surface a look is to see (what earlier looks left
   uncovered);
 - `position_m`: where the action's object is (or, with no object and no map target, its place);
+  a put-down without a map target aims at the top of its place (a plate seen off the map);
 - `<something>_id` (`box_id`, `drawer_id`, `place_id`): the individual the action acts on (its
   object, else the place it goes to: a charger);
 - `grasp`: the operator's parameters (`opening_m`, ...) that the grasp type has;
@@ -40,6 +41,24 @@ def request_type(name: str) -> type[msgspec.Struct]:
     raise RequestBuildError(f"serviceReq {name!r} is not an executor request; known: {known}")
 
 
+def _position(
+    struct: type[msgspec.Struct], obj: kp.Binding | None, place: kp.Binding | None
+) -> list[float]:
+    """Where an action without a map target goes: a put-down to the top of its place (known
+    by position: a plate seen elsewhere than the map puts it), anything else to its object,
+    else to its place."""
+    if struct is ex.PutDownRequest and place is not None and place.position_m is not None:
+        x, y, z = place.position_m
+        top = z + place.size_m[2] / 2 if place.size_m is not None else z
+        return [x, y, top]
+    located = obj if obj is not None and obj.position_m is not None else place
+    if located is None or located.position_m is None:
+        named = obj or place
+        missing = named.value if named is not None else "the action's object"
+        raise RequestBuildError(f"no known position for {missing}")
+    return list(located.position_m)
+
+
 def build_request(resolved: kp.ResolveReply) -> dict[str, Any]:
     """The JSON object to send to the operator's executor key."""
     assert resolved.operator is not None
@@ -56,12 +75,7 @@ def build_request(resolved: kp.ResolveReply) -> dict[str, Any]:
     if "view_xy_m" in fields and "target" in request and place and place.view_xy_m:
         request["view_xy_m"] = list(place.view_xy_m)
     if "position_m" in fields and "target" not in request:
-        located = obj if obj is not None and obj.position_m is not None else place
-        if located is None or located.position_m is None:
-            named = obj or place
-            missing = named.value if named is not None else "the action's object"
-            raise RequestBuildError(f"no known position for {missing}")
-        request["position_m"] = list(located.position_m)
+        request["position_m"] = _position(struct, obj, place)
     acted_on = obj if obj is not None and obj.entity else place  # a charge acts on its place
     for name in fields:
         if name.endswith("_id") and name != "object_id" and acted_on and acted_on.entity:

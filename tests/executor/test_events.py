@@ -95,3 +95,33 @@ def test_a_scene_file_may_hold_its_own_events(tmp_path: Path) -> None:
     bad.write_text(scene_path(4).read_text() + '\n[[events]]\nbefore = "open"\nremvoe = "x"\n')
     with pytest.raises(EventError, match=r"scene4: \[\[events\]\].*remvoe"):
         Executor(World(bad, seed=0))
+
+
+def test_a_moved_plate_stands_on_its_new_table_with_what_lay_on_it() -> None:
+    ex = executor(
+        [
+            Event(before="navigate_to", move="apple_1", onto="plate_1"),
+            Event(before="navigate_to", nth=2, move="plate_1", onto="table_1", x_m=0.62, y_m=0.2),
+        ]
+    )
+    assert ex.navigate_to("table_2").success  # the apple is put on the plate first
+    ex.world.step(SETTLE_STEPS)
+    assert ex.ground_truth().objects["apple_1"].touching == ["plate_1"]
+    assert ex.navigate_to("table_1").success  # then the plate is carried, apple and all
+    ex.world.step(SETTLE_STEPS)
+    truth = ex.ground_truth()
+    table_top = ex.world.composed.furniture["table_1"].support_z_m
+    assert truth.moved_furniture_m == {"plate_1": pytest.approx((0.62, 0.2, table_top))}
+    apple = truth.objects["apple_1"]
+    assert apple.touching == ["plate_1"]
+    assert apple.position_m[:2] == pytest.approx((0.62, 0.2), abs=0.12)
+    # the executor's map is what it was told before the run: the plate's scene pose
+    assert ex.world.composed.furniture["plate_1"].x_m == pytest.approx(0.3, abs=0.05)
+    assert truth.events[1].note == "plate_1 moved onto table_1 at (0.62, 0.20)"
+
+
+def test_a_plate_is_moved_only_onto_a_table() -> None:
+    with pytest.raises(EventError, match=r"a dish moves onto a table, not 'box_1'"):
+        executor([Event(before="pick_up", move="plate_1", onto="box_1")])
+    with pytest.raises(EventError, match=r"remove = 'plate_1' is no object"):
+        executor([Event(before="pick_up", remove="plate_1")])

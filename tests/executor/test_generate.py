@@ -98,13 +98,14 @@ def test_drawn_events_are_one_or_two_never_two_about_the_target() -> None:
     seen: set[str] = set()
     rng = random.Random(4)
     for _ in range(200):
-        drawn, kinds = draw_events(rng, scene, target, lambda _rng, table: (0.5, 0.25))
+        drawn, kinds = draw_events(rng, scene, target, lambda _rng, table, what: (0.5, 0.25))
         assert 1 <= len(drawn) == len(kinds) <= 2
         assert not {"moved", "removed"} <= set(kinds)
         check_shape(drawn, "drawn")
         for event, kind in zip(drawn, kinds, strict=True):
             effect, what = event.effect
-            assert {"moved": "move", "closed": "close", "removed": "remove"}[kind] == effect
+            effects = {"moved": "move", "closed": "close", "removed": "remove"}
+            assert (effects | {"plate moved": "move"})[kind] == effect
             if kind == "moved":
                 assert what == "apple_1" and event.onto not in (None, "drawer_1")
                 if event.onto.startswith("table_"):  # where a person would leave it on a table
@@ -113,8 +114,13 @@ def test_drawn_events_are_one_or_two_never_two_about_the_target() -> None:
                 assert (what, event.before) == ("drawer_1", "pick_up")
             if kind == "removed":  # only once the robot has seen it: before the grasp
                 assert (what, event.before) == ("apple_1", "pick_up")
+            if kind == "plate moved":  # to another table, never where the apple goes
+                assert (what, event.onto) == ("plate_1", "table_1")
+                assert (event.x_m, event.y_m) == (0.5, 0.25)
+        onto = [e.onto for e in drawn if e.onto is not None]
+        assert len(onto) == len(set(onto)), drawn
         seen |= set(kinds)
-    assert seen == {"moved", "closed", "removed"}
+    assert seen == {"moved", "closed", "removed", "plate moved"}
 
 
 @pytest.mark.slow  # writes several rooms and loads them: seconds each

@@ -50,8 +50,13 @@ def test_only_the_scene_reset_sets_poses() -> None:
         "executor/events.py",
     }, writes
     assert {func for func, _ in writes["simulator/world.py"]} == {"reset"}, writes
-    # an event puts an object down at rest, or sets a lid's or a drawer's joint (and what lies
-    # in the drawer along with it); nothing else in it writes a pose
-    assert {func for func, _ in writes["executor/events.py"]} == {"_set_pose", "_articulate"}
+    # an event puts an object down at rest, sets a lid's or a drawer's joint (and what lies
+    # in the drawer along with it), or carries a plate (a body without a joint) to a table;
+    # nothing else in it writes a pose
+    assert {func for func, _ in writes["executor/events.py"]} == {
+        "_set_pose",
+        "_articulate",
+        "_move_dish",
+    }
     still = {func for func, _ in writes["simulator/still.py"]}
     assert still == {"set_open_fraction", "pose_robot"}, writes

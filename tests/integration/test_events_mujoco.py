@@ -43,3 +43,22 @@ def test_the_apple_taken_away_ends_the_run_with_the_nowhere_failure(tmp_path: Pa
     assert not summary["success"]
     assert "is nowhere the robot looked: last seen" in summary["reason"], summary["reason"]
     assert len(summary["actions"]) <= 20
+
+
+def test_the_plate_carried_to_another_table_is_found_and_the_apple_set_on_it(
+    tmp_path: Path,
+) -> None:
+    """While the robot takes the apple from the drawer, someone carries the plate from table_2
+    to table_1. The robot drives to where its map puts the plate, sees none, looks for one,
+    and sets the apple on it where it stands now."""
+    summary, truth = _run(
+        tmp_path,
+        '[[events]]\nbefore = "pick_up"\nmove = "plate_1"\nonto = "table_1"\n'
+        "x_m = 0.62\ny_m = 0.25\n",
+    )
+    assert [(e.index, e.applied) for e in truth.events] == [(0, True)]
+    assert summary["success"], summary["reason"]
+    assert truth.moved_furniture_m["plate_1"][:2] == pytest.approx((0.62, 0.25))
+    apple = truth.objects["apple_1"]
+    assert "plate_1" in apple.touching and not apple.held
+    assert len(summary["actions"]) <= 20

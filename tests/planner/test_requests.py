@@ -64,3 +64,31 @@ def test_a_pick_up_carries_the_objects_size_the_knowledge_base_has() -> None:
     assert request.position_m == (1.0, 0.0, 0.45)
     assert request.object_size_m == (0.08, 0.08, 0.081)
     assert request.object_id == "apple_1"
+
+
+def test_a_put_down_on_a_plate_seen_off_the_map_aims_at_its_top_not_at_the_held_object() -> None:
+    """The plate someone carried to another table is known by where it was seen (source
+    perception): the put-down goes there, onto its top, by position instead of by map id."""
+    apple = kp.Binding(
+        value="Apple", entity="apple_1", position_m=(0.2, 0.0, 0.7), source="perception"
+    )
+    plate = kp.Binding(
+        value="Plate",
+        entity="plate_1",
+        position_m=(1.1, 0.1, 0.41),
+        size_m=(0.22, 0.22, 0.02),
+        source="perception",
+    )
+    resolved = kp.ResolveReply(
+        action="PuttingDownAnObject_001",
+        cls="PuttingDownAnObject",
+        roles={"objectActedOn": apple, "toLocation": plate},
+        operator=kn.OperatorInfo(
+            operator="puttingDown", service_name=ex.PUT_DOWN_KEY, service_req="PutDownRequest"
+        ),
+    )
+    request = msgspec.convert(build_request(resolved), ex.PutDownRequest)
+    assert request.target is None
+    assert request.position_m == pytest.approx((1.1, 0.1, 0.42))
+    resolved.roles["toLocation"] = msgspec.structs.replace(plate, source="map")
+    assert build_request(resolved)["target"] == "plate_1"

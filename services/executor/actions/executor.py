@@ -243,7 +243,14 @@ class Executor:
             )
         raw = {c: float(w.data.qpos[a.qpos_adr]) for c, a in w.ids.articulations.items()}
         ranges = {c: (a.range_min, a.range_max) for c, a in w.ids.articulations.items()}
-        return GroundTruth(w.time_s, objects, raw, ranges, events=list(self.events.applied))
+        return GroundTruth(
+            w.time_s,
+            objects,
+            raw,
+            ranges,
+            events=list(self.events.applied),
+            moved_furniture_m=dict(self._world_events.moved_dishes),
+        )
 
     def semantic_map(self) -> SemanticMap:
         """The scene's furniture, containers and plate (prior knowledge; objects excluded) and

@@ -24,6 +24,7 @@ state, stats, load_ontology), and the checks of what `tell` may assert.
 :- use_module(capability, [robot_operator/5]).
 :- use_module(reach, [free_spot/3]).
 :- use_module(places, [view_point/2]).
+:- use_module(carried, [relocated/1]).
 :- use_module(tasks, [action_json/2, choose_action_operator/2, instantiate_task/5]).
 :- use_module(conditions, [
     action_conditions/2, apply_outcome/4, effect/2, effects_hold/1, failed_from_here/2,
@@ -237,7 +238,10 @@ binding_json(V, E, _{value: VN, entity: EN, class: CN, position_m: Pos, size_m: 
         ( most_specific_type(E, T) -> iri_name(T, CN) ; CN = null ),
         ( position_of(E, X-Y-Z) -> Pos = [X, Y, Z] ; Pos = null ),
         ( size_of(E, L-W-H) -> Size = [L, W, H] ; Size = null ),
-        ( value_of(E, ap:knowledgeSource, S0) -> atom_string(S0, Src) ; Src = null )
+        (   relocated(E) -> Src = "perception"   % seen off the map: addressed by position
+        ;   value_of(E, ap:knowledgeSource, S0) -> atom_string(S0, Src)
+        ;   Src = null
+        )
     ;   EN = null, CN = null, Pos = null, Size = null, Src = null
     ).
 

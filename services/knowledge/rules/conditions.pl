@@ -49,6 +49,7 @@ empty gripper by setting the held object down at the nearest place that takes it
 ]).
 :- use_module(perception, [clear_released/1, move_to_cell_of/2]).
 :- use_module(vanished, [vanished_text/2]).
+:- use_module(carried, [missed_map_entity/1, missed_text/2]).
 :- use_module(battery, [battery_suffices/2, charger_for/1]).
 
 regression_depth(3).
@@ -187,6 +188,9 @@ condition_holds(Pred, Value, Subject, R) :-
 %!  condition_holds(+Condition, +Pred, +Value, +Subject, -Result) is det.
 %   As condition_holds/4. withinReach is judged by the arm's workspace (reach.pl) where the arm
 %   has one, else by a reach radius, which a condition may carry itself (reachRadiusM).
+condition_holds(_, withinReach, _, Subject, R) :-       % a plate someone carried off
+    Subject \== none, missed_map_entity(Subject), !,
+    missed_text(Subject, M), R = false(M).
 condition_holds(_, withinReach, Value, Subject, R) :- place_reach_robot, !,
     place_reach(Value, Subject, R).
 condition_holds(C, withinReach, Value, Subject, R) :- !,
@@ -459,6 +463,10 @@ achieve(routeOpen, _, Subject, D, Steps) :- !,
     doors_to_open(Subject, Doors),
     member(Door, Doors),
     achieve(open, Door, Door, D, Steps).
+achieve(withinReach, _, Subject, D, Steps) :-      % missed where the map put it: search
+    Subject \== none, missed_map_entity(Subject), !,
+    most_specific_type(Subject, C),
+    achieve(perceived, C, none, D, Steps).
 achieve(gripperEmpty, _, _, D, Steps) :-
     robot(R), rdf(R, ap:holdsObject, O),
     set_down_place(O, P), !,

@@ -28,6 +28,9 @@ resource table without bound.
     size_of/2, value_of/3, visible/1
 ]).
 :- use_module(battery, [load_battery/1]).
+:- use_module(carried, [
+    carried_map_entity/1, merge_seen_elsewhere/3, missed_of_class/4, move_off_map/2, relocated/1
+]).
 :- use_module(places, [
     closed_around/2, in_view_within/3, mark_observed/1, mark_unseen_at_places/3,
     track_at_place/5
@@ -75,7 +78,8 @@ ingest_detection(B, Pass, D, s(C0, U0, K0, L0), s(C, U, K, L)) :-
         K = K0,
         (   map_entity_seen(Class, X-Y-Z, I)
         ->  C = C0, U = [I|U0], L = L0,
-            record_detection(I, B.stamp_s, B.camera, D, X-Y-Z, map)
+            ( relocated(I) -> Src = relocated ; Src = map ),
+            record_detection(I, B.stamp_s, B.camera, D, X-Y-Z, Src)
         ;   track(Pass, B, Class, X-Y-Z, C0, U0, I)
         ->  C = C0, U = [I|U0], L = L0,
             record_perceived(I, B, D, Class, X-Y-Z)
@@ -83,6 +87,10 @@ ingest_detection(B, Pass, D, s(C0, U0, K0, L0), s(C, U, K, L)) :-
         ->  C = C0, U = U0, L = [D|L0]         % decided once the plain matches are known
         ;   mislabelled(Class, X-Y-Z, C0, U0, J)
         ->  C = C0, U = [J|U0], L = L0         % that object, seen under another label
+        ;   missed_of_class(Class, C0, U0, J)  % a plate missed where the map put it: here now
+        ->  C = C0, U = [J|U0], L = L0,
+            move_off_map(J, B.stamp_s),
+            record_detection(J, B.stamp_s, B.camera, D, X-Y-Z, relocated)
         ;   new_object(Class, I), C = [I|C0], U = U0, L = L0,
             record_perceived(I, B, D, Class, X-Y-Z)
         )
@@ -262,8 +270,8 @@ record_detection(I, Stamp, Camera, D, X-Y-Z, Source) :-
     set_value(I, ap:latestDetection, P, perception),
     set_number(I, ap:detectionCount, N, perception),
     % the detection keeps what was measured; only a perception instance takes it as its own
-    % (a map entity's pose and size stay the map's)
-    (   Source == perception, \+ fuses(I, X-Y-Z)
+    % (a map entity's pose and size stay the map's; one seen off the map takes the pose)
+    (   memberchk(Source, [perception, relocated]), \+ fuses(I, X-Y-Z)
     ->  set_number(I, ap:fusedSince, N, perception)
     ;   true
     ),
@@ -279,7 +287,7 @@ record_detection(I, Stamp, Camera, D, X-Y-Z, Source) :-
         )
     ;   true
     ),
-    (   Source == perception
+    (   memberchk(Source, [perception, relocated])
     ->  set_number(I, ap:stampS, Stamp, perception),
         recent_median(I, IN, N, [ap:positionXM, ap:positionYM, ap:positionZM], [X, Y, Z],
                       [MX, MY, MZ]),
@@ -341,20 +349,28 @@ median(Vs, M) :-
     ;   Hi is L // 2, Lo is Hi - 1, nth0(Lo, S, A), nth0(Hi, S, B), M is (A + B) / 2
     ).
 
-%   Visible instances the camera looked at but did not see are marked, not deleted.
+%   Visible instances the camera looked at but did not see are marked, not deleted; so is a
+%   map entity people carry about (a plate: carried.pl), which then is the instance of its class
+%   perception saw elsewhere, if there is one.
 mark_unseen(B, Matched, Unseen) :-
     (   is_list(B.get(world_T_camera, null)), is_list(B.get(intrinsics, null))
-    ->  findall(I, ( rdf(I, ap:knowledgeSource, literal(perception), perception), visible(I),
+    ->  findall(I, ( ( rdf(I, ap:knowledgeSource, literal(perception), perception)
+                     ; carried_map_entity(I) ),
+                     visible(I),
                      \+ memberchk(I, Matched), \+ held(I), \+ released(I),
                      position_of(I, P), in_view(B, P), \+ shut_in(I) ), Cands),
-        foldl(miss(B.stamp_s), Cands, [], Unseen)
+        foldl(miss(B), Cands, [], Unseen),
+        forall(( member(I, Unseen), carried_map_entity(I),
+                 merge_seen_elsewhere(I, B.stamp_s, K) ),
+               retractall(object_cell(_, _, _, K)))
     ;   Unseen = []
     ).
 
-miss(Stamp, I, Acc, Out) :-
+miss(B, I, Acc, Out) :-
+    Stamp = B.stamp_s,
     (   number_of(I, ap:missCount, M0) -> true ; M0 = 0 ),
     M is truncate(M0) + 1,
-    unseen_misses(Limit),
+    misses_allowed(B, I, Limit),
     (   M >= Limit
     ->  set_bool(I, ap:visible, false, perception),
         set_number(I, ap:notSeenSinceS, Stamp, perception),
@@ -363,6 +379,22 @@ miss(Stamp, I, Acc, Out) :-
     ;   set_number(I, ap:missCount, M, perception),
         Out = Acc
     ).
+
+%   How many frames in a row must miss I: two (a detector misses a small thing in one frame now
+%   and then), one for a plate the map puts within close_miss_range_m/1 of the camera (big, at
+%   close range: the robot drove there to set something on it, and is not to set it on the bare
+%   table).
+misses_allowed(B, I, Limit) :-
+    (   carried_map_entity(I), camera_xyz(B, C), position_of(I, P), dist3(C, P, D),
+        close_miss_range_m(R), D =< R
+    ->  Limit = 1
+    ;   unseen_misses(Limit)
+    ).
+
+camera_xyz(B, X-Y-Z) :-
+    B.world_T_camera = [_, _, _, X, _, _, _, Y, _, _, _, Z|_].
+
+close_miss_range_m(2.0).
 
 %   In a closed container whose lid or front hides what is inside: a frame that does not show
 %   it has not missed it (the lid closed over it; it is still there).

@@ -41,6 +41,7 @@ covered. No reading covers the inside of a closed container that hides it.
 */
 
 :- include(libraries).
+:- use_module(carried, [carried_map_entity/1]).
 :- use_module(names, [
     class_feature/3, distance_to_robot/2, held/1, instance_of/2, iri_name/2, is_class/1,
     is_individual/1, most_specific_type/2, name_iri/2, number_of/3, position_of/2, released/1,
@@ -197,13 +198,15 @@ habit_place(OC, PC, L) :-
     rdf(H, ap:habitObjectClass, HC), rdfs_subclass_of(OC, HC),
     ( number_of(H, ap:habitLikelihood, L) -> true ; L = 0.5 ).
 
-%   When the sensors lost an instance of the class (notSeenSinceS: it was not where they looked),
+%   When the sensors lost an instance of the class (notSeenSinceS: it was not where they looked;
+%   a plate the map put somewhere and the frames there did not show: carried.pl),
 %   someone may have put it anywhere since: only a reading after that moment covers a place for
 %   this search. Since = 0 when none was lost.
 %   A search that came up empty before anything was seen starts over once as well (from the
 %   moment it ended: restart_search/1).
 lost_since(OC, Since) :-
-    findall(T, ( instance_of(I, OC), rdf(I, ap:knowledgeSource, literal(perception)),
+    findall(T, ( instance_of(I, OC),
+                 ( rdf(I, ap:knowledgeSource, literal(perception)) ; carried_map_entity(I) ),
                  \+ visible(I), number_of(I, ap:notSeenSinceS, T) ), Ts0),
     (   robot(R), number_of(R, ap:searchRestartedAtS, T0) -> Ts = [T0|Ts0] ; Ts = Ts0 ),
     ( Ts == [] -> Since = 0 ; max_list(Ts, Since) ).
