@@ -29,7 +29,10 @@ from typing import Any
 import msgspec
 
 from services.executor.generate_events import draw_events
-from services.executor.layout import check_layout, check_reachable
+from services.executor.layout import check_layout, check_reachable, drawer_openings_m
+from services.executor.navigation import FloorPlan
+from services.executor.standoffs import standoffs_for_point
+from services.executor.workspace import PLACE_HALF_HEIGHT_M
 from simulator.catalog import load_catalog
 from simulator.compose import compose
 from simulator.errors import SceneError
@@ -53,6 +56,8 @@ SPACING_M = 0.04
 """Least gap between the footprints of two things drawn onto one table top: layout's 1 cm
 (`OBJECT_GAP_M`) plus twice the objects' 1 cm jitter, with 1 cm to spare."""
 MAX_TRIES = 400
+SPOT_TRIES = 20
+"""Spots drawn on a table for an event before it counts as having none a stand-off reaches."""
 
 
 def _against_wall(
@@ -232,16 +237,30 @@ def _fields(struct: Any) -> dict[str, Any]:
 
 
 def _spot_on(scene: SceneFile) -> Callable[[random.Random, str, str], tuple[float, float]]:
-    """Where on each table of `scene` the target may be left (`generate_events.SpotOn`): a spot
-    `_on_top` draws beside what already stands there, in world x, y."""
+    """Where on each table of `scene` a thing may be left (`generate_events.SpotOn`): a spot
+    `_on_top` draws beside what already stands there, in world x, y, from which a stand-off
+    the robot can drive to from its start reaches it (the layout's own rule for things on
+    tables: `layout.check_reachable`, with every drawer open)."""
     catalog = load_catalog()
     entities = {e.id: e for e in [*scene.furniture, *scene.objects]}
+    composed = compose(scene, None, catalog)
+    plan = FloorPlan(composed, drawer_openings_m(composed, 1.0))
+    start = (scene.robot.x_m, scene.robot.y_m, math.radians(scene.robot.yaw_deg))
 
     def radius_of(e: EntitySpec) -> float:
         template = catalog.templates[e.template]
         if template.dish and template.half_size_m:
             return template.half_size_m[0] + 0.01
         return template.footprint_m()
+
+    def workable(table_id: str, x: float, y: float) -> bool:
+        support = composed.furniture[table_id]
+        point = (x, y, support.support_z_m + PLACE_HALF_HEIGHT_M)
+        cands = standoffs_for_point(composed, point, support=support)
+        free = [c.pose for c in cands if plan.pose_free(c.pose)]
+        return any(plan.plan(start, f, lattice=False) for f in free) or any(
+            plan.plan(start, f) for f in free
+        )
 
     def spot(rng: random.Random, table_id: str, what: str) -> tuple[float, float]:
         table = next(f for f in scene.furniture if f.id == table_id)
@@ -255,9 +274,13 @@ def _spot_on(scene: SceneFile) -> Callable[[random.Random, str, str], tuple[floa
         # edge (3 cm and 3 deg) and the event's own margin (2 cm), so the spot is on the table
         # for every seed
         radius = radius_of(entities[what]) + 0.06
-        lx, ly = _on_top(rng, table.size_m[0] / 2, table.size_m[1] / 2, radius, taken)
         c, s = math.cos(math.radians(table.yaw_deg)), math.sin(math.radians(table.yaw_deg))
-        return table.x_m + c * lx - s * ly, table.y_m + s * lx + c * ly
+        for _ in range(SPOT_TRIES):
+            lx, ly = _on_top(rng, table.size_m[0] / 2, table.size_m[1] / 2, radius, list(taken))
+            x, y = table.x_m + c * lx - s * ly, table.y_m + s * lx + c * ly
+            if workable(table_id, x, y):
+                return x, y
+        raise SceneError(f"no spot on {table_id} that a stand-off reaches")
 
     return spot
 
