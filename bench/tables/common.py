@@ -33,6 +33,13 @@ NOTES = {
         "27's search"
     ),
     "bench/generalization/results_events.json": "2026-12-24, the whole machine to itself",
+    "bench/generalization/results_events_room_seed_71224.json": (
+        "2026-12-24, the whole machine to itself; the events draw before the plate could move"
+    ),
+    "bench/generalization/results_events_dev_room_seed_81224.json": (
+        "2026-12-24, the whole machine to itself; the development draw of the plate moved (its "
+        "rooms 008 and 039 led to commit 9778d78)"
+    ),
     "bench/generalization/results_events_room_seed_61224.json": (
         "2026-12-24, the whole machine to itself; the first draw after development (its room 004 "
         "led to commit 1cba884)"

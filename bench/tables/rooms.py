@@ -47,6 +47,8 @@ def rooms_events_rows() -> list[Row]:
         s, e = r["summary"], r["summary"]["events"]
         seeds = r["seeds"]
         dev = " (development)" if "dev" in path.name else ""
+        kinds = {k for run in r["runs"] for k in run.get("event_kinds", [])}
+        plate = ", the plate moved" if "plate moved" in kinds else ""
         command = (
             f"bench/generalization/run.py --events --rooms {s['runs'] // len(seeds)} --room-seed "
             f"{r['room_seed']} --seeds {seeds_text(seeds, ' ')} --out {path.relative_to(ROOT)}"
@@ -56,7 +58,8 @@ def rooms_events_rows() -> list[Row]:
         out.append(
             Row(
                 f"random rooms with one or two events each (`artprof scenes generate --events`: "
-                f"the apple moved or taken away, a container shut after the robot opened it), "
+                f"the apple moved or taken away, a container shut after the robot opened "
+                f"it{plate}), "
                 f"room seed {r['room_seed']}{dev}",
                 f"target still there: {e['fetch_done']} of {e['fetch_runs']} feasible runs done "
                 f"from pixels and true in the world ({pct(e['fetch_done_rate'] or 0.0)}), "
