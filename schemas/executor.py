@@ -348,6 +348,33 @@ class CameraFrame(msgspec.Struct):
     bit first (numpy `packbits`); empty when the sender has no self-filter."""
 
 
+WAY_FRAMES_KEY: Final = "executor/way_frames"
+"""Query: `WayFramesRequest` → `WayFrames` (msgpack): the frames the robot's camera took while
+the base drove (`services/executor/way_frames.py`). An executor without them does not serve it
+(PyRoboSim: its sensor reports what each place holds)."""
+
+
+class WayFramesRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """The way frames of a camera numbered after `after_seq`, oldest first."""
+
+    camera: str = "robot_cam"
+    after_seq: int = 0
+    """The number of the last one the caller has (0: every one kept)."""
+
+
+class WayFrame(msgspec.Struct):
+    seq: int
+    """Its number: one more than the frame before, never restarting in the executor's process
+    (a reset clears the frames kept, not the count)."""
+    frame: CameraFrame
+
+
+class WayFrames(msgspec.Struct):
+    frames: list[WayFrame] = []
+    last_seq: int = 0
+    """The newest number given (below the caller's `after_seq`: the executor restarted)."""
+
+
 def frame_key(camera: str) -> str:
     """The frame key suffix of one camera."""
     return FRAME_KEY.format(camera=camera)

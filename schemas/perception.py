@@ -18,6 +18,11 @@ DETECT_KEY: Final = "perception/detect"
 DETECTIONS_KEY: Final = "perception/detections"
 """Publication: a `DetectionBatch` per processed frame (the paper's `object_detect_listener`)."""
 
+DETECT_WAY_KEY: Final = "perception/detect_way"
+"""Queryable: detect in each frame the robot's camera took while the base drove since a number
+(the executor's `executor/way_frames`), oldest first. `DetectWayRequest` → `DetectWayReply`; a
+`no_way_frames` error when the executor keeps none (PyRoboSim)."""
+
 PING_KEY: Final = "perception/ping"
 """Queryable: `schemas.common.Ping` -> `schemas.common.Pong`."""
 
@@ -75,3 +80,18 @@ class DetectionBatch(msgspec.Struct, forbid_unknown_fields=True):
     """Map ids of the places whose surface or inside this sensor reading covered, when the
     sensor itself knows (a place-level sensor such as PyRoboSim's detect). For camera frames the
     knowledge base works it out from `world_T_camera` and `intrinsics`."""
+
+
+class DetectWayRequest(msgspec.Struct, forbid_unknown_fields=True):
+    """Detections in the way frames numbered after `after_seq`."""
+
+    camera: str = "robot_cam"
+    after_seq: int = 0
+    """The number of the last way frame the caller has had (0: every one the executor keeps)."""
+
+
+class DetectWayReply(msgspec.Struct):
+    batches: list[DetectionBatch] = []
+    """One per way frame, oldest first."""
+    last_seq: int = 0
+    """The executor's newest way-frame number (below `after_seq`: the executor restarted)."""

@@ -32,7 +32,7 @@ from core import zenoh_helper as zh
 from schemas.common import full_key
 from schemas.executor import CameraFrame, frame_key
 from schemas.perception import DETECTIONS_KEY
-from services.executor.service import camera_frame
+from services.executor.frames import camera_frame
 from services.perception.detector import (
     Detector,
     OnnxDetector,

@@ -17,11 +17,9 @@ from collections.abc import Callable
 from pathlib import Path
 
 import msgspec
-import numpy as np
 import zenoh
 
 from core import zenoh_helper as zh
-from core.frames import RGBD
 from core.service_base import ServiceBase
 from schemas.common import Error, Ping, Pong
 from schemas.events import load_events
@@ -43,6 +41,7 @@ from schemas.executor import (
     SEMANTIC_MAP_KEY,
     SNAPSHOT_KEY,
     STATE_KEY,
+    WAY_FRAMES_KEY,
     ActionResult,
     CameraFrame,
     ChargeRequest,
@@ -60,12 +59,14 @@ from schemas.executor import (
     ResetRequest,
     SemanticMapRequest,
     SnapshotRequest,
+    WayFramesRequest,
     WorldState,
     frame_key,
 )
 from schemas.viz import VIZ_GEOMETRY_KEY, VIZ_POSES_KEY, SceneGeometry, VizGeometryRequest
 from services import backend
 from services.executor.actions import Executor
+from services.executor.frames import WayFrameBuffer, WayFrameConfig, camera_frame
 from services.executor.viz import body_poses, moving_bodies, scene_geometry
 from simulator.world import World
 
@@ -113,25 +114,9 @@ class ExecutorConfig(msgspec.Struct, forbid_unknown_fields=True):
     viz_max_wall_hz: float = 10.0
     """At most this many `BodyPoses` per wall-clock second; 0: no cap. The poses at the end of
     every action are always published."""
-
-
-def camera_frame(frame: RGBD) -> CameraFrame:
-    """The message of a rendered frame: intrinsics, pose and raw image bytes."""
-    k = frame.intrinsics
-    return CameraFrame(
-        camera=frame.camera,
-        stamp_s=frame.stamp_s,
-        width=k.width,
-        height=k.height,
-        fx=k.fx,
-        fy=k.fy,
-        cx=k.cx,
-        cy=k.cy,
-        world_T_camera=[float(v) for v in frame.world_T_camera.flatten()],
-        rgb=frame.rgb.tobytes(),
-        depth_m=frame.depth_m.astype("<f4").tobytes(),
-        self_mask=b"" if frame.self_mask is None else np.packbits(frame.self_mask).tobytes(),
-    )
+    way_frame_spacing_m: float = 1.0
+    """While the base drives, keep a frame of the robot's camera each this far and serve them on
+    `executor/way_frames` (`services/executor/frames.py`); 0 keeps none."""
 
 
 class ExecutorService(ServiceBase):
@@ -158,6 +143,14 @@ class ExecutorService(ServiceBase):
         """Frames rendered for `executor/frame` queries."""
         self._frame_jobs: queue.SimpleQueue[Callable[[], None]] = queue.SimpleQueue()
         """Frame requests for the sim thread, rendered at the next physics step."""
+        self.way_frames = WayFrameBuffer(
+            "robot_cam",
+            WayFrameConfig(spacing_m=config.way_frame_spacing_m),
+            lambda: camera_frame(
+                self._ex().sense("robot_cam", config.frame_width, config.frame_height)
+            ),
+            lambda: self._ex().robot.base_pose(),  # noqa: PLW0108 (a reset rebuilds it)
+        )
 
     # ----------------------------------------------------------------- lifecycle
 
@@ -199,6 +192,10 @@ class ExecutorService(ServiceBase):
             admit=self._known_camera,
             msgpack=True,
         )
+        if self.way_frames.enabled and "robot_cam" in self.config.cameras:
+            self.serve(
+                WAY_FRAMES_KEY, WayFramesRequest, self.way_frames.after, zh.inline, msgpack=True
+            )
         self.declare_alive(SERVICE_NAME)
         log.info(
             "executor ready: scene %s, prefix %s", self.config.scene_file, self.config.zenoh.prefix
@@ -258,6 +255,8 @@ class ExecutorService(ServiceBase):
         """Stream frames, state and viewer poses of a (re)loaded world; publish its geometry."""
         world.clear_observers()
         world.add_observer(0.0, self._serve_frames)  # after every physics step chunk
+        self.way_frames.clear()
+        world.add_observer(0.1, self.way_frames.observe)
         if self.config.frame_rate_hz > 0:
             world.add_observer(1.0 / self.config.frame_rate_hz, self._publish_frames)
         if self.config.state_rate_hz > 0:
@@ -339,9 +338,13 @@ class ExecutorService(ServiceBase):
         return self._executor
 
     def _navigate_to(self, req: NavigateToRequest) -> ActionResult:
-        return self._ex().navigate_to(
-            target=req.target, position_m=req.position_m, view_xy_m=req.view_xy_m
-        )
+        self.way_frames.start_drive()
+        try:
+            return self._ex().navigate_to(
+                target=req.target, position_m=req.position_m, view_xy_m=req.view_xy_m
+            )
+        finally:
+            self.way_frames.end_drive()
 
     def _pick_up(self, req: PickUpRequest) -> ActionResult:
         result = self._ex().pick_up(req.position_m, req.grasp, req.object_size_m, req.hold_s)

@@ -20,7 +20,15 @@ from schemas import knowledge as kn
 from schemas import knowledge_planning as kp
 from schemas.common import Ping, Pong, full_key, to_json
 from schemas.executor import STATE_KEY, WorldState
-from schemas.perception import DETECT_KEY, DETECTIONS_KEY, DetectionBatch, DetectRequest
+from schemas.perception import (
+    DETECT_KEY,
+    DETECT_WAY_KEY,
+    DETECTIONS_KEY,
+    DetectionBatch,
+    DetectRequest,
+    DetectWayReply,
+    DetectWayRequest,
+)
 from services.knowledge.journal import MUTATING_APIS, Journal, replay_entries
 from services.knowledge.prolog import ERROR_PREFIX, KnowledgeError, PrologWorker, decode_reply
 
@@ -53,6 +61,9 @@ class KnowledgeConfig(msgspec.Struct, forbid_unknown_fields=True):
     """fsync every journal line (survives power loss, not only process death)."""
     detect_timeout_s: float = 3.0
     """How long a synchronous detect may take before the query goes on without it."""
+    detect_way_timeout_s: float = 12.0
+    """How long the detections of the frames taken on the way since the last detect may take
+    (perception looks at each: a long drive's dozen frames)."""
     call_timeout_s: float = 30.0
     """Longest a request may wait for the Prolog thread."""
     subscribe: bool = True
@@ -70,6 +81,8 @@ class KnowledgeService(ServiceBase):
         self._started_s = time.monotonic()
         self.replayed = 0
         self._detect_lock = threading.Lock()
+        self._way_seq = 0
+        """The number of the last way frame ingested (`perception/detect_way`)."""
         self._changes: zenoh.Publisher | None = None
 
     # ------------------------------------------------------------------ lifecycle
@@ -146,8 +159,11 @@ class KnowledgeService(ServiceBase):
         return msgspec.json.decode(self.kb_raw(api, request), type=reply_type)
 
     def detect(self) -> str:
-        """Synchronous detect (paper `comp_object_detect`): ask perception, ingest what it saw."""
+        """Synchronous detect (paper `comp_object_detect`): ask perception, ingest what it saw:
+        first what the frames taken on the way since the last detect showed, oldest first, then
+        the newest frame."""
         with self._detect_lock:
+            self._detect_way()
             try:
                 batch = zh.call(
                     self.session,
@@ -165,6 +181,28 @@ class KnowledgeService(ServiceBase):
                 return f"unavailable: {away}: {exc}"
             self.kb_raw("ingest", batch)
             return "ok"
+
+    def _detect_way(self) -> None:
+        """Ingest the detections of the way frames after the last one ingested; nothing when the
+        executor keeps none (PyRoboSim) or perception is away (the newest frame's detect says
+        so)."""
+        for _ in range(2):
+            try:
+                reply = zh.call(
+                    self.session,
+                    full_key(self.prefix, DETECT_WAY_KEY),
+                    DetectWayRequest(after_seq=self._way_seq),
+                    DetectWayReply,
+                    timeout_s=self.config.detect_way_timeout_s,
+                )
+            except (zh.NoReplyError, zh.RemoteError):
+                return
+            if reply.last_seq >= self._way_seq:
+                break
+            self._way_seq = 0  # the executor restarted: its numbers start again
+        for batch in reply.batches:
+            self.kb_raw("ingest", batch)
+        self._way_seq = reply.last_seq
 
     # ------------------------------------------------------------------ handlers
 

@@ -29,11 +29,23 @@ from schemas.executor import (
     CAMERA_NAMES,
     FRAME_KEY,
     FRAME_REQUEST_KEY,
+    WAY_FRAMES_KEY,
     CameraFrame,
     FrameRequest,
+    WayFrames,
+    WayFramesRequest,
     frame_key,
 )
-from schemas.perception import DETECT_KEY, DETECTIONS_KEY, PING_KEY, DetectionBatch, DetectRequest
+from schemas.perception import (
+    DETECT_KEY,
+    DETECT_WAY_KEY,
+    DETECTIONS_KEY,
+    PING_KEY,
+    DetectionBatch,
+    DetectRequest,
+    DetectWayReply,
+    DetectWayRequest,
+)
 from services.perception.detector import Detector, build_detector
 from services.perception.pipeline import FrameError, Perceiver, decode_frame
 
@@ -114,6 +126,7 @@ class PerceptionService(ServiceBase):
             for camera in self.config.cameras:
                 self.subscribe(frame_key(camera), self._on_frame)
         self.serve(DETECT_KEY, DetectRequest, self.on_detect)
+        self.serve(DETECT_WAY_KEY, DetectWayRequest, self.on_detect_way)
         self.serve(PING_KEY, Ping, self.on_ping)
         if self.config.stream_rate_hz > 0:
             self._publisher = self.publisher(DETECTIONS_KEY)
@@ -257,6 +270,26 @@ class PerceptionService(ServiceBase):
         asked_s = time.monotonic()
         frame = self.frame(camera, asked_s if req.fresh else None, self.config.fresh_timeout_s)
         return self.perceive(frame, labels)
+
+    def on_detect_way(self, req: DetectWayRequest) -> DetectWayReply:
+        """Detections in each way frame after `req.after_seq` (`executor/way_frames`)."""
+        camera = self.resolve_camera(req.camera)
+        try:
+            way = zh.call(
+                self.session,
+                self.key(WAY_FRAMES_KEY),
+                WayFramesRequest(camera=camera, after_seq=req.after_seq),
+                WayFrames,
+                self.config.fresh_timeout_s,
+            )
+            frames = [decode_frame(f.frame, frame_id=f.seq) for f in way.frames]
+        except (zh.NoReplyError, zh.RemoteError, msgspec.MsgspecError, FrameError) as exc:
+            raise zh.RequestError(
+                "no_way_frames",
+                f"no way frames of {camera} from {WAY_FRAMES_KEY}: {exc}",
+                hint="an executor that keeps none (PyRoboSim) does not serve them",
+            ) from exc
+        return DetectWayReply([self.perceive(f) for f in frames], way.last_seq)
 
     def perceive(self, frame: RGBD, labels: set[str] | None = None) -> DetectionBatch:
         """Run the perceiver on one frame (serialised: one model, two callers)."""

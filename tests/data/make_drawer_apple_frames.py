@@ -22,7 +22,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from services.executor.service import camera_frame  # noqa: E402
+from services.executor.frames import camera_frame  # noqa: E402
 from services.perception.detector import TorchDetector  # noqa: E402
 from services.perception.pipeline import decode_frame  # noqa: E402
 from simulator import names  # noqa: E402

@@ -88,7 +88,7 @@ def test_the_state_reports_the_believed_base_pose(scene1: Executor) -> None:
 
 def test_the_robot_camera_frame_carries_its_self_filter_mask(scene1: Executor) -> None:
     """The mask is the robot's own links, a pixel wider, and nothing of the world."""
-    from services.executor.service import camera_frame
+    from services.executor.frames import camera_frame
     from services.perception.pipeline import decode_frame
 
     ex = scene1

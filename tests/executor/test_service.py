@@ -130,8 +130,24 @@ def test_scene4_open_box_and_drawer_over_zenoh(executor_for: Any) -> None:
     }
     ok(executor.act(ex.NAVIGATE_TO_KEY, ex.NavigateToRequest(target="box_1")))
     ok(executor.act(ex.OPEN_BOX_KEY, ex.OpenBoxRequest(box_id="box_1")))
+    way = executor.call(ex.WAY_FRAMES_KEY, ex.WayFramesRequest(), ex.WayFrames)
     ok(executor.act(ex.NAVIGATE_TO_KEY, ex.NavigateToRequest(target="drawer_1")))
+    # the 3 m drive from the box to the cabinet left frames of the robot's camera on the way,
+    # taken as it went: numbered on, stamped within the drive, each from another pose
+    drive = executor.call(
+        ex.WAY_FRAMES_KEY, ex.WayFramesRequest(after_seq=way.last_seq), ex.WayFrames
+    )
+    assert len(drive.frames) >= 2 and drive.last_seq == drive.frames[-1].seq
+    assert [f.seq for f in drive.frames] == list(range(way.last_seq + 1, drive.last_seq + 1))
+    stamps = [f.frame.stamp_s for f in drive.frames]
+    assert stamps == sorted(stamps) and stamps[-1] < executor.snapshot().stamp_s
+    poses = {tuple(round(v, 2) for v in f.frame.world_T_camera[3:12:4]) for f in drive.frames}
+    assert len(poses) == len(drive.frames)
     ok(executor.act(ex.OPEN_DRAWER_KEY, ex.OpenDrawerRequest(drawer_id="drawer_1")))
+    opened = executor.call(
+        ex.WAY_FRAMES_KEY, ex.WayFramesRequest(after_seq=drive.last_seq), ex.WayFrames
+    )
+    assert opened.frames == []  # no drive, no way frame
     truth = executor.truth()
     for cid in ("box_1", "drawer_1"):
         lo, hi = truth.articulation_ranges[cid]

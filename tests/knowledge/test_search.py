@@ -75,3 +75,22 @@ def test_a_search_that_found_nothing_starts_over_once(world: KB) -> None:
     world("state", {**state(box_1=1.0, drawer_1=1.0), "stamp_s": 5.0})
     world("ingest", batch(observed_places=everywhere, stamp=6.0))
     assert world("alternatives", {"action": pick["id"]})["sequences"] == []
+
+
+def _observed_at(world: KB, place: str) -> float:
+    goal = f"number_of(ap:'{place}', ap:observedAtS, S)"
+    (row,) = world("ask", {"goal": goal})["solutions"]
+    return float(row["S"])
+
+
+def test_a_frame_from_the_way_ingested_late_leaves_the_newer_reading_of_a_place(
+    world: KB,
+) -> None:
+    """The frames a drive left come in after the newest frame: an older reading of a place
+    does not make it look covered earlier than it was (the search counts readings since)."""
+    world("ingest", batch(stamp=5.0, **_camera_looking_down(1.0, 0.0, 1.6)))
+    assert _observed_at(world, "table_1") == 5.0
+    world("ingest", batch(stamp=3.0, **_camera_looking_down(1.0, 0.0, 1.6)))
+    assert _observed_at(world, "table_1") == 5.0
+    world("ingest", batch(stamp=6.0, **_camera_looking_down(1.0, 0.0, 1.6)))
+    assert _observed_at(world, "table_1") == 6.0

@@ -8,7 +8,7 @@ import dataclasses
 import numpy as np
 
 from services.executor.actions import Executor
-from services.executor.service import camera_frame
+from services.executor.frames import camera_frame
 from services.perception.detector import Box2D
 from services.perception.pipeline import Perceiver, decode_frame, occluded_boxes
 from simulator import names

@@ -407,11 +407,17 @@ camera_range_m(R) :-
     number_of(Cam, ap:detectionRangeM, R), !.
 camera_range_m(4.0).
 
-%   Covering a place covers what stands on it (the plate on the table).
+%   Covering a place covers what stands on it (the plate on the table). A reading older than
+%   the place's last (a frame taken on the way, ingested after a newer one) leaves it.
 observed_at(P, Stamp) :-
-    set_number(P, ap:observedAtS, Stamp, perception),
-    forall(( rdf(Q, ap:standsOn, P), map_place(Q) ),
-           set_number(Q, ap:observedAtS, Stamp, perception)).
+    observed_since(P, Stamp),
+    forall(( rdf(Q, ap:standsOn, P), map_place(Q) ), observed_since(Q, Stamp)).
+
+observed_since(P, Stamp) :-
+    (   number_of(P, ap:observedAtS, S0), S0 >= Stamp
+    ->  true
+    ;   set_number(P, ap:observedAtS, Stamp, perception)
+    ).
 
 %!  mark_unseen_at_places(+Batch:dict, +Matched, -Unseen) is det.
 %   A place-level sensor covers everything at the places it names: a perceived instance
