@@ -33,6 +33,10 @@ NOTES = {
         "27's search"
     ),
     "bench/generalization/results_events.json": "2026-12-24, the whole machine to itself",
+    "bench/generalization/results_room_seed_101224.json": (
+        "2026-12-24, the whole machine to itself; the first draw with frames on the way (its "
+        "rooms 004 and 022 led to the looks that reach and the partly-out drawer)"
+    ),
     "bench/generalization/results_events_room_seed_71224.json": (
         "2026-12-24, the whole machine to itself; the events draw before the plate could move"
     ),

@@ -20,24 +20,31 @@ def _by_class(s: dict[str, Any]) -> str:
 
 
 def search_rows() -> list[Row]:
-    path = GENERALIZATION / "results.json"
-    r = load(path)
-    s = r["summary"]
-    if "ratio_by_class" not in s:
-        return []
-    worst = max(s["ratio_by_class"].values())
-    return [
-        Row(
-            f"search by cost: executed actions over the oracle's in the random rooms above, by "
-            f"where the apple is (room seed {r['room_seed']})",
-            f"{s['mean_ratio']:.2f}{X} on average; {_by_class(s)}",
-            f"issue 27 part 5 (≤ {SEARCH_TARGETS['mean']}{X} on average, ≤ "
-            f"{SEARCH_TARGETS['each_class']:.0f}{X} in every class): average "
-            f"{met(s['mean_ratio'] <= SEARCH_TARGETS['mean'])}, every class "
-            f"{met(worst <= SEARCH_TARGETS['each_class'])}",
-            provenance(path, commit=r.get("commit")),
+    """The search's figures of the newest random-room draw and of each earlier draw that has
+    them (a draw per change to the search: the earlier ones say what it did then)."""
+    earlier_draws = sorted(GENERALIZATION.glob("results_room_seed_*.json"))
+    paths = [GENERALIZATION / "results.json", *earlier_draws]
+    out = []
+    for path in paths:
+        r = load(path)
+        s = r["summary"]
+        if "ratio_by_class" not in s:
+            continue
+        worst = max(s["ratio_by_class"].values())
+        earlier = "" if path.name == "results.json" else ", earlier draw"
+        out.append(
+            Row(
+                f"search by cost: executed actions over the oracle's in the random rooms above, "
+                f"by where the apple is (room seed {r['room_seed']}{earlier})",
+                f"{s['mean_ratio']:.2f}{X} on average; {_by_class(s)}",
+                f"issue 27 part 5 (≤ {SEARCH_TARGETS['mean']}{X} on average, ≤ "
+                f"{SEARCH_TARGETS['each_class']:.0f}{X} in every class): average "
+                f"{met(s['mean_ratio'] <= SEARCH_TARGETS['mean'])}, every class "
+                f"{met(worst <= SEARCH_TARGETS['each_class'])}",
+                provenance(path, commit=r.get("commit")),
+            )
         )
-    ]
+    return out
 
 
 def rooms_events_rows() -> list[Row]:

@@ -59,10 +59,12 @@ def draw_events(
     for i in order:
         try:
             events[i] = _event(rng, kinds[i], scene, target, spot_on, busy)
-        except SceneError:  # no table has room for the plate: the box is shut instead
-            kinds[i] = "closed"
-            events[i] = _event(rng, "closed", scene, target, spot_on, busy)
-    return [e for e in events if e is not None], kinds
+        except SceneError:  # no table has room for the plate: a container is shut instead
+            if "closed" not in kinds:
+                kinds[i] = "closed"
+                events[i] = _event(rng, "closed", scene, target, spot_on, busy)
+    kept = [i for i, e in enumerate(events) if e is not None]  # the other event alone
+    return [e for e in events if e is not None], [kinds[i] for i in kept]
 
 
 def _event(

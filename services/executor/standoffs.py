@@ -33,13 +33,18 @@ class Standoff:
     note: str
 
 
-def standoffs_for_entity(composed: ComposedScene, entity_id: str) -> list[Standoff]:
-    """Candidate poses to stand at a piece of furniture, best first."""
+def standoffs_for_entity(
+    composed: ComposedScene, entity_id: str, drawer_out_m: float = 0.0
+) -> list[Standoff]:
+    """Candidate poses to stand at a piece of furniture, best first; `drawer_out_m`: how far a
+    drawer already sticks out of its cabinet (its handle with it: the robot stands back as far,
+    so the arm meets the handle where it meets a closed drawer's)."""
     placed = composed.furniture[entity_id]
     if placed.template.is_drawer:
         assert placed.spec.parent is not None
         cabinet = composed.furniture[placed.spec.parent]
-        return [_front_standoff(cabinet, placed.template.standoff_m or cabinet.template.standoff_m)]
+        standoff_m = placed.template.standoff_m or cabinet.template.standoff_m
+        return [_front_standoff(cabinet, standoff_m + max(drawer_out_m, 0.0))]
     if placed.template.approach == "front":
         return [_front_standoff(placed, placed.template.standoff_m)]
     if placed.template.support_surface:  # any side will do: nothing in particular to reach

@@ -6,9 +6,11 @@ it sits on the base now, and the arm in its carry pose hides the same part of th
 every pose (the robot's self-filter drawn now, in cells of `HIDDEN_CELL_PX` as perception
 reports it). A point of the top counts as covered when it projects into the image in front of
 the camera, not where the arm is, and lies within `VIEW_RANGE_M`. The stand-offs that cover
-most of the part to see (the top within `PART_RADIUS_M` of `view_xy_m`) come first, of those
-the ones that cover most of the whole top, then the nearest. The
-knowledge base still judges coverage from the frames themselves.
+the part to see (the top within `PART_RADIUS_M` of `view_xy_m`) within `COVER_SLACK` of the
+best come first; of those, the ones from which the arm reaches most of the top (a thing the
+look finds is then picked from where the robot stands, without another drive), then the ones
+that cover most of the whole top, then the nearest. The knowledge base still judges coverage
+from the frames themselves.
 """
 
 from __future__ import annotations
@@ -17,9 +19,10 @@ import math
 
 import numpy as np
 
+from services.executor import workspace
 from services.executor.floor import Pose
-from services.executor.standoffs import Standoff
-from simulator import names
+from services.executor.standoffs import STANDOFF_MARGIN_M, Standoff
+from simulator import arm, names
 from simulator.compose import Placed
 from simulator.world import World
 
@@ -34,6 +37,8 @@ GRID = 5
 """Points per side of the grid over the top that is checked for coverage."""
 INSET_M = 0.03
 """The grid keeps this far inside the top's edges (as the knowledge base's cells do)."""
+COVER_SLACK = 0.1
+"""Stand-offs covering this much less of the part to see than the best one count as good."""
 WIDTH_PX, HEIGHT_PX = 320, 240
 HIDDEN_CELL_PX = 16
 HIDDEN_SHARE = 0.25
@@ -58,14 +63,30 @@ def rank_for_view(
     gap = np.hypot(points[:, 0] - view_xy_m[0], points[:, 1] - view_xy_m[1])
     part = points[gap <= max(PART_RADIUS_M, float(gap.min()))]
 
-    def key(c: Standoff) -> tuple[float, float, float]:
+    ws = workspace.for_model(world.composed.scene.robot.model)
+
+    def scores(c: Standoff) -> tuple[float, float, float, float]:
         world_t_cam = _world_t(c.pose) @ base_t_cam
         of_part = _covered_share(world_t_cam, intr.pinhole, part, hidden)
         of_all = _covered_share(world_t_cam, intr.pinhole, points, hidden)
+        reach = float(
+            np.mean(
+                [ws.reaches(arm.world_to_base(tuple(p), c.pose), STANDOFF_MARGIN_M) for p in points]
+            )
+        )
         near = math.hypot(c.pose[0] - view_xy_m[0], c.pose[1] - view_xy_m[1])
-        return (1.0 - of_part, 1.0 - of_all, near)
+        return of_part, of_all, reach, near
 
-    return sorted(cands, key=key)
+    scored = [(scores(c), c) for c in cands]
+    best = max((sc[0] for sc, _ in scored), default=0.0)
+
+    def key(item: tuple[tuple[float, float, float, float], Standoff]) -> tuple[float, ...]:
+        (of_part, of_all, reach, near), _ = item
+        if of_part >= best - COVER_SLACK:
+            return (0.0, -reach, -of_all, near)
+        return (1.0, -of_part, -of_all, near)
+
+    return [c for _, c in sorted(scored, key=key)]
 
 
 def _world_t(pose: Pose) -> np.ndarray:

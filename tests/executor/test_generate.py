@@ -15,6 +15,7 @@ from services.executor.generate import WALL_GAP_M, write_rooms
 from services.executor.generate_events import draw_events
 from services.executor.layout import check_layout
 from simulator.compose import compose
+from simulator.errors import SceneError
 from simulator.scene import load_scene
 from simulator.world import World
 from tests.helpers.processes import artprof_cli
@@ -143,3 +144,20 @@ def test_rooms_with_events_are_the_same_rooms_and_their_events_load(tmp_path: Pa
             assert len(ex.events.events) == len(scene.events)
         finally:
             ex.world.close()
+
+
+def test_a_room_with_no_table_spot_for_the_plate_gets_another_event_never_a_second_alike() -> None:
+    scene = load_scene(Path("simulator/scenes/scene4.toml"))
+    target = {"target": "apple_1", "kind": "drawer", "parent": "drawer_1", "open": False}
+
+    def no_room_for_plates(_rng: random.Random, table: str, what: str) -> tuple[float, float]:
+        if what == "plate_1":
+            raise SceneError(f"no spot on {table}")
+        return (0.5, 0.25)
+
+    rng = random.Random(5)
+    for _ in range(200):
+        drawn, kinds = draw_events(rng, scene, target, no_room_for_plates)
+        assert 1 <= len(drawn) == len(kinds) == len(set(kinds)) <= 2
+        assert "plate moved" not in kinds
+        assert all(e.move != "plate_1" for e in drawn)

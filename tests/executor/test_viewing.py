@@ -8,10 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from services.executor import workspace
 from services.executor.actions import Executor
+from services.executor.standoffs import STANDOFF_MARGIN_M
 from services.executor.viewing import VIEW_RANGE_M
 from services.perception.pipeline import occluded_boxes
-from simulator import names
+from simulator import arm, names
 from simulator.world import World
 
 SCENE4 = Path("simulator/scenes/scene4.toml")
@@ -46,6 +48,22 @@ def _uncovered(ex: Executor, table: str) -> list[tuple[float, float]]:
     return missed
 
 
+def _reached(ex: Executor, table: str) -> int:
+    """Points of the table's top (a 5 x 5 grid, 3 cm inside its edges) the arm reaches from where
+    the base stands, as a put-down or a pick-up judges it."""
+    ws = workspace.for_model(ex.world.composed.scene.robot.model)
+    top = ex.world.composed.furniture[table]
+    hx, hy = top.half_size_m[0] - 0.03, top.half_size_m[1] - 0.03
+    pose = ex.robot.base_pose()
+    return sum(
+        ws.reaches(
+            arm.world_to_base((*top.to_world_xy(u, v), top.support_z_m), pose), STANDOFF_MARGIN_M
+        )
+        for u in np.linspace(-hx, hx, 5)
+        for v in np.linspace(-hy, hy, 5)
+    )
+
+
 @pytest.mark.slow  # drives in a MuJoCo world: seconds
 def test_a_look_at_a_table_stands_where_the_camera_covers_its_whole_top() -> None:
     ex = Executor(World(SCENE4, seed=0))
@@ -54,6 +72,10 @@ def test_a_look_at_a_table_stands_where_the_camera_covers_its_whole_top() -> Non
         result = ex.navigate_to(target="table_2", view_xy_m=(top.x_m, top.y_m))
         assert result.success, result.reason
         assert _uncovered(ex, "table_2") == []
+        # of the stand-offs that show it all, one from which the arm reaches most of the top
+        # (a thing the look finds is picked from there): 12 of its 25 grid points, against 10
+        # from the nearest one that shows it all
+        assert _reached(ex, "table_2") >= 12
         # a look for one corner of it: the stand-off nearest that corner that shows it
         corner = top.to_world_xy(top.half_size_m[0] - 0.05, top.half_size_m[1] - 0.05)
         assert ex.navigate_to(target="table_2", view_xy_m=corner).success

@@ -94,3 +94,25 @@ def test_a_frame_from_the_way_ingested_late_leaves_the_newer_reading_of_a_place(
     assert _observed_at(world, "table_1") == 5.0
     world("ingest", batch(stamp=6.0, **_camera_looking_down(1.0, 0.0, 1.6)))
     assert _observed_at(world, "table_1") == 6.0
+
+
+def test_a_drawer_a_pull_left_partly_out_is_reached_from_as_far_back_as_it_is_out(kb: KB) -> None:
+    """The executor works a drawer that is out but not open from that much farther back (its
+    handle came nearer): the reach to it counts what it is out (its sensed fraction times its
+    slide, 0.3 m here), so the drive it made is not asked for again."""
+    entities = [
+        {**e, "open_offset_m": [-0.3, 0.0, 0.0]} if e["id"] == "drawer_1" else e
+        for e in SCENE_MAP["entities"]
+    ]
+    kb("map", {**SCENE_MAP, "entities": entities})
+
+    def drawer_steps() -> list[tuple[str, str]]:
+        task = kb("task", {"task": "TakeAnAppleToPlate"})
+        alts = kb("alternatives", {"action": task["actions"][0]["id"]})["sequences"]
+        steps = [[(a["class"], a["object_acted_on"] or a["to_location"]) for a in s] for s in alts]
+        return next(s for s in steps if s[-1] == ("OpeningADrawer", "drawer_1"))
+
+    kb("state", {**state(x=1.0, y=-2.0), "base_yaw_rad": 0.0})  # 1.2 m from drawer_1's centre
+    assert drawer_steps() == [("NavigatingTo", "drawer_1"), ("OpeningADrawer", "drawer_1")]
+    kb("state", {**state(x=1.0, y=-2.0, drawer_1=0.6), "stamp_s": 2.0})  # 0.18 m out, not open
+    assert drawer_steps() == [("OpeningADrawer", "drawer_1")]

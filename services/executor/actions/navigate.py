@@ -37,7 +37,7 @@ def navigate(
         )
         what = str(target)
     elif target is not None:
-        cands = standoffs.standoffs_for_entity(w.composed, target)
+        cands = standoffs.standoffs_for_entity(w.composed, target, _partly_out_m(w, target))
         what = target
     else:
         assert position_m is not None
@@ -94,11 +94,33 @@ def navigate(
     )
 
 
+def _partly_out_m(w: World, target: str) -> float:
+    """How far a drawer that is out but short of `PARTLY_OUT_BELOW` (a pull stopped midway)
+    sticks out: its handle is that much nearer the cabinet's stand-off, too near for the arm to
+    take it, so the robot stands back as far. A drawer open further is worked from the
+    stand-off itself (what is in it, its handle to push it shut)."""
+    art = w.ids.articulations.get(target)
+    if art is None or art.kind != "drawer":
+        return 0.0
+    if w.articulation_fraction(target) >= PARTLY_OUT_BELOW:
+        return 0.0
+    return max(drawer_open_m(w)[target] - DRAWER_MARGIN_M, 0.0)
+
+
+DRAWER_MARGIN_M = 0.02
+"""The floor plan keeps this much beyond how far each drawer is out."""
+PARTLY_OUT_BELOW = 0.8
+"""A drawer out less than this share of its travel is partly out, not open (as the state's
+readers count it: the knowledge base calls 0.8 open)."""
+
+
 def drawer_open_m(world: World) -> dict[str, float]:
+    """How far each drawer is out of its cabinet (its joint's sensed position), plus the floor
+    plan's margin."""
     out = {}
     for cid, art in world.ids.articulations.items():
         if art.kind == "drawer":
-            out[cid] = float(world.data.qpos[art.qpos_adr]) + 0.02
+            out[cid] = float(world.data.qpos[art.qpos_adr]) + DRAWER_MARGIN_M
     return out
 
 

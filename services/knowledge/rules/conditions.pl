@@ -207,7 +207,8 @@ condition_holds(C, withinReach, Value, Subject, R) :- !,
     ;   C \== none, value_of(C, ap:conditionRole, R0), atom_string(Role, R0),
         workspace_holds(Role, Subject, R1)
     ->  R = R1
-    ;   distance_to_robot(Subject, D), condition_reach_m(C, Reach),
+    ;   distance_to_robot(Subject, D), condition_reach_m(C, Reach0),
+        slid_out_m(Subject, Out), Reach is Reach0 + Out,
         (   D =< Reach -> R = true
         ;   iri_name(Subject, SN),
             format(string(M), "~w is ~2f m from the base, beyond the arm's reach of ~2f m",
@@ -217,6 +218,18 @@ condition_holds(C, withinReach, Value, Subject, R) :- !,
     ).
 condition_holds(_, Pred, Value, Subject, R) :-
     condition_holds_(Pred, Value, Subject, R).
+
+%   How far a drawer partly out of its cabinet sticks out now (its sensed open fraction of its
+%   slide's travel, short of open: a pull that stopped midway): the robot works it from that
+%   much farther back (the executor's stand-off backs off as far); 0 for anything else, an open
+%   drawer included.
+slid_out_m(E, Out) :-
+    (   rdf(E, ap:containerState, ap:'ClosedState'),
+        number_of(E, ap:openFraction, F),
+        number_of(E, ap:openOffsetXM, DX), number_of(E, ap:openOffsetYM, DY)
+    ->  Out is max(F, 0.0) * sqrt(DX * DX + DY * DY)
+    ;   Out = 0.0
+    ).
 
 condition_reach_m(C, Reach) :- C \== none, number_of(C, ap:reachRadiusM, Reach), !.
 condition_reach_m(_, Reach) :- reach_m(Reach).

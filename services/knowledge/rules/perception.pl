@@ -468,8 +468,10 @@ ingest_fresh_state(R, S) :-
     open_fraction(Open),
     dict_pairs(S.get(articulations, _{}), _, Arts),
     forall(( member(K-F, Arts), name_iri(K, KI), is_individual(KI) ),
-           (   F >= Open -> set_value(KI, ap:containerState, ap:'OpenState', state)
-           ;   set_value(KI, ap:containerState, ap:'ClosedState', state)
+           (   set_number(KI, ap:openFraction, F, state),
+               (   F >= Open -> set_value(KI, ap:containerState, ap:'OpenState', state)
+               ;   set_value(KI, ap:containerState, ap:'ClosedState', state)
+               )
            )).
 
 robot_own_state(R, S) :-
