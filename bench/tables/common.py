@@ -28,6 +28,9 @@ NOTES = {
     "bench/results.json": "2026-12-24, commit eed9ff5, the whole machine to itself",
     "bench/load/soak_30min.json": "2026-12-20, beside an earlier random-room draw",
     "bench/generalization/results.json": "2026-12-24, the whole machine to itself",
+    "bench/generalization/results_room_seed_51224.json": (
+        "2026-12-24, the whole machine to itself; the search by cost before frames on the way"
+    ),
     "bench/generalization/results_room_seed_24122.json": (
         "2026-12-24, commit eed9ff5, the whole machine to itself; the development draw of issue "
         "27's search"
