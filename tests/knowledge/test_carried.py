@@ -86,6 +86,9 @@ def test_a_plate_seen_elsewhere_before_its_map_place_was_looked_at_becomes_the_m
     assert (plate["id"], plate["visible"]) == ("plate_1", True)
     assert plate["position_m"] == pytest.approx([1.1, 0.1, 0.41])
     assert conditions(world, put)["TargetWithinReach"] == (False, "plate_1")
+    (nav,) = world("alternatives", {"action": put})["sequences"]
+    target = world("resolve", {"action": nav[0]["id"]})["roles"]["toLocation"]
+    assert (target["entity"], target["source"]) == ("plate_1", "perception")
 
 
 def test_from_afar_two_frames_must_miss_the_plate(world: KB) -> None:
@@ -116,3 +119,41 @@ def test_furniture_nobody_carries_is_never_missed(world: KB) -> None:
         world("ingest", batch(stamp=stamp, **_camera_at_table_2()))
     tables = world("instances", {"class": "Table", "include_hidden": True})["instances"]
     assert all(t["visible"] for t in tables)
+
+
+def test_a_plate_seen_in_one_frame_only_does_not_move_the_maps_plate(world: KB) -> None:
+    """A one-frame phantom (a banana taken for a plate) never carries the map's plate off: it
+    becomes the plate seen elsewhere only once a second frame confirms it."""
+    put = _holding_the_apple(world)
+    world("ingest", batch(stamp=3.5, **_camera_at_table_2()))  # table_2 shows no plate
+    world("ingest", batch(detection("Plate", (1.1, 0.1, 0.41), PLATE_SIZE), stamp=4.0))
+    plate_1 = next(
+        p
+        for p in world("instances", {"class": "Plate", "include_hidden": True})["instances"]
+        if p["id"] == "plate_1"
+    )
+    assert (plate_1["visible"], plate_1["position_m"]) == (False, [-2.0, 2.0, 0.41])
+    assert not conditions(world, put)["TargetWithinReach"][0]
+    world("ingest", batch(detection("Plate", (1.1, 0.1, 0.41), PLATE_SIZE), stamp=4.5))
+    plate = _plate(world)
+    assert (plate["id"], plate["visible"]) == ("plate_1", True)
+    assert plate["position_m"] == pytest.approx([1.1, 0.1, 0.41])
+
+
+def test_the_plate_seen_elsewhere_follows_its_new_detections_not_those_from_before(
+    world: KB,
+) -> None:
+    """The map's plate was seen on table_2 before it was carried off: once it is found
+    elsewhere, only the detections since say where it is (a median over the old ones as well
+    would pull it back to table_2)."""
+    put = _holding_the_apple(world)
+    for stamp in (2.2, 2.4, 2.6):  # seen where the map puts it
+        world("ingest", batch(detection("Plate", (-2.0, 2.0, 0.41), PLATE_SIZE), stamp=stamp))
+    world("ingest", batch(stamp=3.5, **_camera_at_table_2()))  # then gone from there
+    seen(world, batch(detection("Plate", (1.1, 0.1, 0.41), PLATE_SIZE), stamp=4.0))
+    for stamp in (5.0, 5.5, 6.0):
+        world("ingest", batch(detection("Plate", (1.12, 0.1, 0.41), PLATE_SIZE), stamp=stamp))
+    plate = _plate(world)
+    assert plate["id"] == "plate_1"
+    assert plate["position_m"][:2] == pytest.approx([1.12, 0.1], abs=0.02)
+    assert conditions(world, put)["TargetWithinReach"] == (False, "plate_1")

@@ -1,7 +1,7 @@
 :- module(kb_carried, [
     carried_map_entity/1,
     missed_map_entity/1,
-    missed_of_class/4,
+    merge_missed/2,
     relocated/1,
     move_off_map/2,
     merge_seen_elsewhere/3,
@@ -18,22 +18,22 @@ plate) is believed where the map puts it until the sensors say otherwise:
   with notSeenSinceS, as a perceived object is (perception.pl's mark_unseen). Its place of
   old stays its last known position, but no action is taken there: a condition about reaching it
   fails with why, and the achiever is a search for its class (conditions.pl);
-- **relocated**: the next detection of its class that no other instance explains is that entity
-  seen elsewhere: its position is the perceived one from then on (the map's is retracted), its
-  size stays the map's, and it is `relocatedAtS`. A relocated entity is addressed by position,
-  not by its map id (the executor's map still has it where it was: `source` perception in a
-  resolve reply);
-- **merged**: when it is missed and an instance of its class that perception made stands
-  elsewhere (seen before the robot looked where the map puts it), that instance is the entity:
-  the entity takes its position and the instance goes, every task's reference to it turned to
-  the entity.
+- **found elsewhere**: a detection of its class that no other instance explains makes a perceived
+  instance of it, as any detection does; once that instance is confirmed (seen in two frames:
+  a one-frame phantom never moves the plate) and the entity is missed, in either order, the
+  instance is the entity seen elsewhere (after each batch ingested): the entity takes the
+  instance's position (the map's is retracted), keeps its id and the map's size, and is
+  `relocatedAtS`; the instance goes, every task's reference to it turned to the entity. Its
+  detections from then on move it (the median of the recent ones). A relocated entity is
+  addressed by position, not by its map id (the executor's map still has it where it was:
+  `source` perception in a resolve reply).
 
 Entities of other classes (tables, boxes, cabinets) never move off the map.
 */
 
 :- include(libraries).
 :- use_module(names, [
-    class_feature/3, instance_of/2, iri_name/2, most_specific_type/2, number_of/3,
+    class_feature/3, confirmed/1, iri_name/2, most_specific_type/2, number_of/3,
     position_of/2, set_number/4, visible/1
 ]).
 
@@ -53,28 +53,31 @@ missed_map_entity(I) :-
 %   I is a map entity the sensors found elsewhere than the map puts it.
 relocated(I) :- rdf(I, ap:relocatedAtS, _).
 
-%!  missed_of_class(+Class, +Created, +Updated, -I) is semidet.
-%   The carried map entity of Class missed last, not among the instances this frame matched.
-missed_of_class(Class, C0, U0, I) :-
-    findall(T-J, ( rdf(J, rdf:type, Class, map), missed_map_entity(J),
-                   \+ memberchk(J, C0), \+ memberchk(J, U0),
-                   number_of(J, ap:notSeenSinceS, T) ), Js),
-    Js \== [], max_member(_-I, Js).
+%!  merge_missed(+StampS, -Merged) is det.
+%   Every missed carried map entity for which a confirmed instance of its class stands elsewhere
+%   becomes that instance (merge_seen_elsewhere/3); Merged lists the instances that went.
+merge_missed(Stamp, Merged) :-
+    findall(I, missed_map_entity(I), Missed0), sort(Missed0, Missed),
+    foldl({Stamp}/[I, Ks0, Ks]>>( merge_seen_elsewhere(I, Stamp, K) -> Ks = [K|Ks0] ; Ks = Ks0 ),
+          Missed, [], Merged).
 
 %!  move_off_map(+I, +StampS) is det.
-%   I is seen elsewhere from StampS on: its position is no longer the map's.
+%   I is seen elsewhere from StampS on: its position is no longer the map's, and its detections
+%   from before (where the map put it) no longer count towards where it is (fusedSince).
 move_off_map(I, Stamp) :-
     forall(member(P, [ap:positionXM, ap:positionYM, ap:positionZM]),
            ( rdf_global_id(P, PI), rdf_retractall(I, PI, _, map) )),
-    set_number(I, ap:relocatedAtS, Stamp, perception).
+    set_number(I, ap:relocatedAtS, Stamp, perception),
+    (   number_of(I, ap:detectionCount, N) -> Next is truncate(N) + 1 ; Next = 1 ),
+    set_number(I, ap:fusedSince, Next, perception).
 
 %!  merge_seen_elsewhere(+I, +StampS, -K) is semidet.
-%   I, just missed, is the visible instance K of its class that perception made elsewhere (the
-%   latest seen, if several): I takes its position and K goes. Fails when there is none.
+%   I, missed, is the visible confirmed instance K of its class that perception made (the latest
+%   seen, if several): I takes its position and K goes. Fails when there is none.
 merge_seen_elsewhere(I, Stamp, K) :-
     carried_map_entity(I), most_specific_type(I, C),
     findall(S-K, ( rdf(K, rdf:type, C), rdf(K, ap:knowledgeSource, literal(perception)),
-                   visible(K), position_of(K, _),
+                   visible(K), confirmed(K), position_of(K, _),
                    ( number_of(K, ap:stampS, S0) -> S = S0 ; S = 0 ) ), Ks),
     Ks \== [], max_member(_-K, Ks),
     position_of(K, X-Y-Z),

@@ -38,7 +38,7 @@ empty gripper by setting the held object down at the nearest place that takes it
     class_feature/3, distance_to_robot/2, fresh_individual/3, instance_of/2, iri_name/2,
     is_class/1, most_specific_some/3, most_specific_type/2, number_of/3, position_of/2,
     robot/1, robot_class/1, robot_xy/2, role_property/2, set_number/4, set_string/4,
-    set_value/4, size_of/2, value_of/3, visible/1, truthy/1, held/1, set_bool/4
+    set_value/4, size_of/2, value_of/3, visible/1, truthy/1, held/1, set_bool/4, confirmed/1
 ]).
 :- use_module(operators, [has_operator/1]).
 :- use_module(reach, [workspace_holds/3]).
@@ -112,12 +112,6 @@ resolve_role_entity(C, Avoid, E) :-
     Avoid \= only_elsewhere(_),
     instance_of(E, C), rdf(E, ap:knowledgeSource, literal(map)), !.
 
-%!  confirmed(+Instance) is semidet.
-%   A perceived instance is acted on only once it is confirmed: seen in at least two frames, or
-%   by a place-level sensor (whose one reading names what is at the place). A one-frame phantom
-%   is never a target.
-confirmed(I) :- number_of(I, ap:detectionCount, N), N >= 2, !.
-confirmed(I) :- value_of(I, ap:seenByPlaceSensor, V), truthy(V), !.
 
 %   A visible instance of C seen in one frame only, the latest first: the robot goes to where it
 %   was seen, so that the frames there confirm it or miss it.

@@ -33,6 +33,7 @@
     held/1,
     released/1,
     visible/1,
+    confirmed/1,
     action_role/1,
     role_property/2
 ]).
@@ -346,6 +347,13 @@ released(I) :- number_of(I, ap:releasedAtS, _).
 %!  visible(+Entity) is semidet.
 %   Entity is not marked visible=false (perception marks objects it looked for and missed).
 visible(I) :- \+ rdf(I, ap:visible, literal(type(_, false))).
+
+%!  confirmed(+Instance) is semidet.
+%   A perceived instance is acted on only once it is confirmed: seen in at least two frames, or
+%   by a place-level sensor (whose one reading names what is at the place). A one-frame phantom
+%   is never a target.
+confirmed(I) :- number_of(I, ap:detectionCount, N), N >= 2, !.
+confirmed(I) :- value_of(I, ap:seenByPlaceSensor, V), truthy(V), !.
 
 % ---------------------------------------------------------------------------- action roles
 

@@ -29,7 +29,7 @@ resource table without bound.
 ]).
 :- use_module(battery, [load_battery/1]).
 :- use_module(carried, [
-    carried_map_entity/1, merge_seen_elsewhere/3, missed_of_class/4, move_off_map/2, relocated/1
+    carried_map_entity/1, merge_missed/2, relocated/1
 ]).
 :- use_module(places, [
     closed_around/2, in_view_within/3, mark_observed/1, mark_unseen_at_places/3,
@@ -60,6 +60,8 @@ ingest_batch(B, _{created: NC, updated: NU, unknown_labels: Unknown, unseen: NH}
     mark_unseen(B, Matched, Unseen0),
     mark_unseen_at_places(B, Matched, Unseen1),
     append(Unseen0, Unseen1, Unseen),
+    merge_missed(B.stamp_s, Merged),   % a plate missed where the map put it, seen elsewhere
+    forall(member(K, Merged), retractall(object_cell(_, _, _, K))),
     (   Unseen \== []   % something vanished: what frames covered before may hold it now
     ->  rdf_retractall(_, ap:coveredCellsMask, _, perception),
         mark_observed(B)
@@ -87,10 +89,6 @@ ingest_detection(B, Pass, D, s(C0, U0, K0, L0), s(C, U, K, L)) :-
         ->  C = C0, U = U0, L = [D|L0]         % decided once the plain matches are known
         ;   mislabelled(Class, X-Y-Z, C0, U0, J)
         ->  C = C0, U = [J|U0], L = L0         % that object, seen under another label
-        ;   missed_of_class(Class, C0, U0, J)  % a plate missed where the map put it: here now
-        ->  C = C0, U = [J|U0], L = L0,
-            move_off_map(J, B.stamp_s),
-            record_detection(J, B.stamp_s, B.camera, D, X-Y-Z, relocated)
         ;   new_object(Class, I), C = [I|C0], U = U0, L = L0,
             record_perceived(I, B, D, Class, X-Y-Z)
         )
@@ -350,8 +348,7 @@ median(Vs, M) :-
     ).
 
 %   Visible instances the camera looked at but did not see are marked, not deleted; so is a
-%   map entity people carry about (a plate: carried.pl), which then is the instance of its class
-%   perception saw elsewhere, if there is one.
+%   map entity people carry about (a plate: carried.pl).
 mark_unseen(B, Matched, Unseen) :-
     (   is_list(B.get(world_T_camera, null)), is_list(B.get(intrinsics, null))
     ->  findall(I, ( ( rdf(I, ap:knowledgeSource, literal(perception), perception)
@@ -359,10 +356,7 @@ mark_unseen(B, Matched, Unseen) :-
                      visible(I),
                      \+ memberchk(I, Matched), \+ held(I), \+ released(I),
                      position_of(I, P), in_view(B, P), \+ shut_in(I) ), Cands),
-        foldl(miss(B), Cands, [], Unseen),
-        forall(( member(I, Unseen), carried_map_entity(I),
-                 merge_seen_elsewhere(I, B.stamp_s, K) ),
-               retractall(object_cell(_, _, _, K)))
+        foldl(miss(B), Cands, [], Unseen)
     ;   Unseen = []
     ).
 
