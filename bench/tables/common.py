@@ -40,6 +40,9 @@ NOTES = {
         "2026-12-24, the whole machine to itself; the first draw with frames on the way (its "
         "rooms 004 and 022 led to the looks that reach and the partly-out drawer)"
     ),
+    "bench/generalization/results_events_room_seed_91224.json": (
+        "2026-12-24, the whole machine to itself; the first draw after the plate could move"
+    ),
     "bench/generalization/results_events_room_seed_121224.json": (
         "2026-12-24, the whole machine to itself; a draw after development that missed the done "
         "target (its room 006 led to the plate found elsewhere only once seen in two frames, and "
