@@ -58,6 +58,18 @@ def detection(
     }
 
 
+def camera(world_t_camera: list[float]) -> dict[str, Any]:
+    """The fields a batch carries of the camera that took it: a 320 x 240 pinhole (fx = fy = 200
+    px) at `world_t_camera` (row-major 4 x 4, OpenCV axes), so the knowledge base can tell what
+    the frame could see."""
+    return {
+        "world_T_camera": world_t_camera,
+        "intrinsics": [200.0, 200.0, 160.0, 120.0],
+        "width_px": 320,
+        "height_px": 240,
+    }
+
+
 def batch(*dets: dict[str, Any], stamp: float = 2.0, **extra: Any) -> dict[str, Any]:
     return {"stamp_s": stamp, "camera": "robot", "detections": list(dets), **extra}
 

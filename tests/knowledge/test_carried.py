@@ -8,7 +8,7 @@ from typing import Any
 import pytest
 
 from tests.helpers.kb import KB
-from tests.helpers.kb_world import SCENE_MAP, batch, detection, seen, state
+from tests.helpers.kb_world import SCENE_MAP, batch, camera, detection, seen, state
 from tests.knowledge.test_rules import conditions, ids, seq_names
 
 PLATE_SIZE = (0.22, 0.22, 0.02)
@@ -23,13 +23,7 @@ def world(kb: KB) -> KB:
 
 def _camera_at_table_2(x: float = -1.0) -> dict[str, Any]:
     """A camera at (x, 2, 0.8) looking along -x: plate_1 (-2, 2, 0.41) projects inside it."""
-    world_T_camera = [0, 0, -1, x, 1, 0, 0, 2.0, 0, -1, 0, 0.8, 0, 0, 0, 1]
-    return {
-        "world_T_camera": world_T_camera,
-        "intrinsics": [200.0, 200.0, 160.0, 120.0],
-        "width_px": 320,
-        "height_px": 240,
-    }
+    return camera([0, 0, -1, x, 1, 0, 0, 2.0, 0, -1, 0, 0.8, 0, 0, 0, 1])
 
 
 def _holding_the_apple(world: KB) -> str:

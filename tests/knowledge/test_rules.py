@@ -9,7 +9,7 @@ import pytest
 
 from services.knowledge.prolog import KnowledgeError
 from tests.helpers.kb import KB
-from tests.helpers.kb_world import SCENE_MAP, batch, detection, seen, state
+from tests.helpers.kb_world import SCENE_MAP, batch, camera, detection, seen, state
 
 
 @pytest.fixture()
@@ -84,13 +84,7 @@ def test_two_apples_far_apart_are_two_instances(world: KB) -> None:
 
 def _camera_looking_down_x() -> dict[str, Any]:
     # camera at (0, 0, 1) looking along +x: camera z = world x, camera x = -world y, y = -world z
-    world_T_camera = [0, 0, 1, 0, -1, 0, 0, 0, 0, -1, 0, 1, 0, 0, 0, 1]
-    return {
-        "world_T_camera": world_T_camera,
-        "intrinsics": [200.0, 200.0, 160.0, 120.0],
-        "width_px": 320,
-        "height_px": 240,
-    }
+    return camera([0, 0, 1, 0, -1, 0, 0, 0, 0, -1, 0, 1, 0, 0, 0, 1])
 
 
 def test_an_object_no_longer_seen_is_marked_not_deleted(world: KB) -> None:
@@ -109,12 +103,7 @@ def test_an_object_no_longer_seen_is_marked_not_deleted(world: KB) -> None:
 
 def _camera_looking_down(x: float, y: float, z: float) -> dict[str, Any]:
     # camera x = world -y, camera y = world -x, camera z (forward) = world -z
-    return {
-        "world_T_camera": [0, -1, 0, x, -1, 0, 0, y, 0, 0, -1, z, 0, 0, 0, 1],
-        "intrinsics": [200.0, 200.0, 160.0, 120.0],
-        "width_px": 320,
-        "height_px": 240,
-    }
+    return camera([0, -1, 0, x, -1, 0, 0, y, 0, 0, -1, z, 0, 0, 0, 1])
 
 
 def observed(world: KB, place: str) -> bool:
