@@ -119,6 +119,10 @@ class ArmKinematics:
     def pitch_of(self, q: tuple[float, ...]) -> float:
         raise NotImplementedError
 
+    def roll_of(self, q: tuple[float, ...]) -> float:
+        """The gripper's roll about its own axis (`gripper_rotation`'s) in joint pose `q`."""
+        raise NotImplementedError
+
     def carry_q(self) -> tuple[float, ...]:
         sol = self.solve(self.carry_point_base_m, arm.PITCH_DOWN)
         assert sol is not None, "carry pose must be reachable"
@@ -155,6 +159,9 @@ class YouBotArm(ArmKinematics):
 
     def pitch_of(self, q: tuple[float, ...]) -> float:
         return float(q[1] + q[2] + q[3])
+
+    def roll_of(self, q: tuple[float, ...]) -> float:
+        return float(q[4])
 
     def carry_q(self) -> tuple[float, ...]:
         return arm.carry_q()
@@ -237,6 +244,18 @@ class MinkArm(ArmKinematics):
         pitch = math.atan2(along, z[2])
         # in [-pi/2, 3pi/2), as the youBot's: pointing down is pi, never -pi
         return pitch + 2 * math.pi if pitch < -math.pi / 2 else pitch
+
+    def roll_of(self, q: tuple[float, ...]) -> float:
+        p, rot = self._fk(np.array(q, dtype=float))
+        b = self.radial_bearing((float(p[0]), float(p[1]), float(p[2])))
+        bearing = b if b is not None else float(q[0])
+        pitch = self.pitch_of(q)
+        # the finger axis Rz(bearing) Ry(pitch) Rz(roll) e_y, read in the bearing's frame:
+        # (-sin r cos p, cos r, sin r sin p)
+        y = rot[:, 1]
+        c, s = math.cos(bearing), math.sin(bearing)
+        radial, tangential = y[0] * c + y[1] * s, -y[0] * s + y[1] * c
+        return math.atan2(-radial * math.cos(pitch) + y[2] * math.sin(pitch), tangential)
 
     def solve(
         self,

@@ -43,10 +43,12 @@ class MotionTimeoutError(Exception):
 
 @dataclass(frozen=True)
 class Waypoint:
-    """A grasp point in the world and the gripper's pitch there (see arm.solve)."""
+    """A grasp point in the world, the gripper's pitch there and its roll about its own axis
+    (0: the fingers close across the arm's radial direction; see arm.solve)."""
 
     point_m: tuple[float, float, float]
     pitch_rad: float
+    roll_rad: float = 0.0
 
 
 class Robot(Actuators):
@@ -82,7 +84,9 @@ class Robot(Actuators):
 
     def current_waypoint(self) -> Waypoint:
         p = self.to_believed(self.world.grasp_site_m())
-        return Waypoint((float(p[0]), float(p[1]), float(p[2])), self.current_pitch_rad())
+        q = tuple(float(v) for v in self.world.arm_q())
+        pitch, roll = self.kin.pitch_of(q), self.kin.roll_of(q)
+        return Waypoint((float(p[0]), float(p[1]), float(p[2])), pitch, roll)
 
     def carry_waypoint(self, pitch_rad: float | None = None) -> Waypoint:
         """The carry pose's grasp point in the world for the current base pose, the gripper at
@@ -95,7 +99,7 @@ class Robot(Actuators):
 
     def solve_world(self, wp: Waypoint) -> arm.ArmSolution | None:
         p = arm.world_to_base(wp.point_m, self.base_pose())
-        return self.kin.solve(p, wp.pitch_rad)
+        return self.kin.solve(p, wp.pitch_rad, wp.roll_rad)
 
     def plan_path(
         self,
@@ -112,14 +116,16 @@ class Robot(Actuators):
         for wp in waypoints:
             p0, p1 = np.array(cur.point_m), np.array(wp.point_m)
             dist = float(np.linalg.norm(p1 - p0))
-            dpitch = abs(wp.pitch_rad - cur.pitch_rad)
-            duration = max(dist / ARM_SPEED_M_S, dpitch / PITCH_SPEED_RAD_S, 2 * self.tick_s)
+            dturn = max(abs(wp.pitch_rad - cur.pitch_rad), abs(wp.roll_rad - cur.roll_rad))
+            duration = max(dist / ARM_SPEED_M_S, dturn / PITCH_SPEED_RAD_S, 2 * self.tick_s)
             n = max(1, math.ceil(duration / self.tick_s))
             for i in range(1, n + 1):
                 s = 0.5 - 0.5 * math.cos(math.pi * i / n)  # smooth start and stop
                 p = p0 + (p1 - p0) * s
                 pitch = cur.pitch_rad + (wp.pitch_rad - cur.pitch_rad) * s
-                sol = self.solve_world(Waypoint((float(p[0]), float(p[1]), float(p[2])), pitch))
+                roll = cur.roll_rad + (wp.roll_rad - cur.roll_rad) * s
+                point = (float(p[0]), float(p[1]), float(p[2]))
+                sol = self.solve_world(Waypoint(point, pitch, roll))
                 if sol is None:
                     return None
                 out.append(sol.q)

@@ -7,7 +7,9 @@ every pose (the robot's self-filter drawn now, in cells of `HIDDEN_CELL_PX` as p
 reports it). A point of the top counts as covered when it projects into the image in front of
 the camera, not where the arm is, and lies within `VIEW_RANGE_M`. The stand-offs that cover
 the part to see (the top within `PART_RADIUS_M` of `view_xy_m`) within `COVER_SLACK` of the
-best come first; of those, the ones from which the arm reaches most of the top (a thing the
+best come first; of those, the ones not looked from yet since the reset (a frame from where the
+robot already looked is what perception had: a second look that stood there again would see
+the same, arm and all), then the ones from which the arm reaches most of the top (a thing the
 look finds is then picked from where the robot stands, without another drive), then the ones
 that cover most of the whole top, then the nearest. The knowledge base still judges coverage
 from the frames themselves.
@@ -39,6 +41,8 @@ INSET_M = 0.03
 """The grid keeps this far inside the top's edges (as the knowledge base's cells do)."""
 COVER_SLACK = 0.1
 """Stand-offs covering this much less of the part to see than the best one count as good."""
+LOOKED_FROM_M, LOOKED_FROM_RAD = 0.1, 0.2
+"""A stand-off this near a pose a look was taken from counts as looked from."""
 WIDTH_PX, HEIGHT_PX = 320, 240
 HIDDEN_CELL_PX = 16
 HIDDEN_SHARE = 0.25
@@ -52,9 +56,11 @@ def rank_for_view(
     cands: list[Standoff],
     support: Placed,
     view_xy_m: tuple[float, float],
+    looked_from: list[Pose] | None = None,
 ) -> list[Standoff]:
     """`cands`, best first to see the top of `support` around `view_xy_m`; `base_pose`: where
-    the base is now (the camera's pose on it is read from the world)."""
+    the base is now (the camera's pose on it is read from the world); `looked_from`: the poses
+    earlier looks at it stood at."""
     base_t_cam = np.linalg.inv(_world_t(base_pose)) @ world.world_T_camera(names.ROBOT_CAMERA)
     intr = world.intrinsics(names.ROBOT_CAMERA, WIDTH_PX, HEIGHT_PX)
     hidden = _hidden_cells(world.render_self_mask(names.ROBOT_CAMERA, WIDTH_PX, HEIGHT_PX))
@@ -80,10 +86,19 @@ def rank_for_view(
     scored = [(scores(c), c) for c in cands]
     best = max((sc[0] for sc, _ in scored), default=0.0)
 
+    def looked(c: Standoff) -> float:
+        return float(
+            any(
+                math.hypot(c.pose[0] - p[0], c.pose[1] - p[1]) <= LOOKED_FROM_M
+                and abs(math.remainder(c.pose[2] - p[2], math.tau)) <= LOOKED_FROM_RAD
+                for p in looked_from or []
+            )
+        )
+
     def key(item: tuple[tuple[float, float, float, float], Standoff]) -> tuple[float, ...]:
-        (of_part, of_all, reach, near), _ = item
+        (of_part, of_all, reach, near), c = item
         if of_part >= best - COVER_SLACK:
-            return (0.0, -reach, -of_all, near)
+            return (0.0, looked(c), -reach, -of_all, near)
         return (1.0, -of_part, -of_all, near)
 
     return [c for _, c in sorted(scored, key=key)]

@@ -93,3 +93,26 @@ def test_view_xy_m_needs_a_target() -> None:
             ex.navigate_to(position_m=(0.0, 0.0, 0.0), view_xy_m=(0.0, 0.0))
     finally:
         ex.world.close()
+
+
+@pytest.mark.slow  # drives in a MuJoCo world: seconds
+def test_a_second_look_at_the_same_part_stands_elsewhere_if_another_stand_off_shows_it() -> None:
+    """A frame from where the robot already looked is what perception had (its arm hides the
+    same part of the image): a look again at the same part of the top stands at another good
+    stand-off, and a third goes to neither of the two."""
+    ex = Executor(World(SCENE4, seed=0))
+    try:
+        top = ex.world.composed.furniture["table_2"]
+        poses = []
+        for _ in range(3):
+            result = ex.navigate_to(target="table_2", view_xy_m=(top.x_m, top.y_m))
+            assert result.success, result.reason
+            poses.append(result.details["goal"])
+            assert len(_uncovered(ex, "table_2")) <= 5, "each still shows most of the top"
+        for i, j in ((0, 1), (0, 2), (1, 2)):
+            assert np.hypot(poses[i][0] - poses[j][0], poses[i][1] - poses[j][1]) > 0.1
+        assert [list(p) for p in ex.looked_from["table_2"]] == poses
+        ex.reset()
+        assert ex.looked_from == {}
+    finally:
+        ex.world.close()

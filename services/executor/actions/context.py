@@ -69,6 +69,9 @@ class ActionContext:
     held: HeldBelief | None
     """What the robot knows of the object in its hand (from the pick-up that took it)."""
     scene_faults: SceneFaults
+    looked_from: dict[str, list[tuple[float, float, float]]] = field(default_factory=dict)
+    """The base poses each surface was looked at from since the reset: a look stands elsewhere
+    when it can (viewing.rank_for_view), a frame from there is what perception had."""
 
     def unchanged(self, message: str, details: dict[str, Any]) -> Outcome:
         """The outcome of an action that leaves what is held as it was."""

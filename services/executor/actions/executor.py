@@ -77,6 +77,8 @@ class Executor:
         pick-up, cleared when the gripper opens to set it down)."""
         self.battery: Battery | None = None
         """The scene's battery model (`[robot.battery]`); None: the robot never runs down."""
+        self.looked_from: dict[str, list[tuple[float, float, float]]] = {}
+        """The base poses each surface was looked at from since the reset (viewing's order)."""
         self._extra_events = list(events or [])
         self.events = EventSchedule([])
         self._world_events = WorldEvents(world, world.seed)
@@ -124,6 +126,7 @@ class Executor:
             self.world.reset(seed if seed is not None else self.world.seed)
             self.robot = Robot(self.world)
             self.held = None
+            self.looked_from = {}
             self._faults.clear()
             self._load_scene_faults()
 
@@ -139,7 +142,12 @@ class Executor:
                 if self.robot.stowed:  # every action starts from the carry pose
                     self.robot.go_carry()
                 context = ActionContext(
-                    self.world, self.robot, self.workspace, self.held, self._scene_faults
+                    self.world,
+                    self.robot,
+                    self.workspace,
+                    self.held,
+                    self._scene_faults,
+                    self.looked_from,
                 )
                 outcome = action(context)
                 self.held = outcome.held

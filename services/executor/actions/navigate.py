@@ -16,6 +16,7 @@ from services.executor.actions.common import (
 from services.executor.actions.context import ActionContext, Outcome
 from services.executor.floor import wrap_angle_rad
 from services.executor.robot import Robot
+from simulator.compose import Placed
 from simulator.world import World
 
 
@@ -27,14 +28,10 @@ def navigate(
 ) -> Outcome:
     w, r = ctx.world, ctx.robot
     placed = w.composed.furniture.get(target) if target is not None else None
-    if placed is not None and view_xy_m is not None and placed.template.support_surface:
-        # a look at a surface: where the camera covers its top, nearest the part to see; the
-        # arm in its carry pose first, as it drives and looks (it hides part of the image)
-        if not r.go_carry():
-            raise ActionFailed("timeout", "arm cannot reach its carry pose")
-        cands = viewing.rank_for_view(
-            w, r.base_pose(), standoffs.view_standoffs(w.composed, placed.id), placed, view_xy_m
-        )
+    look = placed is not None and view_xy_m is not None and placed.template.support_surface
+    if look:
+        assert placed is not None and view_xy_m is not None
+        cands = _look_standoffs(ctx, placed, view_xy_m)
         what = str(target)
     elif target is not None:
         cands = standoffs.standoffs_for_entity(w.composed, target, _partly_out_m(w, target))
@@ -80,6 +77,8 @@ def navigate(
         }
         if held is not None and w.held_object() != held:
             raise ActionFailed("slipped", f"dropped {held} while driving", **details)
+        if look:
+            ctx.looked_from.setdefault(str(target), []).append(cand.pose)
         if err > NAV_GOAL_TOL_M or yaw_err > NAV_GOAL_TOL_RAD:
             hits = plan.colliding((x, y, yaw))
             raise ActionFailed(
@@ -92,6 +91,20 @@ def navigate(
     raise ActionFailed(
         "no_path", f"no reachable collision-free stand-off pose for {what}", tried=tried
     )
+
+
+def _look_standoffs(
+    ctx: ActionContext, placed: Placed, view_xy_m: tuple[float, float]
+) -> list[standoffs.Standoff]:
+    """A look at a surface: the stand-offs ranked by where the camera covers its top, nearest
+    the part to see, elsewhere than earlier looks at it stood; the arm in its carry pose first,
+    as it drives and looks (it hides part of the image)."""
+    w, r = ctx.world, ctx.robot
+    if not r.go_carry():
+        raise ActionFailed("timeout", "arm cannot reach its carry pose")
+    cands = standoffs.view_standoffs(w.composed, placed.id)
+    looked = ctx.looked_from.get(placed.id, [])
+    return viewing.rank_for_view(w, r.base_pose(), cands, placed, view_xy_m, looked)
 
 
 def _partly_out_m(w: World, target: str) -> float:

@@ -28,6 +28,7 @@ from services.executor.actions.common import (
     radial_unit,
 )
 from services.executor.actions.context import ActionContext, Outcome
+from services.executor.actions.grasp_roll import grasp_roll_rad
 from services.executor.actions.touch import fingertip_touch
 from services.executor.robot import MotionTimeoutError, Waypoint
 from simulator import arm
@@ -52,6 +53,8 @@ class _Aim:
     y_m: float
     z_m: float
     corrections_m: list[list[float]]
+    roll_rad: float = 0.0
+    """The gripper's roll about its axis for a grasp from above (grasp_roll.grasp_roll_rad)."""
 
     @property
     def grasp_point_m(self) -> list[float]:
@@ -86,6 +89,8 @@ def pick_up(
         return two_arm.pick_up_two_arms(ctx, position_m, params, object_size_m, hold_s)
     px, py, pz = position_m
     aim = _Aim([px, py, pz], px, py, pz + params.grasp_height_offset_m, [])
+    if params.approach != "side":
+        aim.roll_rad = grasp_roll_rad(r, w, px, py, params.opening_m)
     half_h = float(object_size_m[2]) / 2 if object_size_m is not None else None
     top_above_grasp = half_h - params.grasp_height_offset_m if half_h is not None else None
     plan = _plan_in_reach(ctx, aim, params, top_above_grasp)
@@ -117,7 +122,12 @@ def _plan_in_reach(
     # a side grasp's reach is its path's IK alone (the table is for grasps from above)
     side = params.approach == "side"
     inside = side or ctx.workspace.reaches_world((px, py, aim.z_m), ctx.robot.base_pose())
-    plan = plan_pick(ctx, px, py, aim.z_m, params, top_above_grasp_m) if inside else None
+    plan = None
+    if inside:
+        plan = plan_pick(ctx, px, py, aim.z_m, params, top_above_grasp_m, aim.roll_rad)
+        if plan is None and aim.roll_rad != 0.0:  # the turned wrist out of reach: as it was
+            aim.roll_rad = 0.0
+            plan = plan_pick(ctx, px, py, aim.z_m, params, top_above_grasp_m)
     if plan is None:
         raise ActionFailed(
             "not_reachable",
@@ -145,7 +155,9 @@ def _come_down(
     elif not r.arrive(plan.pre):
         raise MotionTimeoutError("arm did not reach the pre-grasp pose")
     # from where the base stands now
-    plan = plan_pick(ctx, aim.x_m, aim.y_m, aim.z_m, params, top_above_grasp_m) or plan
+    plan = (
+        plan_pick(ctx, aim.x_m, aim.y_m, aim.z_m, params, top_above_grasp_m, aim.roll_rad) or plan
+    )
     if not side:
         return _descend_by_touch(ctx, plan, aim, params)
     if not r.follow(plan.down):  # in horizontally: the pads pass either side of it
@@ -176,6 +188,7 @@ def _descend_by_touch(
                 "than the gripper can correct",
                 requested_position_m=aim.requested_m,
                 corrections_m=corrections,
+                grasp_roll_rad=aim.roll_rad,
             )
         # a tip on the far side after a shift: the shift overshot; halve it (bisection)
         if corrections and float(np.dot(touch.direction, np.array(corrections[-1]))) < 0:
@@ -184,7 +197,7 @@ def _descend_by_touch(
         corrections.append([float(v) for v in shift])
         r.follow(r.plan_path([plan.pre]) or [])
         aim.x_m, aim.y_m = aim.x_m + float(shift[0]), aim.y_m + float(shift[1])
-        new_plan = plan_pick(ctx, aim.x_m, aim.y_m, aim.z_m, params)
+        new_plan = plan_pick(ctx, aim.x_m, aim.y_m, aim.z_m, params, roll_rad=aim.roll_rad)
         if new_plan is None:
             r.go_carry()
             raise ActionFailed(
@@ -254,6 +267,7 @@ def _lift(
         "requested_position_m": aim.requested_m,
         "grasp_point_m": aim.grasp_point_m,
         "corrections_m": aim.corrections_m,
+        "grasp_roll_rad": aim.roll_rad,
         "lifted_m": z_now - z_rest,
         "gripper_opening_m": w.gripper_opening_m(),
         "held_s": max(hold_s, 0.0),
@@ -285,8 +299,10 @@ def plan_pick(
     gz: float,
     params: GraspParams,
     half_height_m: float | None = None,
+    roll_rad: float = 0.0,
 ) -> _PickPlan | None:
-    """The whole pick-up path for a grasp point, or None when any of it is out of reach."""
+    """The whole pick-up path for a grasp point, or None when any of it is out of reach; a grasp
+    from above closes its fingers at `roll_rad` (the side grasp has none)."""
     if params.approach == "side":
         return plan_side_pick(ctx, (px, py, gz), params, half_height_m)
     r = ctx.robot
@@ -295,9 +311,9 @@ def plan_pick(
     # object's bottom (assumed within 5 cm of the grasp point) clears it on the way out
     pre_z = max(gz + params.approach_height_m, rim + 0.05)
     lift_z = max(gz + params.lift_height_m, rim + 0.07)
-    grasp_wp = Waypoint((px, py, gz), arm.PITCH_DOWN)
-    pre_wp = Waypoint((px, py, pre_z), arm.PITCH_DOWN)
-    lift_wp = Waypoint((px, py, lift_z), arm.PITCH_DOWN)
+    grasp_wp = Waypoint((px, py, gz), arm.PITCH_DOWN, roll_rad)
+    pre_wp = Waypoint((px, py, pre_z), arm.PITCH_DOWN, roll_rad)
+    lift_wp = Waypoint((px, py, lift_z), arm.PITCH_DOWN, roll_rad)
     transit = r.plan_joint(pre_wp)
     down = r.plan_path([grasp_wp], start=pre_wp)
     lift = r.plan_path([lift_wp], start=grasp_wp)
