@@ -151,3 +151,22 @@ def test_the_plate_seen_elsewhere_follows_its_new_detections_not_those_from_befo
     assert plate["id"] == "plate_1"
     assert plate["position_m"][:2] == pytest.approx([1.12, 0.1], abs=0.02)
     assert conditions(world, put)["TargetWithinReach"] == (False, "plate_1")
+
+
+def test_a_cabinet_seen_where_the_map_has_none_makes_no_phantom_that_swallows_the_plate(
+    world: KB,
+) -> None:
+    """Furniture never moves off the map: a detection of a cabinet 1.5 m from the map's one (a
+    table taken for a cabinet from an odd angle) is a misdetection. Were it an instance, the
+    plate later seen on that table would lie inside it and count as the cabinet mislabelled."""
+    put = _holding_the_apple(world)
+    seen(world, batch(detection("Cabinet", (1.0, 0.0, 0.3), (0.8, 0.6, 0.6)), stamp=2.5))
+    assert ids(world("instances", {"class": "Cabinet"})) == ["cabinet_1"]
+    seen(world, batch(detection("Box", (1.1, 0.1, 0.3), (0.3, 0.3, 0.3)), stamp=2.7))
+    assert ids(world("instances", {"class": "Box"})) == ["box_1"]
+    world("ingest", batch(stamp=3.5, **_camera_at_table_2()))  # the plate gone from table_2
+    seen(world, batch(detection("Plate", (1.05, 0.05, 0.41), PLATE_SIZE), stamp=4.0))
+    plate = _plate(world)
+    assert (plate["id"], plate["visible"]) == ("plate_1", True)
+    assert plate["position_m"][:2] == pytest.approx([1.05, 0.05])
+    assert conditions(world, put)["TargetWithinReach"] == (False, "plate_1")

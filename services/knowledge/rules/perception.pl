@@ -82,6 +82,8 @@ ingest_detection(B, Pass, D, s(C0, U0, K0, L0), s(C, U, K, L)) :-
         ->  C = C0, U = [I|U0], L = L0,
             ( relocated(I) -> Src = relocated ; Src = map ),
             record_detection(I, B.stamp_s, B.camera, D, X-Y-Z, Src)
+        ;   fixed_map_class(Class)
+        ->  C = C0, U = U0, L = L0              % none of the map's is there: a misdetection
         ;   track(Pass, B, Class, X-Y-Z, C0, U0, I)
         ->  C = C0, U = [I|U0], L = L0,
             record_perceived(I, B, D, Class, X-Y-Z)
@@ -248,6 +250,16 @@ map_entity_seen(Class, P, I) :-
     min_member(_-I, Near).
 
 map_match_radius_m(0.5).
+
+%!  fixed_map_class(+Class) is semidet.
+%   The prior map holds the things of Class and people do not carry them about (a box, a
+%   cabinet, a table: not movedByPeople). A detection of it that is none of the map's
+%   (map_entity_seen/3 failed) is a misdetection, another piece of furniture taken for one from
+%   an odd angle: it makes no instance. Such a phantom would stand where it is not and pass
+%   for what is seen inside it (mislabelled/5: a plate on a table taken for a cabinet, missed).
+fixed_map_class(Class) :-
+    once(rdf(_, rdf:type, Class, map)),
+    \+ class_feature(Class, ap:movedByPeople, true).
 
 record_detection(I, Stamp, Camera, D, X-Y-Z, Source) :-
     (   number_of(I, ap:detectionCount, N0) -> true ; N0 = 0 ),
