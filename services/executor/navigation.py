@@ -80,9 +80,16 @@ class FloorPlan:
 
     # ------------------------------------------------------------------ paths
 
-    def segment_free(self, a: Pose, b: Pose, start: Pose | None = None) -> bool:
-        """Every pose along a->b is free; near `start` (where the robot already stands, maybe
-        closer than the clearance to a table) a 5 mm margin is enough."""
+    def segment_free(
+        self,
+        a: Pose,
+        b: Pose,
+        start: Pose | None = None,
+        ignore: frozenset[str] = frozenset(),
+    ) -> bool:
+        """Every pose along a->b is free (of what is not in `ignore`); near `start` (where the
+        robot already stands, maybe closer than the clearance to a table) a 5 mm margin is
+        enough."""
         dist = math.hypot(b[0] - a[0], b[1] - a[1])
         dyaw = wrap_angle_rad(b[2] - a[2])
         n = max(1, math.ceil(max(dist / CHECK_STEP_M, abs(dyaw) / YAW_CHECK_STEP_RAD)))
@@ -92,7 +99,8 @@ class FloorPlan:
             near_start = (
                 start is not None and math.hypot(pose[0] - start[0], pose[1] - start[1]) < 0.3
             )
-            if not self.pose_free(pose, margin_m=0.005 if near_start else CLEARANCE_M):
+            margin = 0.005 if near_start else CLEARANCE_M
+            if not self.pose_free(pose, ignore, margin_m=margin):
                 return False
         return True
 
@@ -228,14 +236,22 @@ class FloorPlan:
 
     def _escape(self, start: Pose) -> Pose | None:
         """The nearest pose (backwards first, then sideways, then forwards, at most 25 cm) with
-        full clearance, reached by a straight move with a 5 mm margin."""
+        full clearance, reached by a straight move with a 5 mm margin. A base that stands
+        against furniture (a drive that pushed into a table and stopped there, turned) may
+        move straight off what it touches: a straight move of a rectangle from overlapping a
+        convex footprint to clear of it leaves it once and never comes back."""
         c, si = math.cos(start[2]), math.sin(start[2])
+        touched = frozenset(
+            oid
+            for oid, rect in self.obstacles.items()
+            if rects_overlap(robot_rect(start, 0.005), rect)
+        )
         for lx, ly in ((-1.0, 0.0), (0.0, 1.0), (0.0, -1.0), (1.0, 0.0)):
             dx, dy = c * lx - si * ly, si * lx + c * ly
             for k in range(1, 6):
                 d = 0.05 * k
                 pose = (start[0] + dx * d, start[1] + dy * d, start[2])
-                if self.pose_free(pose) and self.segment_free(start, pose, start=start):
+                if self.pose_free(pose) and self.segment_free(start, pose, start, touched):
                     return pose
         return None
 

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from services.executor.floor import rects_overlap, robot_rect
 from services.executor.layout import check_layout, check_reachable, drawer_openings_m
 from services.executor.navigation import FloorPlan
 from services.executor.standoffs import EDGE_STANDOFF_M
@@ -202,3 +203,26 @@ def test_a_stand_off_at_the_clearances_edge_joins_the_pose_lattice(tmp_path: Pat
     path = plan.lattice_path(start, goal)
     assert path is not None and path[-1] == goal
     assert all(plan.segment_free(a, b, start) for a, b in itertools.pairwise(path))
+
+
+def test_a_base_pressed_into_a_table_and_turned_backs_off_it_and_plans_on(tmp_path: Path) -> None:
+    # a drive that pushed into the table's west side and stopped there, turned 33 deg: the
+    # base's footprint overlaps the table's by a centimetre. The plan starts with a straight
+    # move off it (a rectangle moving straight out of a convex footprint never re-enters it)
+    composed = compose(load_scene(scene(tmp_path)), None)
+    plan = FloorPlan(composed)
+    table = plan.obstacles["table_1"]
+    yaw = math.radians(33.0)
+    x = next(
+        table.cx - table.hx - 0.5 + 0.005 * k
+        for k in range(100)
+        if rects_overlap(robot_rect((table.cx - table.hx - 0.5 + 0.005 * k, 0.0, yaw), 0.0), table)
+    )
+    start = (x + 0.01, 0.0, yaw)
+    assert plan.colliding(start) == ["table_1"]
+    goal = (table.cx, table.cy + table.hy + 0.45, -math.pi / 2)
+    path = plan.plan(start, goal)
+    assert path is not None and path[0] == start and path[-1] == goal
+    assert plan.pose_free(path[1]), "the first move ends clear of the table"
+    assert math.dist(start[:2], path[1][:2]) <= 0.25
+    assert all(plan.segment_free(a, b, start) for a, b in itertools.pairwise(path[1:]))
