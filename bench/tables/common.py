@@ -36,6 +36,10 @@ NOTES = {
         "27's search"
     ),
     "bench/generalization/results_events.json": "2026-12-24, the whole machine to itself",
+    "bench/generalization/results_events_room_seed_131224.json": (
+        "2026-12-24, the whole machine to itself; a draw after development that missed the done "
+        "target (its rooms 000, 008, 025 and 026 led to commits 02087d5 and 94b64aa)"
+    ),
     "bench/generalization/results_room_seed_101224.json": (
         "2026-12-24, the whole machine to itself; the first draw with frames on the way (its "
         "rooms 004 and 022 led to the looks that reach and the partly-out drawer)"
