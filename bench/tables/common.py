@@ -36,6 +36,10 @@ NOTES = {
         "27's search"
     ),
     "bench/generalization/results_events.json": "2026-12-24, the whole machine to itself",
+    "bench/generalization/results_events_room_seed_231224.json": (
+        "2026-12-24, the whole machine to itself; a draw after development that missed the done "
+        "target by one run (its room 007 led to commits 89adf43 and 9bf69ed)"
+    ),
     "bench/generalization/results_events_room_seed_131224.json": (
         "2026-12-24, the whole machine to itself; a draw after development that missed the done "
         "target (its rooms 000, 008, 025 and 026 led to commits 02087d5 and 94b64aa)"
