@@ -36,6 +36,10 @@ NOTES = {
         "27's search"
     ),
     "bench/generalization/results_events.json": "2026-12-24, the whole machine to itself",
+    "bench/generalization/results_events_room_seed_241224.json": (
+        "2026-12-24, the whole machine to itself; a draw after development, before the drive "
+        "localised on the way (9bf69ed)"
+    ),
     "bench/generalization/results_events_room_seed_231224.json": (
         "2026-12-24, the whole machine to itself; a draw after development that missed the done "
         "target by one run (its room 007 led to commits 89adf43 and 9bf69ed)"
