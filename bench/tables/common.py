@@ -27,7 +27,16 @@ SUITE_CMD = "bench/all.py --only " + " ".join(SUITE_BENCHES)
 NOTES = {
     "bench/results.json": "2026-12-24, commit eed9ff5, the whole machine to itself",
     "bench/load/soak_30min.json": "2026-12-20, beside an earlier random-room draw",
-    "bench/generalization/results.json": "2026-12-24, the whole machine to itself",
+    "bench/generalization/results.json": (
+        "2026-12-24, the whole machine to itself; its runs an hour are under the draws before it: "
+        "the oracle alone, which runs no perception, took 1.05 s a room against 0.75 s on room "
+        "seed 111224, and 16 drives in scene 4 took the same wall time with and without "
+        "localising on the way (2.16 s, 2.18 s)"
+    ),
+    "bench/generalization/results_room_seed_111224.json": (
+        "2026-12-24, the whole machine to itself; the draw before the grasp that rolls, the look "
+        "that stands elsewhere and the drive that localises on the way"
+    ),
     "bench/generalization/results_room_seed_51224.json": (
         "2026-12-24, the whole machine to itself; the search by cost before frames on the way"
     ),
