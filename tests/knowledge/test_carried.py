@@ -170,3 +170,19 @@ def test_a_cabinet_seen_where_the_map_has_none_makes_no_phantom_that_swallows_th
     assert (plate["id"], plate["visible"]) == ("plate_1", True)
     assert plate["position_m"][:2] == pytest.approx([1.05, 0.05])
     assert conditions(world, put)["TargetWithinReach"] == (False, "plate_1")
+
+
+def test_a_frame_that_shows_the_plates_centre_but_hides_its_rim_does_not_miss_it(
+    world: KB,
+) -> None:
+    """The robot's arm, lifting something, passed in front of the plate: the frame shows the
+    plate's centre (the image's middle column here) and hides the rest of it behind the arm
+    (occluded_px, the self-filter's boxes): that is no frame that looked at the plate and did not
+    show it. A frame that shows all of it and no plate misses it."""
+    put = _holding_the_apple(world)
+    arm = {"occluded_px": [[163.0, 0.0, 320.0, 240.0]]}  # everything right of the centre column
+    world("ingest", batch(stamp=3.5, **_camera_at_table_2(), **arm))
+    assert _plate(world)["visible"] is True
+    assert conditions(world, put)["TargetWithinReach"] == (True, "plate_1")
+    world("ingest", batch(stamp=3.6, **_camera_at_table_2()))
+    assert _plate(world)["visible"] is False

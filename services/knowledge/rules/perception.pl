@@ -367,7 +367,8 @@ mark_unseen(B, Matched, Unseen) :-
                      ; carried_map_entity(I) ),
                      visible(I),
                      \+ memberchk(I, Matched), \+ held(I), \+ released(I),
-                     position_of(I, P), in_view(B, P), \+ shut_in(I) ), Cands),
+                     position_of(I, P), in_view(B, P), wholly_in_view(B, I, P),
+                     \+ shut_in(I) ), Cands),
         foldl(miss(B), Cands, [], Unseen)
     ;   Unseen = []
     ).
@@ -410,6 +411,29 @@ shut_in(I) :-
 
 %   Whether a world point projects inside the frame, in front of the camera (<= 4 m).
 in_view(B, Pos) :- in_view_within(B, Pos, 4.0).
+
+%!  wholly_in_view(+Batch, +I, +Pos) is semidet.
+%   A map entity people carry about (a plate) is missed only by a frame that shows all of its
+%   top: four points of its rim (half its length along x, half its width along y, on its
+%   top) as well as its centre project into the image, none behind the robot's own body. One close frame is enough to miss it (misses_allowed/3), and
+%   a frame taken while the arm, lifting something, passed in front of it showed the centre
+%   and hid the plate (scene 4 with a battery, once in CI). A perceived object is small: its
+%   centre stands for it.
+wholly_in_view(B, I, X-Y-Z) :-
+    (   carried_map_entity(I), footprint_m(I, L-W-H)
+    ->  HX is L / 2, HY is W / 2, ZT is Z + H / 2,
+        forall(member(DX-DY, [HX-0, -HX-0, 0-HY, 0-(-HY)]),
+               ( PX is X + DX, PY is Y + DY, in_view(B, PX-PY-ZT) ))
+    ;   true
+    ).
+
+%   Its size from the map, else its class's typical one.
+footprint_m(I, L-W-H) :- size_of(I, L-W-H), !.
+footprint_m(I, L-W-H) :-
+    most_specific_type(I, C),
+    class_feature(C, ap:typicalLengthCm, Lc), class_feature(C, ap:typicalWidthCm, Wc),
+    class_feature(C, ap:typicalHeightCm, Hc),
+    L is Lc / 100, W is Wc / 100, H is Hc / 100.
 
 % ---------------------------------------------------------------------------- robot state
 
