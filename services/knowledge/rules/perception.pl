@@ -415,10 +415,11 @@ in_view(B, Pos) :- in_view_within(B, Pos, 4.0).
 %!  wholly_in_view(+Batch, +I, +Pos) is semidet.
 %   A map entity people carry about (a plate) is missed only by a frame that shows all of its
 %   top: four points of its rim (half its length along x, half its width along y, on its
-%   top) as well as its centre project into the image, none behind the robot's own body. One close frame is enough to miss it (misses_allowed/3), and
-%   a frame taken while the arm, lifting something, passed in front of it showed the centre
-%   and hid the plate (scene 4 with a battery, once in CI). A perceived object is small: its
-%   centre stands for it.
+%   top) as well as its centre project into the image, none behind the robot's own body. One
+%   close frame is enough to miss it (misses_allowed/3); in one CI run of scene 4 with a
+%   battery the plate was missed on its own table right after the pick, most likely in a frame
+%   where the arm lifting the apple hid all but its centre (inferred: the frame was not kept).
+%   A perceived object is small: its centre stands for it.
 wholly_in_view(B, I, X-Y-Z) :-
     (   carried_map_entity(I), footprint_m(I, L-W-H)
     ->  HX is L / 2, HY is W / 2, ZT is Z + H / 2,
