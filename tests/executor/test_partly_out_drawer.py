@@ -1,7 +1,6 @@
-"""A drawer left partly out (a pull tried from the box's stand-off next to it stopped short, in
-room 101224_022): its handle is then too near the cabinet's stand-off for the arm, so a drive to
-the drawer stands back as far as the drawer is out, and the opening is finished from there. The
-room starts with the drawer half out (a pull's outcome depends on the base's error)."""
+"""A drawer a pull left partly out (tried from the box's stand-off next to it): its handle is then
+too near the cabinet's stand-off for the arm, so a drive to the drawer stands back as far as the
+drawer is out, and the opening is finished from there."""
 
 from __future__ import annotations
 
@@ -17,16 +16,13 @@ ROOM = Path("tests/data/room_partly_out_drawer.toml")
 pytestmark = pytest.mark.slow  # drives and pulls in a MuJoCo world: seconds
 
 
-def test_a_drawer_left_partly_out_is_opened_from_a_stand_off_that_far_back(
-    tmp_path: Path,
-) -> None:
-    room = tmp_path / "room.toml"
-    room.write_text(
-        ROOM.read_text().replace('class = "Drawer"', 'class = "Drawer"\nopen_fraction = 0.5')
-    )
-    ex = Executor(World(room, seed=0))
+def test_a_drawer_left_partly_out_is_opened_from_a_stand_off_that_far_back() -> None:
+    ex = Executor(World(ROOM, seed=0))
     try:
         assert ex.navigate_to("box_1").success
+        assert ex.open_box("box_1").success
+        pulled = ex.open_drawer("drawer_1")  # from the box's stand-off: the pull stops short
+        assert not pulled.success and "only" in pulled.reason
         out = ex.world.articulation_fraction("drawer_1")
         assert 0.3 < out < 0.8
         front = ex.navigate_to("drawer_1")

@@ -61,7 +61,7 @@ def navigate(
         if not r.go_carry():
             raise ActionFailed("timeout", "arm cannot reach its carry pose")
         held = w.held_object()
-        _drive(r, path[1:])
+        _drive(r, plan, path[1:])
         r.wait(0.6)
         settle_on_goal(r, cand.pose)
         x, y, yaw = r.base_pose()
@@ -137,29 +137,21 @@ def drawer_open_m(world: World) -> dict[str, float]:
     return out
 
 
-LOCALISE_EVERY_M = 0.5
-"""A drive takes a localisation fix each time it has driven this far (`Robot.localise`: the scan
-matched to the map's walls and furniture, as on arrival), as a navigation stack localises while
-it drives. On odometry alone a 4 m drive ended 10 cm off its belief where its path slid along a
-table's side, and pushed into the table (events draw 231224, room 007)."""
+LOCALISE_NEAR_M = 0.9
+"""A corner of the path where the base's centre passes this near furniture gets a localisation
+fix on the way (a scan matched to it, as on arrival, `Robot.localise`): odometry drifts and
+turns the heading as it drives, so after 4 m the base can be 10 cm off its belief where the
+path slides along a table's side (events draw 231224, room 007: it pushed into the table)."""
 
 
-def _drive(r: Robot, path: list[tuple[float, float, float]]) -> None:
-    """Drive the path in legs of at most LOCALISE_EVERY_M, localising after each but the last
-    (the arrival's fix is `settle_on_goal`'s)."""
-    legs: list[tuple[float, float, float]] = []
-    x0, y0, yaw0 = r.base_target()
-    for x1, y1, yaw1 in path:
-        n = max(1, math.ceil(math.hypot(x1 - x0, y1 - y0) / LOCALISE_EVERY_M))
-        turn = wrap_angle_rad(yaw1 - yaw0)
-        legs += [
-            (x0 + (x1 - x0) * k / n, y0 + (y1 - y0) * k / n, yaw0 + turn * k / n)
-            for k in range(1, n + 1)
-        ]
-        x0, y0, yaw0 = x1, y1, yaw0 + turn
-    for i, leg in enumerate(legs):
-        r.drive([leg], speed_m_s=NAV_SPEED_M_S)
-        if i < len(legs) - 1:
+def _drive(r: Robot, plan: navigation.FloorPlan, path: list[tuple[float, float, float]]) -> None:
+    """Drive the path's segments in turn, localising at each corner near furniture."""
+    for i, wp in enumerate(path):
+        r.drive([wp], speed_m_s=NAV_SPEED_M_S)
+        if i < len(path) - 1 and any(
+            rect.distance_to_point(wp[0], wp[1]) <= LOCALISE_NEAR_M
+            for rect in plan.obstacles.values()
+        ):
             r.localise()
 
 
