@@ -226,32 +226,3 @@ def test_a_base_pressed_into_a_table_and_turned_backs_off_it_and_plans_on(tmp_pa
     assert plan.pose_free(path[1]), "the first move ends clear of the table"
     assert math.dist(start[:2], path[1][:2]) <= 0.25
     assert all(plan.segment_free(a, b, start) for a, b in itertools.pairwise(path[1:]))
-
-
-def test_a_drive_localises_at_each_corner_that_passes_near_furniture(tmp_path: Path) -> None:
-    # odometry drifts as the base drives: at a corner of its path next to a table (within
-    # LOCALISE_NEAR_M of it) it takes a fix, as on arrival; not at a corner in the open
-    from services.executor.actions.navigate import LOCALISE_NEAR_M, _drive
-
-    plan = FloorPlan(compose(load_scene(scene(tmp_path)), None))
-    table = plan.obstacles["table_1"]
-    near = (table.cx - table.hx - 0.4, table.cy, 0.0)
-    x0, x1, y0, y1 = plan.bounds
-    far = next(
-        (x, y, 0.0)
-        for x in (x0 + 0.4 + 0.1 * i for i in range(int((x1 - x0) * 10)))
-        for y in (y0 + 0.4, y1 - 0.4)
-        if all(r.distance_to_point(x, y) > LOCALISE_NEAR_M + 0.1 for r in plan.obstacles.values())
-    )
-    calls: list[str] = []
-
-    class Base:
-        def drive(self, path: list[tuple[float, float, float]], speed_m_s: float) -> None:
-            calls.append(f"drive {path[0][:2]}")
-
-        def localise(self) -> None:
-            calls.append("localise")
-
-    goal = (near[0], near[1] - 1.0, 0.0)
-    _drive(Base(), plan, [far, near, goal])  # type: ignore[arg-type]
-    assert calls == [f"drive {far[:2]}", f"drive {near[:2]}", "localise", f"drive {goal[:2]}"]

@@ -61,7 +61,7 @@ def navigate(
         if not r.go_carry():
             raise ActionFailed("timeout", "arm cannot reach its carry pose")
         held = w.held_object()
-        _drive(r, plan, path[1:])
+        r.drive(path[1:], speed_m_s=NAV_SPEED_M_S)
         r.wait(0.6)
         settle_on_goal(r, cand.pose)
         x, y, yaw = r.base_pose()
@@ -135,24 +135,6 @@ def drawer_open_m(world: World) -> dict[str, float]:
         if art.kind == "drawer":
             out[cid] = float(world.data.qpos[art.qpos_adr]) + DRAWER_MARGIN_M
     return out
-
-
-LOCALISE_NEAR_M = 0.9
-"""A corner of the path where the base's centre passes this near furniture gets a localisation
-fix on the way (a scan matched to it, as on arrival, `Robot.localise`): odometry drifts and
-turns the heading as it drives, so after 4 m the base can be 10 cm off its belief where the
-path slides along a table's side (events draw 231224, room 007: it pushed into the table)."""
-
-
-def _drive(r: Robot, plan: navigation.FloorPlan, path: list[tuple[float, float, float]]) -> None:
-    """Drive the path's segments in turn, localising at each corner near furniture."""
-    for i, wp in enumerate(path):
-        r.drive([wp], speed_m_s=NAV_SPEED_M_S)
-        if i < len(path) - 1 and any(
-            rect.distance_to_point(wp[0], wp[1]) <= LOCALISE_NEAR_M
-            for rect in plan.obstacles.values()
-        ):
-            r.localise()
 
 
 SETTLE_TOL_M = 0.01
