@@ -31,11 +31,11 @@ NOTES = {
         "2026-12-24, the whole machine to itself; its runs an hour are under the draws before it: "
         "the oracle alone, which runs no perception, took 1.05 s a room against 0.75 s on room "
         "seed 111224, and 16 drives in scene 4 took the same wall time with and without "
-        "localising on the way (2.16 s, 2.18 s)"
+        "localising on the way (2.16 s, 2.18 s; that drive, 9bf69ed, is reverted since)"
     ),
     "bench/generalization/results_room_seed_111224.json": (
         "2026-12-24, the whole machine to itself; the draw before the grasp that rolls, the look "
-        "that stands elsewhere and the drive that localises on the way"
+        "that stands elsewhere"
     ),
     "bench/generalization/results_room_seed_51224.json": (
         "2026-12-24, the whole machine to itself; the search by cost before frames on the way"
@@ -46,12 +46,12 @@ NOTES = {
     ),
     "bench/generalization/results_events.json": "2026-12-24, the whole machine to itself",
     "bench/generalization/results_events_room_seed_241224.json": (
-        "2026-12-24, the whole machine to itself; a draw after development, before the drive "
-        "localised on the way (9bf69ed)"
+        "2026-12-24, the whole machine to itself; a draw after development, without the drive "
+        "that localised on the way (9bf69ed, reverted)"
     ),
     "bench/generalization/results_events_room_seed_231224.json": (
         "2026-12-24, the whole machine to itself; a draw after development that missed the done "
-        "target by one run (its room 007 led to commits 89adf43 and 9bf69ed)"
+        "target by one run (its room 007 led to commit 89adf43)"
     ),
     "bench/generalization/results_events_room_seed_131224.json": (
         "2026-12-24, the whole machine to itself; a draw after development that missed the done "
