@@ -338,3 +338,10 @@ class World:
     def render(self, camera: str, width: int = 320, height: int = 240, depth: bool = True) -> RGBD:
         """Render one RGB(-D) frame with its intrinsics and camera pose."""
         return self.cameras.render(camera, width, height, depth)
+
+    def warm_up(self, camera: str, width: int = 320, height: int = 240) -> None:
+        """Render `camera` once, colour and depth and its self-mask: the first render builds
+        the GL context and the renderers (0.4 s here), which a first frame asked for would
+        otherwise wait for. Nothing of the world changes and no noise is drawn."""
+        self.render(camera, width, height)
+        self.render_self_mask(camera, width, height)

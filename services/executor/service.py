@@ -68,6 +68,7 @@ from services import backend
 from services.executor.actions import Executor
 from services.executor.frames import WayFrameBuffer, WayFrameConfig, camera_frame
 from services.executor.viz import body_poses, moving_bodies, scene_geometry
+from simulator import names
 from simulator.world import World
 
 log = logging.getLogger(__name__)
@@ -215,6 +216,8 @@ class ExecutorService(ServiceBase):
         self._executor = Executor(world, self._busy, events=events)
         self._install_observers(world)
         self._refresh()
+        if names.ROBOT_CAMERA in self.config.cameras:  # its renderers, before readiness
+            world.warm_up(names.ROBOT_CAMERA, self.config.frame_width, self.config.frame_height)
 
     def _sim_loop(self) -> None:
         ex = self._executor

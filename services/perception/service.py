@@ -19,6 +19,7 @@ import threading
 import time
 
 import msgspec
+import numpy as np
 import zenoh
 
 from core import zenoh_helper as zh
@@ -52,6 +53,8 @@ from services.perception.pipeline import FrameError, Perceiver, decode_frame
 log = logging.getLogger(__name__)
 
 SERVICE_NAME = "perception"
+WARM_UP_FRAME_SHAPE = (240, 320, 3)
+"""The frame the detector runs once at start (the executor's default robot-camera size)."""
 
 
 class PerceptionConfig(msgspec.Struct, forbid_unknown_fields=True):
@@ -121,6 +124,9 @@ class PerceptionService(ServiceBase):
                 f"labels {', '.join(unknown)} are not the detector's: {', '.join(detector.labels)}"
             )
         self.perceiver = Perceiver(detector, self.config.score_threshold)
+        # one inference before readiness: the runtime's first run allocates its buffers (40 ms
+        # here), which the first detect of a run would otherwise wait for
+        detector.detect(np.zeros(WARM_UP_FRAME_SHAPE, dtype=np.uint8), 1.0)
         self.open_session()
         if self.config.frames == "stream":
             for camera in self.config.cameras:
