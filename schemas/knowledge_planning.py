@@ -151,6 +151,8 @@ class Binding(msgspec.Struct):
     size_m: tuple[float, float, float] | None = None
     source: str | None = None
     """`map` or `perception`."""
+    held: bool = False
+    """The robot holds it: it moves with the hand, not where perception last saw it rest."""
     cls: str | None = msgspec.field(default=None, name="class")
     """The entity's most specific class (`Banana`), None when nothing matches yet."""
     spot_xy_m: tuple[float, float] | None = None

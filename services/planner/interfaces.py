@@ -1,7 +1,8 @@
 """What the planner needs of the knowledge base and the robot, and where a run's time goes.
 
 `DynamicPlanner` talks to both through these interfaces, so Algorithm 1 is tested without a
-network; `TimedKnowledge` wraps a `Knowledge` and counts the wall time spent waiting on each.
+network; `TimedKnowledge` wraps a `Knowledge`, counts the wall time spent waiting on each, and
+decides when a precondition check looks again (READING_REUSE_S).
 """
 
 from __future__ import annotations
@@ -17,12 +18,19 @@ from schemas.executor import ActionResult
 Request = TypeVar("Request")
 Reply = TypeVar("Reply")
 
+READING_REUSE_S = 0.25
+"""A precondition check asks for no new frame when no action ran since the last check that
+looked and that look is at most this old (wall seconds; between actions the world runs at the
+wall clock's pace): the robot stands where it took that reading, and a frame of the same view a
+few milliseconds later shows the same. A check that settles an object's position
+(`new_frame=True`) always looks."""
+
 
 class Knowledge(Protocol):
     """The knowledge-base queries the planner needs."""
 
     def task(self, request: kp.TaskRequest) -> kp.TaskReply: ...
-    def preconditions(self, action: str) -> kp.PreconditionsReply: ...
+    def preconditions(self, action: str, look: bool = True) -> kp.PreconditionsReply: ...
     def alternatives(self, action: str) -> kp.AlternativesReply: ...
     def resolve(self, action: str) -> kp.ResolveReply: ...
     def outcome(self, request: kp.OutcomeRequest) -> kp.OutcomeReply: ...
@@ -51,6 +59,15 @@ class TimedKnowledge:
     def __init__(self, inner: Knowledge) -> None:
         self.inner = inner
         self.timing = Timing()
+        self.looks_reused = 0
+        self._looked_s: float | None = None
+        """When the last check that looked asked for its frame; None after an action."""
+
+    def new_run(self) -> None:
+        """Count afresh, and let the run's first check look."""
+        self.timing = Timing()
+        self.looks_reused = 0
+        self._looked_s = None
 
     def _timed(self, query: Callable[[Request], Reply], request: Request) -> Reply:
         t0 = time.perf_counter()
@@ -62,9 +79,16 @@ class TimedKnowledge:
     def task(self, request: kp.TaskRequest) -> kp.TaskReply:
         return self._timed(self.inner.task, request)
 
-    def preconditions(self, action: str) -> kp.PreconditionsReply:
-        reply = self._timed(self.inner.preconditions, action)
+    def preconditions(self, action: str, new_frame: bool = False) -> kp.PreconditionsReply:
+        """The check; with a new frame unless the last look still stands (READING_REUSE_S)."""
+        t0 = time.monotonic()
+        look = new_frame or self._looked_s is None or t0 - self._looked_s > READING_REUSE_S
+        reply = self._timed(lambda a: self.inner.preconditions(a, look=look), action)
         self.timing.perception_s += reply.detect_s
+        if look:
+            self._looked_s = t0 if reply.detect == "ok" else None
+        else:
+            self.looks_reused += 1
         return reply
 
     def alternatives(self, action: str) -> kp.AlternativesReply:
@@ -80,6 +104,7 @@ class TimedKnowledge:
         return self._timed(self.inner.goal, request)
 
     def perform(self, robot: Robot, service_name: str, request: dict[str, Any]) -> ActionResult:
+        self._looked_s = None  # the robot moves: what it saw before is a reading of the past
         t0 = time.perf_counter()
         try:
             return robot.perform(service_name, request)

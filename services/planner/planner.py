@@ -24,7 +24,7 @@ from schemas.planner import (
     RunRequest,
 )
 from services.planner.goals import GoalRefusedError, GoalRun, parse_goals, pursue_goals
-from services.planner.interfaces import Knowledge, Robot, TimedKnowledge, Timing
+from services.planner.interfaces import Knowledge, Robot, TimedKnowledge
 from services.planner.record import RunRecord
 from services.planner.replies import (
     addressed,
@@ -77,7 +77,7 @@ class DynamicPlanner:
         Raises `PlanningError` when the knowledge base refuses the task itself (unknown names).
         """
         started = time.monotonic()
-        self.knowledge.timing = Timing()
+        self.knowledge.new_run()
         self._request = request
         if request.goals:
             if request.task is not None or request.object is not None or request.place is not None:
@@ -259,14 +259,14 @@ class DynamicPlanner:
         perception placed, look again (a precondition check triggers a fresh detect) at least
         SETTLE_MIN_LOOKS times and until two resolves agree within SETTLED_M, at most
         SETTLE_MAX_LOOKS: the knowledge base keeps a resting object at the median of its last
-        five detections, and those may be frames the stream brought while the arm was still
-        moving in front of it (a drawer just opened)."""
+        five detections, maybe of frames from while the arm still moved in front of it (a drawer
+        just opened). An object the robot holds is not settled: it moves with the hand."""
         resolved = self.knowledge.resolve(action_id)
         for look in range(SETTLE_MAX_LOOKS):
             b = resolved.roles.get("objectActedOn")
-            if b is None or b.source != "perception" or b.position_m is None or b.entity is None:
+            if b is None or b.held or b.source != "perception" or not b.entity or not b.position_m:
                 break
-            self.knowledge.preconditions(action_id)
+            self.knowledge.preconditions(action_id, new_frame=True)
             again = self.knowledge.resolve(action_id)
             b2 = again.roles.get("objectActedOn")
             if b2 is None or b2.entity != b.entity or b2.position_m is None:

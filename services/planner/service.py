@@ -129,12 +129,12 @@ class ZenohKnowledge:
     def goal(self, request: kp.GoalRequest) -> kp.GoalReply:
         return self._refusable("goal", kp.GOAL_KEY, request, kp.GoalReply)
 
-    def preconditions(self, action: str) -> kp.PreconditionsReply:
-        """The check with a fresh look; while perception is away it waits for it (a check
-        without the look would judge by what was seen before)."""
+    def preconditions(self, action: str, look: bool = True) -> kp.PreconditionsReply:
+        """The check, with a fresh look when `look`; while perception is away it waits for it (a
+        check without the look it asked for would judge by what was seen before)."""
         return self.calls.call(
             kp.PRECONDITIONS_KEY,
-            kp.ConditionRequest(action, detect=True),
+            kp.ConditionRequest(action, detect=look),
             kp.PreconditionsReply,
             self.calls.config.query_timeout_s,
             away=away_service,

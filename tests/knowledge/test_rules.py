@@ -899,3 +899,15 @@ def test_fingers_that_lose_touch_for_a_moment_still_hold_what_they_held(world: K
     world("state", {**state(holding=True), "stamp_s": 9.0})
     late = world("preconditions", {"action": put["id"]})["conditions"]
     assert next(c for c in late if c["condition"] == "ObjectInGripper")["holds"] is False
+
+
+def test_a_resolve_says_which_object_the_robot_holds(world: KB) -> None:
+    """The put-down's object is in the hand (its binding says held, so the planner does not
+    settle where it rests); before the pick the same apple is not."""
+    seen(world, batch(detection("Apple", (0.9, 0.0, 0.45))))
+    pick, put = world("task", {"task": "TakeAnAppleToPlate"})["actions"]
+    assert world("resolve", {"action": pick["id"]})["roles"]["objectActedOn"]["held"] is False
+    world("state", state(x=0.6, y=0.0, holding=True))
+    world("outcome", {"action": pick["id"], "success": True})
+    held = world("resolve", {"action": put["id"]})["roles"]["objectActedOn"]
+    assert (held["entity"], held["held"]) == ("apple_1", True)

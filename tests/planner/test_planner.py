@@ -106,8 +106,9 @@ class SymbolicKnowledge:
         except KnowledgeError as exc:
             raise PlanningError(f"task refused: {exc.message} ({exc.hint})") from exc
 
-    def preconditions(self, action: str) -> kp.PreconditionsReply:
-        self.sense()
+    def preconditions(self, action: str, look: bool = True) -> kp.PreconditionsReply:
+        if look:
+            self.sense()
         return msgspec.convert(
             self.worker.call("preconditions", {"action": action}), kp.PreconditionsReply
         )
@@ -248,7 +249,7 @@ class LateFrameKnowledge(SymbolicKnowledge):
 
     late = 0
 
-    def preconditions(self, action: str) -> kp.PreconditionsReply:
+    def preconditions(self, action: str, look: bool = True) -> kp.PreconditionsReply:
         if "box_1" in self.world.opened and not LateFrameKnowledge.late:
             LateFrameKnowledge.late += 1
             reply = self.worker.call("preconditions", {"action": action})
@@ -275,7 +276,7 @@ class SlowDetectKnowledge(SymbolicKnowledge):
 
     DETECT_S = 0.02
 
-    def preconditions(self, action: str) -> kp.PreconditionsReply:
+    def preconditions(self, action: str, look: bool = True) -> kp.PreconditionsReply:
         t0 = time.perf_counter()
         time.sleep(self.DETECT_S)
         reply = super().preconditions(action)
@@ -483,20 +484,21 @@ def test_a_box_opening_blocked_from_where_the_robot_stands_drives_to_its_front_f
 class _SettlingKnowledge:
     """Resolves an apple perception placed: far off for the first looks, then where it is."""
 
-    def __init__(self, positions: list[tuple[float, float, float]]) -> None:
+    def __init__(self, positions: list[tuple[float, float, float]], held: bool = False) -> None:
         self.positions = positions
+        self.held = held
         self.resolves = 0
         self.looks = 0
 
     def resolve(self, action: str) -> kp.ResolveReply:
         p = self.positions[min(self.resolves, len(self.positions) - 1)]
         self.resolves += 1
-        binding = kp.Binding("Apple", "apple_1", position_m=p, source="perception")
+        binding = kp.Binding("Apple", "apple_1", position_m=p, source="perception", held=self.held)
         return kp.ResolveReply(action, "PickingUpAnObject", {"objectActedOn": binding})
 
-    def preconditions(self, action: str) -> kp.PreconditionsReply:
-        self.looks += 1
-        return kp.PreconditionsReply(action=action, holds=True, conditions=[])
+    def preconditions(self, action: str, look: bool = True) -> kp.PreconditionsReply:
+        self.looks += look  # each settling look asks for a new frame (a look that succeeds)
+        return kp.PreconditionsReply(action=action, holds=True, conditions=[], detect="ok")
 
 
 def test_an_action_on_a_perceived_object_waits_until_its_position_settles() -> None:
@@ -516,3 +518,7 @@ def test_an_action_on_a_perceived_object_waits_until_its_position_settles() -> N
     )
     DynamicPlanner(steady, SymbolicRobot(SymbolicWorld("table_1")))._resolve_settled("x")  # type: ignore[arg-type]
     assert steady.looks == 0
+    # nor is an apple in the hand: it moves with the hand, wherever it was last seen to rest
+    in_hand = _SettlingKnowledge([off, off, off, there, there], held=True)
+    DynamicPlanner(in_hand, SymbolicRobot(SymbolicWorld("table_1")))._resolve_settled("x")  # type: ignore[arg-type]
+    assert in_hand.looks == 0

@@ -15,7 +15,7 @@ state, stats, load_ontology), and the checks of what `tell` may assert.
 :- use_module(library(semweb/turtle)).           % rdf_load/2 of Turtle files
 :- use_module(library(http/json)).
 :- use_module(names, [
-    action_role/1, class_or_individual/3, clear_tbox_caches/0, instance_of/2, iri_name/2,
+    action_role/1, class_or_individual/3, clear_tbox_caches/0, held/1, instance_of/2, iri_name/2,
     is_class/1, is_individual/1, kb_error/3, kb_error/4, known_class/2, most_specific_type/2,
     name_iri/2, position_of/2, role_property/2, size_of/2, value_of/3, visible/1
 ]).
@@ -229,9 +229,10 @@ goal_status_json(st(Text, Holds, Reason, Pending, Left),
     maplist(iri_name, Left, LNs),
     ( Left == [] -> Searched = true ; Searched = false ).
 
-%   What a role names and what it resolves to now (the entity, its class, where it is, how big).
+%   What a role names and what it resolves to now (the entity, its class, where it is, how big,
+%   whether the robot holds it).
 binding_json(V, E, _{value: VN, entity: EN, class: CN, position_m: Pos, size_m: Size,
-                     source: Src}) :-
+                     source: Src, held: Held}) :-
     iri_name(V, VN),
     (   E \== none
     ->  iri_name(E, EN),
@@ -241,8 +242,9 @@ binding_json(V, E, _{value: VN, entity: EN, class: CN, position_m: Pos, size_m: 
         (   relocated(E) -> Src = "perception"   % seen off the map: addressed by position
         ;   value_of(E, ap:knowledgeSource, S0) -> atom_string(S0, Src)
         ;   Src = null
-        )
-    ;   EN = null, CN = null, Pos = null, Size = null, Src = null
+        ),
+        ( held(E) -> Held = true ; Held = false )
+    ;   EN = null, CN = null, Pos = null, Size = null, Src = null, Held = false
     ).
 
 %   A place to put the action's object on gets the free spot beside what stands there.

@@ -1,0 +1,72 @@
+"""When a precondition check looks again (services/planner/interfaces.py, READING_REUSE_S): a
+check right after another one with no action between uses that reading; an action, a settling
+look, a look that failed and an old reading each make the next check ask for a new frame."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+
+from schemas import knowledge_planning as kp
+from schemas.executor import ActionResult
+from services.planner import interfaces
+from services.planner.interfaces import TimedKnowledge
+
+
+class _Checks:
+    """Records whether each check asked for a look; its looks succeed unless told otherwise."""
+
+    def __init__(self) -> None:
+        self.looks: list[bool] = []
+        self.detect = "ok"
+
+    def preconditions(self, action: str, look: bool = True) -> kp.PreconditionsReply:
+        self.looks.append(look)
+        detect = self.detect if look else "not_requested"
+        return kp.PreconditionsReply(action=action, holds=True, conditions=[], detect=detect)
+
+
+class _Robot:
+    def perform(self, service_name: str, request: dict[str, Any]) -> ActionResult:
+        return ActionResult(action=service_name, success=True)
+
+
+def _timed() -> tuple[TimedKnowledge, _Checks]:
+    checks = _Checks()
+    return TimedKnowledge(checks), checks  # type: ignore[arg-type]
+
+
+def test_a_check_right_after_a_look_uses_its_reading_until_the_robot_acts() -> None:
+    knowledge, checks = _timed()
+    knowledge.new_run()
+    knowledge.preconditions("PickingUpAnObject_001")
+    knowledge.preconditions("NavigatingTo_001")  # chosen at once: the robot has not moved
+    knowledge.perform(_Robot(), "executor/action/navigate_to", {})
+    knowledge.preconditions("PickingUpAnObject_001")  # after the drive: a new frame
+    assert checks.looks == [True, False, True]
+    assert knowledge.looks_reused == 1
+
+
+def test_settling_looks_and_failed_looks_always_ask_for_a_new_frame() -> None:
+    knowledge, checks = _timed()
+    knowledge.new_run()
+    knowledge.preconditions("PickingUpAnObject_001")
+    knowledge.preconditions("PickingUpAnObject_001", new_frame=True)
+    knowledge.preconditions("PickingUpAnObject_001", new_frame=True)
+    checks.detect = "unavailable: perception: no reply"
+    knowledge.preconditions("PickingUpAnObject_001", new_frame=True)
+    knowledge.preconditions("PickingUpAnObject_001")  # the last look failed: look again
+    assert checks.looks == [True, True, True, True, True]
+    assert knowledge.looks_reused == 0
+
+
+def test_a_new_run_and_an_old_reading_look_again(monkeypatch: pytest.MonkeyPatch) -> None:
+    knowledge, checks = _timed()
+    knowledge.new_run()
+    knowledge.preconditions("PickingUpAnObject_001")
+    knowledge.new_run()  # the world may have been reset since
+    knowledge.preconditions("PickingUpAnObject_001")
+    monkeypatch.setattr(interfaces, "READING_REUSE_S", -1.0)  # every reading is too old
+    knowledge.preconditions("PickingUpAnObject_001")
+    assert checks.looks == [True, True, True]
