@@ -20,9 +20,11 @@ Reply = TypeVar("Reply")
 
 READING_REUSE_S = 0.25
 """A precondition check asks for no new frame when no action ran since the last check that
-looked and that look is at most this old (wall seconds; between actions the world runs at the
-wall clock's pace): the robot stands where it took that reading, and a frame of the same view a
-few milliseconds later shows the same. A check that settles an object's position
+looked, that look is at most this old (wall seconds; between actions the world runs at the wall
+clock's pace) and no check of the same action used it yet: the robot stands where it took that
+reading, and a frame of the same view a few milliseconds later shows the same. The same action
+checked again on the same reading would get the same answer, so it looks (an apple seen in one
+frame is confirmed only by another). A check that settles an object's position
 (`new_frame=True`) always looks."""
 
 
@@ -62,6 +64,8 @@ class TimedKnowledge:
         self.looks_reused = 0
         self._looked_s: float | None = None
         """When the last check that looked asked for its frame; None after an action."""
+        self._checked: set[str] = set()
+        """The actions checked on that reading."""
 
     def new_run(self) -> None:
         """Count afresh, and let the run's first check look."""
@@ -82,13 +86,20 @@ class TimedKnowledge:
     def preconditions(self, action: str, new_frame: bool = False) -> kp.PreconditionsReply:
         """The check; with a new frame unless the last look still stands (READING_REUSE_S)."""
         t0 = time.monotonic()
-        look = new_frame or self._looked_s is None or t0 - self._looked_s > READING_REUSE_S
+        look = (
+            new_frame
+            or self._looked_s is None
+            or t0 - self._looked_s > READING_REUSE_S
+            or action in self._checked
+        )
         reply = self._timed(lambda a: self.inner.preconditions(a, look=look), action)
         self.timing.perception_s += reply.detect_s
         if look:
             self._looked_s = t0 if reply.detect == "ok" else None
+            self._checked = {action}
         else:
             self.looks_reused += 1
+            self._checked.add(action)
         return reply
 
     def alternatives(self, action: str) -> kp.AlternativesReply:

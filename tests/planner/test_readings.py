@@ -1,6 +1,7 @@
 """When a precondition check looks again (services/planner/interfaces.py, READING_REUSE_S): a
-check right after another one with no action between uses that reading; an action, a settling
-look, a look that failed and an old reading each make the next check ask for a new frame."""
+check of another action right after one with no action between uses that reading; an action,
+the same action checked again, a settling look, a look that failed and an old reading each make
+the next check ask for a new frame."""
 
 from __future__ import annotations
 
@@ -46,6 +47,18 @@ def test_a_check_right_after_a_look_uses_its_reading_until_the_robot_acts() -> N
     knowledge.preconditions("PickingUpAnObject_001")  # after the drive: a new frame
     assert checks.looks == [True, False, True]
     assert knowledge.looks_reused == 1
+
+
+def test_an_action_checked_again_on_the_same_reading_looks_again() -> None:
+    """An apple seen in one frame: the drive to it has nothing to do (skipped), and the pick's
+    second check must see a new frame, or it would get the answer of the first for ever."""
+    knowledge, checks = _timed()
+    knowledge.new_run()
+    knowledge.preconditions("PickingUpAnObject_001")
+    knowledge.preconditions("NavigatingTo_007")
+    knowledge.preconditions("PickingUpAnObject_001")
+    knowledge.preconditions("NavigatingTo_007")  # on the pick's new reading: not checked yet
+    assert checks.looks == [True, False, True, False]
 
 
 def test_settling_looks_and_failed_looks_always_ask_for_a_new_frame() -> None:
