@@ -7,7 +7,9 @@ frame from before the action that just ended). `stream`: it subscribes to
 `executor/frames/<camera>` for its cameras and keeps the newest frame of each, for a robot that
 only publishes frames. `perception/detect` answers a `DetectRequest` with the `DetectionBatch` of
 that frame; `perception/detections` carries a batch per new frame at a configurable rate (the
-paper's `object_detect_listener`). Detections come from pixels and depth only.
+paper's `object_detect_listener`). `perception/detect_way` gives the batches of the frames the
+executor kept on the robot's way, perceived while it drove (`services/perception/way.py`).
+Detections come from pixels and depth only.
 """
 
 from __future__ import annotations
@@ -49,10 +51,13 @@ from schemas.perception import (
 )
 from services.perception.detector import Detector, build_detector
 from services.perception.pipeline import FrameError, Perceiver, decode_frame
+from services.perception.way import WayFrameBatches
 
 log = logging.getLogger(__name__)
 
 SERVICE_NAME = "perception"
+WAY_PREFETCH_BACKOFF_S = 1.0
+"""How long the way-frame prefetch waits after the executor served none."""
 WARM_UP_FRAME_SHAPE = (240, 320, 3)
 """The frame the detector runs once at start (the executor's default robot-camera size)."""
 
@@ -84,6 +89,9 @@ class PerceptionConfig(msgspec.Struct, forbid_unknown_fields=True):
     """Most batches per second on `perception/detections`; 0 turns the stream off."""
     fresh_timeout_s: float = 2.0
     """How long a detect waits for its frame (`fresh` in `stream`, every one in `request`)."""
+    way_prefetch_hz: float = 20.0
+    """How often (per wall second) to ask the executor for the way frames it kept since the
+    last and perceive them while the robot still drives; 0: only when a detect asks for them."""
     frames: str = "request"
     """`request`: ask the executor for each frame used (`executor/frame`), rendered then;
     `stream`: subscribe to `executor/frames/<camera>` and use the newest held."""
@@ -104,6 +112,8 @@ class PerceptionService(ServiceBase):
         self._perceive_lock = threading.Lock()
         self._stop = threading.Event()
         self._stream_thread: threading.Thread | None = None
+        self._threads: list[threading.Thread] = []
+        self.way = WayFrameBatches(self._fetch_way, self.perceive)
         self._started_s = time.monotonic()
         self.dropped_frames = 0
         self.published = 0
@@ -140,6 +150,10 @@ class PerceptionService(ServiceBase):
                 target=self._stream, name="perception-stream", daemon=True
             )
             self._stream_thread.start()
+        if self.config.way_prefetch_hz > 0:
+            thread = threading.Thread(target=self._prefetch_way, name="way-prefetch", daemon=True)
+            thread.start()
+            self._threads.append(thread)
         self.declare_alive(SERVICE_NAME)
         log.info(
             "perception ready under %s/ (%s detector, %d labels, stream %.1f Hz)",
@@ -157,6 +171,9 @@ class PerceptionService(ServiceBase):
         if self._stream_thread is not None:
             self._stream_thread.join(timeout=5.0)
             self._stream_thread = None
+        for thread in self._threads:
+            thread.join(timeout=5.0)
+        self._threads.clear()
         self._publisher = None
 
     # ------------------------------------------------------------------ frames
@@ -278,24 +295,40 @@ class PerceptionService(ServiceBase):
         return self.perceive(frame, labels)
 
     def on_detect_way(self, req: DetectWayRequest) -> DetectWayReply:
-        """Detections in each way frame after `req.after_seq` (`executor/way_frames`)."""
+        """Detections in each way frame after `req.after_seq` (`executor/way_frames`), from the
+        batches perceived while the robot drove where there are (`services/perception/way.py`)."""
         camera = self.resolve_camera(req.camera)
         try:
-            way = zh.call(
-                self.session,
-                self.key(WAY_FRAMES_KEY),
-                WayFramesRequest(camera=camera, after_seq=req.after_seq),
-                WayFrames,
-                self.config.fresh_timeout_s,
-            )
-            frames = [decode_frame(f.frame, frame_id=f.seq) for f in way.frames]
+            return self.way.detect_way(camera, req.after_seq)
         except (zh.NoReplyError, zh.RemoteError, msgspec.MsgspecError, FrameError) as exc:
             raise zh.RequestError(
                 "no_way_frames",
                 f"no way frames of {camera} from {WAY_FRAMES_KEY}: {exc}",
                 hint="an executor that keeps none (PyRoboSim) does not serve them",
             ) from exc
-        return DetectWayReply([self.perceive(f) for f in frames], way.last_seq)
+
+    def _fetch_way(self, camera: str, after_seq: int) -> WayFrames:
+        return zh.call(
+            self.session,
+            self.key(WAY_FRAMES_KEY),
+            WayFramesRequest(camera=camera, after_seq=after_seq),
+            WayFrames,
+            self.config.fresh_timeout_s,
+        )
+
+    def _prefetch_way(self) -> None:
+        """Perceive the robot camera's way frames as the executor keeps them."""
+        period_s = 1.0 / self.config.way_prefetch_hz
+        camera = WayFramesRequest().camera
+        while not self._stop.wait(period_s):
+            try:
+                self.way.prefetch(camera)
+            except (zh.NoReplyError, zh.RemoteError, msgspec.MsgspecError, FrameError) as exc:
+                log.debug("way prefetch: %s", exc)  # an executor that keeps none, or away
+                self._stop.wait(WAY_PREFETCH_BACKOFF_S)
+            except Exception:  # a bug in one frame must not end the prefetch
+                log.exception("way prefetch failed")
+                self._stop.wait(WAY_PREFETCH_BACKOFF_S)
 
     def perceive(self, frame: RGBD, labels: set[str] | None = None) -> DetectionBatch:
         """Run the perceiver on one frame (serialised: one model, two callers)."""
