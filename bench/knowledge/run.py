@@ -13,6 +13,9 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -119,9 +122,9 @@ def update_and_requery(client: Client, n: int) -> dict[str, float]:
     return timed(once, n, warmup=5)
 
 
-def update_and_requery_in_process(n: int) -> dict[str, float]:
-    """The same update and re-query on a Prolog worker in this process: the reasoning cost alone,
-    measured like HermiT's below (both in-process, no network)."""
+@contextmanager
+def prolog_in_process() -> Iterator[Any]:
+    """A Prolog worker in this process with the ontology and `SCENE`, as the service holds them."""
     from services.knowledge.prolog import PrologWorker
     from services.knowledge.service import BASE_ONTOLOGIES
 
@@ -131,6 +134,16 @@ def update_and_requery_in_process(n: int) -> dict[str, float]:
         for path in BASE_ONTOLOGIES:
             worker.call("load_ontology", {"path": str(path)})
         worker.call("map", SCENE)
+        worker.call("state", WorldState(stamp_s=0.0, base_x_m=0.0, base_y_m=0.0, base_yaw_rad=0.0))
+        yield worker
+    finally:
+        worker.close()
+
+
+def update_and_requery_in_process(n: int) -> dict[str, float]:
+    """The same update and re-query on a Prolog worker in this process: the reasoning cost alone,
+    measured like HermiT's below (both in-process, no network)."""
+    with prolog_in_process() as worker:
         counter = iter(range(10**9))
 
         def once() -> None:
@@ -140,8 +153,27 @@ def update_and_requery_in_process(n: int) -> dict[str, float]:
             assert reply["instances"][0]["stamp_s"] == float(k)
 
         return timed(once, n, warmup=5)
-    finally:
-        worker.close()
+
+
+def queries_in_process(n: int) -> dict[str, dict[str, float]]:
+    """The queries of `query_latency` on a Prolog worker in this process, through its queue as
+    the service calls it (`PrologWorker.submit`), without Zenoh or the reply's decoding: what the
+    service's own Python cannot make shorter."""
+    requests = {
+        "instances": ("instances", kn.InstancesRequest(cls="Fruit")),
+        "operator": ("operator", kn.OperatorRequest("PickingUpAnObject", "Apple")),
+        "ask": ("ask", kn.AskRequest("subclass_of(X, ap:'Fruit')")),
+    }
+    with prolog_in_process() as worker:
+        out = {}
+        for name, (api, request) in requests.items():
+            out[name] = timed(partial(_submit, worker, api, msgspec.json.encode(request)), n)
+        return out
+
+
+def _submit(worker: Any, api: str, payload: bytes) -> bytes:
+    reply: bytes = worker.submit(api, payload).result()
+    return reply
 
 
 def ingest_rate(client: Client, total: int, per_batch: int = 10) -> dict[str, float]:
@@ -221,6 +253,7 @@ def main(argv: list[str] | None = None) -> int:
         )
         results["zenoh_floor"] = zenoh_floor(launcher.config.port, n)
         results["queries"] = query_latency(client, n)
+        results["queries_in_process"] = queries_in_process(n)
         results["update_requery"] = update_and_requery(client, 50 if ns.quick else 300)
         results["update_requery_in_process"] = update_and_requery_in_process(
             50 if ns.quick else 300
@@ -271,11 +304,19 @@ def report(r: dict[str, Any]) -> None:
         f"zenoh round-trip floor (same router)  p50 {floor:.3f} ms  "
         f"p99 {r['zenoh_floor']['p99_ms']:.3f} ms"
     )
+    ping = r["queries"]["ping"]["p50_ms"]
     for name, q in r["queries"].items():
         print(
             f"{name:<10} p50 {q['p50_ms']:.3f} ms  p99 {q['p99_ms']:.3f} ms  "
             f"({q['p50_ms'] / floor:.2f}x the floor)"
         )
+        local = r.get("queries_in_process", {}).get(name)
+        if local is not None:
+            print(
+                f"{'':<10} in process (Prolog and its queue) p50 {local['p50_ms']:.3f} ms: with "
+                f"ping's round trip (a Python handler, no Prolog) "
+                f"{(ping + local['p50_ms']) / floor:.2f}x the floor at the least"
+            )
     upd = r["update_requery"]
     local = r["update_requery_in_process"]
     print(

@@ -24,7 +24,33 @@ QUERIES = ("instances", "operator", "ask")
 
 def knowledge_rows() -> list[Row]:
     r = suite("knowledge")
-    return [*_query_rows(r), *_baseline_rows(r), *_ingest_rows(r)]
+    return [*_query_rows(r), *_floor_rows(r), *_baseline_rows(r), *_ingest_rows(r)]
+
+
+def _floor_rows(r: dict[str, Any]) -> list[Row]:
+    """What the same queries cost Prolog alone, and the least over Zenoh that leaves."""
+    local = r.get("queries_in_process")
+    if local is None:
+        return []
+    floor, ping = r["zenoh_floor"]["p50_ms"], r["queries"]["ping"]["p50_ms"]
+    p50 = [local[n]["p50_ms"] for n in QUERIES]
+    least = [(ping + v) / floor for v in p50]
+    return [
+        Row(
+            "the same queries in process: Prolog and the queue to its thread, p50 (instances / "
+            "operator / ask)",
+            f"{' / '.join(ms(v) for v in p50)} ms; with ping's round trip over Zenoh (a Python "
+            f"handler, no Prolog: {ping / floor:.2f}{X} the floor) at the least "
+            f"{min(least):.2f}{DASH}{max(least):.2f}{X} the floor",
+            f"issue 28 target p50 ≤ 1.3{X} the floor: "
+            + (
+                "**not met**, and not within reach of this design"
+                if min(least) > 1.3
+                else "in reach"
+            ),
+            suite_provenance(),
+        )
+    ]
 
 
 def _p50(r: dict[str, Any]) -> list[float]:
