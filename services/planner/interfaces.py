@@ -7,6 +7,7 @@ decides when a precondition check looks again (READING_REUSE_S).
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -18,6 +19,11 @@ from schemas.executor import ActionResult
 Request = TypeVar("Request")
 Reply = TypeVar("Reply")
 
+SETTLED_M = 0.015
+"""A perceived object whose believed position moves less than this between two looks is settled."""
+SETTLE_MIN_LOOKS = 3
+SETTLE_MAX_LOOKS = 5
+"""Extra looks before an action on an object perception placed (`resolve_settled`)."""
 READING_REUSE_S = 0.25
 """A precondition check asks for no new frame when no action ran since the last check that
 looked, that look is at most this old (wall seconds; between actions the world runs at the wall
@@ -110,6 +116,29 @@ class TimedKnowledge:
 
     def outcome(self, request: kp.OutcomeRequest) -> kp.OutcomeReply:
         return self._timed(self.inner.outcome, request)
+
+    def resolve_settled(self, action_id: str) -> kp.ResolveReply:
+        """What the action acts on, once perception has settled where it is. For an object
+        perception placed, look again (a precondition check triggers a fresh detect) at least
+        SETTLE_MIN_LOOKS times and until two resolves agree within SETTLED_M, at most
+        SETTLE_MAX_LOOKS: the knowledge base keeps a resting object at the median of its last
+        five detections, maybe of frames from while the arm still moved in front of it (a drawer
+        just opened). An object the robot holds is not settled: it moves with the hand."""
+        resolved = self.resolve(action_id)
+        for look in range(SETTLE_MAX_LOOKS):
+            b = resolved.roles.get("objectActedOn")
+            if b is None or b.held or b.source != "perception" or not b.entity or not b.position_m:
+                break
+            self.preconditions(action_id, new_frame=True)
+            again = self.resolve(action_id)
+            b2 = again.roles.get("objectActedOn")
+            if b2 is None or b2.entity != b.entity or b2.position_m is None:
+                return again
+            moved = math.dist(b.position_m, b2.position_m)
+            resolved = again
+            if look + 1 >= SETTLE_MIN_LOOKS and moved <= SETTLED_M:
+                break
+        return resolved
 
     def goal(self, request: kp.GoalRequest) -> kp.GoalReply:
         return self._timed(self.inner.goal, request)

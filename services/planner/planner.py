@@ -8,7 +8,6 @@ what really happened comes from the executor.
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 
@@ -44,11 +43,6 @@ the run's `max_chance_attempts`."""
 EXPLAINED_FAILURE = "ExplainedFailure"
 """A failure that says why the action cannot work: its preconditions are planned for again,
 never the same try repeated."""
-SETTLED_M = 0.015
-"""A perceived object whose believed position moves less than this between two looks is settled."""
-SETTLE_MIN_LOOKS = 3
-SETTLE_MAX_LOOKS = 5
-"""Extra looks before an action on an object perception placed (`_resolve_settled`)."""
 
 
 class PlanningError(Exception):
@@ -70,6 +64,8 @@ class DynamicPlanner:
         self.knowledge = TimedKnowledge(knowledge)
         self.robot = robot
         self.emit = emit
+        self._purposes: list[tuple[str, tuple[str, str] | None]] = []
+        """(action, the unmet condition) of each alternative running, innermost last."""
 
     def run(self, request: RunRequest) -> RunReply:
         """Plan and execute one task to the end; a task that fails is a reply, not an exception.
@@ -244,7 +240,12 @@ class DynamicPlanner:
                 details={"alternative": number, "of": len(alts.sequences), "depth": depth},
             )
             tried.append(text)
-            if not all(self._achieve(run, step, depth + 1) for step in sequence):
+            self._purposes.append((action.id, made_hold))
+            try:
+                done = all(self._achieve(run, step, depth + 1) for step in sequence)
+            finally:
+                self._purposes.pop()
+            if not done:
                 tried_when[text] = unmet_conditions(pre)
                 continue
             pre = self.knowledge.preconditions(action.id)
@@ -254,29 +255,6 @@ class DynamicPlanner:
             return pre
         return None
 
-    def _resolve_settled(self, action_id: str) -> kp.ResolveReply:
-        """What the action acts on, once perception has settled where it is. For an object
-        perception placed, look again (a precondition check triggers a fresh detect) at least
-        SETTLE_MIN_LOOKS times and until two resolves agree within SETTLED_M, at most
-        SETTLE_MAX_LOOKS: the knowledge base keeps a resting object at the median of its last
-        five detections, maybe of frames from while the arm still moved in front of it (a drawer
-        just opened). An object the robot holds is not settled: it moves with the hand."""
-        resolved = self.knowledge.resolve(action_id)
-        for look in range(SETTLE_MAX_LOOKS):
-            b = resolved.roles.get("objectActedOn")
-            if b is None or b.held or b.source != "perception" or not b.entity or not b.position_m:
-                break
-            self.knowledge.preconditions(action_id, new_frame=True)
-            again = self.knowledge.resolve(action_id)
-            b2 = again.roles.get("objectActedOn")
-            if b2 is None or b2.entity != b.entity or b2.position_m is None:
-                return again
-            moved = math.dist(b.position_m, b2.position_m)
-            resolved = again
-            if look + 1 >= SETTLE_MIN_LOOKS and moved <= SETTLED_M:
-                break
-        return resolved
-
     def _execute(
         self, run: RunRecord, action: kp.ActionInstance, depth: int, pre: kp.PreconditionsReply
     ) -> bool:
@@ -284,7 +262,7 @@ class DynamicPlanner:
         while True:
             attempt = run.attempts.get(action.id, 0) + 1
             run.attempts[action.id] = attempt
-            resolved = self._resolve_settled(action.id)
+            resolved = self.knowledge.resolve_settled(action.id)
             if resolved.operator is None:
                 run.failure = f"no manipulation operator performs {action.cls} {action.id}"
                 return False
@@ -393,8 +371,14 @@ class DynamicPlanner:
 
     def _unconfirmed(self, run: RunRecord, action: kp.ActionInstance, effects: list[str]) -> str:
         """The effects of a succeeded action that a fresh reading does not show (empty when
-        there are none to confirm, or all hold)."""
+        there are none to confirm, or all hold, or the condition the pre-action was chosen for
+        holds now: a look at a table that did not cover all of it, but found the apple)."""
         if not effects or self.knowledge.preconditions(action.id).achieved:
             return ""
-        run.event("effect_unconfirmed", action, message=", ".join(effects))
-        return ", ".join(effects)
+        parent, made_hold = self._purposes[-1] if self._purposes else ("", None)
+        # with a new frame: a thing the look saw in one frame is confirmed by a second
+        moot = made_hold is not None and made_hold not in unmet_predicates(
+            self.knowledge.preconditions(parent, new_frame=True)
+        )
+        run.event("effect_unconfirmed", action, message=", ".join(effects), details={"moot": moot})
+        return "" if moot else ", ".join(effects)

@@ -507,7 +507,7 @@ def test_an_action_on_a_perceived_object_waits_until_its_position_settles() -> N
     off, there = (1.45, 1.25, 0.40), (1.55, 1.25, 0.34)
     knowledge = _SettlingKnowledge([off, off, off, there, there])
     planner = DynamicPlanner(knowledge, SymbolicRobot(SymbolicWorld("table_1")))  # type: ignore[arg-type]
-    resolved = planner._resolve_settled("PickingUpAnObject_001")
+    resolved = planner.knowledge.resolve_settled("PickingUpAnObject_001")
     assert resolved.roles["objectActedOn"].position_m == there
     assert knowledge.looks == 4
     # a map entity is taken as it is, with no look
@@ -516,9 +516,33 @@ def test_an_action_on_a_perceived_object_waits_until_its_position_settles() -> N
     steady.resolve = lambda action: kp.ResolveReply(  # type: ignore[method-assign]
         action, "PuttingDownAnObject", {"objectActedOn": steady_binding}
     )
-    DynamicPlanner(steady, SymbolicRobot(SymbolicWorld("table_1")))._resolve_settled("x")  # type: ignore[arg-type]
+    DynamicPlanner(steady, SymbolicRobot(SymbolicWorld("table_1"))).knowledge.resolve_settled("x")  # type: ignore[arg-type]
     assert steady.looks == 0
     # nor is an apple in the hand: it moves with the hand, wherever it was last seen to rest
     in_hand = _SettlingKnowledge([off, off, off, there, there], held=True)
-    DynamicPlanner(in_hand, SymbolicRobot(SymbolicWorld("table_1")))._resolve_settled("x")  # type: ignore[arg-type]
+    DynamicPlanner(in_hand, SymbolicRobot(SymbolicWorld("table_1"))).knowledge.resolve_settled("x")  # type: ignore[arg-type]
     assert in_hand.looks == 0
+
+
+class PartialLookKnowledge(SymbolicKnowledge):
+    """The camera covers only part of table_2 (it is never observed whole), but the part it
+    covers shows the apple."""
+
+    def sense(self) -> None:
+        self.worker.call("state", self.world.state())
+        places = [p for p in self.world.observed_places() if p != "table_2"]
+        frame = {"stamp_s": 1.0, "camera": "robot", "observed_places": places}
+        self.worker.call("ingest", {**frame, "detections": self.world.visible_detections()})
+
+
+def test_a_look_that_found_what_it_was_for_is_not_repeated_to_cover_the_rest(
+    worker: PrologWorker,
+) -> None:
+    world = SymbolicWorld(apple_in="table_2")
+    reply, events = run_scene(worker, world, knowledge_type=PartialLookKnowledge)
+    assert reply.success, reply.reason
+    looks = [a for a in reply.actions if a.cls == "LookingAt" and a.target == "table_2"]
+    assert len(looks) == 1
+    unconfirmed = [e for e in events if e.kind == "effect_unconfirmed"]
+    assert [e.details["moot"] for e in unconfirmed] == [True]
+    assert world.apple_in == "plate_1"
