@@ -25,9 +25,13 @@ run longer on their own, each into its own file)."""
 SUITE_CMD = "bench/all.py --only " + " ".join(SUITE_BENCHES)
 
 NOTES = {
-    "bench/results.json": "2026-12-24, commit eed9ff5, the whole machine to itself",
+    "bench/results.json": "2026-12-24, commit 2e67467, the whole machine to itself",
     "bench/load/soak_30min.json": "2026-12-20, beside an earlier random-room draw",
     "bench/generalization/results.json": (
+        "2026-12-24, the whole machine to itself; a fresh draw after issue 28's reused readings, "
+        "way frames perceived while driving and the look not repeated once it found the apple"
+    ),
+    "bench/generalization/results_room_seed_261224.json": (
         "2026-12-24, the whole machine to itself; its runs an hour are under the draws before it: "
         "the oracle alone, which runs no perception, took 1.05 s a room against 0.75 s on room "
         "seed 111224, and 16 drives in scene 4 took the same wall time with and without "
@@ -44,7 +48,16 @@ NOTES = {
         "2026-12-24, commit eed9ff5, the whole machine to itself; the development draw of issue "
         "27's search"
     ),
-    "bench/generalization/results_events.json": "2026-12-24, the whole machine to itself",
+    "bench/generalization/results_events.json": (
+        "2026-12-24, the whole machine to itself; a fresh draw after issue 28's reused readings "
+        "(room 017 passed 2 of 2 reruns here and 2 of 2 at 2fa5400; room 024 failed 2 of 3 here "
+        "and 2 of 2 at 2fa5400: the plate's new spot on table_1 is reached only by a lattice "
+        "path that is not always found from where the pick left the base)"
+    ),
+    "bench/generalization/results_events_room_seed_251224.json": (
+        "2026-12-24, the whole machine to itself; the draw with the drive on odometry (the "
+        "reverts of 328bcb0, 5470023)"
+    ),
     "bench/generalization/results_events_room_seed_241224.json": (
         "2026-12-24, the whole machine to itself; a draw after development, without the drive "
         "that localised on the way (9bf69ed, reverted)"
@@ -86,6 +99,10 @@ NOTES = {
     ),
     "bench/generalization/results_room_seed_9103.json": "beside a perception evaluation",
     "bench/profile/results.json": "2026-12-24, the whole machine to itself",
+    "bench/goals/results.json": (
+        "2026-12-24, the whole machine to itself; seed 16 of the apple-and-orange case said done "
+        "with the apple off the plate; true in 5 of 5 reruns here and 1 of 1 at 2fa5400"
+    ),
     "bench/grasp/results.json": (
         "commit 3aa66d3, beside two stray idle executors: its seconds are inflated (the rates "
         "are not times)"

@@ -33,7 +33,8 @@ def perception_rows() -> list[Row]:
             f"perception per 320{X}240 frame, p50 ({r['frames']} frames, {r['threads']} threads)",
             f"torch {t['total']:.1f} ms ({t['inference']:.1f} inference + {t['geometry']:.1f} "
             f"geometry + {t['decode']:.1f} decode), ONNX {o['total']:.1f} ms",
-            f"budget {budget:.0f} ms: {met(t['total'] <= budget)}",
+            f"budget {budget:.0f} ms: ONNX, the default backend, {met(o['total'] <= budget)}; "
+            f"torch {met(t['total'] <= budget)}",
             suite_provenance(),
         )
     ]
