@@ -30,7 +30,9 @@ looked, that look is at most this old (wall seconds; between actions the world r
 clock's pace) and no check of the same action used it yet: the robot stands where it took that
 reading, and a frame of the same view a few milliseconds later shows the same. The same action
 checked again on the same reading would get the same answer, so it looks (an apple seen in one
-frame is confirmed only by another). A check that settles an object's position
+frame is confirmed only by another). A reading whose check found a condition unmet about
+something it located (an apple just out of reach) is not reused either: another frame refines
+that estimate, and may show the drive is not needed. A check that settles an object's position
 (`new_frame=True`) always looks."""
 
 
@@ -72,6 +74,9 @@ class TimedKnowledge:
         """When the last check that looked asked for its frame; None after an action."""
         self._checked: set[str] = set()
         """The actions checked on that reading."""
+        self._reusable = False
+        """That reading's check found unmet only conditions about nothing located yet (a
+        search's), which another frame from the same spot would not change."""
 
     def new_run(self) -> None:
         """Count afresh, and let the run's first check look."""
@@ -97,12 +102,14 @@ class TimedKnowledge:
             or self._looked_s is None
             or t0 - self._looked_s > READING_REUSE_S
             or action in self._checked
+            or not self._reusable
         )
         reply = self._timed(lambda a: self.inner.preconditions(a, look=look), action)
         self.timing.perception_s += reply.detect_s
         if look:
             self._looked_s = t0 if reply.detect == "ok" else None
             self._checked = {action}
+            self._reusable = all(c.holds or c.subject is None for c in reply.conditions)
         else:
             self.looks_reused += 1
             self._checked.add(action)

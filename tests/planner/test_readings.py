@@ -1,7 +1,8 @@
 """When a precondition check looks again (services/planner/interfaces.py, READING_REUSE_S): a
 check of another action right after one with no action between uses that reading; an action,
-the same action checked again, a settling look, a look that failed and an old reading each make
-the next check ask for a new frame."""
+the same action checked again, a check that found something it sees unmet (out of reach), a
+settling look, a look that failed and an old reading each make the next check ask for a new
+frame."""
 
 from __future__ import annotations
 
@@ -21,11 +22,12 @@ class _Checks:
     def __init__(self) -> None:
         self.looks: list[bool] = []
         self.detect = "ok"
+        self.conditions: list[kp.ConditionStatus] = []
 
     def preconditions(self, action: str, look: bool = True) -> kp.PreconditionsReply:
         self.looks.append(look)
         detect = self.detect if look else "not_requested"
-        return kp.PreconditionsReply(action=action, holds=True, conditions=[], detect=detect)
+        return kp.PreconditionsReply(action, True, list(self.conditions), detect=detect)
 
 
 class _Robot:
@@ -83,3 +85,22 @@ def test_a_new_run_and_an_old_reading_look_again(monkeypatch: pytest.MonkeyPatch
     monkeypatch.setattr(interfaces, "READING_REUSE_S", -1.0)  # every reading is too old
     knowledge.preconditions("PickingUpAnObject_001")
     assert checks.looks == [True, True, True]
+
+
+def test_a_reading_that_found_something_just_out_of_reach_is_not_reused() -> None:
+    """The pick's check found the apple it sees out of reach: the drive's check looks again (a
+    new frame may put the apple within reach, and the drive is skipped); a check that found
+    nothing located yet is reused."""
+    knowledge, checks = _timed()
+    knowledge.new_run()
+    checks.conditions = [
+        kp.ConditionStatus("ObjectWithinReach", "withinReach", "objectActedOn", "apple_1", False)
+    ]
+    knowledge.preconditions("PickingUpAnObject_001")
+    knowledge.preconditions("NavigatingTo_003")
+    checks.conditions = [
+        kp.ConditionStatus("ObjectPerceived", "perceived", "objectActedOn", None, False)
+    ]
+    knowledge.preconditions("PickingUpAnObject_001")
+    knowledge.preconditions("NavigatingTo_004")
+    assert checks.looks == [True, True, True, False]
