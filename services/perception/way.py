@@ -22,6 +22,8 @@ from schemas.executor import WayFrames
 from schemas.perception import DetectionBatch, DetectWayReply
 from services.perception.pipeline import decode_frame
 
+SKIP_TO_NEWEST = 2**62
+"""An `after_seq` beyond any number: the reply holds no frames, only the newest number."""
 Fetch = Callable[[str, int], WayFrames]
 """The way frames of a camera numbered after a number (`executor/way_frames`); raises when the
 executor serves none."""
@@ -43,9 +45,16 @@ class WayFrameBatches:
         """Way frames perceived before a detect asked for them."""
 
     def prefetch(self, camera: str) -> int:
-        """Perceive the way frames kept since the newest one perceived; how many there were."""
+        """Perceive the way frames kept since the newest one perceived; how many there were. The
+        first call only learns the executor's newest number: frames kept before perception
+        started (a restart mid-run) are perceived when a detect asks for them, not all at once."""
         with self._lock:
-            newest = self._newest.get(camera, 0)
+            newest = self._newest.get(camera)
+        if newest is None:
+            way = self._fetch(camera, SKIP_TO_NEWEST)  # no frames, and the newest number
+            with self._lock:
+                self._newest.setdefault(camera, way.last_seq)
+            return 0
         way = self._fetch(camera, newest)
         if way.last_seq < newest:  # the executor restarted: its numbers start again
             with self._lock:

@@ -59,6 +59,7 @@ class _Perceiver:
 def test_frames_perceived_during_the_drive_are_not_perceived_again() -> None:
     ex, perceiver = _Executor(), _Perceiver()
     way = WayFrameBatches(ex.fetch, perceiver)
+    assert way.prefetch("robot_cam") == 0  # the first call learns where the executor is
     ex.keep(1.0)
     ex.keep(2.0)
     assert way.prefetch("robot_cam") == 2
@@ -73,9 +74,25 @@ def test_frames_perceived_during_the_drive_are_not_perceived_again() -> None:
     assert way.prefetched == 2
 
 
+def test_frames_kept_before_perception_started_wait_for_a_detect() -> None:
+    """A perception restarted mid-run does not perceive the whole backlog at once: only the
+    frames a detect asks for, and those kept from then on."""
+    ex, perceiver = _Executor(), _Perceiver()
+    for stamp in (1.0, 2.0, 3.0):
+        ex.keep(stamp)
+    way = WayFrameBatches(ex.fetch, perceiver)
+    assert way.prefetch("robot_cam") == 0
+    assert perceiver.perceived == []
+    ex.keep(4.0)
+    assert way.prefetch("robot_cam") == 1
+    assert [b.stamp_s for b in way.detect_way("robot_cam", 2).batches] == [3.0, 4.0]
+    assert perceiver.perceived == [(4, 4.0), (3, 3.0)]
+
+
 def test_an_executor_that_restarted_has_its_frames_perceived_anew() -> None:
     ex, perceiver = _Executor(), _Perceiver()
     way = WayFrameBatches(ex.fetch, perceiver)
+    way.prefetch("robot_cam")
     for stamp in (1.0, 2.0, 3.0):
         ex.keep(stamp)
     way.prefetch("robot_cam")
@@ -91,6 +108,7 @@ def test_an_executor_that_restarted_has_its_frames_perceived_anew() -> None:
 def test_only_the_newest_batches_are_kept() -> None:
     ex, perceiver = _Executor(), _Perceiver()
     way = WayFrameBatches(ex.fetch, perceiver, keep=2)
+    way.prefetch("robot_cam")
     for stamp in (1.0, 2.0, 3.0):
         ex.keep(stamp)
     way.prefetch("robot_cam")
